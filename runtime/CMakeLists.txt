@@ -1,0 +1,36 @@
+# flock runtime: C99, libc + libm only, no allocation.
+add_library(flock_runtime
+  src/model.c
+  src/status.c
+)
+add_library(flock::runtime ALIAS flock_runtime)
+set_target_properties(flock_runtime PROPERTIES
+  OUTPUT_NAME flock
+  EXPORT_NAME runtime
+  C_STANDARD 99
+  C_STANDARD_REQUIRED ON
+  C_EXTENSIONS OFF
+  POSITION_INDEPENDENT_CODE ON
+  VERSION ${PROJECT_VERSION}
+)
+target_include_directories(flock_runtime PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+)
+# Strict warnings on the library only (consumers choose their own).
+target_compile_options(flock_runtime PRIVATE
+  $<$<C_COMPILER_ID:GNU,Clang>:-pedantic -Wall -Wextra -Werror -Wconversion -Wsign-conversion
+    -Wdouble-promotion -Wcast-align -Wmissing-declarations -Wmissing-prototypes -Wshadow
+    -Wstrict-prototypes>
+)
+if(NOT MSVC)
+  target_link_libraries(flock_runtime PUBLIC m)
+endif()
+
+if(FLOCK_INSTALL)
+  install(TARGETS flock_runtime EXPORT flockTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY include/flock DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endif()
