@@ -1,0 +1,610 @@
+/* Black-box tests of the model core (flock/model.h): relative state, cost, grid, quantizer, actions. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "flock/model.h"
+
+#define DEG(x) ((float)(x) * FLOCK_DEG_TO_RAD_F)
+
+static flock_grid_t paper_grid(void)
+{
+    flock_grid_t grid;
+    assert_int_equal(flock_grid_init_paper(&grid), FLOCK_OK);
+    return grid;
+}
+
+static flock_aircraft_t aircraft(float x, float y, float heading, float roll, float cmd)
+{
+    flock_aircraft_t a;
+    a.x_m = x;
+    a.y_m = y;
+    a.heading_rad = heading;
+    a.roll_rad = roll;
+    a.airspeed_mps = 18.0f;
+    a.roll_cmd_rad = cmd;
+    return a;
+}
+
+/* Deterministic xorshift generator so the property tests are reproducible. */
+static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
+static float uniform(float lo, float hi)
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return lo + (hi - lo) * (float)((double)(rng_state >> 40) / (double)(1ull << 24));
+}
+
+/* ---- relative state ---------------------------------------------------- */
+
+static void test_relative_state_leader_north_follower_east(void **state)
+{
+    (void)state;
+    flock_aircraft_t leader = aircraft(0.0f, 0.0f, DEG(90), DEG(5), DEG(10));
+    flock_aircraft_t follower = aircraft(50.0f, 0.0f, 0.0f, DEG(-20), 0.0f);
+    float z[FLOCK_DIMS];
+    assert_int_equal(flock_relative_state(&leader, &follower, z), FLOCK_OK);
+    assert_float_equal(z[FLOCK_Z1], 0.0f, 1e-4f);
+    assert_float_equal(z[FLOCK_Z2], -50.0f, 1e-4f);
+    assert_float_equal(z[FLOCK_Z3], -FLOCK_PI_F / 2.0f, 1e-6f);
+    assert_float_equal(z[FLOCK_Z4], DEG(-20), 0.0f);
+    assert_float_equal(z[FLOCK_Z5], DEG(5), 0.0f);
+    assert_float_equal(z[FLOCK_Z6], DEG(10), 0.0f);
+}
+
+static void test_relative_state_ahead_and_left(void **state)
+{
+    (void)state;
+    /* Leader heading east at (100, 100); follower 10 m east and 20 m north = 10 ahead, 20 left. */
+    flock_aircraft_t leader = aircraft(100.0f, 100.0f, 0.0f, 0.0f, 0.0f);
+    flock_aircraft_t follower = aircraft(110.0f, 120.0f, DEG(90), 0.0f, 0.0f);
+    float z[FLOCK_DIMS];
+    assert_int_equal(flock_relative_state(&leader, &follower, z), FLOCK_OK);
+    assert_float_equal(z[FLOCK_Z1], 10.0f, 1e-4f);
+    assert_float_equal(z[FLOCK_Z2], 20.0f, 1e-4f);
+    assert_float_equal(z[FLOCK_Z3], DEG(90), 1e-6f);
+}
+
+static void test_relative_state_heading_wraps(void **state)
+{
+    (void)state;
+    /* Leader at 170 deg, follower at -170 deg: the follower is 20 deg to the left (CCW). */
+    flock_aircraft_t leader = aircraft(0.0f, 0.0f, DEG(170), 0.0f, 0.0f);
+    flock_aircraft_t follower = aircraft(0.0f, 60.0f, DEG(-170), 0.0f, 0.0f);
+    float z[FLOCK_DIMS];
+    assert_int_equal(flock_relative_state(&leader, &follower, z), FLOCK_OK);
+    assert_float_equal(z[FLOCK_Z3], DEG(20), 1e-5f);
+    /* Headings given as many turns still give the same z3. */
+    leader.heading_rad = DEG(170 + 3 * 360);
+    follower.heading_rad = DEG(-170 - 2 * 360);
+    assert_int_equal(flock_relative_state(&leader, &follower, z), FLOCK_OK);
+    assert_float_equal(z[FLOCK_Z3], DEG(20), 1e-4f);
+}
+
+static void test_relative_state_rejects_bad_input(void **state)
+{
+    (void)state;
+    const float sentinel = 12345.0f;
+    flock_aircraft_t leader = aircraft(0.0f, 0.0f, 0.0f, 0.0f, 0.0f);
+    flock_aircraft_t follower = aircraft(10.0f, 0.0f, 0.0f, 0.0f, 0.0f);
+    float z[FLOCK_DIMS];
+    int i;
+    for (i = 0; i < FLOCK_DIMS; ++i) {
+        z[i] = sentinel;
+    }
+    assert_int_equal(flock_relative_state(NULL, &follower, z), FLOCK_EINVAL);
+    assert_int_equal(flock_relative_state(&leader, NULL, z), FLOCK_EINVAL);
+    assert_int_equal(flock_relative_state(&leader, &follower, NULL), FLOCK_EINVAL);
+    follower.x_m = NAN;
+    assert_int_equal(flock_relative_state(&leader, &follower, z), FLOCK_ENONFINITE);
+    follower.x_m = 10.0f;
+    leader.heading_rad = INFINITY;
+    assert_int_equal(flock_relative_state(&leader, &follower, z), FLOCK_ENONFINITE);
+    leader.heading_rad = 0.0f;
+    follower.y_m = 2.0e6f;
+    assert_int_equal(flock_relative_state(&leader, &follower, z), FLOCK_ERANGE);
+    follower.y_m = 0.0f;
+    follower.roll_rad = DEG(95); /* beyond knife edge: not a flying aircraft */
+    assert_int_equal(flock_relative_state(&leader, &follower, z), FLOCK_ERANGE);
+    follower.roll_rad = 0.0f;
+    leader.airspeed_mps = -1.0f;
+    assert_int_equal(flock_relative_state(&leader, &follower, z), FLOCK_ERANGE);
+    leader.airspeed_mps = 18.0f;
+    leader.heading_rad = 100.0f; /* more than ten turns */
+    assert_int_equal(flock_relative_state(&leader, &follower, z), FLOCK_ERANGE);
+    for (i = 0; i < FLOCK_DIMS; ++i) {
+        assert_true(z[i] == sentinel); /* nothing half-written */
+    }
+}
+
+static void test_wrap_angle(void **state)
+{
+    (void)state;
+    float w = 0.0f;
+    assert_int_equal(flock_wrap_angle(FLOCK_PI_F, &w), FLOCK_OK);
+    assert_true(w >= -FLOCK_PI_F && w < FLOCK_PI_F);
+    assert_float_equal(w, -FLOCK_PI_F, 1e-6f);
+    assert_int_equal(flock_wrap_angle(-FLOCK_PI_F, &w), FLOCK_OK);
+    assert_float_equal(w, -FLOCK_PI_F, 1e-6f);
+    assert_int_equal(flock_wrap_angle(DEG(350), &w), FLOCK_OK);
+    assert_float_equal(w, DEG(-10), 1e-5f);
+    assert_int_equal(flock_wrap_angle(NAN, &w), FLOCK_ENONFINITE);
+    assert_int_equal(flock_wrap_angle(65.0f, &w), FLOCK_ERANGE);
+    assert_int_equal(flock_wrap_angle(0.0f, NULL), FLOCK_EINVAL);
+}
+
+/* ---- cost ----------------------------------------------------------- */
+
+static const flock_cost_params_t paper_cost = {40.0f, 65.0f, 0.05f};
+
+static float cost_at(float z1, float z2, float z3, float *d, float *rho)
+{
+    float z[FLOCK_DIMS] = {0};
+    float g = -1.0f;
+    z[FLOCK_Z1] = z1;
+    z[FLOCK_Z2] = z2;
+    z[FLOCK_Z3] = z3;
+    assert_int_equal(flock_cost(&paper_cost, z, &g, d, rho), FLOCK_OK);
+    return g;
+}
+
+static void test_cost_inside_annulus_aligned_is_zero(void **state)
+{
+    (void)state;
+    float d, rho;
+    assert_float_equal(cost_at(30.0f, 40.0f, 0.0f, &d, &rho), 0.0f, 0.0f);
+    assert_float_equal(d, 0.0f, 0.0f);
+    assert_float_equal(rho, 50.0f, 1e-5f);
+}
+
+static void test_cost_inside_inner_radius(void **state)
+{
+    (void)state;
+    float d, rho;
+    /* rho = 20 < a: d = 20; aligned heading: g = d. */
+    assert_float_equal(cost_at(0.0f, 20.0f, 0.0f, &d, &rho), 20.0f, 1e-5f);
+    assert_float_equal(d, 20.0f, 1e-5f);
+    /* Opposite heading: a*pi/(pi*(1 + 0.05*20)) = 40/2 = 20 = d, still 20. */
+    assert_float_equal(cost_at(0.0f, 20.0f, FLOCK_PI_F, NULL, NULL), 20.0f, 1e-4f);
+    /* At the leader's position d = a = 40; heading term 40/3 < 40. */
+    assert_float_equal(cost_at(0.0f, 0.0f, FLOCK_PI_F, &d, NULL), 40.0f, 1e-5f);
+}
+
+static void test_cost_outside_outer_radius(void **state)
+{
+    (void)state;
+    float d;
+    /* rho = 100 > b: d = 35. */
+    assert_float_equal(cost_at(-60.0f, 80.0f, 0.0f, &d, NULL), 35.0f, 1e-4f);
+    assert_float_equal(d, 35.0f, 1e-4f);
+    /* rho = 70: d = 5; reversed heading term 40/(1.25) = 32 dominates. */
+    assert_float_equal(cost_at(70.0f, 0.0f, -FLOCK_PI_F, &d, NULL), 32.0f, 1e-4f);
+    assert_float_equal(d, 5.0f, 1e-4f);
+}
+
+static void test_cost_heading_term_in_annulus(void **state)
+{
+    (void)state;
+    /* d = 0: g = a |z3| / pi, e.g. 90 deg off gives 20. */
+    assert_float_equal(cost_at(50.0f, 0.0f, DEG(90), NULL, NULL), 20.0f, 1e-4f);
+    assert_float_equal(cost_at(50.0f, 0.0f, DEG(-45), NULL, NULL), 10.0f, 1e-4f);
+}
+
+static void test_cost_rejects_bad_input(void **state)
+{
+    (void)state;
+    float z[FLOCK_DIMS] = {50.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+    float g = 7.0f;
+    flock_cost_params_t bad = {70.0f, 65.0f, 0.05f}; /* a > b */
+    assert_int_equal(flock_cost(&bad, z, &g, NULL, NULL), FLOCK_EPARAM);
+    bad.a_m = 40.0f;
+    bad.beta_per_m = -0.1f;
+    assert_int_equal(flock_cost(&bad, z, &g, NULL, NULL), FLOCK_EPARAM);
+    bad.beta_per_m = NAN;
+    assert_int_equal(flock_cost(&bad, z, &g, NULL, NULL), FLOCK_EPARAM);
+    assert_int_equal(flock_cost(NULL, z, &g, NULL, NULL), FLOCK_EINVAL);
+    assert_int_equal(flock_cost(&paper_cost, NULL, &g, NULL, NULL), FLOCK_EINVAL);
+    z[FLOCK_Z2] = NAN;
+    assert_int_equal(flock_cost(&paper_cost, z, &g, NULL, NULL), FLOCK_ENONFINITE);
+    z[FLOCK_Z2] = 0.0f;
+    z[FLOCK_Z3] = 4.0f; /* not wrapped */
+    assert_int_equal(flock_cost(&paper_cost, z, &g, NULL, NULL), FLOCK_ERANGE);
+    assert_true(g == 7.0f);
+}
+
+/* ---- grid ----------------------------------------------------------- */
+
+static void test_paper_grid_size(void **state)
+{
+    (void)state;
+    flock_grid_t grid = paper_grid();
+    uint32_t n = 0;
+    uint32_t zero = 99;
+    assert_int_equal(flock_grid_validate(&grid), FLOCK_OK);
+    assert_int_equal(flock_grid_size(&grid, &n), FLOCK_OK);
+    assert_int_equal(n, 120524712u);
+    assert_int_equal(flock_grid_zero_roll_index(&grid, &zero), FLOCK_OK);
+    assert_int_equal(zero, 3u);
+}
+
+static void test_grid_validate_rejects(void **state)
+{
+    (void)state;
+    const flock_grid_t good = paper_grid();
+    flock_grid_t g;
+    uint32_t n = 77;
+
+    assert_int_equal(flock_grid_validate(NULL), FLOCK_EINVAL);
+    g = good;
+    g.axis[FLOCK_Z1].step = 0.0f;
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z2].first = NAN;
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z1].count = 0u;
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z3].count = 23u; /* no longer spans a full turn */
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z3].wraps = 0u; /* heading must wrap */
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z1].wraps = 1u;
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z5].count = 5u; /* roll axes must all be the command set */
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    for (n = FLOCK_Z4; n <= FLOCK_Z6; ++n) {
+        g.axis[n].first = DEG(-25); /* values -25, -15, ..., 35: no wings-level command */
+    }
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z1].count = 60000u;
+    g.axis[FLOCK_Z2].count = 60000u; /* 3.6e9 * 24 * 343 points: too many for uint32 indices */
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    n = 77;
+    assert_int_equal(flock_grid_size(&g, &n), FLOCK_EGRID);
+    assert_int_equal(n, 77u);
+}
+
+static void test_flat_index_round_trip_full_paper_grid(void **state)
+{
+    (void)state;
+    flock_grid_t grid = paper_grid();
+    uint32_t idx[FLOCK_DIMS];
+    uint32_t back[FLOCK_DIMS];
+    uint32_t expected = 0;
+    uint32_t flat = 0;
+    uint32_t mismatches = 0;
+    for (idx[5] = 0; idx[5] < 7; ++idx[5])
+        for (idx[4] = 0; idx[4] < 7; ++idx[4])
+            for (idx[3] = 0; idx[3] < 7; ++idx[3])
+                for (idx[2] = 0; idx[2] < 24; ++idx[2])
+                    for (idx[1] = 0; idx[1] < 121; ++idx[1])
+                        for (idx[0] = 0; idx[0] < 121; ++idx[0]) {
+                            if (flock_grid_flat_index(&grid, idx, &flat) != FLOCK_OK || flat != expected ||
+                                flock_grid_unflatten(&grid, flat, back) != FLOCK_OK ||
+                                memcmp(idx, back, sizeof idx) != 0) {
+                                ++mismatches;
+                            }
+                            ++expected;
+                        }
+    assert_int_equal(mismatches, 0u);
+    assert_int_equal(expected, 120524712u);
+    assert_int_equal(flock_grid_unflatten(&grid, expected, back), FLOCK_EINVAL);
+    idx[0] = 121;
+    assert_int_equal(flock_grid_flat_index(&grid, idx, &flat), FLOCK_EINVAL);
+}
+
+static void test_grid_point_values(void **state)
+{
+    (void)state;
+    flock_grid_t grid = paper_grid();
+    uint32_t idx[FLOCK_DIMS] = {0, 120, 12, 0, 3, 6};
+    float z[FLOCK_DIMS];
+    assert_int_equal(flock_grid_point(&grid, idx, z), FLOCK_OK);
+    assert_float_equal(z[FLOCK_Z1], -300.0f, 0.0f);
+    assert_float_equal(z[FLOCK_Z2], 300.0f, 0.0f);
+    assert_float_equal(z[FLOCK_Z3], -FLOCK_PI_F, 1e-6f); /* 180 deg is reported as -180 */
+    assert_float_equal(z[FLOCK_Z4], DEG(-30), 1e-6f);
+    assert_float_equal(z[FLOCK_Z5], 0.0f, 1e-6f);
+    assert_float_equal(z[FLOCK_Z6], DEG(30), 1e-6f);
+    idx[2] = 23;
+    assert_int_equal(flock_grid_point(&grid, idx, z), FLOCK_OK);
+    assert_float_equal(z[FLOCK_Z3], DEG(-15), 1e-6f);
+}
+
+/* ---- quantizer ------------------------------------------------------ */
+
+static int quantize_axis(const flock_grid_t *grid, int axis, float value, uint32_t *index, uint32_t *mask)
+{
+    float z[FLOCK_DIMS] = {0};
+    uint32_t idx[FLOCK_DIMS];
+    int status;
+    z[axis] = value;
+    status = flock_quantize(grid, z, idx, mask);
+    *index = idx[axis];
+    return status;
+}
+
+static void test_quantize_half_way_rounds_up(void **state)
+{
+    (void)state;
+    flock_grid_t grid = paper_grid();
+    uint32_t i, mask;
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z1, 2.5f, &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 61u); /* 5 m */
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z1, 2.4999f, &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 60u); /* 0 m */
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z1, -2.5f, &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 60u); /* -2.5 is half-way between -5 and 0: up to 0 */
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z2, -2.5001f, &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 59u);
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z2, 297.5f, &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 120u);
+    assert_int_equal(mask, 0u);
+    /* Roll: 5 deg is (to float precision) half-way between 0 and 10. */
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z4, DEG(4.99), &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 3u);
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z4, DEG(5.01), &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 4u);
+}
+
+static void test_quantize_heading_wraps(void **state)
+{
+    (void)state;
+    flock_grid_t grid = paper_grid();
+    uint32_t i, mask;
+    /* +-180 deg both give index 12 (180 deg); float pi is a hair above pi. */
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z3, FLOCK_PI_F, &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 12u);
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z3, -FLOCK_PI_F, &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 12u);
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z3, DEG(-90), &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 18u); /* 270 deg */
+    /* 352.5 deg is half-way between 345 and 360 = 0. */
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z3, DEG(352.4), &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 23u);
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z3, DEG(352.6), &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 0u);
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z3, DEG(-7.4), &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 0u);
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z3, DEG(-7.6), &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 23u);
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z3, DEG(7.5 + 360 * 5), &i, &mask), FLOCK_OK);
+    assert_true(i == 0u || i == 1u); /* half-way after five turns: either neighbour, never beyond */
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z3, DEG(8 + 360 * 5), &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 1u);
+    assert_int_equal(mask, 0u); /* wrapping never clamps */
+}
+
+static void test_quantize_clamps_at_edges(void **state)
+{
+    (void)state;
+    flock_grid_t grid = paper_grid();
+    uint32_t i, mask;
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z1, 302.4f, &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 120u); /* nearest point is the edge itself: not clamped */
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z1, 302.6f, &i, &mask), FLOCK_CLAMPED);
+    assert_int_equal(i, 120u);
+    assert_int_equal(mask, 1u << FLOCK_Z1);
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z2, -1.0e5f, &i, &mask), FLOCK_CLAMPED);
+    assert_int_equal(i, 0u);
+    assert_int_equal(mask, 1u << FLOCK_Z2);
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z2, 9.9e5f, &i, &mask), FLOCK_CLAMPED);
+    assert_int_equal(i, 120u);
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z4, DEG(34), &i, &mask), FLOCK_OK);
+    assert_int_equal(i, 6u);
+    assert_int_equal(quantize_axis(&grid, FLOCK_Z5, DEG(-36), &i, &mask), FLOCK_CLAMPED);
+    assert_int_equal(i, 0u);
+    assert_int_equal(mask, 1u << FLOCK_Z5);
+}
+
+static void test_quantize_rejects_bad_input(void **state)
+{
+    (void)state;
+    flock_grid_t grid = paper_grid();
+    flock_grid_t bad = grid;
+    float z[FLOCK_DIMS] = {10.0f, 10.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+    uint32_t idx[FLOCK_DIMS] = {7, 7, 7, 7, 7, 7};
+    uint32_t mask = 7;
+    int i;
+    assert_int_equal(flock_quantize(NULL, z, idx, &mask), FLOCK_EINVAL);
+    assert_int_equal(flock_quantize(&grid, NULL, idx, &mask), FLOCK_EINVAL);
+    assert_int_equal(flock_quantize(&grid, z, NULL, &mask), FLOCK_EINVAL);
+    assert_int_equal(flock_quantize(&grid, z, idx, NULL), FLOCK_EINVAL);
+    z[FLOCK_Z6] = NAN;
+    assert_int_equal(flock_quantize(&grid, z, idx, &mask), FLOCK_ENONFINITE);
+    z[FLOCK_Z6] = -INFINITY;
+    assert_int_equal(flock_quantize(&grid, z, idx, &mask), FLOCK_ENONFINITE);
+    z[FLOCK_Z6] = 0.0f;
+    z[FLOCK_Z3] = 1.0e4f;
+    assert_int_equal(flock_quantize(&grid, z, idx, &mask), FLOCK_ERANGE);
+    z[FLOCK_Z3] = 0.0f;
+    z[FLOCK_Z1] = 3.0e7f;
+    assert_int_equal(flock_quantize(&grid, z, idx, &mask), FLOCK_ERANGE);
+    z[FLOCK_Z1] = 0.0f;
+    bad.axis[FLOCK_Z2].step = -5.0f;
+    assert_int_equal(flock_quantize(&bad, z, idx, &mask), FLOCK_EGRID);
+    for (i = 0; i < FLOCK_DIMS; ++i) {
+        assert_int_equal(idx[i], 7u);
+    }
+    assert_int_equal(mask, 7u);
+}
+
+static uint32_t mirror_index(const flock_grid_t *grid, int axis, uint32_t i)
+{
+    uint32_t n = grid->axis[axis].count;
+    if (axis == FLOCK_Z1) {
+        return i;
+    }
+    if (grid->axis[axis].wraps) {
+        return (n - i) % n;
+    }
+    return n - 1u - i;
+}
+
+static int near_half_way(const flock_grid_t *grid, const float z[FLOCK_DIMS])
+{
+    int i;
+    for (i = 0; i < FLOCK_DIMS; ++i) {
+        float u = (z[i] - grid->axis[i].first) / grid->axis[i].step;
+        float frac = u - floorf(u);
+        if (fabsf(frac - 0.5f) < 1e-3f) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static void test_quantize_properties_random_states(void **state)
+{
+    (void)state;
+    flock_grid_t grid = paper_grid();
+    int n;
+    int mirrored = 0;
+    for (n = 0; n < 200000; ++n) {
+        float z[FLOCK_DIMS];
+        float m[FLOCK_DIMS];
+        float p[FLOCK_DIMS];
+        uint32_t idx[FLOCK_DIMS], again[FLOCK_DIMS], midx[FLOCK_DIMS];
+        uint32_t mask, mask2;
+        int i;
+        z[FLOCK_Z1] = uniform(-400.0f, 400.0f);
+        z[FLOCK_Z2] = uniform(-400.0f, 400.0f);
+        z[FLOCK_Z3] = uniform(-FLOCK_PI_F, FLOCK_PI_F);
+        z[FLOCK_Z4] = uniform(DEG(-45), DEG(45));
+        z[FLOCK_Z5] = uniform(DEG(-45), DEG(45));
+        z[FLOCK_Z6] = uniform(DEG(-45), DEG(45));
+        assert_true(flock_quantize(&grid, z, idx, &mask) >= 0);
+        /* q(z) is a grid point, and the nearest one on every unclamped axis. */
+        assert_int_equal(flock_grid_point(&grid, idx, p), FLOCK_OK);
+        for (i = 0; i < FLOCK_DIMS; ++i) {
+            float err = z[i] - p[i];
+            if (grid.axis[i].wraps) {
+                (void)flock_wrap_angle(err, &err);
+            }
+            if (!(mask & (1u << i))) {
+                assert_true(fabsf(err) <= 0.5f * grid.axis[i].step * (1.0f + 1e-5f));
+            }
+        }
+        /* q(q(z)) = q(z), without clamping. */
+        assert_int_equal(flock_quantize(&grid, p, again, &mask2), FLOCK_OK);
+        assert_memory_equal(idx, again, sizeof idx);
+        /* Mirror state: z2, z3 and the rolls negated. */
+        if (!near_half_way(&grid, z)) {
+            m[FLOCK_Z1] = z[FLOCK_Z1];
+            for (i = FLOCK_Z2; i < FLOCK_DIMS; ++i) {
+                m[i] = -z[i];
+            }
+            assert_true(flock_quantize(&grid, m, midx, &mask2) >= 0);
+            assert_int_equal(mask, mask2);
+            for (i = 0; i < FLOCK_DIMS; ++i) {
+                assert_int_equal(midx[i], mirror_index(&grid, i, idx[i]));
+            }
+            ++mirrored;
+        }
+    }
+    assert_true(mirrored > 190000);
+}
+
+static void test_axis_round_matches_quantize(void **state)
+{
+    (void)state;
+    /* The inline core the generator uses gives the same index as the full quantizer. */
+    flock_grid_t grid = paper_grid();
+    int n;
+    for (n = 0; n < 100000; ++n) {
+        float z[FLOCK_DIMS] = {0};
+        uint32_t idx[FLOCK_DIMS], mask, clamped = 0;
+        const flock_axis_t *ax = &grid.axis[FLOCK_Z2];
+        z[FLOCK_Z2] = uniform(-320.0f, 320.0f);
+        (void)flock_quantize(&grid, z, idx, &mask);
+        assert_int_equal(flock_axis_round((z[FLOCK_Z2] - ax->first) / ax->step, ax->count, ax->wraps, &clamped),
+                         idx[FLOCK_Z2]);
+        assert_int_equal(clamped, (mask >> FLOCK_Z2) & 1u);
+    }
+}
+
+/* ---- actions -------------------------------------------------------- */
+
+static void test_actions_stay_inside_command_set(void **state)
+{
+    (void)state;
+    flock_grid_t grid = paper_grid();
+    int8_t off[3] = {9, 9, 9};
+    uint32_t n = 0;
+    assert_int_equal(flock_actions(&grid, 3, off, &n), FLOCK_OK);
+    assert_int_equal(n, 3u);
+    assert_int_equal(off[0], 0);
+    assert_int_equal(off[1], -1);
+    assert_int_equal(off[2], 1);
+    assert_int_equal(flock_actions(&grid, 0, off, &n), FLOCK_OK); /* -30 deg: cannot roll further left */
+    assert_int_equal(n, 2u);
+    assert_int_equal(off[0], 0);
+    assert_int_equal(off[1], 1);
+    assert_int_equal(flock_actions(&grid, 6, off, &n), FLOCK_OK);
+    assert_int_equal(n, 2u);
+    assert_int_equal(off[0], 0);
+    assert_int_equal(off[1], -1);
+    assert_int_equal(flock_actions(&grid, 7, off, &n), FLOCK_EINVAL);
+    assert_int_equal(flock_actions(NULL, 3, off, &n), FLOCK_EINVAL);
+    assert_int_equal(flock_actions(&grid, 3, NULL, &n), FLOCK_EINVAL);
+}
+
+static void test_strerror_covers_every_code(void **state)
+{
+    (void)state;
+    const int codes[] = {FLOCK_OK, FLOCK_CLAMPED, FLOCK_EINVAL, FLOCK_ENONFINITE, FLOCK_ERANGE, FLOCK_EGRID,
+                         FLOCK_EPARAM, FLOCK_ETRUNC, FLOCK_EMAGIC, FLOCK_EVERSION, FLOCK_EHEADER, FLOCK_ECRC,
+                         FLOCK_EOFFSET, FLOCK_EPAYLOAD};
+    const char *unknown = flock_strerror(-999);
+    size_t i, j;
+    assert_non_null(unknown);
+    for (i = 0; i < sizeof codes / sizeof codes[0]; ++i) {
+        const char *s = flock_strerror(codes[i]);
+        assert_non_null(s);
+        assert_true(strlen(s) > 0);
+        assert_string_not_equal(s, unknown);
+        for (j = 0; j < i; ++j) {
+            assert_string_not_equal(s, flock_strerror(codes[j]));
+        }
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_relative_state_leader_north_follower_east),
+        cmocka_unit_test(test_relative_state_ahead_and_left),
+        cmocka_unit_test(test_relative_state_heading_wraps),
+        cmocka_unit_test(test_relative_state_rejects_bad_input),
+        cmocka_unit_test(test_wrap_angle),
+        cmocka_unit_test(test_cost_inside_annulus_aligned_is_zero),
+        cmocka_unit_test(test_cost_inside_inner_radius),
+        cmocka_unit_test(test_cost_outside_outer_radius),
+        cmocka_unit_test(test_cost_heading_term_in_annulus),
+        cmocka_unit_test(test_cost_rejects_bad_input),
+        cmocka_unit_test(test_paper_grid_size),
+        cmocka_unit_test(test_grid_validate_rejects),
+        cmocka_unit_test(test_flat_index_round_trip_full_paper_grid),
+        cmocka_unit_test(test_grid_point_values),
+        cmocka_unit_test(test_quantize_half_way_rounds_up),
+        cmocka_unit_test(test_quantize_heading_wraps),
+        cmocka_unit_test(test_quantize_clamps_at_edges),
+        cmocka_unit_test(test_quantize_rejects_bad_input),
+        cmocka_unit_test(test_quantize_properties_random_states),
+        cmocka_unit_test(test_axis_round_matches_quantize),
+        cmocka_unit_test(test_actions_stay_inside_command_set),
+        cmocka_unit_test(test_strerror_covers_every_code),
+    };
+    return cmocka_run_group_tests_name("model", tests, NULL, NULL);
+}
