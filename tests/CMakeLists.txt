@@ -10,3 +10,12 @@ endif()
 if(FLOCK_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
+
+# find_package(flock) and pkg-config work from an outside project against an installed tree.
+if(FLOCK_INSTALL)
+  add_test(NAME install.find_package
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-check -DGENERATOR=${CMAKE_GENERATOR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run.cmake)
+  set_tests_properties(install.find_package PROPERTIES LABELS unit)
+endif()
