@@ -1,1 +1,4 @@
-# Filled in by the tools component.
+# Tools: flock-follower (node), flock-bench (HIL bench), flock-inspect (table inspector).
+# LCM is found in lcmtypes/ (target flock_lcm; generated types flock::lcmtypes).
+add_subdirectory(follower)
+add_subdirectory(bench)

@@ -1,0 +1,449 @@
+/*
+ * flock-follower - the follower node: LCM leader state + own state in, roll
+ * command + status out, every 2 s. See docs/follower.md.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <getopt.h>
+#include <lcm/lcm.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "flock/flock_bench_tick_t.h"
+#include "follower_core.h"
+
+static volatile sig_atomic_t g_stop = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
+
+typedef struct node {
+    flock_follower_t core;
+    lcm_t *lcm;
+    char cmd_channel[128];
+    int lockstep;
+    int verbose;
+    int64_t step_us;
+    int64_t last_tick_us; /* -1 before the first tick */
+    int64_t tick_step;
+    int have_tick;        /* a tick arrived and awaits its decision */
+    int last_tick_final;
+    int64_t n_bad_ticks;
+} node_t;
+
+static int64_t wall_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+static int64_t mono_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+static int64_t node_now_us(const node_t *n)
+{
+    if (n->lockstep) {
+        return n->last_tick_us >= 0 ? n->last_tick_us + n->step_us : -1;
+    }
+    return wall_us();
+}
+
+static void on_leader(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    node_t *n = (node_t *)user;
+    const int rc = flock_follower_on_state(&n->core, FLOCK_FOLLOWER_SRC_LEADER, rbuf->data,
+                                           rbuf->data_size, node_now_us(n));
+    if (rc != FLOCK_FOLLOWER_ACCEPTED && n->verbose) {
+        fprintf(stderr, "flock-follower %d: rejected message on %s (reason %d)\n",
+                n->core.cfg.self_id, channel, -rc - 1);
+    }
+}
+
+static void on_own(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    node_t *n = (node_t *)user;
+    const int rc = flock_follower_on_state(&n->core, FLOCK_FOLLOWER_SRC_OWN, rbuf->data,
+                                           rbuf->data_size, node_now_us(n));
+    if (rc != FLOCK_FOLLOWER_ACCEPTED && n->verbose) {
+        fprintf(stderr, "flock-follower %d: rejected message on %s (reason %d)\n",
+                n->core.cfg.self_id, channel, -rc - 1);
+    }
+}
+
+static void on_tick(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    node_t *n = (node_t *)user;
+    flock_bench_tick_t t;
+    (void)channel;
+    if (rbuf->data_size > 0x7fffffff ||
+        flock_bench_tick_t_decode(rbuf->data, 0, (int)rbuf->data_size, &t) < 0 || t.utime <= 0 ||
+        t.step < 0 || (n->last_tick_us >= 0 && t.utime <= n->last_tick_us)) {
+        n->n_bad_ticks++;
+        return;
+    }
+    n->last_tick_us = t.utime;
+    n->tick_step = t.step;
+    n->have_tick = 1;
+    n->last_tick_final = t.last ? 1 : 0;
+}
+
+static void publish_decision(node_t *n, int64_t t_us, int64_t step)
+{
+    flock_roll_command_t cmd;
+    flock_follower_decide(&n->core, t_us, step, &cmd);
+    flock_roll_command_t_publish(n->lcm, n->cmd_channel, &cmd);
+    if (n->verbose) {
+        fprintf(stderr,
+                "flock-follower %d: step %lld mode %d cmd %.0f deg g %.1f z=(%.1f, %.1f, %.0f deg) "
+                "age %.1f s rejected %d\n",
+                cmd.aircraft_id, (long long)step, cmd.mode,
+                (double)(cmd.roll_cmd_rad / FLOCK_DEG_TO_RAD_F), (double)cmd.cost_g,
+                (double)cmd.z[0], (double)cmd.z[1], (double)(cmd.z[2] / FLOCK_DEG_TO_RAD_F),
+                (double)cmd.leader_age_us * 1e-6, cmd.n_rejected);
+    }
+}
+
+static void *read_file(const char *path, size_t *size)
+{
+    FILE *fp = fopen(path, "rb");
+    void *buf = NULL;
+    long len;
+    if (fp == NULL) {
+        return NULL;
+    }
+    if (fseek(fp, 0, SEEK_END) != 0 || (len = ftell(fp)) < 0 || fseek(fp, 0, SEEK_SET) != 0) {
+        fclose(fp);
+        return NULL;
+    }
+    buf = malloc(len > 0 ? (size_t)len : 1u);
+    if (buf != NULL && len > 0 && fread(buf, 1, (size_t)len, fp) != (size_t)len) {
+        free(buf);
+        buf = NULL;
+    }
+    fclose(fp);
+    *size = (size_t)len;
+    return buf;
+}
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: flock-follower --id N --leader M [--table FILE] [options]\n"
+            "\n"
+            "Follower node: subscribes to FLOCK_STATE_<leader> and FLOCK_STATE_<id>, decides every\n"
+            "step (2 s) and publishes flock.roll_command_t on FLOCK_CMD_<id>.\n"
+            "\n"
+            "  -i, --id N               own aircraft id (required)\n"
+            "  -l, --leader M           leader's aircraft id (required)\n"
+            "  -t, --table FILE         policy table (.flkt); required for --controller table\n"
+            "  -c, --controller NAME    table (default) | pursuit (the baseline law)\n"
+            "  -u, --lcm-url URL        LCM provider (default: $LCM_DEFAULT_URL or LCM's default)\n"
+            "      --lockstep           decide on FLOCK_TICK messages instead of the wall clock\n"
+            "      --tick-channel CH    lock-step clock channel (FLOCK_TICK)\n"
+            "      --leader-channel CH  (FLOCK_STATE_<leader>)\n"
+            "      --state-channel CH   (FLOCK_STATE_<id>)\n"
+            "      --cmd-channel CH     (FLOCK_CMD_<id>)\n"
+            "      --step-s S           decision period (2)\n"
+            "      --leader-timeout-s S leader data older than this is stale (6)\n"
+            "      --own-timeout-s S    own state older than this is missing (3)\n"
+            "      --lost-roll-deg D    roll flown while the leader is stale (-10)\n"
+            "      --max-speed-mps V    plausibility: fastest believable ground speed (30)\n"
+            "      --pursuit-gain K     baseline law: roll per heading error (1.0)\n"
+            "      --pursuit-lead-s S   baseline law: aim ahead of the leader (4)\n"
+            "      --pursuit-blend-m D  baseline law: heading blend distance (60)\n"
+            "      --max-runtime-s S    exit after this long (0 = run until signalled)\n"
+            "  -v, --verbose            one line per decision on stderr\n"
+            "  -h, --help               this text\n"
+            "\n"
+            "Exit status: 0 normal end (signal, final tick or --max-runtime-s), 1 bad usage,\n"
+            "2 table cannot be read or is invalid, 3 LCM cannot be set up.\n");
+}
+
+enum {
+    OPT_LOCKSTEP = 256,
+    OPT_TICK_CH,
+    OPT_LEADER_CH,
+    OPT_STATE_CH,
+    OPT_CMD_CH,
+    OPT_STEP,
+    OPT_LEADER_TO,
+    OPT_OWN_TO,
+    OPT_LOST_ROLL,
+    OPT_MAX_SPEED,
+    OPT_P_GAIN,
+    OPT_P_LEAD,
+    OPT_P_BLEND,
+    OPT_MAX_RUNTIME
+};
+
+static int parse_double(const char *s, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    *out = strtod(s, &end);
+    return errno == 0 && end != s && *end == '\0';
+}
+
+int main(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"id", required_argument, NULL, 'i'},
+        {"leader", required_argument, NULL, 'l'},
+        {"table", required_argument, NULL, 't'},
+        {"controller", required_argument, NULL, 'c'},
+        {"lcm-url", required_argument, NULL, 'u'},
+        {"lockstep", no_argument, NULL, OPT_LOCKSTEP},
+        {"tick-channel", required_argument, NULL, OPT_TICK_CH},
+        {"leader-channel", required_argument, NULL, OPT_LEADER_CH},
+        {"state-channel", required_argument, NULL, OPT_STATE_CH},
+        {"cmd-channel", required_argument, NULL, OPT_CMD_CH},
+        {"step-s", required_argument, NULL, OPT_STEP},
+        {"leader-timeout-s", required_argument, NULL, OPT_LEADER_TO},
+        {"own-timeout-s", required_argument, NULL, OPT_OWN_TO},
+        {"lost-roll-deg", required_argument, NULL, OPT_LOST_ROLL},
+        {"max-speed-mps", required_argument, NULL, OPT_MAX_SPEED},
+        {"pursuit-gain", required_argument, NULL, OPT_P_GAIN},
+        {"pursuit-lead-s", required_argument, NULL, OPT_P_LEAD},
+        {"pursuit-blend-m", required_argument, NULL, OPT_P_BLEND},
+        {"max-runtime-s", required_argument, NULL, OPT_MAX_RUNTIME},
+        {"verbose", no_argument, NULL, 'v'},
+        {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0}};
+    flock_follower_config_t cfg;
+    node_t n;
+    const char *table_path = NULL;
+    const char *url = NULL;
+    char tick_ch[128] = "FLOCK_TICK";
+    char leader_ch[128] = "";
+    char state_ch[128] = "";
+    int have_id = 0, have_leader = 0;
+    double max_runtime_s = 0.0;
+    flock_table_t table;
+    void *table_buf = NULL;
+    size_t table_size = 0;
+    int opt;
+
+    flock_follower_config_default(&cfg);
+    memset(&n, 0, sizeof n);
+    n.last_tick_us = -1;
+
+    while ((opt = getopt_long(argc, argv, "i:l:t:c:u:vh", opts, NULL)) != -1) {
+        double v = 0.0;
+        const int numeric = optarg != NULL && parse_double(optarg, &v);
+        switch (opt) {
+        case 'i':
+            if (!numeric || v < 0 || v > 2147483647.0) {
+                fprintf(stderr, "flock-follower: --id needs a non-negative integer\n");
+                return 1;
+            }
+            cfg.self_id = (int32_t)v;
+            have_id = 1;
+            break;
+        case 'l':
+            if (!numeric || v < 0 || v > 2147483647.0) {
+                fprintf(stderr, "flock-follower: --leader needs a non-negative integer\n");
+                return 1;
+            }
+            cfg.leader_id = (int32_t)v;
+            have_leader = 1;
+            break;
+        case 't': table_path = optarg; break;
+        case 'c':
+            if (strcmp(optarg, "table") == 0) {
+                cfg.controller = FLOCK_CONTROLLER_TABLE;
+            } else if (strcmp(optarg, "pursuit") == 0) {
+                cfg.controller = FLOCK_CONTROLLER_PURSUIT;
+            } else {
+                fprintf(stderr, "flock-follower: unknown controller '%s' (table | pursuit)\n", optarg);
+                return 1;
+            }
+            break;
+        case 'u': url = optarg; break;
+        case 'v': n.verbose = 1; break;
+        case 'h': usage(stdout); return 0;
+        case OPT_LOCKSTEP: n.lockstep = 1; break;
+        case OPT_TICK_CH: snprintf(tick_ch, sizeof tick_ch, "%s", optarg); break;
+        case OPT_LEADER_CH: snprintf(leader_ch, sizeof leader_ch, "%s", optarg); break;
+        case OPT_STATE_CH: snprintf(state_ch, sizeof state_ch, "%s", optarg); break;
+        case OPT_CMD_CH: snprintf(n.cmd_channel, sizeof n.cmd_channel, "%s", optarg); break;
+        default: {
+            if (opt == '?' || !numeric) {
+                if (opt != '?') {
+                    fprintf(stderr, "flock-follower: option needs a number: '%s'\n",
+                            optarg ? optarg : "");
+                }
+                usage(stderr);
+                return 1;
+            }
+            switch (opt) {
+            case OPT_STEP:
+                if (!(v > 0.0 && v < 3600.0)) goto bad_value;
+                cfg.step_s = (float)v;
+                break;
+            case OPT_LEADER_TO:
+                if (!(v > 0.0 && v < 3600.0)) goto bad_value;
+                cfg.leader_timeout_us = (int64_t)(v * 1e6);
+                break;
+            case OPT_OWN_TO:
+                if (!(v > 0.0 && v < 3600.0)) goto bad_value;
+                cfg.own_timeout_us = (int64_t)(v * 1e6);
+                break;
+            case OPT_LOST_ROLL:
+                if (!(v >= -30.0 && v <= 30.0)) goto bad_value;
+                cfg.lost_roll_rad = (float)v * FLOCK_DEG_TO_RAD_F;
+                break;
+            case OPT_MAX_SPEED:
+                if (!(v > 0.0 && v < 1000.0)) goto bad_value;
+                cfg.max_speed_mps = (float)v;
+                break;
+            case OPT_P_GAIN:
+                if (!(v > 0.0 && v < 100.0)) goto bad_value;
+                cfg.pursuit_gain = (float)v;
+                break;
+            case OPT_P_LEAD:
+                if (!(v >= 0.0 && v < 100.0)) goto bad_value;
+                cfg.pursuit_lead_s = (float)v;
+                break;
+            case OPT_P_BLEND:
+                if (!(v >= 0.0 && v < 10000.0)) goto bad_value;
+                cfg.pursuit_blend_m = (float)v;
+                break;
+            case OPT_MAX_RUNTIME:
+                if (!(v >= 0.0)) goto bad_value;
+                max_runtime_s = v;
+                break;
+            default: usage(stderr); return 1;
+            }
+            break;
+        bad_value:
+            fprintf(stderr, "flock-follower: value out of range: '%s'\n", optarg);
+            return 1;
+        }
+        }
+    }
+    if (optind < argc || !have_id || !have_leader) {
+        fprintf(stderr, "flock-follower: --id and --leader are required\n");
+        usage(stderr);
+        return 1;
+    }
+    if (cfg.self_id == cfg.leader_id) {
+        fprintf(stderr, "flock-follower: --id and --leader must differ\n");
+        return 1;
+    }
+    if (cfg.controller == FLOCK_CONTROLLER_TABLE && table_path == NULL) {
+        fprintf(stderr, "flock-follower: --table FILE is required for the table controller\n");
+        return 1;
+    }
+    if (table_path != NULL) {
+        int rc;
+        table_buf = read_file(table_path, &table_size);
+        if (table_buf == NULL) {
+            fprintf(stderr, "flock-follower: cannot read table '%s': %s\n", table_path,
+                    strerror(errno));
+            return 2;
+        }
+        rc = flock_table_open(&table, table_buf, table_size);
+        if (rc < 0) {
+            fprintf(stderr, "flock-follower: table '%s' is not usable: %s\n", table_path,
+                    flock_strerror(rc));
+            free(table_buf);
+            return 2;
+        }
+    }
+    if (flock_follower_init(&n.core, &cfg, table_path ? &table : NULL) != FLOCK_OK) {
+        fprintf(stderr, "flock-follower: bad configuration\n");
+        free(table_buf);
+        return 1;
+    }
+    n.step_us = (int64_t)((double)cfg.step_s * 1e6);
+    if (leader_ch[0] == '\0') {
+        snprintf(leader_ch, sizeof leader_ch, "FLOCK_STATE_%d", cfg.leader_id);
+    }
+    if (state_ch[0] == '\0') {
+        snprintf(state_ch, sizeof state_ch, "FLOCK_STATE_%d", cfg.self_id);
+    }
+    if (n.cmd_channel[0] == '\0') {
+        snprintf(n.cmd_channel, sizeof n.cmd_channel, "FLOCK_CMD_%d", cfg.self_id);
+    }
+
+    n.lcm = lcm_create(url);
+    if (n.lcm == NULL) {
+        fprintf(stderr, "flock-follower: cannot create LCM (%s)\n", url ? url : "default URL");
+        free(table_buf);
+        return 3;
+    }
+    lcm_subscribe(n.lcm, leader_ch, on_leader, &n);
+    lcm_subscribe(n.lcm, state_ch, on_own, &n);
+    if (n.lockstep) {
+        lcm_subscribe(n.lcm, tick_ch, on_tick, &n);
+    }
+    {
+        struct sigaction sa;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_signal;
+        sigaction(SIGINT, &sa, NULL);
+        sigaction(SIGTERM, &sa, NULL);
+    }
+    {
+        flock_roll_command_t hello;
+        flock_follower_starting(&n.core, n.lockstep ? 0 : wall_us(), &hello);
+        hello.step = -1;
+        flock_roll_command_t_publish(n.lcm, n.cmd_channel, &hello);
+    }
+    if (n.verbose) {
+        fprintf(stderr, "flock-follower %d: up, leader %d, %s controller, %s mode\n", cfg.self_id,
+                cfg.leader_id, cfg.controller == FLOCK_CONTROLLER_TABLE ? "table" : "pursuit",
+                n.lockstep ? "lock-step" : "real-time");
+    }
+
+    {
+        const int64_t start = mono_us();
+        int64_t next_decision = start + n.step_us;
+        int64_t decision_count = 0;
+        while (!g_stop) {
+            int timeout_ms = 100;
+            const int64_t now = mono_us();
+            if (max_runtime_s > 0.0 && (double)(now - start) * 1e-6 > max_runtime_s) {
+                break;
+            }
+            if (!n.lockstep) {
+                const int64_t wait = next_decision - now;
+                if (wait <= 0) {
+                    publish_decision(&n, wall_us(), decision_count++);
+                    next_decision += n.step_us;
+                    if (next_decision < now) {
+                        next_decision = now + n.step_us; /* fell behind: re-phase */
+                    }
+                    continue;
+                }
+                timeout_ms = wait > 100000 ? 100 : (int)(wait / 1000) + 1;
+            }
+            if (lcm_handle_timeout(n.lcm, timeout_ms) < 0) {
+                fprintf(stderr, "flock-follower: LCM receive failed\n");
+                break;
+            }
+            if (n.lockstep && n.have_tick) {
+                n.have_tick = 0;
+                publish_decision(&n, n.last_tick_us, n.tick_step);
+                if (n.last_tick_final) {
+                    break;
+                }
+            }
+        }
+    }
+    lcm_destroy(n.lcm);
+    free(table_buf);
+    return 0;
+}
