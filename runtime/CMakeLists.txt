@@ -1,7 +1,9 @@
 # flock runtime: C99, libc + libm only, no allocation.
 add_library(flock_runtime
+  src/crc32.c
   src/model.c
   src/status.c
+  src/table.c
 )
 add_library(flock::runtime ALIAS flock_runtime)
 set_target_properties(flock_runtime PROPERTIES

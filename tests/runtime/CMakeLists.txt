@@ -15,3 +15,31 @@ function(flock_runtime_test name source)
 endfunction()
 
 flock_runtime_test(test_model test_model.c)
+
+# Policy table tests (C++17 + CMocka): they encode with the generator's table writer
+# (generator/src/table_writer.cpp, compiled in here so they need only HDF5 and zlib).
+include(CheckLanguage)
+check_language(CXX)
+if(CMAKE_CXX_COMPILER)
+  enable_language(CXX)
+  find_package(HDF5 COMPONENTS C)
+  find_package(ZLIB)
+endif()
+if(CMAKE_CXX_COMPILER AND HDF5_FOUND AND ZLIB_FOUND)
+  add_library(flock_table_writer_testlib STATIC ${PROJECT_SOURCE_DIR}/generator/src/table_writer.cpp)
+  set_target_properties(flock_table_writer_testlib PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_include_directories(flock_table_writer_testlib
+    PUBLIC ${PROJECT_SOURCE_DIR}/generator/include PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_compile_definitions(flock_table_writer_testlib PRIVATE ${HDF5_DEFINITIONS})
+  target_link_libraries(flock_table_writer_testlib PUBLIC flock::runtime ${HDF5_C_LIBRARIES} ZLIB::ZLIB)
+  target_compile_options(flock_table_writer_testlib PRIVATE
+    $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow -Wconversion>)
+
+  add_executable(test_table test_table.cpp)
+  set_target_properties(test_table PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_link_libraries(test_table PRIVATE flock_table_writer_testlib PkgConfig::CMOCKA ZLIB::ZLIB)
+  add_test(NAME runtime.table COMMAND test_table)
+  set_tests_properties(runtime.table PROPERTIES LABELS unit)
+else()
+  message(STATUS "flock: policy table tests skipped (need a C++ compiler, HDF5 and zlib)")
+endif()

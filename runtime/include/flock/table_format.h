@@ -1,0 +1,104 @@
+/*
+ * table_format.h - constants of the flock policy table format, version 1.
+ *
+ * Shared, unchanged, by the C reader (runtime/src/table.c) and the C++
+ * writer (generator/src/table_writer.cpp). docs/table-format.md is the
+ * written specification; this header is its machine-readable half.
+ *
+ * File layout (all integers and floats little-endian, IEEE 754):
+ *
+ *   [0, 256)                      header (fields below, FLOCK_TBL_OFF_*)
+ *   [slice_index_offset, ...)     slice index: slice_count ids, id_bytes each,
+ *                                 zero-padded to a multiple of 4 bytes
+ *   [record_index_offset, ...)    record index: record_count + 1 uint32
+ *                                 offsets into the payload, non-decreasing,
+ *                                 first 0, last payload_bytes
+ *   [payload_offset, ...)         payload: record_count slice records
+ *   [file_bytes - 4, file_bytes)  CRC-32 (IEEE 802.3, as zlib's crc32())
+ *                                 of bytes [0, file_bytes - 4)
+ *
+ * A "slice" is one (z1, z2) plane of the grid: n1 * n2 consecutive flat
+ * indices. Slice s (s = i3 + n3 * (i4 + n4 * (i5 + n5 * i6))) is decoded from
+ * record slice_index[s]; identical slices share one record.
+ *
+ * A record (codec FLOCK_TBL_CODEC_ROWRUN) holds the slice's n2 rows (one row
+ * = n1 values along z1):
+ *   checkpoints: ceil(n2 / R) - 1 offsets (ckpt_bytes each) of rows R, 2R, ...
+ *                relative to the start of the code; those rows start with a
+ *                literal run (never inside a copy);
+ *   code:        a byte stream, one byte per token, b = (kind << 6) | len:
+ *     kind 0, 1, 2  run of action kind - 1 (-1, 0, +1); len 1..63 values, or
+ *                   len 0 = the rest of the current row (at least one value);
+ *     kind 3        copy: the next len (1..63) rows equal the row before
+ *                   them; only at a row start, never for row 0, never
+ *                   covering a checkpoint row.
+ *   A row ends when its runs add up to n1 exactly.
+ */
+#ifndef FLOCK_TABLE_FORMAT_H
+#define FLOCK_TABLE_FORMAT_H
+
+/* Magic number: PNG-style, catches text-mode transfers and truncation to 7 bits. */
+#define FLOCK_TBL_MAGIC_0 0x89u
+#define FLOCK_TBL_MAGIC_1 0x46u /* 'F' */
+#define FLOCK_TBL_MAGIC_2 0x4Cu /* 'L' */
+#define FLOCK_TBL_MAGIC_3 0x4Bu /* 'K' */
+#define FLOCK_TBL_MAGIC_4 0x0Du /* '\r' */
+#define FLOCK_TBL_MAGIC_5 0x0Au /* '\n' */
+#define FLOCK_TBL_MAGIC_6 0x1Au /* ^Z */
+#define FLOCK_TBL_MAGIC_7 0x0Au /* '\n' */
+#define FLOCK_TBL_MAGIC_BYTES 8u
+
+#define FLOCK_TBL_FORMAT_VERSION 1u
+#define FLOCK_TBL_HEADER_BYTES 256u
+#define FLOCK_TBL_CRC_BYTES 4u
+
+/* Codecs (header field codec). */
+#define FLOCK_TBL_CODEC_ROWRUN 1u
+
+/* Header field offsets (bytes from the start of the file) and types. */
+#define FLOCK_TBL_OFF_MAGIC 0u                 /* uint8[8] */
+#define FLOCK_TBL_OFF_FORMAT_VERSION 8u        /* uint32 = FLOCK_TBL_FORMAT_VERSION */
+#define FLOCK_TBL_OFF_HEADER_BYTES 12u         /* uint32 = FLOCK_TBL_HEADER_BYTES */
+#define FLOCK_TBL_OFF_FILE_BYTES 16u           /* uint32, whole table including the CRC */
+#define FLOCK_TBL_OFF_CODEC 20u                /* uint32 = FLOCK_TBL_CODEC_ROWRUN */
+#define FLOCK_TBL_OFF_FLAGS 24u                /* uint32, must be 0 */
+#define FLOCK_TBL_OFF_CHECKPOINT_ROWS 28u      /* uint32 R, 1..FLOCK_TBL_MAX_CHECKPOINT_ROWS */
+#define FLOCK_TBL_OFF_CKPT_BYTES 32u           /* uint32, 2 or 4 */
+#define FLOCK_TBL_OFF_ID_BYTES 36u             /* uint32, 2 or 4 */
+#define FLOCK_TBL_OFF_SLICE_COUNT 40u          /* uint32 = n3 * n4 * n5 * n6 */
+#define FLOCK_TBL_OFF_RECORD_COUNT 44u         /* uint32, 1..slice_count */
+#define FLOCK_TBL_OFF_SLICE_INDEX_OFFSET 48u   /* uint32 = 256 */
+#define FLOCK_TBL_OFF_RECORD_INDEX_OFFSET 52u  /* uint32 */
+#define FLOCK_TBL_OFF_PAYLOAD_OFFSET 56u       /* uint32 */
+#define FLOCK_TBL_OFF_PAYLOAD_BYTES 60u        /* uint32 */
+#define FLOCK_TBL_OFF_GRID 64u                 /* 6 x {float32 first, float32 step, uint32 count, uint32 wraps} */
+#define FLOCK_TBL_GRID_AXIS_BYTES 16u
+#define FLOCK_TBL_OFF_A_M 160u                 /* float32 */
+#define FLOCK_TBL_OFF_B_M 164u                 /* float32 */
+#define FLOCK_TBL_OFF_BETA_PER_M 168u          /* float32 */
+#define FLOCK_TBL_OFF_HORIZON_K 172u           /* uint32, >= 1 */
+#define FLOCK_TBL_OFF_AIRSPEED_MEAN_MPS 176u   /* float64, (0, 200] */
+#define FLOCK_TBL_OFF_AIRSPEED_SIGMA_MPS 184u  /* float64, [0, 200] */
+#define FLOCK_TBL_OFF_STEP_S 192u              /* float64, (0, 3600] */
+#define FLOCK_TBL_OFF_GRAVITY_MPS2 200u        /* float64, (0, 100] */
+#define FLOCK_TBL_OFF_SAMPLES_NP 208u          /* uint32, >= 1 */
+#define FLOCK_TBL_OFF_RESERVED0 212u           /* uint32, must be 0 */
+#define FLOCK_TBL_OFF_SEED 216u                /* uint64 */
+#define FLOCK_TBL_OFF_CONFIG_HASH 224u         /* uint64, FNV-1a 64 of the canonical config */
+#define FLOCK_TBL_OFF_RESERVED1 232u           /* uint8[24], must be 0 */
+#define FLOCK_TBL_RESERVED1_BYTES 24u
+
+/* Limits of the codec. */
+#define FLOCK_TBL_MAX_CHECKPOINT_ROWS 65535u
+#define FLOCK_TBL_DEFAULT_CHECKPOINT_ROWS 16u
+#define FLOCK_TBL_TOKEN_KIND_SHIFT 6u
+#define FLOCK_TBL_TOKEN_LEN_MASK 0x3Fu
+#define FLOCK_TBL_TOKEN_MAX_LEN 63u
+#define FLOCK_TBL_KIND_COPY 3u
+
+/* Limits on the model parameters of the header (checked by the reader). */
+#define FLOCK_TBL_MAX_AIRSPEED_MPS 200.0
+#define FLOCK_TBL_MAX_STEP_S 3600.0
+#define FLOCK_TBL_MAX_GRAVITY_MPS2 100.0
+
+#endif /* FLOCK_TABLE_FORMAT_H */

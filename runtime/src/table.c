@@ -1,0 +1,551 @@
+/* table.c - policy table reader (see flock/table.h, docs/table-format.md). */
+#include "flock/table.h"
+
+#include <string.h>
+
+#include "flock/crc32.h"
+#include "flock/table_format.h"
+
+#define TABLE_OPEN_TAG 0x464C4B54u /* "FLKT" */
+
+static const uint8_t table_magic[FLOCK_TBL_MAGIC_BYTES] = {
+    FLOCK_TBL_MAGIC_0, FLOCK_TBL_MAGIC_1, FLOCK_TBL_MAGIC_2, FLOCK_TBL_MAGIC_3,
+    FLOCK_TBL_MAGIC_4, FLOCK_TBL_MAGIC_5, FLOCK_TBL_MAGIC_6, FLOCK_TBL_MAGIC_7,
+};
+
+/* Little-endian reads at any alignment (compilers fold these into one load). */
+static uint32_t rd16(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8);
+}
+
+static uint32_t rd32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+}
+
+static uint64_t rd64(const uint8_t *p)
+{
+    return (uint64_t)rd32(p) | ((uint64_t)rd32(p + 4) << 32);
+}
+
+static float rdf32(const uint8_t *p)
+{
+    uint32_t u = rd32(p);
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+static double bits_to_double(uint64_t u)
+{
+    double d;
+    memcpy(&d, &u, sizeof d);
+    return d;
+}
+
+/*
+ * Checks a float64 given by its bits against (0 or >0, max] without any
+ * double arithmetic (soft-float on the Cortex-M4F): for non-negative IEEE
+ * doubles, the bit patterns order like the values.
+ */
+static int f64_bits_in_range(uint64_t bits, int allow_zero, uint64_t max_bits)
+{
+    if (bits >> 63) {
+        return bits == 0x8000000000000000u && allow_zero; /* -0.0 counts as zero */
+    }
+    if (bits == 0u) {
+        return allow_zero;
+    }
+    return bits <= max_bits; /* also rejects inf and NaN (larger than any finite max) */
+}
+
+/* Bit patterns of the upper limits (see table_format.h). */
+#define BITS_200_0 0x4069000000000000u  /* 200.0 */
+#define BITS_3600_0 0x40AC200000000000u /* 3600.0 */
+#define BITS_100_0 0x4059000000000000u  /* 100.0 */
+
+static uint32_t rd_width(const uint8_t *p, uint32_t width, uint32_t i)
+{
+    return width == 2u ? rd16(p + 2u * i) : rd32(p + 4u * i);
+}
+
+/*
+ * Checks the structure of one record: checkpoints, tokens, row sums, copies.
+ * Returns FLOCK_OK or FLOCK_EPAYLOAD.
+ */
+static int record_validate(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes)
+{
+    const uint32_t n1 = t->grid.axis[FLOCK_Z1].count;
+    const uint32_t n2 = t->grid.axis[FLOCK_Z2].count;
+    const uint32_t r = t->checkpoint_rows;
+    const uint32_t nck = (n2 - 1u) / r;
+    const uint64_t head = (uint64_t)nck * t->ckpt_bytes;
+    const uint8_t *code;
+    uint32_t code_len;
+    uint32_t pos = 0u;
+    uint32_t row = 0u;
+    if ((uint64_t)rec_bytes < head + 1u) {
+        return FLOCK_EPAYLOAD;
+    }
+    code = rec + head;
+    code_len = rec_bytes - (uint32_t)head;
+    while (row < n2) {
+        uint32_t b;
+        uint32_t len;
+        if (pos >= code_len) {
+            return FLOCK_EPAYLOAD;
+        }
+        if (row > 0u && row % r == 0u && rd_width(rec, t->ckpt_bytes, row / r - 1u) != pos) {
+            return FLOCK_EPAYLOAD;
+        }
+        b = code[pos];
+        len = b & FLOCK_TBL_TOKEN_LEN_MASK;
+        if ((b >> FLOCK_TBL_TOKEN_KIND_SHIFT) == FLOCK_TBL_KIND_COPY) {
+            const uint32_t in_group = row % r;
+            if (row == 0u || len == 0u || in_group == 0u || in_group + len > r || len > n2 - row) {
+                return FLOCK_EPAYLOAD;
+            }
+            ++pos;
+            row += len;
+            continue;
+        }
+        {
+            uint32_t sum = 0u;
+            while (sum < n1) {
+                if (pos >= code_len) {
+                    return FLOCK_EPAYLOAD;
+                }
+                b = code[pos++];
+                if ((b >> FLOCK_TBL_TOKEN_KIND_SHIFT) == FLOCK_TBL_KIND_COPY) {
+                    return FLOCK_EPAYLOAD;
+                }
+                len = b & FLOCK_TBL_TOKEN_LEN_MASK;
+                if (len == 0u) {
+                    len = n1 - sum;
+                }
+                if (len > n1 - sum) {
+                    return FLOCK_EPAYLOAD;
+                }
+                sum += len;
+            }
+        }
+        ++row;
+    }
+    return pos == code_len ? FLOCK_OK : FLOCK_EPAYLOAD;
+}
+
+/* 1 if the (validated) record holds a run of the given kind (0: -1, 2: +1). */
+static int record_has_kind(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t kind)
+{
+    const uint32_t nck = (t->grid.axis[FLOCK_Z2].count - 1u) / t->checkpoint_rows;
+    uint32_t i;
+    for (i = nck * t->ckpt_bytes; i < rec_bytes; ++i) {
+        if ((uint32_t)(rec[i] >> FLOCK_TBL_TOKEN_KIND_SHIFT) == kind) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static int header_decode(flock_table_t *t, const uint8_t *p)
+{
+    uint32_t i;
+    uint64_t bits;
+    int status;
+    t->codec = rd32(p + FLOCK_TBL_OFF_CODEC);
+    if (t->codec != FLOCK_TBL_CODEC_ROWRUN || rd32(p + FLOCK_TBL_OFF_FLAGS) != 0u ||
+        rd32(p + FLOCK_TBL_OFF_RESERVED0) != 0u) {
+        return FLOCK_EHEADER;
+    }
+    for (i = 0; i < FLOCK_TBL_RESERVED1_BYTES; ++i) {
+        if (p[FLOCK_TBL_OFF_RESERVED1 + i] != 0u) {
+            return FLOCK_EHEADER;
+        }
+    }
+    for (i = 0; i < FLOCK_DIMS; ++i) {
+        const uint8_t *a = p + FLOCK_TBL_OFF_GRID + i * FLOCK_TBL_GRID_AXIS_BYTES;
+        t->grid.axis[i].first = rdf32(a);
+        t->grid.axis[i].step = rdf32(a + 4);
+        t->grid.axis[i].count = rd32(a + 8);
+        t->grid.axis[i].wraps = rd32(a + 12);
+    }
+    status = flock_grid_size(&t->grid, &t->n_states);
+    if (status != FLOCK_OK) {
+        return FLOCK_EGRID;
+    }
+    t->cost.a_m = rdf32(p + FLOCK_TBL_OFF_A_M);
+    t->cost.b_m = rdf32(p + FLOCK_TBL_OFF_B_M);
+    t->cost.beta_per_m = rdf32(p + FLOCK_TBL_OFF_BETA_PER_M);
+    if (flock_cost_params_validate(&t->cost) != FLOCK_OK) {
+        return FLOCK_EPARAM;
+    }
+    t->horizon_k = rd32(p + FLOCK_TBL_OFF_HORIZON_K);
+    t->samples_np = rd32(p + FLOCK_TBL_OFF_SAMPLES_NP);
+    if (t->horizon_k < 1u || t->samples_np < 1u) {
+        return FLOCK_EPARAM;
+    }
+    bits = rd64(p + FLOCK_TBL_OFF_AIRSPEED_MEAN_MPS);
+    if (!f64_bits_in_range(bits, 0, BITS_200_0)) {
+        return FLOCK_EPARAM;
+    }
+    t->airspeed_mean_mps = bits_to_double(bits);
+    bits = rd64(p + FLOCK_TBL_OFF_AIRSPEED_SIGMA_MPS);
+    if (!f64_bits_in_range(bits, 1, BITS_200_0)) {
+        return FLOCK_EPARAM;
+    }
+    t->airspeed_sigma_mps = bits_to_double(bits);
+    bits = rd64(p + FLOCK_TBL_OFF_STEP_S);
+    if (!f64_bits_in_range(bits, 0, BITS_3600_0)) {
+        return FLOCK_EPARAM;
+    }
+    t->step_s = bits_to_double(bits);
+    bits = rd64(p + FLOCK_TBL_OFF_GRAVITY_MPS2);
+    if (!f64_bits_in_range(bits, 0, BITS_100_0)) {
+        return FLOCK_EPARAM;
+    }
+    t->gravity_mps2 = bits_to_double(bits);
+    t->seed = rd64(p + FLOCK_TBL_OFF_SEED);
+    t->config_hash = rd64(p + FLOCK_TBL_OFF_CONFIG_HASH);
+
+    t->slice_states = t->grid.axis[FLOCK_Z1].count * t->grid.axis[FLOCK_Z2].count;
+    t->slice_count = rd32(p + FLOCK_TBL_OFF_SLICE_COUNT);
+    t->record_count = rd32(p + FLOCK_TBL_OFF_RECORD_COUNT);
+    t->checkpoint_rows = rd32(p + FLOCK_TBL_OFF_CHECKPOINT_ROWS);
+    t->ckpt_bytes = rd32(p + FLOCK_TBL_OFF_CKPT_BYTES);
+    t->id_bytes = rd32(p + FLOCK_TBL_OFF_ID_BYTES);
+    if (t->slice_count != t->n_states / t->slice_states || t->record_count < 1u ||
+        t->record_count > t->slice_count || t->checkpoint_rows < 1u ||
+        t->checkpoint_rows > FLOCK_TBL_MAX_CHECKPOINT_ROWS || (t->ckpt_bytes != 2u && t->ckpt_bytes != 4u) ||
+        (t->id_bytes != 2u && t->id_bytes != 4u) || (t->id_bytes == 2u && t->record_count > 65536u)) {
+        return FLOCK_EHEADER;
+    }
+    t->slice_index_offset = rd32(p + FLOCK_TBL_OFF_SLICE_INDEX_OFFSET);
+    t->record_index_offset = rd32(p + FLOCK_TBL_OFF_RECORD_INDEX_OFFSET);
+    t->payload_offset = rd32(p + FLOCK_TBL_OFF_PAYLOAD_OFFSET);
+    t->payload_bytes = rd32(p + FLOCK_TBL_OFF_PAYLOAD_BYTES);
+    {
+        const uint64_t sidx_bytes = ((uint64_t)t->slice_count * t->id_bytes + 3u) & ~(uint64_t)3u;
+        const uint64_t rio = FLOCK_TBL_HEADER_BYTES + sidx_bytes;
+        const uint64_t po = rio + 4u * ((uint64_t)t->record_count + 1u);
+        if (t->slice_index_offset != FLOCK_TBL_HEADER_BYTES || t->record_index_offset != rio ||
+            t->payload_offset != po ||
+            po + t->payload_bytes + FLOCK_TBL_CRC_BYTES != (uint64_t)t->file_bytes) {
+            return FLOCK_EOFFSET;
+        }
+    }
+    return FLOCK_OK;
+}
+
+static int index_validate(const flock_table_t *t, const uint8_t *p)
+{
+    const uint8_t *sidx = p + t->slice_index_offset;
+    const uint8_t *ridx = p + t->record_index_offset;
+    const uint8_t *payload = p + t->payload_offset;
+    const uint32_t n4 = t->grid.axis[FLOCK_Z4].count;
+    const uint32_t n3 = t->grid.axis[FLOCK_Z3].count;
+    uint32_t i;
+    uint32_t prev = 0u;
+    int status;
+    for (i = t->slice_count * t->id_bytes; i < t->record_index_offset - t->slice_index_offset; ++i) {
+        if (sidx[i] != 0u) { /* padding */
+            return FLOCK_EOFFSET;
+        }
+    }
+    if (rd32(ridx) != 0u || rd32(ridx + 4u * t->record_count) != t->payload_bytes) {
+        return FLOCK_EOFFSET;
+    }
+    for (i = 1; i <= t->record_count; ++i) {
+        const uint32_t o = rd32(ridx + 4u * i);
+        if (o < prev || o > t->payload_bytes) {
+            return FLOCK_EOFFSET;
+        }
+        prev = o;
+    }
+    for (i = 0; i < t->record_count; ++i) {
+        const uint32_t o = rd32(ridx + 4u * i);
+        status = record_validate(t, payload + o, rd32(ridx + 4u * (i + 1u)) - o);
+        if (status != FLOCK_OK) {
+            return status;
+        }
+    }
+    for (i = 0; i < t->slice_count; ++i) {
+        const uint32_t id = rd_width(sidx, t->id_bytes, i);
+        uint32_t i4;
+        if (id >= t->record_count) {
+            return FLOCK_EOFFSET;
+        }
+        /* An action may not leave the command axis: no -1 at its first value, no +1 at its last. */
+        i4 = (i / n3) % n4;
+        if (i4 == 0u || i4 == n4 - 1u) {
+            const uint32_t o = rd32(ridx + 4u * id);
+            const uint32_t len = rd32(ridx + 4u * (id + 1u)) - o;
+            if ((i4 == 0u && record_has_kind(t, payload + o, len, 0u)) ||
+                (i4 == n4 - 1u && record_has_kind(t, payload + o, len, 2u))) {
+                return FLOCK_EPAYLOAD;
+            }
+        }
+    }
+    return FLOCK_OK;
+}
+
+int flock_table_open(flock_table_t *table, const void *data, size_t size)
+{
+    const uint8_t *p = (const uint8_t *)data;
+    flock_table_t t;
+    uint32_t crc = 0u;
+    size_t i;
+    int status;
+    if (table == NULL || data == NULL) {
+        return FLOCK_EINVAL;
+    }
+    for (i = 0; i < FLOCK_TBL_MAGIC_BYTES && i < size; ++i) {
+        if (p[i] != table_magic[i]) {
+            return FLOCK_EMAGIC;
+        }
+    }
+    if (size < FLOCK_TBL_OFF_FORMAT_VERSION + 4u) {
+        return FLOCK_ETRUNC;
+    }
+    memset(&t, 0, sizeof t);
+    t.format_version = rd32(p + FLOCK_TBL_OFF_FORMAT_VERSION);
+    if (t.format_version != FLOCK_TBL_FORMAT_VERSION) {
+        return FLOCK_EVERSION;
+    }
+    if (size < FLOCK_TBL_HEADER_BYTES) {
+        return FLOCK_ETRUNC;
+    }
+    if (rd32(p + FLOCK_TBL_OFF_HEADER_BYTES) != FLOCK_TBL_HEADER_BYTES) {
+        return FLOCK_EHEADER;
+    }
+    t.file_bytes = rd32(p + FLOCK_TBL_OFF_FILE_BYTES);
+    if (t.file_bytes < FLOCK_TBL_HEADER_BYTES + FLOCK_TBL_CRC_BYTES) {
+        return FLOCK_EHEADER;
+    }
+    if (t.file_bytes > size) {
+        return FLOCK_ETRUNC;
+    }
+    (void)flock_crc32(&crc, p, t.file_bytes - FLOCK_TBL_CRC_BYTES);
+    t.crc32 = rd32(p + t.file_bytes - FLOCK_TBL_CRC_BYTES);
+    if (crc != t.crc32) {
+        return FLOCK_ECRC;
+    }
+    status = header_decode(&t, p);
+    if (status != FLOCK_OK) {
+        return status;
+    }
+    status = index_validate(&t, p);
+    if (status != FLOCK_OK) {
+        return status;
+    }
+    t.base = p;
+    t.open_tag = TABLE_OPEN_TAG;
+    *table = t;
+    return FLOCK_OK;
+}
+
+/* The action at a flat index of an opened table (flat < n_states). */
+static int8_t table_get(const flock_table_t *t, uint32_t flat)
+{
+    const uint8_t *base = t->base;
+    const uint32_t n1 = t->grid.axis[FLOCK_Z1].count;
+    const uint32_t r = t->checkpoint_rows;
+    const uint32_t s = flat / t->slice_states;
+    const uint32_t w = flat - s * t->slice_states;
+    const uint32_t j = w / n1;
+    const uint32_t col = w - j * n1;
+    const uint32_t id = rd_width(base + t->slice_index_offset, t->id_bytes, s);
+    const uint8_t *rec = base + t->payload_offset + rd32(base + t->record_index_offset + 4u * id);
+    const uint32_t nck = (t->grid.axis[FLOCK_Z2].count - 1u) / r;
+    const uint8_t *code = rec + nck * t->ckpt_bytes;
+    const uint32_t c = j / r;
+    uint32_t pos = c ? rd_width(rec, t->ckpt_bytes, c - 1u) : 0u;
+    uint32_t row = c * r;
+    uint32_t lit = pos;
+    uint32_t sum;
+    while (row < j) {
+        uint32_t b = code[pos];
+        if (b >= (FLOCK_TBL_KIND_COPY << FLOCK_TBL_TOKEN_KIND_SHIFT)) {
+            const uint32_t len = b & FLOCK_TBL_TOKEN_LEN_MASK;
+            if (j < row + len) {
+                break; /* row j is a copy of the literal row at lit */
+            }
+            row += len;
+            ++pos;
+        } else {
+            lit = pos;
+            sum = 0u;
+            do {
+                const uint32_t len = code[pos++] & FLOCK_TBL_TOKEN_LEN_MASK;
+                sum += len ? len : n1 - sum;
+            } while (sum < n1);
+            ++row;
+        }
+    }
+    if (row == j && code[pos] < (FLOCK_TBL_KIND_COPY << FLOCK_TBL_TOKEN_KIND_SHIFT)) {
+        lit = pos;
+    }
+    sum = 0u;
+    for (;;) {
+        const uint32_t b = code[lit++];
+        const uint32_t len = b & FLOCK_TBL_TOKEN_LEN_MASK;
+        sum += len ? len : n1 - sum;
+        if (col < sum) {
+            return (int8_t)((int)(b >> FLOCK_TBL_TOKEN_KIND_SHIFT) - 1);
+        }
+    }
+}
+
+static int table_ok(const flock_table_t *table)
+{
+    return table != NULL && table->open_tag == TABLE_OPEN_TAG;
+}
+
+int flock_table_action(const flock_table_t *table, uint32_t flat, int8_t *offset)
+{
+    if (!table_ok(table) || offset == NULL || flat >= table->n_states) {
+        return FLOCK_EINVAL;
+    }
+    *offset = table_get(table, flat);
+    return FLOCK_OK;
+}
+
+static uint32_t flat_of(const flock_grid_t *grid, const uint32_t idx[FLOCK_DIMS])
+{
+    uint32_t f = 0u;
+    int i;
+    for (i = FLOCK_DIMS - 1; i >= 0; --i) {
+        f = f * grid->axis[i].count + idx[i];
+    }
+    return f;
+}
+
+int flock_table_lookup(const flock_table_t *table, const uint32_t idx[FLOCK_DIMS], int8_t *offset)
+{
+    uint32_t i;
+    if (!table_ok(table) || idx == NULL || offset == NULL) {
+        return FLOCK_EINVAL;
+    }
+    for (i = 0; i < FLOCK_DIMS; ++i) {
+        if (idx[i] >= table->grid.axis[i].count) {
+            return FLOCK_EINVAL;
+        }
+    }
+    *offset = table_get(table, flat_of(&table->grid, idx));
+    return FLOCK_OK;
+}
+
+int flock_table_decide(const flock_table_t *table, const flock_aircraft_t *leader,
+                       const flock_aircraft_t *follower, float prev_cmd_rad, flock_decision_t *out)
+{
+    flock_decision_t d;
+    const flock_axis_t *cmd_axis;
+    float limit;
+    int qstatus;
+    int status;
+    if (!table_ok(table) || leader == NULL || follower == NULL || out == NULL) {
+        return FLOCK_EINVAL;
+    }
+    if (!(prev_cmd_rad == prev_cmd_rad) || prev_cmd_rad - prev_cmd_rad != 0.0f) {
+        return FLOCK_ENONFINITE;
+    }
+    if (!(fabsf(prev_cmd_rad) < 0.5f * FLOCK_PI_F)) {
+        return FLOCK_ERANGE;
+    }
+    status = flock_relative_state(leader, follower, d.z);
+    if (status != FLOCK_OK) {
+        return status;
+    }
+    qstatus = flock_quantize(&table->grid, d.z, d.idx, &d.clamped_mask);
+    if (qstatus < 0) {
+        return qstatus;
+    }
+    status = flock_cost(&table->cost, d.z, &d.cost_g, NULL, NULL);
+    if (status != FLOCK_OK) {
+        return status;
+    }
+    d.flat = flat_of(&table->grid, d.idx);
+    d.action = table_get(table, d.flat);
+    cmd_axis = &table->grid.axis[FLOCK_Z4];
+    /* open() guarantees idx[3] + action stays on the command axis. */
+    d.roll_cmd_rad = cmd_axis->first +
+                     (float)(uint32_t)((int32_t)d.idx[FLOCK_Z4] + (int32_t)d.action) * cmd_axis->step;
+    d.rate_limited = 0u;
+    limit = cmd_axis->step * (1.0f + 1e-4f);
+    if (d.roll_cmd_rad - prev_cmd_rad > limit) {
+        d.roll_cmd_rad = prev_cmd_rad + cmd_axis->step;
+        d.rate_limited = 1u;
+    } else if (prev_cmd_rad - d.roll_cmd_rad > limit) {
+        d.roll_cmd_rad = prev_cmd_rad - cmd_axis->step;
+        d.rate_limited = 1u;
+    }
+    *out = d;
+    return qstatus;
+}
+
+int flock_table_block_count(const flock_table_t *table, uint32_t *count)
+{
+    if (!table_ok(table) || count == NULL) {
+        return FLOCK_EINVAL;
+    }
+    *count = table->slice_count;
+    return FLOCK_OK;
+}
+
+int flock_table_block_record(const flock_table_t *table, uint32_t i, uint32_t *record)
+{
+    if (!table_ok(table) || record == NULL || i >= table->slice_count) {
+        return FLOCK_EINVAL;
+    }
+    *record = rd_width(table->base + table->slice_index_offset, table->id_bytes, i);
+    return FLOCK_OK;
+}
+
+int flock_table_block_info(const flock_table_t *table, uint32_t i, uint32_t *first_flat,
+                           uint32_t *n_states, uint32_t *offset, uint32_t *bytes)
+{
+    uint32_t id;
+    const uint8_t *ridx;
+    if (!table_ok(table) || i >= table->slice_count) {
+        return FLOCK_EINVAL;
+    }
+    id = rd_width(table->base + table->slice_index_offset, table->id_bytes, i);
+    ridx = table->base + table->record_index_offset + 4u * id;
+    if (first_flat != NULL) {
+        *first_flat = i * table->slice_states;
+    }
+    if (n_states != NULL) {
+        *n_states = table->slice_states;
+    }
+    if (offset != NULL) {
+        *offset = table->payload_offset + rd32(ridx);
+    }
+    if (bytes != NULL) {
+        *bytes = rd32(ridx + 4) - rd32(ridx);
+    }
+    return FLOCK_OK;
+}
+
+int flock_table_layout(const flock_table_t *table, uint32_t *header_bytes, uint32_t *slice_index_bytes,
+                       uint32_t *record_index_bytes, uint32_t *payload_bytes, uint32_t *crc_bytes)
+{
+    if (!table_ok(table)) {
+        return FLOCK_EINVAL;
+    }
+    if (header_bytes != NULL) {
+        *header_bytes = FLOCK_TBL_HEADER_BYTES;
+    }
+    if (slice_index_bytes != NULL) {
+        *slice_index_bytes = table->record_index_offset - table->slice_index_offset;
+    }
+    if (record_index_bytes != NULL) {
+        *record_index_bytes = table->payload_offset - table->record_index_offset;
+    }
+    if (payload_bytes != NULL) {
+        *payload_bytes = table->payload_bytes;
+    }
+    if (crc_bytes != NULL) {
+        *crc_bytes = FLOCK_TBL_CRC_BYTES;
+    }
+    return FLOCK_OK;
+}
