@@ -1,1 +1,49 @@
-# Filled in by the generator component.
+# flock generator: library flock_gen (flock::gen) and the CLI flockgen.
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(ZLIB REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+
+option(FLOCK_GEN_NATIVE "Compile the generator's hot loop for the build machine (-march=native)" ON)
+
+add_library(flock_gen STATIC
+  src/config.cpp
+  src/roll_data.cpp
+  src/kinematics.cpp
+  src/samples.cpp
+  src/solver.cpp
+  src/reference.cpp
+  src/policy_h5.cpp
+  src/h5util.cpp
+  src/progress.cpp
+  src/resources.cpp
+)
+add_library(flock::gen ALIAS flock_gen)
+set_target_properties(flock_gen PROPERTIES EXPORT_NAME gen POSITION_INDEPENDENT_CODE ON)
+target_include_directories(flock_gen PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(flock_gen PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(flock_gen
+  PUBLIC flock::runtime OpenMP::OpenMP_CXX
+  PRIVATE ${HDF5_C_LIBRARIES} ZLIB::ZLIB tomlplusplus::tomlplusplus)
+target_compile_definitions(flock_gen PRIVATE ${HDF5_DEFINITIONS}
+)
+# No -ffast-math anywhere: the hot loop must round exactly like the runtime's quantizer.
+# -fno-trapping-math only lets the compiler if-convert (and so vectorise) the
+# comparisons in flock_axis_round(); it changes no result (FP exceptions are not used).
+target_compile_options(flock_gen PRIVATE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion -fno-fast-math>)
+set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
+if(FLOCK_GEN_NATIVE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS "-march=native;-mprefer-vector-width=512;-O3;-fno-trapping-math")
+endif()
+
+add_executable(flockgen src/main.cpp)
+target_link_libraries(flockgen PRIVATE flock::gen CLI11::CLI11)
+target_compile_options(flockgen PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
+
+if(FLOCK_INSTALL)
+  install(TARGETS flockgen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

@@ -1,0 +1,87 @@
+// solver.hpp - backward value iteration over the grid (DESIGN.md section 2).
+//
+//   V_K = g;  V_k(z) = g(z) + min_{r in U(z4)} (1/N) sum_i V_{k+1}(q(z'_i));  F_k = argmin
+//
+// Per slice (i3, i4, i5, i6) and action, each sample i maps the whole (z1, z2)
+// plane affinely: in grid-index units u' = A_i j + c_i with one target slice.
+// The hot loop evaluates that map for every point, rounds each coordinate
+// with the runtime's flock_axis_round() (so q is the runtime's, bit for bit)
+// and accumulates V_{k+1}[target][q] in float. Slices are distributed over
+// OpenMP threads; each slice is computed by one thread in sample order, so
+// the result does not depend on the number of threads.
+//
+// Ties: actions are tried in flock_actions() order (0, -1, +1) and a later
+// one wins only if strictly smaller.
+//
+// Memory: 2 float arrays of the grid size (V_{k+1}, V_k) + one int8 (F_k)
+// + per-thread scratch (~ 1 MB).
+//
+// Example:
+//   flockgen::Solver s(config.grid(), config.cost(), samples);
+//   flockgen::Solution sol = s.solve(4, &writer, &progress);   // sol.f0, sol.v0
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "flock/model.h"
+#include "flockgen/progress.hpp"
+#include "flockgen/samples.hpp"
+
+namespace flockgen {
+
+/// Receives each stage as soon as it is computed (k = K first, down to 0).
+/// F is null for k = K (V_K = g has no policy). Pointers valid during the call.
+class StageSink {
+public:
+    virtual ~StageSink() = default;
+    virtual void stage(uint32_t k, const float* v, const int8_t* f) = 0;
+};
+
+/// The result kept in memory: F_0 (offsets -1/0/+1) and V_0, flat runtime order.
+struct Solution {
+    flock_grid_t grid{};
+    uint32_t horizon_k = 0;
+    std::vector<int8_t> f0;
+    std::vector<float> v0;
+    double seconds = 0.0;   ///< wall time of the iteration
+    uint64_t work = 0;      ///< gather-accumulates done
+};
+
+class Solver {
+public:
+    /// grid validated, samples built for the same command set. Throws Error
+    /// if the sample set does not match the grid.
+    Solver(const flock_grid_t& grid, const flock_cost_params_t& cost, const SampleSet& samples);
+
+    uint32_t points() const { return points_; }
+    uint32_t slice_points() const { return n12_; }
+    uint32_t slices() const { return slices_; }
+    /// Gather-accumulates for `horizon` stages.
+    uint64_t work(uint32_t horizon) const;
+    /// Bytes solve() allocates.
+    uint64_t memory_bytes() const;
+
+    Solution solve(uint32_t horizon, StageSink* sink, Progress* progress) const;
+
+    /// V_K = g on every grid point, flat order (size points()).
+    void terminal(float* v) const;
+
+    /// One Bellman backup of one slice: q[a * slice_points() + p] = mean over
+    /// samples of v_next at q(z'), for the actions offsets[a], a < *actions.
+    void slice_q(uint32_t slice, const float* v_next, float* q, int8_t offsets[3],
+                 uint32_t* actions) const;
+
+private:
+    struct Map;
+    void build_maps(uint32_t slice, int8_t offset, Map* maps) const;
+    void accumulate(const Map* maps, const float* v_next, float* q, float* tile) const;
+    flock_grid_t grid_;
+    flock_cost_params_t cost_;
+    const SampleSet& samples_;
+    uint32_t n1_, n2_, n12_, n12_padded_, slices_, points_;
+    std::vector<float> j1_, j2_;     // index coordinates of each (padded) slice point
+    std::vector<float> cost_slice_;  // g per (i3, point)
+};
+
+}  // namespace flockgen

@@ -1,0 +1,463 @@
+// config.cpp - presets, validation, TOML in and out; see config.hpp.
+#include "flockgen/config.hpp"
+
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "flockgen/error.hpp"
+
+namespace flockgen {
+
+namespace {
+
+std::string num(double v)
+{
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    std::string s(buf);
+    if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // keep it a TOML float
+    return s;
+}
+
+std::string quoted(const std::string& s)
+{
+    std::string out = "\"";
+    for (char c : s) {
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += c;
+        } else if (static_cast<unsigned char>(c) < 0x20) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
+            out += buf;
+        } else {
+            out += c;
+        }
+    }
+    return out + "\"";
+}
+
+// Reads typed values out of one TOML table, complaining about unknown keys.
+class TableReader {
+public:
+    TableReader(const toml::table& t, std::string path, std::string origin)
+        : t_(t), path_(std::move(path)), origin_(std::move(origin))
+    {
+    }
+    std::string where(const std::string& key) const { return origin_ + ": " + (path_.empty() ? key : path_ + "." + key); }
+
+    void number(const char* key, double& out)
+    {
+        const toml::node* n = take(key);
+        if (!n) return;
+        if (auto v = n->value<double>()) {
+            out = *v;
+        } else {
+            throw Error(where(key) + " must be a number");
+        }
+    }
+    void integer(const char* key, int64_t& out)
+    {
+        const toml::node* n = take(key);
+        if (!n) return;
+        if (!n->is_integer()) throw Error(where(key) + " must be an integer");
+        out = *n->value<int64_t>();
+    }
+    void uinteger(const char* key, uint64_t& out)
+    {
+        const toml::node* n = take(key);
+        if (!n) return;
+        if (!n->is_integer()) throw Error(where(key) + " must be an integer");
+        const int64_t v = *n->value<int64_t>();
+        if (v < 0) throw Error(where(key) + " must be >= 0 (got " + std::to_string(v) + ")");
+        out = static_cast<uint64_t>(v);
+    }
+    void u32(const char* key, uint32_t& out)
+    {
+        uint64_t v = out;
+        uinteger(key, v);
+        if (v > UINT32_MAX) throw Error(where(key) + " is too large");
+        out = static_cast<uint32_t>(v);
+    }
+    void boolean(const char* key, bool& out)
+    {
+        const toml::node* n = take(key);
+        if (!n) return;
+        if (!n->is_boolean()) throw Error(where(key) + " must be true or false");
+        out = *n->value<bool>();
+    }
+    void string(const char* key, std::string& out)
+    {
+        const toml::node* n = take(key);
+        if (!n) return;
+        if (!n->is_string()) throw Error(where(key) + " must be a string");
+        out = *n->value<std::string>();
+    }
+    void numbers(const char* key, std::vector<double>& out)
+    {
+        const toml::node* n = take(key);
+        if (!n) return;
+        const toml::array* a = n->as_array();
+        if (!a) throw Error(where(key) + " must be an array of numbers");
+        std::vector<double> v;
+        for (const toml::node& e : *a) {
+            auto d = e.value<double>();
+            if (!d) throw Error(where(key) + " must be an array of numbers");
+            v.push_back(*d);
+        }
+        out = v;
+    }
+    const toml::table* table(const char* key)
+    {
+        const toml::node* n = take(key);
+        if (!n) return nullptr;
+        const toml::table* t = n->as_table();
+        if (!t) throw Error(where(key) + " must be a table");
+        return t;
+    }
+    std::string sub(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+    const std::string& origin() const { return origin_; }
+    void finish() const
+    {
+        for (auto&& [k, v] : t_) {
+            (void)v;
+            const std::string key(k.str());
+            bool known = false;
+            for (const auto& u : used_) known = known || u == key;
+            if (!known) throw Error(where(key) + ": unknown key");
+        }
+    }
+
+private:
+    const toml::node* take(const char* key)
+    {
+        used_.emplace_back(key);
+        return t_.get(key);
+    }
+    const toml::table& t_;
+    std::string path_, origin_;
+    std::vector<std::string> used_;
+};
+
+void read_position_axis(TableReader& parent, const char* key, PositionAxis& a)
+{
+    if (const toml::table* t = parent.table(key)) {
+        TableReader r(*t, parent.sub(key), parent.origin());
+        r.number("first_m", a.first_m);
+        r.number("step_m", a.step_m);
+        r.integer("count", a.count);
+        r.finish();
+    }
+}
+
+void read_angle_axis(TableReader& parent, const char* key, AngleAxis& a)
+{
+    if (const toml::table* t = parent.table(key)) {
+        TableReader r(*t, parent.sub(key), parent.origin());
+        r.number("first_deg", a.first_deg);
+        r.number("step_deg", a.step_deg);
+        r.integer("count", a.count);
+        r.finish();
+    }
+}
+
+void apply_table(Config& c, const toml::table& root, const std::string& origin)
+{
+    TableReader top(root, "", origin);
+    top.string("preset", c.preset_name);
+    if (const toml::table* t = top.table("grid")) {
+        TableReader r(*t, "grid", origin);
+        read_position_axis(r, "z1", c.z1);
+        read_position_axis(r, "z2", c.z2);
+        read_angle_axis(r, "z3", c.z3);
+        read_angle_axis(r, "commands", c.commands);
+        r.finish();
+    }
+    if (const toml::table* t = top.table("cost")) {
+        TableReader r(*t, "cost", origin);
+        r.number("a_m", c.a_m);
+        r.number("b_m", c.b_m);
+        r.number("beta_per_m", c.beta_per_m);
+        r.finish();
+    }
+    if (const toml::table* t = top.table("dynamics")) {
+        TableReader r(*t, "dynamics", origin);
+        r.number("airspeed_mean_mps", c.airspeed_mean_mps);
+        r.number("airspeed_sigma_mps", c.airspeed_sigma_mps);
+        r.number("step_s", c.step_s);
+        r.number("gravity_mps2", c.gravity_mps2);
+        r.finish();
+    }
+    if (const toml::table* t = top.table("solver")) {
+        TableReader r(*t, "solver", origin);
+        r.integer("horizon_k", c.horizon_k);
+        r.integer("samples_np", c.samples_np);
+        r.uinteger("seed", c.seed);
+        r.boolean("mirror", c.mirror);
+        r.finish();
+    }
+    if (const toml::table* t = top.table("leader")) {
+        TableReader r(*t, "leader", origin);
+        r.numbers("command_weights", c.leader_weights);
+        r.finish();
+    }
+    if (const toml::table* t = top.table("roll")) {
+        TableReader r(*t, "roll", origin);
+        r.string("file", c.roll_file);
+        r.uinteger("seed", c.roll_seed);
+        if (const toml::table* m = r.table("synthetic")) {
+            TableReader s(*m, "roll.synthetic", origin);
+            SyntheticRollParams& p = c.roll_model;
+            s.number("natural_frequency_rad_s", p.natural_frequency_rad_s);
+            s.number("damping_ratio", p.damping_ratio);
+            s.number("rate_limit_deg_s", p.rate_limit_deg_s);
+            s.number("gust_sigma_deg_s2", p.gust_sigma_deg_s2);
+            s.number("gust_tau_s", p.gust_tau_s);
+            s.number("sample_dt_s", p.sample_dt_s);
+            s.u32("substeps", p.substeps);
+            s.u32("windows", p.windows);
+            s.finish();
+        }
+        r.finish();
+    }
+    if (const toml::table* t = top.table("output")) {
+        TableReader r(*t, "output", origin);
+        r.boolean("keep_stages", c.keep_stages);
+        r.integer("deflate_level", c.deflate_level);
+        r.finish();
+    }
+    top.finish();
+}
+
+bool finite(double v) { return std::isfinite(v); }
+
+void check_position(const char* name, const PositionAxis& a)
+{
+    const std::string n = std::string("grid.") + name;
+    if (a.count < 1) throw Error(n + ".count must be >= 1 (got " + std::to_string(a.count) + ")");
+    if (a.count > 65536) throw Error(n + ".count must be <= 65536 (got " + std::to_string(a.count) + ")");
+    if (!finite(a.first_m) || std::fabs(a.first_m) > 1e6) throw Error(n + ".first_m must be finite and within 1e6 m");
+    if (!finite(a.step_m) || a.step_m <= 0) throw Error(n + ".step_m must be > 0");
+}
+
+}  // namespace
+
+Config Config::preset(const std::string& name)
+{
+    Config c;
+    c.preset_name = name;
+    if (name == "paper") return c;
+    if (name == "quick") {
+        c.z1 = {-300.0, 10.0, 61};
+        c.z2 = {-300.0, 10.0, 61};
+        c.z3 = {0.0, 30.0, 12};
+        c.samples_np = 100;
+        c.roll_model.windows = 1200;
+        return c;
+    }
+    if (name == "tiny") {
+        c.z1 = {-200.0, 20.0, 21};
+        c.z2 = {-200.0, 20.0, 21};
+        c.z3 = {0.0, 30.0, 12};
+        c.samples_np = 40;
+        c.horizon_k = 3;
+        c.roll_model.windows = 600;
+        return c;
+    }
+    throw Error("unknown preset '" + name + "' (known: paper, quick, tiny)");
+}
+
+std::vector<std::string> Config::preset_names() { return {"paper", "quick", "tiny"}; }
+
+void Config::validate() const
+{
+    check_position("z1", z1);
+    check_position("z2", z2);
+    if (z3.count < 1) throw Error("grid.z3.count must be >= 1 (got " + std::to_string(z3.count) + ")");
+    if (z3.count > 65536) throw Error("grid.z3.count must be <= 65536");
+    if (!finite(z3.step_deg) || z3.step_deg <= 0) throw Error("grid.z3.step_deg must be > 0");
+    if (!finite(z3.first_deg) || std::fabs(z3.first_deg) > 360.0) throw Error("grid.z3.first_deg must be within +-360");
+    if (std::fabs(static_cast<double>(z3.count) * z3.step_deg - 360.0) > 1e-6)
+        throw Error("grid.z3 must span exactly 360 deg (count * step_deg = " +
+                    num(static_cast<double>(z3.count) * z3.step_deg) + ")");
+    if (commands.count < 1)
+        throw Error("grid.commands.count must be >= 1 (got " + std::to_string(commands.count) +
+                    "): the action set would be empty");
+    if (commands.count > 255) throw Error("grid.commands.count must be <= 255");
+    if (!finite(commands.step_deg) || commands.step_deg <= 0) throw Error("grid.commands.step_deg must be > 0");
+    if (!finite(commands.first_deg)) throw Error("grid.commands.first_deg must be finite");
+    const double last = commands.first_deg + static_cast<double>(commands.count - 1) * commands.step_deg;
+    if (commands.first_deg <= -90.0 || last >= 90.0) throw Error("grid.commands must lie inside (-90, 90) deg");
+    {
+        const double u = -commands.first_deg / commands.step_deg;
+        if (std::fabs(u - std::round(u)) > 1e-3 || u < -1e-3 || u > static_cast<double>(commands.count - 1) + 1e-3)
+            throw Error("grid.commands does not contain 0 deg (wings level): first_deg = " + num(commands.first_deg) +
+                        ", step_deg = " + num(commands.step_deg));
+    }
+    const double points = static_cast<double>(z1.count) * static_cast<double>(z2.count) *
+                          static_cast<double>(z3.count) * std::pow(static_cast<double>(commands.count), 3.0);
+    if (points > 4294967295.0) throw Error("grid has " + num(points) + " points; at most 2^32 - 1 are supported");
+    if (!finite(a_m) || !finite(b_m) || a_m < 0 || b_m < a_m) throw Error("cost: need 0 <= a_m <= b_m (finite)");
+    if (!finite(beta_per_m) || beta_per_m < 0) throw Error("cost.beta_per_m must be >= 0");
+    if (!finite(airspeed_mean_mps) || airspeed_mean_mps <= 0 || airspeed_mean_mps > 200)
+        throw Error("dynamics.airspeed_mean_mps must be in (0, 200]");
+    if (!finite(airspeed_sigma_mps) || airspeed_sigma_mps < 0) throw Error("dynamics.airspeed_sigma_mps must be >= 0");
+    if (!finite(step_s) || step_s <= 0 || step_s > 60) throw Error("dynamics.step_s must be in (0, 60]");
+    if (!finite(gravity_mps2) || gravity_mps2 <= 0) throw Error("dynamics.gravity_mps2 must be > 0");
+    if (horizon_k < 1 || horizon_k > 1000)
+        throw Error("solver.horizon_k must be in [1, 1000] (got " + std::to_string(horizon_k) + ")");
+    if (samples_np < 1 || samples_np > 1000000)
+        throw Error("solver.samples_np must be in [1, 1000000] (got " + std::to_string(samples_np) + ")");
+    if (leader_weights.size() != 3)
+        throw Error("leader.command_weights needs 3 values (decrease, hold, increase)");
+    double sum = 0;
+    for (double w : leader_weights) {
+        if (!finite(w) || w < 0) throw Error("leader.command_weights must be finite and >= 0");
+        sum += w;
+    }
+    if (sum <= 0) throw Error("leader.command_weights are all 0: the leader's command set is empty");
+    if (commands.count > 1 && leader_weights[1] == 0 &&
+        (leader_weights[0] == 0 || leader_weights[2] == 0))
+        throw Error("leader.command_weights leave no available command at an end of the command set");
+    if (commands.count == 1 && leader_weights[1] == 0)
+        throw Error("leader.command_weights: with one command only 'hold' is available and its weight is 0");
+    if (deflate_level < 0 || deflate_level > 9) throw Error("output.deflate_level must be in [0, 9]");
+    if (mirror) {
+        const double lastc = commands.first_deg + static_cast<double>(commands.count - 1) * commands.step_deg;
+        if (std::fabs(commands.first_deg + lastc) > 1e-9)
+            throw Error("solver.mirror needs a command set symmetric about 0 deg");
+    }
+    if (roll_file.empty()) roll_model.validate(step_s);
+    const flock_grid_t g = grid();
+    if (flock_grid_validate(&g) != FLOCK_OK) throw Error("grid rejected by the runtime (flock_grid_validate)");
+}
+
+flock_grid_t Config::grid() const
+{
+    flock_grid_t g;
+    g.axis[FLOCK_Z1] = {static_cast<float>(z1.first_m), static_cast<float>(z1.step_m),
+                        static_cast<uint32_t>(z1.count), 0u};
+    g.axis[FLOCK_Z2] = {static_cast<float>(z2.first_m), static_cast<float>(z2.step_m),
+                        static_cast<uint32_t>(z2.count), 0u};
+    g.axis[FLOCK_Z3] = {static_cast<float>(z3.first_deg) * FLOCK_DEG_TO_RAD_F,
+                        static_cast<float>(z3.step_deg) * FLOCK_DEG_TO_RAD_F, static_cast<uint32_t>(z3.count), 1u};
+    for (int i = FLOCK_Z4; i <= FLOCK_Z6; ++i)
+        g.axis[i] = {static_cast<float>(commands.first_deg) * FLOCK_DEG_TO_RAD_F,
+                     static_cast<float>(commands.step_deg) * FLOCK_DEG_TO_RAD_F,
+                     static_cast<uint32_t>(commands.count), 0u};
+    return g;
+}
+
+std::vector<double> Config::command_values_rad() const
+{
+    const flock_grid_t g = grid();
+    const flock_axis_t& a = g.axis[FLOCK_Z4];
+    std::vector<double> v(a.count);
+    for (uint32_t i = 0; i < a.count; ++i) v[i] = static_cast<double>(a.first + static_cast<float>(i) * a.step);
+    return v;
+}
+
+flock_cost_params_t Config::cost() const
+{
+    return {static_cast<float>(a_m), static_cast<float>(b_m), static_cast<float>(beta_per_m)};
+}
+
+std::string Config::canonical_toml() const
+{
+    std::ostringstream o;
+    auto pos = [&](const char* n, const PositionAxis& a) {
+        o << n << " = { first_m = " << num(a.first_m) << ", step_m = " << num(a.step_m) << ", count = " << a.count
+          << " }\n";
+    };
+    auto ang = [&](const char* n, const AngleAxis& a) {
+        o << n << " = { first_deg = " << num(a.first_deg) << ", step_deg = " << num(a.step_deg)
+          << ", count = " << a.count << " }\n";
+    };
+    o << "# flockgen canonical configuration\n";
+    o << "preset = " << quoted(preset_name) << "\n\n[grid]\n";
+    pos("z1", z1);
+    pos("z2", z2);
+    ang("z3", z3);
+    ang("commands", commands);
+    o << "\n[cost]\na_m = " << num(a_m) << "\nb_m = " << num(b_m) << "\nbeta_per_m = " << num(beta_per_m) << "\n";
+    o << "\n[dynamics]\nairspeed_mean_mps = " << num(airspeed_mean_mps)
+      << "\nairspeed_sigma_mps = " << num(airspeed_sigma_mps) << "\nstep_s = " << num(step_s)
+      << "\ngravity_mps2 = " << num(gravity_mps2) << "\n";
+    o << "\n[solver]\nhorizon_k = " << horizon_k << "\nsamples_np = " << samples_np << "\nseed = " << seed
+      << "\nmirror = " << (mirror ? "true" : "false") << "\n";
+    o << "\n[leader]\ncommand_weights = [" << num(leader_weights.at(0)) << ", " << num(leader_weights.at(1)) << ", "
+      << num(leader_weights.at(2)) << "]\n";
+    o << "\n[roll]\nfile = " << quoted(roll_file) << "\nseed = " << roll_seed << "\n";
+    o << "\n[roll.synthetic]\nnatural_frequency_rad_s = " << num(roll_model.natural_frequency_rad_s)
+      << "\ndamping_ratio = " << num(roll_model.damping_ratio) << "\nrate_limit_deg_s = "
+      << num(roll_model.rate_limit_deg_s) << "\ngust_sigma_deg_s2 = " << num(roll_model.gust_sigma_deg_s2)
+      << "\ngust_tau_s = " << num(roll_model.gust_tau_s) << "\nsample_dt_s = " << num(roll_model.sample_dt_s)
+      << "\nsubsteps = " << roll_model.substeps << "\nwindows = " << roll_model.windows << "\n";
+    o << "\n[output]\nkeep_stages = " << (keep_stages ? "true" : "false") << "\ndeflate_level = " << deflate_level
+      << "\n";
+    return o.str();
+}
+
+uint64_t fnv1a64(const void* data, std::size_t size)
+{
+    const unsigned char* p = static_cast<const unsigned char*>(data);
+    uint64_t h = 14695981039346656037ull;
+    for (std::size_t i = 0; i < size; ++i) {
+        h ^= p[i];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+uint64_t Config::hash() const
+{
+    const std::string t = canonical_toml();
+    return fnv1a64(t.data(), t.size());
+}
+
+void apply_toml_text(Config& config, const std::string& text, const std::string& origin)
+{
+    toml::table t;
+    try {
+        t = toml::parse(text, origin);
+    } catch (const toml::parse_error& e) {
+        const auto& src = e.source();
+        throw Error(origin + ":" + std::to_string(src.begin.line) + ":" + std::to_string(src.begin.column) + ": " +
+                    std::string(e.description()));
+    }
+    apply_table(config, t, origin);
+}
+
+void apply_toml_file(Config& config, const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error("config '" + path + "': cannot open for reading");
+    std::ostringstream s;
+    s << in.rdbuf();
+    if (in.bad()) throw Error("config '" + path + "': read error");
+    apply_toml_text(config, s.str(), path);
+}
+
+void apply_override(Config& config, const std::string& assignment)
+{
+    const auto eq = assignment.find('=');
+    if (eq == std::string::npos || eq == 0) throw Error("--set '" + assignment + "': expected section.key=value");
+    std::string key = assignment.substr(0, eq);
+    const std::string value = assignment.substr(eq + 1);
+    // Build "[section]\nkey = value" from a dotted key.
+    const auto dot = key.rfind('.');
+    std::string text;
+    if (dot == std::string::npos) {
+        text = key + " = " + value + "\n";
+    } else {
+        text = "[" + key.substr(0, dot) + "]\n" + key.substr(dot + 1) + " = " + value + "\n";
+    }
+    apply_toml_text(config, text, "--set " + key);
+}
+
+}  // namespace flockgen

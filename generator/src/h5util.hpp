@@ -1,0 +1,94 @@
+// h5util.hpp - small RAII and attribute helpers over the HDF5 C API (internal).
+#pragma once
+
+#include <hdf5.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace flockgen::h5 {
+
+/// Owns one HDF5 identifier; closes it with H5Idec_ref-equivalent per type.
+class Handle {
+public:
+    Handle() = default;
+    explicit Handle(hid_t id) : id_(id) {}
+    Handle(const Handle&) = delete;
+    Handle& operator=(const Handle&) = delete;
+    Handle(Handle&& o) noexcept : id_(o.id_) { o.id_ = -1; }
+    Handle& operator=(Handle&& o) noexcept
+    {
+        if (this != &o) {
+            reset();
+            id_ = o.id_;
+            o.id_ = -1;
+        }
+        return *this;
+    }
+    ~Handle() { reset(); }
+    void reset();
+    hid_t get() const { return id_; }
+    operator hid_t() const { return id_; }
+    bool valid() const { return id_ >= 0; }
+
+private:
+    hid_t id_ = -1;
+};
+
+/// Turns off HDF5's automatic error-stack printing (we report one line).
+void quiet();
+
+/// Throws Error(context + ": " + what) if id < 0 (or status < 0).
+hid_t check(hid_t id, const std::string& what);
+void check_status(herr_t status, const std::string& what);
+
+/// Property lists with timestamps off (reproducible bytes).
+Handle group_create_plist();
+Handle file_create_plist();
+
+Handle create_group(hid_t parent, const std::string& name);
+
+void attr_string(hid_t obj, const std::string& name, const std::string& value);
+void attr_u32(hid_t obj, const std::string& name, uint32_t value);
+void attr_u64(hid_t obj, const std::string& name, uint64_t value);
+void attr_f32(hid_t obj, const std::string& name, float value);
+void attr_f64(hid_t obj, const std::string& name, double value);
+void attr_f32_array(hid_t obj, const std::string& name, const float* v, size_t n);
+void attr_u32_array(hid_t obj, const std::string& name, const uint32_t* v, size_t n);
+
+bool has_attr(hid_t obj, const std::string& name);
+std::string read_attr_string(hid_t obj, const std::string& name);
+double read_attr_f64(hid_t obj, const std::string& name);       // any numeric type
+uint64_t read_attr_u64(hid_t obj, const std::string& name);     // any integer type
+std::vector<double> read_attr_f64_array(hid_t obj, const std::string& name);
+std::vector<uint64_t> read_attr_u64_array(hid_t obj, const std::string& name);
+
+/// Writes a small contiguous dataset (no filters) of native type `type`.
+void write_dataset(hid_t parent, const std::string& name, hid_t type, const std::vector<hsize_t>& dims,
+                   const void* data);
+/// Dims of a dataset.
+std::vector<hsize_t> dataset_dims(hid_t dset);
+
+}  // namespace flockgen::h5
+
+namespace flockgen {
+
+/// A temporary sibling path of `target` that is renamed onto it by commit()
+/// and removed by the destructor otherwise (so a failure leaves nothing).
+class AtomicPath {
+public:
+    explicit AtomicPath(std::string target);
+    AtomicPath(const AtomicPath&) = delete;
+    AtomicPath& operator=(const AtomicPath&) = delete;
+    ~AtomicPath();
+    const std::string& temp() const { return temp_; }
+    const std::string& target() const { return target_; }
+    void commit();
+
+private:
+    std::string target_, temp_;
+    bool done_ = false;
+};
+
+}  // namespace flockgen

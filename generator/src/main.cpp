@@ -1,0 +1,207 @@
+// flockgen - computes the follower policy (DESIGN.md sections 1-2).
+//
+//   flockgen [solve] [options]         solve the DP, write policy.h5 (default: the paper)
+//   flockgen roll-model -o roll.h5     write synthetic roll-response data
+//
+// Pipeline of `solve`: config -> roll-response data -> transition samples ->
+// value iteration -> policy.h5. Exit codes: 0 ok, 1 error (one line on
+// stderr), 2 usage error.
+#include <omp.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <algorithm>
+#include <CLI/CLI.hpp>
+
+#include "flockgen/config.hpp"
+#include "flockgen/error.hpp"
+#include "flockgen/policy_h5.hpp"
+#include "flockgen/progress.hpp"
+#include "flockgen/resources.hpp"
+#include "flockgen/roll_data.hpp"
+#include "flockgen/samples.hpp"
+#include "flockgen/solver.hpp"
+
+namespace {
+
+using namespace flockgen;
+
+// Options shared by the subcommands that build a Config.
+struct ConfigOptions {
+    std::string preset = "paper";
+    std::string file;
+    std::vector<std::string> sets;
+    int64_t seed = -1;
+
+    void add_to(CLI::App& app)
+    {
+        app.add_option("--preset", preset, "Parameter preset: paper (default), quick, tiny");
+        app.add_option("-c,--config", file, "TOML config file (docs/generator.md)")->check(CLI::ExistingFile);
+        app.add_option("--set", sets, "Override one key, e.g. --set solver.samples_np=200 (repeatable)");
+        app.add_option("--seed", seed, "Random seed (solver.seed; roll.seed for roll-model)")->check(CLI::NonNegativeNumber);
+    }
+    Config build() const
+    {
+        Config c = Config::preset(preset);
+        if (!file.empty()) apply_toml_file(c, file);
+        for (const auto& s : sets) apply_override(c, s);
+        return c;
+    }
+};
+
+struct SolveOptions {
+    ConfigOptions config;
+    std::string output = "policy.h5";
+    std::string roll_file;
+    int64_t samples = -1, horizon = -1, deflate = -1;
+    int threads = 0;
+    bool mirror = false, keep_stages = false, quiet = false, print_config = false, dry_run = false;
+    double memory_limit_gib = 0;
+};
+
+int run_solve(const SolveOptions& o)
+{
+    Config c = o.config.build();
+    if (o.config.seed >= 0) c.seed = static_cast<uint64_t>(o.config.seed);
+    if (o.samples >= 0) c.samples_np = o.samples;
+    if (o.horizon >= 0) c.horizon_k = o.horizon;
+    if (o.deflate >= 0) c.deflate_level = o.deflate;
+    if (!o.roll_file.empty()) c.roll_file = o.roll_file;
+    if (o.mirror) c.mirror = true;
+    if (o.keep_stages) c.keep_stages = true;
+    c.validate();
+    if (o.print_config) {
+        std::fputs(c.canonical_toml().c_str(), stdout);
+        return 0;
+    }
+    if (o.threads > 0) omp_set_num_threads(o.threads);
+
+    // Roll-response data.
+    RollData roll;
+    if (!c.roll_file.empty()) {
+        roll = read_roll_data(c.roll_file, c.step_s);
+    } else {
+        roll = SyntheticRollModel(c.roll_model).collect(c.command_values_rad(), c.step_s, c.roll_seed);
+        roll.validate(c.step_s, "synthetic roll data");
+    }
+    const SampleSet samples = build_samples(c, roll);
+    const flock_grid_t grid = c.grid();
+    const Solver solver(grid, c.cost(), samples);
+
+    // Work size and memory, before anything big is allocated.
+    const uint32_t k = static_cast<uint32_t>(c.horizon_k);
+    const uint64_t work = solver.work(k);
+    const uint64_t need = solver.memory_bytes() + (64ull << 20);
+    const uint64_t avail = o.memory_limit_gib > 0 ? static_cast<uint64_t>(o.memory_limit_gib * 1073741824.0)
+                                                  : available_memory_bytes();
+    if (!o.quiet) {
+        std::fprintf(stderr,
+                     "flockgen: preset %s, %u states (%u x %u x %u x %u^3), %u samples%s, K = %u, %d threads\n"
+                     "flockgen: work %.3g gather-accumulates, memory %s (available %s)\n",
+                     c.preset_name.c_str(), solver.points(), grid.axis[0].count, grid.axis[1].count,
+                     grid.axis[2].count, grid.axis[3].count, samples.count(), samples.mirrored() ? " (mirrored)" : "",
+                     k, omp_get_max_threads(), static_cast<double>(work), format_bytes(need).c_str(),
+                     avail ? format_bytes(avail).c_str() : "unknown");
+    }
+    if (avail && need > avail)
+        throw Error("needs " + format_bytes(need) + " of memory but only " + format_bytes(avail) +
+                    " is available; use a coarser grid (see --preset quick)");
+    if (o.dry_run) return 0;
+
+    PolicyWriter writer(o.output, c, samples, roll);
+    Progress progress(work, "flockgen", o.quiet);
+    const Solution sol = solver.solve(k, &writer, &progress);
+    progress.finish();
+    writer.finish(sol);
+    if (!o.quiet) {
+        uint64_t turns[3] = {0, 0, 0};
+        for (int8_t f : sol.f0) ++turns[f + 1];
+        std::fprintf(stderr,
+                     "flockgen: wrote %s in %s (%.3g gather-accumulates/s), peak memory %s\n"
+                     "flockgen: F0: %.1f%% decrease, %.1f%% hold, %.1f%% increase; config hash %016llx\n",
+                     o.output.c_str(), format_duration(sol.seconds).c_str(),
+                     static_cast<double>(sol.work) / sol.seconds, format_bytes(peak_rss_bytes()).c_str(),
+                     100.0 * static_cast<double>(turns[0]) / static_cast<double>(sol.f0.size()),
+                     100.0 * static_cast<double>(turns[1]) / static_cast<double>(sol.f0.size()),
+                     100.0 * static_cast<double>(turns[2]) / static_cast<double>(sol.f0.size()),
+                     static_cast<unsigned long long>(c.hash()));
+    }
+    return 0;
+}
+
+struct RollModelOptions {
+    ConfigOptions config;
+    std::string output;
+};
+
+int run_roll_model(const RollModelOptions& o)
+{
+    Config c = o.config.build();
+    if (o.config.seed >= 0) c.roll_seed = static_cast<uint64_t>(o.config.seed);
+    c.roll_file.clear();
+    c.validate();
+    RollData roll = SyntheticRollModel(c.roll_model).collect(c.command_values_rad(), c.step_s, c.roll_seed);
+    roll.validate(c.step_s, "synthetic roll data");
+    write_roll_data(o.output, roll);
+    std::fprintf(stderr, "flockgen: wrote %s: %u decrease, %u hold, %u increase trajectories of %u samples\n",
+                 o.output.c_str(), roll.count(Family::decrease), roll.count(Family::hold),
+                 roll.count(Family::increase), roll.samples());
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    CLI::App app{"flockgen: stochastic optimal flocking policy generator"};
+    app.set_version_flag("--version", std::string("flockgen ") + FLOCK_VERSION_STRING);
+    app.require_subcommand(1, 1);
+
+    SolveOptions solve;
+    CLI::App* s = app.add_subcommand("solve", "Solve the DP and write policy.h5 (the default subcommand)");
+    solve.config.add_to(*s);
+    s->add_option("-o,--output", solve.output, "Output policy file (default policy.h5)");
+    s->add_option("--roll-data", solve.roll_file, "Roll-response data (HDF5, docs/roll-data.md) instead of the synthetic model");
+    s->add_option("--samples", solve.samples, "Samples Np (solver.samples_np)");
+    s->add_option("--horizon", solve.horizon, "Stages K (solver.horizon_k)");
+    s->add_option("--deflate", solve.deflate, "Deflate level 0-9 for the grid datasets");
+    s->add_option("-j,--threads", solve.threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+    s->add_flag("--mirror", solve.mirror, "Also use every sample mirrored (symmetric policy)");
+    s->add_flag("--keep-stages", solve.keep_stages, "Store every V_k and F_k under /stages");
+    s->add_flag("-q,--quiet", solve.quiet, "No progress or summary");
+    s->add_flag("--print-config", solve.print_config, "Print the canonical TOML config and exit");
+    s->add_flag("--dry-run", solve.dry_run, "Print work size and memory, then exit");
+    s->add_option("--memory-limit-gib", solve.memory_limit_gib, "Refuse above this much memory (default: MemAvailable)");
+
+    RollModelOptions roll;
+    CLI::App* r = app.add_subcommand("roll-model", "Write synthetic roll-response data (the paper's procedure)");
+    roll.config.add_to(*r);
+    r->add_option("-o,--output", roll.output, "Output roll data file")->required();
+
+    // `solve` is the default: insert it unless a subcommand or top-level flag comes first.
+    std::vector<std::string> args(argv + 1, argv + argc);
+    const bool top_flag = !args.empty() && (args[0] == "-h" || args[0] == "--help" || args[0] == "--version");
+    if (args.empty() || (!top_flag && args[0] != "solve" && args[0] != "roll-model")) args.insert(args.begin(), "solve");
+    std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
+    try {
+        app.parse(args);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e);
+        app.exit(e);
+        return 2;
+    }
+    try {
+        if (s->parsed()) return run_solve(solve);
+        if (r->parsed()) return run_roll_model(roll);
+    } catch (const Error& e) {
+        std::fprintf(stderr, "flockgen: error: %s\n", e.what());
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "flockgen: error: out of memory\n");
+        return 1;
+    }
+    return 2;
+}

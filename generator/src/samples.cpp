@@ -1,0 +1,112 @@
+// samples.cpp - see samples.hpp.
+#include "flockgen/samples.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "flockgen/error.hpp"
+#include "flockgen/rng.hpp"
+
+namespace flockgen {
+
+SampleSet::SampleSet(uint32_t count, uint32_t commands)
+    : count_(count),
+      commands_(commands),
+      follower_(static_cast<size_t>(count) * commands * 3),
+      leader_(static_cast<size_t>(count) * commands * 3),
+      next_(static_cast<size_t>(count) * commands, 0)
+{
+    airspeed_mps.assign(static_cast<size_t>(count) * 2, 0.0);
+    trajectory.assign(static_cast<size_t>(count) * 6, 0u);
+}
+
+namespace {
+
+// Offset of the leader's next command at command index c, from one uniform draw.
+int8_t leader_next_offset(const std::vector<double>& w, uint32_t c, uint32_t n, double u)
+{
+    const int8_t order[3] = {-1, 0, 1};
+    double total = 0;
+    for (int k = 0; k < 3; ++k) {
+        const int t = static_cast<int>(c) + order[k];
+        if (t >= 0 && t < static_cast<int>(n)) total += w[k];
+    }
+    double acc = 0;
+    int8_t last = 0;
+    for (int k = 0; k < 3; ++k) {
+        const int t = static_cast<int>(c) + order[k];
+        if (t < 0 || t >= static_cast<int>(n) || w[k] <= 0) continue;
+        acc += w[k] / total;
+        last = order[k];
+        if (u < acc) return order[k];
+    }
+    return last;  // u within rounding of 1
+}
+
+}  // namespace
+
+SampleSet build_samples(const Config& config, const RollData& roll)
+{
+    const std::vector<double> cmd = config.command_values_rad();
+    const uint32_t n = static_cast<uint32_t>(cmd.size());
+    const uint32_t np = static_cast<uint32_t>(config.samples_np);
+    SampleSet s(config.mirror ? 2 * np : np, n);
+    s.set_mirrored(config.mirror);
+    Rng rng(config.seed);
+    const double floor_speed = 0.25 * config.airspeed_mean_mps;
+    std::vector<double> u_next(np);
+    for (uint32_t i = 0; i < np; ++i) {
+        for (int a = 0; a < 2; ++a) {
+            const double v = config.airspeed_mean_mps + config.airspeed_sigma_mps * rng.normal();
+            s.airspeed_mps[i * 2 + a] = std::max(v, floor_speed);
+        }
+        for (int a = 0; a < 2; ++a)
+            for (int f = 0; f < 3; ++f)
+                s.trajectory[i * 6 + a * 3 + f] =
+                    static_cast<uint32_t>(rng.index(roll.count(static_cast<Family>(f))));
+        u_next[i] = rng.uniform01();
+    }
+    const size_t len = roll.samples();
+    for (uint32_t i = 0; i < np; ++i) {
+        for (uint32_t c = 0; c < n; ++c) {
+            for (int f = 0; f < 3; ++f) {
+                const Family fam = static_cast<Family>(f);
+                const double* ef = roll.trajectory(fam, s.trajectory[i * 6 + 0 * 3 + f]);
+                const double* el = roll.trajectory(fam, s.trajectory[i * 6 + 1 * 3 + f]);
+                for (size_t j = 0; j < len; ++j)
+                    if (std::fabs(cmd[c] + ef[j]) >= 1.5 || std::fabs(cmd[c] + el[j]) >= 1.5)
+                        throw Error("roll data: command + error reaches 86 deg of roll; data do not fit the commands");
+                s.follower(i, c, fam) = integrate_step(s.airspeed_mps[i * 2], cmd[c], ef, len, roll.dt_s(),
+                                                       config.gravity_mps2);
+                s.leader(i, c, fam) = integrate_step(s.airspeed_mps[i * 2 + 1], cmd[c], el, len, roll.dt_s(),
+                                                     config.gravity_mps2);
+            }
+            s.leader_next(i, c) = leader_next_offset(config.leader_weights, c, n, u_next[i]);
+        }
+    }
+    if (config.mirror) {
+        auto mirror = [](const StepOutcome& o) {
+            StepOutcome m = o;
+            m.dy_m = -o.dy_m;
+            m.dpsi_rad = -o.dpsi_rad;
+            m.roll_end_rad = -o.roll_end_rad;
+            return m;
+        };
+        for (uint32_t i = 0; i < np; ++i) {
+            const uint32_t m = np + i;
+            for (int a = 0; a < 2; ++a) s.airspeed_mps[m * 2 + a] = s.airspeed_mps[i * 2 + a];
+            for (int k = 0; k < 6; ++k) s.trajectory[m * 6 + k] = s.trajectory[i * 6 + k];
+            for (uint32_t c = 0; c < n; ++c) {
+                for (int f = 0; f < 3; ++f) {
+                    const Family fam = static_cast<Family>(f), mf = static_cast<Family>(2 - f);
+                    s.follower(m, c, fam) = mirror(s.follower(i, n - 1 - c, mf));
+                    s.leader(m, c, fam) = mirror(s.leader(i, n - 1 - c, mf));
+                }
+                s.leader_next(m, c) = static_cast<int8_t>(-s.leader_next(i, n - 1 - c));
+            }
+        }
+    }
+    return s;
+}
+
+}  // namespace flockgen

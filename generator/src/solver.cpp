@@ -1,0 +1,276 @@
+// solver.cpp - value iteration; see solver.hpp. The hot loop is accumulate().
+#include "flockgen/solver.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+
+#include "flockgen/error.hpp"
+
+namespace flockgen {
+
+namespace {
+
+constexpr uint32_t kTile = 128;  // points per accumulator tile (8 AVX-512 vectors)
+
+struct SliceIndex {
+    uint32_t i3, i4, i5, i6;
+};
+
+SliceIndex unflatten_slice(const flock_grid_t& g, uint32_t s)
+{
+    SliceIndex r;
+    const uint32_t n3 = g.axis[FLOCK_Z3].count, n4 = g.axis[FLOCK_Z4].count, n5 = g.axis[FLOCK_Z5].count;
+    r.i3 = s % n3;
+    s /= n3;
+    r.i4 = s % n4;
+    s /= n4;
+    r.i5 = s % n5;
+    r.i6 = s / n5;
+    return r;
+}
+
+// The runtime's per-axis quantizer applied to a value, exactly as
+// flock_quantize() does it: u = (v - first) / step in float, then
+// flock_axis_round().
+uint32_t quantize_value(const flock_axis_t& a, float v)
+{
+    uint32_t clamped = 0;
+    return flock_axis_round((v - a.first) / a.step, a.count, a.wraps, &clamped);
+}
+
+double wrap_pi(double a)
+{
+    const double two_pi = 2.0 * M_PI;
+    a = std::fmod(a + M_PI, two_pi);
+    if (a < 0) a += two_pi;
+    return a - M_PI;
+}
+
+}  // namespace
+
+struct Solver::Map {
+    float a11, a12, c1, a21, a22, c2;
+    uint32_t base;  // flat index of the target slice's first point
+    uint32_t pad;
+};
+
+Solver::Solver(const flock_grid_t& grid, const flock_cost_params_t& cost, const SampleSet& samples)
+    : grid_(grid), cost_(cost), samples_(samples)
+{
+    if (flock_grid_validate(&grid_) != FLOCK_OK) throw Error("solver: invalid grid");
+    if (samples.commands() != grid_.axis[FLOCK_Z4].count || samples.count() == 0)
+        throw Error("solver: sample set does not match the grid's command set");
+    n1_ = grid_.axis[FLOCK_Z1].count;
+    n2_ = grid_.axis[FLOCK_Z2].count;
+    n12_ = n1_ * n2_;
+    n12_padded_ = (n12_ + kTile - 1) / kTile * kTile;
+    slices_ = grid_.axis[FLOCK_Z3].count * grid_.axis[FLOCK_Z4].count * grid_.axis[FLOCK_Z5].count *
+              grid_.axis[FLOCK_Z6].count;
+    points_ = n12_ * slices_;
+    j1_.assign(n12_padded_, 0.0f);
+    j2_.assign(n12_padded_, 0.0f);
+    for (uint32_t p = 0; p < n12_; ++p) {
+        j1_[p] = static_cast<float>(p % n1_);
+        j2_[p] = static_cast<float>(p / n1_);
+    }
+    const uint32_t n3 = grid_.axis[FLOCK_Z3].count;
+    cost_slice_.resize(static_cast<size_t>(n3) * n12_);
+    for (uint32_t i3 = 0; i3 < n3; ++i3) {
+        for (uint32_t p = 0; p < n12_; ++p) {
+            uint32_t idx[FLOCK_DIMS] = {p % n1_, p / n1_, i3, 0, 0, 0};
+            float z[FLOCK_DIMS];
+            float g = 0.0f;
+            if (flock_grid_point(&grid_, idx, z) != FLOCK_OK || flock_cost(&cost_, z, &g, nullptr, nullptr) != FLOCK_OK)
+                throw Error("solver: cost parameters or grid rejected by the runtime");
+            cost_slice_[static_cast<size_t>(i3) * n12_ + p] = g;
+        }
+    }
+}
+
+uint64_t Solver::work(uint32_t horizon) const
+{
+    uint64_t actions = 0;
+    const uint32_t n4 = grid_.axis[FLOCK_Z4].count;
+    for (uint32_t i4 = 0; i4 < n4; ++i4) {
+        int8_t off[3];
+        uint32_t n = 0;
+        flock_actions(&grid_, i4, off, &n);
+        actions += n;
+    }
+    const uint64_t per_stage = actions * (slices_ / n4) * static_cast<uint64_t>(n12_) * samples_.count();
+    return per_stage * horizon;
+}
+
+uint64_t Solver::memory_bytes() const
+{
+    const uint64_t arrays = static_cast<uint64_t>(points_) * (2 * sizeof(float) + sizeof(int8_t));
+    const uint64_t threads = static_cast<uint64_t>(omp_get_max_threads());
+    const uint64_t scratch = threads * (3ull * n12_padded_ * sizeof(float) + samples_.count() * sizeof(Map));
+    return arrays + scratch + cost_slice_.size() * sizeof(float);
+}
+
+void Solver::terminal(float* v) const
+{
+    const uint32_t n3 = grid_.axis[FLOCK_Z3].count;
+#pragma omp parallel for schedule(static)
+    for (int64_t s = 0; s < static_cast<int64_t>(slices_); ++s) {
+        const uint32_t i3 = static_cast<uint32_t>(s) % n3;
+        std::memcpy(v + static_cast<size_t>(s) * n12_, cost_slice_.data() + static_cast<size_t>(i3) * n12_,
+                    n12_ * sizeof(float));
+    }
+}
+
+void Solver::build_maps(uint32_t slice, int8_t offset, Map* maps) const
+{
+    const SliceIndex si = unflatten_slice(grid_, slice);
+    const flock_axis_t& x1 = grid_.axis[FLOCK_Z1];
+    const flock_axis_t& x2 = grid_.axis[FLOCK_Z2];
+    const flock_axis_t& x3 = grid_.axis[FLOCK_Z3];
+    const flock_axis_t& x4 = grid_.axis[FLOCK_Z4];
+    const uint32_t n3 = x3.count, n4 = x4.count, n5 = grid_.axis[FLOCK_Z5].count;
+    const uint32_t cf = static_cast<uint32_t>(static_cast<int>(si.i4) + offset);
+    const Family ff = family_of_offset(offset);
+    const int dl = std::clamp(static_cast<int>(si.i6) - static_cast<int>(si.i5), -1, 1);
+    const Family fl = family_of_offset(dl);
+    // z3 exactly as flock_grid_point() gives it (float, wrapped), then double.
+    uint32_t idx[FLOCK_DIMS] = {0, 0, si.i3, 0, 0, 0};
+    float zf[FLOCK_DIMS];
+    flock_grid_point(&grid_, idx, zf);
+    const double z3 = zf[FLOCK_Z3];
+    const double cz3 = std::cos(z3), sz3 = std::sin(z3);
+    const double f1 = x1.first, f2 = x2.first, s1 = x1.step, s2 = x2.step;
+    for (uint32_t i = 0; i < samples_.count(); ++i) {
+        const StepOutcome& F = samples_.follower(i, cf, ff);
+        const StepOutcome& L = samples_.leader(i, si.i6, fl);
+        const double t1 = cz3 * F.dx_m - sz3 * F.dy_m - L.dx_m;
+        const double t2 = sz3 * F.dx_m + cz3 * F.dy_m - L.dy_m;
+        const double cl = std::cos(L.dpsi_rad), sl = std::sin(L.dpsi_rad);
+        // Rot(-dpsi_l) = [[cl, sl], [-sl, cl]]
+        const double r11 = cl, r12 = sl, r21 = -sl, r22 = cl;
+        Map& m = maps[i];
+        m.a11 = static_cast<float>(r11);
+        m.a12 = static_cast<float>(r12 * s2 / s1);
+        m.c1 = static_cast<float>((r11 * (f1 + t1) + r12 * (f2 + t2) - f1) / s1);
+        m.a21 = static_cast<float>(r21 * s1 / s2);
+        m.a22 = static_cast<float>(r22);
+        m.c2 = static_cast<float>((r21 * (f1 + t1) + r22 * (f2 + t2) - f2) / s2);
+        const float z3n = static_cast<float>(wrap_pi(z3 + F.dpsi_rad - L.dpsi_rad));
+        const uint32_t t3 = quantize_value(x3, z3n);
+        const uint32_t t4 = quantize_value(x4, static_cast<float>(F.roll_end_rad));
+        const uint32_t t5 = quantize_value(grid_.axis[FLOCK_Z5], static_cast<float>(L.roll_end_rad));
+        const uint32_t t6 = static_cast<uint32_t>(static_cast<int>(si.i6) + samples_.leader_next(i, si.i6));
+        m.base = (t3 + n3 * (t4 + n4 * (t5 + n5 * t6))) * n12_;
+        m.pad = 0;
+    }
+}
+
+// The hot loop: q[p] = (1/N) sum_i v_next[base_i + q(A_i j_p + c_i)].
+void Solver::accumulate(const Map* maps, const float* v_next, float* q, float* acc) const
+{
+    const uint32_t ns = samples_.count();
+    const uint32_t n1 = n1_, n2 = n2_;
+    const float* j1 = j1_.data();
+    const float* j2 = j2_.data();
+    for (uint32_t p0 = 0; p0 < n12_padded_; p0 += kTile) {
+        for (uint32_t p = 0; p < kTile; ++p) acc[p] = 0.0f;
+        const float* tj1 = j1 + p0;
+        const float* tj2 = j2 + p0;
+        for (uint32_t i = 0; i < ns; ++i) {
+            const Map m = maps[i];
+            const float* vt = v_next + m.base;
+#pragma omp simd
+            for (uint32_t p = 0; p < kTile; ++p) {
+                const float u1 = std::fma(m.a11, tj1[p], std::fma(m.a12, tj2[p], m.c1));
+                const float u2 = std::fma(m.a21, tj1[p], std::fma(m.a22, tj2[p], m.c2));
+                uint32_t clamped1 = 0, clamped2 = 0;
+                const uint32_t r1 = flock_axis_round(u1, n1, 0u, &clamped1);
+                const uint32_t r2 = flock_axis_round(u2, n2, 0u, &clamped2);
+                acc[p] += vt[r1 + n1 * r2];
+            }
+        }
+        const uint32_t end = std::min(kTile, n12_ - std::min(n12_, p0));
+        const float inv_n = static_cast<float>(ns);
+        for (uint32_t p = 0; p < end; ++p) q[p0 + p] = acc[p] / inv_n;
+    }
+}
+
+void Solver::slice_q(uint32_t slice, const float* v_next, float* q, int8_t offsets[3], uint32_t* actions) const
+{
+    const SliceIndex si = unflatten_slice(grid_, slice);
+    flock_actions(&grid_, si.i4, offsets, actions);
+    std::vector<Map> maps(samples_.count());
+    std::vector<float> acc(kTile);
+    for (uint32_t a = 0; a < *actions; ++a) {
+        build_maps(slice, offsets[a], maps.data());
+        accumulate(maps.data(), v_next, q + static_cast<size_t>(a) * n12_, acc.data());
+    }
+}
+
+Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress) const
+{
+    Solution sol;
+    sol.grid = grid_;
+    sol.horizon_k = horizon;
+    const double t0 = omp_get_wtime();
+    std::vector<float> v_next_store(points_), v_cur_store(points_);
+    std::vector<int8_t> f_store(points_);
+    float* v_next = v_next_store.data();
+    float* v_cur = v_cur_store.data();
+    int8_t* f_cur = f_store.data();
+    terminal(v_next);
+    if (sink) sink->stage(horizon, v_next, nullptr);
+    const uint32_t n3 = grid_.axis[FLOCK_Z3].count;
+    for (uint32_t k = horizon; k-- > 0;) {
+#pragma omp parallel
+        {
+            std::vector<Map> maps(samples_.count());
+            std::vector<float> q(3ull * n12_padded_);
+            std::vector<float> acc(kTile);
+#pragma omp for schedule(dynamic, 1)
+            for (int64_t ss = 0; ss < static_cast<int64_t>(slices_); ++ss) {
+                const uint32_t s = static_cast<uint32_t>(ss);
+                const SliceIndex si = unflatten_slice(grid_, s);
+                int8_t off[3];
+                uint32_t na = 0;
+                flock_actions(&grid_, si.i4, off, &na);
+                for (uint32_t a = 0; a < na; ++a) {
+                    build_maps(s, off[a], maps.data());
+                    accumulate(maps.data(), v_next, q.data() + static_cast<size_t>(a) * n12_padded_, acc.data());
+                }
+                const float* g = cost_slice_.data() + static_cast<size_t>(s % n3) * n12_;
+                float* v = v_cur + static_cast<size_t>(s) * n12_;
+                int8_t* f = f_cur + static_cast<size_t>(s) * n12_;
+                for (uint32_t p = 0; p < n12_; ++p) {
+                    float best = q[p];
+                    int8_t arg = off[0];
+                    for (uint32_t a = 1; a < na; ++a) {
+                        const float qa = q[static_cast<size_t>(a) * n12_padded_ + p];
+                        if (qa < best) {
+                            best = qa;
+                            arg = off[a];
+                        }
+                    }
+                    v[p] = g[p] + best;
+                    f[p] = arg;
+                }
+                if (progress) progress->add(static_cast<uint64_t>(na) * n12_ * samples_.count());
+            }
+        }
+        if (sink) sink->stage(k, v_cur, f_cur);
+        std::swap(v_next, v_cur);
+        std::swap(v_next_store, v_cur_store);
+    }
+    // After the last swap V_0 is in v_next_store and F_0 in f_store.
+    v_cur_store = std::vector<float>();
+    sol.v0 = std::move(v_next_store);
+    sol.f0 = std::move(f_store);
+    sol.seconds = omp_get_wtime() - t0;
+    sol.work = work(horizon);
+    return sol;
+}
+
+}  // namespace flockgen
