@@ -1,0 +1,21 @@
+# flock-bench: the HIL bench (C++17). Links flock_gen for the aircraft model,
+# so the bench flies the same stochastic model the policy was computed for.
+find_package(CLI11 REQUIRED)
+
+add_library(flock_bench_lib STATIC scenario.cpp faults.cpp runner.cpp analysis.cpp)
+target_include_directories(flock_bench_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(flock_bench_lib PUBLIC flock::runtime flock::gen flock::lcmtypes)
+target_compile_options(flock_bench_lib PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow>)
+
+add_executable(flock-bench main.cpp)
+target_link_libraries(flock-bench PRIVATE flock_bench_lib CLI11::CLI11)
+target_compile_options(flock-bench PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
+add_dependencies(flock-bench flock-follower)
+
+# The figure script sits next to the executable (build tree) and in share/flock (install).
+configure_file(plot_run.py ${CMAKE_CURRENT_BINARY_DIR}/flock-bench-plot.py COPYONLY)
+
+if(FLOCK_INSTALL)
+  install(TARGETS flock-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(FILES plot_run.py RENAME flock-bench-plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flock)
+endif()

@@ -1,0 +1,524 @@
+// analysis.cpp - see analysis.hpp.
+#include "analysis.hpp"
+
+#include <lcm/eventlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "flock/flock.h"
+#include "flock/model.h"
+#include "flock/flock_aircraft_state_t.h"
+#include "flock/flock_bench_event_t.h"
+#include "flock/flock_bench_info_t.h"
+#include "flock/flock_roll_command_t.h"
+#include "flock/flock_target_state_t.h"
+
+namespace flockbench {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+double wrap(double a)
+{
+    a = std::fmod(a + kPi, 2.0 * kPi);
+    if (a < 0.0) a += 2.0 * kPi;
+    return a - kPi;
+}
+
+bool suffix_id(const std::string& ch, const char* prefix, int* id)
+{
+    const size_t n = std::strlen(prefix);
+    if (ch.compare(0, n, prefix) != 0 || ch.size() == n || ch.size() > n + 9) return false;
+    int v = 0;
+    for (size_t i = n; i < ch.size(); ++i) {
+        if (ch[i] < '0' || ch[i] > '9') return false;
+        v = v * 10 + (ch[i] - '0');
+    }
+    *id = v;
+    return true;
+}
+
+std::string json_escape(const std::string& s)
+{
+    std::string o;
+    for (char c : s) {
+        if (c == '"' || c == '\\') {
+            o += '\\';
+            o += c;
+        } else if (static_cast<unsigned char>(c) < 0x20) {
+            char b[8];
+            std::snprintf(b, sizeof b, "\\u%04x", c);
+            o += b;
+        } else {
+            o += c;
+        }
+    }
+    return o;
+}
+
+std::string num(double v)
+{
+    if (!std::isfinite(v)) return "null";
+    char b[64];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return b;
+}
+
+}  // namespace
+
+void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
+{
+    n_events_++;
+    if (ch.compare(0, 6, "FLOCK_") != 0) return;
+    if (len > 0x7fffffff) {
+        undecodable_++;
+        return;
+    }
+    const int n = static_cast<int>(len);
+    int id = 0;
+    if (ch == "FLOCK_BENCH_INFO") {
+        flock_bench_info_t m;
+        if (flock_bench_info_t_decode(data, 0, n, &m) < 0) {
+            undecodable_++;
+            return;
+        }
+        if (!have_info_ && m.n_aircraft >= 2 && m.n_aircraft <= 64 && std::isfinite(m.step_s) &&
+            std::isfinite(m.duration_s) && m.duration_s > 0 && std::isfinite(m.a_m) &&
+            std::isfinite(m.b_m) && std::isfinite(m.beta_per_m) && m.a_m >= 0 && m.a_m <= m.b_m &&
+            m.beta_per_m >= 0 && std::isfinite(m.sensor_sigma_rad) && m.sensor_sigma_rad > 0 &&
+            std::isfinite(m.for_min_rad) && std::isfinite(m.for_max_rad) &&
+            std::isfinite(m.recover_g_m) && std::isfinite(m.recover_hold_s)) {
+            have_info_ = true;
+            t0_us_ = m.utime;
+            seed_ = m.seed;
+            controller_ = m.controller;
+            faults_ = m.faults;
+            duration_s_ = m.duration_s;
+            a_ = m.a_m;
+            b_ = m.b_m;
+            beta_ = m.beta_per_m;
+            rec_g_ = m.recover_g_m;
+            rec_hold_ = m.recover_hold_s;
+            for_min_ = m.for_min_rad;
+            for_max_ = m.for_max_rad;
+            sigma_ = m.sensor_sigma_rad;
+            leader_id_ = m.leader_id;
+            ids_.assign(m.aircraft_id, m.aircraft_id + m.n_aircraft);
+        }
+        flock_bench_info_t_decode_cleanup(&m);
+    } else if (suffix_id(ch, "FLOCK_TRUTH_", &id) || suffix_id(ch, "FLOCK_STATE_", &id)) {
+        flock_aircraft_state_t m;
+        if (flock_aircraft_state_t_decode(data, 0, n, &m) < 0) {
+            undecodable_++;
+            return;
+        }
+        if (m.aircraft_id != id || !std::isfinite(m.x_m) || !std::isfinite(m.y_m) ||
+            !std::isfinite(m.heading_rad) || !std::isfinite(m.roll_rad) || !std::isfinite(m.altitude_m) ||
+            std::fabs(m.x_m) > 1e6 || std::fabs(m.y_m) > 1e6 || std::fabs(m.heading_rad) > 64.0f) {
+            return;  // an implausible copy (fault injection); never the truth
+        }
+        const State s{m.x_m, m.y_m, m.altitude_m, m.heading_rad, m.roll_rad, m.airspeed_mps, m.roll_cmd_rad};
+        if (ch[6] == 'T') {
+            truth_[id][m.utime] = s;
+        } else {
+            seen_[id].emplace(m.utime, s);
+        }
+    } else if (ch == "FLOCK_TARGET") {
+        flock_target_state_t m;
+        if (flock_target_state_t_decode(data, 0, n, &m) < 0) {
+            undecodable_++;
+            return;
+        }
+        if (std::isfinite(m.x_m) && std::isfinite(m.y_m)) target_[m.utime] = {m.x_m, m.y_m};
+    } else if (suffix_id(ch, "FLOCK_CMD_", &id)) {
+        flock_roll_command_t m;
+        if (flock_roll_command_t_decode(data, 0, n, &m) < 0) {
+            undecodable_++;
+            return;
+        }
+        if (m.aircraft_id != id || !std::isfinite(m.roll_cmd_rad)) return;
+        Cmd c{m.utime, m.mode, m.roll_cmd_rad, m.cost_g, m.n_rejected,
+              std::vector<int64_t>(m.rejected, m.rejected + 6), m.n_stale, m.leader_age_us};
+        cmds_[id].push_back(c);
+    } else if (ch == "FLOCK_BENCH_EVENT") {
+        flock_bench_event_t m;
+        if (flock_bench_event_t_decode(data, 0, n, &m) < 0) {
+            undecodable_++;
+            return;
+        }
+        events_.push_back(Event{m.utime, m.kind, m.aircraft_id, m.text ? m.text : ""});
+        flock_bench_event_t_decode_cleanup(&m);
+    } else if (ch == "FLOCK_TICK") {
+        // decoded by the followers; garbage on it is counted there
+    }
+}
+
+const std::map<int64_t, LogAnalyzer::State>& LogAnalyzer::states_of(int id) const
+{
+    static const std::map<int64_t, State> empty;
+    auto t = truth_.find(id);
+    if (t != truth_.end() && !t->second.empty()) return t->second;
+    auto s = seen_.find(id);
+    return s != seen_.end() ? s->second : empty;
+}
+
+RunMetrics LogAnalyzer::finish()
+{
+    if (!have_info_) throw std::runtime_error("the log holds no FLOCK_BENCH_INFO: not a flock-bench run");
+    RunMetrics m;
+    m.seed = seed_;
+    m.controller = controller_;
+    m.faults = faults_;
+    m.duration_s = duration_s_;
+    m.undecodable = undecodable_;
+    m.log_events = n_events_;
+    const flock_cost_params_t cost{static_cast<float>(a_), static_cast<float>(b_), static_cast<float>(beta_)};
+
+    // Instants: those with leader truth and a target position.
+    const auto& leader = states_of(leader_id_);
+    times_.clear();
+    for (const auto& [t, s] : leader) {
+        (void)s;
+        if (target_.count(t)) times_.push_back(t);
+    }
+    if (times_.empty()) throw std::runtime_error("the log holds no leader states with target positions");
+    m.instants = static_cast<int64_t>(times_.size());
+
+    std::vector<int> followers;
+    for (int id : ids_) if (id != leader_id_) followers.push_back(id);
+
+    for (int id : ids_) {
+        const auto& st = states_of(id);
+        auto& az = az_[id];
+        auto& rg = range_[id];
+        auto& tr = trace_[id];
+        auto& se = sees_[id];
+        for (int64_t t : times_) {
+            auto it = st.find(t);
+            if (it == st.end()) {
+                az.push_back(NAN);
+                rg.push_back(NAN);
+                tr.push_back(INFINITY);
+                se.push_back(0);
+                continue;
+            }
+            const State& s = it->second;
+            const auto& tg = target_.at(t);
+            const double dx = tg.first - s.x, dy = tg.second - s.y;
+            const double theta = std::atan2(dy, dx);
+            const double a = wrap(s.psi - theta);
+            const double r = std::hypot(dx, dy);
+            az.push_back(a);
+            rg.push_back(r);
+            const bool sees = a >= for_min_ && a <= for_max_ && s.alt > 1.0;
+            se.push_back(sees ? 1 : 0);
+            if (sees) {
+                const double L = std::sqrt(r * r + s.alt * s.alt);
+                const double sc = L * sigma_;
+                const double sa = sc * L / s.alt;
+                tr.push_back(sa * sa + sc * sc);
+            } else {
+                tr.push_back(INFINITY);
+            }
+        }
+    }
+    // Fused covariance.
+    double fused_sum = 0.0, leader_sum = 0.0;
+    int64_t n_leader = 0, n_flock = 0;
+    fused_.assign(times_.size(), INFINITY);
+    leader_.assign(times_.size(), INFINITY);
+    for (size_t k = 0; k < times_.size(); ++k) {
+        double i11 = 0.0, i12 = 0.0, i22 = 0.0;
+        bool any = false;
+        const auto& tg = target_.at(times_[k]);
+        for (int id : ids_) {
+            if (!sees_[id][k]) continue;
+            const State& s = states_of(id).at(times_[k]);
+            const double theta = std::atan2(tg.second - s.y, tg.first - s.x);
+            const double r = range_[id][k];
+            const double L = std::sqrt(r * r + s.alt * s.alt);
+            const double sc = L * sigma_;
+            const double sa = sc * L / s.alt;
+            // Information matrix R diag(1/sa^2, 1/sc^2) R^T.
+            const double c = std::cos(theta), sn = std::sin(theta);
+            const double ia = 1.0 / (sa * sa), ic = 1.0 / (sc * sc);
+            i11 += ia * c * c + ic * sn * sn;
+            i12 += (ia - ic) * c * sn;
+            i22 += ia * sn * sn + ic * c * c;
+            any = true;
+        }
+        if (any) {
+            n_flock++;
+            const double det = i11 * i22 - i12 * i12;
+            fused_[k] = det > 0.0 ? (i11 + i22) / det : INFINITY;
+        }
+        leader_[k] = trace_[leader_id_][k];
+        if (std::isfinite(leader_[k]) && std::isfinite(fused_[k])) {
+            n_leader++;
+            fused_sum += fused_[k];
+            leader_sum += leader_[k];
+            m.fused_trace_peak = std::max(m.fused_trace_peak, fused_[k]);
+            m.leader_trace_peak = std::max(m.leader_trace_peak, leader_[k]);
+        }
+    }
+    m.leader_coverage = static_cast<double>(n_leader) / static_cast<double>(times_.size());
+    m.flock_coverage = static_cast<double>(n_flock) / static_cast<double>(times_.size());
+    if (n_leader > 0) {
+        m.fused_trace_mean = fused_sum / static_cast<double>(n_leader);
+        m.leader_trace_mean = leader_sum / static_cast<double>(n_leader);
+        m.trace_reduction = 1.0 - m.fused_trace_mean / m.leader_trace_mean;
+    } else {
+        m.fused_trace_mean = m.leader_trace_mean = NAN;
+        m.trace_reduction = NAN;
+    }
+
+    // Flocking metrics.
+    const double dt_s = times_.size() > 1 ? static_cast<double>(times_[1] - times_[0]) * 1e-6 : 2.0;
+    for (int id : followers) {
+        FollowerMetrics fm;
+        fm.id = id;
+        const auto& st = states_of(id);
+        auto& g = g_[id];
+        auto& d = d_[id];
+        auto& z3 = z3_[id];
+        auto& rho = rho_[id];
+        for (int64_t t : times_) {
+            auto it = st.find(t);
+            if (it == st.end()) {
+                g.push_back(NAN);
+                d.push_back(NAN);
+                z3.push_back(NAN);
+                rho.push_back(NAN);
+                continue;
+            }
+            const State& l = leader.at(t);
+            const State& f = it->second;
+            const flock_aircraft_t la{static_cast<float>(l.x), static_cast<float>(l.y), static_cast<float>(l.psi),
+                                      static_cast<float>(l.phi), static_cast<float>(l.s), static_cast<float>(l.cmd)};
+            const flock_aircraft_t fa{static_cast<float>(f.x), static_cast<float>(f.y), static_cast<float>(f.psi),
+                                      static_cast<float>(f.phi), static_cast<float>(f.s), static_cast<float>(f.cmd)};
+            float z[FLOCK_DIMS];
+            float gv = NAN, dv = NAN, rv = NAN;
+            if (flock_relative_state(&la, &fa, z) == FLOCK_OK && flock_cost(&cost, z, &gv, &dv, &rv) == FLOCK_OK) {
+                g.push_back(gv);
+                d.push_back(dv);
+                z3.push_back(z[FLOCK_Z3]);
+                rho.push_back(rv);
+            } else {
+                g.push_back(NAN);
+                d.push_back(NAN);
+                z3.push_back(NAN);
+                rho.push_back(NAN);
+            }
+        }
+        const size_t n = g.size();
+        size_t in_annulus = 0, valid = 0;
+        double gsum = 0.0;
+        for (size_t k = 0; k < n; ++k) {
+            if (!std::isfinite(g[k])) continue;
+            valid++;
+            gsum += g[k];
+            if (rho[k] >= a_ && rho[k] <= b_) in_annulus++;
+        }
+        fm.annulus_share = valid ? static_cast<double>(in_annulus) / static_cast<double>(valid) : 0.0;
+        fm.mean_g = valid ? gsum / static_cast<double>(valid) : NAN;
+        fm.final_g = n ? g[n - 1] : NAN;
+        // Recovery: first k from which g < threshold holds for rec_hold_ (or to the end).
+        const size_t hold = static_cast<size_t>(std::ceil(rec_hold_ / dt_s - 1e-9));
+        for (size_t k = 0; k < n; ++k) {
+            bool ok = true;
+            for (size_t j = k; j < n && j <= k + hold; ++j) {
+                if (!(g[j] < rec_g_)) {
+                    ok = false;
+                    break;
+                }
+            }
+            if (ok) {
+                fm.recovery_s = static_cast<double>(times_[k] - times_[0]) * 1e-6;
+                double s = 0.0;
+                size_t c = 0;
+                for (size_t j = k; j < n; ++j) {
+                    if (std::isfinite(g[j])) {
+                        s += g[j];
+                        c++;
+                    }
+                }
+                fm.mean_g_after_recovery = c ? s / static_cast<double>(c) : NAN;
+                break;
+            }
+        }
+        // Commands.
+        const auto& cs = cmds_[id];
+        double prev = NAN;
+        for (const Cmd& c : cs) {
+            if (c.mode == FLOCK_ROLL_COMMAND_T_MODE_STARTING) {
+                continue;
+            }
+            fm.decisions++;
+            fm.modes[c.mode]++;
+            if (std::isfinite(prev)) fm.max_cmd_step_deg = std::max(fm.max_cmd_step_deg, std::fabs(c.roll_cmd - prev) / kDeg);
+            prev = c.roll_cmd;
+            fm.rejected = c.rejected;
+            fm.rejected_by_reason = c.by_reason;
+            fm.stale_decisions = c.stale;
+        }
+        m.followers.push_back(fm);
+    }
+    for (const Event& e : events_) {
+        switch (e.kind) {
+        case FLOCK_BENCH_EVENT_T_KIND_COMMAND_MISSED: m.events_missed++; break;
+        case FLOCK_BENCH_EVENT_T_KIND_PROCESS_STARTED: m.events_restarts++; break;
+        case FLOCK_BENCH_EVENT_T_KIND_GARBAGE_SENT: m.events_garbage++; break;
+        case FLOCK_BENCH_EVENT_T_KIND_LEADER_DROPPED: m.events_dropped++; break;
+        case FLOCK_BENCH_EVENT_T_KIND_LEADER_DELAYED: m.events_delayed++; break;
+        case FLOCK_BENCH_EVENT_T_KIND_SILENT_START: m.silent_intervals++; break;
+        default: break;
+        }
+    }
+    return m;
+}
+
+void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const
+{
+    {
+        std::ofstream o(dir + "/timeseries.csv");
+        if (!o) throw std::runtime_error("cannot write into '" + dir + "'");
+        o << "t_s,target_x_m,target_y_m";
+        for (int id : ids_) {
+            o << ",x_m_" << id << ",y_m_" << id << ",heading_deg_" << id << ",roll_deg_" << id << ",cmd_deg_" << id
+              << ",az_deg_" << id << ",range_m_" << id << ",sees_" << id << ",trace_m2_" << id;
+        }
+        for (const auto& f : m.followers) {
+            o << ",g_m_" << f.id << ",d_m_" << f.id << ",z3_deg_" << f.id << ",rho_m_" << f.id;
+        }
+        o << ",fused_trace_m2,leader_trace_m2\n";
+        for (size_t k = 0; k < times_.size(); ++k) {
+            const int64_t t = times_[k];
+            const auto& tg = target_.at(t);
+            o << num(static_cast<double>(t - t0_us_) * 1e-6) << "," << num(tg.first) << "," << num(tg.second);
+            for (int id : ids_) {
+                const auto& st = states_of(id);
+                auto it = st.find(t);
+                if (it == st.end()) {
+                    o << ",,,,,,,,,";
+                    continue;
+                }
+                const State& s = it->second;
+                o << "," << num(s.x) << "," << num(s.y) << "," << num(s.psi / kDeg) << "," << num(s.phi / kDeg) << ","
+                  << num(s.cmd / kDeg) << "," << num(az_.at(id)[k] / kDeg) << "," << num(range_.at(id)[k]) << ","
+                  << sees_.at(id)[k] << "," << num(trace_.at(id)[k]);
+            }
+            for (const auto& f : m.followers) {
+                o << "," << num(g_.at(f.id)[k]) << "," << num(d_.at(f.id)[k]) << "," << num(z3_.at(f.id)[k] / kDeg) << ","
+                  << num(rho_.at(f.id)[k]);
+            }
+            o << "," << num(fused_[k]) << "," << num(leader_[k]) << "\n";
+        }
+    }
+    {
+        std::ofstream o(dir + "/events.csv");
+        o << "t_s,kind,aircraft_id,text\n";
+        for (const Event& e : events_) {
+            std::string text = e.text;
+            std::replace(text.begin(), text.end(), ',', ';');
+            std::replace(text.begin(), text.end(), '\n', ' ');
+            o << num(static_cast<double>(e.utime - t0_us_) * 1e-6) << "," << e.kind << "," << e.id << "," << text << "\n";
+        }
+    }
+    {
+        std::ofstream o(dir + "/metrics.json");
+        o << "{\n  \"seed\": " << m.seed << ",\n  \"controller\": \"" << json_escape(m.controller) << "\",\n"
+          << "  \"faults\": \"" << json_escape(m.faults) << "\",\n  \"duration_s\": " << num(m.duration_s)
+          << ",\n  \"instants\": " << m.instants << ",\n  \"a_m\": " << num(a_) << ",\n  \"b_m\": " << num(b_)
+          << ",\n  \"recover_g_m\": " << num(rec_g_) << ",\n  \"recover_hold_s\": " << num(rec_hold_)
+          << ",\n  \"followers\": [\n";
+        for (size_t i = 0; i < m.followers.size(); ++i) {
+            const auto& f = m.followers[i];
+            o << "    {\"id\": " << f.id << ", \"recovery_s\": " << (f.recovery_s >= 0 ? num(f.recovery_s) : "null")
+              << ", \"annulus_share\": " << num(f.annulus_share) << ", \"mean_g_m\": " << num(f.mean_g)
+              << ", \"mean_g_after_recovery_m\": " << (f.mean_g_after_recovery >= 0 ? num(f.mean_g_after_recovery) : "null")
+              << ", \"final_g_m\": " << num(f.final_g) << ", \"max_cmd_step_deg\": " << num(f.max_cmd_step_deg)
+              << ", \"decisions\": " << f.decisions << ", \"modes\": {";
+            bool first = true;
+            for (const auto& [mode, count] : f.modes) {
+                o << (first ? "" : ", ") << "\"" << mode << "\": " << count;
+                first = false;
+            }
+            o << "}, \"rejected\": " << f.rejected << ", \"rejected_by_reason\": [";
+            for (size_t r = 0; r < f.rejected_by_reason.size(); ++r) o << (r ? ", " : "") << f.rejected_by_reason[r];
+            o << "], \"stale_decisions\": " << f.stale_decisions << "}" << (i + 1 < m.followers.size() ? "," : "") << "\n";
+        }
+        o << "  ],\n  \"fused_trace_mean_m2\": " << num(m.fused_trace_mean) << ",\n  \"fused_trace_peak_m2\": "
+          << num(m.fused_trace_peak) << ",\n  \"leader_trace_mean_m2\": " << num(m.leader_trace_mean)
+          << ",\n  \"leader_trace_peak_m2\": " << num(m.leader_trace_peak) << ",\n  \"trace_reduction\": "
+          << num(m.trace_reduction) << ",\n  \"leader_coverage\": " << num(m.leader_coverage)
+          << ",\n  \"flock_coverage\": " << num(m.flock_coverage) << ",\n  \"events\": {\"command_missed\": "
+          << m.events_missed << ", \"restarts\": " << m.events_restarts << ", \"garbage\": " << m.events_garbage
+          << ", \"leader_dropped\": " << m.events_dropped << ", \"leader_delayed\": " << m.events_delayed
+          << ", \"silent_intervals\": " << m.silent_intervals << "},\n  \"undecodable\": " << m.undecodable
+          << ",\n  \"log_events\": " << m.log_events << "\n}\n";
+    }
+}
+
+RunMetrics analyze_log(const std::string& log_path, const std::string& out_dir, bool write_files)
+{
+    lcm_eventlog_t* log = lcm_eventlog_create(log_path.c_str(), "r");
+    if (log == nullptr) throw std::runtime_error("cannot open log '" + log_path + "': " + std::strerror(errno));
+    LogAnalyzer an;
+    for (;;) {
+        lcm_eventlog_event_t* ev = lcm_eventlog_read_next_event(log);
+        if (ev == nullptr) break;
+        an.add(std::string(ev->channel, static_cast<size_t>(ev->channellen)), ev->data,
+               static_cast<size_t>(ev->datalen));
+        lcm_eventlog_free_event(ev);
+    }
+    lcm_eventlog_destroy(log);
+    RunMetrics m = an.finish();
+    if (write_files) an.write(out_dir, m);
+    return m;
+}
+
+std::string format_metrics(const RunMetrics& m)
+{
+    std::ostringstream o;
+    char b[256];
+    std::snprintf(b, sizeof b, "run: seed %lld, controller %s, %.0f s, %lld instants%s%s\n",
+                  static_cast<long long>(m.seed), m.controller.c_str(), m.duration_s,
+                  static_cast<long long>(m.instants), m.faults.empty() ? "" : ", faults ", m.faults.c_str());
+    o << b;
+    for (const auto& f : m.followers) {
+        std::snprintf(b, sizeof b,
+                      "follower %d: recovery %s s, in annulus %.0f%%, mean g %.1f m, mean g after recovery %s m, "
+                      "final g %.1f m, max command step %.0f deg, rejected %lld, stale decisions %lld\n",
+                      f.id, f.recovery_s >= 0 ? num(f.recovery_s).c_str() : "never", 100.0 * f.annulus_share, f.mean_g,
+                      f.mean_g_after_recovery >= 0 ? num(f.mean_g_after_recovery).c_str() : "-", f.final_g,
+                      f.max_cmd_step_deg, static_cast<long long>(f.rejected), static_cast<long long>(f.stale_decisions));
+        o << b;
+    }
+    std::snprintf(b, sizeof b,
+                  "sensing: mean trace fused %.1f m^2 vs leader alone %.1f m^2 (%.0f%% lower); peak %.1f vs %.1f m^2; "
+                  "leader sees the target %.0f%% of the time, the flock %.0f%%\n",
+                  m.fused_trace_mean, m.leader_trace_mean, 100.0 * m.trace_reduction, m.fused_trace_peak,
+                  m.leader_trace_peak, 100.0 * m.leader_coverage, 100.0 * m.flock_coverage);
+    o << b;
+    std::snprintf(b, sizeof b,
+                  "events: %lld missed commands, %lld restarts, %lld garbage/implausible injections, %lld dropped and %lld "
+                  "delayed leader messages, %lld silent intervals; %lld undecodable log events\n",
+                  static_cast<long long>(m.events_missed), static_cast<long long>(m.events_restarts),
+                  static_cast<long long>(m.events_garbage), static_cast<long long>(m.events_dropped),
+                  static_cast<long long>(m.events_delayed), static_cast<long long>(m.silent_intervals),
+                  static_cast<long long>(m.undecodable));
+    o << b;
+    return o.str();
+}
+
+}  // namespace flockbench

@@ -1,0 +1,116 @@
+// analysis.hpp - recomputes a bench run's metrics from its LCM event log alone.
+//
+// Flocking, per follower, at every decision instant (from the FLOCK_TRUTH_*
+// states; FLOCK_STATE_* where a run has no truth channel, e.g. hardware):
+//   z, g(z), d, rho  with the runtime's flock_relative_state() and flock_cost()
+//                    and the cost parameters recorded in FLOCK_BENCH_INFO;
+//   recovery time    the first instant from which g < recover_g_m holds for
+//                    recover_hold_s (or to the end of the run, if shorter);
+//                    none if that never happens;
+//   annulus share    fraction of instants with a <= rho <= b;
+//   mean g after recovery (all instants from the recovery time on).
+// Commands, per follower: share of decisions per mode, the largest step
+// between consecutive commands, the followers' reject and stale counters.
+//
+// Sensing (documented in docs/bench.md): aircraft j at horizontal range R
+// and altitude h from the target, slant range L = sqrt(R^2 + h^2), bearing
+// theta (world frame) and azimuth az = wrap(psi - theta) (relative to the
+// nose, positive to the right). It sees the target iff for_min <= az <= for_max
+// (-152 .. +32 deg). Its geolocation error covariance, in the line-of-sight
+// frame on the ground, is diag(sa^2, sc^2) with sc = L sigma (cross-range)
+// and sa = sc L / h (along the line of sight: the ground projection of the
+// elevation error), sigma the angular error (2.5 deg). Fused: P^-1 = sum of
+// P_j^-1 over the aircraft that see it. Mean and peak of trace(P) and of the
+// leader's own trace(P_0) are taken over the instants where the leader sees
+// the target (elsewhere its trace is unbounded); coverage says how often that is.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace flockbench {
+
+struct FollowerMetrics {
+    int id = 0;
+    double recovery_s = -1.0;        ///< < 0: never recovered
+    double annulus_share = 0.0;
+    double mean_g = 0.0;             ///< over the whole run
+    double mean_g_after_recovery = -1.0;  ///< < 0 if never recovered
+    double final_g = 0.0;
+    double max_cmd_step_deg = 0.0;
+    int64_t decisions = 0;
+    std::map<int, int64_t> modes;    ///< mode -> decisions
+    int64_t rejected = 0;            ///< last reported counter (since its last start)
+    std::vector<int64_t> rejected_by_reason;
+    int64_t stale_decisions = 0;
+};
+
+struct RunMetrics {
+    int64_t seed = 0;
+    std::string controller;
+    std::string faults;
+    double duration_s = 0.0;
+    int64_t instants = 0;
+    std::vector<FollowerMetrics> followers;
+    double fused_trace_mean = 0.0;
+    double fused_trace_peak = 0.0;
+    double leader_trace_mean = 0.0;
+    double leader_trace_peak = 0.0;
+    double trace_reduction = 0.0;    ///< 1 - fused mean / leader mean
+    double leader_coverage = 0.0;    ///< share of instants the leader sees the target
+    double flock_coverage = 0.0;     ///< share of instants some aircraft sees it
+    int64_t events_missed = 0;
+    int64_t events_restarts = 0;
+    int64_t events_garbage = 0;
+    int64_t events_dropped = 0;
+    int64_t events_delayed = 0;
+    int64_t silent_intervals = 0;
+    int64_t undecodable = 0;         ///< log events on flock channels that did not decode
+    int64_t log_events = 0;
+};
+
+/// Collects events (add()), then computes (finish()).
+class LogAnalyzer {
+public:
+    /// One log event. Never throws on bad bytes: they are counted.
+    void add(const std::string& channel, const void* data, size_t len);
+    /// Computes everything. Throws std::runtime_error if the log holds no run.
+    RunMetrics finish();
+    /// Writes timeseries.csv, events.csv and metrics.json into dir (after finish()).
+    void write(const std::string& dir, const RunMetrics& m) const;
+
+    struct State { double x, y, alt, psi, phi, s, cmd; };
+    struct Cmd { int64_t utime; int mode; double roll_cmd; double g; int64_t rejected; std::vector<int64_t> by_reason; int64_t stale; int64_t age_us; };
+    struct Event { int64_t utime; int kind; int id; std::string text; };
+
+private:
+    bool have_info_ = false;
+    int64_t t0_us_ = 0;
+    int64_t seed_ = 0;
+    std::string controller_, faults_;
+    double duration_s_ = 0.0, a_ = 40.0, b_ = 65.0, beta_ = 0.05, rec_g_ = 40.0, rec_hold_ = 30.0;
+    double for_min_ = 0.0, for_max_ = 0.0, sigma_ = 0.0;
+    int leader_id_ = 0;
+    std::vector<int> ids_;
+    std::map<int, std::map<int64_t, State>> truth_, seen_;
+    std::map<int64_t, std::pair<double, double>> target_;
+    std::map<int, std::vector<Cmd>> cmds_;
+    std::vector<Event> events_;
+    int64_t undecodable_ = 0, n_events_ = 0;
+    // filled by finish()
+    std::vector<int64_t> times_;
+    std::map<int, std::vector<double>> g_, d_, z3_, rho_, az_, range_, trace_;
+    std::map<int, std::vector<int>> sees_;
+    std::vector<double> fused_, leader_;
+    const std::map<int64_t, State>& states_of(int id) const;
+};
+
+/// Reads an LCM event log into a LogAnalyzer. Throws std::runtime_error.
+RunMetrics analyze_log(const std::string& log_path, const std::string& out_dir, bool write_files);
+
+/// Human-readable summary.
+std::string format_metrics(const RunMetrics& m);
+
+}  // namespace flockbench

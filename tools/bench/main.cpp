@@ -1,0 +1,142 @@
+// flock-bench - the hardware-in-the-loop bench: `run` flies a scenario with one
+// flock-follower process per follower over LCM and records the LCM event log;
+// `analyze` recomputes metrics and figures from a log. See docs/bench.md.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "analysis.hpp"
+#include "faults.hpp"
+#include "runner.hpp"
+
+namespace {
+
+std::string plot_script()
+{
+    if (const char* env = std::getenv("FLOCK_PLOT_SCRIPT")) return env;
+    char buf[4096];
+    const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+    std::string dir = ".";
+    if (n > 0) {
+        buf[n] = '\0';
+        dir = buf;
+        dir = dir.substr(0, dir.rfind('/'));
+    }
+    for (const std::string& c : {dir + "/flock-bench-plot.py", dir + "/../share/flock/flock-bench-plot.py"}) {
+        if (access(c.c_str(), R_OK) == 0) return c;
+    }
+    return "";
+}
+
+int do_analyze(const std::string& log, const std::string& out, bool plot, bool quiet)
+{
+    if (mkdir(out.c_str(), 0755) != 0 && errno != EEXIST) {
+        std::fprintf(stderr, "flock-bench: cannot create '%s': %s\n", out.c_str(), std::strerror(errno));
+        return 2;
+    }
+    const flockbench::RunMetrics m = flockbench::analyze_log(log, out, true);
+    if (!quiet) std::fputs(flockbench::format_metrics(m).c_str(), stdout);
+    if (plot) {
+        const std::string script = plot_script();
+        if (script.empty()) {
+            std::fprintf(stderr, "flock-bench: plotting script not found (set FLOCK_PLOT_SCRIPT)\n");
+            return 4;
+        }
+        const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out + "'";
+        if (std::system(cmd.c_str()) != 0) {
+            std::fprintf(stderr, "flock-bench: plotting failed (%s)\n", cmd.c_str());
+            return 4;
+        }
+        if (!quiet) std::printf("figures: %s/trajectories.png %s/flocking.png %s/sensing.png\n", out.c_str(), out.c_str(), out.c_str());
+    }
+    if (!quiet) std::printf("metrics: %s/metrics.json, time series: %s/timeseries.csv\n", out.c_str(), out.c_str());
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    CLI::App app{"flock-bench: hardware-in-the-loop bench for flock followers (see docs/bench.md)"};
+    app.require_subcommand(1);
+
+    flockbench::RunConfig cfg;
+    std::vector<std::string> fault_specs;
+    std::string analyze_dir;
+    bool plot = true;
+    bool realtime = false;
+    bool no_netns = false;
+    CLI::App* run = app.add_subcommand("run", "fly a scenario and record it as an LCM event log");
+    run->add_option("-t,--table", cfg.table_path, "policy table (.flkt): command set, cost, model")->required();
+    run->add_option("-r,--roll", cfg.roll_path, "roll-response HDF5 the aircraft fly (default: the synthetic roll model)");
+    run->add_option("-o,--log", cfg.log_path, "LCM event log to write")->capture_default_str();
+    run->add_option("-s,--seed", cfg.seed, "scenario seed (target path, start, noise, faults)")->capture_default_str();
+    run->add_option("-d,--duration-s", cfg.duration_s, "scenario length, s")->capture_default_str();
+    run->add_option("-c,--controller", cfg.controller, "follower controller: table | pursuit")->capture_default_str();
+    run->add_option("-n,--followers", cfg.n_followers, "number of followers")->capture_default_str();
+    run->add_flag("--realtime", realtime, "pace at wall-clock speed (for hardware); default lock-step");
+    run->add_option("--lcm-url", cfg.lcm_url, "LCM provider")->capture_default_str();
+    run->add_flag("--no-netns", no_netns, "do not make a private network namespace (only with memq or ?ttl=0)");
+    run->add_option("--follower", cfg.follower_exe, "flock-follower executable");
+    run->add_option("--follower-arg", cfg.follower_args, "extra argument for every follower (repeatable)");
+    run->add_option("--no-spawn", cfg.no_spawn, "follower id run elsewhere, e.g. on a companion computer (repeatable)");
+    run->add_option("--follower-log-dir", cfg.follower_log_dir, "write each follower's stderr to DIR/followerN.txt");
+    run->add_option("--fault", fault_specs, "KIND[:VALUE]@T0-T1, repeatable: loss:RATE, delay:SEC, silent, kill:ID, garbage:N, implausible");
+    run->add_option("--leader-altitude-m", cfg.leader_altitude_m)->capture_default_str();
+    run->add_option("--follower-altitude-m", cfg.follower_altitude_m, "first follower; next ones +30 m")->capture_default_str();
+    run->add_option("--standoff-m", cfg.standoff_m, "leader's orbit radius around the target")->capture_default_str();
+    run->add_option("--leader-gain", cfg.leader_gain_per_s, "leader heading-rate gain, 1/s")->capture_default_str();
+    run->add_option("--target-speed-min", cfg.target_min_speed_mps)->capture_default_str();
+    run->add_option("--target-speed-max", cfg.target_max_speed_mps)->capture_default_str();
+    run->add_option("--start-range-min-m", cfg.start_min_range_m)->capture_default_str();
+    run->add_option("--start-range-max-m", cfg.start_max_range_m)->capture_default_str();
+    run->add_option("--airspeed-sigma", cfg.airspeed_sigma_mps, "m/s (default: the table's)");
+    run->add_option("--cmd-timeout-s", cfg.cmd_timeout_s, "lock-step: wait per command (wall clock)")->capture_default_str();
+    run->add_option("--recover-g", cfg.recover_g_m, "analysis: g threshold for recovery, m")->capture_default_str();
+    run->add_option("--recover-hold-s", cfg.recover_hold_s, "analysis: how long g must stay below it")->capture_default_str();
+    run->add_option("--sensor-sigma-deg", cfg.sensor_sigma_deg, "analysis: geolocation angular error")->capture_default_str();
+    run->add_option("--analyze", analyze_dir, "after the run, analyze the log into DIR");
+    run->add_flag("!--no-plot", plot, "with --analyze: CSV and JSON only, no PNG figures");
+    run->add_flag("-v,--verbose", cfg.verbose, "print bench events");
+
+    std::string log_in, out_dir = "analysis";
+    bool plot2 = true;
+    CLI::App* an = app.add_subcommand("analyze", "recompute metrics and figures from a bench log");
+    an->add_option("log", log_in, "LCM event log of a bench run")->required();
+    an->add_option("-o,--out", out_dir, "output directory")->capture_default_str();
+    an->add_flag("!--no-plot", plot2, "CSV and JSON only, no PNG figures");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    try {
+        if (run->parsed()) {
+            cfg.lockstep = !realtime;
+            cfg.netns = !no_netns;
+            for (const auto& s : fault_specs) cfg.faults.push_back(flockbench::parse_fault(s));
+            const flockbench::RunSummary s = flockbench::run_bench(cfg);
+            std::printf("flock-bench: %lld steps, %lld commands, %lld missed, %lld restarts, %lld over-step requests, "
+                        "%lld bad command messages, %lld log events, %.2f s wall; log %s\n",
+                        static_cast<long long>(s.steps), static_cast<long long>(s.commands_received),
+                        static_cast<long long>(s.commands_missed), static_cast<long long>(s.restarts),
+                        static_cast<long long>(s.command_step_violations),
+                        static_cast<long long>(s.bad_command_messages), static_cast<long long>(s.logged_events),
+                        s.wall_s, cfg.log_path.c_str());
+            if (!analyze_dir.empty()) return do_analyze(cfg.log_path, analyze_dir, plot, false);
+            return 0;
+        }
+        return do_analyze(log_in, out_dir, plot2, false);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "flock-bench: %s\n", e.what());
+        return 2;
+    }
+}

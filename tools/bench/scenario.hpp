@@ -1,0 +1,96 @@
+// scenario.hpp - what the HIL bench simulates: the ground target, the
+// leader's standoff-tracking guidance, and each aircraft's 2 s step under the
+// stochastic roll/airspeed model (the generator's model, flock_gen).
+//
+// Frames and signs as in DESIGN.md: ENU, heading CCW from east, positive roll
+// = right turn. All angles in radians inside, degrees only in docs.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "flockgen/rng.hpp"
+#include "flockgen/roll_data.hpp"
+
+namespace flockbench {
+
+/// Ground target on a road-like path: straight legs of 150..450 m joined by
+/// turns of 30..110 deg (either side) on 25..60 m radius arcs, a new speed
+/// drawn uniformly in [min_speed, max_speed] at the start of every leg.
+/// Deterministic for a seed; integrated with 0.1 s steps.
+class TargetPath {
+public:
+    TargetPath(uint64_t seed, double min_speed_mps, double max_speed_mps);
+    /// Advances by dt_s.
+    void advance(double dt_s);
+    double x_m() const { return x_; }
+    double y_m() const { return y_; }
+    double heading_rad() const { return psi_; }
+    double speed_mps() const { return speed_; }
+
+private:
+    void new_segment();
+    flockgen::Rng rng_;
+    double min_speed_, max_speed_;
+    double x_ = 0.0, y_ = 0.0, psi_ = 0.0, speed_ = 5.0;
+    bool turning_ = false;
+    double remaining_ = 0.0;  // metres (leg) or radians (turn) left in the segment
+    double turn_rate_per_m_ = 0.0;  // signed curvature while turning, rad/m
+};
+
+/// One aircraft's kinematic state in the world frame.
+struct AircraftState {
+    double x_m = 0.0;
+    double y_m = 0.0;
+    double heading_rad = 0.0;  // unwrapped is fine; published wrapped
+    double roll_rad = 0.0;
+    double airspeed_mps = 18.0;
+    double roll_cmd_rad = 0.0;  // setpoint flown in the last step
+    double altitude_m = 0.0;
+};
+
+/// The leader's guidance: a Lyapunov vector field (Frew & Lawrence) that
+/// circles the target counter-clockwise at standoff_m, so the target stays on
+/// the left (azimuth near -90 deg, inside the field of regard), corrected for
+/// the target's velocity; heading error -> roll through a heading-rate gain;
+/// the roll command is the nearest member of the command set, at most one
+/// step (10 deg) from the previous command.
+class LeaderGuidance {
+public:
+    LeaderGuidance(std::vector<double> commands_rad, double standoff_m, double heading_gain_per_s);
+    /// New roll command for the coming step.
+    double command(const AircraftState& leader, double target_x_m, double target_y_m,
+                   double target_vx_mps, double target_vy_mps, double prev_cmd_rad) const;
+
+private:
+    std::vector<double> commands_;
+    double standoff_m_;
+    double gain_;
+};
+
+/// Index of the command nearest to value in an ascending command set.
+std::size_t nearest_command(const std::vector<double>& commands_rad, double value_rad);
+
+/// The aircraft model of the DP: per step an airspeed ~ N(mean, sigma^2)
+/// and a roll error trajectory drawn uniformly from the family of the
+/// command change (new command index - index of the quantized roll, clipped
+/// to -1..+1), integrated by flockgen::integrate_step().
+class AircraftModel {
+public:
+    AircraftModel(const flockgen::RollData& data, std::vector<double> commands_rad,
+                  double airspeed_mean_mps, double airspeed_sigma_mps, double gravity_mps2);
+    /// Flies one step with roll command cmd_rad (a member of the command set).
+    void step(AircraftState& s, double cmd_rad, flockgen::Rng& rng) const;
+    const std::vector<double>& commands() const { return commands_; }
+
+private:
+    const flockgen::RollData& data_;
+    std::vector<double> commands_;
+    double mean_, sigma_, gravity_;
+};
+
+/// Wraps an angle to [-pi, pi).
+double wrap_pi(double a);
+
+}  // namespace flockbench
