@@ -19,3 +19,8 @@ if(FLOCK_INSTALL)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run.cmake)
   set_tests_properties(install.find_package PROPERTIES LABELS unit)
 endif()
+
+option(FLOCK_BUILD_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; see scripts/fuzz.sh)" OFF)
+if(FLOCK_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

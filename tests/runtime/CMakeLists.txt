@@ -40,6 +40,11 @@ if(CMAKE_CXX_COMPILER AND HDF5_FOUND AND ZLIB_FOUND)
   target_link_libraries(test_table PRIVATE flock_table_writer_testlib PkgConfig::CMOCKA ZLIB::ZLIB)
   add_test(NAME runtime.table COMMAND test_table)
   set_tests_properties(runtime.table PROPERTIES LABELS unit)
+
+  # Seed corpus writer for tests/fuzz/fuzz_table (run by hand; outputs are committed).
+  add_executable(make_table_corpus make_table_corpus.cpp)
+  set_target_properties(make_table_corpus PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_link_libraries(make_table_corpus PRIVATE flock_table_writer_testlib)
 else()
   message(STATUS "flock: policy table tests skipped (need a C++ compiler, HDF5 and zlib)")
 endif()

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Builds every fuzz target of tests/fuzz (libFuzzer + ASan + UBSan, clang) in build/fuzz and
+# runs each for SECONDS (default 60), starting from its committed seed corpus
+# tests/fuzz/corpus/<target>/ (copied to build/fuzz/corpus/<target>/, where new inputs go, so
+# the repository is not changed). Bounded: each run stops by itself after SECONDS, with a
+# 2 s per-input timeout and a 2 GB memory limit. Exits non-zero if any target finds a crash,
+# leak or timeout; the reproducer is left in build/fuzz/artifacts/<target>/.
+# Usage: scripts/fuzz.sh [SECONDS] [TARGET...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+shift || true
+dir=build/fuzz
+cc=${FLOCK_FUZZ_CC:-clang}
+cxx=${FLOCK_FUZZ_CXX:-clang++}
+san="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g"
+
+cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" \
+  -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" \
+  -DFLOCK_BUILD_TESTS=ON -DFLOCK_BUILD_FUZZ=ON -DFLOCK_INSTALL=OFF \
+  -DFLOCK_BUILD_GENERATOR=OFF -DFLOCK_BUILD_TOOLS="${FLOCK_FUZZ_TOOLS:-ON}" >/dev/null
+cmake --build "$dir" --target flock_fuzz_all -j2
+
+if [ $# -gt 0 ]; then
+  targets=("$@")
+else
+  mapfile -t targets < <(find "$dir/fuzz" -maxdepth 1 -type f -perm -u+x -printf '%f\n' | sort)
+fi
+[ ${#targets[@]} -gt 0 ] || { echo "fuzz.sh: no fuzz targets built" >&2; exit 1; }
+
+failed=0
+for t in "${targets[@]}"; do
+  corpus="$dir/corpus/$t"
+  artifacts="$dir/artifacts/$t"
+  mkdir -p "$corpus" "$artifacts"
+  if [ -d "tests/fuzz/corpus/$t" ]; then
+    cp -n tests/fuzz/corpus/"$t"/* "$corpus"/ 2>/dev/null || true
+  fi
+  dict=()
+  [ -f "tests/fuzz/$t.dict" ] && dict=(-dict="tests/fuzz/$t.dict")
+  echo "==== fuzz $t for ${seconds}s (corpus: $(ls "$corpus" | wc -l) inputs) ===="
+  if ! ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    "$dir/fuzz/$t" -max_total_time="$seconds" -timeout=2 -rss_limit_mb=2048 -max_len=65536 \
+      -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict[@]}" "$corpus" 2>"$dir/$t.log"; then
+    echo "fuzz.sh: $t FAILED; log: $dir/$t.log, reproducer(s): $artifacts/" >&2
+    tail -n 40 "$dir/$t.log" >&2
+    failed=1
+  else
+    grep -E '^stat::number_of_executed_units|^stat::peak_rss_mb|^stat::new_units_added' "$dir/$t.log" || true
+    echo "$t: no crash in ${seconds}s"
+  fi
+done
+exit $failed
