@@ -18,7 +18,7 @@ san="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-
 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" \
   -DFLOCK_BUILD_TESTS=ON -DFLOCK_BUILD_FUZZ=ON -DFLOCK_INSTALL=OFF \
-  -DFLOCK_BUILD_GENERATOR=OFF -DFLOCK_BUILD_TOOLS="${FLOCK_FUZZ_TOOLS:-ON}" >/dev/null
+  -DFLOCK_BUILD_GENERATOR="${FLOCK_FUZZ_TOOLS:-ON}" -DFLOCK_BUILD_TOOLS="${FLOCK_FUZZ_TOOLS:-ON}" >/dev/null
 cmake --build "$dir" --target flock_fuzz_all -j2
 
 if [ $# -gt 0 ]; then

@@ -8,7 +8,7 @@ packages=(
   liblcm-dev liblcm-bin
   libcmocka-dev libtomlplusplus-dev libcli11-dev libbenchmark-dev libpng-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi
-  clang libclang-rt-14-dev afl++ valgrind
+  clang libclang-rt-14-dev libomp-14-dev afl++ valgrind
   iproute2 util-linux xz-utils
   python3-numpy python3-matplotlib python3-h5py
 )
