@@ -18,6 +18,7 @@ add_library(flock_gen STATIC
   src/h5util.cpp
   src/progress.cpp
   src/resources.cpp
+  src/table_writer.cpp
 )
 add_library(flock::gen ALIAS flock_gen)
 set_target_properties(flock_gen PROPERTIES EXPORT_NAME gen POSITION_INDEPENDENT_CODE ON)

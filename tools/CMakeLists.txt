@@ -2,3 +2,4 @@
 # LCM is found in lcmtypes/ (target flock_lcm; generated types flock::lcmtypes).
 add_subdirectory(follower)
 add_subdirectory(bench)
+add_subdirectory(inspect)

@@ -1,0 +1,37 @@
+# flock-inspect: the policy table inspector (C99). Links the runtime and libpng;
+# HDF5 only for `verify --against policy.h5` and `export --format hdf5`. No LCM.
+find_package(PNG REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+
+# The subcommands as a library, so that tests and fuzz targets can call them in-process.
+add_library(flock_inspect_core STATIC
+  canvas.c
+  font.c
+  json.c
+  policy_h5.c
+  util.c
+  cmd_info.c
+  cmd_verify.c
+  cmd_query.c
+  cmd_slice.c
+  cmd_stats.c
+  cmd_diff.c
+  cmd_export.c
+)
+set_target_properties(flock_inspect_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_include_directories(flock_inspect_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(flock_inspect_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(flock_inspect_core PRIVATE _POSIX_C_SOURCE=200809L ${HDF5_DEFINITIONS})
+target_link_libraries(flock_inspect_core PUBLIC flock::runtime PNG::PNG ${HDF5_C_LIBRARIES})
+target_compile_options(flock_inspect_core PRIVATE
+  $<$<C_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes>)
+
+add_executable(flock-inspect main.c)
+set_target_properties(flock-inspect PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(flock-inspect PRIVATE flock_inspect_core)
+target_compile_options(flock-inspect PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
+
+if(FLOCK_INSTALL)
+  install(TARGETS flock-inspect RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(FILES flock-inspect.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+endif()

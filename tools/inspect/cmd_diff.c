@@ -1,0 +1,369 @@
+/*
+ * cmd_diff.c - `flock-inspect diff A B`: how many and which states two
+ * tables on the same grid decide differently, and where.
+ */
+#include <getopt.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "inspect.h"
+#include "json.h"
+
+static void usage(FILE *out)
+{
+    fputs("usage: flock-inspect diff [--json] [--top N] A B\n"
+          "\n"
+          "Compares two tables on the same grid entry by entry: how many and what share\n"
+          "of the states have a different action, how the actions changed (A -> B), how\n"
+          "the differences spread over z3..z6, and the slices that differ most. Header\n"
+          "differences (parameters, seed, config hash) are listed too.\n"
+          "\n"
+          "  --json      print one JSON object instead of text\n"
+          "  --top N     list the N most different slices (default 10)\n"
+          "  -h, --help  show this help\n"
+          "\n"
+          "Exit status: 0 identical decisions, 1 differences found (or the grids differ),\n"
+          "2 usage error, 3 unreadable or corrupt file.\n",
+          out);
+}
+
+/* Differences between two records, cached by the (record A, record B) pair. */
+typedef struct pair_entry {
+    uint64_t key; /* (ra << 32 | rb) + 1; 0 = empty */
+    uint32_t m[9]; /* m[3 * (a + 1) + (b + 1)] = entries with action a in A and b in B */
+} pair_entry_t;
+
+typedef struct diff_result {
+    uint64_t m[9];
+    uint64_t differ;
+    uint32_t *slice_differ; /* per slice */
+    uint64_t *by_axis[FLOCK_DIMS]; /* per value of axes z3..z6 */
+    uint32_t slices_differ;
+} diff_result_t;
+
+static int header_diffs(const flock_table_t *a, const flock_table_t *b, flock_json_t *j, int text)
+{
+    int n = 0;
+#define HD(name, fmt, x, y)                                                          \
+    if ((x) != (y)) {                                                                \
+        if (text) printf("  header  %-18s " fmt " vs " fmt "\n", name, x, y);        \
+        if (j != NULL) flock_json_string(j, NULL, name);                             \
+        n++;                                                                         \
+    }
+    HD("a_m", "%.9g", (double)a->cost.a_m, (double)b->cost.a_m)
+    HD("b_m", "%.9g", (double)a->cost.b_m, (double)b->cost.b_m)
+    HD("beta_per_m", "%.9g", (double)a->cost.beta_per_m, (double)b->cost.beta_per_m)
+    HD("airspeed_mean_mps", "%.9g", a->airspeed_mean_mps, b->airspeed_mean_mps)
+    HD("airspeed_sigma_mps", "%.9g", a->airspeed_sigma_mps, b->airspeed_sigma_mps)
+    HD("step_s", "%.9g", a->step_s, b->step_s)
+    HD("gravity_mps2", "%.9g", a->gravity_mps2, b->gravity_mps2)
+    HD("horizon_k", "%lu", (unsigned long)a->horizon_k, (unsigned long)b->horizon_k)
+    HD("samples_np", "%lu", (unsigned long)a->samples_np, (unsigned long)b->samples_np)
+    HD("seed", "%llu", (unsigned long long)a->seed, (unsigned long long)b->seed)
+    HD("config_hash", "0x%016llx", (unsigned long long)a->config_hash, (unsigned long long)b->config_hash)
+#undef HD
+    return n;
+}
+
+static int grids_equal(const flock_grid_t *a, const flock_grid_t *b, int *axis)
+{
+    int i;
+    for (i = 0; i < FLOCK_DIMS; i++) {
+        if (a->axis[i].first != b->axis[i].first || a->axis[i].step != b->axis[i].step ||
+            a->axis[i].count != b->axis[i].count || a->axis[i].wraps != b->axis[i].wraps) {
+            *axis = i;
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int compute(const flock_table_t *ta, const flock_table_t *tb, diff_result_t *r)
+{
+    const uint32_t ns = ta->slice_count, n = ta->slice_states;
+    size_t cap = 16, i;
+    pair_entry_t *cache;
+    int8_t *a = malloc(n), *b = malloc(n);
+    uint32_t s, k, idx[FLOCK_DIMS];
+    int ax;
+
+    memset(r, 0, sizeof *r);
+    while (cap < 2u * (size_t)ns) cap <<= 1;
+    cache = calloc(cap, sizeof *cache);
+    r->slice_differ = calloc(ns, sizeof *r->slice_differ);
+    for (ax = FLOCK_Z3; ax < FLOCK_DIMS; ax++) {
+        r->by_axis[ax] = calloc(ta->grid.axis[ax].count, sizeof *r->by_axis[ax]);
+    }
+    if (a == NULL || b == NULL || cache == NULL || r->slice_differ == NULL || r->by_axis[FLOCK_Z3] == NULL ||
+        r->by_axis[FLOCK_Z4] == NULL || r->by_axis[FLOCK_Z5] == NULL || r->by_axis[FLOCK_Z6] == NULL) {
+        free(a);
+        free(b);
+        free(cache);
+        return -1;
+    }
+    for (s = 0; s < ns; s++) {
+        uint32_t ra = 0, rb = 0, here = 0;
+        uint64_t key;
+        pair_entry_t *e;
+        if (flock_table_block_record(ta, s, &ra) != FLOCK_OK || flock_table_block_record(tb, s, &rb) != FLOCK_OK) {
+            free(a);
+            free(b);
+            free(cache);
+            return -1;
+        }
+        key = (((uint64_t)ra << 32) | rb) + 1u;
+        i = (size_t)((key * 0x9E3779B97F4A7C15ull) >> 20) & (cap - 1u);
+        while (cache[i].key != 0 && cache[i].key != key) {
+            i = (i + 1u) & (cap - 1u);
+        }
+        e = &cache[i];
+        if (e->key == 0) {
+            e->key = key;
+            if (flock_slice_decode(ta, s, a) != FLOCK_OK || flock_slice_decode(tb, s, b) != FLOCK_OK) {
+                free(a);
+                free(b);
+                free(cache);
+                return -1;
+            }
+            for (k = 0; k < n; k++) {
+                e->m[3 * (a[k] + 1) + (b[k] + 1)]++;
+            }
+        }
+        for (k = 0; k < 9; k++) {
+            r->m[k] += e->m[k];
+            if (k % 4 != 0) { /* off the diagonal */
+                here += e->m[k];
+            }
+        }
+        r->slice_differ[s] = here;
+        r->differ += here;
+        if (here > 0) {
+            r->slices_differ++;
+            flock_slice_indices(&ta->grid, s, idx);
+            for (ax = FLOCK_Z3; ax < FLOCK_DIMS; ax++) {
+                r->by_axis[ax][idx[ax]] += here;
+            }
+        }
+    }
+    free(a);
+    free(b);
+    free(cache);
+    return 0;
+}
+
+static void free_result(diff_result_t *r)
+{
+    int ax;
+    free(r->slice_differ);
+    for (ax = 0; ax < FLOCK_DIMS; ax++) free(r->by_axis[ax]);
+}
+
+static int cmp_u64(const void *x, const void *y)
+{
+    const uint64_t a = *(const uint64_t *)x, b = *(const uint64_t *)y;
+    return a < b ? -1 : a > b;
+}
+
+/* Slices ordered by difference count, largest first (ties: lower slice first). */
+static uint32_t top_slices(const diff_result_t *r, uint32_t ns, uint32_t ntop, uint32_t *out)
+{
+    uint64_t *keys = malloc((size_t)ns * sizeof *keys);
+    uint32_t s, k = 0;
+    if (keys == NULL) return 0;
+    for (s = 0; s < ns; s++) {
+        keys[s] = ((uint64_t)(UINT32_MAX - r->slice_differ[s]) << 32) | s;
+    }
+    qsort(keys, ns, sizeof *keys, cmp_u64);
+    for (k = 0; k < ntop && k < ns && r->slice_differ[(uint32_t)keys[k]] > 0; k++) {
+        out[k] = (uint32_t)keys[k];
+    }
+    free(keys);
+    return k;
+}
+
+int flock_cmd_diff(int argc, char **argv)
+{
+    static const struct option opts[] = {{"json", no_argument, NULL, 'j'},
+                                         {"top", required_argument, NULL, 't'},
+                                         {"help", no_argument, NULL, 'h'},
+                                         {NULL, 0, NULL, 0}};
+    static const char *const act[3] = {"-1", "0", "+1"};
+    flock_inspect_file_t fa, fb;
+    unsigned long ntop = 10;
+    int json = 0, c, rc, axis = 0, nh;
+    diff_result_t r;
+    uint32_t *top = NULL, ntop_found, k, idx[FLOCK_DIMS];
+    flock_json_t j;
+    double share;
+
+    memset(&r, 0, sizeof r);
+    optind = 0;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, ":h", opts, NULL)) != -1) {
+        switch (c) {
+        case 'j': json = 1; break;
+        case 't':
+            if (flock_parse_uint(optarg, 0, 100000, &ntop) != 0) {
+                flock_inspect_error("diff", "--top needs a count in 0..100000, not '%s'", optarg);
+                return FLOCK_EXIT_USAGE;
+            }
+            break;
+        case 'h': usage(stdout); return FLOCK_EXIT_OK;
+        default: return flock_inspect_bad_option("diff", c, argv);
+        }
+    }
+    if (argc - optind != 2) {
+        flock_inspect_error("diff", "expected two FILEs A B (see 'flock-inspect diff --help')");
+        return FLOCK_EXIT_USAGE;
+    }
+    rc = flock_inspect_load(&fa, argv[optind]);
+    if (rc != FLOCK_EXIT_OK) return rc;
+    rc = flock_inspect_load(&fb, argv[optind + 1]);
+    if (rc != FLOCK_EXIT_OK) {
+        flock_inspect_unload(&fa);
+        return rc;
+    }
+    if (!grids_equal(&fa.table.grid, &fb.table.grid, &axis)) {
+        const flock_axis_t *x = &fa.table.grid.axis[axis], *y = &fb.table.grid.axis[axis];
+        if (json) {
+            flock_json_init(&j, stdout);
+            flock_json_object_begin(&j, NULL);
+            flock_json_string(&j, "a", fa.path);
+            flock_json_string(&j, "b", fb.path);
+            flock_json_bool(&j, "grids_equal", 0);
+            flock_json_string(&j, "grid_axis_differs", flock_axis_name(axis));
+            flock_json_bool(&j, "identical", 0);
+            flock_json_object_end(&j);
+            flock_json_finish(&j);
+        } else {
+            printf("diff %s %s\n  grids differ on axis %s: first %.9g step %.9g count %lu wraps %lu vs first %.9g "
+                   "step %.9g count %lu wraps %lu; the entries cannot be compared one by one\n",
+                   fa.path, fb.path, flock_axis_name(axis), (double)x->first, (double)x->step,
+                   (unsigned long)x->count, (unsigned long)x->wraps, (double)y->first, (double)y->step,
+                   (unsigned long)y->count, (unsigned long)y->wraps);
+        }
+        flock_inspect_unload(&fa);
+        flock_inspect_unload(&fb);
+        return FLOCK_EXIT_FAIL;
+    }
+    top = malloc((ntop > 0 ? ntop : 1) * sizeof *top);
+    if (top == NULL || compute(&fa.table, &fb.table, &r) != 0) {
+        flock_inspect_error("diff", "cannot compare the tables (out of memory?)");
+        free(top);
+        free_result(&r);
+        flock_inspect_unload(&fa);
+        flock_inspect_unload(&fb);
+        return FLOCK_EXIT_BADFILE;
+    }
+    ntop_found = top_slices(&r, fa.table.slice_count, (uint32_t)ntop, top);
+    share = (double)r.differ / (double)fa.table.n_states;
+    if (json) {
+        int ax;
+        flock_json_init(&j, stdout);
+        flock_json_object_begin(&j, NULL);
+        flock_json_string(&j, "a", fa.path);
+        flock_json_string(&j, "b", fb.path);
+        flock_json_bool(&j, "grids_equal", 1);
+        flock_json_array_begin(&j, "header_differences");
+        nh = header_diffs(&fa.table, &fb.table, &j, 0);
+        flock_json_array_end(&j);
+        flock_json_uint(&j, "states", fa.table.n_states);
+        flock_json_uint(&j, "differ", r.differ);
+        flock_json_number(&j, "share", share);
+        flock_json_uint(&j, "slices", fa.table.slice_count);
+        flock_json_uint(&j, "slices_differ", r.slices_differ);
+        flock_json_bool(&j, "identical", r.differ == 0);
+        flock_json_array_begin(&j, "changes");
+        for (k = 0; k < 9; k++) {
+            if (k % 4 != 0 && r.m[k] > 0) {
+                flock_json_object_begin(&j, NULL);
+                flock_json_int(&j, "a", (int)(k / 3) - 1);
+                flock_json_int(&j, "b", (int)(k % 3) - 1);
+                flock_json_uint(&j, "count", r.m[k]);
+                flock_json_object_end(&j);
+            }
+        }
+        flock_json_array_end(&j);
+        flock_json_object_begin(&j, "by_axis");
+        for (ax = FLOCK_Z3; ax < FLOCK_DIMS; ax++) {
+            uint32_t v;
+            flock_json_array_begin(&j, flock_axis_name(ax));
+            for (v = 0; v < fa.table.grid.axis[ax].count; v++) {
+                flock_json_object_begin(&j, NULL);
+                flock_json_number(&j, "deg", flock_axis_to_human(ax, flock_axis_value(&fa.table.grid, ax, v)));
+                flock_json_uint(&j, "differ", r.by_axis[ax][v]);
+                flock_json_object_end(&j);
+            }
+            flock_json_array_end(&j);
+        }
+        flock_json_object_end(&j);
+        flock_json_array_begin(&j, "top_slices");
+        for (k = 0; k < ntop_found; k++) {
+            flock_slice_indices(&fa.table.grid, top[k], idx);
+            flock_json_object_begin(&j, NULL);
+            flock_json_uint(&j, "slice", top[k]);
+            flock_json_number(&j, "z3_deg", flock_axis_to_human(2, flock_axis_value(&fa.table.grid, 2, idx[2])));
+            flock_json_number(&j, "z4_deg", flock_axis_to_human(3, flock_axis_value(&fa.table.grid, 3, idx[3])));
+            flock_json_number(&j, "z5_deg", flock_axis_to_human(4, flock_axis_value(&fa.table.grid, 4, idx[4])));
+            flock_json_number(&j, "z6_deg", flock_axis_to_human(5, flock_axis_value(&fa.table.grid, 5, idx[5])));
+            flock_json_uint(&j, "differ", r.slice_differ[top[k]]);
+            flock_json_number(&j, "share", (double)r.slice_differ[top[k]] / (double)fa.table.slice_states);
+            flock_json_object_end(&j);
+        }
+        flock_json_array_end(&j);
+        flock_json_object_end(&j);
+        flock_json_finish(&j);
+        (void)nh;
+    } else {
+        int ax;
+        printf("diff %s %s\n", fa.path, fb.path);
+        nh = header_diffs(&fa.table, &fb.table, NULL, 1);
+        if (nh == 0) {
+            printf("  header  equal (grid, parameters, seed, config hash)\n");
+        }
+        printf("  states  %llu of %lu differ (%.4f%%), in %lu of %lu slices\n", (unsigned long long)r.differ,
+               (unsigned long)fa.table.n_states, 100.0 * share, (unsigned long)r.slices_differ,
+               (unsigned long)fa.table.slice_count);
+        if (r.differ > 0) {
+            printf("  changes");
+            for (k = 0; k < 9; k++) {
+                if (k % 4 != 0 && r.m[k] > 0) {
+                    printf("  %s -> %s: %llu", act[k / 3], act[k % 3], (unsigned long long)r.m[k]);
+                }
+            }
+            printf("\n");
+            for (ax = FLOCK_Z3; ax < FLOCK_DIMS; ax++) {
+                uint32_t v;
+                printf("  by %s  ", flock_axis_name(ax));
+                for (v = 0; v < fa.table.grid.axis[ax].count; v++) {
+                    char val[32];
+                    if (r.by_axis[ax][v] == 0) continue;
+                    flock_format_value(val, sizeof val, flock_axis_to_human(ax, flock_axis_value(&fa.table.grid, ax, v)));
+                    printf(" %s deg: %llu", val, (unsigned long long)r.by_axis[ax][v]);
+                }
+                printf("\n");
+            }
+            printf("  most different slices:\n");
+            for (k = 0; k < ntop_found; k++) {
+                char v[4][32];
+                int i;
+                flock_slice_indices(&fa.table.grid, top[k], idx);
+                for (i = 0; i < 4; i++) {
+                    flock_format_value(v[i], sizeof v[i],
+                                       flock_axis_to_human(i + 2, flock_axis_value(&fa.table.grid, i + 2, idx[i + 2])));
+                }
+                printf("    slice %-6lu z3 = %s, z4 = %s, z5 = %s, z6 = %s deg: %lu of %lu differ (%.2f%%)\n",
+                       (unsigned long)top[k], v[0], v[1], v[2], v[3], (unsigned long)r.slice_differ[top[k]],
+                       (unsigned long)fa.table.slice_states,
+                       100.0 * r.slice_differ[top[k]] / (double)fa.table.slice_states);
+            }
+        }
+        printf("diff: %s\n", r.differ == 0 ? "the tables decide identically" : "the tables differ");
+    }
+    rc = r.differ == 0 ? FLOCK_EXIT_OK : FLOCK_EXIT_FAIL;
+    free(top);
+    free_result(&r);
+    flock_inspect_unload(&fa);
+    flock_inspect_unload(&fb);
+    return rc;
+}

@@ -1,0 +1,204 @@
+/*
+ * cmd_export.c - `flock-inspect export FILE`: one slice or the whole table
+ * as CSV or HDF5.
+ */
+#include <errno.h>
+#include <getopt.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "inspect.h"
+#include "policy_h5.h"
+
+static void usage(FILE *out)
+{
+    fputs("usage: flock-inspect export [--format csv|hdf5] -o OUT [--z3 DEG] [--z4 DEG] [--z5 DEG]\n"
+          "                            [--z6 DEG] FILE\n"
+          "\n"
+          "Writes the table's actions. With any of --z3..--z6, only the (z1, z2) slice at\n"
+          "the grid values nearest to them (the others default to 0); otherwise the whole\n"
+          "table.\n"
+          "\n"
+          "CSV: a header line, then one line per state:\n"
+          "  flat,z1_m,z2_m,z3_deg,z4_deg,z5_deg,z6_deg,action,roll_cmd_deg\n"
+          "in flat-index order (z1 fastest). action is the table's offset -1/0/+1 on the\n"
+          "command axis from z4; roll_cmd_deg the command it gives. The paper grid has\n"
+          "120.5 million states: about 6 GB of CSV.\n"
+          "HDF5, whole table: the policy.h5 layout (root attributes format =\n"
+          "\"flock-table-export\", format_version = 1; /grid, /params; /F0 int8\n"
+          "[n6, n5, n4, n3, n2, n1]), so 'verify --against' and h5py read it like a policy.\n"
+          "HDF5, slice: /slice int8 [n2, n1], /roll_cmd_rad float32 [n2, n1], /z1_m, /z2_m,\n"
+          "root attributes format = \"flock-slice-export\", slice, z3_rad .. z6_rad.\n"
+          "\n"
+          "  -o, --output F   output file ('-' for standard output, CSV only)\n"
+          "  --format FMT     csv or hdf5 (default: hdf5 if F ends in .h5 or .hdf5, else csv)\n"
+          "  --z3 .. --z6 DEG select one slice (degrees)\n"
+          "  -h, --help       show this help\n"
+          "\n"
+          "Exit status: 0 ok, 2 usage error, 3 unreadable or corrupt file, or the output\n"
+          "cannot be written.\n",
+          out);
+}
+
+static int ends_with(const char *s, const char *suffix)
+{
+    size_t n = strlen(s), m = strlen(suffix);
+    return n >= m && strcmp(s + n - m, suffix) == 0;
+}
+
+/* Writes CSV lines for slices [s0, s1). Returns 0 or -1 (write error). */
+static int write_csv(FILE *out, const flock_table_t *t, uint32_t s0, uint32_t s1, int8_t *buf)
+{
+    const uint32_t n1 = t->grid.axis[0].count, n2 = t->grid.axis[1].count;
+    uint32_t s, i1, i2, idx[FLOCK_DIMS];
+    if (fputs("flat,z1_m,z2_m,z3_deg,z4_deg,z5_deg,z6_deg,action,roll_cmd_deg\n", out) < 0) {
+        return -1;
+    }
+    for (s = s0; s < s1; s++) {
+        double zd[4];
+        int i;
+        if (flock_slice_decode(t, s, buf) != FLOCK_OK) {
+            return -2;
+        }
+        flock_slice_indices(&t->grid, s, idx);
+        for (i = 0; i < 4; i++) {
+            zd[i] = flock_axis_to_human(i + 2, flock_axis_value(&t->grid, i + 2, idx[i + 2]));
+        }
+        for (i2 = 0; i2 < n2; i2++) {
+            const double z2 = flock_axis_value(&t->grid, 1, i2);
+            for (i1 = 0; i1 < n1; i1++) {
+                const int a = buf[i1 + n1 * i2];
+                double cmd = 0.0;
+                flock_action_command(&t->grid, idx[3], a, &cmd);
+                if (fprintf(out, "%lu,%.7g,%.7g,%.6g,%.6g,%.6g,%.6g,%d,%.6g\n",
+                            (unsigned long)(s * t->slice_states + i1 + n1 * i2), flock_axis_value(&t->grid, 0, i1),
+                            z2, zd[0], zd[1], zd[2], zd[3], a, flock_axis_to_human(FLOCK_Z4, cmd)) < 0) {
+                    return -1;
+                }
+            }
+        }
+    }
+    return 0;
+}
+
+int flock_cmd_export(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"z3", required_argument, NULL, '3'},     {"z4", required_argument, NULL, '4'},
+        {"z5", required_argument, NULL, '5'},     {"z6", required_argument, NULL, '6'},
+        {"output", required_argument, NULL, 'o'}, {"format", required_argument, NULL, 'f'},
+        {"help", no_argument, NULL, 'h'},         {NULL, 0, NULL, 0}};
+    double zh[FLOCK_DIMS] = {0, 0, 0, 0, 0, 0}, zsi[FLOCK_DIMS];
+    const char *out_path = NULL, *format = NULL;
+    int have_slice = 0, c, rc, i, hdf5;
+    uint32_t idx[FLOCK_DIMS], slice = 0, mask = 0;
+    flock_inspect_file_t f;
+    char err[512], source[512];
+    int8_t *buf;
+
+    optind = 0;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, ":ho:", opts, NULL)) != -1) {
+        switch (c) {
+        case '3': case '4': case '5': case '6':
+            if (flock_parse_double(optarg, &zh[c - '1']) != 0) {
+                flock_inspect_error("export", "--z%c needs a number of degrees, not '%s'", c, optarg);
+                return FLOCK_EXIT_USAGE;
+            }
+            have_slice = 1;
+            break;
+        case 'o': out_path = optarg; break;
+        case 'f': format = optarg; break;
+        case 'h': usage(stdout); return FLOCK_EXIT_OK;
+        default: return flock_inspect_bad_option("export", c, argv);
+        }
+    }
+    if (argc - optind != 1) {
+        flock_inspect_error("export", "expected one FILE (see 'flock-inspect export --help')");
+        return FLOCK_EXIT_USAGE;
+    }
+    if (out_path == NULL) {
+        flock_inspect_error("export", "say where the export goes: -o OUT ('-' for standard output)");
+        return FLOCK_EXIT_USAGE;
+    }
+    if (format == NULL) {
+        hdf5 = ends_with(out_path, ".h5") || ends_with(out_path, ".hdf5");
+    } else if (strcmp(format, "csv") == 0) {
+        hdf5 = 0;
+    } else if (strcmp(format, "hdf5") == 0 || strcmp(format, "h5") == 0) {
+        hdf5 = 1;
+    } else {
+        flock_inspect_error("export", "--format is csv or hdf5, not '%s'", format);
+        return FLOCK_EXIT_USAGE;
+    }
+    if (hdf5 && strcmp(out_path, "-") == 0) {
+        flock_inspect_error("export", "HDF5 cannot go to standard output; give a file name");
+        return FLOCK_EXIT_USAGE;
+    }
+    rc = flock_inspect_load(&f, argv[optind]);
+    if (rc != FLOCK_EXIT_OK) {
+        return rc;
+    }
+    if (have_slice) {
+        for (i = 0; i < FLOCK_DIMS; i++) {
+            zsi[i] = flock_axis_from_human(i, zh[i]);
+        }
+        if (flock_slice_select(&f.table.grid, zsi, idx, &slice, &mask) < 0) {
+            flock_inspect_error("export", "slice values out of range");
+            flock_inspect_unload(&f);
+            return FLOCK_EXIT_USAGE;
+        }
+        if (mask != 0) {
+            flock_inspect_error("export", "note: some of z3..z6 lie outside the grid; the nearest edge values are used");
+        }
+    }
+    snprintf(source, sizeof source, "flock-inspect %s export of %s", FLOCK_VERSION_STRING, f.path);
+    buf = malloc(f.table.slice_states);
+    if (buf == NULL) {
+        flock_inspect_error("export", "out of memory");
+        flock_inspect_unload(&f);
+        return FLOCK_EXIT_BADFILE;
+    }
+    rc = FLOCK_EXIT_OK;
+    if (hdf5) {
+        int st;
+        if (have_slice) {
+            st = flock_slice_decode(&f.table, slice, buf) != FLOCK_OK
+                     ? (snprintf(err, sizeof err, "cannot decode slice %lu", (unsigned long)slice), -1)
+                     : flock_export_slice_h5(&f.table, slice, buf, out_path, source, err, sizeof err);
+        } else {
+            st = flock_export_table_h5(&f.table, out_path, source, err, sizeof err);
+        }
+        if (st != 0) {
+            flock_inspect_error("export", "%s", err);
+            rc = FLOCK_EXIT_BADFILE;
+        }
+    } else {
+        const int to_stdout = strcmp(out_path, "-") == 0;
+        FILE *out = to_stdout ? stdout : fopen(out_path, "w");
+        int st;
+        if (out == NULL) {
+            flock_inspect_error("export", "cannot create %s: %s", out_path, strerror(errno));
+            rc = FLOCK_EXIT_BADFILE;
+        } else {
+            st = write_csv(out, &f.table, have_slice ? slice : 0u, have_slice ? slice + 1u : f.table.slice_count, buf);
+            if (fflush(out) != 0 || ferror(out)) {
+                st = -1;
+            }
+            if (!to_stdout && fclose(out) != 0) {
+                st = -1;
+            }
+            if (st != 0) {
+                flock_inspect_error("export", "cannot write %s%s", to_stdout ? "standard output" : out_path,
+                                    st == -2 ? " (a slice did not decode)" : " (disk full?)");
+                if (!to_stdout) {
+                    remove(out_path);
+                }
+                rc = FLOCK_EXIT_BADFILE;
+            }
+        }
+    }
+    free(buf);
+    flock_inspect_unload(&f);
+    return rc;
+}
