@@ -2,6 +2,7 @@
 //
 //   flockgen [solve] [options]         solve the DP, write policy.h5 (default: the paper)
 //   flockgen roll-model -o roll.h5     write synthetic roll-response data
+//   flockgen pack policy.h5 -o policy.flkt   write the runtime's policy table
 //
 // Pipeline of `solve`: config -> roll-response data -> transition samples ->
 // value iteration -> policy.h5. Exit codes: 0 ok, 1 error (one line on
@@ -24,6 +25,7 @@
 #include "flockgen/roll_data.hpp"
 #include "flockgen/samples.hpp"
 #include "flockgen/solver.hpp"
+#include "flockgen/table_writer.hpp"
 
 namespace {
 
@@ -56,6 +58,8 @@ struct SolveOptions {
     ConfigOptions config;
     std::string output = "policy.h5";
     std::string roll_file;
+    std::string table;  // policy table path (default: next to output, .flkt)
+    bool no_table = false;
     int64_t samples = -1, horizon = -1, deflate = -1;
     int threads = 0;
     bool mirror = false, keep_stages = false, quiet = false, print_config = false, dry_run = false;
@@ -116,6 +120,15 @@ int run_solve(const SolveOptions& o)
     const Solution sol = solver.solve(k, &writer, &progress);
     progress.finish();
     writer.finish(sol);
+    if (!o.no_table) {
+        const std::string table_path = o.table.empty() ? table_path_for(o.output) : o.table;
+        const std::vector<uint8_t> table = TableWriter().encode(read_policy_meta(o.output), sol.f0);
+        write_table_file(table_path, table);
+        if (!o.quiet) {
+            std::fprintf(stderr, "flockgen: wrote %s (%s, policy table)\n", table_path.c_str(),
+                         format_bytes(table.size()).c_str());
+        }
+    }
     if (!o.quiet) {
         uint64_t turns[3] = {0, 0, 0};
         for (int8_t f : sol.f0) ++turns[f + 1];
@@ -128,6 +141,29 @@ int run_solve(const SolveOptions& o)
                      100.0 * static_cast<double>(turns[1]) / static_cast<double>(sol.f0.size()),
                      100.0 * static_cast<double>(turns[2]) / static_cast<double>(sol.f0.size()),
                      static_cast<unsigned long long>(c.hash()));
+    }
+    return 0;
+}
+
+struct PackOptions {
+    std::string input;
+    std::string output;  // default: next to input, .flkt
+    TableCodecOptions codec;
+    bool no_verify = false, quiet = false;
+};
+
+int run_pack(PackOptions o)
+{
+    if (o.output.empty()) o.output = table_path_for(o.input);
+    o.codec.verify_all = !o.no_verify;
+    const PolicyF0 policy = read_policy_f0(o.input);
+    const std::vector<uint8_t> table = TableWriter(o.codec).encode(policy.meta, policy.f0);
+    write_table_file(o.output, table);
+    if (!o.quiet) {
+        std::fprintf(stderr, "flockgen: wrote %s: %zu bytes for %zu states (%.3f bits/state, 2-bit packing %zu bytes)%s\n",
+                     o.output.c_str(), table.size(), policy.f0.size(),
+                     8.0 * static_cast<double>(table.size()) / static_cast<double>(policy.f0.size()),
+                     (policy.f0.size() + 3) / 4, o.no_verify ? "" : ", every state verified");
     }
     return 0;
 }
@@ -181,10 +217,23 @@ int main(int argc, char** argv)
     roll.config.add_to(*r);
     r->add_option("-o,--output", roll.output, "Output roll data file")->required();
 
+    PackOptions pack;
+    CLI::App* p = app.add_subcommand("pack", "Write the runtime's policy table (docs/table-format.md) from a policy.h5");
+    p->add_option("input", pack.input, "policy.h5 written by flockgen solve")->required()->check(CLI::ExistingFile);
+    p->add_option("-o,--output", pack.output, "Output table (default: the input's name with .flkt)");
+    p->add_option("--checkpoint-rows", pack.codec.checkpoint_rows, "Rows between random-access checkpoints (default 16)")
+        ->check(CLI::Range(1u, FLOCK_TBL_MAX_CHECKPOINT_ROWS));
+    p->add_flag("--no-dedup", [&pack](std::int64_t) { pack.codec.dedup_slices = false; }, "Do not share records between identical slices");
+    p->add_flag("--no-copy-rows", [&pack](std::int64_t) { pack.codec.copy_rows = false; }, "Do not code rows as copies of the row above");
+    p->add_flag("--no-verify", pack.no_verify, "Skip looking up every state in the written table");
+    p->add_flag("-q,--quiet", pack.quiet, "No summary");
+    s->add_option("--table", solve.table, "Policy table path (default: the output's name with .flkt)");
+    s->add_flag("--no-table", solve.no_table, "Do not write the policy table");
+
     // `solve` is the default: insert it unless a subcommand or top-level flag comes first.
     std::vector<std::string> args(argv + 1, argv + argc);
     const bool top_flag = !args.empty() && (args[0] == "-h" || args[0] == "--help" || args[0] == "--version");
-    if (args.empty() || (!top_flag && args[0] != "solve" && args[0] != "roll-model")) args.insert(args.begin(), "solve");
+    if (args.empty() || (!top_flag && args[0] != "solve" && args[0] != "roll-model" && args[0] != "pack")) args.insert(args.begin(), "solve");
     std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
     try {
         app.parse(args);
@@ -196,6 +245,7 @@ int main(int argc, char** argv)
     try {
         if (s->parsed()) return run_solve(solve);
         if (r->parsed()) return run_roll_model(roll);
+        if (p->parsed()) return run_pack(pack);
     } catch (const Error& e) {
         std::fprintf(stderr, "flockgen: error: %s\n", e.what());
         return 1;

@@ -15,6 +15,7 @@
 
 #include "flock/crc32.h"
 #include "flock/table.h"
+#include "flockgen/error.hpp"
 
 namespace flockgen {
 namespace {
@@ -124,7 +125,7 @@ std::string state_text(const flock_grid_t& grid, std::size_t flat)
 TableWriter::TableWriter(TableCodecOptions options) : options_(options)
 {
     if (options_.checkpoint_rows < 1 || options_.checkpoint_rows > FLOCK_TBL_MAX_CHECKPOINT_ROWS) {
-        throw std::invalid_argument("table writer: checkpoint_rows must be in 1.." +
+        throw Error("table writer: checkpoint_rows must be in 1.." +
                                     std::to_string(FLOCK_TBL_MAX_CHECKPOINT_ROWS));
     }
 }
@@ -138,13 +139,13 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0
 {
     uint32_t n_states = 0;
     if (flock_grid_size(&meta.grid, &n_states) != FLOCK_OK) {
-        throw std::invalid_argument("table writer: invalid grid");
+        throw Error("table writer: invalid grid");
     }
     if (flock_cost_params_validate(&meta.cost) != FLOCK_OK) {
-        throw std::invalid_argument("table writer: invalid cost parameters (a_m, b_m, beta_per_m)");
+        throw Error("table writer: invalid cost parameters (a_m, b_m, beta_per_m)");
     }
     if (count != n_states || f0 == nullptr) {
-        throw std::invalid_argument("table writer: F0 has " + std::to_string(count) +
+        throw Error("table writer: F0 has " + std::to_string(count) +
                                     " values, the grid has " + std::to_string(n_states) + " states");
     }
     const uint32_t n1 = meta.grid.axis[FLOCK_Z1].count;
@@ -157,11 +158,11 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0
         const int8_t v = f0[f];
         const uint32_t i4 = static_cast<uint32_t>((f / slice_states / n3) % n4);
         if (v < -1 || v > 1) {
-            throw std::invalid_argument("table writer: F0 value " + std::to_string(v) + " at " +
+            throw Error("table writer: F0 value " + std::to_string(v) + " at " +
                                         state_text(meta.grid, f) + " is not -1, 0 or +1");
         }
         if ((i4 == 0 && v < 0) || (i4 == n4 - 1 && v > 0)) {
-            throw std::invalid_argument("table writer: F0 value " + std::to_string(v) + " at " +
+            throw Error("table writer: F0 value " + std::to_string(v) + " at " +
                                         state_text(meta.grid, f) + " leaves the roll-command axis");
         }
     }
@@ -207,7 +208,7 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0
     }
     const uint64_t file_bytes = po + payload + FLOCK_TBL_CRC_BYTES;
     if (file_bytes > 0xFFFFFFFFu) {
-        throw std::invalid_argument("table writer: table would exceed 4 GiB");
+        throw Error("table writer: table would exceed 4 GiB");
     }
     rec_off[record_count] = static_cast<uint32_t>(payload);
 
@@ -287,7 +288,7 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0
         done += chunk;
     }
     if (static_cast<uint32_t>(zcrc) != crc) {
-        throw std::runtime_error("table writer: runtime CRC-32 disagrees with zlib's");
+        throw Error("table writer: runtime CRC-32 disagrees with zlib's");
     }
     put32(out, crc_len, crc);
 
@@ -295,13 +296,13 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0
     flock_table_t table;
     const int st = flock_table_open(&table, out.data(), out.size());
     if (st != FLOCK_OK) {
-        throw std::runtime_error(std::string("table writer: runtime rejects the table: ") + flock_strerror(st));
+        throw Error(std::string("table writer: runtime rejects the table: ") + flock_strerror(st));
     }
     if (options_.verify_all) {
         for (uint32_t f = 0; f < n_states; ++f) {
             int8_t a = 9;
             if (flock_table_action(&table, f, &a) != FLOCK_OK || a != f0[f]) {
-                throw std::runtime_error("table writer: table decodes " + std::to_string(a) + " at " +
+                throw Error("table writer: table decodes " + std::to_string(a) + " at " +
                                          state_text(meta.grid, f) + ", F0 holds " + std::to_string(f0[f]));
             }
         }
@@ -339,7 +340,7 @@ public:
 
     [[noreturn]] void fail(const std::string& what) const
     {
-        throw std::runtime_error(path_ + ": " + what);
+        throw Error(path_ + ": " + what);
     }
 
     // Reads a numeric attribute of n elements, converted to the memory type.
@@ -386,11 +387,10 @@ public:
             H5free_memory(s);
             return out;
         }
+        // Fixed length: read in the file's own string type (its character set and padding).
         const std::size_t n = H5Tget_size(ft.get());
         std::vector<char> buf(n + 1, '\0');
-        H5Handle mt(H5Tcopy(H5T_C_S1), H5Tclose);
-        H5Tset_size(mt.get(), n + 1);
-        if (H5Aread(a.get(), mt.get(), buf.data()) < 0) {
+        if (H5Aread(a.get(), ft.get(), buf.data()) < 0) {
             fail(std::string("cannot read attribute /") + name);
         }
         return std::string(buf.data());
@@ -402,31 +402,38 @@ private:
 
 }  // namespace
 
-PolicyF0 read_policy_f0(const std::string& h5_path)
+namespace {
+
+// Opens a policy.h5 and checks its format attributes.
+hid_t open_policy(const H5Reader& rd, const std::string& h5_path)
 {
-    H5Reader rd(h5_path);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by exceptions
     if (H5Fis_hdf5(h5_path.c_str()) <= 0) {
         rd.fail("not a readable HDF5 file");
     }
-    H5Handle file(H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-    if (!file.ok()) {
+    const hid_t file = H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file < 0) {
         rd.fail("cannot open as HDF5");
     }
-    if (rd.string_attr(file.get(), "format") != "flock-policy") {
+    return file;
+}
+
+TableMeta read_meta(const H5Reader& rd, hid_t file)
+{
+    if (rd.string_attr(file, "format") != "flock-policy") {
         rd.fail("attribute /format is not \"flock-policy\"");
     }
     uint32_t version = 0;
-    rd.attr(file.get(), "", "format_version", H5T_NATIVE_UINT32, &version, 1);
+    rd.attr(file, "", "format_version", H5T_NATIVE_UINT32, &version, 1);
     if (version != 1) {
         rd.fail("unsupported policy.h5 format_version " + std::to_string(version) + " (expected 1)");
     }
-    PolicyF0 out;
+    TableMeta m;
     {
-        if (H5Lexists(file.get(), "grid", H5P_DEFAULT) <= 0) {
+        if (H5Lexists(file, "grid", H5P_DEFAULT) <= 0) {
             rd.fail("missing group /grid");
         }
-        H5Handle g(H5Gopen2(file.get(), "grid", H5P_DEFAULT), H5Gclose);
+        H5Handle g(H5Gopen2(file, "grid", H5P_DEFAULT), H5Gclose);
         float first[FLOCK_DIMS], step[FLOCK_DIMS];
         uint32_t count[FLOCK_DIMS], wraps[FLOCK_DIMS];
         rd.attr(g.get(), "/grid", "first", H5T_NATIVE_FLOAT, first, FLOCK_DIMS);
@@ -434,30 +441,45 @@ PolicyF0 read_policy_f0(const std::string& h5_path)
         rd.attr(g.get(), "/grid", "count", H5T_NATIVE_UINT32, count, FLOCK_DIMS);
         rd.attr(g.get(), "/grid", "wraps", H5T_NATIVE_UINT32, wraps, FLOCK_DIMS);
         for (int i = 0; i < FLOCK_DIMS; ++i) {
-            out.meta.grid.axis[i] = flock_axis_t{first[i], step[i], count[i], wraps[i]};
+            m.grid.axis[i] = flock_axis_t{first[i], step[i], count[i], wraps[i]};
         }
-        if (flock_grid_validate(&out.meta.grid) != FLOCK_OK) {
+        if (flock_grid_validate(&m.grid) != FLOCK_OK) {
             rd.fail("/grid does not describe a valid grid");
         }
     }
-    {
-        if (H5Lexists(file.get(), "params", H5P_DEFAULT) <= 0) {
-            rd.fail("missing group /params");
-        }
-        H5Handle g(H5Gopen2(file.get(), "params", H5P_DEFAULT), H5Gclose);
-        TableMeta& m = out.meta;
-        rd.attr(g.get(), "/params", "a_m", H5T_NATIVE_FLOAT, &m.cost.a_m, 1);
-        rd.attr(g.get(), "/params", "b_m", H5T_NATIVE_FLOAT, &m.cost.b_m, 1);
-        rd.attr(g.get(), "/params", "beta_per_m", H5T_NATIVE_FLOAT, &m.cost.beta_per_m, 1);
-        rd.attr(g.get(), "/params", "airspeed_mean_mps", H5T_NATIVE_DOUBLE, &m.airspeed_mean_mps, 1);
-        rd.attr(g.get(), "/params", "airspeed_sigma_mps", H5T_NATIVE_DOUBLE, &m.airspeed_sigma_mps, 1);
-        rd.attr(g.get(), "/params", "step_s", H5T_NATIVE_DOUBLE, &m.step_s, 1);
-        rd.attr(g.get(), "/params", "gravity_mps2", H5T_NATIVE_DOUBLE, &m.gravity_mps2, 1);
-        rd.attr(g.get(), "/params", "horizon_k", H5T_NATIVE_UINT32, &m.horizon_k, 1);
-        rd.attr(g.get(), "/params", "samples_np", H5T_NATIVE_UINT32, &m.samples_np, 1);
-        rd.attr(g.get(), "/params", "seed", H5T_NATIVE_UINT64, &m.seed, 1);
-        rd.attr(g.get(), "/params", "config_hash", H5T_NATIVE_UINT64, &m.config_hash, 1);
+    if (H5Lexists(file, "params", H5P_DEFAULT) <= 0) {
+        rd.fail("missing group /params");
     }
+    H5Handle g(H5Gopen2(file, "params", H5P_DEFAULT), H5Gclose);
+    rd.attr(g.get(), "/params", "a_m", H5T_NATIVE_FLOAT, &m.cost.a_m, 1);
+    rd.attr(g.get(), "/params", "b_m", H5T_NATIVE_FLOAT, &m.cost.b_m, 1);
+    rd.attr(g.get(), "/params", "beta_per_m", H5T_NATIVE_FLOAT, &m.cost.beta_per_m, 1);
+    rd.attr(g.get(), "/params", "airspeed_mean_mps", H5T_NATIVE_DOUBLE, &m.airspeed_mean_mps, 1);
+    rd.attr(g.get(), "/params", "airspeed_sigma_mps", H5T_NATIVE_DOUBLE, &m.airspeed_sigma_mps, 1);
+    rd.attr(g.get(), "/params", "step_s", H5T_NATIVE_DOUBLE, &m.step_s, 1);
+    rd.attr(g.get(), "/params", "gravity_mps2", H5T_NATIVE_DOUBLE, &m.gravity_mps2, 1);
+    rd.attr(g.get(), "/params", "horizon_k", H5T_NATIVE_UINT32, &m.horizon_k, 1);
+    rd.attr(g.get(), "/params", "samples_np", H5T_NATIVE_UINT32, &m.samples_np, 1);
+    rd.attr(g.get(), "/params", "seed", H5T_NATIVE_UINT64, &m.seed, 1);
+    rd.attr(g.get(), "/params", "config_hash", H5T_NATIVE_UINT64, &m.config_hash, 1);
+    return m;
+}
+
+}  // namespace
+
+TableMeta read_policy_meta(const std::string& h5_path)
+{
+    H5Reader rd(h5_path);
+    H5Handle file(open_policy(rd, h5_path), H5Fclose);
+    return read_meta(rd, file.get());
+}
+
+PolicyF0 read_policy_f0(const std::string& h5_path)
+{
+    H5Reader rd(h5_path);
+    H5Handle file(open_policy(rd, h5_path), H5Fclose);
+    PolicyF0 out;
+    out.meta = read_meta(rd, file.get());
     {
         if (H5Lexists(file.get(), "F0", H5P_DEFAULT) <= 0) {
             rd.fail("missing dataset /F0");
@@ -488,25 +510,34 @@ PolicyF0 read_policy_f0(const std::string& h5_path)
     return out;
 }
 
+std::string table_path_for(const std::string& h5_path)
+{
+    const std::string ext = ".h5";
+    if (h5_path.size() > ext.size() && h5_path.compare(h5_path.size() - ext.size(), ext.size(), ext) == 0) {
+        return h5_path.substr(0, h5_path.size() - ext.size()) + FLOCK_TABLE_FILE_EXT;
+    }
+    return h5_path + FLOCK_TABLE_FILE_EXT;
+}
+
 void write_table_file(const std::string& path, const std::vector<uint8_t>& bytes)
 {
     const std::string tmp = path + ".tmp";
     {
         std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
         if (!f) {
-            throw std::runtime_error(tmp + ": cannot create file");
+            throw Error(tmp + ": cannot create file");
         }
         f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
         f.flush();
         if (!f) {
             f.close();
             std::remove(tmp.c_str());
-            throw std::runtime_error(tmp + ": write failed");
+            throw Error(tmp + ": write failed");
         }
     }
     if (std::rename(tmp.c_str(), path.c_str()) != 0) {
         std::remove(tmp.c_str());
-        throw std::runtime_error(path + ": cannot rename the finished table into place");
+        throw Error(path + ": cannot rename the finished table into place");
     }
 }
 
@@ -514,17 +545,17 @@ std::vector<uint8_t> read_file_bytes(const std::string& path)
 {
     std::ifstream f(path, std::ios::binary | std::ios::ate);
     if (!f) {
-        throw std::runtime_error(path + ": cannot open");
+        throw Error(path + ": cannot open");
     }
     const std::streamoff n = f.tellg();
     if (n < 0) {
-        throw std::runtime_error(path + ": cannot size");
+        throw Error(path + ": cannot size");
     }
     std::vector<uint8_t> out(static_cast<std::size_t>(n));
     f.seekg(0);
     f.read(reinterpret_cast<char*>(out.data()), n);
     if (!f) {
-        throw std::runtime_error(path + ": read failed");
+        throw Error(path + ": read failed");
     }
     return out;
 }

@@ -18,6 +18,7 @@ extern "C" {
 #include "flock/crc32.h"
 #include "flock/table.h"
 #include "flock/table_format.h"
+#include "flockgen/error.hpp"
 #include "table_fixture.hpp"
 
 namespace {
@@ -249,7 +250,7 @@ void test_writer_rejects_bad_input(void**)
     bool threw = false;
     try {
         flockgen::TableWriter().encode(m, f);
-    } catch (const std::invalid_argument&) {
+    } catch (const flockgen::Error&) {
         threw = true;
     }
     assert_true(threw);
@@ -259,7 +260,7 @@ void test_writer_rejects_bad_input(void**)
     threw = false;
     try {
         flockgen::TableWriter().encode(m, f);
-    } catch (const std::invalid_argument&) {
+    } catch (const flockgen::Error&) {
         threw = true;
     }
     assert_true(threw);
@@ -267,7 +268,7 @@ void test_writer_rejects_bad_input(void**)
     threw = false;
     try {
         flockgen::TableWriter().encode(m, f);
-    } catch (const std::invalid_argument&) {
+    } catch (const flockgen::Error&) {
         threw = true;
     }
     assert_true(threw);

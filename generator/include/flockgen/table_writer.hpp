@@ -51,9 +51,9 @@ struct TableCodecOptions {
 class TableWriter {
 public:
     explicit TableWriter(TableCodecOptions options = TableCodecOptions{});
-    // Returns the table's bytes. Throws std::invalid_argument for a bad grid,
-    // parameters, size or value (message names the first bad state), and
-    // std::runtime_error if the self-check fails.
+    // Returns the table's bytes. Throws flockgen::Error for a bad grid,
+    // parameters, size or value (the message names the first bad state) and
+    // if the self-check fails.
     std::vector<uint8_t> encode(const TableMeta& meta, const std::vector<int8_t>& f0) const;
     std::vector<uint8_t> encode(const TableMeta& meta, const int8_t* f0, std::size_t count) const;
 
@@ -67,16 +67,27 @@ struct PolicyF0 {
     std::vector<int8_t> f0;
 };
 
-// Reads /grid, /params and /F0 of a policy.h5. Throws std::runtime_error with
-// the file and the offending object on any problem (missing, wrong type, shape).
+// Reads /grid, /params and /F0 of a policy.h5 (only F0 of the datasets: the
+// paper policy needs 120 MB). Throws flockgen::Error with the file and the
+// offending object on any problem (missing, wrong type, shape).
 PolicyF0 read_policy_f0(const std::string& h5_path);
+
+// Only the metadata (/grid, /params) of a policy.h5. Throws like read_policy_f0.
+TableMeta read_policy_meta(const std::string& h5_path);
+
+// The file name extension of policy tables.
+#define FLOCK_TABLE_FILE_EXT ".flkt"
+
+// The table's default path next to an HDF5 file: "dir/policy.h5" -> "dir/policy.flkt"
+// (a name not ending in ".h5" gets ".flkt" appended).
+std::string table_path_for(const std::string& h5_path);
 
 // Writes bytes to path atomically (temporary file in the same folder, then
 // rename); an existing file is replaced only when the new one is complete.
-// Throws std::runtime_error naming the path on failure.
+// Throws flockgen::Error naming the path on failure.
 void write_table_file(const std::string& path, const std::vector<uint8_t>& bytes);
 
-// Reads a whole file. Throws std::runtime_error naming the path on failure.
+// Reads a whole file. Throws flockgen::Error naming the path on failure.
 std::vector<uint8_t> read_file_bytes(const std::string& path);
 
 // `flockgen pack`: read_policy_f0 + encode + write_table_file. Returns the size written.
