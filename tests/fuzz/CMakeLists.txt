@@ -17,3 +17,6 @@ function(flock_fuzz_target name source)
 endfunction()
 
 flock_fuzz_target(fuzz_table fuzz_table.c flock::runtime)
+if(TARGET flock_follower_core)
+  flock_fuzz_target(fuzz_follower ${PROJECT_SOURCE_DIR}/tests/tools/lcm/fuzz_follower.c flock_follower_core)
+endif()

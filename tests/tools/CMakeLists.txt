@@ -1,1 +1,2 @@
 # Tool tests.
+add_subdirectory(lcm)

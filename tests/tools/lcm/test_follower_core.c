@@ -1,0 +1,348 @@
+/*
+ * test_follower_core.c - the follower's decision logic, black-box through
+ * follower_core.h: plausibility checks, staleness fallback and return,
+ * dead reckoning, the rate limit, restarts, out-of-grid fallback.
+ * Optional argument: a policy table (.flkt) for the table-controller cases.
+ */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "follower_core.h"
+
+#define DEG FLOCK_DEG_TO_RAD_F
+#define T0 1600000000000000LL
+#define SEC 1000000LL
+
+static const char *g_table_path = NULL;
+
+static flock_aircraft_state_t state(int32_t id, int64_t utime, double x, double y, float psi)
+{
+    flock_aircraft_state_t s;
+    memset(&s, 0, sizeof s);
+    s.utime = utime;
+    s.aircraft_id = id;
+    s.x_m = x;
+    s.y_m = y;
+    s.altitude_m = 200.0f;
+    s.heading_rad = psi;
+    s.airspeed_mps = 18.0f;
+    s.valid = FLOCK_AIRCRAFT_STATE_T_VALID_ALL;
+    return s;
+}
+
+static int offer(flock_follower_t *f, int src, const flock_aircraft_state_t *s, int64_t now)
+{
+    uint8_t buf[256];
+    const int n = flock_aircraft_state_t_encode(buf, 0, (int)sizeof buf, s);
+    assert_true(n > 0);
+    return flock_follower_on_state(f, src, buf, (size_t)n, now);
+}
+
+static void make(flock_follower_t *f, int controller, const flock_table_t *table)
+{
+    flock_follower_config_t cfg;
+    flock_follower_config_default(&cfg);
+    cfg.self_id = 1;
+    cfg.leader_id = 0;
+    cfg.controller = controller;
+    assert_int_equal(flock_follower_init(f, &cfg, table), FLOCK_OK);
+}
+
+static int reason(int rc) { return -rc - 1; }
+
+static void test_accepts_plausible_and_counts_nothing(void **st)
+{
+    flock_follower_t f;
+    flock_aircraft_state_t l = state(0, T0, 0, 0, 0);
+    (void)st;
+    make(&f, FLOCK_CONTROLLER_PURSUIT, NULL);
+    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, T0), FLOCK_FOLLOWER_ACCEPTED);
+    l.utime += 2 * SEC;
+    l.x_m += 36.0;
+    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, T0 + 2 * SEC), FLOCK_FOLLOWER_ACCEPTED);
+    assert_int_equal(f.n_rejected, 0);
+}
+
+static void test_rejects_each_reason_and_counts(void **st)
+{
+    flock_follower_t f;
+    flock_aircraft_state_t l = state(0, T0, 0, 0, 0), b;
+    uint8_t junk[40];
+    uint8_t buf[256];
+    int n;
+    size_t i;
+    (void)st;
+    make(&f, FLOCK_CONTROLLER_PURSUIT, NULL);
+    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, T0), FLOCK_FOLLOWER_ACCEPTED);
+
+    for (i = 0; i < sizeof junk; ++i) junk[i] = (uint8_t)(i * 37u + 11u);
+    assert_int_equal(reason(flock_follower_on_state(&f, FLOCK_FOLLOWER_SRC_LEADER, junk, sizeof junk, T0)),
+                     FLOCK_ROLL_COMMAND_T_REJECT_DECODE);
+    /* A valid message cut short does not decode either. */
+    b = l;
+    b.utime += SEC;
+    n = flock_aircraft_state_t_encode(buf, 0, (int)sizeof buf, &b);
+    assert_int_equal(reason(flock_follower_on_state(&f, FLOCK_FOLLOWER_SRC_LEADER, buf, (size_t)n - 3, T0)),
+                     FLOCK_ROLL_COMMAND_T_REJECT_DECODE);
+    assert_int_equal(reason(flock_follower_on_state(&f, FLOCK_FOLLOWER_SRC_LEADER, NULL, 0, T0)),
+                     FLOCK_ROLL_COMMAND_T_REJECT_DECODE);
+
+    b = l; b.utime += SEC; b.aircraft_id = 7;
+    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_ID);
+    b = l; b.utime += SEC; b.x_m = NAN;
+    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
+    b = l; b.utime += SEC; b.heading_rad = INFINITY;
+    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
+    b = l; b.utime += SEC; b.valid = FLOCK_AIRCRAFT_STATE_T_VALID_POSITION; /* heading etc. not valid */
+    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
+    b = l; b.utime += SEC; b.airspeed_mps = 400.0f;
+    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_RANGE);
+    b = l; b.utime += SEC; b.roll_rad = 85.0f * DEG;
+    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_RANGE);
+    b = l; b.utime = T0 + 3600 * SEC;
+    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_TIME);
+    b = l; b.utime = T0 - 3600 * SEC;
+    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, -1)), FLOCK_ROLL_COMMAND_T_REJECT_TIME);
+    b = l; /* same timestamp again: not newer */
+    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_TIME);
+    b = l; b.utime += 2 * SEC; b.x_m += 200.0; /* 100 m/s */
+    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + 2 * SEC)), FLOCK_ROLL_COMMAND_T_REJECT_JUMP);
+
+    assert_int_equal(f.rejected[FLOCK_ROLL_COMMAND_T_REJECT_DECODE], 3);
+    assert_int_equal(f.rejected[FLOCK_ROLL_COMMAND_T_REJECT_ID], 1);
+    assert_int_equal(f.rejected[FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE], 3);
+    assert_int_equal(f.rejected[FLOCK_ROLL_COMMAND_T_REJECT_RANGE], 2);
+    assert_int_equal(f.rejected[FLOCK_ROLL_COMMAND_T_REJECT_TIME], 3);
+    assert_int_equal(f.rejected[FLOCK_ROLL_COMMAND_T_REJECT_JUMP], 1);
+    assert_int_equal(f.n_rejected, 13);
+    /* None of them was used. */
+    assert_int_equal(f.leader.last.utime, T0);
+    assert_true(f.leader.last.x_m == 0.0);
+    /* The own channel wants the own id. */
+    b = state(0, T0, 0, 0, 0);
+    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &b, T0)), FLOCK_ROLL_COMMAND_T_REJECT_ID);
+}
+
+static void test_jump_reference_expires(void **st)
+{
+    flock_follower_t f;
+    flock_aircraft_state_t l = state(0, T0, 0, 0, 0);
+    (void)st;
+    make(&f, FLOCK_CONTROLLER_PURSUIT, NULL);
+    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, T0), FLOCK_FOLLOWER_ACCEPTED);
+    /* 20 s later, 2 km away: the old fix is older than the leader timeout, so it no longer vetoes. */
+    l.utime += 20 * SEC;
+    l.x_m += 2000.0;
+    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, T0 + 20 * SEC), FLOCK_FOLLOWER_ACCEPTED);
+}
+
+static void test_no_own_state_holds(void **st)
+{
+    flock_follower_t f;
+    flock_roll_command_t c;
+    (void)st;
+    make(&f, FLOCK_CONTROLLER_PURSUIT, NULL);
+    assert_int_equal(flock_follower_decide(&f, T0, 0, &c), FLOCK_OK);
+    assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE);
+    assert_true(fabsf(c.roll_cmd_rad) < 1e-6f);
+    assert_int_equal(c.leader_age_us, -1);
+}
+
+static void test_stale_fallback_steps_and_recovers(void **st)
+{
+    flock_follower_t f;
+    flock_roll_command_t c;
+    flock_aircraft_state_t own = state(1, T0, -52.0, 0.0, 0.0f);
+    flock_aircraft_state_t l = state(0, T0, 0.0, 0.0, 0.0f);
+    const float expect_deg[] = {20, 10, 0, -10, -10};
+    int k;
+    (void)st;
+    make(&f, FLOCK_CONTROLLER_PURSUIT, NULL);
+    own.roll_cmd_rad = 30.0f * DEG; /* autopilot flies +30 deg when the node starts */
+    own.roll_rad = 30.0f * DEG;
+    for (k = 0; k < 5; ++k) {
+        own.utime = T0 + k * 2 * SEC;
+        own.x_m = -52.0 + 36.0 * k;
+        assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &own, own.utime), FLOCK_FOLLOWER_ACCEPTED);
+        assert_int_equal(flock_follower_decide(&f, own.utime, k, &c), FLOCK_OK);
+        assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE);
+        assert_float_equal(c.roll_cmd_rad, expect_deg[k] * DEG, 1e-4);
+        assert_int_equal(c.step, k);
+    }
+    assert_int_equal(c.n_stale, 5);
+    /* The leader comes back: flocking resumes at the next decision. */
+    l.utime = T0 + 10 * SEC;
+    l.x_m = 36.0 * 5;
+    own.utime = T0 + 10 * SEC;
+    own.x_m = 36.0 * 5 - 52.0;
+    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, own.utime), FLOCK_FOLLOWER_ACCEPTED);
+    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &own, own.utime), FLOCK_FOLLOWER_ACCEPTED);
+    assert_int_equal(flock_follower_decide(&f, own.utime, 5, &c), FLOCK_OK);
+    assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_FLOCK);
+    assert_int_equal(c.leader_age_us, 0);
+    assert_float_equal(c.z[0], -52.0f, 1e-3);
+    assert_float_equal(c.z[1], 0.0f, 1e-3);
+    /* Inside the annulus and aligned: cost 0. */
+    assert_float_equal(c.cost_g, 0.0f, 1e-4);
+    /* Never more than one step from the previous command (-10 deg). */
+    assert_true(fabsf(c.roll_cmd_rad - (-10.0f * DEG)) <= 10.0f * DEG + 1e-5f);
+    /* Leader silent again for longer than the timeout: stale. */
+    own.utime = T0 + 17 * SEC;
+    own.x_m += 7 * 18.0;
+    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &own, own.utime), FLOCK_FOLLOWER_ACCEPTED);
+    assert_int_equal(flock_follower_decide(&f, own.utime, 6, &c), FLOCK_OK);
+    assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE);
+    assert_int_equal(c.leader_age_us, 7 * SEC);
+}
+
+static void test_dead_reckoning(void **st)
+{
+    flock_aircraft_state_t s = state(0, T0, 100.0, 50.0, 0.5f * FLOCK_PI_F), o;
+    double period;
+    (void)st;
+    /* Straight north at 18 m/s for 4 s: 72 m north. */
+    flock_dead_reckon(&s, T0 + 4 * SEC, &o);
+    assert_float_equal(o.x_m, 100.0, 1e-3);
+    assert_float_equal(o.y_m, 50.0 + 72.0, 1e-3);
+    assert_int_equal(o.utime, T0 + 4 * SEC);
+    /* Banked 30 deg right: a full turn (20 s) brings it back where it started. */
+    s.roll_rad = 30.0f * DEG;
+    period = 2.0 * 3.14159265358979 * 18.0 / (9.81 * tan(30.0 * 3.14159265358979 / 180.0));
+    flock_dead_reckon(&s, T0 + (int64_t)(period * 1e6), &o);
+    assert_float_equal(o.x_m, 100.0, 0.05);
+    assert_float_equal(o.y_m, 50.0, 0.05);
+    /* Half a turn: right turn from heading north ends 2R to the east, heading south. */
+    flock_dead_reckon(&s, T0 + (int64_t)(period * 0.5e6), &o);
+    assert_float_equal(o.x_m, 100.0 + 2.0 * 18.0 * 18.0 / (9.81 * tan(30.0 * 3.14159265358979 / 180.0)), 0.05);
+    assert_float_equal(fabsf(o.heading_rad), 0.5f * FLOCK_PI_F, 1e-4);
+    assert_true(o.heading_rad < 0.0f);
+}
+
+static void test_limit(void **st)
+{
+    flock_grid_t g;
+    (void)st;
+    flock_grid_init_paper(&g);
+    assert_float_equal(flock_follower_limit(&g, 0.0f, 30.0f * DEG), 10.0f * DEG, 1e-5);
+    assert_float_equal(flock_follower_limit(&g, 0.0f, -30.0f * DEG), -10.0f * DEG, 1e-5);
+    assert_float_equal(flock_follower_limit(&g, 20.0f * DEG, 14.0f * DEG), 10.0f * DEG, 1e-5);
+    assert_float_equal(flock_follower_limit(&g, 30.0f * DEG, 90.0f * DEG), 30.0f * DEG, 1e-5);
+    assert_float_equal(flock_follower_limit(&g, 10.0f * DEG, NAN), 10.0f * DEG, 1e-5);
+    /* An off-grid previous value is first put on the grid. */
+    assert_float_equal(flock_follower_limit(&g, 13.0f * DEG, -30.0f * DEG), 0.0f, 1e-5);
+}
+
+static void test_pursuit_turns_towards_slot(void **st)
+{
+    flock_aircraft_t l = {0.0f, 0.0f, 0.5f * FLOCK_PI_F, 0.0f, 18.0f, 0.0f};
+    flock_aircraft_t me = {0.0f, -52.5f, 0.5f * FLOCK_PI_F, 0.0f, 18.0f, 0.0f};
+    float r;
+    (void)st;
+    /* In the slot, aligned: no roll. */
+    r = flock_pursuit_roll(&l, &me, -52.5f, 0.0f, 1.0f, 4.0f, 60.0f);
+    assert_float_equal(r, 0.0f, 1e-4);
+    /* 150 m east of the leader, both heading north: turn left (negative roll), towards it. */
+    me.x_m = 150.0f;
+    r = flock_pursuit_roll(&l, &me, -52.5f, 0.0f, 1.0f, 4.0f, 60.0f);
+    assert_true(r < -5.0f * DEG);
+    /* West of it: turn right. */
+    me.x_m = -150.0f;
+    r = flock_pursuit_roll(&l, &me, -52.5f, 0.0f, 1.0f, 4.0f, 60.0f);
+    assert_true(r > 5.0f * DEG);
+    assert_true(r <= 30.0f * DEG + 1e-6f);
+}
+
+static void *load(const char *path, size_t *n)
+{
+    FILE *fp = fopen(path, "rb");
+    void *b;
+    long len;
+    assert_non_null(fp);
+    fseek(fp, 0, SEEK_END);
+    len = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    b = malloc((size_t)len);
+    assert_int_equal(fread(b, 1, (size_t)len, fp), (size_t)len);
+    fclose(fp);
+    *n = (size_t)len;
+    return b;
+}
+
+static void test_table_controller(void **st)
+{
+    flock_table_t t;
+    flock_follower_t f;
+    flock_roll_command_t c;
+    flock_decision_t d;
+    flock_aircraft_t la, fa;
+    size_t n;
+    void *bytes;
+    float span;
+    flock_aircraft_state_t l = state(0, T0, 0.0, 0.0, 0.0f);
+    flock_aircraft_state_t own = state(1, T0, -30.0, 40.0, 0.3f);
+    (void)st;
+    if (g_table_path == NULL) {
+        skip();
+    }
+    bytes = load(g_table_path, &n);
+    assert_int_equal(flock_table_open(&t, bytes, n), FLOCK_OK);
+    make(&f, FLOCK_CONTROLLER_TABLE, &t);
+    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, T0), FLOCK_FOLLOWER_ACCEPTED);
+    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &own, T0), FLOCK_FOLLOWER_ACCEPTED);
+    assert_int_equal(flock_follower_decide(&f, T0, 0, &c), FLOCK_OK);
+    assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_FLOCK);
+    assert_int_equal(c.controller, FLOCK_ROLL_COMMAND_T_CONTROLLER_TABLE);
+    assert_true((uint64_t)c.table_config_hash == t.config_hash);
+    /* The command is the table's decision for the same states. */
+    flock_follower_to_aircraft(&l, &la);
+    flock_follower_to_aircraft(&own, &fa);
+    assert_true(flock_table_decide(&t, &la, &fa, 0.0f, &d) >= 0);
+    assert_float_equal(c.roll_cmd_rad, d.roll_cmd_rad, 1e-6);
+    assert_float_equal(c.z[0], d.z[0], 1e-4);
+    assert_int_equal(c.clamped_mask, 0);
+
+    /* Far outside the grid (beyond the z1 axis): fallback that steers towards the leader. */
+    span = t.grid.axis[0].first + (float)t.grid.axis[0].count * t.grid.axis[0].step;
+    own.utime = T0 + 2 * SEC;
+    l.utime = T0 + 2 * SEC;
+    l.x_m = 36.0;
+    own.x_m = 36.0;
+    own.y_m = -(double)span - 300.0; /* far to the right (south) of a leader flying east */
+    own.heading_rad = 0.0f;
+    f.own.have = 0; /* new own fix, no jump test */
+    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, own.utime), FLOCK_FOLLOWER_ACCEPTED);
+    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &own, own.utime), FLOCK_FOLLOWER_ACCEPTED);
+    assert_int_equal(flock_follower_decide(&f, own.utime, 1, &c), FLOCK_OK);
+    assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_OUT_OF_GRID);
+    assert_true((c.clamped_mask & 2) != 0);
+    /* The leader is to its left: one step further left than the previous command (or -30). */
+    assert_float_equal(c.roll_cmd_rad, fmaxf(d.roll_cmd_rad - 10.0f * DEG, -30.0f * DEG), 1e-5);
+    free(bytes);
+}
+
+int main(int argc, char **argv)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_accepts_plausible_and_counts_nothing),
+        cmocka_unit_test(test_rejects_each_reason_and_counts),
+        cmocka_unit_test(test_jump_reference_expires),
+        cmocka_unit_test(test_no_own_state_holds),
+        cmocka_unit_test(test_stale_fallback_steps_and_recovers),
+        cmocka_unit_test(test_dead_reckoning),
+        cmocka_unit_test(test_limit),
+        cmocka_unit_test(test_pursuit_turns_towards_slot),
+        cmocka_unit_test(test_table_controller),
+    };
+    if (argc > 1) {
+        g_table_path = argv[1];
+    }
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
