@@ -45,6 +45,22 @@ if(CMAKE_CXX_COMPILER AND HDF5_FOUND AND ZLIB_FOUND)
   add_executable(make_table_corpus make_table_corpus.cpp)
   set_target_properties(make_table_corpus PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
   target_link_libraries(make_table_corpus PRIVATE flock_table_writer_testlib)
+
+  # Golden round trip with the real generator: solve the test presets, pack, compare every
+  # state with /F0 (tiny: unit; quick: 15 M states, slow). Also: the table written by solve
+  # equals the one written by pack, byte for byte.
+  if(TARGET flockgen)
+    add_executable(table_h5_roundtrip table_h5_roundtrip.cpp)
+    target_include_directories(table_h5_roundtrip PRIVATE ${HDF5_INCLUDE_DIRS})
+    target_link_libraries(table_h5_roundtrip PRIVATE flock::runtime ${HDF5_C_LIBRARIES})
+    foreach(preset tiny quick)
+      set(dir ${CMAKE_CURRENT_BINARY_DIR}/table_${preset})
+      add_test(NAME runtime.table.roundtrip.${preset}
+        COMMAND sh -c "mkdir -p '${dir}' && '$<TARGET_FILE:flockgen>' --preset ${preset} -q -o '${dir}/policy.h5' && '$<TARGET_FILE:flockgen>' pack -q '${dir}/policy.h5' -o '${dir}/packed.flkt' && cmp '${dir}/policy.flkt' '${dir}/packed.flkt' && '$<TARGET_FILE:table_h5_roundtrip>' '${dir}/policy.h5' '${dir}/policy.flkt'")
+    endforeach()
+    set_tests_properties(runtime.table.roundtrip.tiny PROPERTIES LABELS "unit;e2e")
+    set_tests_properties(runtime.table.roundtrip.quick PROPERTIES LABELS "e2e;slow")
+  endif()
 else()
   message(STATUS "flock: policy table tests skipped (need a C++ compiler, HDF5 and zlib)")
 endif()
