@@ -1,2 +1,3 @@
 # Tool tests.
 add_subdirectory(lcm)
+add_subdirectory(inspect)
