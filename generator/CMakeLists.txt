@@ -45,6 +45,9 @@ add_executable(flockgen src/main.cpp)
 target_link_libraries(flockgen PRIVATE flock::gen CLI11::CLI11)
 target_compile_options(flockgen PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
 
+# Policy table benchmark (bench/table): bench_table, not a test.
+add_subdirectory(${PROJECT_SOURCE_DIR}/bench/table ${CMAKE_BINARY_DIR}/bench/table)
+
 if(FLOCK_INSTALL)
   install(TARGETS flockgen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -1,0 +1,8 @@
+# bench_table: policy table size and latency (docs/RESULTS.md, "Policy table"). Not a test;
+# run scripts/bench-table.sh (or build/.../bench/table/bench_table POLICY_H5).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
+find_package(ZLIB REQUIRED)
+add_executable(bench_table bench_table.cpp)
+target_link_libraries(bench_table PRIVATE flock::gen PkgConfig::LZMA ZLIB::ZLIB)
+target_compile_options(bench_table PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wconversion>)

@@ -1,0 +1,386 @@
+// bench_table - size and latency of the policy table on one policy.h5 (docs/RESULTS.md,
+// "Policy table"). In one run:
+//   sizes:    2-bit packing, deflate -9 per (z1, z2) slice (raw bytes and 2-bit packed),
+//             xz -9 of the whole F0 (raw bytes and 2-bit packed), and the flock table with
+//             its codec options switched on and off and several checkpoint spacings;
+//   open:     flock_table_open (CRC + full validation) time;
+//   latency:  full path flock_table_decide over N random leader/follower states (median,
+//             p99, p99.9, max; each call timed alone, timer overhead included and printed),
+//             lookup-only flock_table_action, and the worst-case state of the table (the
+//             last value of the longest checkpoint group) timed repeatedly.
+// Usage: bench_table POLICY_H5 [--lookups N] [--no-xz] [--write TABLE]
+#include <lzma.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "flock/table.h"
+#include "flock/table_format.h"
+#include "flockgen/error.hpp"
+#include "flockgen/table_writer.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0)
+{
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::vector<uint8_t> pack2(const int8_t* f, std::size_t n)
+{
+    std::vector<uint8_t> out((n + 3) / 4, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        out[i / 4] = static_cast<uint8_t>(out[i / 4] | ((f[i] + 1) << (2 * (i % 4))));
+    }
+    return out;
+}
+
+std::size_t deflate_size(const uint8_t* p, std::size_t n)
+{
+    uLongf len = compressBound(static_cast<uLong>(n));
+    std::vector<Bytef> out(len);
+    if (compress2(out.data(), &len, p, static_cast<uLong>(n), 9) != Z_OK) {
+        throw flockgen::Error("deflate failed");
+    }
+    return len;
+}
+
+std::size_t xz_size(const uint8_t* p, std::size_t n)
+{
+    std::vector<uint8_t> out(lzma_stream_buffer_bound(n));
+    std::size_t pos = 0;
+    if (lzma_easy_buffer_encode(9, LZMA_CHECK_CRC32, nullptr, p, n, out.data(), &pos, out.size()) != LZMA_OK) {
+        throw flockgen::Error("xz failed");
+    }
+    return pos;
+}
+
+struct Stats {
+    double median, p99, p999, max, mean;
+};
+
+Stats stats_of(std::vector<double> ns)
+{
+    std::sort(ns.begin(), ns.end());
+    double sum = 0;
+    for (double v : ns) {
+        sum += v;
+    }
+    const auto at = [&ns](double q) { return ns[static_cast<std::size_t>(q * static_cast<double>(ns.size() - 1))]; };
+    return Stats{at(0.5), at(0.99), at(0.999), ns.back(), sum / static_cast<double>(ns.size())};
+}
+
+struct Pair {
+    flock_aircraft_t leader, follower;
+    float prev_cmd_rad;
+};
+
+// Random leader/follower pairs: follower within +-320 m of the leader (a few percent clamped),
+// any headings, rolls and commands across the command set and a little beyond.
+std::vector<Pair> random_pairs(std::size_t n, uint64_t seed)
+{
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<float> pos(-2000.0f, 2000.0f), off(-320.0f, 320.0f), hdg(-3.14159f, 3.14159f),
+        roll(-0.61f, 0.61f);
+    std::vector<Pair> v(n);
+    for (Pair& p : v) {
+        p.leader = flock_aircraft_t{pos(rng), pos(rng), hdg(rng), roll(rng), 18.0f, roll(rng)};
+        p.follower = flock_aircraft_t{p.leader.x_m + off(rng), p.leader.y_m + off(rng), hdg(rng), roll(rng), 18.0f,
+                                      roll(rng)};
+        p.prev_cmd_rad = roll(rng);
+    }
+    return v;
+}
+
+double timer_overhead_ns()
+{
+    std::vector<double> v(100000);
+    for (double& x : v) {
+        const auto t0 = Clock::now();
+        const auto t1 = Clock::now();
+        x = std::chrono::duration<double, std::nano>(t1 - t0).count();
+    }
+    return stats_of(v).median;
+}
+
+uint32_t rd(const uint8_t* p, uint32_t width)
+{
+    uint32_t v = 0;
+    for (uint32_t i = 0; i < width; ++i) {
+        v |= static_cast<uint32_t>(p[i]) << (8 * i);
+    }
+    return v;
+}
+
+// The state whose lookup walks the most code: last value of the longest checkpoint group.
+uint32_t worst_state(const flock_table_t& t, uint32_t* group_bytes)
+{
+    const uint32_t n1 = t.grid.axis[0].count, n2 = t.grid.axis[1].count, r = t.checkpoint_rows;
+    const uint32_t nck = (n2 - 1) / r;
+    uint32_t best = 0, best_rec = 0, best_group = 0;
+    for (uint32_t u = 0; u < t.record_count; ++u) {
+        const uint32_t o = rd(t.base + t.record_index_offset + 4 * u, 4);
+        const uint32_t e = rd(t.base + t.record_index_offset + 4 * (u + 1), 4);
+        const uint8_t* rec = t.base + t.payload_offset + o;
+        const uint32_t code_len = e - o - nck * t.ckpt_bytes;
+        uint32_t prev = 0;
+        for (uint32_t c = 0; c <= nck; ++c) {
+            const uint32_t next = c < nck ? rd(rec + c * t.ckpt_bytes, t.ckpt_bytes) : code_len;
+            if (next - prev > best) {
+                best = next - prev;
+                best_rec = u;
+                best_group = c;
+            }
+            prev = next;
+        }
+    }
+    uint32_t slice = 0;
+    for (uint32_t s = 0; s < t.slice_count; ++s) {
+        if (rd(t.base + t.slice_index_offset + s * t.id_bytes, t.id_bytes) == best_rec) {
+            slice = s;
+            break;
+        }
+    }
+    *group_bytes = best;
+    const uint32_t row = std::min(best_group * r + r - 1, n2 - 1);
+    return slice * n1 * n2 + row * n1 + (n1 - 1);
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    std::string h5;
+    std::string write_path;
+    std::size_t lookups = 1000000;
+    bool xz = true;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--lookups" && i + 1 < argc) {
+            lookups = std::strtoull(argv[++i], nullptr, 10);
+        } else if (a == "--no-xz") {
+            xz = false;
+        } else if (a == "--write" && i + 1 < argc) {
+            write_path = argv[++i];
+        } else if (h5.empty() && a[0] != '-') {
+            h5 = a;
+        } else {
+            std::fprintf(stderr, "usage: bench_table POLICY_H5 [--lookups N] [--no-xz] [--write TABLE]\n");
+            return 2;
+        }
+    }
+    if (h5.empty() || lookups < 1000) {
+        std::fprintf(stderr, "usage: bench_table POLICY_H5 [--lookups N>=1000] [--no-xz] [--write TABLE]\n");
+        return 2;
+    }
+    try {
+        auto t0 = Clock::now();
+        const flockgen::PolicyF0 p = flockgen::read_policy_f0(h5);
+        const std::size_t n = p.f0.size();
+        const uint32_t n1 = p.meta.grid.axis[0].count, n2 = p.meta.grid.axis[1].count;
+        const std::size_t ss = std::size_t{n1} * n2, slices = n / ss;
+        std::printf("policy %s: %zu states, grid %u x %u x %u x %u x %u x %u, %zu slices (read in %.1f s)\n",
+                    h5.c_str(), n, n1, n2, p.meta.grid.axis[2].count, p.meta.grid.axis[3].count,
+                    p.meta.grid.axis[4].count, p.meta.grid.axis[5].count, slices, seconds_since(t0));
+
+        // ---- reference sizes
+        std::vector<uint8_t> raw(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            raw[i] = static_cast<uint8_t>(p.f0[i] + 1);
+        }
+        const std::vector<uint8_t> two = pack2(p.f0.data(), n);
+        t0 = Clock::now();
+        std::size_t defl_raw = 0, defl_two = 0;
+        for (std::size_t s = 0; s < slices; ++s) {
+            defl_raw += deflate_size(raw.data() + s * ss, ss);
+            const std::vector<uint8_t> ps = pack2(p.f0.data() + s * ss, ss);
+            defl_two += deflate_size(ps.data(), ps.size());
+        }
+        const double defl_s = seconds_since(t0);
+        const std::size_t defl_index = 4 * (slices + 1);  // the offsets random access would need
+        const std::size_t defl_best = std::min(defl_raw, defl_two);
+        std::printf("\nsize                                         bytes      x 2-bit   x deflate/slice\n");
+        const auto row = [&](const char* name, std::size_t bytes) {
+            std::printf("  %-40s %10zu   %7.4f   %7.3f\n", name, bytes, static_cast<double>(bytes) / static_cast<double>(two.size()),
+                        static_cast<double>(bytes) / static_cast<double>(defl_best));
+        };
+        row("2-bit packing (random access)", two.size());
+        row("deflate -9 per slice, raw bytes", defl_raw);
+        row("deflate -9 per slice, 2-bit packed", defl_two);
+        std::printf("    (per-slice deflate: %.1f s; random access would add a %zu-byte offset index)\n", defl_s,
+                    defl_index);
+        if (xz) {
+            t0 = Clock::now();
+            const std::size_t xz_two = xz_size(two.data(), two.size());
+            row("xz -9 whole F0, 2-bit packed (no r.a.)", xz_two);
+            const std::size_t xz_raw = xz_size(raw.data(), raw.size());
+            row("xz -9 whole F0, raw bytes (no r.a.)", xz_raw);
+            std::printf("    (xz: %.1f s)\n", seconds_since(t0));
+        }
+
+        // ---- the flock table and its variants
+        struct Variant {
+            const char* name;
+            bool dedup, copy;
+            uint32_t ckpt;
+        };
+        const Variant variants[] = {
+            {"flock table (default: dedup+copy, R=16)", true, true, 16},
+            {"  without slice dedup", false, true, 16},
+            {"  without row copy", true, false, 16},
+            {"  runs only (no dedup, no copy)", false, false, 16},
+            {"  checkpoint every 4 rows", true, true, 4},
+            {"  checkpoint every 8 rows", true, true, 8},
+            {"  checkpoint every 32 rows", true, true, 32},
+            {"  no checkpoints (R = n2)", true, true, n2},
+        };
+        std::vector<uint8_t> main_table;
+        std::mt19937_64 rng(42);
+        std::vector<uint32_t> flats(lookups);
+        for (uint32_t& f : flats) {
+            f = static_cast<uint32_t>(rng() % n);
+        }
+        std::printf("\n%-44s %10s %8s %9s %8s %10s\n", "codec variant", "bytes", "x 2-bit", "x deflate", "records",
+                    "lookup ns");
+        for (const Variant& v : variants) {
+            flockgen::TableCodecOptions o;
+            o.dedup_slices = v.dedup;
+            o.copy_rows = v.copy;
+            o.checkpoint_rows = v.ckpt;
+            o.verify_all = &v == &variants[0];  // the default table: every state checked against F0
+            std::vector<uint8_t> b = flockgen::TableWriter(o).encode(p.meta, p.f0);
+            flock_table_t t;
+            if (flock_table_open(&t, b.data(), b.size()) != FLOCK_OK) {
+                throw flockgen::Error("variant does not open");
+            }
+            // Lookup-only mean over the random flats (batch timing, no per-call timer).
+            int sink = 0;
+            const auto tl = Clock::now();
+            for (uint32_t f : flats) {
+                int8_t a;
+                flock_table_action(&t, f, &a);
+                sink += a;
+            }
+            const double ns = 1e9 * seconds_since(tl) / static_cast<double>(lookups);
+            std::printf("%-44s %10zu %8.4f %9.3f %8u %10.1f%s\n", v.name, b.size(),
+                        static_cast<double>(b.size()) / static_cast<double>(two.size()),
+                        static_cast<double>(b.size()) / static_cast<double>(defl_best), t.record_count, ns,
+                        sink == 0x7FFFFFFF ? "!" : "");
+            if (&v == &variants[0]) {
+                main_table = std::move(b);
+            }
+        }
+        if (!write_path.empty()) {
+            flockgen::write_table_file(write_path, main_table);
+        }
+
+        // ---- open, layout
+        flock_table_t t;
+        double open_best = 1e9;
+        for (int i = 0; i < 5; ++i) {
+            const auto to = Clock::now();
+            if (flock_table_open(&t, main_table.data(), main_table.size()) != FLOCK_OK) {
+                throw flockgen::Error("table does not open");
+            }
+            open_best = std::min(open_best, seconds_since(to));
+        }
+        uint32_t hb, sb, rb, pb, cb;
+        flock_table_layout(&t, &hb, &sb, &rb, &pb, &cb);
+        std::printf("\ntable layout: header %u, slice index %u, record index %u, payload %u, crc %u bytes;"
+                    " %u of %u slices distinct (%.1f%%)\n",
+                    hb, sb, rb, pb, cb, t.record_count, t.slice_count,
+                    100.0 * t.record_count / static_cast<double>(t.slice_count));
+        std::printf("open (CRC-32 + full validation): %.2f ms (best of 5); sizeof(flock_table_t) = %zu bytes\n",
+                    1e3 * open_best, sizeof(flock_table_t));
+
+        // ---- full-path latency
+        const std::vector<Pair> pairs = random_pairs(lookups, 7);
+        const double overhead = timer_overhead_ns();
+        std::vector<double> ns(lookups), best(lookups, 1e18);
+        std::size_t clamped = 0, limited = 0;
+        for (int pass = 0; pass < 3; ++pass) {
+            for (std::size_t i = 0; i < lookups; ++i) {
+                flock_decision_t d;
+                const auto a = Clock::now();
+                const int st = flock_table_decide(&t, &pairs[i].leader, &pairs[i].follower, pairs[i].prev_cmd_rad, &d);
+                const auto b = Clock::now();
+                const double x = std::chrono::duration<double, std::nano>(b - a).count();
+                if (pass == 0) {
+                    ns[i] = x;
+                    if (st < 0) {
+                        throw flockgen::Error("decide failed on a random state");
+                    }
+                    clamped += st == FLOCK_CLAMPED;
+                    limited += d.rate_limited;
+                }
+                best[i] = std::min(best[i], x);
+            }
+        }
+        const Stats s1 = stats_of(ns);
+        const Stats sb3 = stats_of(best);
+        std::printf("\nfull path flock_table_decide, %zu random states (%.1f%% clamped, %.1f%% rate-limited),"
+                    " each call timed alone\n  (steady_clock, timer overhead %.1f ns included):\n",
+                    lookups, 100.0 * static_cast<double>(clamped) / static_cast<double>(lookups),
+                    100.0 * static_cast<double>(limited) / static_cast<double>(lookups), overhead);
+        std::printf("  first pass:            median %7.1f ns  p99 %7.1f ns  p99.9 %7.1f ns  max %9.1f ns  mean %6.1f ns\n",
+                    s1.median, s1.p99, s1.p999, s1.max, s1.mean);
+        std::printf("  best of 3 passes/state: median %7.1f ns  p99 %7.1f ns  p99.9 %7.1f ns  max %9.1f ns\n",
+                    sb3.median, sb3.p99, sb3.p999, sb3.max);
+
+        // ---- lookup-only latency, each call timed
+        std::vector<double> lk(lookups);
+        for (std::size_t i = 0; i < lookups; ++i) {
+            int8_t a;
+            const auto t1 = Clock::now();
+            flock_table_action(&t, flats[i], &a);
+            const auto t2 = Clock::now();
+            lk[i] = std::chrono::duration<double, std::nano>(t2 - t1).count();
+        }
+        const Stats sl = stats_of(lk);
+        std::printf("lookup only flock_table_action: median %7.1f ns  p99 %7.1f ns  max %9.1f ns\n", sl.median, sl.p99,
+                    sl.max);
+
+        // ---- worst-case state, full path
+        uint32_t group_bytes = 0;
+        const uint32_t wf = worst_state(t, &group_bytes);
+        uint32_t idx[FLOCK_DIMS];
+        float z[FLOCK_DIMS];
+        flock_grid_unflatten(&t.grid, wf, idx);
+        flock_grid_point(&t.grid, idx, z);
+        // Leader at the origin heading east: z1 = x, z2 = y; follower heading z3; rolls z4..z6.
+        const flock_aircraft_t leader{0.0f, 0.0f, 0.0f, z[4], 18.0f, z[5]};
+        const flock_aircraft_t follower{z[0], z[1], z[2], z[3], 18.0f, 0.0f};
+        std::vector<double> wv(100000);
+        flock_decision_t d{};
+        for (double& x : wv) {
+            const auto t1 = Clock::now();
+            flock_table_decide(&t, &leader, &follower, z[3], &d);
+            const auto t2 = Clock::now();
+            x = std::chrono::duration<double, std::nano>(t2 - t1).count();
+        }
+        const Stats sw = stats_of(wv);
+        std::printf("worst-case state (flat %u, longest checkpoint group: %u code bytes; decide hits flat %u):\n"
+                    "  full path median %7.1f ns  p99 %7.1f ns  max %9.1f ns (100000 calls)\n",
+                    wf, group_bytes, d.flat, sw.median, sw.p99, sw.max);
+        std::printf("\ntargets: table <= 0.6x per-slice deflate: %.3f (%s); <= 1.5 MB: %zu bytes (%s);"
+                    " median <= 300 ns: %.1f (%s); max <= 5 us: first pass %.1f ns, best-of-3 %.1f ns (%s)\n",
+                    static_cast<double>(main_table.size()) / static_cast<double>(defl_best),
+                    static_cast<double>(main_table.size()) <= 0.6 * static_cast<double>(defl_best) ? "met" : "MISSED", main_table.size(),
+                    main_table.size() <= 1500000 ? "met" : "MISSED", s1.median, s1.median <= 300 ? "met" : "MISSED",
+                    s1.max, sb3.max, sb3.max <= 5000 ? "met" : "MISSED");
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench_table: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
