@@ -5,7 +5,8 @@
 # code + constants, data, bss), the total, the largest stack frames from the .su files,
 # and the deepest call chain of each public function (scripts/stack-depth.py).
 # Fails if the runtime code exceeds FLOCK_ARM_MAX_TEXT (8192 bytes), the deepest call
-# chain exceeds FLOCK_ARM_MAX_STACK (512 bytes), or any frame is dynamic/unbounded.
+# chain exceeds FLOCK_ARM_MAX_STACK (512 bytes), any frame is dynamic/unbounded, or the
+# library references a heap function (malloc, free, ...): the runtime uses no heap.
 # Usage: scripts/arm-size.sh [BUILD_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -43,10 +44,17 @@ mapfile -t ci < <(find "$dir/runtime" -name '*.ci' | sort)
 chain=$(awk '/^worst call chain:/ { print $4 }' "$dir/stack-depth.txt")
 
 echo
+undef=$(comm -23 <(arm-none-eabi-nm -u "$lib" | awk 'NF == 2 { print $2 }' | sort -u) \
+  <(arm-none-eabi-nm --defined-only "$lib" | awk 'NF == 3 { print $3 }' | sort -u) | tr '\n' ' ')
+echo "symbols the runtime needs from libc/libm: $undef"
+heap=$(echo " $undef " | grep -oE ' (malloc|calloc|realloc|free|_sbrk|_malloc_r|_free_r) ' || true)
+
+echo
 echo "runtime code (text): $text bytes (limit $max_text); worst stack frame: $worst bytes;" \
   "worst call chain: $chain bytes (limit $max_stack); frames not static: $dynamic"
 status=0
 [ "$text" -le "$max_text" ] || { echo "arm-size: code size over the limit" >&2; status=1; }
 [ "$chain" -le "$max_stack" ] || { echo "arm-size: stack use over the limit" >&2; status=1; }
+[ -z "$heap" ] || { echo "arm-size: the runtime references heap functions:$heap" >&2; status=1; }
 [ "$dynamic" -eq 0 ] || { echo "arm-size: dynamic or unbounded stack frames" >&2; status=1; }
 exit $status

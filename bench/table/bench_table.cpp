@@ -97,7 +97,8 @@ std::vector<Pair> random_pairs(std::size_t n, uint64_t seed)
         p.leader = flock_aircraft_t{pos(rng), pos(rng), hdg(rng), roll(rng), 18.0f, roll(rng)};
         p.follower = flock_aircraft_t{p.leader.x_m + off(rng), p.leader.y_m + off(rng), hdg(rng), roll(rng), 18.0f,
                                       roll(rng)};
-        p.prev_cmd_rad = roll(rng);
+        // The previous command is near the follower's roll (its autopilot tracks it).
+        p.prev_cmd_rad = std::max(-0.61f, std::min(0.61f, p.follower.roll_rad + 0.15f * roll(rng)));
     }
     return v;
 }
@@ -336,6 +337,51 @@ int main(int argc, char** argv)
                     s1.median, s1.p99, s1.p999, s1.max, s1.mean);
         std::printf("  best of 3 passes/state: median %7.1f ns  p99 %7.1f ns  p99.9 %7.1f ns  max %9.1f ns\n",
                     sb3.median, sb3.p99, sb3.p999, sb3.max);
+
+        // ---- where the time of the full path goes (batch means over the same states)
+        {
+            std::vector<float> zs(lookups * FLOCK_DIMS);
+            std::vector<uint32_t> is(lookups * FLOCK_DIMS), fl(lookups);
+            uint32_t mask = 0;
+            auto tb = Clock::now();
+            for (std::size_t i = 0; i < lookups; ++i) {
+                flock_relative_state(&pairs[i].leader, &pairs[i].follower, &zs[i * FLOCK_DIMS]);
+            }
+            const double t_rel = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
+            tb = Clock::now();
+            for (std::size_t i = 0; i < lookups; ++i) {
+                flock_quantize(&t.grid, &zs[i * FLOCK_DIMS], &is[i * FLOCK_DIMS], &mask);
+            }
+            const double t_q = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
+            float g = 0, gsum = 0;
+            tb = Clock::now();
+            for (std::size_t i = 0; i < lookups; ++i) {
+                flock_cost(&t.cost, &zs[i * FLOCK_DIMS], &g, nullptr, nullptr);
+                gsum += g;
+            }
+            const double t_c = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
+            for (std::size_t i = 0; i < lookups; ++i) {
+                flock_grid_flat_index(&t.grid, &is[i * FLOCK_DIMS], &fl[i]);
+            }
+            int sink = 0;
+            tb = Clock::now();
+            for (std::size_t i = 0; i < lookups; ++i) {
+                int8_t a;
+                flock_table_action(&t, fl[i], &a);
+                sink += a;
+            }
+            const double t_l = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
+            tb = Clock::now();
+            for (std::size_t i = 0; i < lookups; ++i) {
+                flock_decision_t dd;
+                flock_table_decide(&t, &pairs[i].leader, &pairs[i].follower, pairs[i].prev_cmd_rad, &dd);
+                sink += dd.action;
+            }
+            const double t_d = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
+            std::printf("mean per call (batch, no timer): relative state %.1f ns, quantize %.1f ns, cost %.1f ns,"
+                        " table lookup %.1f ns; decide %.1f ns%s\n",
+                        t_rel, t_q, t_c, t_l, t_d, (sink == 0x7FFFFFFF || gsum < 0) ? "!" : "");
+        }
 
         // ---- lookup-only latency, each call timed
         std::vector<double> lk(lookups);
