@@ -373,12 +373,16 @@ static int8_t table_get(const flock_table_t *t, uint32_t flat)
             row += len;
             ++pos;
         } else {
+            /* Skip a literal row: its runs add up to n1; a "rest of the row" run (len 0) ends it. */
             lit = pos;
             sum = 0u;
-            do {
+            for (;;) {
                 const uint32_t len = code[pos++] & FLOCK_TBL_TOKEN_LEN_MASK;
-                sum += len ? len : n1 - sum;
-            } while (sum < n1);
+                sum += len;
+                if (len == 0u || sum >= n1) {
+                    break;
+                }
+            }
             ++row;
         }
     }

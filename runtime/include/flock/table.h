@@ -12,7 +12,8 @@
  * Memory: the table's bytes stay where the caller keeps them (flash, a mapped
  * file, a buffer); flock_table_t holds the decoded header and pointers into
  * them, so the buffer must outlive the table object and not change. Nothing
- * is allocated. sizeof(flock_table_t) is about 300 bytes.
+ * is allocated (no heap, no static state). sizeof(flock_table_t) is 240
+ * bytes on x86-64 and on the Cortex-M4F; it can live on the stack or in .bss.
  *
  * Threads: flock_table_open() fills the object; afterwards every function
  * only reads it and the buffer, so any number of threads may look up in one
@@ -24,11 +25,15 @@
  * actions, every action keeps the roll command on its axis) once, so that no
  * later lookup can read outside the table or return anything but -1, 0, +1.
  *
- * Cost (measured figures in docs/RESULTS.md, "Policy table"):
- *   open     one pass over the table (CRC + structure), O(file bytes); stack < 200 B.
- *   lookup   O(1) index reads, then at most checkpoint_rows rows of one record
- *            (16 by default: a few dozen byte reads); stack < 100 B.
- *   decide   relative state (one sinf/cosf), quantize, lookup, cost; stack < 256 B.
+ * Cost (measured figures in docs/RESULTS.md, "Policy table"; stack = deepest
+ * call chain on the Cortex-M4F from scripts/arm-size.sh, libm calls excluded):
+ *   open     one pass over the table (CRC-32 + structure of every record),
+ *            O(file bytes), about 2 ms per MB on a PC; stack 424 B.
+ *   lookup   two index reads, at most one checkpoint, then the tokens of at most
+ *            checkpoint_rows rows of one record (16 by default: tens of byte
+ *            reads, tens of ns on a PC); stack 48 B.
+ *   decide   relative state (one sinf/cosf), quantize, cost (one sqrtf), lookup;
+ *            a few hundred ns on a PC; stack 288 B.
  *
  * Example:
  *   flock_table_t table;
