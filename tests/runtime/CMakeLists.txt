@@ -37,7 +37,8 @@ if(CMAKE_CXX_COMPILER AND HDF5_FOUND AND ZLIB_FOUND)
 
   add_executable(test_table test_table.cpp)
   set_target_properties(test_table PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
-  target_link_libraries(test_table PRIVATE flock_table_writer_testlib PkgConfig::CMOCKA ZLIB::ZLIB)
+  find_package(Threads REQUIRED)
+  target_link_libraries(test_table PRIVATE flock_table_writer_testlib PkgConfig::CMOCKA ZLIB::ZLIB Threads::Threads)
   add_test(NAME runtime.table COMMAND test_table)
   set_tests_properties(runtime.table PROPERTIES LABELS unit)
 

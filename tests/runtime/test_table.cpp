@@ -12,7 +12,9 @@ extern "C" {
 }
 #include <zlib.h>
 
+#include <atomic>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "flock/crc32.h"
@@ -709,6 +711,31 @@ void test_decide_clamping_and_bad_input(void**)
     assert_int_equal(flock_table_decide(&d.t, &leader, &ok, 0.0f, nullptr), FLOCK_EINVAL);
 }
 
+// Read-only after open: several threads look up in one table object at once and all agree with F0.
+void test_concurrent_lookups(void**)
+{
+    const Policy p = smooth(31, 31, 12, 5);
+    const Bytes b = encode(p);
+    flock_table_t t;
+    assert_int_equal(open_bytes(b, &t), FLOCK_OK);
+    std::atomic<uint32_t> mismatches{0};
+    std::vector<std::thread> threads;
+    for (uint32_t k = 0; k < 4; ++k) {
+        threads.emplace_back([&, k] {
+            for (uint32_t f = k; f < t.n_states; f += 3) {
+                int8_t a = 9;
+                if (flock_table_action(&t, f, &a) != FLOCK_OK || a != p.f0[f]) {
+                    ++mismatches;
+                }
+            }
+        });
+    }
+    for (auto& th : threads) {
+        th.join();
+    }
+    assert_int_equal(mismatches.load(), 0u);
+}
+
 }  // namespace
 
 int main(void)
@@ -731,6 +758,7 @@ int main(void)
         cmocka_unit_test(test_decide_agrees_with_lookup_everywhere),
         cmocka_unit_test(test_decide_rate_limit),
         cmocka_unit_test(test_decide_clamping_and_bad_input),
+        cmocka_unit_test(test_concurrent_lookups),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
