@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "font.h"
 
@@ -243,7 +244,10 @@ int flock_canvas_write_png(const flock_canvas_t *c, const char *path, char *err,
         ok = 0;
     }
     if (!ok) {
-        remove(path);
+        struct stat sb;
+        if (lstat(path, &sb) == 0 && S_ISREG(sb.st_mode)) {
+            remove(path); /* a partial picture, never a device */
+        }
         return -1;
     }
     return 0;

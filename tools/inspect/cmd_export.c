@@ -192,7 +192,7 @@ int flock_cmd_export(int argc, char **argv)
                 flock_inspect_error("export", "cannot write %s%s", to_stdout ? "standard output" : out_path,
                                     st == -2 ? " (a slice did not decode)" : " (disk full?)");
                 if (!to_stdout) {
-                    remove(out_path);
+                    flock_remove_partial(out_path);
                 }
                 rc = FLOCK_EXIT_BADFILE;
             }

@@ -56,6 +56,9 @@ void flock_inspect_unload(flock_inspect_file_t *f);
  */
 void flock_inspect_explain(int status, const uint8_t *bytes, size_t size, char *msg, size_t msg_size);
 
+/* Sends diagnostics to out instead of stderr (NULL: back to stderr). */
+void flock_inspect_set_diagnostics(FILE *out);
+
 /* Prints "flock-inspect: <subcommand>: <message>\n" to stderr. */
 void flock_inspect_error(const char *subcommand, const char *fmt, ...)
 #if defined(__GNUC__)
@@ -68,6 +71,9 @@ void flock_inspect_error(const char *subcommand, const char *fmt, ...)
  * and returns FLOCK_EXIT_USAGE.
  */
 int flock_inspect_bad_option(const char *subcommand, int c, char **argv);
+
+/* Removes a partly written output file, but only a regular file (never /dev/null). */
+void flock_remove_partial(const char *path);
 
 /* Parses a finite decimal number (whole string). Returns 0 or -1. */
 int flock_parse_double(const char *text, double *value);

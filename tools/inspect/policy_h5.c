@@ -378,7 +378,7 @@ done:
         ok = 0;
     }
     if (!ok) {
-        remove(path);
+        flock_remove_partial(path);
         return -1;
     }
     return 0;
@@ -457,7 +457,7 @@ done:
         ok = 0;
     }
     if (!ok) {
-        remove(path);
+        flock_remove_partial(path);
         return -1;
     }
     return 0;

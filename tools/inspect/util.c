@@ -14,17 +14,26 @@
 #include "flock/table_format.h"
 #include "inspect.h"
 
+/* Where diagnostics go: NULL means stderr (the fuzz target silences them). */
+static FILE *diagnostics = NULL;
+
+void flock_inspect_set_diagnostics(FILE *out)
+{
+    diagnostics = out;
+}
+
 void flock_inspect_error(const char *subcommand, const char *fmt, ...)
 {
+    FILE *out = diagnostics != NULL ? diagnostics : stderr;
     va_list ap;
-    fprintf(stderr, "%s: ", FLOCK_INSPECT_NAME);
+    fprintf(out, "%s: ", FLOCK_INSPECT_NAME);
     if (subcommand != NULL) {
-        fprintf(stderr, "%s: ", subcommand);
+        fprintf(out, "%s: ", subcommand);
     }
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    vfprintf(out, fmt, ap);
     va_end(ap);
-    fputc('\n', stderr);
+    fputc('\n', out);
 }
 
 static uint32_t get_u32(const uint8_t *p)
@@ -175,6 +184,14 @@ void flock_inspect_unload(flock_inspect_file_t *f)
 {
     free(f->bytes);
     memset(f, 0, sizeof *f);
+}
+
+void flock_remove_partial(const char *path)
+{
+    struct stat sb;
+    if (lstat(path, &sb) == 0 && S_ISREG(sb.st_mode)) {
+        remove(path);
+    }
 }
 
 int flock_parse_double(const char *text, double *value)
