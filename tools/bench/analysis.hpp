@@ -19,7 +19,7 @@
 // (-152 .. +32 deg). Its geolocation error covariance, in the line-of-sight
 // frame on the ground, is diag(sa^2, sc^2) with sc = L sigma (cross-range)
 // and sa = sc L / h (along the line of sight: the ground projection of the
-// elevation error), sigma the angular error (2.5 deg). Fused: P^-1 = sum of
+// elevation error), sigma the angular error (1.9 deg). Fused: P^-1 = sum of
 // P_j^-1 over the aircraft that see it. Mean and peak of trace(P) and of the
 // leader's own trace(P_0) are taken over the instants where the leader sees
 // the target (elsewhere its trace is unbounded); coverage says how often that is.

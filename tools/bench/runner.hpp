@@ -50,7 +50,7 @@ struct RunConfig {
     double start_timeout_s = 10.0;         // wait this long for a follower to come up
     double recover_g_m = 40.0;             // analysis: g(z) threshold for "recovered"
     double recover_hold_s = 30.0;          // analysis: ... held this long
-    double sensor_sigma_deg = 2.5;         // analysis: geolocation angular error
+    double sensor_sigma_deg = 1.9;         // analysis: geolocation angular error (see docs/bench.md)
     std::vector<Fault> faults;
     bool verbose = false;
 };

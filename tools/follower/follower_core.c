@@ -25,9 +25,9 @@ void flock_follower_config_default(flock_follower_config_t *cfg)
     cfg->min_airspeed_mps = 3.0f;
     cfg->max_abs_roll_rad = 80.0f * FLOCK_DEG_TO_RAD_F;
     cfg->lost_roll_rad = -10.0f * FLOCK_DEG_TO_RAD_F;
-    cfg->pursuit_gain = 1.0f;
-    cfg->pursuit_lead_s = 4.0f;
-    cfg->pursuit_blend_m = 60.0f;
+    cfg->pursuit_gain = 0.75f;
+    cfg->pursuit_lead_s = 12.0f;
+    cfg->pursuit_blend_m = 150.0f;
 }
 
 int flock_follower_init(flock_follower_t *f, const flock_follower_config_t *cfg,
@@ -274,6 +274,7 @@ int flock_follower_decide(flock_follower_t *f, int64_t t_us, int64_t step,
     const flock_follower_config_t *c;
     float desired;
     float prev;
+    uint32_t table_limited = 0u;
     int8_t mode;
     flock_aircraft_state_t own_dr, lead_dr;
     flock_aircraft_t own, lead;
@@ -344,6 +345,7 @@ int flock_follower_decide(flock_follower_t *f, int64_t t_us, int64_t step,
         const uint32_t pos_mask = (1u << FLOCK_Z1) | (1u << FLOCK_Z2);
         if (rc >= 0 && (d.clamped_mask & pos_mask) == 0u) {
             desired = d.roll_cmd_rad;
+            table_limited = d.rate_limited;
             out->clamped_mask = (int32_t)d.clamped_mask;
         } else {
             if (rc >= 0) {
@@ -361,7 +363,7 @@ int flock_follower_decide(flock_follower_t *f, int64_t t_us, int64_t step,
     {
         const float unlimited = flock_follower_limit(&f->grid, desired, desired);
         out->roll_cmd_rad = flock_follower_limit(&f->grid, prev, desired);
-        out->rate_limited = out->roll_cmd_rad != unlimited ? 1 : 0;
+        out->rate_limited = (out->roll_cmd_rad != unlimited || table_limited) ? 1 : 0;
     }
     f->prev_cmd_rad = out->roll_cmd_rad;
     f->have_prev_cmd = 1;

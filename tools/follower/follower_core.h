@@ -84,9 +84,9 @@ typedef struct flock_follower_config {
     float max_abs_roll_rad;   /* REJECT_RANGE beyond this roll or roll command (80 deg) */
     float lost_roll_rad;      /* roll held while the leader is stale (-10 deg: left loiter) */
     /* baseline pursuit law (see flock_pursuit_roll()) */
-    float pursuit_gain;       /* roll per heading error, rad/rad (1.0) */
-    float pursuit_lead_s;     /* aim this far ahead of the leader's position, s (4) */
-    float pursuit_blend_m;    /* beyond this distance from the slot, pure pursuit (60) */
+    float pursuit_gain;       /* roll per heading error, rad/rad (0.75) */
+    float pursuit_lead_s;     /* aim this far ahead of the leader's position, s (12) */
+    float pursuit_blend_m;    /* beyond this distance from the slot, pure pursuit (150) */
 } flock_follower_config_t;
 
 /* Fills cfg with the defaults given in parentheses above. */

@@ -1,0 +1,84 @@
+#!/usr/bin/python3
+"""Aggregates run_seeds.sh results. usage: aggregate.py OUTDIR N TABLE
+
+Figures (over all followers of all seeds; a follower that never recovers counts as
+not recovered, with recovery time = +inf in the median):
+  median recovery time           target <= 45 s (table controller)
+  mean fused covariance trace    target >= 60% below the leader's alone (table runs)
+  mean g(z) after recovery       target: table >= 25% below the baseline's
+Also, as a check that does not depend on each follower's own recovery time:
+  mean g(z) over t >= 60 s (the last two minutes) for both controllers.
+"""
+import csv
+import json
+import math
+import os
+import statistics
+import sys
+
+out, n, table = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+
+
+def load(c, s):
+    d = os.path.join(out, "%s-%d" % (c, s))
+    with open(os.path.join(d, "metrics.json")) as f:
+        m = json.load(f)
+    late = {}
+    with open(os.path.join(d, "timeseries.csv"), newline="") as f:
+        for row in csv.DictReader(f):
+            if float(row["t_s"]) < 60.0:
+                continue
+            for fl in m["followers"]:
+                v = row["g_m_%d" % fl["id"]]
+                if v not in ("", "null"):
+                    late.setdefault(fl["id"], []).append(float(v))
+    return m, late
+
+
+res = {}
+for c in ("table", "pursuit"):
+    rec, after, late, fused, leader, annulus, never = [], [], [], [], [], [], 0
+    for s in range(1, n + 1):
+        m, lt = load(c, s)
+        fused.append(m["fused_trace_mean_m2"])
+        leader.append(m["leader_trace_mean_m2"])
+        for f in m["followers"]:
+            annulus.append(f["annulus_share"])
+            if f["recovery_s"] is None:
+                never += 1
+                rec.append(math.inf)
+            else:
+                rec.append(f["recovery_s"])
+                after.append(f["mean_g_after_recovery_m"])
+            late.append(statistics.fmean(lt[f["id"]]))
+    res[c] = dict(
+        median_recovery=statistics.median(rec),
+        never=never,
+        followers=len(rec),
+        mean_after=statistics.fmean(after) if after else math.nan,
+        mean_late=statistics.fmean(late),
+        fused=statistics.fmean(fused),
+        leader=statistics.fmean(leader),
+        annulus=statistics.fmean(annulus),
+        rec_p90=sorted(rec)[int(0.9 * (len(rec) - 1))],
+    )
+
+t, p = res["table"], res["pursuit"]
+print("== flock benchmark: %d seeds x 2 followers, 180 s, table %s ==" % (n, table))
+for c, r in (("table", t), ("pursuit", p)):
+    print("%-8s median recovery %.0f s (90th pct %s s, %d of %d never), mean g after recovery %.2f m, "
+          "mean g t>=60s %.2f m, in annulus %.0f%%, fused trace %.1f vs leader %.1f m^2 (%.0f%% lower)"
+          % (c, r["median_recovery"], "%.0f" % r["rec_p90"] if math.isfinite(r["rec_p90"]) else "inf",
+             r["never"], r["followers"], r["mean_after"], r["mean_late"], 100 * r["annulus"], r["fused"],
+             r["leader"], 100 * (1 - r["fused"] / r["leader"])))
+red = 1 - t["fused"] / t["leader"]
+gain = 1 - t["mean_after"] / p["mean_after"]
+gain_late = 1 - t["mean_late"] / p["mean_late"]
+ok1 = t["median_recovery"] <= 45.0
+ok2 = red >= 0.60
+ok3 = gain >= 0.25
+print("target 1: median recovery (table) %.0f s <= 45 s: %s" % (t["median_recovery"], "PASS" if ok1 else "FAIL"))
+print("target 2: fused trace %.0f%% below the leader's >= 60%%: %s" % (100 * red, "PASS" if ok2 else "FAIL"))
+print("target 3: table mean g after recovery %.0f%% below the baseline's >= 25%%: %s" % (100 * gain, "PASS" if ok3 else "FAIL"))
+print("check:    table mean g over t >= 60 s %.0f%% below the baseline's" % (100 * gain_late))
+sys.exit(0 if (ok1 and ok2 and ok3) else 3)

@@ -1,0 +1,39 @@
+#!/bin/sh
+# The flocking benchmark: the paper's 3-minute scenario over N seeds (default 20), each
+# flown twice on the same seed - followers with the policy table, then with the baseline
+# pursuit law - in lock-step with flock-follower processes over udpm:// in a private
+# network namespace (flock-bench makes one per run). Prints per-seed lines and the
+# aggregate figures with the issue's targets (bench/flock/aggregate.py).
+#
+# usage: bench/flock/run_seeds.sh [TABLE] [N] [OUTDIR] [ROLL_H5]
+#   TABLE    policy table (default build/paper/policy.flkt: the paper preset)
+#   N        seeds 1..N (default 20)
+#   OUTDIR   where logs and analyses go (default build/lcm/bench-seeds)
+#   ROLL_H5  roll-response data the aircraft fly (default: the synthetic roll model)
+# Environment: FLOCK_BENCH (default build/lcm/tools/bench/flock-bench).
+set -eu
+cd "$(dirname "$0")/../.."
+table=${1:-build/paper/policy.flkt}
+n=${2:-20}
+out=${3:-build/lcm/bench-seeds}
+roll=${4:-}
+bench=${FLOCK_BENCH:-build/lcm/tools/bench/flock-bench}
+[ -x "$bench" ] || { echo "run_seeds.sh: $bench not built (cmake --build build/lcm)" >&2; exit 1; }
+[ -f "$table" ] || { echo "run_seeds.sh: no table '$table' (the paper preset: flockgen solve -o build/paper/policy.h5, which writes policy.flkt next to it)" >&2; exit 1; }
+mkdir -p "$out"
+rollopt=""
+[ -n "$roll" ] && rollopt="--roll $roll"
+start=$(date +%s)
+for s in $(seq 1 "$n"); do
+  for c in table pursuit; do
+    d="$out/$c-$s"
+    plot="--no-plot"
+    [ "$s" = 1 ] && plot=""
+    # shellcheck disable=SC2086
+    "$bench" run -t "$table" $rollopt -s "$s" -d 180 -c "$c" -o "$d.lcmlog" --analyze "$d" $plot >"$d.txt"
+    grep '^follower\|^sensing' "$d.txt" | sed "s/^/seed $s $c: /"
+  done
+done
+end=$(date +%s)
+echo "runs: $((2 * n)) in $((end - start)) s wall"
+/usr/bin/python3 bench/flock/aggregate.py "$out" "$n" "$table"
