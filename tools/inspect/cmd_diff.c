@@ -333,13 +333,17 @@ int flock_cmd_diff(int argc, char **argv)
             }
             printf("\n");
             for (ax = FLOCK_Z3; ax < FLOCK_DIMS; ax++) {
-                uint32_t v;
-                printf("  by %s  ", flock_axis_name(ax));
+                uint32_t v, shown = 0;
+                printf("  by %s (deg) ", flock_axis_name(ax));
                 for (v = 0; v < fa.table.grid.axis[ax].count; v++) {
                     char val[32];
                     if (r.by_axis[ax][v] == 0) continue;
+                    if (shown > 0 && shown % 8 == 0) {
+                        printf("\n              ");
+                    }
                     flock_format_value(val, sizeof val, flock_axis_to_human(ax, flock_axis_value(&fa.table.grid, ax, v)));
-                    printf(" %s deg: %llu", val, (unsigned long long)r.by_axis[ax][v]);
+                    printf(" %4s: %-8llu", val, (unsigned long long)r.by_axis[ax][v]);
+                    shown++;
                 }
                 printf("\n");
             }

@@ -23,7 +23,7 @@ static void usage(FILE *out)
           "  flat,z1_m,z2_m,z3_deg,z4_deg,z5_deg,z6_deg,action,roll_cmd_deg\n"
           "in flat-index order (z1 fastest). action is the table's offset -1/0/+1 on the\n"
           "command axis from z4; roll_cmd_deg the command it gives. The paper grid has\n"
-          "120.5 million states: about 6 GB of CSV.\n"
+          "120.5 million states: about 4.5 GB of CSV.\n"
           "HDF5, whole table: the policy.h5 layout (root attributes format =\n"
           "\"flock-table-export\", format_version = 1; /grid, /params; /F0 int8\n"
           "[n6, n5, n4, n3, n2, n1]), so 'verify --against' and h5py read it like a policy.\n"
