@@ -47,6 +47,73 @@ bool suffix_id(const std::string& ch, const char* prefix, int* id)
     return true;
 }
 
+constexpr int64_t kMaxUtime = 1LL << 62;  // keeps every time difference well inside int64
+
+bool ids_valid(const int32_t* ids, int32_t n, int32_t leader)
+{
+    bool has_leader = false;
+    for (int32_t i = 0; i < n; ++i) {
+        if (ids[i] < 0) return false;
+        if (ids[i] == leader) has_leader = true;
+        for (int32_t j = 0; j < i; ++j) {
+            if (ids[j] == ids[i]) return false;
+        }
+    }
+    return has_leader;
+}
+
+// LCM 1.3.1's generated C decoders trust the lengths on the wire: a negative or
+// oversized string length or array count makes them malloc/memcpy wildly. The two
+// types with strings or variable arrays are therefore checked first by walking
+// their encoding with this schema: '8' '4' '1' fixed-size fields, 's' a string
+// (int32 length including the NUL, then the bytes, NUL last), 'n' the int32 count
+// of the arrays that follow, 'a' / 'f' / 'b' an array of count int32 / float / int8.
+bool wire_ok(const void* data, size_t len, const char* schema)
+{
+    const uint8_t* b = static_cast<const uint8_t*>(data);
+    size_t pos = 8;  // the type fingerprint (decode checks its value)
+    int64_t count = -1;
+    if (len < pos) return false;
+    auto be32 = [&](size_t at) {
+        return static_cast<int32_t>((static_cast<uint32_t>(b[at]) << 24) | (static_cast<uint32_t>(b[at + 1]) << 16) |
+                                    (static_cast<uint32_t>(b[at + 2]) << 8) | static_cast<uint32_t>(b[at + 3]));
+    };
+    for (const char* c = schema; *c; ++c) {
+        size_t need = 0;
+        switch (*c) {
+        case '8': need = 8; break;
+        case '4': need = 4; break;
+        case '1': need = 1; break;
+        case 'n':
+            if (len - pos < 4) return false;
+            count = be32(pos);
+            if (count < 0 || count > 4096) return false;
+            need = 4;
+            break;
+        case 'a':
+        case 'f': need = static_cast<size_t>(count) * 4; break;
+        case 'b': need = static_cast<size_t>(count); break;
+        case 's': {
+            if (len - pos < 4) return false;
+            const int32_t n = be32(pos);
+            pos += 4;
+            if (n < 1 || static_cast<size_t>(n) > len - pos || b[pos + static_cast<size_t>(n) - 1] != 0) return false;
+            need = static_cast<size_t>(n);
+            break;
+        }
+        default: return false;
+        }
+        if (count < 0 && (*c == 'a' || *c == 'f' || *c == 'b')) return false;
+        if (len - pos < need) return false;
+        pos += need;
+    }
+    return true;
+}
+
+// bench_info_t and bench_event_t, field by field (see lcmtypes/flock/*.lcm).
+constexpr const char* kInfoSchema = "88441sss8s44444444" "4n" "afb";
+constexpr const char* kEventSchema = "8814s";
+
 std::string json_escape(const std::string& s)
 {
     std::string o;
@@ -87,7 +154,7 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
     int id = 0;
     if (ch == "FLOCK_BENCH_INFO") {
         flock_bench_info_t m;
-        if (flock_bench_info_t_decode(data, 0, n, &m) < 0) {
+        if (!wire_ok(data, len, kInfoSchema) || flock_bench_info_t_decode(data, 0, n, &m) < 0) {
             undecodable_++;
             return;
         }
@@ -96,9 +163,10 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
             std::isfinite(m.b_m) && std::isfinite(m.beta_per_m) && m.a_m >= 0 && m.a_m <= m.b_m &&
             m.beta_per_m >= 0 && std::isfinite(m.sensor_sigma_rad) && m.sensor_sigma_rad > 0 &&
             std::isfinite(m.for_min_rad) && std::isfinite(m.for_max_rad) &&
-            std::isfinite(m.recover_g_m) && std::isfinite(m.recover_hold_s)) {
+            std::isfinite(m.recover_g_m) && std::isfinite(m.recover_hold_s) && m.recover_hold_s >= 0 &&
+            m.recover_hold_s < 1e6 && m.step_s > 0 && ids_valid(m.aircraft_id, m.n_aircraft, m.leader_id)) {
             have_info_ = true;
-            t0_us_ = m.utime;
+            t0_us_ = std::clamp<int64_t>(m.utime, 0, kMaxUtime);
             seed_ = m.seed;
             controller_ = m.controller;
             faults_ = m.faults;
@@ -121,7 +189,7 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
             undecodable_++;
             return;
         }
-        if (m.aircraft_id != id || !std::isfinite(m.x_m) || !std::isfinite(m.y_m) ||
+        if (m.aircraft_id != id || m.utime <= 0 || m.utime > kMaxUtime || !std::isfinite(m.x_m) || !std::isfinite(m.y_m) ||
             !std::isfinite(m.heading_rad) || !std::isfinite(m.roll_rad) || !std::isfinite(m.altitude_m) ||
             std::fabs(m.x_m) > 1e6 || std::fabs(m.y_m) > 1e6 || std::fabs(m.heading_rad) > 64.0f) {
             return;  // an implausible copy (fault injection); never the truth
@@ -138,7 +206,9 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
             undecodable_++;
             return;
         }
-        if (std::isfinite(m.x_m) && std::isfinite(m.y_m)) target_[m.utime] = {m.x_m, m.y_m};
+        if (std::isfinite(m.x_m) && std::isfinite(m.y_m) && m.utime > 0 && m.utime <= kMaxUtime) {
+            target_[m.utime] = {m.x_m, m.y_m};
+        }
     } else if (suffix_id(ch, "FLOCK_CMD_", &id)) {
         flock_roll_command_t m;
         if (flock_roll_command_t_decode(data, 0, n, &m) < 0) {
@@ -151,7 +221,7 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
         cmds_[id].push_back(c);
     } else if (ch == "FLOCK_BENCH_EVENT") {
         flock_bench_event_t m;
-        if (flock_bench_event_t_decode(data, 0, n, &m) < 0) {
+        if (!wire_ok(data, len, kEventSchema) || flock_bench_event_t_decode(data, 0, n, &m) < 0) {
             undecodable_++;
             return;
         }
@@ -358,19 +428,30 @@ RunMetrics LogAnalyzer::finish()
         }
         // Commands.
         const auto& cs = cmds_[id];
+        // The follower's counters restart with its process: bank them at every MODE_STARTING.
         double prev = NAN;
+        std::vector<int64_t> banked(6, 0), last(6, 0);
+        int64_t banked_total = 0, last_total = 0;
         for (const Cmd& c : cs) {
             if (c.mode == FLOCK_ROLL_COMMAND_T_MODE_STARTING) {
+                for (size_t r = 0; r < 6; ++r) banked[r] += last[r];
+                banked_total += last_total;
+                std::fill(last.begin(), last.end(), 0);
+                last_total = 0;
                 continue;
             }
             fm.decisions++;
             fm.modes[c.mode]++;
             if (std::isfinite(prev)) fm.max_cmd_step_deg = std::max(fm.max_cmd_step_deg, std::fabs(c.roll_cmd - prev) / kDeg);
             prev = c.roll_cmd;
-            fm.rejected = c.rejected;
-            fm.rejected_by_reason = c.by_reason;
-            fm.stale_decisions = c.stale;
+            last = c.by_reason;
+            last_total = c.rejected;
         }
+        fm.rejected = banked_total + last_total;
+        fm.rejected_by_reason.resize(6);
+        for (size_t r = 0; r < 6; ++r) fm.rejected_by_reason[r] = banked[r] + last[r];
+        fm.stale_decisions = fm.modes.count(FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE)
+                                 ? fm.modes[FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE] : 0;
         m.followers.push_back(fm);
     }
     for (const Event& e : events_) {
@@ -497,10 +578,10 @@ std::string format_metrics(const RunMetrics& m)
     o << b;
     for (const auto& f : m.followers) {
         std::snprintf(b, sizeof b,
-                      "follower %d: recovery %s s, in annulus %.0f%%, mean g %.1f m, mean g after recovery %s m, "
+                      "follower %d: recovery %s, in annulus %.0f%%, mean g %.1f m, mean g after recovery %s, "
                       "final g %.1f m, max command step %.0f deg, rejected %lld, stale decisions %lld\n",
-                      f.id, f.recovery_s >= 0 ? num(f.recovery_s).c_str() : "never", 100.0 * f.annulus_share, f.mean_g,
-                      f.mean_g_after_recovery >= 0 ? num(f.mean_g_after_recovery).c_str() : "-", f.final_g,
+                      f.id, f.recovery_s >= 0 ? (num(f.recovery_s) + " s").c_str() : "never", 100.0 * f.annulus_share, f.mean_g,
+                      f.mean_g_after_recovery >= 0 ? (num(f.mean_g_after_recovery) + " m").c_str() : "-", f.final_g,
                       f.max_cmd_step_deg, static_cast<long long>(f.rejected), static_cast<long long>(f.stale_decisions));
         o << b;
     }

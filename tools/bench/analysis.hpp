@@ -42,9 +42,9 @@ struct FollowerMetrics {
     double max_cmd_step_deg = 0.0;
     int64_t decisions = 0;
     std::map<int, int64_t> modes;    ///< mode -> decisions
-    int64_t rejected = 0;            ///< last reported counter (since its last start)
+    int64_t rejected = 0;            ///< messages the follower rejected, summed over its restarts
     std::vector<int64_t> rejected_by_reason;
-    int64_t stale_decisions = 0;
+    int64_t stale_decisions = 0;     ///< decisions in MODE_LEADER_STALE
 };
 
 struct RunMetrics {

@@ -2,10 +2,12 @@
 #   lcm.table           fixture: a tiny policy table solved and packed by flockgen
 #   lcm.follower_core   unit: plausibility, staleness, dead reckoning, limits, table path
 #   lcm.fuzz_replay     unit: the follower fuzz target over its seeds and 8000 mutations
+#   lcm.fuzz_bench_log_replay  unit: the analysis fuzz target over its seeds and mutations
 #   lcm.messages        unit: every message type round-trips through lcm-gen's C code, memq://
 #   lcm.e2e_faults      e2e: lock-step run, two follower processes over udpm in a private
 #                       namespace, every fault, log read back, metrics checked, run repeated
 #                       for determinism, baseline controller
+#   lcm.e2e_realtime    e2e: real-time mode, followers on their own timers (about 9 s)
 set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
 
 add_test(NAME lcm.table COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_table.sh $<TARGET_FILE:flockgen> ${_work})
@@ -33,3 +35,14 @@ set_tests_properties(lcm.messages PROPERTIES LABELS unit)
 add_test(NAME lcm.e2e_faults
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_bench.sh $<TARGET_FILE:flock-bench> ${_work}/tiny.flkt ${_work}/e2e)
 set_tests_properties(lcm.e2e_faults PROPERTIES FIXTURES_REQUIRED lcm_table LABELS e2e TIMEOUT 120)
+
+add_test(NAME lcm.e2e_realtime
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_realtime.sh $<TARGET_FILE:flock-bench> ${_work}/tiny.flkt ${_work}/rt)
+set_tests_properties(lcm.e2e_realtime PROPERTIES FIXTURES_REQUIRED lcm_table LABELS e2e TIMEOUT 60)
+
+add_executable(fuzz_bench_log_replay fuzz_bench_log.cpp)
+target_compile_definitions(fuzz_bench_log_replay PRIVATE FLOCK_FUZZ_REPLAY)
+target_link_libraries(fuzz_bench_log_replay PRIVATE flock_bench_lib)
+add_test(NAME lcm.fuzz_bench_log_replay
+  COMMAND fuzz_bench_log_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/fuzz_bench_log)
+set_tests_properties(lcm.fuzz_bench_log_replay PROPERTIES LABELS unit)
