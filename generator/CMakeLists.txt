@@ -51,3 +51,6 @@ add_subdirectory(${PROJECT_SOURCE_DIR}/bench/table ${CMAKE_BINARY_DIR}/bench/tab
 if(FLOCK_INSTALL)
   install(TARGETS flockgen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+
+# Benchmarks (bench/generator): flockgen-bench, not a test.
+add_subdirectory(${PROJECT_SOURCE_DIR}/bench/generator ${CMAKE_BINARY_DIR}/bench/generator)

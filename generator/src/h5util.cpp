@@ -98,7 +98,7 @@ void attr_string(hid_t obj, const std::string& name, const std::string& value)
     Handle t(check(H5Tcopy(H5T_C_S1), "HDF5: H5Tcopy failed"));
     check_status(H5Tset_size(t, value.empty() ? 1 : value.size()), "HDF5: H5Tset_size failed");
     check_status(H5Tset_strpad(t, H5T_STR_NULLTERM), "HDF5: H5Tset_strpad failed");
-    check_status(H5Tset_cset(t, H5T_CSET_UTF8), "HDF5: H5Tset_cset failed");
+    check_status(H5Tset_cset(t, H5T_CSET_ASCII), "HDF5: H5Tset_cset failed");
     std::string v = value;
     if (v.empty()) v.push_back('\0');
     attr_scalar(obj, name, t, v.data());
@@ -124,8 +124,7 @@ std::string read_attr_string(hid_t obj, const std::string& name)
     Handle t(H5Aget_type(a));
     if (H5Tget_class(t) != H5T_STRING) throw Error("attribute '" + name + "' is not a string");
     if (H5Tis_variable_str(t) > 0) {
-        Handle mt(H5Tcopy(H5T_C_S1));
-        H5Tset_size(mt, H5T_VARIABLE);
+        Handle mt(H5Tcopy(t));
         char* s = nullptr;
         check_status(H5Aread(a, mt, &s), "cannot read attribute '" + name + "'");
         std::string out = s ? s : "";
@@ -134,8 +133,7 @@ std::string read_attr_string(hid_t obj, const std::string& name)
     }
     const size_t n = H5Tget_size(t);
     std::vector<char> buf(n + 1, '\0');
-    Handle mt(H5Tcopy(H5T_C_S1));
-    H5Tset_size(mt, n);
+    Handle mt(H5Tcopy(t));  // same size and character set as stored
     check_status(H5Aread(a, mt, buf.data()), "cannot read attribute '" + name + "'");
     return std::string(buf.data());
 }

@@ -73,7 +73,7 @@ ReferenceBackup reference_backup(const flock_grid_t& grid, const flock_cost_para
                 const flock_axis_t& ax = grid.axis[d];
                 double u = (zn[d] - ax.first) / ax.step;
                 const double frac = u - std::floor(u);
-                if (std::fabs(frac - 0.5) >= 1e-3) continue;
+                if (std::fabs(frac - 0.5) >= 1e-4) continue;
                 for (long step : {-1L, 1L}) {
                     long other = static_cast<long>(qi[d]) + step;
                     const long cnt = static_cast<long>(ax.count);

@@ -3,6 +3,15 @@
 
 #include <omp.h>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#define FLOCKGEN_AVX512 1
+// GCC 12's AVX-512 intrinsic headers trip -Wmaybe-uninitialized on their own temporaries.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#else
+#define FLOCKGEN_AVX512 0
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -14,7 +23,8 @@ namespace flockgen {
 
 namespace {
 
-constexpr uint32_t kTile = 128;  // points per accumulator tile (8 AVX-512 vectors)
+constexpr uint32_t kLanes = 16;  // columns per block (one AVX-512 vector)
+constexpr uint32_t kRows = 8;    // rows per block (accumulators kept in registers)
 
 struct SliceIndex {
     uint32_t i3, i4, i5, i6;
@@ -53,7 +63,7 @@ double wrap_pi(double a)
 }  // namespace
 
 struct Solver::Map {
-    float a11, a12, c1, a21, a22, c2;
+    float a11, a12, c1h, a21, a22, c2h;  // v = A j + c + 1/2 in index units
     uint32_t base;  // flat index of the target slice's first point
     uint32_t pad;
 };
@@ -67,16 +77,10 @@ Solver::Solver(const flock_grid_t& grid, const flock_cost_params_t& cost, const 
     n1_ = grid_.axis[FLOCK_Z1].count;
     n2_ = grid_.axis[FLOCK_Z2].count;
     n12_ = n1_ * n2_;
-    n12_padded_ = (n12_ + kTile - 1) / kTile * kTile;
+    n12_padded_ = n12_;
     slices_ = grid_.axis[FLOCK_Z3].count * grid_.axis[FLOCK_Z4].count * grid_.axis[FLOCK_Z5].count *
               grid_.axis[FLOCK_Z6].count;
     points_ = n12_ * slices_;
-    j1_.assign(n12_padded_, 0.0f);
-    j2_.assign(n12_padded_, 0.0f);
-    for (uint32_t p = 0; p < n12_; ++p) {
-        j1_[p] = static_cast<float>(p % n1_);
-        j2_[p] = static_cast<float>(p / n1_);
-    }
     const uint32_t n3 = grid_.axis[FLOCK_Z3].count;
     cost_slice_.resize(static_cast<size_t>(n3) * n12_);
     for (uint32_t i3 = 0; i3 < n3; ++i3) {
@@ -154,10 +158,10 @@ void Solver::build_maps(uint32_t slice, int8_t offset, Map* maps) const
         Map& m = maps[i];
         m.a11 = static_cast<float>(r11);
         m.a12 = static_cast<float>(r12 * s2 / s1);
-        m.c1 = static_cast<float>((r11 * (f1 + t1) + r12 * (f2 + t2) - f1) / s1);
+        m.c1h = static_cast<float>((r11 * (f1 + t1) + r12 * (f2 + t2) - f1) / s1 + 0.5);
         m.a21 = static_cast<float>(r21 * s1 / s2);
         m.a22 = static_cast<float>(r22);
-        m.c2 = static_cast<float>((r21 * (f1 + t1) + r22 * (f2 + t2) - f2) / s2);
+        m.c2h = static_cast<float>((r21 * (f1 + t1) + r22 * (f2 + t2) - f2) / s2 + 0.5);
         const float z3n = static_cast<float>(wrap_pi(z3 + F.dpsi_rad - L.dpsi_rad));
         const uint32_t t3 = quantize_value(x3, z3n);
         const uint32_t t4 = quantize_value(x4, static_cast<float>(F.roll_end_rad));
@@ -168,34 +172,118 @@ void Solver::build_maps(uint32_t slice, int8_t offset, Map* maps) const
     }
 }
 
-// The hot loop: q[p] = (1/N) sum_i v_next[base_i + q(A_i j_p + c_i)].
-void Solver::accumulate(const Map* maps, const float* v_next, float* q, float* acc) const
+// The hot loop. For every point p = (j1, j2) of the slice,
+//   q[p] = (1/N) sum_i v_next[base_i + r1 + n1 r2],   r_d = flock_axis_round(u_d, n_d)
+// with u_1 = fl(v_1 - 1/2), v_1 = fma(a12, j2, fma(a11, j1, c1h)), c1h = c1 + 1/2
+// (u_2 alike): the affine map in grid-index units, rounded by the runtime.
+//
+// Points go in blocks of 16 columns x 8 rows; the 8 accumulator vectors stay
+// in registers while the samples go by, in sample order.
+//
+// AVX-512 path: for every finite v and 1 <= n <= 65536,
+//   flock_axis_round(fl(v - 1/2), n) == floor(min(max(v, 0), n - 1/2)),
+// because v - 1/2 is exact for 1/2 <= v < 2^23, floor(u) + [frac(u) >= 1/2]
+// = floor(u + 1/2) = floor(v) there, every v < 1/2 gives u < 0 (index 0 after
+// the runtime's clamp) and every v >= n - 1/2 gives index n - 1. The right side
+// is two compares and one round-down conversion per coordinate. The general
+// path below calls flock_axis_round() itself; the two are bit-identical
+// (tests/generator checks whole solves with set_fast_path(false) and the
+// identity on every float in [-4, 200) plus wide random values).
+template <bool Small>
+void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) const
 {
     const uint32_t ns = samples_.count();
     const uint32_t n1 = n1_, n2 = n2_;
-    const float* j1 = j1_.data();
-    const float* j2 = j2_.data();
-    for (uint32_t p0 = 0; p0 < n12_padded_; p0 += kTile) {
-        for (uint32_t p = 0; p < kTile; ++p) acc[p] = 0.0f;
-        const float* tj1 = j1 + p0;
-        const float* tj2 = j2 + p0;
-        for (uint32_t i = 0; i < ns; ++i) {
-            const Map m = maps[i];
-            const float* vt = v_next + m.base;
+#if FLOCKGEN_AVX512
+    const __m512 zero = _mm512_setzero_ps();
+    const __m512 top1 = _mm512_set1_ps(static_cast<float>(n1) - 0.5f);
+    const __m512 top2 = _mm512_set1_ps(static_cast<float>(n2) - 0.5f);
+#endif
+    const float inv = static_cast<float>(ns);
+    for (uint32_t x0 = 0; x0 < n1; x0 += kLanes) {
+        alignas(64) float jx[kLanes];
+        for (uint32_t l = 0; l < kLanes; ++l) jx[l] = static_cast<float>(std::min(x0 + l, n1 - 1));
+        for (uint32_t y0 = 0; y0 < n2; y0 += kRows) {
+            float jy[kRows];
+            for (uint32_t r = 0; r < kRows; ++r) jy[r] = static_cast<float>(std::min(y0 + r, n2 - 1));
+            alignas(64) float acc[kRows][kLanes];
+#if FLOCKGEN_AVX512
+            __m512 va[kRows];
+            for (uint32_t r = 0; r < kRows; ++r) va[r] = _mm512_setzero_ps();
+            const __m512 vjx = _mm512_load_ps(jx);
+            __m512 vjy[kRows];
+            for (uint32_t r = 0; r < kRows; ++r) vjy[r] = _mm512_set1_ps(jy[r]);
+            const __m512i vn1 = _mm512_set1_epi32(static_cast<int>(n1));
+#else
+            for (uint32_t r = 0; r < kRows; ++r)
+                for (uint32_t l = 0; l < kLanes; ++l) acc[r][l] = 0.0f;
+#endif
+            for (uint32_t i = 0; i < ns; ++i) {
+                const Map& m = maps[i];
+                const float* vt = v_next + m.base;
+#if FLOCKGEN_AVX512
+                if (fast_path_) {
+                    const __m512 a12 = _mm512_set1_ps(m.a12), a22 = _mm512_set1_ps(m.a22);
+                    // Per sample and block: fma(a11, j1, c1h) once, then one fma per row.
+                    const __m512 in1 = _mm512_fmadd_ps(_mm512_set1_ps(m.a11), vjx, _mm512_set1_ps(m.c1h));
+                    const __m512 in2 = _mm512_fmadd_ps(_mm512_set1_ps(m.a21), vjx, _mm512_set1_ps(m.c2h));
+#pragma GCC unroll 8
+                    for (uint32_t r = 0; r < kRows; ++r) {
+                        const __m512 v1 = _mm512_fmadd_ps(a12, vjy[r], in1);
+                        const __m512 v2 = _mm512_fmadd_ps(a22, vjy[r], in2);
+                        const __m512 c1 = _mm512_min_ps(_mm512_max_ps(v1, zero), top1);
+                        const __m512 c2 = _mm512_min_ps(_mm512_max_ps(v2, zero), top2);
+                        const __m512i i1 = _mm512_cvt_roundps_epi32(c1, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+                        const __m512i i2 = _mm512_cvt_roundps_epi32(c2, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+                        const __m512i row = Small ? _mm512_madd_epi16(i2, vn1) : _mm512_mullo_epi32(i2, vn1);
+                        const __m512i idx = _mm512_add_epi32(i1, row);
+                        va[r] = _mm512_add_ps(va[r], _mm512_i32gather_ps(idx, vt, 4));
+                    }
+                    continue;
+                }
+#endif
+                for (uint32_t r = 0; r < kRows; ++r) {
+                    alignas(64) float g[kLanes];
 #pragma omp simd
-            for (uint32_t p = 0; p < kTile; ++p) {
-                const float u1 = std::fma(m.a11, tj1[p], std::fma(m.a12, tj2[p], m.c1));
-                const float u2 = std::fma(m.a21, tj1[p], std::fma(m.a22, tj2[p], m.c2));
-                uint32_t clamped1 = 0, clamped2 = 0;
-                const uint32_t r1 = flock_axis_round(u1, n1, 0u, &clamped1);
-                const uint32_t r2 = flock_axis_round(u2, n2, 0u, &clamped2);
-                acc[p] += vt[r1 + n1 * r2];
+                    for (uint32_t l = 0; l < kLanes; ++l) {
+                        const float u1 = std::fma(m.a12, jy[r], std::fma(m.a11, jx[l], m.c1h)) - 0.5f;
+                        const float u2 = std::fma(m.a22, jy[r], std::fma(m.a21, jx[l], m.c2h)) - 0.5f;
+                        uint32_t clamped1 = 0, clamped2 = 0;
+                        const uint32_t r1 = flock_axis_round(u1, n1, 0u, &clamped1);
+                        const uint32_t r2 = flock_axis_round(u2, n2, 0u, &clamped2);
+                        g[l] = vt[static_cast<int32_t>(r1 + n1 * r2)];
+                    }
+#if FLOCKGEN_AVX512
+                    va[r] = _mm512_add_ps(va[r], _mm512_load_ps(g));
+#else
+                    for (uint32_t l = 0; l < kLanes; ++l) acc[r][l] += g[l];
+#endif
+                }
             }
+#if FLOCKGEN_AVX512
+            for (uint32_t r = 0; r < kRows; ++r) _mm512_store_ps(acc[r], va[r]);
+#endif
+            for (uint32_t r = 0; r < kRows && y0 + r < n2; ++r)
+                for (uint32_t l = 0; l < kLanes && x0 + l < n1; ++l)
+                    q[(y0 + r) * n1 + x0 + l] = acc[r][l] / inv;
         }
-        const uint32_t end = std::min(kTile, n12_ - std::min(n12_, p0));
-        const float inv_n = static_cast<float>(ns);
-        for (uint32_t p = 0; p < end; ++p) q[p0 + p] = acc[p] / inv_n;
     }
+}
+
+void Solver::accumulate(const Map* maps, const float* v_next, float* q, float* /*scratch*/) const
+{
+    // Small: r2 * n1 with one vpmaddwd (both fit in a signed 16-bit half).
+    if (n1_ < 32768u && n2_ < 32768u)
+        accumulate_impl<true>(maps, v_next, q);
+    else
+        accumulate_impl<false>(maps, v_next, q);
+}
+
+void Solver::transition_targets(uint32_t slice, int8_t offset, uint32_t* bases) const
+{
+    std::vector<Map> maps(samples_.count());
+    build_maps(slice, offset, maps.data());
+    for (size_t i = 0; i < maps.size(); ++i) bases[i] = maps[i].base;
 }
 
 void Solver::slice_q(uint32_t slice, const float* v_next, float* q, int8_t offsets[3], uint32_t* actions) const
@@ -203,7 +291,7 @@ void Solver::slice_q(uint32_t slice, const float* v_next, float* q, int8_t offse
     const SliceIndex si = unflatten_slice(grid_, slice);
     flock_actions(&grid_, si.i4, offsets, actions);
     std::vector<Map> maps(samples_.count());
-    std::vector<float> acc(kTile);
+    std::vector<float> acc(1);
     for (uint32_t a = 0; a < *actions; ++a) {
         build_maps(slice, offsets[a], maps.data());
         accumulate(maps.data(), v_next, q + static_cast<size_t>(a) * n12_, acc.data());
@@ -229,7 +317,7 @@ Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress) co
         {
             std::vector<Map> maps(samples_.count());
             std::vector<float> q(3ull * n12_padded_);
-            std::vector<float> acc(kTile);
+            std::vector<float> acc(1);
 #pragma omp for schedule(dynamic, 1)
             for (int64_t ss = 0; ss < static_cast<int64_t>(slices_); ++ss) {
                 const uint32_t s = static_cast<uint32_t>(ss);

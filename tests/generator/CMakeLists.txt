@@ -1,1 +1,11 @@
-# Generator tests.
+# Generator tests: library unit tests, the Bellman audit (flockgen run as a
+# process, backup recomputed from the written policy.h5) and CLI behaviour.
+add_executable(test_gen_unit test_gen_unit.cpp)
+target_link_libraries(test_gen_unit PRIVATE flock::gen)
+add_test(NAME gen_unit COMMAND test_gen_unit WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(gen_unit PROPERTIES LABELS unit TIMEOUT 300)
+
+add_executable(test_bellman_audit test_bellman_audit.cpp)
+target_link_libraries(test_bellman_audit PRIVATE flock::gen)
+add_test(NAME gen_bellman_audit COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} tiny 3000)
+set_tests_properties(gen_bellman_audit PROPERTIES LABELS unit TIMEOUT 300)

@@ -72,16 +72,27 @@ public:
     void slice_q(uint32_t slice, const float* v_next, float* q, int8_t offsets[3],
                  uint32_t* actions) const;
 
+    /// Switches the AVX-512 interior fast path (on by default). Results are
+    /// bit-identical either way; the switch exists so tests can prove it.
+    void set_fast_path(bool on) { fast_path_ = on; }
+
+    /// Flat index of the first point of the target slice of every sample
+    /// for one slice and action offset (bases[i], i < samples.count()).
+    /// Used by the benchmark's gather floor (same memory pattern).
+    void transition_targets(uint32_t slice, int8_t offset, uint32_t* bases) const;
+
 private:
     struct Map;
     void build_maps(uint32_t slice, int8_t offset, Map* maps) const;
     void accumulate(const Map* maps, const float* v_next, float* q, float* tile) const;
+    template <bool Small>
+    void accumulate_impl(const Map* maps, const float* v_next, float* q) const;
     flock_grid_t grid_;
     flock_cost_params_t cost_;
     const SampleSet& samples_;
     uint32_t n1_, n2_, n12_, n12_padded_, slices_, points_;
-    std::vector<float> j1_, j2_;     // index coordinates of each (padded) slice point
     std::vector<float> cost_slice_;  // g per (i3, point)
+    bool fast_path_ = true;
 };
 
 }  // namespace flockgen

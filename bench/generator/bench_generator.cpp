@@ -1,0 +1,250 @@
+// flockgen-bench - measures the generator (docs/RESULTS.md, Generator section).
+//
+//   flockgen-bench [--preset paper] [--output build/paper/policy.h5] [--floor-stride 8]
+//                  [--speedup-preset quick] [--speedup-states 300] [--skip-solve]
+//
+// 1. Floor: a tight vectorised gather loop (floor.cpp) over the same data
+//    sizes, run on every floor-stride-th slice of one stage, all threads.
+// 2. Solve: the full preset (K stages) through the real pipeline, writing
+//    policy.h5 (kept: other benches reuse it); wall time, peak memory, rate.
+// 3. Speed-up: on a reduced grid, the fast backup vs the plain per-state
+//    double implementation (reference.hpp), both on one thread.
+// Prints every figure; the ratio solve rate / floor rate is the headline.
+#include <omp.h>
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "floor.hpp"
+#include "flockgen/config.hpp"
+#include "flockgen/error.hpp"
+#include "flockgen/policy_h5.hpp"
+#include "flockgen/progress.hpp"
+#include "flockgen/reference.hpp"
+#include "flockgen/resources.hpp"
+#include "flockgen/rng.hpp"
+#include "flockgen/roll_data.hpp"
+#include "flockgen/samples.hpp"
+#include "flockgen/solver.hpp"
+
+using namespace flockgen;
+
+namespace {
+
+std::string loadavg()
+{
+    std::ifstream in("/proc/loadavg");
+    std::string a, b, c;
+    in >> a >> b >> c;
+    return a + " " + b + " " + c;
+}
+
+struct Problem {
+    Config config;
+    RollData roll;
+    SampleSet samples;
+};
+
+Problem make_problem(const std::string& preset)
+{
+    Problem p;
+    p.config = Config::preset(preset);
+    p.config.validate();
+    p.roll = SyntheticRollModel(p.config.roll_model).collect(p.config.command_values_rad(), p.config.step_s,
+                                                            p.config.roll_seed);
+    p.samples = build_samples(p.config, p.roll);
+    return p;
+}
+
+// Gather floor over every stride-th slice of one stage; returns gathers/s.
+double measure_floor(const Solver& solver, const flock_grid_t& grid, const SampleSet& samples, uint32_t stride,
+                     uint64_t* work_out, double* seconds_out)
+{
+    const uint32_t n12 = solver.slice_points();
+    const uint32_t padded = (n12 + 127) / 128 * 128;
+    const uint32_t ns = samples.count();
+    std::vector<float> v(solver.points());
+    solver.terminal(v.data());
+    // Index table: a representative map (a 10 deg rotation and a shift) rounded
+    // with the runtime's quantizer, as the solver would produce.
+    const uint32_t n1 = grid.axis[0].count, n2 = grid.axis[1].count;
+    std::vector<int32_t> idx(padded, 0);
+    const float c = 0.98480775f, s = 0.17364818f;
+    for (uint32_t p = 0; p < n12; ++p) {
+        const float j1 = static_cast<float>(p % n1), j2 = static_cast<float>(p / n1);
+        uint32_t cl = 0;
+        const uint32_t r1 = flock_axis_round(c * j1 + s * j2 - 3.3f, n1, 0, &cl);
+        const uint32_t r2 = flock_axis_round(-s * j1 + c * j2 + 7.6f, n2, 0, &cl);
+        idx[p] = static_cast<int32_t>(r1 + n1 * r2);
+    }
+    uint64_t work = 0;
+    const uint32_t slices = solver.slices();
+    double checksum = 0;
+    const double t0 = omp_get_wtime();
+#pragma omp parallel reduction(+ : work, checksum)
+    {
+        std::vector<uint32_t> bases(ns);
+        std::vector<float> out(padded), acc(128);
+#pragma omp for schedule(dynamic, 1)
+        for (int64_t ss = 0; ss < static_cast<int64_t>(slices); ss += stride) {
+            const uint32_t sl = static_cast<uint32_t>(ss);
+            const uint32_t i4 = (sl / grid.axis[2].count) % grid.axis[3].count;
+            int8_t off[3];
+            uint32_t na = 0;
+            flock_actions(&grid, i4, off, &na);
+            for (uint32_t a = 0; a < na; ++a) {
+                solver.transition_targets(sl, off[a], bases.data());
+                flockbench::gather_floor(v.data(), idx.data(), padded, bases.data(), ns, out.data(), acc.data());
+                checksum += out[n12 / 2];
+                work += static_cast<uint64_t>(n12) * ns;
+            }
+        }
+    }
+    *seconds_out = omp_get_wtime() - t0;
+    *work_out = work;
+    if (checksum == 42.0) std::printf(" ");  // keep the loop observable
+    return static_cast<double>(work) / *seconds_out;
+}
+
+// The solver's own backup over the same slices as the floor; returns gathers/s.
+double measure_kernel(const Solver& solver, uint32_t stride, double* seconds_out)
+{
+    std::vector<float> v(solver.points());
+    solver.terminal(v.data());
+    uint64_t work = 0;
+    double checksum = 0;
+    const uint32_t slices = solver.slices();
+    const double t0 = omp_get_wtime();
+#pragma omp parallel reduction(+ : work, checksum)
+    {
+        std::vector<float> q(3ull * solver.slice_points());
+        int8_t off[3];
+        uint32_t na = 0;
+#pragma omp for schedule(dynamic, 1)
+        for (int64_t ss = 0; ss < static_cast<int64_t>(slices); ss += stride) {
+            solver.slice_q(static_cast<uint32_t>(ss), v.data(), q.data(), off, &na);
+            checksum += q[solver.slice_points() / 2];
+            work += static_cast<uint64_t>(na) * solver.slice_points();
+        }
+    }
+    *seconds_out = omp_get_wtime() - t0;
+    if (checksum == 42.0) std::printf(" ");
+    return static_cast<double>(work) / *seconds_out;
+}
+
+// Fast backup vs plain per-state backup on one thread, on `preset`'s grid.
+void measure_speedup(const std::string& preset, uint32_t states)
+{
+    Problem p = make_problem(preset);
+    const flock_grid_t grid = p.config.grid();
+    const Solver solver(grid, p.config.cost(), p.samples);
+    std::vector<float> v(solver.points());
+    solver.terminal(v.data());
+    omp_set_num_threads(1);
+    // Fast: whole slices (every action), timed.
+    std::vector<float> q(3ull * solver.slice_points());
+    int8_t off[3];
+    uint32_t na = 0;
+    const uint32_t slices_fast = 16;
+    uint64_t fast_states = 0;
+    double t0 = omp_get_wtime();
+    for (uint32_t k = 0; k < slices_fast; ++k) {
+        solver.slice_q((k * 2654435761u) % solver.slices(), v.data(), q.data(), off, &na);
+        fast_states += solver.slice_points();
+    }
+    const double fast_s = (omp_get_wtime() - t0) / static_cast<double>(fast_states);
+    // Reference: random states.
+    Rng rng(7);
+    double sink = 0;
+    t0 = omp_get_wtime();
+    for (uint32_t k = 0; k < states; ++k) {
+        uint32_t idx[FLOCK_DIMS];
+        for (int d = 0; d < FLOCK_DIMS; ++d) idx[d] = static_cast<uint32_t>(rng.index(grid.axis[d].count));
+        sink += reference_backup(grid, p.config.cost(), p.samples, v.data(), idx).v;
+    }
+    const double ref_s = (omp_get_wtime() - t0) / states;
+    std::printf("speedup: preset %s (%u states, Np %u), one thread: fast %.3g s/state, per-state reference %.3g "
+                "s/state, speed-up %.0fx (checksum %.3g)\n",
+                preset.c_str(), solver.points(), p.samples.count(), fast_s, ref_s, ref_s / fast_s, sink);
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    std::string preset = "paper", output = "build/paper/policy.h5", speedup_preset = "quick";
+    uint32_t stride = 8, speedup_states = 300;
+    bool skip_solve = false;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto next = [&]() -> std::string {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "flockgen-bench: %s needs a value\n", a.c_str());
+                std::exit(2);
+            }
+            return argv[++i];
+        };
+        if (a == "--preset") preset = next();
+        else if (a == "--output") output = next();
+        else if (a == "--floor-stride") stride = static_cast<uint32_t>(std::stoul(next()));
+        else if (a == "--speedup-preset") speedup_preset = next();
+        else if (a == "--speedup-states") speedup_states = static_cast<uint32_t>(std::stoul(next()));
+        else if (a == "--skip-solve") skip_solve = true;
+        else {
+            std::fprintf(stderr,
+                         "usage: flockgen-bench [--preset P] [--output FILE] [--floor-stride N] "
+                         "[--speedup-preset P] [--speedup-states N] [--skip-solve]\n");
+            return 2;
+        }
+    }
+    try {
+        const int threads = omp_get_max_threads();
+        std::printf("machine: %d OpenMP threads, load average at start %s\n", threads, loadavg().c_str());
+        Problem p = make_problem(preset);
+        const flock_grid_t grid = p.config.grid();
+        const uint32_t K = static_cast<uint32_t>(p.config.horizon_k);
+        uint64_t total = 0;
+        double floor_rate = 0;
+        {
+            const Solver solver(grid, p.config.cost(), p.samples);
+            total = solver.work(K);
+            std::printf("problem: preset %s, %u states, %u samples, K = %u, %.4g gather-accumulates\n",
+                        preset.c_str(), solver.points(), p.samples.count(), K, static_cast<double>(total));
+            uint64_t fw = 0;
+            double fs = 0;
+            floor_rate = measure_floor(solver, grid, p.samples, stride, &fw, &fs);
+            double ks = 0;
+            const double kernel_rate = measure_kernel(solver, stride, &ks) * p.samples.count();
+            std::printf("kernel: the solver's backup on the same slices: %.2f s = %.4g /s, %.2fx the floor's time\n",
+                        ks, kernel_rate, floor_rate / kernel_rate);
+            std::printf("floor: %.4g gather-accumulates in %.2f s = %.4g /s (%d threads, every %u-th slice of one "
+                        "stage); floor for the whole problem %.1f s\n",
+                        static_cast<double>(fw), fs, floor_rate, threads, stride,
+                        static_cast<double>(total) / floor_rate);
+        }
+        if (!skip_solve) {
+            const double t0 = omp_get_wtime();
+            const Solver solver(grid, p.config.cost(), p.samples);
+            PolicyWriter writer(output, p.config, p.samples, p.roll);
+            Progress progress(total, "solve", false);
+            const Solution sol = solver.solve(K, &writer, &progress);
+            progress.finish();
+            writer.finish(sol);
+            const double wall = omp_get_wtime() - t0;
+            const double rate = static_cast<double>(sol.work) / sol.seconds;
+            std::printf("solve: value iteration %.1f s (%.4g gather-accumulates/s), wall with policy.h5 %.1f s, "
+                        "peak memory %s, wrote %s\n",
+                        sol.seconds, rate, wall, format_bytes(peak_rss_bytes()).c_str(), output.c_str());
+            std::printf("ratio: value iteration time / floor time = %.2f\n", floor_rate / rate);
+        }
+        measure_speedup(speedup_preset, speedup_states);
+        std::printf("machine: load average at end %s\n", loadavg().c_str());
+    } catch (const Error& e) {
+        std::fprintf(stderr, "flockgen-bench: error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
