@@ -28,6 +28,7 @@ static const flock_rgb_t action_rgb[3] = {FLOCK_RGB(0x44, 0x77, 0xAA), FLOCK_RGB
 #define MARGIN_TOP 84
 #define MARGIN_BOTTOM 64
 #define MARGIN_RIGHT 330
+#define XTITLE "z1 (m): ahead of the leader ->"
 
 static void usage(FILE *out)
 {
@@ -121,7 +122,7 @@ static int draw_png(const slice_view_t *v, const char *out_path, int size_px, pl
     const uint32_t n1 = a1->count;
     const double e1 = (double)a1->count * (double)a1->step, e2 = (double)a2->count * (double)a2->step;
     flock_canvas_t c;
-    char text[256], v3[32], v4[32], v5[32], v6[32], err[512];
+    char text[256], title[256], subtitle[1024], v3[32], v4[32], v5[32], v6[32], err[512];
     int px, py, k, y, width, height, legend_x;
     double tick, z, ox, oy;
 
@@ -136,9 +137,21 @@ static int draw_png(const slice_view_t *v, const char *out_path, int size_px, pl
     g->z1_max = g->z1_min + g->w / g->ppm;
     g->z2_max = flock_axis_value(&t->grid, FLOCK_Z2, a2->count - 1u) + 0.5 * (double)a2->step;
     g->z2_min = g->z2_max - g->h / g->ppm;
-    width = MARGIN_LEFT + g->w + MARGIN_RIGHT;
+    human(v, FLOCK_Z3, v3, sizeof v3);
+    human(v, FLOCK_Z4, v4, sizeof v4);
+    human(v, FLOCK_Z5, v5, sizeof v5);
+    human(v, FLOCK_Z6, v6, sizeof v6);
+    snprintf(title, sizeof title, "z3 = %s deg  z4 = %s deg  z5 = %s deg  z6 = %s deg", v3, v4, v5, v6);
+    snprintf(subtitle, sizeof subtitle, "%s   slice %lu of %lu   K = %lu  Np = %lu  seed %llu  config 0x%016llx",
+             v->path, (unsigned long)v->slice, (unsigned long)t->slice_count, (unsigned long)t->horizon_k,
+             (unsigned long)t->samples_np, (unsigned long long)t->seed, (unsigned long long)t->config_hash);
+    /* The legend goes right of the plot and of the z1 axis title, whichever is wider. */
+    legend_x = g->left + (g->w > flock_canvas_text_width(XTITLE, 2) ? g->w : flock_canvas_text_width(XTITLE, 2)) + 24;
+    width = legend_x + MARGIN_RIGHT;
+    if (width < 16 + flock_canvas_text_width(title, 2)) width = 16 + flock_canvas_text_width(title, 2);
+    if (width < 16 + flock_canvas_text_width(subtitle, 1)) width = 16 + flock_canvas_text_width(subtitle, 1);
     height = MARGIN_TOP + g->h + MARGIN_BOTTOM;
-    if (height < MARGIN_TOP + 260) height = MARGIN_TOP + 260;
+    if (height < MARGIN_TOP + 300) height = MARGIN_TOP + 300; /* room for the legend */
     *img_w = width;
     *img_h = height;
     if (flock_canvas_init(&c, width, height, RGB_WHITE) != 0) {
@@ -177,37 +190,29 @@ static int draw_png(const slice_view_t *v, const char *out_path, int size_px, pl
     flock_canvas_rect(&c, g->left - 1, g->top - 1, g->w + 2, g->h + 2, RGB_FRAME);
 
     /* Axes: ticks and labels in metres. */
-    tick = nice_step(g->z1_max - g->z1_min, 8);
+    /* The smallest round spacing (1, 2, 5 x 10^k m) at least 60 pixels apart; the same on both axes. */
+    tick = nice_step(60.0 / g->ppm, 1);
     for (z = ceil(g->z1_min / tick) * tick; z <= g->z1_max + 1e-9; z += tick) {
         const int x = (int)lround(px_of_z1(g, z));
         flock_canvas_fill(&c, x, g->top + g->h + 1, 1, 6, RGB_FRAME);
         flock_format_value(text, sizeof text, z);
         flock_canvas_text(&c, x - flock_canvas_text_width(text, 2) / 2, g->top + g->h + 10, text, 2, RGB_TEXT);
     }
-    tick = nice_step(g->z2_max - g->z2_min, 8);
+    /* the same spacing on z2 (metres look alike on both axes) */
     for (z = ceil(g->z2_min / tick) * tick; z <= g->z2_max + 1e-9; z += tick) {
         const int yy = (int)lround(py_of_z2(g, z));
         flock_canvas_fill(&c, g->left - 7, yy, 6, 1, RGB_FRAME);
         flock_format_value(text, sizeof text, z);
         flock_canvas_text(&c, g->left - 10 - flock_canvas_text_width(text, 2), yy - 7, text, 2, RGB_TEXT);
     }
-    flock_canvas_text(&c, g->left, g->top + g->h + 34, "z1 (m): ahead of the leader ->", 2, RGB_TEXT);
+    flock_canvas_text(&c, g->left, g->top + g->h + 34, XTITLE, 2, RGB_TEXT);
     flock_canvas_text(&c, 8, g->top - 22, "z2 (m): left of the leader", 2, RGB_TEXT);
 
     /* Title. */
-    human(v, FLOCK_Z3, v3, sizeof v3);
-    human(v, FLOCK_Z4, v4, sizeof v4);
-    human(v, FLOCK_Z5, v5, sizeof v5);
-    human(v, FLOCK_Z6, v6, sizeof v6);
-    snprintf(text, sizeof text, "z3 = %s deg  z4 = %s deg  z5 = %s deg  z6 = %s deg", v3, v4, v5, v6);
-    flock_canvas_text(&c, 8, 8, text, 2, RGB_TEXT);
-    snprintf(text, sizeof text, "%s   slice %lu of %lu   K = %lu  Np = %lu  seed %llu  config 0x%016llx",
-             v->path, (unsigned long)v->slice, (unsigned long)t->slice_count, (unsigned long)t->horizon_k,
-             (unsigned long)t->samples_np, (unsigned long long)t->seed, (unsigned long long)t->config_hash);
-    flock_canvas_text(&c, 8, 32, text, 1, FLOCK_RGB(0x55, 0x55, 0x55));
+    flock_canvas_text(&c, 8, 8, title, 2, RGB_TEXT);
+    flock_canvas_text(&c, 8, 32, subtitle, 1, FLOCK_RGB(0x55, 0x55, 0x55));
 
     /* Legend. */
-    legend_x = g->left + g->w + 24;
     y = g->top;
     flock_canvas_text(&c, legend_x, y, "action", 2, RGB_TEXT);
     y += 24;
