@@ -8,7 +8,11 @@
 // value iteration -> policy.h5. Exit codes: 0 ok, 1 error (one line on
 // stderr), 2 usage error.
 #include <omp.h>
+#include <unistd.h>
 
+#include <cerrno>
+
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -60,19 +64,29 @@ struct SolveOptions {
     std::string roll_file;
     std::string table;  // policy table path (default: next to output, .flkt)
     bool no_table = false;
-    int64_t samples = -1, horizon = -1, deflate = -1;
+    static constexpr int64_t kUnset = INT64_MIN;
+    int64_t samples = kUnset, horizon = kUnset, deflate = kUnset;
     int threads = 0;
     bool mirror = false, keep_stages = false, quiet = false, print_config = false, dry_run = false;
     double memory_limit_gib = 0;
 };
 
+// Fails early (before any work) when the output's directory cannot take it.
+void check_writable(const std::string& path)
+{
+    const auto slash = path.rfind('/');
+    const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+    if (access(dir.c_str(), W_OK | X_OK) != 0)
+        throw Error("cannot create '" + path + "': directory '" + dir + "': " + std::strerror(errno));
+}
+
 int run_solve(const SolveOptions& o)
 {
     Config c = o.config.build();
     if (o.config.seed >= 0) c.seed = static_cast<uint64_t>(o.config.seed);
-    if (o.samples >= 0) c.samples_np = o.samples;
-    if (o.horizon >= 0) c.horizon_k = o.horizon;
-    if (o.deflate >= 0) c.deflate_level = o.deflate;
+    if (o.samples != SolveOptions::kUnset) c.samples_np = o.samples;
+    if (o.horizon != SolveOptions::kUnset) c.horizon_k = o.horizon;
+    if (o.deflate != SolveOptions::kUnset) c.deflate_level = o.deflate;
     if (!o.roll_file.empty()) c.roll_file = o.roll_file;
     if (o.mirror) c.mirror = true;
     if (o.keep_stages) c.keep_stages = true;
@@ -82,6 +96,7 @@ int run_solve(const SolveOptions& o)
         return 0;
     }
     if (o.threads > 0) omp_set_num_threads(o.threads);
+    check_writable(o.output);
 
     // Roll-response data.
     RollData roll;

@@ -1,0 +1,129 @@
+#!/usr/bin/env bash
+# flockgen as a process: bad configs fail with one clear line and leave no
+# file behind; same seed => same bytes whatever the thread count; roll-model
+# output is usable; the canonical config round-trips; h5py reads the output.
+#   test_cli.sh FLOCKGEN WORKDIR
+set -u
+FLOCKGEN=$1
+WORK=$2/cli_$$
+PY=/usr/bin/python3
+mkdir -p "$WORK"
+trap 'rm -rf "$WORK"' EXIT
+fails=0
+fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
+
+# expect_error NAME NEEDLE ARGS... : exit code 1, exactly one stderr line
+# containing NEEDLE, and no output or temporary file in WORK/out.
+expect_error() {
+  local name=$1 needle=$2; shift 2
+  rm -rf "$WORK/out"; mkdir -p "$WORK/out"
+  "$FLOCKGEN" "$@" -o "${OUTPATH:-$WORK/out/policy.h5}" >"$WORK/stdout" 2>"$WORK/stderr"
+  local rc=$?
+  local lines; lines=$(wc -l <"$WORK/stderr")
+  [ "$rc" -eq 1 ] || fail "$name: exit code $rc, expected 1"
+  [ "$lines" -eq 1 ] || fail "$name: $lines stderr lines, expected 1: $(cat "$WORK/stderr")"
+  grep -q -- "$needle" "$WORK/stderr" || fail "$name: message lacks '$needle': $(cat "$WORK/stderr")"
+  [ -z "$(ls -A "$WORK/out")" ] || fail "$name: left files behind: $(ls "$WORK/out")"
+  echo "ok   $name: $(cat "$WORK/stderr")"
+}
+
+expect_error negative-count "grid.z1.count" --preset tiny --set grid.z1.count=-5
+expect_error zero-commands "action set would be empty" --preset tiny --set grid.commands.count=0
+expect_error empty-leader-set "command set is empty" --preset tiny --set 'leader.command_weights=[0.0,0.0,0.0]'
+expect_error no-zero-roll "does not contain 0 deg" --preset tiny --set 'grid.commands={first_deg=-25.0,step_deg=10.0,count=6}'
+expect_error heading-span "360" --preset tiny --set grid.z3.count=10
+expect_error negative-samples "samples_np" --preset tiny --samples -3
+expect_error unknown-key "unknown key" --preset tiny --set solver.colour=1
+expect_error unknown-preset "unknown preset" --preset enormous
+expect_error roll-missing "cannot open" --preset tiny --roll-data "$WORK/does-not-exist.h5"
+echo "not hdf5" >"$WORK/text.h5"
+expect_error roll-not-hdf5 "not an HDF5 file" --preset tiny --roll-data "$WORK/text.h5"
+printf '[solver\nhorizon_k = 2\n' >"$WORK/bad.toml"
+expect_error toml-syntax "bad.toml:" --preset tiny -c "$WORK/bad.toml"
+printf '[cost]\na_m = 70.0\nb_m = 65.0\n' >"$WORK/cost.toml"
+expect_error cost-order "a_m <= b_m" --preset tiny -c "$WORK/cost.toml"
+expect_error memory "needs .* of memory" --preset tiny -q --memory-limit-gib 0.001
+OUTPATH="$WORK/out/no/such/dir/policy.h5" expect_error no-directory "cannot create" --preset tiny
+
+# Ill-shaped roll files, written with h5py (real HDF5 files).
+"$FLOCKGEN" roll-model --preset tiny -o "$WORK/roll.h5" 2>/dev/null || fail "roll-model failed"
+if $PY -c "import h5py" 2>/dev/null; then
+  $PY - "$WORK" <<'PYEOF'
+import sys, h5py, numpy as np
+w = sys.argv[1]
+src = h5py.File(w + "/roll.h5", "r")
+def copy(name, mutate):
+    with h5py.File(w + "/" + name, "w") as f:
+        for k, v in src.attrs.items():
+            f.attrs[k] = v
+        for fam in ("decrease", "hold", "increase"):
+            f[fam] = src[fam][:]
+        mutate(f)
+def rank1(f):
+    del f["hold"]; f["hold"] = np.zeros(41)
+def missing(f):
+    del f["increase"]
+def nan(f):
+    d = f["decrease"][:]; d[3, 7] = np.nan; del f["decrease"]; f["decrease"] = d
+def short(f):
+    d = f["hold"][:, :21]; del f["hold"]; f["hold"] = d
+copy("rank1.h5", rank1); copy("missing.h5", missing); copy("nan.h5", nan); copy("short.h5", short)
+PYEOF
+  expect_error roll-rank "2-D" --preset tiny --roll-data "$WORK/rank1.h5"
+  expect_error roll-missing-family "/increase missing" --preset tiny --roll-data "$WORK/missing.h5"
+  expect_error roll-nan "non-finite value in /decrease at \[3\]\[7\]" --preset tiny --roll-data "$WORK/nan.h5"
+  expect_error roll-samples "samples per trajectory" --preset tiny --roll-data "$WORK/short.h5"
+else
+  fail "h5py not importable by $PY"
+fi
+
+# A failed run must not touch an existing output file.
+echo "previous" >"$WORK/keep.h5"
+"$FLOCKGEN" --preset tiny --set grid.z1.count=-1 -o "$WORK/keep.h5" 2>/dev/null
+[ "$(cat "$WORK/keep.h5")" = "previous" ] || fail "a failed run changed the existing output"
+
+# Determinism: same seed => same bytes for 1 and 2 threads; another seed differs.
+"$FLOCKGEN" --preset tiny --seed 5 -j 1 -q --no-table -o "$WORK/a.h5" || fail "solve -j1"
+"$FLOCKGEN" --preset tiny --seed 5 -j 2 -q --no-table -o "$WORK/b.h5" || fail "solve -j2"
+"$FLOCKGEN" --preset tiny --seed 6 -j 2 -q --no-table -o "$WORK/c.h5" || fail "solve seed 6"
+cmp -s "$WORK/a.h5" "$WORK/b.h5" && echo "ok   same seed, 1 vs 2 threads: identical bytes" || fail "output depends on the thread count"
+cmp -s "$WORK/a.h5" "$WORK/c.h5" && fail "different seeds gave identical files" || echo "ok   different seed: different file"
+ls "$WORK" | grep -q "tmp-" && fail "temporary files left: $(ls "$WORK")"
+
+# roll-model data used through --roll-data gives the same policy as the built-in model.
+"$FLOCKGEN" --preset tiny --seed 5 -q --no-table --roll-data "$WORK/roll.h5" -o "$WORK/d.h5" || fail "solve --roll-data"
+if h5diff -q "$WORK/a.h5" "$WORK/d.h5" /F0 /F0 && h5diff -q "$WORK/a.h5" "$WORK/d.h5" /V0 /V0; then
+  echo "ok   roll-model file reproduces the built-in synthetic data"
+else
+  fail "--roll-data with roll-model output differs from the built-in model"
+fi
+
+# Canonical config round trip.
+"$FLOCKGEN" --preset quick --seed 9 --print-config >"$WORK/c1.toml" || fail "print-config"
+"$FLOCKGEN" -c "$WORK/c1.toml" --print-config >"$WORK/c2.toml" || fail "print-config from file"
+cmp -s "$WORK/c1.toml" "$WORK/c2.toml" && echo "ok   canonical config round trip" || fail "canonical config changes when re-read"
+
+# Layout as documented, read by h5py.
+$PY - "$WORK/a.h5" <<'PYEOF' || fail "policy.h5 layout check"
+import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1], "r")
+assert f.attrs["format"] == b"flock-policy", f.attrs["format"]
+assert int(f.attrs["format_version"]) == 1
+g = f["grid"].attrs
+assert list(g["count"]) == [21, 21, 12, 7, 7, 7], g["count"]
+assert g["units"] == b"m,m,rad,rad,rad,rad" and g["axes"] == b"z1,z2,z3,z4,z5,z6"
+p = f["params"].attrs
+assert int(p["horizon_k"]) == 3 and int(p["samples_np"]) == 40 and int(p["seed"]) == 5
+assert p["config"].decode().startswith("# flockgen canonical configuration")
+F0, V0 = f["F0"], f["V0"]
+assert F0.shape == (7, 7, 7, 12, 21, 21) and F0.dtype == np.int8 and V0.dtype == np.float32
+assert F0.chunks == (1, 1, 1, 1, 21, 21) and F0.compression == "gzip"
+assert set(np.unique(F0[:])) <= {-1, 0, 1}
+assert "V1" in f["stages"] and f["samples/follower"].shape == (40, 7, 3, 4)
+# Far to the left of the leader, same heading, wings level: turn right.
+assert F0[3, 3, 3, 0, 18, 10] == 1 and F0[3, 3, 3, 0, 2, 10] == -1
+print("ok   policy.h5 layout read by h5py")
+PYEOF
+
+"$FLOCKGEN" --help >/dev/null || fail "--help"
+exit $fails
