@@ -618,6 +618,22 @@ class TestBadFiles(unittest.TestCase):
         bad = self.write("crc.flkt", bytes(data))
         self.all_subcommands(bad, "checksum mismatch")
 
+    def test_trailing_bytes_are_reported_not_fatal(self):
+        # a table followed by padding (e.g. a flash image) still opens; the inspector says so
+        padded = self.write("padded.flkt", self.good + bytes(10))
+        j = run_json("info", "--json", padded)
+        self.assertEqual(j["trailing_bytes"], 10)
+        self.assertEqual(j["size"]["table_bytes"], len(self.good))
+        rc, out, err = run("verify", padded, check_rc=0)
+        self.assertIn("10 bytes after the end of the table", out)
+
+    def test_unwritable_outputs_exit_3(self):
+        for fmt in ("csv", "hdf5"):
+            target = path("no/such/dir/out." + fmt)
+            rc, out, err = run("export", "--format", fmt, "-o", target, path("a.flkt"), check_rc=3)
+            self.assertIn("cannot create", err)
+            self.assertFalse(os.path.exists(target))
+
     def test_random_bytes(self):
         rng = np.random.default_rng(3)
         for k in range(5):
