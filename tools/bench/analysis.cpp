@@ -87,7 +87,7 @@ bool wire_ok(const void* data, size_t len, const char* schema)
         case 'n':
             if (len - pos < 4) return false;
             count = be32(pos);
-            if (count < 0 || count > 4096) return false;
+            if (count < 1 || count > 4096) return false;  // 0 would make lcm-gen memcpy into NULL
             need = 4;
             break;
         case 'a':

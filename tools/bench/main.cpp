@@ -87,6 +87,7 @@ int main(int argc, char** argv)
     run->add_option("--follower", cfg.follower_exe, "flock-follower executable");
     run->add_option("--follower-arg", cfg.follower_args, "extra argument for every follower (repeatable)");
     run->add_option("--no-spawn", cfg.no_spawn, "follower id run elsewhere, e.g. on a companion computer (repeatable)");
+    run->add_option("--external", cfg.external, "aircraft id flown by real hardware that publishes its own FLOCK_STATE_<id> (--realtime; repeatable)");
     run->add_option("--follower-log-dir", cfg.follower_log_dir, "write each follower's stderr to DIR/followerN.txt");
     run->add_option("--fault", fault_specs, "KIND[:VALUE]@T0-T1, repeatable: loss:RATE, delay:SEC, silent, kill:ID, garbage:N, implausible");
     run->add_option("--leader-altitude-m", cfg.leader_altitude_m)->capture_default_str();

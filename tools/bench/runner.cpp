@@ -176,6 +176,8 @@ struct CommandSlot {
 
 /// Everything the LCM handler touches.
 struct Bus {
+    std::map<int, flock_aircraft_state_t> external;  // latest state of each real aircraft
+    int64_t external_seen = 0;
     lcm_t* lcm = nullptr;
     lcm_eventlog_t* log = nullptr;
     int64_t event_num = 0;
@@ -196,6 +198,21 @@ void on_any(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
     ev.data = rbuf->data;
     lcm_eventlog_write_event(bus->log, &ev);
 
+    if (std::strncmp(channel, "FLOCK_STATE_", 12) == 0 && !bus->external.empty()) {
+        char* e = nullptr;
+        const long sid = std::strtol(channel + 12, &e, 10);
+        auto ext = bus->external.find(static_cast<int>(sid));
+        flock_aircraft_state_t m;
+        if (e != channel + 12 && *e == '\0' && ext != bus->external.end() && rbuf->data_size <= 0x7fffffff &&
+            flock_aircraft_state_t_decode(rbuf->data, 0, static_cast<int>(rbuf->data_size), &m) >= 0 &&
+            m.aircraft_id == sid && std::isfinite(m.x_m) && std::isfinite(m.y_m) && std::isfinite(m.heading_rad) &&
+            std::isfinite(m.roll_rad) && std::isfinite(m.airspeed_mps) && std::isfinite(m.roll_cmd_rad) &&
+            std::fabs(m.x_m) < 1e6 && std::fabs(m.y_m) < 1e6 && m.airspeed_mps > 0.0f && m.airspeed_mps < 100.0f) {
+            ext->second = m;
+            bus->external_seen++;
+        }
+        return;
+    }
     if (std::strncmp(channel, "FLOCK_CMD_", 10) != 0) return;
     char* end = nullptr;
     const long id = std::strtol(channel + 10, &end, 10);
@@ -331,6 +348,14 @@ RunSummary run_bench(const RunConfig& cfg)
 
     // LCM and the log.
     Bus bus;
+    auto is_external = [&](int id) {
+        return std::find(cfg.external.begin(), cfg.external.end(), id) != cfg.external.end();
+    };
+    for (int id : cfg.external) {
+        if (id < 0 || id > cfg.n_followers) throw std::runtime_error("--external id " + std::to_string(id) + " is not an aircraft of the run");
+        if (cfg.lockstep) throw std::runtime_error("--external needs --realtime (a real aircraft does not wait for the bench's clock)");
+        bus.external[id].utime = -1;
+    }
     bus.verbose = cfg.verbose;
     bus.log = lcm_eventlog_create(cfg.log_path.c_str(), "w");
     if (bus.log == nullptr) throw std::runtime_error("cannot write log '" + cfg.log_path + "': " + std::strerror(errno));
@@ -397,6 +422,30 @@ RunSummary run_bench(const RunConfig& cfg)
         if (!cfg.no_spawn.empty() && !wait_started(cfg.no_spawn)) throw std::runtime_error("an external follower (--no-spawn) did not announce itself");
     }
     if (!cfg.lockstep) base_us = wall_us() + 500000;
+    if (!cfg.external.empty()) {
+        // Wait for every real aircraft's first state, then start from where they are.
+        const int64_t end = mono_us() + static_cast<int64_t>(cfg.start_timeout_s * 1e6);
+        for (;;) {
+            bool all = true;
+            for (auto& [id, m] : bus.external) all = all && m.utime > 0;
+            if (all) break;
+            if (mono_us() > end) throw std::runtime_error("no FLOCK_STATE from an --external aircraft within --start-timeout-s");
+            lcm_handle_timeout(bus.lcm, 20);
+        }
+    }
+    auto sample_external = [&](size_t i) {
+        const flock_aircraft_state_t& m = bus.external.at(ids[i]);
+        ac[i].x_m = m.x_m;
+        ac[i].y_m = m.y_m;
+        ac[i].heading_rad = m.heading_rad;
+        ac[i].roll_rad = m.roll_rad;
+        ac[i].airspeed_mps = m.airspeed_mps;
+        ac[i].roll_cmd_rad = m.roll_cmd_rad;
+        ac[i].altitude_m = m.altitude_m;
+    };
+    for (size_t i = 0; i < ids.size(); ++i) {
+        if (is_external(ids[i])) sample_external(i);
+    }
 
     // Run description, first message of the log's content.
     flock_bench_info_t info;
@@ -406,7 +455,7 @@ RunSummary run_bench(const RunConfig& cfg)
     std::vector<int8_t> info_sim;
     for (size_t i = 0; i < ids.size(); ++i) {
         info_alt.push_back(static_cast<float>(ac[i].altitude_m));
-        info_sim.push_back(1);
+        info_sim.push_back(is_external(ids[i]) ? 0 : 1);
     }
     info.utime = base_us;
     info.seed = static_cast<int64_t>(cfg.seed);
@@ -477,8 +526,11 @@ RunSummary run_bench(const RunConfig& cfg)
             }
         }
 
+        for (size_t i = 0; i < ids.size(); ++i) {
+            if (is_external(ids[i])) sample_external(i);  // real aircraft: its latest own report
+        }
         // The leader decides its command for the coming step (it broadcasts its current setpoint).
-        {
+        if (!is_external(leader_id)) {
             const double tvx = target.speed_mps() * std::cos(target.heading_rad());
             const double tvy = target.speed_mps() * std::sin(target.heading_rad());
             prev_leader_cmd = guidance.command(ac[0], target.x_m(), target.y_m(), tvx, tvy, prev_leader_cmd);
@@ -500,10 +552,11 @@ RunSummary run_bench(const RunConfig& cfg)
         }
         // What the followers see: their own state, and the leader's through the faults.
         for (size_t i = 1; i < ids.size(); ++i) {
+            if (is_external(ids[i])) continue;  // it reports itself
             const flock_aircraft_state_t m = to_msg(ac[i], ids[i], t_us, seq[i]++);
             flock_aircraft_state_t_publish(bus.lcm, chan("FLOCK_STATE_", ids[i]).c_str(), &m);
         }
-        {
+        if (!is_external(leader_id)) {
             const flock_aircraft_state_t lm = to_msg(ac[0], leader_id, t_us, seq[0]++);
             leader_history.push_back(lm);
             bool silent = false, drop = false;
@@ -613,9 +666,9 @@ RunSummary run_bench(const RunConfig& cfg)
                 event(t_us, k, FLOCK_BENCH_EVENT_T_KIND_COMMAND_MISSED, ids[i],
                       "no command from follower " + std::to_string(ids[i]) + " for step " + std::to_string(k));
             }
-            model.step(ac[i], cmd, ac_rng[i]);
+            if (!is_external(ids[i])) model.step(ac[i], cmd, ac_rng[i]);
         }
-        model.step(ac[0], prev_leader_cmd, ac_rng[0]);
+        if (!is_external(leader_id)) model.step(ac[0], prev_leader_cmd, ac_rng[0]);
         target.advance(step_s);
     }
     event(base_us + n_steps * step_us, n_steps, FLOCK_BENCH_EVENT_T_KIND_RUN_END, -1, "run end");

@@ -33,6 +33,8 @@ struct RunConfig {
     std::string follower_exe;              // empty: next to flock-bench, then ../follower/
     std::vector<std::string> follower_args;// passed to every follower
     std::vector<int> no_spawn;             // follower ids run elsewhere (hardware in the loop)
+    std::vector<int> external;             // real aircraft (real time only): not simulated, their
+                                           // own FLOCK_STATE_<id> messages are sampled as truth
     std::string follower_log_dir;          // empty: followers inherit stderr
     int n_followers = 2;
     double leader_altitude_m = 170.0;
