@@ -12,6 +12,7 @@
 // Prints every figure; the ratio solve rate / floor rate is the headline.
 #include <omp.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -213,17 +214,26 @@ int main(int argc, char** argv)
             total = solver.work(K);
             std::printf("problem: preset %s, %u states, %u samples, K = %u, %.4g gather-accumulates\n",
                         preset.c_str(), solver.points(), p.samples.count(), K, static_cast<double>(total));
-            uint64_t fw = 0;
-            double fs = 0;
-            floor_rate = measure_floor(solver, grid, p.samples, stride, &fw, &fs);
-            double ks = 0;
-            const double kernel_rate = measure_kernel(solver, stride, &ks) * p.samples.count();
-            std::printf("kernel: the solver's backup on the same slices: %.2f s = %.4g /s, %.2fx the floor's time\n",
-                        ks, kernel_rate, floor_rate / kernel_rate);
-            std::printf("floor: %.4g gather-accumulates in %.2f s = %.4g /s (%d threads, every %u-th slice of one "
-                        "stage); floor for the whole problem %.1f s\n",
-                        static_cast<double>(fw), fs, floor_rate, threads, stride,
-                        static_cast<double>(total) / floor_rate);
+            // Floor and the solver's own backup on the same slices, interleaved
+            // twice so both see the same machine load; the best of each counts.
+            double best_floor = 0, best_kernel = 0;
+            for (int round = 0; round < 2; ++round) {
+                uint64_t fw = 0;
+                double fs = 0, ks = 0;
+                const double f = measure_floor(solver, grid, p.samples, stride, &fw, &fs);
+                const double k = measure_kernel(solver, stride, &ks) * p.samples.count();
+                std::printf("round %d: floor %.4g gather-accumulates in %.2f s = %.4g /s; solver backup on the same "
+                            "slices %.2f s = %.4g /s (%.2fx the floor's time)\n",
+                            round + 1, static_cast<double>(fw), fs, f, ks, k, f / k);
+                best_floor = std::max(best_floor, f);
+                best_kernel = std::max(best_kernel, k);
+            }
+            floor_rate = best_floor;
+            std::printf("floor: %.4g gather-accumulates/s (%d threads, every %u-th slice of one stage, best of 2); "
+                        "floor time for the whole problem %.1f s\n",
+                        floor_rate, threads, stride, static_cast<double>(total) / floor_rate);
+            std::printf("kernel: %.4g gather-accumulates/s on the same slices, %.2fx the floor's time\n", best_kernel,
+                        floor_rate / best_kernel);
         }
         if (!skip_solve) {
             const double t0 = omp_get_wtime();

@@ -24,7 +24,6 @@ namespace flockgen {
 namespace {
 
 constexpr uint32_t kLanes = 16;  // columns per block (one AVX-512 vector)
-constexpr uint32_t kRows = 8;    // rows per block (accumulators kept in registers)
 
 struct SliceIndex {
     uint32_t i3, i4, i5, i6;
@@ -81,6 +80,14 @@ Solver::Solver(const flock_grid_t& grid, const flock_cost_params_t& cost, const 
     slices_ = grid_.axis[FLOCK_Z3].count * grid_.axis[FLOCK_Z4].count * grid_.axis[FLOCK_Z5].count *
               grid_.axis[FLOCK_Z6].count;
     points_ = n12_ * slices_;
+    uint32_t best_waste = UINT32_MAX;
+    for (uint32_t rows = 8; rows <= 12; ++rows) {
+        const uint32_t waste = (n2_ + rows - 1) / rows * rows - n2_;
+        if (waste <= best_waste) {
+            best_waste = waste;
+            rows_per_block_ = rows;
+        }
+    }
     const uint32_t n3 = grid_.axis[FLOCK_Z3].count;
     cost_slice_.resize(static_cast<size_t>(n3) * n12_);
     for (uint32_t i3 = 0; i3 < n3; ++i3) {
@@ -189,7 +196,7 @@ void Solver::build_maps(uint32_t slice, int8_t offset, Map* maps) const
 // path below calls flock_axis_round() itself; the two are bit-identical
 // (tests/generator checks whole solves with set_fast_path(false) and the
 // identity on every float in [-4, 200) plus wide random values).
-template <bool Small>
+template <bool Small, uint32_t kRows>
 void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) const
 {
     const uint32_t ns = samples_.count();
@@ -198,21 +205,30 @@ void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) con
     const __m512 zero = _mm512_setzero_ps();
     const __m512 top1 = _mm512_set1_ps(static_cast<float>(n1) - 0.5f);
     const __m512 top2 = _mm512_set1_ps(static_cast<float>(n2) - 0.5f);
+    const float hi1 = static_cast<float>(n1) - 0.75f, hi2 = static_cast<float>(n2) - 0.75f;
 #endif
     const float inv = static_cast<float>(ns);
     for (uint32_t x0 = 0; x0 < n1; x0 += kLanes) {
         alignas(64) float jx[kLanes];
         for (uint32_t l = 0; l < kLanes; ++l) jx[l] = static_cast<float>(std::min(x0 + l, n1 - 1));
+#if FLOCKGEN_AVX512
+        // Lanes past the last column are masked off: no load, no work.
+        const __mmask16 lanes =
+            static_cast<__mmask16>(n1 - x0 >= kLanes ? 0xFFFFu : (1u << (n1 - x0)) - 1u);
+#endif
+        const float fx0 = static_cast<float>(x0);
+        const float dx = static_cast<float>(std::min(x0 + kLanes - 1, n1 - 1) - x0);
         for (uint32_t y0 = 0; y0 < n2; y0 += kRows) {
+            const float fy0 = static_cast<float>(y0);
+            const float dy = static_cast<float>(std::min(y0 + kRows - 1, n2 - 1) - y0);
             float jy[kRows];
             for (uint32_t r = 0; r < kRows; ++r) jy[r] = static_cast<float>(std::min(y0 + r, n2 - 1));
             alignas(64) float acc[kRows][kLanes];
 #if FLOCKGEN_AVX512
             __m512 va[kRows];
+#pragma GCC unroll 16
             for (uint32_t r = 0; r < kRows; ++r) va[r] = _mm512_setzero_ps();
             const __m512 vjx = _mm512_load_ps(jx);
-            __m512 vjy[kRows];
-            for (uint32_t r = 0; r < kRows; ++r) vjy[r] = _mm512_set1_ps(jy[r]);
             const __m512i vn1 = _mm512_set1_epi32(static_cast<int>(n1));
 #else
             for (uint32_t r = 0; r < kRows; ++r)
@@ -227,23 +243,47 @@ void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) con
                     // Per sample and block: fma(a11, j1, c1h) once, then one fma per row.
                     const __m512 in1 = _mm512_fmadd_ps(_mm512_set1_ps(m.a11), vjx, _mm512_set1_ps(m.c1h));
                     const __m512 in2 = _mm512_fmadd_ps(_mm512_set1_ps(m.a21), vjx, _mm512_set1_ps(m.c2h));
-#pragma GCC unroll 8
+                    // Interior (every v of the block in [0.25, n - 0.75], checked at the
+                    // corners with a margin far above float error): the clamps are no-ops.
+                    const float b1 = std::fma(m.a12, fy0, std::fma(m.a11, fx0, m.c1h));
+                    const float b2 = std::fma(m.a22, fy0, std::fma(m.a21, fx0, m.c2h));
+                    const float e11 = m.a11 * dx, e12 = m.a12 * dy, e21 = m.a21 * dx, e22 = m.a22 * dy;
+                    const bool interior = b1 + std::min(e11, 0.0f) + std::min(e12, 0.0f) >= 0.25f &&
+                                          b1 + std::max(e11, 0.0f) + std::max(e12, 0.0f) <= hi1 &&
+                                          b2 + std::min(e21, 0.0f) + std::min(e22, 0.0f) >= 0.25f &&
+                                          b2 + std::max(e21, 0.0f) + std::max(e22, 0.0f) <= hi2;
+                    if (interior) {
+#pragma GCC unroll 16
+                        for (uint32_t r = 0; r < kRows; ++r) {
+                            const __m512 y = _mm512_set1_ps(jy[r]);
+                            const __m512 v1 = _mm512_fmadd_ps(a12, y, in1);
+                            const __m512 v2 = _mm512_fmadd_ps(a22, y, in2);
+                            const __m512i i1 = _mm512_cvt_roundps_epi32(v1, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+                            const __m512i i2 = _mm512_cvt_roundps_epi32(v2, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+                            const __m512i row = Small ? _mm512_madd_epi16(i2, vn1) : _mm512_mullo_epi32(i2, vn1);
+                            const __m512i idx = _mm512_add_epi32(i1, row);
+                            va[r] = _mm512_add_ps(va[r], _mm512_mask_i32gather_ps(zero, lanes, idx, vt, 4));
+                        }
+                        continue;
+                    }
+#pragma GCC unroll 16
                     for (uint32_t r = 0; r < kRows; ++r) {
-                        const __m512 v1 = _mm512_fmadd_ps(a12, vjy[r], in1);
-                        const __m512 v2 = _mm512_fmadd_ps(a22, vjy[r], in2);
+                        const __m512 y = _mm512_set1_ps(jy[r]);  // an embedded broadcast operand
+                        const __m512 v1 = _mm512_fmadd_ps(a12, y, in1);
+                        const __m512 v2 = _mm512_fmadd_ps(a22, y, in2);
                         const __m512 c1 = _mm512_min_ps(_mm512_max_ps(v1, zero), top1);
                         const __m512 c2 = _mm512_min_ps(_mm512_max_ps(v2, zero), top2);
                         const __m512i i1 = _mm512_cvt_roundps_epi32(c1, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
                         const __m512i i2 = _mm512_cvt_roundps_epi32(c2, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
                         const __m512i row = Small ? _mm512_madd_epi16(i2, vn1) : _mm512_mullo_epi32(i2, vn1);
                         const __m512i idx = _mm512_add_epi32(i1, row);
-                        va[r] = _mm512_add_ps(va[r], _mm512_i32gather_ps(idx, vt, 4));
+                        va[r] = _mm512_add_ps(va[r], _mm512_mask_i32gather_ps(zero, lanes, idx, vt, 4));
                     }
                     continue;
                 }
 #endif
+                alignas(64) float g[kRows][kLanes];
                 for (uint32_t r = 0; r < kRows; ++r) {
-                    alignas(64) float g[kLanes];
 #pragma omp simd
                     for (uint32_t l = 0; l < kLanes; ++l) {
                         const float u1 = std::fma(m.a12, jy[r], std::fma(m.a11, jx[l], m.c1h)) - 0.5f;
@@ -251,16 +291,19 @@ void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) con
                         uint32_t clamped1 = 0, clamped2 = 0;
                         const uint32_t r1 = flock_axis_round(u1, n1, 0u, &clamped1);
                         const uint32_t r2 = flock_axis_round(u2, n2, 0u, &clamped2);
-                        g[l] = vt[static_cast<int32_t>(r1 + n1 * r2)];
+                        g[r][l] = vt[static_cast<int32_t>(r1 + n1 * r2)];
                     }
-#if FLOCKGEN_AVX512
-                    va[r] = _mm512_add_ps(va[r], _mm512_load_ps(g));
-#else
-                    for (uint32_t l = 0; l < kLanes; ++l) acc[r][l] += g[l];
-#endif
                 }
+#if FLOCKGEN_AVX512
+#pragma GCC unroll 16
+                for (uint32_t r = 0; r < kRows; ++r) va[r] = _mm512_add_ps(va[r], _mm512_load_ps(g[r]));
+#else
+                for (uint32_t r = 0; r < kRows; ++r)
+                    for (uint32_t l = 0; l < kLanes; ++l) acc[r][l] += g[r][l];
+#endif
             }
 #if FLOCKGEN_AVX512
+#pragma GCC unroll 16
             for (uint32_t r = 0; r < kRows; ++r) _mm512_store_ps(acc[r], va[r]);
 #endif
             for (uint32_t r = 0; r < kRows && y0 + r < n2; ++r)
@@ -273,10 +316,16 @@ void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) con
 void Solver::accumulate(const Map* maps, const float* v_next, float* q, float* /*scratch*/) const
 {
     // Small: r2 * n1 with one vpmaddwd (both fit in a signed 16-bit half).
-    if (n1_ < 32768u && n2_ < 32768u)
-        accumulate_impl<true>(maps, v_next, q);
-    else
-        accumulate_impl<false>(maps, v_next, q);
+    // Rows per block: 8 to 12 accumulators in registers, the count that wastes
+    // the fewest rows on this grid (121 = 11 x 11 on the paper grid).
+    const bool small = n1_ < 32768u && n2_ < 32768u;
+    switch (rows_per_block_) {
+    case 9: return small ? accumulate_impl<true, 9>(maps, v_next, q) : accumulate_impl<false, 9>(maps, v_next, q);
+    case 10: return small ? accumulate_impl<true, 10>(maps, v_next, q) : accumulate_impl<false, 10>(maps, v_next, q);
+    case 11: return small ? accumulate_impl<true, 11>(maps, v_next, q) : accumulate_impl<false, 11>(maps, v_next, q);
+    case 12: return small ? accumulate_impl<true, 12>(maps, v_next, q) : accumulate_impl<false, 12>(maps, v_next, q);
+    default: return small ? accumulate_impl<true, 8>(maps, v_next, q) : accumulate_impl<false, 8>(maps, v_next, q);
+    }
 }
 
 void Solver::transition_targets(uint32_t slice, int8_t offset, uint32_t* bases) const

@@ -85,7 +85,7 @@ private:
     struct Map;
     void build_maps(uint32_t slice, int8_t offset, Map* maps) const;
     void accumulate(const Map* maps, const float* v_next, float* q, float* tile) const;
-    template <bool Small>
+    template <bool Small, uint32_t Rows>
     void accumulate_impl(const Map* maps, const float* v_next, float* q) const;
     flock_grid_t grid_;
     flock_cost_params_t cost_;
@@ -93,6 +93,7 @@ private:
     uint32_t n1_, n2_, n12_, n12_padded_, slices_, points_;
     std::vector<float> cost_slice_;  // g per (i3, point)
     bool fast_path_ = true;
+    uint32_t rows_per_block_ = 8;
 };
 
 }  // namespace flockgen
