@@ -8,8 +8,12 @@
 //             p99, p99.9, max; each call timed alone, timer overhead included and printed),
 //             lookup-only flock_table_action, and the worst-case state of the table (the
 //             last value of the longest checkpoint group) timed repeatedly.
-// Usage: bench_table POLICY_H5 [--lookups N] [--no-xz] [--write TABLE]
+// The latency passes run under SCHED_FIFO priority 1 when allowed (they take about a second),
+// so that the maximum reflects the code rather than the time-sharing of a busy machine;
+// --no-rt keeps normal scheduling. The scheduling used is printed.
+// Usage: bench_table POLICY_H5 [--lookups N] [--no-xz] [--no-rt] [--write TABLE]
 #include <lzma.h>
+#include <sched.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -103,15 +107,23 @@ std::vector<Pair> random_pairs(std::size_t n, uint64_t seed)
     return v;
 }
 
-double timer_overhead_ns()
+// Two back-to-back clock reads, n times: the median is the timer overhead included in every
+// per-call figure; the maximum is the machine's own noise floor (interrupts, the hypervisor),
+// which no code under test can beat.
+Stats timer_only(std::size_t n)
 {
-    std::vector<double> v(100000);
+    std::vector<double> v(n);
     for (double& x : v) {
         const auto t0 = Clock::now();
         const auto t1 = Clock::now();
         x = std::chrono::duration<double, std::nano>(t1 - t0).count();
     }
-    return stats_of(v).median;
+    return stats_of(v);
+}
+
+std::size_t count_over(const std::vector<double>& v, double limit)
+{
+    return static_cast<std::size_t>(std::count_if(v.begin(), v.end(), [limit](double x) { return x > limit; }));
 }
 
 uint32_t rd(const uint8_t* p, uint32_t width)
@@ -165,10 +177,13 @@ int main(int argc, char** argv)
     std::string write_path;
     std::size_t lookups = 1000000;
     bool xz = true;
+    bool rt = true;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--lookups" && i + 1 < argc) {
             lookups = std::strtoull(argv[++i], nullptr, 10);
+        } else if (a == "--no-rt") {
+            rt = false;
         } else if (a == "--no-xz") {
             xz = false;
         } else if (a == "--write" && i + 1 < argc) {
@@ -252,7 +267,7 @@ int main(int argc, char** argv)
             f = static_cast<uint32_t>(rng() % n);
         }
         std::printf("\n%-44s %10s %8s %9s %8s %10s\n", "codec variant", "bytes", "x 2-bit", "x deflate", "records",
-                    "lookup ns");
+                    "lookup ns");  // mean of a random-state lookup
         for (const Variant& v : variants) {
             flockgen::TableCodecOptions o;
             o.dedup_slices = v.dedup;
@@ -264,15 +279,18 @@ int main(int argc, char** argv)
             if (flock_table_open(&t, b.data(), b.size()) != FLOCK_OK) {
                 throw flockgen::Error("variant does not open");
             }
-            // Lookup-only mean over the random flats (batch timing, no per-call timer).
+            // Lookup-only mean over the random flats (batch timing, no per-call timer; best of 3).
             int sink = 0;
-            const auto tl = Clock::now();
-            for (uint32_t f : flats) {
-                int8_t a;
-                flock_table_action(&t, f, &a);
-                sink += a;
+            double ns = 1e18;
+            for (int pass = 0; pass < 3; ++pass) {
+                const auto tl = Clock::now();
+                for (uint32_t f : flats) {
+                    int8_t a;
+                    flock_table_action(&t, f, &a);
+                    sink += a;
+                }
+                ns = std::min(ns, 1e9 * seconds_since(tl) / static_cast<double>(lookups));
             }
-            const double ns = 1e9 * seconds_since(tl) / static_cast<double>(lookups);
             std::printf("%-44s %10zu %8.4f %9.3f %8u %10.1f%s\n", v.name, b.size(),
                         static_cast<double>(b.size()) / static_cast<double>(two.size()),
                         static_cast<double>(b.size()) / static_cast<double>(defl_best), t.record_count, ns,
@@ -306,7 +324,15 @@ int main(int argc, char** argv)
 
         // ---- full-path latency
         const std::vector<Pair> pairs = random_pairs(lookups, 7);
-        const double overhead = timer_overhead_ns();
+        bool fifo = false;
+        if (rt) {
+            sched_param sp{};
+            sp.sched_priority = 1;
+            fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+        }
+        std::printf("\nlatency scheduling: %s\n", fifo ? "SCHED_FIFO priority 1" : "normal (SCHED_OTHER)");
+        const Stats timer = timer_only(lookups);
+        const double overhead = timer.median;
         std::vector<double> ns(lookups), best(lookups, 1e18);
         std::size_t clamped = 0, limited = 0;
         for (int pass = 0; pass < 3; ++pass) {
@@ -329,7 +355,7 @@ int main(int argc, char** argv)
         }
         const Stats s1 = stats_of(ns);
         const Stats sb3 = stats_of(best);
-        std::printf("\nfull path flock_table_decide, %zu random states (%.1f%% clamped, %.1f%% rate-limited),"
+        std::printf("full path flock_table_decide, %zu random states (%.1f%% clamped, %.1f%% rate-limited),"
                     " each call timed alone\n  (steady_clock, timer overhead %.1f ns included):\n",
                     lookups, 100.0 * static_cast<double>(clamped) / static_cast<double>(lookups),
                     100.0 * static_cast<double>(limited) / static_cast<double>(lookups), overhead);
@@ -337,6 +363,10 @@ int main(int argc, char** argv)
                     s1.median, s1.p99, s1.p999, s1.max, s1.mean);
         std::printf("  best of 3 passes/state: median %7.1f ns  p99 %7.1f ns  p99.9 %7.1f ns  max %9.1f ns\n",
                     sb3.median, sb3.p99, sb3.p999, sb3.max);
+        std::printf("  calls over 5 us: first pass %zu of %zu, best of 3 %zu; noise floor (%zu timer-only"
+                    " pairs): median %.1f ns, p99.9 %.1f ns, max %.1f ns\n",
+                    count_over(ns, 5000.0), lookups, count_over(best, 5000.0), lookups, timer.median, timer.p999,
+                    timer.max);
 
         // ---- where the time of the full path goes (batch means over the same states)
         {
@@ -418,6 +448,11 @@ int main(int argc, char** argv)
         std::printf("worst-case state (flat %u, longest checkpoint group: %u code bytes; decide hits flat %u):\n"
                     "  full path median %7.1f ns  p99 %7.1f ns  max %9.1f ns (100000 calls)\n",
                     wf, group_bytes, d.flat, sw.median, sw.p99, sw.max);
+        if (fifo) {
+            sched_param sp{};
+            sp.sched_priority = 0;
+            sched_setscheduler(0, SCHED_OTHER, &sp);
+        }
         std::printf("\ntargets: table <= 0.6x per-slice deflate: %.3f (%s); <= 1.5 MB: %zu bytes (%s);"
                     " median <= 300 ns: %.1f (%s); max <= 5 us: first pass %.1f ns, best-of-3 %.1f ns (%s)\n",
                     static_cast<double>(main_table.size()) / static_cast<double>(defl_best),
