@@ -2,7 +2,8 @@
 # End-to-end: flock-bench in lock-step with two flock-follower processes over
 # udpm:// inside a private network namespace (flock-bench makes it; ?ttl=0 too),
 # every fault the bench can inject, the LCM log read back by `flock-bench analyze`
-# and the metrics checked; then the same seed again (the logs' metrics must be
+# and the metrics checked; replayed with lcm-logplayer and re-recorded with lcm-logger;
+# then the same seed again (the logs' metrics must be
 # identical: lock-step is deterministic) and a baseline run.
 # usage: e2e_bench.sh FLOCK_BENCH TABLE WORKDIR
 set -eu
@@ -24,4 +25,15 @@ cat "$work/a.txt"
 cat "$work/p.txt"
 # The analysis needs nothing but the log: analyze it again separately.
 "$bench" analyze "$work/a.lcmlog" -o "$work/a2" --no-plot >/dev/null
+# The log is a standard LCM log: lcm-logplayer replays it (in a private namespace of its
+# own), lcm-logger records the replay, and the re-recorded log gives the same metrics.
+# The logger's socket buffer (4 MB, recv_buf_size) holds the whole log, so a busy machine
+# that does not schedule the logger for a while loses nothing.
+unshare -n sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo &&
+  url="udpm://239.255.76.67:7667?ttl=0" &&
+  lcm-logger -q --lcm-url="$url&recv_buf_size=4194304" "$1/replay.lcmlog" & pid=$!
+  i=0; while [ ! -e "$1/replay.lcmlog" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+  sleep 0.5; lcm-logplayer -s 0.5 --lcm-url="$url" "$1/a.lcmlog" >/dev/null; sleep 1
+  kill -INT $pid; wait $pid' sh "$work"
+"$bench" analyze "$work/replay.lcmlog" -o "$work/replay" --no-plot >/dev/null
 /usr/bin/python3 "$here/check_e2e.py" "$work"
