@@ -28,12 +28,12 @@
  * Cost (measured figures in docs/RESULTS.md, "Policy table"; stack = deepest
  * call chain on the Cortex-M4F from scripts/arm-size.sh, libm calls excluded):
  *   open     one pass over the table (CRC-32 + structure of every record),
- *            O(file bytes), about 2 ms per MB on a PC; stack 424 B.
+ *            O(file bytes): 6.3 ms for the 0.9 MB paper table on a PC; stack 424 B.
  *   lookup   two index reads, at most one checkpoint, then the tokens of at most
  *            checkpoint_rows rows of one record (16 by default: tens of byte
- *            reads, tens of ns on a PC); stack 48 B.
+ *            reads, about 70 ns on a PC for the paper table); stack 48 B.
  *   decide   relative state (one sinf/cosf), quantize, cost (one sqrtf), lookup;
- *            a few hundred ns on a PC; stack 288 B.
+ *            about 250 ns median on a PC for the paper table; stack 288 B.
  *
  * Example:
  *   flock_table_t table;
