@@ -26,14 +26,21 @@ cat "$work/p.txt"
 # The analysis needs nothing but the log: analyze it again separately.
 "$bench" analyze "$work/a.lcmlog" -o "$work/a2" --no-plot >/dev/null
 # The log is a standard LCM log: lcm-logplayer replays it (in a private namespace of its
-# own), lcm-logger records the replay, and the re-recorded log gives the same metrics.
-# The logger's socket buffer (4 MB, recv_buf_size) holds the whole log, so a busy machine
-# that does not schedule the logger for a while loses nothing.
+# own), lcm-logger records the replay, and `flock-bench analyze` reads the re-recorded log.
+# The replay starts only once the logger is seen to record (a one-event probe log on
+# channel PROBE, played until the logger's file grows).
+/usr/bin/python3 -c '
+import struct, sys
+ch, data = b"PROBE", b"probe"
+sys.stdout.buffer.write(struct.pack(">IqqII", 0xEDA1DA01, 0, 0, len(ch), len(data)) + ch + data)' >"$work/probe.lcmlog"
 unshare -n sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo &&
   url="udpm://239.255.76.67:7667?ttl=0" &&
-  lcm-logger -q --lcm-url="$url&recv_buf_size=4194304" "$1/replay.lcmlog" & pid=$!
-  i=0; while [ ! -e "$1/replay.lcmlog" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
-  sleep 0.5; lcm-logplayer -s 0.5 --lcm-url="$url" "$1/a.lcmlog" >/dev/null; sleep 1
+  lcm-logger -q --flush-interval=20 --lcm-url="$url&recv_buf_size=4194304" "$1/replay.lcmlog" & pid=$!
+  i=0
+  while [ ! -s "$1/replay.lcmlog" ] && [ $i -lt 100 ]; do
+    lcm-logplayer --lcm-url="$url" "$1/probe.lcmlog" >/dev/null 2>&1; sleep 0.1; i=$((i + 1))
+  done
+  lcm-logplayer -s 0.5 --lcm-url="$url" "$1/a.lcmlog" >/dev/null; sleep 1
   kill -INT $pid; wait $pid' sh "$work"
 "$bench" analyze "$work/replay.lcmlog" -o "$work/replay" --no-plot >/dev/null
 /usr/bin/python3 "$here/check_e2e.py" "$work"
