@@ -190,8 +190,8 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0
         records.push_back(std::move(rc));
     }
     const uint32_t record_count = static_cast<uint32_t>(records.size());
-    const uint32_t id_bytes = record_count <= 65536u ? 2u : 4u;
-    const uint32_t ckpt_bytes = wide_ckpt ? 4u : 2u;
+    const uint32_t id_bytes = record_count <= 65536u && !options_.wide_fields ? 2u : 4u;
+    const uint32_t ckpt_bytes = wide_ckpt || options_.wide_fields ? 4u : 2u;
 
     // Layout.
     const uint64_t sidx_bytes = (uint64_t{slice_count} * id_bytes + 3u) & ~uint64_t{3};

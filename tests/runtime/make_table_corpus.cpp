@@ -36,14 +36,16 @@ int main(int argc, char** argv)
             uint32_t ckpt;
             bool dedup;
             bool tail;
+            bool wide;
         };
         const Seed seeds[] = {
-            {"smooth-13x11x4x3", 13, 11, 4, 3, false, 16, true, true},
-            {"smooth-13x11x4x3-ckpt2", 13, 11, 4, 3, false, 2, true, false},
-            {"smooth-21x21x6x3-nodedup", 21, 21, 6, 3, false, 4, false, true},
-            {"noise-9x7x2x3", 9, 7, 2, 3, true, 3, true, false},
-            {"long-rows-200x3x2x1", 200, 3, 2, 1, false, 1, true, true},
-            {"single-1x1x1x1", 1, 1, 1, 1, false, 16, true, false},
+            {"smooth-13x11x4x3", 13, 11, 4, 3, false, 16, true, true, false},
+            {"smooth-13x11x4x3-ckpt2", 13, 11, 4, 3, false, 2, true, false, false},
+            {"smooth-21x21x6x3-nodedup", 21, 21, 6, 3, false, 4, false, true, false},
+            {"noise-9x7x2x3", 9, 7, 2, 3, true, 3, true, false, false},
+            {"long-rows-200x3x2x1", 200, 3, 2, 1, false, 1, true, true, false},
+            {"single-1x1x1x1", 1, 1, 1, 1, false, 16, true, false, false},
+            {"wide-13x20x4x3", 13, 20, 4, 3, false, 4, true, true, true},
         };
         for (const Seed& s : seeds) {
             const flock_grid_t g = fixture::small_grid(s.n1, s.n2, s.n3, s.nc);
@@ -51,6 +53,7 @@ int main(int argc, char** argv)
             flockgen::TableCodecOptions o;
             o.checkpoint_rows = s.ckpt;
             o.dedup_slices = s.dedup;
+            o.wide_fields = s.wide;
             std::vector<uint8_t> b = flockgen::TableWriter(o).encode(fixture::meta_for(g), f0);
             if (s.tail) {
                 append_tail(b);

@@ -168,6 +168,39 @@ void test_round_trip_noise_and_shapes(void**)
     assert_int_equal(t.record_count, 1u);
 }
 
+// 4-byte slice ids and checkpoints: forced, and where the writer needs them (more than 65536
+// distinct slices; a record longer than 65535 bytes).
+void test_wide_fields(void**)
+{
+    const Policy p = smooth(13, 40, 4, 3);
+    flockgen::TableCodecOptions o;
+    o.wide_fields = true;
+    o.checkpoint_rows = 4;
+    const Bytes b = encode(p, o);
+    flock_table_t t;
+    assert_int_equal(open_bytes(b, &t), FLOCK_OK);
+    assert_int_equal(t.id_bytes, 4u);
+    assert_int_equal(t.ckpt_bytes, 4u);
+    assert_round_trip(p, b);
+
+    Policy many{fixture::small_grid(4, 4, 1000, 5), {}};  // 125,000 slices of 16 noisy states
+    many.f0 = fixture::noise_policy(many.grid, 99);
+    const Bytes bm = encode(many);
+    assert_int_equal(open_bytes(bm, &t), FLOCK_OK);
+    assert_true(t.record_count > 65536u);
+    assert_int_equal(t.id_bytes, 4u);
+    assert_round_trip(many, bm);
+
+    Policy big{fixture::small_grid(330, 330, 1, 3), {}};  // slices of noise: ~70,000 tokens each
+    big.f0 = fixture::noise_policy(big.grid, 5);
+    flockgen::TableCodecOptions ob;
+    ob.checkpoint_rows = 2;
+    const Bytes bb = encode(big, ob);
+    assert_int_equal(open_bytes(bb, &t), FLOCK_OK);
+    assert_int_equal(t.ckpt_bytes, 4u);
+    assert_round_trip(big, bb);
+}
+
 void test_dedup_and_block_info(void**)
 {
     const Policy p = smooth(13, 11, 4, 3);  // slices depend on (z3, z4) only: 4 * 3 distinct at most
@@ -744,6 +777,7 @@ int main(void)
         cmocka_unit_test(test_crc32_matches_zlib),
         cmocka_unit_test(test_round_trip_smooth_all_codec_options),
         cmocka_unit_test(test_round_trip_noise_and_shapes),
+        cmocka_unit_test(test_wide_fields),
         cmocka_unit_test(test_dedup_and_block_info),
         cmocka_unit_test(test_header_carries_metadata),
         cmocka_unit_test(test_writer_rejects_bad_input),

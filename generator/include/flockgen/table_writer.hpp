@@ -45,6 +45,7 @@ struct TableCodecOptions {
     bool copy_rows = true;     // a row equal to the row above is a copy token
     uint32_t checkpoint_rows = FLOCK_TBL_DEFAULT_CHECKPOINT_ROWS;  // rows between checkpoints
     bool verify_all = true;    // look every state up in the written table
+    bool wide_fields = false;  // 4-byte slice ids and checkpoints even where 2 would do (tests)
 };
 
 // Encodes F_0 (values -1/0/+1, flat index order of model.h, one per grid point).
