@@ -7,7 +7,9 @@
 #include <immintrin.h>
 #define FLOCKGEN_AVX512 1
 // GCC 12's AVX-512 intrinsic headers trip -Wmaybe-uninitialized on their own temporaries.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #else
 #define FLOCKGEN_AVX512 0
 #endif
@@ -184,18 +186,21 @@ void Solver::build_maps(uint32_t slice, int8_t offset, Map* maps) const
 // with u_1 = fl(v_1 - 1/2), v_1 = fma(a12, j2, fma(a11, j1, c1h)), c1h = c1 + 1/2
 // (u_2 alike): the affine map in grid-index units, rounded by the runtime.
 //
-// Points go in blocks of 16 columns x 8 rows; the 8 accumulator vectors stay
-// in registers while the samples go by, in sample order.
+// Points go in blocks of 16 columns x R rows (R = 8..12, fitted to the grid:
+// 11 on the paper grid); the R accumulator vectors stay in registers while the
+// samples go by, in sample order. Lanes past the last column are masked off.
 //
 // AVX-512 path: for every finite v and 1 <= n <= 65536,
 //   flock_axis_round(fl(v - 1/2), n) == floor(min(max(v, 0), n - 1/2)),
 // because v - 1/2 is exact for 1/2 <= v < 2^23, floor(u) + [frac(u) >= 1/2]
 // = floor(u + 1/2) = floor(v) there, every v < 1/2 gives u < 0 (index 0 after
 // the runtime's clamp) and every v >= n - 1/2 gives index n - 1. The right side
-// is two compares and one round-down conversion per coordinate. The general
-// path below calls flock_axis_round() itself; the two are bit-identical
-// (tests/generator checks whole solves with set_fast_path(false) and the
-// identity on every float in [-4, 200) plus wide random values).
+// is two compares and one round-down conversion per coordinate; in blocks whose
+// corners all map to v in [1/4, n - 3/4] (v is monotone in j1 and j2, and the
+// margin is far above float error) the compares are no-ops and are skipped.
+// The general path below calls flock_axis_round() itself; the two are
+// bit-identical (tests/generator/test_gen_unit.cpp checks whole solves with
+// set_fast_path(false), and the identity on dense sweeps of floats).
 template <bool Small, uint32_t kRows>
 void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) const
 {
