@@ -19,11 +19,11 @@ cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER="$cc" 
   -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" \
   -DFLOCK_BUILD_TESTS=ON -DFLOCK_BUILD_FUZZ=ON -DFLOCK_INSTALL=OFF \
   -DFLOCK_BUILD_GENERATOR="${FLOCK_FUZZ_TOOLS:-ON}" -DFLOCK_BUILD_TOOLS="${FLOCK_FUZZ_TOOLS:-ON}" >/dev/null
-cmake --build "$dir" --target flock_fuzz_all -j2
-
 if [ $# -gt 0 ]; then
   targets=("$@")
+  cmake --build "$dir" --target "${targets[@]}" -j2
 else
+  cmake --build "$dir" --target flock_fuzz_all -j2
   mapfile -t targets < <(find "$dir/fuzz" -maxdepth 1 -type f -perm -u+x -printf '%f\n' | sort)
 fi
 [ ${#targets[@]} -gt 0 ] || { echo "fuzz.sh: no fuzz targets built" >&2; exit 1; }
