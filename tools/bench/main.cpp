@@ -125,15 +125,20 @@ int main(int argc, char** argv)
             cfg.netns = !no_netns;
             for (const auto& s : fault_specs) cfg.faults.push_back(flockbench::parse_fault(s));
             const flockbench::RunSummary s = flockbench::run_bench(cfg);
-            std::printf("flock-bench: %lld steps, %lld commands, %lld missed, %lld restarts, %lld over-step requests, "
-                        "%lld bad command messages, %lld log events, %.2f s wall; log %s\n",
+            std::printf("flock-bench: %lld steps, %lld commands, %lld missed, %lld restarts, %lld follower failures, "
+                        "%lld over-step requests, %lld bad command messages, %lld log events, %.2f s wall; log %s\n",
                         static_cast<long long>(s.steps), static_cast<long long>(s.commands_received),
                         static_cast<long long>(s.commands_missed), static_cast<long long>(s.restarts),
+                        static_cast<long long>(s.follower_failures),
                         static_cast<long long>(s.command_step_violations),
                         static_cast<long long>(s.bad_command_messages), static_cast<long long>(s.logged_events),
                         s.wall_s, cfg.log_path.c_str());
-            if (!analyze_dir.empty()) return do_analyze(cfg.log_path, analyze_dir, plot, false);
-            return 0;
+            if (s.follower_failures > 0) {
+                std::fprintf(stderr, "flock-bench: %lld follower process(es) ended abnormally (see their stderr)\n",
+                             static_cast<long long>(s.follower_failures));
+            }
+            const int rc = analyze_dir.empty() ? 0 : do_analyze(cfg.log_path, analyze_dir, plot, false);
+            return rc != 0 ? rc : (s.follower_failures > 0 ? 5 : 0);
         }
         return do_analyze(log_in, out_dir, plot2, false);
     } catch (const std::exception& e) {

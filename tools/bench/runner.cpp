@@ -132,20 +132,31 @@ public:
             pid_ = -1;
         }
     }
-    /// Asks the process to end; kills it if it has not after timeout.
-    void stop(double timeout_s = 2.0)
+    /// Asks the process to end (it normally has, after the final tick); kills it if it
+    /// has not after timeout. Returns false if it ended abnormally (non-zero exit status,
+    /// or a signal other than our SIGTERM), or had to be killed.
+    bool stop(double timeout_s = 2.0)
     {
-        if (pid_ <= 0) return;
+        if (pid_ <= 0) return clean_;
+        int status = 0;
+        if (waitpid(pid_, &status, WNOHANG) == pid_) {
+            pid_ = -1;
+            note(status, false);
+            return clean_;
+        }
         ::kill(pid_, SIGTERM);
         const int64_t end = mono_us() + static_cast<int64_t>(timeout_s * 1e6);
         while (mono_us() < end) {
-            if (waitpid(pid_, nullptr, WNOHANG) == pid_) {
+            if (waitpid(pid_, &status, WNOHANG) == pid_) {
                 pid_ = -1;
-                return;
+                note(status, true);
+                return clean_;
             }
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
         }
         kill_now();
+        clean_ = false;
+        return clean_;
     }
     /// Reaps the process if it ended by itself; true if it is running.
     bool running()
@@ -154,10 +165,12 @@ public:
         int status = 0;
         if (waitpid(pid_, &status, WNOHANG) == pid_) {
             pid_ = -1;
+            note(status, false);
             return false;
         }
         return true;
     }
+    bool clean() const { return clean_; }
     int id() const { return id_; }
 
 private:
@@ -165,6 +178,13 @@ private:
     std::vector<std::string> argv_;
     std::string log_path_;
     pid_t pid_ = -1;
+    bool clean_ = true;
+    void note(int status, bool sent_term)
+    {
+        if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
+        if (sent_term && WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) return;
+        clean_ = false;
+    }
 };
 
 /// Latest command seen from one follower.
@@ -675,7 +695,9 @@ RunSummary run_bench(const RunConfig& cfg)
     info.utime = base_us + n_steps * step_us;
     flock_bench_info_t_publish(bus.lcm, "FLOCK_BENCH_INFO", &info);
     handle_for(150000);  // drain what is still in flight into the log
-    for (auto& [id, p] : procs) p->stop();
+    for (auto& [id, p] : procs) {
+        if (!p->stop()) sum.follower_failures++;
+    }
     sum.bad_command_messages = bus.bad_commands;
     sum.logged_events = bus.event_num;
     sum.wall_s = static_cast<double>(mono_us() - wall_start) * 1e-6;

@@ -64,6 +64,7 @@ struct RunSummary {
     int64_t bad_command_messages = 0;
     int64_t command_step_violations = 0;  // a follower asked for more than one step of change
     int64_t restarts = 0;
+    int64_t follower_failures = 0;        // follower processes that ended abnormally (not our kills)
     int64_t logged_events = 0;
     double wall_s = 0.0;
 };

@@ -60,11 +60,14 @@ static void test_roundtrip_memq(void **st)
     int32_t ids[3] = {0, 1, 2};
     float alt[3] = {170, 200, 230};
     int8_t sim[3] = {1, 1, 1};
+    flock_aircraft_state_t_subscription_t *s_sub;
+    flock_roll_command_t_subscription_t *c_sub;
+    flock_bench_info_t_subscription_t *i_sub;
     (void)st;
     assert_non_null(lcm);
-    flock_aircraft_state_t_subscribe(lcm, "FLOCK_STATE_0", on_state, NULL);
-    flock_roll_command_t_subscribe(lcm, "FLOCK_CMD_1", on_cmd, NULL);
-    flock_bench_info_t_subscribe(lcm, "FLOCK_BENCH_INFO", on_info, NULL);
+    s_sub = flock_aircraft_state_t_subscribe(lcm, "FLOCK_STATE_0", on_state, NULL);
+    c_sub = flock_roll_command_t_subscribe(lcm, "FLOCK_CMD_1", on_cmd, NULL);
+    i_sub = flock_bench_info_t_subscribe(lcm, "FLOCK_BENCH_INFO", on_info, NULL);
 
     memset(&s, 0, sizeof s);
     s.utime = 1600000000000000LL;
@@ -125,6 +128,9 @@ static void test_roundtrip_memq(void **st)
     assert_int_equal(g_info_copy.n_aircraft, 3);
     assert_int_equal(g_info_ids[2], 2);
     assert_string_equal(g_info_controller, "pursuit");
+    flock_aircraft_state_t_unsubscribe(lcm, s_sub);
+    flock_roll_command_t_unsubscribe(lcm, c_sub);
+    flock_bench_info_t_unsubscribe(lcm, i_sub);
     lcm_destroy(lcm);
 }
 
