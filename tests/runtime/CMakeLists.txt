@@ -59,6 +59,10 @@ if(CMAKE_CXX_COMPILER AND HDF5_FOUND AND ZLIB_FOUND)
       add_test(NAME runtime.table.roundtrip.${preset}
         COMMAND sh -c "mkdir -p '${dir}' && '$<TARGET_FILE:flockgen>' --preset ${preset} -q -o '${dir}/policy.h5' && '$<TARGET_FILE:flockgen>' pack -q '${dir}/policy.h5' -o '${dir}/packed.flkt' && cmp '${dir}/policy.flkt' '${dir}/packed.flkt' && '$<TARGET_FILE:table_h5_roundtrip>' '${dir}/policy.h5' '${dir}/policy.flkt'")
     endforeach()
+    add_test(NAME runtime.table.pack_errors
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/table_pack_errors.sh $<TARGET_FILE:flockgen>
+        ${CMAKE_CURRENT_BINARY_DIR}/table_pack_errors)
+    set_tests_properties(runtime.table.pack_errors PROPERTIES LABELS "unit;e2e")
     set_tests_properties(runtime.table.roundtrip.tiny PROPERTIES LABELS "unit;e2e")
     set_tests_properties(runtime.table.roundtrip.quick PROPERTIES LABELS "e2e;slow")
   endif()
