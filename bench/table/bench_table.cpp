@@ -1,7 +1,8 @@
 // bench_table - size and latency of the policy table on one policy.h5 (docs/RESULTS.md,
 // "Policy table"). In one run:
 //   sizes:    2-bit packing, deflate -9 per (z1, z2) slice (raw bytes and 2-bit packed),
-//             xz -9 of the whole F0 (raw bytes and 2-bit packed), and the flock table with
+//             xz -9 of the whole F0 (raw bytes and 2-bit packed), the entropy of a static
+//             context model over the distinct slices (a bound, no codec), and the flock table with
 //             its codec options switched on and off and several checkpoint spacings;
 //   open:     flock_table_open (CRC + full validation) time;
 //   latency:  full path flock_table_decide over N random leader/follower states (median,
@@ -24,6 +25,7 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "flock/table.h"
@@ -242,6 +244,43 @@ int main(int argc, char** argv)
             const std::size_t xz_raw = xz_size(raw.data(), raw.size());
             row("xz -9 whole F0, raw bytes (no r.a.)", xz_raw);
             std::printf("    (xz: %.1f s)\n", seconds_since(t0));
+        }
+
+        // ---- entropy bound of a context-model coder (no codec built: what arithmetic coding
+        // with a static model on the north, west and north-west neighbours could reach)
+        {
+            std::unordered_map<std::string, int> seen;
+            std::vector<double> counts(64 * 3, 0.0);
+            std::size_t distinct = 0;
+            for (std::size_t s = 0; s < slices; ++s) {
+                const int8_t* sl = p.f0.data() + s * ss;
+                if (!seen.emplace(std::string(reinterpret_cast<const char*>(sl), ss), 1).second) {
+                    continue;
+                }
+                ++distinct;
+                for (uint32_t j = 0; j < n2; ++j) {
+                    for (uint32_t i = 0; i < n1; ++i) {
+                        const int nn = j ? sl[(j - 1) * n1 + i] + 1 : 3;
+                        const int w = i ? sl[j * n1 + i - 1] + 1 : 3;
+                        const int nw = (i && j) ? sl[(j - 1) * n1 + i - 1] + 1 : 3;
+                        counts[static_cast<std::size_t>(((nn * 4 + w) * 4 + nw) * 3 + sl[j * n1 + i] + 1)] += 1.0;
+                    }
+                }
+            }
+            double bits = 0;
+            for (std::size_t c = 0; c < 64; ++c) {
+                const double tot = counts[3 * c] + counts[3 * c + 1] + counts[3 * c + 2];
+                for (int k = 0; k < 3; ++k) {
+                    const double x = counts[3 * c + static_cast<std::size_t>(k)];
+                    if (x > 0) {
+                        bits -= x * std::log2(x / tot);
+                    }
+                }
+            }
+            row("context-model entropy, distinct slices", static_cast<std::size_t>(bits / 8.0));
+            std::printf("    (%zu distinct slices; static model on N, W, NW: a bound for an arithmetic coder,\n"
+                        "     which would decode bit-serially up to a whole slice per lookup)\n",
+                        distinct);
         }
 
         // ---- the flock table and its variants
