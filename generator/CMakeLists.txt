@@ -35,7 +35,9 @@ target_compile_definitions(flock_gen PRIVATE ${HDF5_DEFINITIONS}
 # -fno-trapping-math only lets the compiler if-convert (and so vectorise) the
 # comparisons in flock_axis_round(); it changes no result (FP exceptions are not used).
 target_compile_options(flock_gen PRIVATE
-  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion -fno-fast-math>)
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion -fno-fast-math>
+  # clang reports `omp simd` loops it leaves scalar (the portable path under sanitizers).
+  $<$<CXX_COMPILER_ID:Clang>:-Wno-pass-failed>)
 set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
 if(FLOCK_GEN_NATIVE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS "-march=native;-mprefer-vector-width=512;-O3;-fno-trapping-math")
