@@ -27,7 +27,7 @@ void flock_follower_config_default(flock_follower_config_t *cfg)
     cfg->lost_roll_rad = -10.0f * FLOCK_DEG_TO_RAD_F;
     cfg->pursuit_gain = 0.75f;
     cfg->pursuit_lead_s = 12.0f;
-    cfg->pursuit_blend_m = 150.0f;
+    cfg->pursuit_blend_m = 60.0f;
 }
 
 int flock_follower_init(flock_follower_t *f, const flock_follower_config_t *cfg,

@@ -86,7 +86,7 @@ typedef struct flock_follower_config {
     /* baseline pursuit law (see flock_pursuit_roll()) */
     float pursuit_gain;       /* roll per heading error, rad/rad (0.75) */
     float pursuit_lead_s;     /* aim this far ahead of the leader's position, s (12) */
-    float pursuit_blend_m;    /* beyond this distance from the slot, pure pursuit (150) */
+    float pursuit_blend_m;    /* beyond this distance from the slot, pure pursuit (60) */
 } flock_follower_config_t;
 
 /* Fills cfg with the defaults given in parentheses above. */

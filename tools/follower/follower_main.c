@@ -162,7 +162,7 @@ static void usage(FILE *out)
             "      --max-speed-mps V    plausibility: fastest believable ground speed (30)\n"
             "      --pursuit-gain K     baseline law: roll per heading error (0.75)\n"
             "      --pursuit-lead-s S   baseline law: aim ahead of the leader, s (12)\n"
-            "      --pursuit-blend-m D  baseline law: heading blend distance, m (150)\n"
+            "      --pursuit-blend-m D  baseline law: heading blend distance, m (60)\n"
             "      --max-runtime-s S    exit after this long (0 = run until signalled)\n"
             "  -v, --verbose            one line per decision on stderr\n"
             "  -h, --help               this text\n"
