@@ -6,7 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 jobs=$(nproc)
-step() { printf '\n==== %s ====\n' "$*"; }
+start=$(date +%s)
+step() { printf '\n==== %s (at %ds) ====\n' "$*" "$(( $(date +%s) - start ))"; }
 
 step "set-up (system packages)"
 bash scripts/setup.sh
