@@ -1,5 +1,11 @@
 # flock-bench: the HIL bench (C++17). Links flock_gen for the aircraft model,
 # so the bench flies the same stochastic model the policy was computed for.
+# Without the generator (FLOCK_BUILD_GENERATOR=OFF, e.g. on a companion computer that
+# only needs flock-follower) the bench is not built.
+if(NOT TARGET flock_gen)
+  message(STATUS "flock-bench not built: it needs the generator library (FLOCK_BUILD_GENERATOR=ON)")
+  return()
+endif()
 find_package(CLI11 REQUIRED)
 
 add_library(flock_bench_lib STATIC scenario.cpp faults.cpp runner.cpp analysis.cpp)
