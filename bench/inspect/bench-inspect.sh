@@ -58,6 +58,7 @@ measure "info" 0 "$inspect" info "$a"
 measure "verify (every entry, CRC)" 1 "$inspect" verify "$a"
 measure "verify --against policy.h5" 1 "$inspect" verify --against "$a_h5" "$a"
 measure "stats" 1 "$inspect" stats "$a"
-measure "diff (seed 1 vs seed 2)" 1 "$inspect" diff "$a" "$b"
+if [ "$a" = "$b" ]; then diff_name="diff (the table with itself)"; else diff_name="diff (seed 1 vs seed 2)"; fi
+measure "$diff_name" 1 "$inspect" diff "$a" "$b"
 measure "slice -o (640 px)" 0 "$inspect" slice --z3 30 -o "$work/slice.png" "$a"
 measure "export whole table, HDF5" 1 "$inspect" export -o "$work/export.h5" "$a"
