@@ -207,13 +207,16 @@ int main(int argc, char** argv)
         Problem p = make_problem(preset);
         const flock_grid_t grid = p.config.grid();
         const uint32_t K = static_cast<uint32_t>(p.config.horizon_k);
-        uint64_t total = 0;
+        uint64_t total = 0, naive = 0;
         double floor_rate = 0;
         {
             const Solver solver(grid, p.config.cost(), p.samples);
             total = solver.work(K);
-            std::printf("problem: preset %s, %u states, %u samples, K = %u, %.4g gather-accumulates\n",
-                        preset.c_str(), solver.points(), p.samples.count(), K, static_cast<double>(total));
+            naive = solver.work_naive(K);
+            std::printf("problem: preset %s, %u states, %u samples, K = %u, %.4g gather-accumulates for the plain "
+                        "method, %.4g performed (slices equal by the z5 symmetry are computed once)\n",
+                        preset.c_str(), solver.points(), p.samples.count(), K, static_cast<double>(naive),
+                        static_cast<double>(total));
             // Floor and the solver's own backup on the same slices, interleaved
             // twice so both see the same machine load; the best of each counts.
             double best_floor = 0, best_kernel = 0;
@@ -230,8 +233,9 @@ int main(int argc, char** argv)
             }
             floor_rate = best_floor;
             std::printf("floor: %.4g gather-accumulates/s (%d threads, every %u-th slice of one stage, best of 2); "
-                        "floor time for the whole problem %.1f s\n",
-                        floor_rate, threads, stride, static_cast<double>(total) / floor_rate);
+                        "floor time for the work performed %.1f s, for the plain method's %.4g %.1f s\n",
+                        floor_rate, threads, stride, static_cast<double>(total) / floor_rate,
+                        static_cast<double>(naive), static_cast<double>(naive) / floor_rate);
             std::printf("kernel: %.4g gather-accumulates/s on the same slices, %.2fx the floor's time\n", best_kernel,
                         floor_rate / best_kernel);
         }
@@ -248,7 +252,9 @@ int main(int argc, char** argv)
             std::printf("solve: value iteration %.1f s (%.4g gather-accumulates/s), wall with policy.h5 %.1f s, "
                         "peak memory %s, wrote %s\n",
                         sol.seconds, rate, wall, format_bytes(peak_rss_bytes()).c_str(), output.c_str());
-            std::printf("ratio: value iteration time / floor time = %.2f\n", floor_rate / rate);
+            std::printf("ratio: value iteration time / floor time of the same work = %.2f; / floor time of the plain "
+                        "method's work = %.2f\n",
+                        floor_rate / rate, sol.seconds / (static_cast<double>(naive) / floor_rate));
         }
         measure_speedup(speedup_preset, speedup_states);
         std::printf("machine: load average at end %s\n", loadavg().c_str());

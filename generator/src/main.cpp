@@ -119,10 +119,11 @@ int run_solve(const SolveOptions& o)
     if (!o.quiet) {
         std::fprintf(stderr,
                      "flockgen: preset %s, %u states (%u x %u x %u x %u^3), %u samples%s, K = %u, %d threads\n"
-                     "flockgen: work %.3g gather-accumulates, memory %s (available %s)\n",
+                     "flockgen: work %.3g gather-accumulates (%.3g without the z5 symmetry), memory %s (available %s)\n",
                      c.preset_name.c_str(), solver.points(), grid.axis[0].count, grid.axis[1].count,
                      grid.axis[2].count, grid.axis[3].count, samples.count(), samples.mirrored() ? " (mirrored)" : "",
-                     k, omp_get_max_threads(), static_cast<double>(work), format_bytes(need).c_str(),
+                     k, omp_get_max_threads(), static_cast<double>(work),
+                     static_cast<double>(solver.work_naive(k)), format_bytes(need).c_str(),
                      avail ? format_bytes(avail).c_str() : "unknown");
     }
     if (avail && need > avail)

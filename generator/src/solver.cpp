@@ -104,7 +104,32 @@ Solver::Solver(const flock_grid_t& grid, const flock_cost_params_t& cost, const 
     }
 }
 
+uint32_t Solver::representative(uint32_t slice) const
+{
+    // z5 enters the transition only through the leader's family clamp(i6 - i5, -1, 1)
+    // (its roll over the step is C[i6] + e), and g does not depend on it; slices
+    // with the same family class have identical backups, computed once.
+    const SliceIndex si = unflatten_slice(grid_, slice);
+    const int d = std::clamp(static_cast<int>(si.i6) - static_cast<int>(si.i5), -1, 1);
+    const uint32_t i5 = static_cast<uint32_t>(static_cast<int>(si.i6) - d);
+    const uint32_t n3 = grid_.axis[FLOCK_Z3].count, n4 = grid_.axis[FLOCK_Z4].count, n5 = grid_.axis[FLOCK_Z5].count;
+    return si.i3 + n3 * (si.i4 + n4 * (i5 + n5 * si.i6));
+}
+
 uint64_t Solver::work(uint32_t horizon) const
+{
+    uint64_t total = 0;
+    for (uint32_t s = 0; s < slices_; ++s) {
+        if (representative(s) != s) continue;
+        int8_t off[3];
+        uint32_t n = 0;
+        flock_actions(&grid_, unflatten_slice(grid_, s).i4, off, &n);
+        total += n;
+    }
+    return total * static_cast<uint64_t>(n12_) * samples_.count() * horizon;
+}
+
+uint64_t Solver::work_naive(uint32_t horizon) const
 {
     uint64_t actions = 0;
     const uint32_t n4 = grid_.axis[FLOCK_Z4].count;
@@ -366,6 +391,8 @@ Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress) co
     terminal(v_next);
     if (sink) sink->stage(horizon, v_next, nullptr);
     const uint32_t n3 = grid_.axis[FLOCK_Z3].count;
+    std::vector<uint32_t> reps, copies;
+    for (uint32_t sl = 0; sl < slices_; ++sl) (representative(sl) == sl ? reps : copies).push_back(sl);
     for (uint32_t k = horizon; k-- > 0;) {
 #pragma omp parallel
         {
@@ -373,8 +400,8 @@ Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress) co
             std::vector<float> q(3ull * n12_padded_);
             std::vector<float> acc(1);
 #pragma omp for schedule(dynamic, 1)
-            for (int64_t ss = 0; ss < static_cast<int64_t>(slices_); ++ss) {
-                const uint32_t s = static_cast<uint32_t>(ss);
+            for (int64_t ss = 0; ss < static_cast<int64_t>(reps.size()); ++ss) {
+                const uint32_t s = reps[static_cast<size_t>(ss)];
                 const SliceIndex si = unflatten_slice(grid_, s);
                 int8_t off[3];
                 uint32_t na = 0;
@@ -400,6 +427,15 @@ Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress) co
                     f[p] = arg;
                 }
                 if (progress) progress->add(static_cast<uint64_t>(na) * n12_ * samples_.count());
+            }
+            // Slices that differ from their representative only in z5 within the
+            // same leader family: the same numbers (implicit barrier above).
+#pragma omp for schedule(static)
+            for (int64_t cc = 0; cc < static_cast<int64_t>(copies.size()); ++cc) {
+                const uint32_t s = copies[static_cast<size_t>(cc)];
+                const size_t from = static_cast<size_t>(representative(s)) * n12_, to = static_cast<size_t>(s) * n12_;
+                std::memcpy(v_cur + to, v_cur + from, n12_ * sizeof(float));
+                std::memcpy(f_cur + to, f_cur + from, n12_);
             }
         }
         if (sink) sink->stage(k, v_cur, f_cur);

@@ -57,8 +57,14 @@ public:
     uint32_t points() const { return points_; }
     uint32_t slice_points() const { return n12_; }
     uint32_t slices() const { return slices_; }
-    /// Gather-accumulates for `horizon` stages.
+    /// Gather-accumulates solve() performs for `horizon` stages. Slices that
+    /// differ only in z5 within one leader family (clamp(i6 - i5, -1, 1)) have
+    /// identical backups in this model and are computed once, then copied.
     uint64_t work(uint32_t horizon) const;
+    /// Gather-accumulates of the plain method (every slice): 1.31e12 for the paper.
+    uint64_t work_naive(uint32_t horizon) const;
+    /// The slice whose backup `slice` shares (itself if it is computed).
+    uint32_t representative(uint32_t slice) const;
     /// Bytes solve() allocates.
     uint64_t memory_bytes() const;
 
