@@ -246,10 +246,8 @@ void on_any(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
         bus->bad_commands++;
         return;
     }
-    if (cmd.mode == FLOCK_ROLL_COMMAND_T_MODE_STARTING) {
-        it->second.started = true;
-        return;
-    }
+    it->second.started = true;  // MODE_STARTING, or a node that was already running
+    if (cmd.mode == FLOCK_ROLL_COMMAND_T_MODE_STARTING) return;
     it->second.step = cmd.step;
     it->second.roll_cmd_rad = cmd.roll_cmd_rad;
 }

@@ -412,6 +412,7 @@ int main(int argc, char **argv)
         const int64_t start = mono_us();
         int64_t next_decision = start + n.step_us;
         int64_t decision_count = 0;
+        int64_t next_hello = start + 1000000;
         while (!g_stop) {
             int timeout_ms = 100;
             const int64_t now = mono_us();
@@ -430,8 +431,19 @@ int main(int argc, char **argv)
                 }
                 timeout_ms = wait > 100000 ? 100 : (int)(wait / 1000) + 1;
             }
+            if (n.lockstep && n.last_tick_us < 0 && now >= next_hello) {
+                /* Until the clock starts, say hello every second: a bench started after
+                 * this node (hardware in the loop) must hear it too. */
+                flock_roll_command_t hello;
+                flock_follower_starting(&n.core, 0, &hello);
+                hello.step = -1;
+                flock_roll_command_t_publish(n.lcm, n.cmd_channel, &hello);
+                next_hello = now + 1000000;
+            }
             if (lcm_handle_timeout(n.lcm, timeout_ms) < 0) {
-                fprintf(stderr, "flock-follower: LCM receive failed\n");
+                if (!g_stop) { /* a signal interrupts the wait: not an error */
+                    fprintf(stderr, "flock-follower: LCM receive failed\n");
+                }
                 break;
             }
             if (n.lockstep && n.have_tick) {

@@ -8,6 +8,8 @@
 #                       namespace, every fault, log read back, metrics checked, run repeated
 #                       for determinism, baseline controller, lcm-logplayer/lcm-logger replay
 #   lcm.e2e_realtime    e2e: real-time mode, followers on their own timers (about 9 s)
+#   lcm.e2e_hil         e2e: one follower started outside the bench (--no-spawn), in a
+#                       namespace the test makes itself
 # Without the generator (no flockgen, no flock-bench) only the first three run, and
 # lcm.follower_core skips its table case.
 set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
@@ -55,3 +57,8 @@ set_tests_properties(lcm.e2e_faults PROPERTIES FIXTURES_REQUIRED lcm_table LABEL
 add_test(NAME lcm.e2e_realtime
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_realtime.sh $<TARGET_FILE:flock-bench> ${_work}/tiny.flkt ${_work}/rt)
 set_tests_properties(lcm.e2e_realtime PROPERTIES FIXTURES_REQUIRED lcm_table LABELS e2e TIMEOUT 60)
+
+add_test(NAME lcm.e2e_hil
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_hil.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:flock-follower>
+          ${_work}/tiny.flkt ${_work}/hil)
+set_tests_properties(lcm.e2e_hil PROPERTIES FIXTURES_REQUIRED lcm_table LABELS e2e TIMEOUT 60)

@@ -1,0 +1,37 @@
+#!/bin/sh
+# End-to-end, hardware-in-the-loop wiring: the script makes the private network namespace
+# itself, starts follower 2 by hand (as a companion computer would run it), and runs the
+# bench with --no-netns --no-spawn 2: the bench spawns only follower 1, waits for follower
+# 2 to announce itself, and flies both in lock-step.
+# usage: e2e_hil.sh FLOCK_BENCH FLOCK_FOLLOWER TABLE WORKDIR
+set -eu
+bench=$1
+follower=$2
+table=$3
+work=$4
+rm -rf "$work"
+mkdir -p "$work"
+unshare -n sh -c '
+  set -eu
+  ip link set lo up && ip route add 224.0.0.0/4 dev lo
+  url="udpm://239.255.76.67:7667?ttl=0"
+  "$2" --id 2 --leader 0 --table "$3" --lockstep --lcm-url "$url" --max-runtime-s 60 2>"$4/follower2.txt" &
+  pid=$!
+  trap "kill \$pid 2>/dev/null || true" EXIT
+  "$1" run --no-netns --lcm-url "$url" --no-spawn 2 -t "$3" -s 7 -d 60 -o "$4/hil.lcmlog" \
+    --analyze "$4/hil" --no-plot
+  wait $pid' sh "$bench" "$follower" "$table" "$work"
+/usr/bin/python3 - "$work/hil/metrics.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+bad = []
+for f in m["followers"]:
+    if f["decisions"] != 31:
+        bad.append("follower %d: 31 decisions in lock-step, got %r" % (f["id"], f["decisions"]))
+if m["events"]["command_missed"] != 0:
+    bad.append("no missed commands, got %r" % m["events"]["command_missed"])
+if bad:
+    print("\n".join("FAILED: " + b for b in bad))
+    sys.exit(1)
+print("e2e hil: all checks passed")
+PY
