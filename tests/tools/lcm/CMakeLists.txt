@@ -10,6 +10,8 @@
 #   lcm.e2e_realtime    e2e: real-time mode, followers on their own timers (about 9 s)
 #   lcm.e2e_hil         e2e: one follower started outside the bench (--no-spawn), in a
 #                       namespace the test makes itself
+#   lcm.e2e_external    e2e: a stand-in real aircraft (fake_aircraft) reporting its own
+#                       state, bench --realtime --external 2 (about 7 s)
 # Without the generator (no flockgen, no flock-bench) only the first three run, and
 # lcm.follower_core skips its table case.
 set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
@@ -62,3 +64,11 @@ add_test(NAME lcm.e2e_hil
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_hil.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:flock-follower>
           ${_work}/tiny.flkt ${_work}/hil)
 set_tests_properties(lcm.e2e_hil PROPERTIES FIXTURES_REQUIRED lcm_table LABELS e2e TIMEOUT 60)
+
+add_executable(fake_aircraft fake_aircraft.c)
+set_target_properties(fake_aircraft PROPERTIES C_STANDARD 99)
+target_link_libraries(fake_aircraft PRIVATE flock::lcmtypes m)
+add_test(NAME lcm.e2e_external
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_external.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:fake_aircraft>
+          ${_work}/tiny.flkt ${_work}/ext)
+set_tests_properties(lcm.e2e_external PROPERTIES FIXTURES_REQUIRED lcm_table LABELS e2e TIMEOUT 60)
