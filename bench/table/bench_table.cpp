@@ -290,54 +290,60 @@ int main(int argc, char** argv)
             uint32_t ckpt;
         };
         const Variant variants[] = {
-            {"flock table (default: dedup+copy, R=16)", true, true, 16},
-            {"  without slice dedup", false, true, 16},
-            {"  without row copy", true, false, 16},
-            {"  runs only (no dedup, no copy)", false, false, 16},
+            {"flock table (default: dedup+copy, R=8)", true, true, FLOCK_TBL_DEFAULT_CHECKPOINT_ROWS},
+            {"  without slice dedup", false, true, 8},
+            {"  without row copy", true, false, 8},
+            {"  runs only (no dedup, no copy)", false, false, 8},
             {"  checkpoint every 4 rows", true, true, 4},
-            {"  checkpoint every 8 rows", true, true, 8},
+            {"  checkpoint every 16 rows", true, true, 16},
             {"  checkpoint every 32 rows", true, true, 32},
             {"  no checkpoints (R = n2)", true, true, n2},
         };
-        std::vector<uint8_t> main_table;
         std::mt19937_64 rng(42);
         std::vector<uint32_t> flats(lookups);
         for (uint32_t& f : flats) {
             f = static_cast<uint32_t>(rng() % n);
         }
-        std::printf("\n%-44s %10s %8s %9s %8s %10s\n", "codec variant", "bytes", "x 2-bit", "x deflate", "records",
-                    "lookup ns");  // mean of a random-state lookup
-        for (const Variant& v : variants) {
+        const std::size_t nv = sizeof variants / sizeof variants[0];
+        std::vector<std::vector<uint8_t>> tables(nv);
+        std::vector<flock_table_t> opened(nv);
+        for (std::size_t k = 0; k < nv; ++k) {
             flockgen::TableCodecOptions o;
-            o.dedup_slices = v.dedup;
-            o.copy_rows = v.copy;
-            o.checkpoint_rows = v.ckpt;
-            o.verify_all = &v == &variants[0];  // the default table: every state checked against F0
-            std::vector<uint8_t> b = flockgen::TableWriter(o).encode(p.meta, p.f0);
-            flock_table_t t;
-            if (flock_table_open(&t, b.data(), b.size()) != FLOCK_OK) {
+            o.dedup_slices = variants[k].dedup;
+            o.copy_rows = variants[k].copy;
+            o.checkpoint_rows = variants[k].ckpt;
+            o.verify_all = k == 0;  // the default table: every state checked against F0
+            tables[k] = flockgen::TableWriter(o).encode(p.meta, p.f0);
+            if (flock_table_open(&opened[k], tables[k].data(), tables[k].size()) != FLOCK_OK) {
                 throw flockgen::Error("variant does not open");
             }
-            // Lookup-only mean over the random flats (batch timing, no per-call timer; best of 3).
-            int sink = 0;
-            double ns = 1e18;
-            for (int pass = 0; pass < 3; ++pass) {
+        }
+        // Lookup-only mean over the random flats (batch timing, no per-call timer): 5 rounds over
+        // all variants in turn, best round per variant, so that load changes hit all alike.
+        std::vector<double> lookup_ns(nv, 1e18);
+        int sink = 0;
+        for (int pass = 0; pass < 5; ++pass) {
+            for (std::size_t k = 0; k < nv; ++k) {
                 const auto tl = Clock::now();
                 for (uint32_t f : flats) {
                     int8_t a;
-                    flock_table_action(&t, f, &a);
+                    flock_table_action(&opened[k], f, &a);
                     sink += a;
                 }
-                ns = std::min(ns, 1e9 * seconds_since(tl) / static_cast<double>(lookups));
-            }
-            std::printf("%-44s %10zu %8.4f %9.3f %8u %10.1f%s\n", v.name, b.size(),
-                        static_cast<double>(b.size()) / static_cast<double>(two.size()),
-                        static_cast<double>(b.size()) / static_cast<double>(defl_best), t.record_count, ns,
-                        sink == 0x7FFFFFFF ? "!" : "");
-            if (&v == &variants[0]) {
-                main_table = std::move(b);
+                lookup_ns[k] = std::min(lookup_ns[k], 1e9 * seconds_since(tl) / static_cast<double>(lookups));
             }
         }
+        std::printf("\n%-44s %10s %8s %9s %8s %10s\n", "codec variant", "bytes", "x 2-bit", "x deflate", "records",
+                    "lookup ns");  // mean of a random-state lookup
+        for (std::size_t k = 0; k < nv; ++k) {
+            const std::size_t bytes = tables[k].size();
+            std::printf("%-44s %10zu %8.4f %9.3f %8u %10.1f%s\n", variants[k].name, bytes,
+                        static_cast<double>(bytes) / static_cast<double>(two.size()),
+                        static_cast<double>(bytes) / static_cast<double>(defl_best), opened[k].record_count,
+                        lookup_ns[k], sink == 0x7FFFFFFF ? "!" : "");
+        }
+        std::vector<uint8_t> main_table = std::move(tables[0]);
+        tables.clear();
         if (!write_path.empty()) {
             flockgen::write_table_file(write_path, main_table);
         }

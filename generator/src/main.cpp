@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 
 #include <cstdint>
 #include <cstdio>
@@ -34,6 +35,26 @@
 namespace {
 
 using namespace flockgen;
+
+// Ctrl-C / SIGTERM during a solve: remove the temporary output, then exit.
+// (A signal handler can only reach process-wide state; this is the one piece.)
+char g_temp_path[4096] = {0};
+
+extern "C" void on_signal(int sig)
+{
+    if (g_temp_path[0]) unlink(g_temp_path);
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+}
+
+// Registers `path` for removal if the process is interrupted; empty = none.
+void remove_on_signal(const std::string& path)
+{
+    g_temp_path[0] = '\0';
+    if (!path.empty() && path.size() < sizeof g_temp_path) std::memcpy(g_temp_path, path.c_str(), path.size() + 1);
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+}
 
 // Options shared by the subcommands that build a Config.
 struct ConfigOptions {
@@ -132,10 +153,12 @@ int run_solve(const SolveOptions& o)
     if (o.dry_run) return 0;
 
     PolicyWriter writer(o.output, c, samples, roll);
+    remove_on_signal(writer.temp_path());
     Progress progress(work, "flockgen", o.quiet);
     const Solution sol = solver.solve(k, &writer, &progress);
     progress.finish();
     writer.finish(sol);
+    remove_on_signal("");
     if (!o.no_table) {
         const std::string table_path = o.table.empty() ? table_path_for(o.output) : o.table;
         const std::vector<uint8_t> table = TableWriter().encode(read_policy_meta(o.output), sol.f0);
@@ -237,7 +260,7 @@ int main(int argc, char** argv)
     CLI::App* p = app.add_subcommand("pack", "Write the runtime's policy table (docs/table-format.md) from a policy.h5");
     p->add_option("input", pack.input, "policy.h5 written by flockgen solve")->required()->check(CLI::ExistingFile);
     p->add_option("-o,--output", pack.output, "Output table (default: the input's name with .flkt)");
-    p->add_option("--checkpoint-rows", pack.codec.checkpoint_rows, "Rows between random-access checkpoints (default 16)")
+    p->add_option("--checkpoint-rows", pack.codec.checkpoint_rows, "Rows between random-access checkpoints (default 8)")
         ->check(CLI::Range(1u, FLOCK_TBL_MAX_CHECKPOINT_ROWS));
     p->add_flag("--no-dedup", [&pack](std::int64_t) { pack.codec.dedup_slices = false; }, "Do not share records between identical slices");
     p->add_flag("--no-copy-rows", [&pack](std::int64_t) { pack.codec.copy_rows = false; }, "Do not code rows as copies of the row above");

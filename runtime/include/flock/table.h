@@ -30,7 +30,7 @@
  *   open     one pass over the table (CRC-32 + structure of every record),
  *            O(file bytes): 6.3 ms for the 0.9 MB paper table on a PC; stack 424 B.
  *   lookup   two index reads, at most one checkpoint, then the tokens of at most
- *            checkpoint_rows rows of one record (16 by default: tens of byte
+ *            checkpoint_rows rows of one record (8 by default: tens of byte
  *            reads, about 70 ns on a PC for the paper table); stack 48 B.
  *   decide   relative state (one sinf/cosf), quantize, cost (one sqrtf), lookup;
  *            about 250 ns median on a PC for the paper table; stack 288 B.
