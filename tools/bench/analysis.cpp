@@ -265,6 +265,10 @@ RunMetrics LogAnalyzer::finish()
 
     std::vector<int> followers;
     for (int id : ids_) if (id != leader_id_) followers.push_back(id);
+    for (size_t k = 1; k < times_.size(); ++k) {
+        const double step = std::fabs(leader.at(times_[k]).cmd - leader.at(times_[k - 1]).cmd) / kDeg;
+        if (std::isfinite(step)) m.leader_max_cmd_step_deg = std::max(m.leader_max_cmd_step_deg, step);
+    }
 
     for (int id : ids_) {
         const auto& st = states_of(id);
@@ -542,7 +546,8 @@ void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const
           << num(m.fused_trace_peak) << ",\n  \"leader_trace_mean_m2\": " << num(m.leader_trace_mean)
           << ",\n  \"leader_trace_peak_m2\": " << num(m.leader_trace_peak) << ",\n  \"trace_reduction\": "
           << num(m.trace_reduction) << ",\n  \"leader_coverage\": " << num(m.leader_coverage)
-          << ",\n  \"flock_coverage\": " << num(m.flock_coverage) << ",\n  \"events\": {\"command_missed\": "
+          << ",\n  \"flock_coverage\": " << num(m.flock_coverage)
+          << ",\n  \"leader_max_cmd_step_deg\": " << num(m.leader_max_cmd_step_deg) << ",\n  \"events\": {\"command_missed\": "
           << m.events_missed << ", \"restarts\": " << m.events_restarts << ", \"garbage\": " << m.events_garbage
           << ", \"leader_dropped\": " << m.events_dropped << ", \"leader_delayed\": " << m.events_delayed
           << ", \"silent_intervals\": " << m.silent_intervals << "},\n  \"undecodable\": " << m.undecodable
@@ -571,7 +576,7 @@ RunMetrics analyze_log(const std::string& log_path, const std::string& out_dir, 
 std::string format_metrics(const RunMetrics& m)
 {
     std::ostringstream o;
-    char b[256];
+    char b[512];
     std::snprintf(b, sizeof b, "run: seed %lld, controller %s, %.0f s, %lld instants%s%s\n",
                   static_cast<long long>(m.seed), m.controller.c_str(), m.duration_s,
                   static_cast<long long>(m.instants), m.faults.empty() ? "" : ", faults ", m.faults.c_str());
@@ -587,9 +592,10 @@ std::string format_metrics(const RunMetrics& m)
     }
     std::snprintf(b, sizeof b,
                   "sensing: mean trace fused %.1f m^2 vs leader alone %.1f m^2 (%.0f%% lower); peak %.1f vs %.1f m^2; "
-                  "leader sees the target %.0f%% of the time, the flock %.0f%%\n",
+                  "leader sees the target %.0f%% of the time, the flock %.0f%%; leader command steps <= %.0f deg\n",
                   m.fused_trace_mean, m.leader_trace_mean, 100.0 * m.trace_reduction, m.fused_trace_peak,
-                  m.leader_trace_peak, 100.0 * m.leader_coverage, 100.0 * m.flock_coverage);
+                  m.leader_trace_peak, 100.0 * m.leader_coverage, 100.0 * m.flock_coverage,
+                  m.leader_max_cmd_step_deg);
     o << b;
     std::snprintf(b, sizeof b,
                   "events: %lld missed commands, %lld restarts, %lld garbage/implausible injections, %lld dropped and %lld "

@@ -60,6 +60,7 @@ struct RunMetrics {
     double leader_trace_peak = 0.0;
     double trace_reduction = 0.0;    ///< 1 - fused mean / leader mean
     double leader_coverage = 0.0;    ///< share of instants the leader sees the target
+    double leader_max_cmd_step_deg = 0.0;  ///< largest change of the leader's command between instants
     double flock_coverage = 0.0;     ///< share of instants some aircraft sees it
     int64_t events_missed = 0;
     int64_t events_restarts = 0;

@@ -48,6 +48,7 @@ need(a["instants"] == 76, "76 decision instants in 150 s, got %r" % a["instants"
 # Sensing: fusing three aircraft never does worse than the leader alone.
 need(a["fused_trace_mean_m2"] <= a["leader_trace_mean_m2"], "fused covariance trace <= the leader's")
 need(50.0 < a["leader_trace_mean_m2"] < 5000.0, "leader's trace in a sane range (%r)" % a["leader_trace_mean_m2"])
+need(a["leader_max_cmd_step_deg"] <= 10.0 + 1e-3, "the leader's command changes by at most 10 deg per step")
 need(a["leader_coverage"] > 0.8, "the leader keeps the target in its field of regard (%r)" % a["leader_coverage"])
 
 # Lock-step: same seed, same faults -> identical metrics, from logs analyzed independently.
