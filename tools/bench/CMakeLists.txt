@@ -24,4 +24,5 @@ configure_file(plot_run.py ${CMAKE_CURRENT_BINARY_DIR}/flock-bench-plot.py COPYO
 if(FLOCK_INSTALL)
   install(TARGETS flock-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(FILES plot_run.py RENAME flock-bench-plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flock)
+  install(FILES ${PROJECT_SOURCE_DIR}/docs/man/flock-bench.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 endif()

@@ -14,4 +14,5 @@ target_compile_options(flock-follower PRIVATE
 
 if(FLOCK_INSTALL)
   install(TARGETS flock-follower RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(FILES ${PROJECT_SOURCE_DIR}/docs/man/flock-follower.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 endif()
