@@ -184,6 +184,8 @@ PolicyWriter::PolicyWriter(const std::string& path, const Config& config, const 
 
 PolicyWriter::~PolicyWriter() = default;
 
+const std::string& PolicyWriter::temp_path() const { return impl_->path.temp(); }
+
 void PolicyWriter::stage(uint32_t k, const float* v, const int8_t* f)
 {
     const bool keep = impl_->keep_stages && k > 0;

@@ -125,5 +125,17 @@ assert F0[3, 3, 3, 0, 18, 10] == 1 and F0[3, 3, 3, 0, 2, 10] == -1
 print("ok   policy.h5 layout read by h5py")
 PYEOF
 
+# Interrupted mid-solve (SIGINT after the temporary file exists): nothing left behind.
+rm -rf "$WORK/int"; mkdir -p "$WORK/int"
+"$FLOCKGEN" --preset quick -q -o "$WORK/int/policy.h5" &
+pid=$!
+for _ in $(seq 100); do ls "$WORK/int" | grep -q tmp- && break; sleep 0.05; done
+sleep 0.3
+kill -INT $pid 2>/dev/null
+wait $pid
+rc=$?
+[ "$rc" -ne 0 ] || fail "interrupted run exited 0"
+[ -z "$(ls -A "$WORK/int")" ] && echo "ok   SIGINT mid-solve: nothing left behind (exit $rc)" || fail "SIGINT left: $(ls "$WORK/int")"
+
 "$FLOCKGEN" --help >/dev/null || fail "--help"
 exit $fails

@@ -38,6 +38,8 @@ public:
     void stage(uint32_t k, const float* v, const int8_t* f) override;
     /// Writes /F0 and /V0, closes and renames. Throws Error on failure.
     void finish(const Solution& solution);
+    /// The temporary file being written (renamed onto the target by finish()).
+    const std::string& temp_path() const;
 
 private:
     struct Impl;
