@@ -16,6 +16,7 @@ if(FLOCK_INSTALL)
   add_test(NAME install.find_package
     COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-check -DGENERATOR=${CMAKE_GENERATOR}
+            "-DCONSUMER_C_FLAGS=${CMAKE_C_FLAGS}" "-DCONSUMER_LINK_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run.cmake)
   set_tests_properties(install.find_package PROPERTIES LABELS unit)
 endif()
