@@ -31,6 +31,10 @@ void write_grid_dataset(hid_t parent, const std::string& name, const flock_grid_
     h5::Handle dcpl(h5::check(H5Pcreate(H5P_DATASET_CREATE), "HDF5: H5Pcreate"));
     h5::check_status(H5Pset_obj_track_times(dcpl, 0), "HDF5: track times");
     h5::check_status(H5Pset_chunk(dcpl, 6, chunk), "HDF5: H5Pset_chunk");
+    // Multi-byte values: byte shuffle before deflate (HDF5's shuffle filter, applied
+    // here because the chunks are written pre-filtered), which roughly halves V.
+    const bool shuffle = level > 0 && elem_size > 1;
+    if (shuffle) h5::check_status(H5Pset_shuffle(dcpl), "HDF5: H5Pset_shuffle");
     if (level > 0) h5::check_status(H5Pset_deflate(dcpl, static_cast<unsigned>(level)), "HDF5: H5Pset_deflate");
     h5::check_status(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "HDF5: fill time");
     h5::check_status(H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_INCR), "HDF5: alloc time");
@@ -48,10 +52,18 @@ void write_grid_dataset(hid_t parent, const std::string& name, const flock_grid_
 #pragma omp parallel for schedule(dynamic, 4)
             for (int64_t jj = 0; jj < static_cast<int64_t>(nb); ++jj) {
                 const size_t j = static_cast<size_t>(jj);
+                const unsigned char* src = bytes + (b0 + j) * slice_bytes;
+                std::vector<unsigned char> shuffled;
+                if (shuffle) {  // H5Z shuffle: byte k of every element together, k = 0..size-1
+                    shuffled.resize(slice_bytes);
+                    const size_t n = slice_bytes / elem_size;
+                    for (size_t e = 0; e < n; ++e)
+                        for (size_t b = 0; b < elem_size; ++b) shuffled[b * n + e] = src[e * elem_size + b];
+                    src = shuffled.data();
+                }
                 uLongf len = compressBound(static_cast<uLong>(slice_bytes));
                 out[j].resize(len);
-                ok[j] = compress2(out[j].data(), &len, bytes + (b0 + j) * slice_bytes, static_cast<uLong>(slice_bytes),
-                                  level) == Z_OK;
+                ok[j] = compress2(out[j].data(), &len, src, static_cast<uLong>(slice_bytes), level) == Z_OK;
                 out[j].resize(len);
             }
         }
