@@ -58,6 +58,29 @@ static int axes_equal(const flock_axis_t *a, const flock_axis_t *b)
     return a->first == b->first && a->step == b->step && a->count == b->count && a->wraps == b->wraps;
 }
 
+/*
+ * The per-call check of the hot functions (quantize, index, point): every axis
+ * well formed, which is all their arithmetic needs to stay defined. The
+ * cross-axis rules (command axes identical, a zero roll) are checked once, by
+ * flock_grid_validate(), when a grid is made or a table is opened.
+ */
+static int grid_axes_valid(const flock_grid_t *grid, uint64_t *points)
+{
+    uint64_t n = 1u;
+    uint32_t i;
+    for (i = 0; i < FLOCK_DIMS; ++i) {
+        if (axis_validate(&grid->axis[i]) != FLOCK_OK) {
+            return FLOCK_EGRID;
+        }
+        n *= grid->axis[i].count; /* <= 2^16 each: stops before overflowing, see below */
+        if (n > FLOCK_MAX_GRID_POINTS) {
+            return FLOCK_EGRID;
+        }
+    }
+    *points = n;
+    return FLOCK_OK;
+}
+
 int flock_grid_zero_roll_index(const flock_grid_t *grid, uint32_t *zero_index)
 {
     const flock_axis_t *c;
@@ -82,20 +105,13 @@ int flock_grid_zero_roll_index(const flock_grid_t *grid, uint32_t *zero_index)
 
 int flock_grid_validate(const flock_grid_t *grid)
 {
-    uint32_t i;
     uint32_t zero;
-    uint64_t points = 1u;
+    uint64_t points;
     if (grid == NULL) {
         return FLOCK_EINVAL;
     }
-    for (i = 0; i < FLOCK_DIMS; ++i) {
-        if (axis_validate(&grid->axis[i]) != FLOCK_OK) {
-            return FLOCK_EGRID;
-        }
-        points *= grid->axis[i].count; /* each count <= 2^16, so six never overflow 2^96... */
-        if (points > FLOCK_MAX_GRID_POINTS) {  /* ...because we stop as soon as it passes 2^32 */
-            return FLOCK_EGRID;
-        }
+    if (grid_axes_valid(grid, &points) != FLOCK_OK) {
+        return FLOCK_EGRID;
     }
     if (grid->axis[FLOCK_Z1].wraps || grid->axis[FLOCK_Z2].wraps || !grid->axis[FLOCK_Z3].wraps) {
         return FLOCK_EGRID;
@@ -157,18 +173,16 @@ int flock_quantize(const flock_grid_t *grid, const float z[FLOCK_DIMS], uint32_t
     uint32_t out[FLOCK_DIMS];
     uint32_t mask = 0u;
     uint32_t i;
-    int status;
     if (grid == NULL || z == NULL || idx == NULL || clamped_mask == NULL) {
         return FLOCK_EINVAL;
-    }
-    status = flock_grid_validate(grid);
-    if (status != FLOCK_OK) {
-        return status;
     }
     for (i = 0; i < FLOCK_DIMS; ++i) {
         const flock_axis_t *axis = &grid->axis[i];
         uint32_t clamped = 0u;
         float v = z[i];
+        if (axis_validate(axis) != FLOCK_OK) {
+            return FLOCK_EGRID;
+        }
         if (!is_finite_f(v)) {
             return FLOCK_ENONFINITE;
         }
@@ -188,14 +202,13 @@ int flock_quantize(const flock_grid_t *grid, const float z[FLOCK_DIMS], uint32_t
 int flock_grid_flat_index(const flock_grid_t *grid, const uint32_t idx[FLOCK_DIMS], uint32_t *flat)
 {
     uint32_t f = 0u;
+    uint64_t points;
     int i;
-    int status;
     if (grid == NULL || idx == NULL || flat == NULL) {
         return FLOCK_EINVAL;
     }
-    status = flock_grid_validate(grid);
-    if (status != FLOCK_OK) {
-        return status;
+    if (grid_axes_valid(grid, &points) != FLOCK_OK) {
+        return FLOCK_EGRID;
     }
     for (i = FLOCK_DIMS - 1; i >= 0; --i) {
         if (idx[i] >= grid->axis[i].count) {
@@ -209,17 +222,15 @@ int flock_grid_flat_index(const flock_grid_t *grid, const uint32_t idx[FLOCK_DIM
 
 int flock_grid_unflatten(const flock_grid_t *grid, uint32_t flat, uint32_t idx[FLOCK_DIMS])
 {
-    uint32_t size;
+    uint64_t points;
     uint32_t i;
-    int status;
     if (grid == NULL || idx == NULL) {
         return FLOCK_EINVAL;
     }
-    status = flock_grid_size(grid, &size);
-    if (status != FLOCK_OK) {
-        return status;
+    if (grid_axes_valid(grid, &points) != FLOCK_OK) {
+        return FLOCK_EGRID;
     }
-    if (flat >= size) {
+    if (flat >= points) {
         return FLOCK_EINVAL;
     }
     for (i = 0; i < FLOCK_DIMS; ++i) {
@@ -232,14 +243,13 @@ int flock_grid_unflatten(const flock_grid_t *grid, uint32_t flat, uint32_t idx[F
 int flock_grid_point(const flock_grid_t *grid, const uint32_t idx[FLOCK_DIMS], float z[FLOCK_DIMS])
 {
     float out[FLOCK_DIMS];
+    uint64_t points;
     uint32_t i;
-    int status;
     if (grid == NULL || idx == NULL || z == NULL) {
         return FLOCK_EINVAL;
     }
-    status = flock_grid_validate(grid);
-    if (status != FLOCK_OK) {
-        return status;
+    if (grid_axes_valid(grid, &points) != FLOCK_OK) {
+        return FLOCK_EGRID;
     }
     for (i = 0; i < FLOCK_DIMS; ++i) {
         const flock_axis_t *axis = &grid->axis[i];
@@ -378,13 +388,11 @@ int flock_actions(const flock_grid_t *grid, uint32_t roll_index, int8_t offsets[
 {
     uint32_t n = 0u;
     uint32_t roll_count;
-    int status;
     if (grid == NULL || offsets == NULL || count == NULL) {
         return FLOCK_EINVAL;
     }
-    status = flock_grid_validate(grid);
-    if (status != FLOCK_OK) {
-        return status;
+    if (axis_validate(&grid->axis[FLOCK_Z4]) != FLOCK_OK) {
+        return FLOCK_EGRID;
     }
     roll_count = grid->axis[FLOCK_Z4].count;
     if (roll_index >= roll_count) {

@@ -19,6 +19,11 @@
  *   z[4] z5  rad  leader roll phi_l
  *   z[5] z6  rad  leader's current roll command r_l
  *
+ * Grids: flock_grid_validate() checks everything about a grid once (the table
+ * reader does it at open). The per-state functions (quantize, index, point,
+ * actions) re-check each axis - what their arithmetic needs to stay defined -
+ * and return FLOCK_EGRID for a malformed one, but not the cross-axis rules.
+ *
  * Cost: no function allocates, recurses or touches global state. Stack use is
  * under 128 bytes per call; time is a few tens of floating-point operations
  * (relative state: one sinf/cosf pair; cost: one sqrtf).
