@@ -242,7 +242,7 @@ void check_position(const char* name, const PositionAxis& a)
     if (a.count < 1) throw Error(n + ".count must be >= 1 (got " + std::to_string(a.count) + ")");
     if (a.count > 65536) throw Error(n + ".count must be <= 65536 (got " + std::to_string(a.count) + ")");
     if (!finite(a.first_m) || std::fabs(a.first_m) > 1e6) throw Error(n + ".first_m must be finite and within 1e6 m");
-    if (!finite(a.step_m) || a.step_m <= 0) throw Error(n + ".step_m must be > 0");
+    if (!finite(a.step_m) || a.step_m < 1e-3 || a.step_m > 1e6) throw Error(n + ".step_m must be in [0.001, 1e6] m");
 }
 
 }  // namespace
@@ -280,7 +280,7 @@ void Config::validate() const
     check_position("z2", z2);
     if (z3.count < 1) throw Error("grid.z3.count must be >= 1 (got " + std::to_string(z3.count) + ")");
     if (z3.count > 65536) throw Error("grid.z3.count must be <= 65536");
-    if (!finite(z3.step_deg) || z3.step_deg <= 0) throw Error("grid.z3.step_deg must be > 0");
+    if (!finite(z3.step_deg) || z3.step_deg < 1e-3) throw Error("grid.z3.step_deg must be >= 0.001");
     if (!finite(z3.first_deg) || std::fabs(z3.first_deg) > 360.0) throw Error("grid.z3.first_deg must be within +-360");
     if (std::fabs(static_cast<double>(z3.count) * z3.step_deg - 360.0) > 1e-6)
         throw Error("grid.z3 must span exactly 360 deg (count * step_deg = " +
@@ -289,7 +289,7 @@ void Config::validate() const
         throw Error("grid.commands.count must be >= 1 (got " + std::to_string(commands.count) +
                     "): the action set would be empty");
     if (commands.count > 255) throw Error("grid.commands.count must be <= 255");
-    if (!finite(commands.step_deg) || commands.step_deg <= 0) throw Error("grid.commands.step_deg must be > 0");
+    if (!finite(commands.step_deg) || commands.step_deg < 1e-3) throw Error("grid.commands.step_deg must be >= 0.001");
     if (!finite(commands.first_deg)) throw Error("grid.commands.first_deg must be finite");
     const double last = commands.first_deg + static_cast<double>(commands.count - 1) * commands.step_deg;
     if (commands.first_deg <= -90.0 || last >= 90.0) throw Error("grid.commands must lie inside (-90, 90) deg");

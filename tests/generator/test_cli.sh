@@ -33,6 +33,7 @@ expect_error empty-leader-set "command set is empty" --preset tiny --set 'leader
 expect_error no-zero-roll "does not contain 0 deg" --preset tiny --set 'grid.commands={first_deg=-25.0,step_deg=10.0,count=6}'
 expect_error heading-span "360" --preset tiny --set grid.z3.count=10
 expect_error negative-samples "samples_np" --preset tiny --samples -3
+expect_error tiny-step "step_m must be in" --preset tiny --set grid.z2.step_m=1e-9
 expect_error unknown-key "unknown key" --preset tiny --set solver.colour=1
 expect_error unknown-preset "unknown preset" --preset enormous
 expect_error roll-missing "cannot open" --preset tiny --roll-data "$WORK/does-not-exist.h5"
@@ -97,6 +98,14 @@ if h5diff -q "$WORK/a.h5" "$WORK/d.h5" /F0 /F0 && h5diff -q "$WORK/a.h5" "$WORK/
 else
   fail "--roll-data with roll-model output differs from the built-in model"
 fi
+
+# --keep-stages stores every stage.
+"$FLOCKGEN" --preset tiny --horizon 2 --keep-stages -q --no-table -o "$WORK/k.h5" || fail "solve --keep-stages"
+for d in /stages/V1 /stages/V2 /stages/F1; do
+  h5dump -H -d "$d" "$WORK/k.h5" >/dev/null 2>&1 || fail "--keep-stages: $d missing"
+done
+h5dump -H -d /stages/F2 "$WORK/k.h5" >/dev/null 2>&1 && fail "--keep-stages: F_K must not exist (V_K = g)"
+echo "ok   --keep-stages"
 
 # Canonical config round trip.
 "$FLOCKGEN" --preset quick --seed 9 --print-config >"$WORK/c1.toml" || fail "print-config"
