@@ -252,9 +252,14 @@ int main(int argc, char** argv)
             std::printf("solve: value iteration %.1f s (%.4g gather-accumulates/s), wall with policy.h5 %.1f s, "
                         "peak memory %s, wrote %s\n",
                         sol.seconds, rate, wall, format_bytes(peak_rss_bytes()).c_str(), output.c_str());
-            std::printf("ratio: value iteration time / floor time of the same work = %.2f; / floor time of the plain "
-                        "method's work = %.2f\n",
-                        floor_rate / rate, sol.seconds / (static_cast<double>(naive) / floor_rate));
+            const double compute = sol.seconds - sol.sink_seconds;
+            std::printf("solve: of the %.1f s, %.1f s wrote stages (V_1) to policy.h5; computing %.1f s = %.4g "
+                        "gather-accumulates/s\n",
+                        sol.seconds, sol.sink_seconds, compute, static_cast<double>(sol.work) / compute);
+            std::printf("ratio: computing time / floor time of the same work = %.2f; value iteration time / floor "
+                        "time of the plain method's work = %.2f\n",
+                        (static_cast<double>(sol.work) / floor_rate) > 0 ? compute / (static_cast<double>(sol.work) / floor_rate) : 0.0,
+                        sol.seconds / (static_cast<double>(naive) / floor_rate));
         }
         measure_speedup(speedup_preset, speedup_states);
         std::printf("machine: load average at end %s\n", loadavg().c_str());

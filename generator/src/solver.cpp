@@ -389,7 +389,13 @@ Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress) co
     float* v_cur = v_cur_store.data();
     int8_t* f_cur = f_store.data();
     terminal(v_next);
-    if (sink) sink->stage(horizon, v_next, nullptr);
+    auto to_sink = [&](uint32_t k, const float* v, const int8_t* f) {
+        if (!sink) return;
+        const double ts = omp_get_wtime();
+        sink->stage(k, v, f);
+        sol.sink_seconds += omp_get_wtime() - ts;
+    };
+    to_sink(horizon, v_next, nullptr);
     const uint32_t n3 = grid_.axis[FLOCK_Z3].count;
     std::vector<uint32_t> reps, copies;
     for (uint32_t sl = 0; sl < slices_; ++sl) (representative(sl) == sl ? reps : copies).push_back(sl);
@@ -438,7 +444,7 @@ Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress) co
                 std::memcpy(f_cur + to, f_cur + from, n12_);
             }
         }
-        if (sink) sink->stage(k, v_cur, f_cur);
+        to_sink(k, v_cur, f_cur);
         std::swap(v_next, v_cur);
         std::swap(v_next_store, v_cur_store);
     }

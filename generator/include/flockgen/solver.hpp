@@ -44,7 +44,8 @@ struct Solution {
     uint32_t horizon_k = 0;
     std::vector<int8_t> f0;
     std::vector<float> v0;
-    double seconds = 0.0;   ///< wall time of the iteration
+    double seconds = 0.0;       ///< wall time of solve(), including the sink's
+    double sink_seconds = 0.0;  ///< of which spent in StageSink::stage() (writing stages)
     uint64_t work = 0;      ///< gather-accumulates done
 };
 
