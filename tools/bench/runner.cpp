@@ -19,6 +19,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <set>
 #include <memory>
 #include <stdexcept>
 #include <thread>
@@ -506,6 +507,7 @@ RunSummary run_bench(const RunConfig& cfg)
     std::vector<flock_aircraft_state_t> leader_history;  // published copies, for the delay fault
     std::vector<int64_t> seq(ids.size(), 0);
     std::map<int, double> restart_at;  // killed follower -> restart time
+    std::set<size_t> kills_done;       // kill faults already carried out
     bool silent_on = false;
     int implausible_k = 0;
     double prev_leader_cmd = 0.0;
@@ -520,12 +522,14 @@ RunSummary run_bench(const RunConfig& cfg)
             handle_for(due - mono_us());
         }
         // Process faults: kill and restart.
-        for (const Fault& f : cfg.faults) {
-            if (f.kind != Fault::Kind::kill) continue;
+        for (size_t fi = 0; fi < cfg.faults.size(); ++fi) {
+            const Fault& f = cfg.faults[fi];
+            if (f.kind != Fault::Kind::kill || kills_done.count(fi)) continue;
             const int id = static_cast<int>(f.value);
             auto it = procs.find(id);
             if (it == procs.end()) continue;
-            if (t_s >= f.t0_s && t_s < f.t0_s + step_s * 0.5 && it->second->running()) {
+            if (t_s >= f.t0_s && it->second->running()) {  // the first instant at or after T0
+                kills_done.insert(fi);
                 it->second->kill_now();
                 bus.slots[id].started = false;
                 restart_at[id] = f.t1_s;
