@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds every fuzz target of tests/fuzz (libFuzzer + ASan + UBSan, clang) in build/fuzz and
-# runs each for SECONDS (default 60), starting from its committed seed corpus
+# runs each for SECONDS (default 60; FLOCK_FUZZ_JOBS of them at a time, default 2), starting
+# from its committed seed corpus
 # tests/fuzz/corpus/<target>/ (copied to build/fuzz/corpus/<target>/, where new inputs go, so
 # the repository is not changed). Bounded: each run stops by itself after SECONDS, with a
 # 2 s per-input timeout and a 2 GB memory limit. Exits non-zero if any target finds a crash,
@@ -28,26 +29,48 @@ else
 fi
 [ ${#targets[@]} -gt 0 ] || { echo "fuzz.sh: no fuzz targets built" >&2; exit 1; }
 
-failed=0
-for t in "${targets[@]}"; do
-  corpus="$dir/corpus/$t"
-  artifacts="$dir/artifacts/$t"
+# One target: prepare its corpus, fuzz, write its verdict to $dir/$t.result.
+run_one() {
+  local t=$1 corpus="$dir/corpus/$1" artifacts="$dir/artifacts/$1" dict=()
   mkdir -p "$corpus" "$artifacts"
   if [ -d "tests/fuzz/corpus/$t" ]; then
     cp -n tests/fuzz/corpus/"$t"/* "$corpus"/ 2>/dev/null || true
   fi
-  dict=()
   [ -f "tests/fuzz/$t.dict" ] && dict=(-dict="tests/fuzz/$t.dict")
-  echo "==== fuzz $t for ${seconds}s (corpus: $(ls "$corpus" | wc -l) inputs) ===="
-  if ! ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  if ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     "$dir/fuzz/$t" -max_total_time="$seconds" -timeout=2 -rss_limit_mb=2048 -max_len=65536 \
       -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict[@]}" "$corpus" 2>"$dir/$t.log"; then
-    echo "fuzz.sh: $t FAILED; log: $dir/$t.log, reproducer(s): $artifacts/" >&2
-    tail -n 40 "$dir/$t.log" >&2
-    failed=1
+    echo ok >"$dir/$t.result"
   else
+    echo failed >"$dir/$t.result"
+  fi
+}
+
+# Up to FLOCK_FUZZ_JOBS targets at once (default 2, the machine's cores); each stops by itself.
+jobs=${FLOCK_FUZZ_JOBS:-2}
+echo "fuzz.sh: ${#targets[@]} target(s), ${seconds}s each, $jobs at a time: ${targets[*]}"
+running=0
+for t in "${targets[@]}"; do
+  rm -f "$dir/$t.result"
+  run_one "$t" &
+  running=$((running + 1))
+  if [ "$running" -ge "$jobs" ]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
+done
+wait || true
+
+failed=0
+for t in "${targets[@]}"; do
+  echo "==== $t ($(ls "$dir/corpus/$t" | wc -l) corpus inputs now) ===="
+  if [ "$(cat "$dir/$t.result" 2>/dev/null)" = ok ]; then
     grep -E '^stat::number_of_executed_units|^stat::peak_rss_mb|^stat::new_units_added' "$dir/$t.log" || true
     echo "$t: no crash in ${seconds}s"
+  else
+    echo "fuzz.sh: $t FAILED; log: $dir/$t.log, reproducer(s): $dir/artifacts/$t/" >&2
+    tail -n 40 "$dir/$t.log" >&2
+    failed=1
   fi
 done
 exit $failed
