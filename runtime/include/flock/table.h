@@ -12,8 +12,9 @@
  * Memory: the table's bytes stay where the caller keeps them (flash, a mapped
  * file, a buffer); flock_table_t holds the decoded header and pointers into
  * them, so the buffer must outlive the table object and not change. Nothing
- * is allocated (no heap, no static state). sizeof(flock_table_t) is 240
- * bytes on x86-64 and on the Cortex-M4F; it can live on the stack or in .bss.
+ * is allocated (no heap, no static state). sizeof(flock_table_t) is 232
+ * bytes on the Cortex-M4F (240 on x86-64), sizeof(flock_decision_t) 72; both
+ * can live on the stack or in .bss.
  *
  * Threads: flock_table_open() fills the object; afterwards every function
  * only reads it and the buffer, so any number of threads may look up in one
