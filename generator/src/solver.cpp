@@ -227,7 +227,7 @@ void Solver::build_maps(uint32_t slice, int8_t offset, Map* maps) const
 // bit-identical (tests/generator/test_gen_unit.cpp checks whole solves with
 // set_fast_path(false), and the identity on dense sweeps of floats).
 template <bool Small, uint32_t kRows>
-void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) const
+void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q, float* scratch) const
 {
     const uint32_t ns = samples_.count();
     const uint32_t n1 = n1_, n2 = n2_;
@@ -238,6 +238,27 @@ void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) con
     const float hi1 = static_cast<float>(n1) - 0.75f, hi2 = static_cast<float>(n2) - 0.75f;
 #endif
     const float inv = static_cast<float>(ns);
+#if FLOCKGEN_AVX512
+    // Map coefficients as separate arrays (scratch: 7 ns floats) so the interior
+    // test of a block runs vectorised over all samples at once.
+    float* s11 = scratch;
+    float* s12 = scratch + ns;
+    float* s1h = scratch + 2 * ns;
+    float* s21 = scratch + 3 * ns;
+    float* s22 = scratch + 4 * ns;
+    float* s2h = scratch + 5 * ns;
+    uint8_t* inside = reinterpret_cast<uint8_t*>(scratch + 6 * ns);
+    for (uint32_t i = 0; i < ns; ++i) {
+        s11[i] = maps[i].a11;
+        s12[i] = maps[i].a12;
+        s1h[i] = maps[i].c1h;
+        s21[i] = maps[i].a21;
+        s22[i] = maps[i].a22;
+        s2h[i] = maps[i].c2h;
+    }
+#else
+    (void)scratch;
+#endif
     for (uint32_t x0 = 0; x0 < n1; x0 += kLanes) {
         alignas(64) float jx[kLanes];
         for (uint32_t l = 0; l < kLanes; ++l) jx[l] = static_cast<float>(std::min(x0 + l, n1 - 1));
@@ -246,11 +267,11 @@ void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) con
         const __mmask16 lanes =
             static_cast<__mmask16>(n1 - x0 >= kLanes ? 0xFFFFu : (1u << (n1 - x0)) - 1u);
 #endif
-        const float fx0 = static_cast<float>(x0);
-        const float dx = static_cast<float>(std::min(x0 + kLanes - 1, n1 - 1) - x0);
+        [[maybe_unused]] const float fx0 = static_cast<float>(x0);
+        [[maybe_unused]] const float dx = static_cast<float>(std::min(x0 + kLanes - 1, n1 - 1) - x0);
         for (uint32_t y0 = 0; y0 < n2; y0 += kRows) {
-            const float fy0 = static_cast<float>(y0);
-            const float dy = static_cast<float>(std::min(y0 + kRows - 1, n2 - 1) - y0);
+            [[maybe_unused]] const float fy0 = static_cast<float>(y0);
+            [[maybe_unused]] const float dy = static_cast<float>(std::min(y0 + kRows - 1, n2 - 1) - y0);
             float jy[kRows];
             for (uint32_t r = 0; r < kRows; ++r) jy[r] = static_cast<float>(std::min(y0 + r, n2 - 1));
             alignas(64) float acc[kRows][kLanes];
@@ -264,6 +285,21 @@ void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) con
             for (uint32_t r = 0; r < kRows; ++r)
                 for (uint32_t l = 0; l < kLanes; ++l) acc[r][l] = 0.0f;
 #endif
+#if FLOCKGEN_AVX512
+            // Interior blocks (every v in [0.25, n - 0.75], checked at the corners
+            // with a margin far above float error): the clamps are no-ops there.
+#pragma omp simd
+            for (uint32_t i = 0; i < ns; ++i) {
+                const float b1 = std::fma(s12[i], fy0, std::fma(s11[i], fx0, s1h[i]));
+                const float b2 = std::fma(s22[i], fy0, std::fma(s21[i], fx0, s2h[i]));
+                const float e11 = s11[i] * dx, e12 = s12[i] * dy, e21 = s21[i] * dx, e22 = s22[i] * dy;
+                const int ok1 = static_cast<int>(b1 + std::min(e11, 0.0f) + std::min(e12, 0.0f) >= 0.25f) &
+                                static_cast<int>(b1 + std::max(e11, 0.0f) + std::max(e12, 0.0f) <= hi1);
+                const int ok2 = static_cast<int>(b2 + std::min(e21, 0.0f) + std::min(e22, 0.0f) >= 0.25f) &
+                                static_cast<int>(b2 + std::max(e21, 0.0f) + std::max(e22, 0.0f) <= hi2);
+                inside[i] = static_cast<uint8_t>(ok1 & ok2);
+            }
+#endif
             for (uint32_t i = 0; i < ns; ++i) {
                 const Map& m = maps[i];
                 const float* vt = v_next + m.base;
@@ -273,16 +309,7 @@ void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) con
                     // Per sample and block: fma(a11, j1, c1h) once, then one fma per row.
                     const __m512 in1 = _mm512_fmadd_ps(_mm512_set1_ps(m.a11), vjx, _mm512_set1_ps(m.c1h));
                     const __m512 in2 = _mm512_fmadd_ps(_mm512_set1_ps(m.a21), vjx, _mm512_set1_ps(m.c2h));
-                    // Interior (every v of the block in [0.25, n - 0.75], checked at the
-                    // corners with a margin far above float error): the clamps are no-ops.
-                    const float b1 = std::fma(m.a12, fy0, std::fma(m.a11, fx0, m.c1h));
-                    const float b2 = std::fma(m.a22, fy0, std::fma(m.a21, fx0, m.c2h));
-                    const float e11 = m.a11 * dx, e12 = m.a12 * dy, e21 = m.a21 * dx, e22 = m.a22 * dy;
-                    const bool interior = b1 + std::min(e11, 0.0f) + std::min(e12, 0.0f) >= 0.25f &&
-                                          b1 + std::max(e11, 0.0f) + std::max(e12, 0.0f) <= hi1 &&
-                                          b2 + std::min(e21, 0.0f) + std::min(e22, 0.0f) >= 0.25f &&
-                                          b2 + std::max(e21, 0.0f) + std::max(e22, 0.0f) <= hi2;
-                    if (interior) {
+                    if (inside[i]) {
 #pragma GCC unroll 16
                         for (uint32_t r = 0; r < kRows; ++r) {
                             const __m512 y = _mm512_set1_ps(jy[r]);
@@ -343,18 +370,18 @@ void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q) con
     }
 }
 
-void Solver::accumulate(const Map* maps, const float* v_next, float* q, float* /*scratch*/) const
+void Solver::accumulate(const Map* maps, const float* v_next, float* q, float* scratch) const
 {
     // Small: r2 * n1 with one vpmaddwd (both fit in a signed 16-bit half).
     // Rows per block: 8 to 12 accumulators in registers, the count that wastes
     // the fewest rows on this grid (121 = 11 x 11 on the paper grid).
     const bool small = n1_ < 32768u && n2_ < 32768u;
     switch (rows_per_block_) {
-    case 9: return small ? accumulate_impl<true, 9>(maps, v_next, q) : accumulate_impl<false, 9>(maps, v_next, q);
-    case 10: return small ? accumulate_impl<true, 10>(maps, v_next, q) : accumulate_impl<false, 10>(maps, v_next, q);
-    case 11: return small ? accumulate_impl<true, 11>(maps, v_next, q) : accumulate_impl<false, 11>(maps, v_next, q);
-    case 12: return small ? accumulate_impl<true, 12>(maps, v_next, q) : accumulate_impl<false, 12>(maps, v_next, q);
-    default: return small ? accumulate_impl<true, 8>(maps, v_next, q) : accumulate_impl<false, 8>(maps, v_next, q);
+    case 9: return small ? accumulate_impl<true, 9>(maps, v_next, q, scratch) : accumulate_impl<false, 9>(maps, v_next, q, scratch);
+    case 10: return small ? accumulate_impl<true, 10>(maps, v_next, q, scratch) : accumulate_impl<false, 10>(maps, v_next, q, scratch);
+    case 11: return small ? accumulate_impl<true, 11>(maps, v_next, q, scratch) : accumulate_impl<false, 11>(maps, v_next, q, scratch);
+    case 12: return small ? accumulate_impl<true, 12>(maps, v_next, q, scratch) : accumulate_impl<false, 12>(maps, v_next, q, scratch);
+    default: return small ? accumulate_impl<true, 8>(maps, v_next, q, scratch) : accumulate_impl<false, 8>(maps, v_next, q, scratch);
     }
 }
 
@@ -370,7 +397,7 @@ void Solver::slice_q(uint32_t slice, const float* v_next, float* q, int8_t offse
     const SliceIndex si = unflatten_slice(grid_, slice);
     flock_actions(&grid_, si.i4, offsets, actions);
     std::vector<Map> maps(samples_.count());
-    std::vector<float> acc(1);
+    std::vector<float> acc(7ull * samples_.count() + 1);
     for (uint32_t a = 0; a < *actions; ++a) {
         build_maps(slice, offsets[a], maps.data());
         accumulate(maps.data(), v_next, q + static_cast<size_t>(a) * n12_, acc.data());
@@ -404,7 +431,7 @@ Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress) co
         {
             std::vector<Map> maps(samples_.count());
             std::vector<float> q(3ull * n12_padded_);
-            std::vector<float> acc(1);
+            std::vector<float> acc(7ull * samples_.count() + 1);
 #pragma omp for schedule(dynamic, 1)
             for (int64_t ss = 0; ss < static_cast<int64_t>(reps.size()); ++ss) {
                 const uint32_t s = reps[static_cast<size_t>(ss)];

@@ -93,7 +93,7 @@ private:
     void build_maps(uint32_t slice, int8_t offset, Map* maps) const;
     void accumulate(const Map* maps, const float* v_next, float* q, float* tile) const;
     template <bool Small, uint32_t Rows>
-    void accumulate_impl(const Map* maps, const float* v_next, float* q) const;
+    void accumulate_impl(const Map* maps, const float* v_next, float* q, float* scratch) const;
     flock_grid_t grid_;
     flock_cost_params_t cost_;
     const SampleSet& samples_;
