@@ -1,7 +1,6 @@
 // analysis.cpp - see analysis.hpp.
 #include "analysis.hpp"
 
-#include <lcm/eventlog.h>
 
 #include <algorithm>
 #include <cmath>
@@ -251,6 +250,7 @@ RunMetrics LogAnalyzer::finish()
     m.duration_s = duration_s_;
     m.undecodable = undecodable_;
     m.log_events = n_events_;
+    m.log_bytes_skipped = skipped_;
     const flock_cost_params_t cost{static_cast<float>(a_), static_cast<float>(b_), static_cast<float>(beta_)};
 
     // Instants: those with leader truth and a target position.
@@ -551,23 +551,24 @@ void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const
           << m.events_missed << ", \"restarts\": " << m.events_restarts << ", \"garbage\": " << m.events_garbage
           << ", \"leader_dropped\": " << m.events_dropped << ", \"leader_delayed\": " << m.events_delayed
           << ", \"silent_intervals\": " << m.silent_intervals << "},\n  \"undecodable\": " << m.undecodable
-          << ",\n  \"log_events\": " << m.log_events << "\n}\n";
+          << ",\n  \"log_events\": " << m.log_events << ",\n  \"log_bytes_skipped\": " << m.log_bytes_skipped
+          << "\n}\n";
     }
 }
 
 RunMetrics analyze_log(const std::string& log_path, const std::string& out_dir, bool write_files)
 {
-    lcm_eventlog_t* log = lcm_eventlog_create(log_path.c_str(), "r");
-    if (log == nullptr) throw std::runtime_error("cannot open log '" + log_path + "': " + std::strerror(errno));
+    std::ifstream in(log_path, std::ios::binary);
+    if (!in) throw std::runtime_error("cannot open log '" + log_path + "': " + std::strerror(errno));
+    const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     LogAnalyzer an;
-    for (;;) {
-        lcm_eventlog_event_t* ev = lcm_eventlog_read_next_event(log);
-        if (ev == nullptr) break;
-        an.add(std::string(ev->channel, static_cast<size_t>(ev->channellen)), ev->data,
-               static_cast<size_t>(ev->datalen));
-        lcm_eventlog_free_event(ev);
+    const size_t skipped = walk_lcm_log(bytes.data(), bytes.size(),
+                                        [&](const std::string& ch, const void* d, size_t n) { an.add(ch, d, n); });
+    an.set_skipped(static_cast<int64_t>(skipped));
+    if (skipped > 0) {
+        std::fprintf(stderr, "flock-bench: log '%s': %zu damaged or truncated bytes skipped\n", log_path.c_str(),
+                     skipped);
     }
-    lcm_eventlog_destroy(log);
     RunMetrics m = an.finish();
     if (write_files) an.write(out_dir, m);
     return m;

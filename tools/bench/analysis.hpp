@@ -69,6 +69,7 @@ struct RunMetrics {
     int64_t events_delayed = 0;
     int64_t silent_intervals = 0;
     int64_t undecodable = 0;         ///< log events on flock channels that did not decode
+    int64_t log_bytes_skipped = 0;   ///< damaged or truncated bytes of the log file
     int64_t log_events = 0;
 };
 
@@ -79,6 +80,8 @@ public:
     void add(const std::string& channel, const void* data, size_t len);
     /// Computes everything. Throws std::runtime_error if the log holds no run.
     RunMetrics finish();
+    /// Bytes of the log file that were not events (set by the reader before finish()).
+    void set_skipped(int64_t bytes) { skipped_ = bytes; }
     /// Writes timeseries.csv, events.csv and metrics.json into dir (after finish()).
     void write(const std::string& dir, const RunMetrics& m) const;
 
@@ -99,7 +102,7 @@ private:
     std::map<int64_t, std::pair<double, double>> target_;
     std::map<int, std::vector<Cmd>> cmds_;
     std::vector<Event> events_;
-    int64_t undecodable_ = 0, n_events_ = 0;
+    int64_t undecodable_ = 0, n_events_ = 0, skipped_ = 0;
     // filled by finish()
     std::vector<int64_t> times_;
     std::map<int, std::vector<double>> g_, d_, z3_, rho_, az_, range_, trace_;
@@ -107,6 +110,40 @@ private:
     std::vector<double> fused_, leader_;
     const std::map<int64_t, State>& states_of(int id) const;
 };
+
+/// Walks the bytes of an LCM event log (the lcm_eventlog format: per event a 0xEDA1DA01
+/// magic, event number, timestamp, channel length, data length, channel, data; big endian)
+/// and calls on_event(channel, data, len) for each complete event. Bounds-checked: LCM
+/// 1.3.1's lcm_eventlog_read_next_event() allocates whatever length a damaged file claims.
+/// Like LCM's reader it skips forward to the next magic after damage; a final event cut
+/// short (a logger killed mid-write) ends the walk. Returns the number of bytes skipped.
+template <class F>
+size_t walk_lcm_log(const uint8_t* b, size_t n, F&& on_event)
+{
+    size_t pos = 0, skipped = 0;
+    auto u32 = [&](size_t at) {
+        return (static_cast<uint32_t>(b[at]) << 24) | (static_cast<uint32_t>(b[at + 1]) << 16) |
+               (static_cast<uint32_t>(b[at + 2]) << 8) | static_cast<uint32_t>(b[at + 3]);
+    };
+    while (pos + 28 <= n) {
+        if (u32(pos) != 0xEDA1DA01u) {
+            pos++;
+            skipped++;
+            continue;
+        }
+        const uint32_t clen = u32(pos + 20), dlen = u32(pos + 24);
+        if (clen == 0 || clen > 1000 || dlen > 0x7fffffffu) {  // not an event header: resync
+            pos++;
+            skipped++;
+            continue;
+        }
+        if (static_cast<size_t>(clen) + dlen > n - pos - 28) break;  // truncated last event
+        on_event(std::string(reinterpret_cast<const char*>(b + pos + 28), clen), b + pos + 28 + clen,
+                 static_cast<size_t>(dlen));
+        pos += 28 + static_cast<size_t>(clen) + dlen;
+    }
+    return skipped + (n - pos);
+}
 
 /// Reads an LCM event log into a LogAnalyzer. Throws std::runtime_error.
 RunMetrics analyze_log(const std::string& log_path, const std::string& out_dir, bool write_files);

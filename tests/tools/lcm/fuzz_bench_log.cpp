@@ -1,14 +1,13 @@
-// fuzz_bench_log.cpp - libFuzzer target over `flock-bench analyze`'s parser of
-// outside bytes: arbitrary log events (channel, payload) fed to LogAnalyzer,
-// then the metrics computed. A bad log may make finish() throw its one-line
-// std::runtime_error; anything else (a crash, a sanitizer report, another
-// exception) is a bug.
+// fuzz_bench_log.cpp - libFuzzer target over `flock-bench analyze`'s parsers of
+// outside bytes: an arbitrary file as an LCM event log (walk_lcm_log), its events
+// fed to LogAnalyzer, then the metrics computed. A bad log may make finish() throw
+// its one-line std::runtime_error; anything else (a crash, a sanitizer report,
+// another exception) is a bug.
 //
-// Input: records [channel length:1][data length:2][channel][data].
+// Input: the bytes of a log file; the seeds are real bench logs.
 // Built as a libFuzzer target by scripts/fuzz.sh (tests/fuzz/CMakeLists.txt)
 // and, without libFuzzer, as fuzz_bench_log_replay: it runs the files and
-// directories on its command line, each plus 500 deterministic mutations,
-// and with --from-log LOG OUT turns an LCM log into a seed input.
+// directories on its command line, each plus 500 deterministic mutations.
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -21,18 +20,10 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 {
     flockbench::LogAnalyzer an;
-    size_t pos = 0;
-    while (pos + 3 <= size) {
-        const size_t clen = data[pos];
-        size_t dlen = static_cast<size_t>(data[pos + 1]) | (static_cast<size_t>(data[pos + 2]) << 8);
-        pos += 3;
-        if (clen > size - pos) break;
-        const std::string ch(reinterpret_cast<const char*>(data + pos), clen);
-        pos += clen;
-        if (dlen > size - pos) dlen = size - pos;
-        an.add(ch, data + pos, dlen);
-        pos += dlen;
-    }
+    const size_t skipped = flockbench::walk_lcm_log(
+        data, size, [&](const std::string& ch, const void* d, size_t n) { an.add(ch, d, n); });
+    if (skipped > size) __builtin_trap();
+    an.set_skipped(static_cast<int64_t>(skipped));
     try {
         const flockbench::RunMetrics m = an.finish();
         (void)flockbench::format_metrics(m);
@@ -44,7 +35,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 
 #ifdef FLOCK_FUZZ_REPLAY
 #include <dirent.h>
-#include <lcm/eventlog.h>
 
 static bool read_file(const std::string& path, std::vector<uint8_t>& out)
 {
@@ -77,30 +67,6 @@ static void run_with_mutations(const std::vector<uint8_t>& in)
 
 int main(int argc, char** argv)
 {
-    if (argc == 4 && std::strcmp(argv[1], "--from-log") == 0) {
-        lcm_eventlog_t* log = lcm_eventlog_create(argv[2], "r");
-        if (!log) {
-            std::fprintf(stderr, "fuzz_bench_log_replay: cannot read %s\n", argv[2]);
-            return 1;
-        }
-        std::vector<uint8_t> out;
-        for (lcm_eventlog_event_t* ev; (ev = lcm_eventlog_read_next_event(log)) != nullptr;) {
-            if (ev->channellen < 256 && ev->datalen < 65536) {
-                out.push_back(static_cast<uint8_t>(ev->channellen));
-                out.push_back(static_cast<uint8_t>(ev->datalen & 0xff));
-                out.push_back(static_cast<uint8_t>(ev->datalen >> 8));
-                out.insert(out.end(), ev->channel, ev->channel + ev->channellen);
-                const uint8_t* d = static_cast<const uint8_t*>(ev->data);
-                out.insert(out.end(), d, d + ev->datalen);
-            }
-            lcm_eventlog_free_event(ev);
-        }
-        lcm_eventlog_destroy(log);
-        FILE* fp = std::fopen(argv[3], "wb");
-        if (!fp || std::fwrite(out.data(), 1, out.size(), fp) != out.size()) return 1;
-        std::fclose(fp);
-        return 0;
-    }
     int files = 0;
     for (int i = 1; i < argc; ++i) {
         std::vector<std::string> paths;
