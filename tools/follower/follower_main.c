@@ -107,11 +107,12 @@ static void publish_decision(node_t *n, int64_t t_us, int64_t step)
     if (n->verbose) {
         fprintf(stderr,
                 "flock-follower %d: step %lld mode %d cmd %.0f deg g %.1f z=(%.1f, %.1f, %.0f deg) "
-                "age %.1f s rejected %d\n",
+                "leader age %.1f s%s rejected %d\n",
                 cmd.aircraft_id, (long long)step, cmd.mode,
                 (double)(cmd.roll_cmd_rad / FLOCK_DEG_TO_RAD_F), (double)cmd.cost_g,
                 (double)cmd.z[0], (double)cmd.z[1], (double)(cmd.z[2] / FLOCK_DEG_TO_RAD_F),
-                (double)cmd.leader_age_us * 1e-6, cmd.n_rejected);
+                cmd.leader_age_us >= 0 ? (double)cmd.leader_age_us * 1e-6 : 0.0,
+                cmd.leader_age_us >= 0 ? "" : " (never heard)", cmd.n_rejected);
     }
 }
 
