@@ -29,12 +29,12 @@
  * Cost (measured figures in docs/RESULTS.md, "Policy table"; stack = deepest
  * call chain on the Cortex-M4F from scripts/arm-size.sh, libm calls excluded):
  *   open     one pass over the table (CRC-32 + structure of every record),
- *            O(file bytes): 6.3 ms for the 0.9 MB paper table on a PC; stack 424 B.
+ *            O(file bytes): about 7 ms for the 1.0 MB paper table on a PC; stack 416 B.
  *   lookup   two index reads, at most one checkpoint, then the tokens of at most
  *            checkpoint_rows rows of one record (8 by default: tens of byte
- *            reads, about 70 ns on a PC for the paper table); stack 48 B.
+ *            reads, 50-70 ns on a PC for the paper table); stack 48 B.
  *   decide   relative state (one sinf/cosf), quantize, cost (one sqrtf), lookup;
- *            about 250 ns median on a PC for the paper table; stack 288 B.
+ *            about 225 ns median on a PC for the paper table; stack 224 B.
  *
  * Example:
  *   flock_table_t table;
