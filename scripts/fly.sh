@@ -33,21 +33,19 @@ if [ -z "$bench" ]; then bench=$(command -v flock-bench || true); fi
 [ -z "$roll" ] || [ -f "$roll" ] || { echo "fly.sh: no roll-response file '$roll'" >&2; exit 1; }
 mkdir -p "$out"
 
-# flock-bench makes the private network namespace itself; that needs root, or a user
-# namespace in which we are root.
-wrap=""
-if [ "$(id -u)" != 0 ]; then wrap="unshare -rn"; fi
+# flock-bench makes the private network namespace itself (inside a user namespace of
+# its own when it is not run as root).
 rollopt=""
 [ -n "$roll" ] && rollopt="--roll $roll"
 
 echo "== flying the paper scenario, seed $seed: policy table $table =="
 # shellcheck disable=SC2086
-$wrap "$bench" run -t "$table" $rollopt -s "$seed" -d 180 -c table -o "$out/table.lcmlog" \
+"$bench" run -t "$table" $rollopt -s "$seed" -d 180 -c table -o "$out/table.lcmlog" \
   --follower-log-dir "$out" --analyze "$out/table"
 echo
 echo "== the same seed with the baseline pursuit law =="
 # shellcheck disable=SC2086
-$wrap "$bench" run -t "$table" $rollopt -s "$seed" -d 180 -c pursuit -o "$out/pursuit.lcmlog" \
+"$bench" run -t "$table" $rollopt -s "$seed" -d 180 -c pursuit -o "$out/pursuit.lcmlog" \
   --analyze "$out/pursuit"
 echo
 echo "Figures: $out/table/trajectories.png, $out/table/flocking.png, $out/table/sensing.png"

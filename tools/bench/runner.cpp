@@ -275,12 +275,33 @@ std::string chan(const char* prefix, int id) { return std::string(prefix) + std:
 
 }  // namespace
 
+namespace {
+
+bool write_proc(const char* path, const std::string& text)
+{
+    const int fd = open(path, O_WRONLY);
+    if (fd < 0) return false;
+    const bool ok = write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+    close(fd);
+    return ok;
+}
+
+}  // namespace
+
 void enter_private_netns()
 {
     if (unshare(CLONE_NEWNET) != 0) {
-        throw std::runtime_error(std::string("cannot create a private network namespace (") +
-                                 std::strerror(errno) +
-                                 "); run as root, or under 'unshare -rn', or see DEVELOPERS.md");
+        // Not privileged: a user namespace in which we are root may make one (like unshare -rn).
+        const int err = errno;
+        const uid_t uid = getuid();
+        const gid_t gid = getgid();
+        if (unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0 || !write_proc("/proc/self/setgroups", "deny") ||
+            !write_proc("/proc/self/uid_map", "0 " + std::to_string(uid) + " 1") ||
+            !write_proc("/proc/self/gid_map", "0 " + std::to_string(gid) + " 1")) {
+            throw std::runtime_error(std::string("cannot create a private network namespace (") +
+                                     std::strerror(err) +
+                                     "); run as root, or under 'unshare -rn', or see DEVELOPERS.md");
+        }
     }
     if (std::system("ip link set lo up && ip route add 224.0.0.0/4 dev lo") != 0) {
         throw std::runtime_error("cannot set up loopback multicast in the private namespace (needs iproute2's ip)");

@@ -13,6 +13,9 @@ work=$3
 here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$work"
 mkdir -p "$work"
+# A private network namespace (as root), or a user namespace with one (otherwise).
+ns="unshare -n"
+[ "$(id -u)" = 0 ] || ns="unshare -rn"
 faults="--fault loss:0.4@10-40 --fault delay:4@40-50 --fault silent@50-64 --fault kill:1@66-76
         --fault garbage:3@78-88 --fault implausible@88-100"
 # shellcheck disable=SC2086
@@ -33,7 +36,7 @@ cat "$work/p.txt"
 import struct, sys
 ch, data = b"PROBE", b"probe"
 sys.stdout.buffer.write(struct.pack(">IqqII", 0xEDA1DA01, 0, 0, len(ch), len(data)) + ch + data)' >"$work/probe.lcmlog"
-unshare -n sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo &&
+$ns sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo &&
   url="udpm://239.255.76.67:7667?ttl=0" &&
   lcm-logger -q --flush-interval=20 --lcm-url="$url&recv_buf_size=4194304" "$1/replay.lcmlog" & pid=$!
   i=0

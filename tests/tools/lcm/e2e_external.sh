@@ -11,7 +11,10 @@ table=$3
 work=$4
 rm -rf "$work"
 mkdir -p "$work"
-unshare -n sh -c '
+# A private network namespace (as root), or a user namespace with one (otherwise).
+ns="unshare -n"
+[ "$(id -u)" = 0 ] || ns="unshare -rn"
+$ns sh -c '
   set -eu
   ip link set lo up && ip route add 224.0.0.0/4 dev lo
   url="udpm://239.255.76.67:7667?ttl=0"
