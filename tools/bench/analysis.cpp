@@ -446,6 +446,7 @@ RunMetrics LogAnalyzer::finish()
             }
             fm.decisions++;
             fm.modes[c.mode]++;
+            if (c.mode == FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE) continue;  // not an instruction
             if (std::isfinite(prev)) fm.max_cmd_step_deg = std::max(fm.max_cmd_step_deg, std::fabs(c.roll_cmd - prev) / kDeg);
             prev = c.roll_cmd;
             last = c.by_reason;

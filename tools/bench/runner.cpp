@@ -193,6 +193,7 @@ struct CommandSlot {
     bool started = false;     // its MODE_STARTING message arrived (since the last (re)start)
     int64_t step = -2;        // step of the latest command
     double roll_cmd_rad = 0.0;
+    bool instruction = true;  // false for MODE_NO_OWN_STATE: keep the setpoint
 };
 
 /// Everything the LCM handler touches.
@@ -251,6 +252,7 @@ void on_any(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
     if (cmd.mode == FLOCK_ROLL_COMMAND_T_MODE_STARTING) return;
     it->second.step = cmd.step;
     it->second.roll_cmd_rad = cmd.roll_cmd_rad;
+    it->second.instruction = cmd.mode != FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE;
 }
 
 flock_aircraft_state_t to_msg(const AircraftState& s, int id, int64_t utime, int64_t seq)
@@ -698,7 +700,9 @@ RunSummary run_bench(const RunConfig& cfg)
             CommandSlot& slot = bus.slots[ids[i]];
             const bool fresh = cfg.lockstep ? slot.step == k : slot.step >= 0;
             double cmd = ac[i].roll_cmd_rad;
-            if (fresh) {
+            if (fresh && !slot.instruction) {
+                sum.commands_received++;  // answered, but "keep your setpoint"
+            } else if (fresh) {
                 sum.commands_received++;
                 const size_t want = nearest_command(commands, slot.roll_cmd_rad);
                 const size_t have = nearest_command(commands, ac[i].roll_cmd_rad);

@@ -300,9 +300,9 @@ int flock_follower_decide(flock_follower_t *f, int64_t t_us, int64_t step,
         fill_common(f, t_us, out);
         out->step = step;
         out->mode = FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE;
-        out->roll_cmd_rad = flock_follower_limit(&f->grid, prev, prev);
-        f->prev_cmd_rad = out->roll_cmd_rad;
-        f->have_prev_cmd = 1;
+        /* Not an instruction: "keep your setpoint". It repeats the last command sent (0 if
+         * none yet) and does not become the reference of the rate limit. */
+        out->roll_cmd_rad = f->have_prev_cmd ? f->prev_cmd_rad : 0.0f;
         return FLOCK_OK;
     }
     flock_dead_reckon(&f->own.last, t_us, &own_dr);

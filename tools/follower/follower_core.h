@@ -21,7 +21,8 @@
  *
  * Per decision instant t (flock_follower_decide()), in this order:
  *   no own state, or own state older than own_timeout_us -> MODE_NO_OWN_STATE:
- *       hold the last command.
+ *       not an instruction ("keep your setpoint"): roll_cmd_rad repeats the last
+ *       command sent (0 if none yet) and is not the reference of the rate limit.
  *   no leader state, or older than leader_timeout_us -> MODE_LEADER_STALE:
  *       move one 10 deg step per decision towards lost_roll_rad (a gentle
  *       loiter turn by default) and keep it; flocking resumes by itself at the

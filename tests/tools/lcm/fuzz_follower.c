@@ -7,7 +7,8 @@
  *   0 leader state bytes, 1 own state bytes, 2 decide, 3 lock-step tick bytes.
  * time advances a clock in 10 ms units. Invariants checked after every
  * decision: the command is a member of the command set, at most one step
- * from the previous one, and every used state passed the checks.
+ * from the previous instruction (MODE_NO_OWN_STATE is none: it repeats the
+ * last one), and every used state passed the checks.
  *
  * Built as a libFuzzer target by scripts/fuzz.sh (tests/fuzz/CMakeLists.txt)
  * and, without libFuzzer, as fuzz_follower_replay, which runs the inputs
@@ -76,11 +77,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             u = (c.roll_cmd_rad - ax->first) / ax->step;
             check(fabsf(u - roundf(u)) < 1e-3f && u > -0.01f && u < (float)ax->count - 0.99f,
                   "command in the command set");
-            if (have_prev) {
-                check(fabsf(c.roll_cmd_rad - prev) <= ax->step * 1.0001f, "at most one step");
+            if (c.mode == FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE) {
+                /* not an instruction: repeats the last one */
+                check(!have_prev || c.roll_cmd_rad == prev, "no-own-state repeats the last command");
+            } else {
+                if (have_prev) {
+                    check(fabsf(c.roll_cmd_rad - prev) <= ax->step * 1.0001f, "at most one step");
+                }
+                prev = c.roll_cmd_rad;
+                have_prev = 1;
             }
-            prev = c.roll_cmd_rad;
-            have_prev = 1;
         } else {
             flock_bench_tick_t t;
             if (len <= 0x7fffffff && flock_bench_tick_t_decode(p, 0, (int)len, &t) >= 0) {

@@ -154,6 +154,21 @@ static void test_no_own_state_holds(void **st)
     assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE);
     assert_true(fabsf(c.roll_cmd_rad) < 1e-6f);
     assert_int_equal(c.leader_age_us, -1);
+    /* That was no instruction: once the own state shows the autopilot at +30 deg, the first
+     * command is one step from +30, not from the 0 said before. */
+    {
+        flock_aircraft_state_t own = state(1, T0 + 2 * SEC, 0.0, 0.0, 0.0f);
+        own.roll_cmd_rad = 30.0f * DEG;
+        own.roll_rad = 30.0f * DEG;
+        assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &own, own.utime), FLOCK_FOLLOWER_ACCEPTED);
+        assert_int_equal(flock_follower_decide(&f, own.utime, 1, &c), FLOCK_OK);
+        assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE);
+        assert_float_equal(c.roll_cmd_rad, 20.0f * DEG, 1e-5);
+        /* Own state lost again: keep the setpoint, repeating the last instruction (20). */
+        assert_int_equal(flock_follower_decide(&f, own.utime + 5 * SEC, 2, &c), FLOCK_OK);
+        assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE);
+        assert_float_equal(c.roll_cmd_rad, 20.0f * DEG, 1e-5);
+    }
 }
 
 static void test_stale_fallback_steps_and_recovers(void **st)
