@@ -63,6 +63,21 @@ double wrap_pi(double a)
 
 }  // namespace
 
+#if FLOCKGEN_AVX512
+// i1 + n1 * i2 per lane. Small (n1, n2 < 2^15): one multiply-add of 16-bit
+// halves (i2's high half is 0), fused with the addition where VNNI exists.
+template <bool Small>
+inline __m512i flat_index(__m512i i1, __m512i i2, __m512i vn1)
+{
+    if (!Small) return _mm512_add_epi32(i1, _mm512_mullo_epi32(i2, vn1));
+#if defined(__AVX512VNNI__)
+    return _mm512_dpwssd_epi32(i1, i2, vn1);
+#else
+    return _mm512_add_epi32(i1, _mm512_madd_epi16(i2, vn1));
+#endif
+}
+#endif
+
 struct Solver::Map {
     float a11, a12, c1h, a21, a22, c2h;  // v = A j + c + 1/2 in index units
     uint32_t base;  // flat index of the target slice's first point
@@ -317,8 +332,7 @@ void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q, flo
                             const __m512 v2 = _mm512_fmadd_ps(a22, y, in2);
                             const __m512i i1 = _mm512_cvt_roundps_epi32(v1, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
                             const __m512i i2 = _mm512_cvt_roundps_epi32(v2, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-                            const __m512i row = Small ? _mm512_madd_epi16(i2, vn1) : _mm512_mullo_epi32(i2, vn1);
-                            const __m512i idx = _mm512_add_epi32(i1, row);
+                            const __m512i idx = flat_index<Small>(i1, i2, vn1);
                             va[r] = _mm512_add_ps(va[r], _mm512_mask_i32gather_ps(zero, lanes, idx, vt, 4));
                         }
                         continue;
@@ -332,8 +346,7 @@ void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q, flo
                         const __m512 c2 = _mm512_min_ps(_mm512_max_ps(v2, zero), top2);
                         const __m512i i1 = _mm512_cvt_roundps_epi32(c1, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
                         const __m512i i2 = _mm512_cvt_roundps_epi32(c2, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-                        const __m512i row = Small ? _mm512_madd_epi16(i2, vn1) : _mm512_mullo_epi32(i2, vn1);
-                        const __m512i idx = _mm512_add_epi32(i1, row);
+                        const __m512i idx = flat_index<Small>(i1, i2, vn1);
                         va[r] = _mm512_add_ps(va[r], _mm512_mask_i32gather_ps(zero, lanes, idx, vt, 4));
                     }
                     continue;
