@@ -12,7 +12,7 @@
 # Environment: FLOCK_BENCH (path to flock-bench), FLOCK_SEED (default 1).
 set -eu
 if [ $# -lt 1 ] || [ "$1" = "-h" ] || [ "$1" = "--help" ]; then
-  sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'
   exit 1
 fi
 table=$1
