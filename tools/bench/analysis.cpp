@@ -131,6 +131,13 @@ std::string json_escape(const std::string& s)
     return o;
 }
 
+std::string fixed1(double v, const char* unit)
+{
+    char b[64];
+    std::snprintf(b, sizeof b, "%.1f%s", v, unit);
+    return b;
+}
+
 std::string num(double v)
 {
     if (!std::isfinite(v)) return "null";
@@ -588,7 +595,7 @@ std::string format_metrics(const RunMetrics& m)
                       "follower %d: recovery %s, in annulus %.0f%%, mean g %.1f m, mean g after recovery %s, "
                       "final g %.1f m, max command step %.0f deg, rejected %lld, stale decisions %lld\n",
                       f.id, f.recovery_s >= 0 ? (num(f.recovery_s) + " s").c_str() : "never", 100.0 * f.annulus_share, f.mean_g,
-                      f.mean_g_after_recovery >= 0 ? (num(f.mean_g_after_recovery) + " m").c_str() : "-", f.final_g,
+                      f.mean_g_after_recovery >= 0 ? fixed1(f.mean_g_after_recovery, " m").c_str() : "-", f.final_g,
                       f.max_cmd_step_deg, static_cast<long long>(f.rejected), static_cast<long long>(f.stale_decisions));
         o << b;
     }

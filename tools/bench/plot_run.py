@@ -101,7 +101,7 @@ def main():
     for a in axs:
         a.grid(True, alpha=0.3)
         a.legend(loc="upper right", fontsize=8)
-    axs[0].set_title("Flocking (red/green lines: fault starts/ends)\n" + title, fontsize=10)
+    axs[0].set_title("Flocking (dotted: recovery; red/green: fault starts/ends)\n" + title, fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(d, "flocking.png"), dpi=110)
     plt.close(fig)
