@@ -6,12 +6,15 @@
 # the repository is not changed). Bounded: each run stops by itself after SECONDS, with a
 # 2 s per-input timeout and a 2 GB memory limit. Exits non-zero if any target finds a crash,
 # leak or timeout; the reproducer is left in build/fuzz/artifacts/<target>/.
+# Seeds: random by default; with CI set (or FLOCK_FUZZ_SEED=N) a fixed seed, so that CI repeats
+# the mutation sequence that was checked before a change landed.
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 dir=build/fuzz
+if [ -n "${CI:-}" ]; then fuzz_seed=${FLOCK_FUZZ_SEED:-1}; else fuzz_seed=${FLOCK_FUZZ_SEED:-0}; fi
 cc=${FLOCK_FUZZ_CC:-clang}
 cxx=${FLOCK_FUZZ_CXX:-clang++}
 san="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g"
@@ -38,7 +41,7 @@ run_one() {
   fi
   [ -f "tests/fuzz/$t.dict" ] && dict=(-dict="tests/fuzz/$t.dict")
   if ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    "$dir/fuzz/$t" -max_total_time="$seconds" -timeout=2 -rss_limit_mb=2048 -max_len=65536 \
+    "$dir/fuzz/$t" -max_total_time="$seconds" -seed="$fuzz_seed" -timeout=2 -rss_limit_mb=2048 -max_len=65536 \
       -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict[@]}" "$corpus" 2>"$dir/$t.log"; then
     echo ok >"$dir/$t.result"
   else

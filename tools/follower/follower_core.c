@@ -4,6 +4,14 @@
 #include <math.h>
 #include <string.h>
 
+/* a - b in microseconds, saturated at the int64 range: timestamps come from the network. */
+static int64_t time_diff_us(int64_t a, int64_t b)
+{
+    if (b > 0 && a < INT64_MIN + b) return INT64_MIN;
+    if (b < 0 && a > INT64_MAX + b) return INT64_MAX;
+    return a - b;
+}
+
 #define FLOCK_GRAVITY_MPS2 9.81
 #define FLOCK_DR_MAX_S 30.0
 #define FLOCK_MAX_ROLL_CMD_RAD (30.0f * FLOCK_DEG_TO_RAD_F)
@@ -120,8 +128,8 @@ int flock_follower_on_state(flock_follower_t *f, int src, const void *data, size
          fabsf(s.roll_cmd_rad) > c->max_abs_roll_rad)) {
         return reject(f, FLOCK_ROLL_COMMAND_T_REJECT_RANGE);
     }
-    if (s.utime <= 0 || (now_us >= 0 && (s.utime > now_us + c->max_future_us ||
-                                         s.utime < now_us - c->max_past_us)) ||
+    if (s.utime <= 0 || (now_us >= 0 && (time_diff_us(s.utime, now_us) > c->max_future_us ||
+                                         time_diff_us(now_us, s.utime) > c->max_past_us)) ||
         (st->have && s.utime <= st->last.utime)) {
         return reject(f, FLOCK_ROLL_COMMAND_T_REJECT_TIME);
     }
@@ -141,7 +149,7 @@ int flock_follower_on_state(flock_follower_t *f, int src, const void *data, size
 
 void flock_dead_reckon(const flock_aircraft_state_t *s, int64_t t_us, flock_aircraft_state_t *out)
 {
-    double dt = (double)(t_us - s->utime) * 1e-6;
+    double dt = (double)time_diff_us(t_us, s->utime) * 1e-6;
     const double v = (double)s->airspeed_mps;
     const double psi = (double)s->heading_rad;
     double rate;
@@ -253,7 +261,7 @@ static void fill_common(const flock_follower_t *f, int64_t t_us, flock_roll_comm
         out->table_config_hash = (int64_t)f->table->config_hash;
         out->table_seed = (int64_t)f->table->seed;
     }
-    out->leader_age_us = f->leader.have ? t_us - f->leader.last.utime : -1;
+    out->leader_age_us = f->leader.have ? time_diff_us(t_us, f->leader.last.utime) : -1;
     out->n_rejected = f->n_rejected;
     for (i = 0; i < FLOCK_FOLLOWER_N_REJECT; ++i) {
         out->rejected[i] = f->rejected[i];
@@ -296,7 +304,7 @@ int flock_follower_decide(flock_follower_t *f, int64_t t_us, int64_t step,
         prev = 0.0f;
     }
 
-    if (!f->own.have || t_us - f->own.last.utime > c->own_timeout_us) {
+    if (!f->own.have || time_diff_us(t_us, f->own.last.utime) > c->own_timeout_us) {
         fill_common(f, t_us, out);
         out->step = step;
         out->mode = FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE;
@@ -308,7 +316,7 @@ int flock_follower_decide(flock_follower_t *f, int64_t t_us, int64_t step,
     flock_dead_reckon(&f->own.last, t_us, &own_dr);
     flock_follower_to_aircraft(&own_dr, &own);
 
-    if (!f->leader.have || t_us - f->leader.last.utime > c->leader_timeout_us) {
+    if (!f->leader.have || time_diff_us(t_us, f->leader.last.utime) > c->leader_timeout_us) {
         f->n_stale++;
         fill_common(f, t_us, out);
         out->step = step;

@@ -87,6 +87,22 @@ static double nice_step(double extent, int max_ticks)
     }
 }
 
+/*
+ * Ticks at multiples of tick within [lo, hi]: returns how many (0 when there would be more than
+ * max_ticks, or the values are not finite) and the first in *first. Counting in integers keeps
+ * the loops finite even where tick is below the resolution of the values (odd fuzzed grids).
+ */
+static long tick_count(double lo, double hi, double tick, long max_ticks, double *first)
+{
+    double k0, k1;
+    if (!(tick > 0.0) || !isfinite(lo) || !isfinite(hi) || !isfinite(tick)) return 0;
+    k0 = ceil(lo / tick);
+    k1 = floor((hi + 1e-9) / tick);
+    if (!isfinite(k0) || !isfinite(k1) || k1 < k0 || k1 - k0 >= (double)max_ticks) return 0;
+    *first = k0;
+    return (long)(k1 - k0) + 1;
+}
+
 static void human(const slice_view_t *v, int axis, char *buf, size_t size)
 {
     flock_format_value(buf, size, flock_axis_to_human(axis, flock_axis_value(&v->t->grid, axis, v->idx[axis])));
@@ -124,7 +140,8 @@ static int draw_png(const slice_view_t *v, const char *out_path, int size_px, pl
     flock_canvas_t c;
     char text[256], title[256], subtitle[1024], v3[32], v4[32], v5[32], v6[32], err[512];
     int px, py, k, y, width, height, legend_x;
-    double tick, z, ox, oy;
+    double tick, ox, oy, k0 = 0.0;
+    long nt, kt;
 
     g->ppm = (double)size_px / (e1 > e2 ? e1 : e2);
     g->w = (int)lround(e1 * g->ppm);
@@ -192,14 +209,18 @@ static int draw_png(const slice_view_t *v, const char *out_path, int size_px, pl
     /* Axes: ticks and labels in metres. */
     /* The smallest round spacing (1, 2, 5 x 10^k m) at least 60 pixels apart; the same on both axes. */
     tick = nice_step(60.0 / g->ppm, 1);
-    for (z = ceil(g->z1_min / tick) * tick; z <= g->z1_max + 1e-9; z += tick) {
+    nt = tick_count(g->z1_min, g->z1_max, tick, 1000, &k0);
+    for (kt = 0; kt < nt; ++kt) {
+        const double z = (k0 + (double)kt) * tick;
         const int x = (int)lround(px_of_z1(g, z));
         flock_canvas_fill(&c, x, g->top + g->h + 1, 1, 6, RGB_FRAME);
         flock_format_value(text, sizeof text, z);
         flock_canvas_text(&c, x - flock_canvas_text_width(text, 2) / 2, g->top + g->h + 10, text, 2, RGB_TEXT);
     }
     /* the same spacing on z2 (metres look alike on both axes) */
-    for (z = ceil(g->z2_min / tick) * tick; z <= g->z2_max + 1e-9; z += tick) {
+    nt = tick_count(g->z2_min, g->z2_max, tick, 1000, &k0);
+    for (kt = 0; kt < nt; ++kt) {
+        const double z = (k0 + (double)kt) * tick;
         const int yy = (int)lround(py_of_z2(g, z));
         flock_canvas_fill(&c, g->left - 7, yy, 6, 1, RGB_FRAME);
         flock_format_value(text, sizeof text, z);
@@ -318,8 +339,11 @@ static void print_ascii(const slice_view_t *v, uint32_t stride)
     tick = nice_step((double)n1 * a1->step, (int)(ncols / 8 > 1 ? ncols / 8 : 1));
     {
         long last_end = -2;
-        double z;
-        for (z = ceil(a1->first / tick) * tick; z <= flock_axis_value(&t->grid, 0, n1 - 1) + 1e-9; z += tick) {
+        double k0 = 0.0;
+        const long nt = tick_count(a1->first, flock_axis_value(&t->grid, 0, n1 - 1), tick, 1000, &k0);
+        long kt;
+        for (kt = 0; kt < nt; ++kt) {
+            const double z = (k0 + (double)kt) * tick;
             const long cell = lround((z - a1->first) / a1->step);
             const long c0 = cell / (long)stride;
             size_t len;
