@@ -54,11 +54,11 @@ need(a["leader_coverage"] > 0.8, "the leader keeps the target in its field of re
 # Lock-step: same seed, same faults -> identical metrics, from logs analyzed independently.
 need(a == b, "two runs of the same seed give the same metrics")
 need(a == a2, "analyze on the log alone gives the same metrics as run --analyze")
-# The replay travels over UDP multicast: on a loaded 2-core machine the logger is not
-# always scheduled in time and datagrams are dropped, so only check that the replay was
-# recorded and reads back as the same run (the metrics' exactness is checked above on
+# The replay travels over UDP multicast, slowed to 1/100 speed; a loaded 2-core machine can
+# still delay the logger enough to drop a few datagrams, so check that nearly all of the replay
+# was recorded and that it reads back as the same run (the metrics' exactness is checked above on
 # the bench's own log, which lock-step makes lossless).
-need(rp["log_events"] >= 0.5 * a["log_events"],
+need(rp["log_events"] >= 0.9 * a["log_events"],
      "lcm-logger recorded the lcm-logplayer replay (%r of %r events)" % (rp["log_events"], a["log_events"]))
 need((rp["seed"], rp["controller"], rp["faults"], rp["duration_s"]) ==
      (a["seed"], a["controller"], a["faults"], a["duration_s"]), "the replayed log describes the same run")

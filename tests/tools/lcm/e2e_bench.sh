@@ -31,7 +31,9 @@ cat "$work/p.txt"
 # The log is a standard LCM log: lcm-logplayer replays it (in a private namespace of its
 # own), lcm-logger records the replay, and `flock-bench analyze` reads the re-recorded log.
 # The replay starts only once the logger is seen to record (a one-event probe log on
-# channel PROBE, played until the logger's file grows).
+# channel PROBE, played until the logger's file grows). A lock-step run logs its ~900 events
+# in a few tens of milliseconds of wall time: the replay runs at 1/100 speed (a few seconds)
+# so that the datagrams are not a burst the logger's socket buffer must absorb.
 /usr/bin/python3 -c '
 import struct, sys
 ch, data = b"PROBE", b"probe"
@@ -43,7 +45,7 @@ $ns sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo &&
   while [ ! -s "$1/replay.lcmlog" ] && [ $i -lt 100 ]; do
     lcm-logplayer --lcm-url="$url" "$1/probe.lcmlog" >/dev/null 2>&1; sleep 0.1; i=$((i + 1))
   done
-  lcm-logplayer -s 0.5 --lcm-url="$url" "$1/a.lcmlog" >/dev/null; sleep 1
+  lcm-logplayer -s 0.01 --lcm-url="$url" "$1/a.lcmlog" >/dev/null; sleep 1
   kill -INT $pid; wait $pid' sh "$work"
 "$bench" analyze "$work/replay.lcmlog" -o "$work/replay" --no-plot >/dev/null
 /usr/bin/python3 "$here/check_e2e.py" "$work"
