@@ -7,6 +7,18 @@ find_package(CLI11 REQUIRED)
 
 option(FLOCK_GEN_NATIVE "Compile the generator's hot loop for the build machine (-march=native)" ON)
 
+# The table writer on its own (runtime + zlib + HDF5), so that the runtime's table tests can
+# link it without the rest of the generator.
+add_library(flock_table_writer STATIC src/table_writer.cpp)
+add_library(flock::table_writer ALIAS flock_table_writer)
+set_target_properties(flock_table_writer PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(flock_table_writer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(flock_table_writer PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(flock_table_writer PRIVATE ${HDF5_DEFINITIONS})
+target_link_libraries(flock_table_writer PUBLIC flock::runtime PRIVATE ${HDF5_C_LIBRARIES} ZLIB::ZLIB)
+target_compile_options(flock_table_writer PRIVATE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion>)
+
 add_library(flock_gen STATIC
   src/config.cpp
   src/roll_data.cpp
@@ -18,7 +30,6 @@ add_library(flock_gen STATIC
   src/h5util.cpp
   src/progress.cpp
   src/resources.cpp
-  src/table_writer.cpp
 )
 add_library(flock::gen ALIAS flock_gen)
 set_target_properties(flock_gen PROPERTIES EXPORT_NAME gen POSITION_INDEPENDENT_CODE ON)
@@ -27,7 +38,7 @@ target_include_directories(flock_gen PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(flock_gen PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(flock_gen
-  PUBLIC flock::runtime OpenMP::OpenMP_CXX
+  PUBLIC flock::runtime flock::table_writer OpenMP::OpenMP_CXX
   PRIVATE ${HDF5_C_LIBRARIES} ZLIB::ZLIB tomlplusplus::tomlplusplus)
 target_compile_definitions(flock_gen PRIVATE ${HDF5_DEFINITIONS}
 )
@@ -47,12 +58,6 @@ add_executable(flockgen src/main.cpp)
 target_link_libraries(flockgen PRIVATE flock::gen CLI11::CLI11)
 target_compile_options(flockgen PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
 
-# Policy table benchmark (bench/table): bench_table, not a test.
-add_subdirectory(${PROJECT_SOURCE_DIR}/bench/table ${CMAKE_BINARY_DIR}/bench/table)
-
 if(FLOCK_INSTALL)
   install(TARGETS flockgen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
-
-# Benchmarks (bench/generator): flockgen-bench, not a test.
-add_subdirectory(${PROJECT_SOURCE_DIR}/bench/generator ${CMAKE_BINARY_DIR}/bench/generator)

@@ -34,4 +34,4 @@ step "the policy table"
 "$build/tools/inspect/flock-inspect" verify "$out/policy.flkt" --against "$out/policy.h5"
 
 step "fly the paper's scenario on the HIL bench"
-FLOCK_BENCH="$build/tools/bench/flock-bench" bash scripts/fly.sh "$out/policy.flkt" "$out/roll-aircraft.h5" "$out/flight"
+FLOCK_BENCH="$build/tools/hil/flock-bench" bash scripts/fly.sh "$out/policy.flkt" "$out/roll-aircraft.h5" "$out/flight"

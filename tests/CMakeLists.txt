@@ -3,12 +3,24 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
-add_subdirectory(runtime)
+# A tiny policy table solved and packed by flockgen, shared by the follower and HIL tests
+# (fixture tiny_table; FLOCK_TEST_TINY_TABLE is its path).
+set(FLOCK_TEST_WORK ${CMAKE_CURRENT_BINARY_DIR}/work)
+set(FLOCK_TEST_TINY_TABLE ${FLOCK_TEST_WORK}/tiny.flkt)
+if(TARGET flockgen)
+  add_test(NAME fixture.tiny_table
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_tiny_table.sh $<TARGET_FILE:flockgen> ${FLOCK_TEST_WORK})
+  set_tests_properties(fixture.tiny_table PROPERTIES FIXTURES_SETUP tiny_table LABELS unit)
+endif()
+
+add_subdirectory(runtime)          # model core and table reader (CMocka, C99 and C11)
 if(FLOCK_BUILD_GENERATOR)
-  add_subdirectory(generator)
+  add_subdirectory(generator)      # flockgen: units, Bellman audit, CLI
 endif()
 if(FLOCK_BUILD_TOOLS)
-  add_subdirectory(tools)
+  add_subdirectory(follower)       # LCM messages, the follower's decisions
+  add_subdirectory(hil)            # flock-bench end to end, follower processes over LCM
+  add_subdirectory(inspect)        # flock-inspect end to end
 endif()
 
 # find_package(flock) and pkg-config work from an outside project against an installed tree.
@@ -21,6 +33,7 @@ if(FLOCK_INSTALL)
   set_tests_properties(install.find_package PROPERTIES LABELS unit)
 endif()
 
+# Every fuzz target lives in fuzz/, its seeds in fuzz/corpus/<target>/.
 option(FLOCK_BUILD_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; see scripts/fuzz.sh)" OFF)
 if(FLOCK_BUILD_FUZZ)
   add_subdirectory(fuzz)

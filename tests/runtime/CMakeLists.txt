@@ -16,36 +16,22 @@ endfunction()
 
 flock_runtime_test(test_model test_model.c)
 
-# Policy table tests (C++17 + CMocka): they encode with the generator's table writer
-# (generator/src/table_writer.cpp, compiled in here so they need only HDF5 and zlib).
-include(CheckLanguage)
-check_language(CXX)
-if(CMAKE_CXX_COMPILER)
-  enable_language(CXX)
-  find_package(HDF5 COMPONENTS C)
-  find_package(ZLIB)
-endif()
-if(CMAKE_CXX_COMPILER AND HDF5_FOUND AND ZLIB_FOUND)
-  add_library(flock_table_writer_testlib STATIC ${PROJECT_SOURCE_DIR}/generator/src/table_writer.cpp)
-  set_target_properties(flock_table_writer_testlib PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
-  target_include_directories(flock_table_writer_testlib
-    PUBLIC ${PROJECT_SOURCE_DIR}/generator/include PRIVATE ${HDF5_INCLUDE_DIRS})
-  target_compile_definitions(flock_table_writer_testlib PRIVATE ${HDF5_DEFINITIONS})
-  target_link_libraries(flock_table_writer_testlib PUBLIC flock::runtime ${HDF5_C_LIBRARIES} ZLIB::ZLIB)
-  target_compile_options(flock_table_writer_testlib PRIVATE
-    $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow -Wconversion>)
-
+# Policy table tests (C++17 + CMocka): tables are encoded with the generator's table writer
+# (target flock::table_writer), read back with the runtime.
+if(TARGET flock_table_writer)
+  find_package(HDF5 REQUIRED COMPONENTS C)
+  find_package(ZLIB REQUIRED)
   add_executable(test_table test_table.cpp)
   set_target_properties(test_table PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
   find_package(Threads REQUIRED)
-  target_link_libraries(test_table PRIVATE flock_table_writer_testlib PkgConfig::CMOCKA ZLIB::ZLIB Threads::Threads)
+  target_link_libraries(test_table PRIVATE flock::table_writer PkgConfig::CMOCKA ZLIB::ZLIB Threads::Threads)
   add_test(NAME runtime.table COMMAND test_table)
   set_tests_properties(runtime.table PROPERTIES LABELS unit)
 
   # Seed corpus writer for tests/fuzz/fuzz_table (run by hand; outputs are committed).
   add_executable(make_table_corpus make_table_corpus.cpp)
   set_target_properties(make_table_corpus PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
-  target_link_libraries(make_table_corpus PRIVATE flock_table_writer_testlib)
+  target_link_libraries(make_table_corpus PRIVATE flock::table_writer)
 
   # Golden round trip with the real generator: solve the test presets, pack, compare every
   # state with /F0 (tiny: unit; quick: 15 M states, slow). Also: the table written by solve
@@ -67,5 +53,5 @@ if(CMAKE_CXX_COMPILER AND HDF5_FOUND AND ZLIB_FOUND)
     set_tests_properties(runtime.table.roundtrip.quick PROPERTIES LABELS "e2e;slow")
   endif()
 else()
-  message(STATUS "flock: policy table tests skipped (need a C++ compiler, HDF5 and zlib)")
+  message(STATUS "flock: policy table tests skipped (they need the table writer: FLOCK_BUILD_GENERATOR=ON)")
 endif()

@@ -33,5 +33,5 @@ target_compile_options(flock-inspect PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-Wall 
 
 if(FLOCK_INSTALL)
   install(TARGETS flock-inspect RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(FILES flock-inspect.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+  install(FILES ${PROJECT_SOURCE_DIR}/docs/man/flock-inspect.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 endif()

@@ -2,7 +2,7 @@
 # Times flock-inspect's subcommands on a real table and prints one line per subcommand:
 # median wall and CPU (user + sys) seconds over REPEATS runs, and entries per second.
 #
-#   bench/inspect/bench-inspect.sh [BUILD_DIR] [PRESET] [REPEATS]
+#   benchmarks/inspect/bench-inspect.sh [BUILD_DIR] [PRESET] [REPEATS]
 #
 # BUILD_DIR (default build/inspect-bench) is configured and built here (Release) if needed.
 # PRESET (default quick) is solved twice with flockgen (seeds 1 and 2) and packed; for

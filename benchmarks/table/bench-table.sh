@@ -3,9 +3,9 @@
 # and runs it on a policy.h5 (default: the paper preset's, build/paper/policy.h5, else
 # build/table/paper/policy.h5; with --solve, solves the paper preset into build/table/paper
 # first: about 5-8 minutes on 2 cores), then prints the Cortex-M4F code size and stack use.
-# Usage: scripts/bench-table.sh [--solve] [POLICY_H5] [bench_table options...]
+# Usage: benchmarks/table/bench-table.sh [--solve] [POLICY_H5] [bench_table options...]
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 solve=0
 if [ "${1:-}" = "--solve" ]; then solve=1; shift; fi
 policy=${1:-}
@@ -27,6 +27,6 @@ if [ -z "$policy" ]; then
   fi
 fi
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); load: $(cut -d' ' -f1-3 /proc/loadavg)"
-build/table/bench/table/bench_table "$policy" "$@"
+build/table/benchmarks/table/bench_table "$policy" "$@"
 echo
 bash scripts/arm-size.sh

@@ -3,21 +3,21 @@
 # flown twice on the same seed - followers with the policy table, then with the baseline
 # pursuit law - in lock-step with flock-follower processes over udpm:// in a private
 # network namespace (flock-bench makes one per run). Prints per-seed lines and the
-# aggregate figures with the issue's targets (bench/flock/aggregate.py).
+# aggregate figures with the issue's targets (benchmarks/flight/aggregate.py).
 #
-# usage: bench/flock/run_seeds.sh [TABLE] [N] [OUTDIR] [ROLL_H5]
+# usage: benchmarks/flight/run_seeds.sh [TABLE] [N] [OUTDIR] [ROLL_H5]
 #   TABLE    policy table (default build/paper/policy.flkt: the paper preset)
 #   N        seeds 1..N (default 20)
 #   OUTDIR   where logs and analyses go (default build/lcm/bench-seeds)
 #   ROLL_H5  roll-response data the aircraft fly (default: the synthetic roll model)
-# Environment: FLOCK_BENCH (default build/lcm/tools/bench/flock-bench).
+# Environment: FLOCK_BENCH (default build/lcm/tools/hil/flock-bench).
 set -eu
 cd "$(dirname "$0")/../.."
 table=${1:-build/paper/policy.flkt}
 n=${2:-20}
 out=${3:-build/lcm/bench-seeds}
 roll=${4:-}
-bench=${FLOCK_BENCH:-build/lcm/tools/bench/flock-bench}
+bench=${FLOCK_BENCH:-build/lcm/tools/hil/flock-bench}
 [ -x "$bench" ] || { echo "run_seeds.sh: $bench not built (cmake --build build/lcm)" >&2; exit 1; }
 [ -f "$table" ] || { echo "run_seeds.sh: no table '$table' (the paper preset: flockgen solve -o build/paper/policy.h5, which writes policy.flkt next to it)" >&2; exit 1; }
 mkdir -p "$out"
@@ -36,4 +36,4 @@ for s in $(seq 1 "$n"); do
 done
 end=$(date +%s)
 echo "runs: $((2 * n)) in $((end - start)) s wall"
-/usr/bin/python3 bench/flock/aggregate.py "$out" "$n" "$table"
+/usr/bin/python3 benchmarks/flight/aggregate.py "$out" "$n" "$table"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The generator benchmark on the paper preset (docs/RESULTS.md, Generator).
-#   bench/generator/run_paper.sh [BUILD_DIR] [flockgen-bench options...]
+#   benchmarks/generator/run_paper.sh [BUILD_DIR] [flockgen-bench options...]
 # BUILD_DIR defaults to build/gen. Writes, for other benches to reuse:
 #   build/paper/policy.h5    the paper-preset policy (Np = 1000, K = 4, seed 1)
 #   build/paper/policy.flkt  its runtime table (flockgen pack)
@@ -15,8 +15,8 @@ mkdir -p "$OUT"
 cmake --build "$BUILD" -j2 --target flockgen-bench flockgen >/dev/null
 {
   echo "# $(date -u +%Y-%m-%dT%H:%M:%SZ) $(uname -n), $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
-  echo "# command: bench/generator/run_paper.sh $*"
-  "$BUILD/bench/generator/flockgen-bench" --preset paper --output "$OUT/policy.h5" "$@"
+  echo "# command: benchmarks/generator/run_paper.sh $*"
+  "$BUILD/benchmarks/generator/flockgen-bench" --preset paper --output "$OUT/policy.h5" "$@"
   if "$BUILD/generator/flockgen" pack "$OUT/policy.h5" -o "$OUT/policy.flkt"; then
     echo "table: $OUT/policy.flkt"
   else

@@ -2,7 +2,7 @@
 # How the baseline pursuit law's gains were chosen: a grid sweep on tuning seeds that
 # the benchmark does not use (101..106 by default), scored by the followers' mean g(z)
 # over t >= 60 s and their median recovery time. Prints one line per gain set, best last.
-# usage: bench/flock/tune_pursuit.sh TABLE [SEEDS] [GAINS] [LEADS] [BLENDS]
+# usage: benchmarks/flight/tune_pursuit.sh TABLE [SEEDS] [GAINS] [LEADS] [BLENDS]
 set -eu
 cd "$(dirname "$0")/../.."
 table=$1
@@ -10,7 +10,7 @@ seeds=${2:-"101 102 103 104 105 106"}
 gains=${3:-"0.35 0.5 0.6 0.75 0.9 1 2"}
 leads=${4:-"0 3 6 12 15 20"}
 blends=${5:-"30 150 250 400"}
-bench=${FLOCK_BENCH:-build/lcm/tools/bench/flock-bench}
+bench=${FLOCK_BENCH:-build/lcm/tools/hil/flock-bench}
 out=${TMPDIR:-/tmp}/flock-tune.$$
 mkdir -p "$out"
 trap 'rm -rf "$out"' EXIT

@@ -1,5 +1,5 @@
 # bench_table: policy table size and latency (docs/RESULTS.md, "Policy table"). Not a test;
-# run scripts/bench-table.sh (or build/.../bench/table/bench_table POLICY_H5).
+# run benchmarks/table/bench-table.sh (or build/.../benchmarks/table/bench_table POLICY_H5).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
 find_package(ZLIB REQUIRED)

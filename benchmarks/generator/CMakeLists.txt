@@ -1,5 +1,5 @@
 # flockgen-bench: paper-preset solve + vectorised gather floor + speed-up over
-# the plain per-state backup. Run through bench/generator/run_paper.sh.
+# the plain per-state backup. Run through benchmarks/generator/run_paper.sh.
 add_executable(flockgen-bench bench_generator.cpp floor.cpp)
 target_link_libraries(flockgen-bench PRIVATE flock::gen)
 target_compile_options(flockgen-bench PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)

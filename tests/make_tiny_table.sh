@@ -1,5 +1,5 @@
 #!/bin/sh
-# Test fixture: solves the tiny preset and packs it into a policy table.
+# Test fixture (tests/CMakeLists.txt, fixture tiny_table): solves the tiny preset and packs it.
 # usage: make_table.sh FLOCKGEN OUTDIR   -> OUTDIR/tiny.h5, OUTDIR/tiny.flkt
 set -eu
 flockgen=$1

@@ -1,0 +1,6 @@
+# Performance benchmarks (not tests; each has a script beside it that prints its figures).
+#   generator/  flockgen-bench: paper-preset solve, gather floor, speed-up over the plain backup
+#   table/      bench_table: policy table size and lookup latency
+# inspect/ and flight/ are scripts over the tools (flock-inspect, flock-bench).
+add_subdirectory(generator)
+add_subdirectory(table)

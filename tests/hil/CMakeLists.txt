@@ -1,0 +1,44 @@
+# Tests of flock-bench, the hardware-in-the-loop bench (tools/hil), with real follower processes.
+#   hil.fuzz_bench_log_replay  unit: the analysis fuzz target (tests/fuzz) over its seeds and mutations
+#   hil.e2e_faults      e2e: lock-step run, two follower processes over udpm in a private
+#                       namespace, every fault, log read back, metrics checked, run repeated
+#                       for determinism, baseline controller, lcm-logplayer/lcm-logger replay
+#   hil.e2e_realtime    e2e: real-time mode, followers on their own timers (about 9 s)
+#   hil.e2e_hil         e2e: one follower started outside the bench (--no-spawn), in a
+#                       namespace the test makes itself
+#   hil.e2e_external    e2e: a stand-in real aircraft (fake_aircraft) reporting its own
+#                       state, bench --realtime --external 2 (about 7 s)
+# Not built without the generator (flock-bench needs it).
+if(NOT TARGET flockgen OR NOT TARGET flock-bench)
+  return()
+endif()
+set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
+set(_table ${FLOCK_TEST_TINY_TABLE})
+
+add_executable(fuzz_bench_log_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_bench_log.cpp)
+target_compile_definitions(fuzz_bench_log_replay PRIVATE FLOCK_FUZZ_REPLAY)
+target_link_libraries(fuzz_bench_log_replay PRIVATE flock_bench_lib)
+add_test(NAME hil.fuzz_bench_log_replay
+  COMMAND fuzz_bench_log_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/fuzz_bench_log)
+set_tests_properties(hil.fuzz_bench_log_replay PROPERTIES LABELS unit)
+
+add_test(NAME hil.e2e_faults
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_bench.sh $<TARGET_FILE:flock-bench> ${_table} ${_work}/e2e)
+set_tests_properties(hil.e2e_faults PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 120)
+
+add_test(NAME hil.e2e_realtime
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_realtime.sh $<TARGET_FILE:flock-bench> ${_table} ${_work}/rt)
+set_tests_properties(hil.e2e_realtime PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60)
+
+add_test(NAME hil.e2e_hil
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_hil.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:flock-follower>
+          ${_table} ${_work}/hil)
+set_tests_properties(hil.e2e_hil PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60)
+
+add_executable(fake_aircraft fake_aircraft.c)
+set_target_properties(fake_aircraft PROPERTIES C_STANDARD 99)
+target_link_libraries(fake_aircraft PRIVATE flock::lcmtypes m)
+add_test(NAME hil.e2e_external
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_external.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:fake_aircraft>
+          ${_table} ${_work}/ext)
+set_tests_properties(hil.e2e_external PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60)

@@ -1,3 +1,0 @@
-# Tool tests.
-add_subdirectory(lcm)
-add_subdirectory(inspect)
