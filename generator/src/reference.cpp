@@ -8,14 +8,6 @@ namespace flockgen {
 
 namespace {
 
-double wrap_pi(double a)
-{
-    const double two_pi = 2.0 * M_PI;
-    a = std::fmod(a + M_PI, two_pi);
-    if (a < 0) a += two_pi;
-    return a - M_PI;
-}
-
 float value_at(const flock_grid_t& grid, const float* v_next, const uint32_t idx[FLOCK_DIMS])
 {
     uint32_t flat = 0;
@@ -50,7 +42,7 @@ ReferenceBackup reference_backup(const flock_grid_t& grid, const flock_cost_para
             double zn[FLOCK_DIMS];
             zn[0] = c * px + s * py;
             zn[1] = -s * px + c * py;
-            zn[2] = wrap_pi(z3 + F.dpsi_rad - L.dpsi_rad);
+            zn[2] = flock_wrap_angle_d(z3 + F.dpsi_rad - L.dpsi_rad);
             zn[3] = F.roll_end_rad;
             zn[4] = L.roll_end_rad;
             const uint32_t next6 = static_cast<uint32_t>(static_cast<int>(idx[FLOCK_Z6]) + samples.leader_next(i, idx[FLOCK_Z6]));

@@ -53,14 +53,6 @@ uint32_t quantize_value(const flock_axis_t& a, float v)
     return flock_axis_round((v - a.first) / a.step, a.count, a.wraps, &clamped);
 }
 
-double wrap_pi(double a)
-{
-    const double two_pi = 2.0 * M_PI;
-    a = std::fmod(a + M_PI, two_pi);
-    if (a < 0) a += two_pi;
-    return a - M_PI;
-}
-
 }  // namespace
 
 #if FLOCKGEN_AVX512
@@ -211,7 +203,7 @@ void Solver::build_maps(uint32_t slice, int8_t offset, Map* maps) const
         m.a21 = static_cast<float>(r21 * s1 / s2);
         m.a22 = static_cast<float>(r22);
         m.c2h = static_cast<float>((r21 * (f1 + t1) + r22 * (f2 + t2) - f2) / s2 + 0.5);
-        const float z3n = static_cast<float>(wrap_pi(z3 + F.dpsi_rad - L.dpsi_rad));
+        const float z3n = static_cast<float>(flock_wrap_angle_d(z3 + F.dpsi_rad - L.dpsi_rad));
         const uint32_t t3 = quantize_value(x3, z3n);
         const uint32_t t4 = quantize_value(x4, static_cast<float>(F.roll_end_rad));
         const uint32_t t5 = quantize_value(grid_.axis[FLOCK_Z5], static_cast<float>(L.roll_end_rad));

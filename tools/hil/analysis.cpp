@@ -26,13 +26,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
-double wrap(double a)
-{
-    a = std::fmod(a + kPi, 2.0 * kPi);
-    if (a < 0.0) a += 2.0 * kPi;
-    return a - kPi;
-}
-
 bool suffix_id(const std::string& ch, const char* prefix, int* id)
 {
     const size_t n = std::strlen(prefix);
@@ -296,7 +289,7 @@ RunMetrics LogAnalyzer::finish()
             const auto& tg = target_.at(t);
             const double dx = tg.first - s.x, dy = tg.second - s.y;
             const double theta = std::atan2(dy, dx);
-            const double a = wrap(s.psi - theta);
+            const double a = flock_wrap_angle_d(s.psi - theta);
             const double r = std::hypot(dx, dy);
             az.push_back(a);
             rg.push_back(r);

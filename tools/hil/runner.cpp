@@ -265,7 +265,7 @@ flock_aircraft_state_t to_msg(const AircraftState& s, int id, int64_t utime, int
     m.x_m = s.x_m;
     m.y_m = s.y_m;
     m.altitude_m = static_cast<float>(s.altitude_m);
-    m.heading_rad = static_cast<float>(wrap_pi(s.heading_rad));
+    m.heading_rad = static_cast<float>(flock_wrap_angle_d(s.heading_rad));
     m.roll_rad = static_cast<float>(s.roll_rad);
     m.airspeed_mps = static_cast<float>(s.airspeed_mps);
     m.roll_cmd_rad = static_cast<float>(s.roll_cmd_rad);
@@ -371,7 +371,7 @@ RunSummary run_bench(const RunConfig& cfg)
         AircraftState& l = ac[0];
         l.x_m = target.x_m() + cfg.standoff_m * std::cos(bearing);
         l.y_m = target.y_m() + cfg.standoff_m * std::sin(bearing);
-        l.heading_rad = wrap_pi(bearing + kPi / 2.0);
+        l.heading_rad = flock_wrap_angle_d(bearing + kPi / 2.0);
         l.airspeed_mps = table.airspeed_mean_mps;
         l.altitude_m = cfg.leader_altitude_m;
         for (size_t i = 1; i < ids.size(); ++i) {
@@ -382,7 +382,7 @@ RunSummary run_bench(const RunConfig& cfg)
             const double side = setup_rng.uniform01() < 0.5 ? -1.0 : 1.0;
             f.x_m = l.x_m + rng_m * std::cos(brg);
             f.y_m = l.y_m + rng_m * std::sin(brg);
-            f.heading_rad = wrap_pi(l.heading_rad + side * off);
+            f.heading_rad = flock_wrap_angle_d(l.heading_rad + side * off);
             f.airspeed_mps = table.airspeed_mean_mps;
             f.altitude_m = cfg.follower_altitude_m + cfg.follower_altitude_step_m * static_cast<double>(i - 1);
         }

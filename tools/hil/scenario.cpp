@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "flock/model.h"
 #include "flockgen/kinematics.hpp"
 
 namespace flockbench {
@@ -13,13 +14,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 }  // namespace
-
-double wrap_pi(double a)
-{
-    a = std::fmod(a + kPi, 2.0 * kPi);
-    if (a < 0.0) a += 2.0 * kPi;
-    return a - kPi;
-}
 
 TargetPath::TargetPath(uint64_t seed, double min_speed_mps, double max_speed_mps)
     : rng_(seed ^ 0x7a7a5eedULL), min_speed_(min_speed_mps), max_speed_(max_speed_mps)
@@ -65,7 +59,7 @@ void TargetPath::advance(double dt_s)
         y_ += ds * std::sin(psi_);
         if (remaining_ <= 0.0) new_segment();
     }
-    psi_ = wrap_pi(psi_);
+    psi_ = flock_wrap_angle_d(psi_);
 }
 
 std::size_t nearest_command(const std::vector<double>& commands_rad, double value_rad)
@@ -99,7 +93,7 @@ double LeaderGuidance::command(const AircraftState& l, double tx, double ty, dou
     vx += tvx;
     vy += tvy;
     const double desired = std::atan2(vy, vx);
-    const double err = wrap_pi(desired - l.heading_rad);
+    const double err = flock_wrap_angle_d(desired - l.heading_rad);
     // Heading-rate demand from the heading error (the field itself turns as the orbit does).
     const double rate = gain_ * err;
     double roll = -std::atan(s * rate / 9.81);
@@ -136,7 +130,7 @@ void AircraftModel::step(AircraftState& s, double cmd_rad, flockgen::Rng& rng) c
     const flockgen::Pose p = flockgen::apply_step({s.x_m, s.y_m, s.heading_rad}, o);
     s.x_m = p.x_m;
     s.y_m = p.y_m;
-    s.heading_rad = wrap_pi(p.heading_rad);
+    s.heading_rad = flock_wrap_angle_d(p.heading_rad);
     s.roll_rad = o.roll_end_rad;
     s.airspeed_mps = speed;
     s.roll_cmd_rad = cmd;

@@ -90,7 +90,4 @@ private:
     double mean_, sigma_, gravity_;
 };
 
-/// Wraps an angle to [-pi, pi).
-double wrap_pi(double a);
-
 }  // namespace flockbench

@@ -236,6 +236,22 @@ int flock_grid_point(const flock_grid_t *grid, const uint32_t idx[FLOCK_DIMS], f
 int flock_wrap_angle(float angle_rad, float *wrapped_rad);
 
 /*
+ * The same wrap in double precision, for host code that integrates or analyses
+ * trajectories in double (generator, bench, analysis); not used by the runtime
+ * itself. No range check: NaN and inf give NaN. The result lies in [-pi, pi),
+ * except that a tiny negative input can round to exactly +pi.
+ */
+static inline double flock_wrap_angle_d(double angle_rad)
+{
+    const double pi = 3.14159265358979323846;
+    double a = fmod(angle_rad + pi, 2.0 * pi);
+    if (a < 0.0) {
+        a += 2.0 * pi;
+    }
+    return a - pi;
+}
+
+/*
  * Relative state z of follower with respect to leader (see the top of this
  * file): (z1, z2) = Rot(-psi_l) (p_f - p_l), z3 = wrap(psi_f - psi_l),
  * z4 = phi_f, z5 = phi_l, z6 = r_l.
