@@ -55,22 +55,8 @@ uint32_t quantize_value(const flock_axis_t& a, float v)
 
 }  // namespace
 
-#if FLOCKGEN_AVX512
-// i1 + n1 * i2 per lane. Small (n1, n2 < 2^15): one multiply-add of 16-bit
-// halves (i2's high half is 0), fused with the addition where VNNI exists.
-template <bool Small>
-inline __m512i flat_index(__m512i i1, __m512i i2, __m512i vn1)
-{
-    if (!Small) return _mm512_add_epi32(i1, _mm512_mullo_epi32(i2, vn1));
-#if defined(__AVX512VNNI__)
-    return _mm512_dpwssd_epi32(i1, i2, vn1);
-#else
-    return _mm512_add_epi32(i1, _mm512_madd_epi16(i2, vn1));
-#endif
-}
-#endif
-
-struct Solver::Map {
+// One sample's map of a slice's (z1, z2) plane for one action (Solver::build_maps()).
+struct SampleMap {
     float a11, a12, c1h, a21, a22, c2h;  // v = A j + c + 1/2 in index units
     uint32_t base;  // flat index of the target slice's first point
     uint32_t pad;
@@ -230,147 +216,260 @@ void Solver::build_maps(uint32_t slice, int8_t offset, Map* maps) const
 // is two compares and one round-down conversion per coordinate; in blocks whose
 // corners all map to v in [1/4, n - 3/4] (v is monotone in j1 and j2, and the
 // margin is far above float error) the compares are no-ops and are skipped.
-// The general path below calls flock_axis_round() itself; the two are
-// bit-identical (tests/generator/test_gen_unit.cpp checks whole solves with
+// The portable path calls flock_axis_round() itself; the two are bit-identical
+// (tests/generator/test_gen_unit.cpp checks whole solves with
 // set_fast_path(false), and the identity on dense sweeps of floats).
+//
+// Parts: accumulate_impl() walks the blocks; per block, make_block() gives the
+// points, accumulate_block_avx512() (mark_interior(), then gather_rows() per
+// sample) or accumulate_block_portable() sums the samples, store_block() writes
+// the means.
+namespace {
+
+#if defined(__GNUC__)
+#define FLOCKGEN_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define FLOCKGEN_ALWAYS_INLINE inline
+#endif
+
+// One block of points: 16 columns from x0 and kRows rows from y0, as grid-index
+// floats. Columns and rows past the grid's end repeat its last index (their sums
+// are computed and dropped).
+template <uint32_t kRows>
+struct Block {
+    alignas(64) float jx[kLanes];
+    float jy[kRows];
+    uint32_t x0, y0;
+    uint32_t columns, rows;  // on the grid: at most kLanes and kRows
+    float fx0, fy0;          // j1 of the first column, j2 of the first row
+    float dx, dy;            // columns - 1, rows - 1
+};
+
+template <uint32_t kRows>
+Block<kRows> make_block(uint32_t x0, uint32_t y0, uint32_t n1, uint32_t n2)
+{
+    Block<kRows> b;
+    for (uint32_t l = 0; l < kLanes; ++l) b.jx[l] = static_cast<float>(std::min(x0 + l, n1 - 1));
+    for (uint32_t r = 0; r < kRows; ++r) b.jy[r] = static_cast<float>(std::min(y0 + r, n2 - 1));
+    b.x0 = x0;
+    b.y0 = y0;
+    b.columns = std::min(kLanes, n1 - x0);
+    b.rows = std::min(kRows, n2 - y0);
+    b.fx0 = static_cast<float>(x0);
+    b.fy0 = static_cast<float>(y0);
+    b.dx = static_cast<float>(b.columns - 1);
+    b.dy = static_cast<float>(b.rows - 1);
+    return b;
+}
+
+// q at the block's points on the grid: the sums over the samples divided by their count.
+template <uint32_t kRows>
+void store_block(const float (&acc)[kRows][kLanes], const Block<kRows>& b, uint32_t n1, uint32_t samples, float* q)
+{
+    const float inv = static_cast<float>(samples);
+    for (uint32_t r = 0; r < b.rows; ++r)
+        for (uint32_t l = 0; l < b.columns; ++l) q[(b.y0 + r) * n1 + b.x0 + l] = acc[r][l] / inv;
+}
+
+// The portable path: acc[r][l] = sum over the samples, in order, of v_next at
+// the point rounded by flock_axis_round() itself. The sums and the block's
+// indices are local copies, so that the stores to acc alias nothing in the loop.
+template <uint32_t kRows>
+void accumulate_block_portable(const SampleMap* maps, uint32_t ns, const float* v_next, const Block<kRows>& b,
+                               uint32_t n1, uint32_t n2, float (&acc)[kRows][kLanes])
+{
+    alignas(64) float jx[kLanes];
+    float jy[kRows];
+    std::memcpy(jx, b.jx, sizeof jx);
+    std::memcpy(jy, b.jy, sizeof jy);
+    alignas(64) float sum[kRows][kLanes];
+    for (uint32_t r = 0; r < kRows; ++r)
+        for (uint32_t l = 0; l < kLanes; ++l) sum[r][l] = 0.0f;
+    for (uint32_t i = 0; i < ns; ++i) {
+        const SampleMap& m = maps[i];
+        const float* vt = v_next + m.base;
+        alignas(64) float g[kRows][kLanes];
+        for (uint32_t r = 0; r < kRows; ++r) {
+#pragma omp simd
+            for (uint32_t l = 0; l < kLanes; ++l) {
+                const float u1 = std::fma(m.a12, jy[r], std::fma(m.a11, jx[l], m.c1h)) - 0.5f;
+                const float u2 = std::fma(m.a22, jy[r], std::fma(m.a21, jx[l], m.c2h)) - 0.5f;
+                uint32_t clamped1 = 0, clamped2 = 0;
+                const uint32_t r1 = flock_axis_round(u1, n1, 0u, &clamped1);
+                const uint32_t r2 = flock_axis_round(u2, n2, 0u, &clamped2);
+                g[r][l] = vt[static_cast<int32_t>(r1 + n1 * r2)];
+            }
+        }
+        for (uint32_t r = 0; r < kRows; ++r)
+            for (uint32_t l = 0; l < kLanes; ++l) sum[r][l] += g[r][l];
+    }
+    std::memcpy(acc, sum, sizeof sum);
+}
+
+#if FLOCKGEN_AVX512
+// i1 + n1 * i2 per lane. Small (n1, n2 < 2^15): one multiply-add of 16-bit
+// halves (i2's high half is 0), fused with the addition where VNNI exists.
+template <bool Small>
+FLOCKGEN_ALWAYS_INLINE __m512i flat_index(__m512i i1, __m512i i2, __m512i vn1)
+{
+    if (!Small) return _mm512_add_epi32(i1, _mm512_mullo_epi32(i2, vn1));
+#if defined(__AVX512VNNI__)
+    return _mm512_dpwssd_epi32(i1, i2, vn1);
+#else
+    return _mm512_add_epi32(i1, _mm512_madd_epi16(i2, vn1));
+#endif
+}
+
+// The grid's edges in index units, the same for every block of a slice.
+struct Limits {
+    __m512 top1, top2;  // n - 1/2: the clamp's upper end
+    __m512i n1;
+    float hi1, hi2;     // n - 3/4: the interior test's upper end
+};
+
+Limits make_limits(uint32_t n1, uint32_t n2)
+{
+    Limits lim;
+    lim.top1 = _mm512_set1_ps(static_cast<float>(n1) - 0.5f);
+    lim.top2 = _mm512_set1_ps(static_cast<float>(n2) - 0.5f);
+    lim.n1 = _mm512_set1_epi32(static_cast<int>(n1));
+    lim.hi1 = static_cast<float>(n1) - 0.75f;
+    lim.hi2 = static_cast<float>(n2) - 0.75f;
+    return lim;
+}
+
+// The map coefficients of all samples as separate arrays (in scratch: 7 ns
+// floats), so that the interior test of a block runs vectorised over all
+// samples at once; inside[i] is that test's result for sample i.
+struct MapColumns {
+    float *a11, *a12, *c1h, *a21, *a22, *c2h;
+    uint8_t* inside;
+};
+
+MapColumns split_maps(const SampleMap* maps, uint32_t ns, float* scratch)
+{
+    MapColumns c;
+    c.a11 = scratch;
+    c.a12 = scratch + ns;
+    c.c1h = scratch + 2 * ns;
+    c.a21 = scratch + 3 * ns;
+    c.a22 = scratch + 4 * ns;
+    c.c2h = scratch + 5 * ns;
+    c.inside = reinterpret_cast<uint8_t*>(scratch + 6 * ns);
+    for (uint32_t i = 0; i < ns; ++i) {
+        c.a11[i] = maps[i].a11;
+        c.a12[i] = maps[i].a12;
+        c.c1h[i] = maps[i].c1h;
+        c.a21[i] = maps[i].a21;
+        c.a22[i] = maps[i].a22;
+        c.c2h[i] = maps[i].c2h;
+    }
+    return c;
+}
+
+// inside[i] = 1 where sample i maps every point of the block to v in
+// [1/4, n - 3/4] on both axes (checked at the corners with a margin far above
+// float error): the clamps are no-ops there.
+template <uint32_t kRows>
+void mark_interior(const MapColumns& c, uint32_t ns, const Block<kRows>& b, const Limits& lim)
+{
+    const float *s11 = c.a11, *s12 = c.a12, *s1h = c.c1h, *s21 = c.a21, *s22 = c.a22, *s2h = c.c2h;
+    uint8_t* inside = c.inside;
+    const float fx0 = b.fx0, fy0 = b.fy0, dx = b.dx, dy = b.dy, hi1 = lim.hi1, hi2 = lim.hi2;
+#pragma omp simd
+    for (uint32_t i = 0; i < ns; ++i) {
+        const float b1 = std::fma(s12[i], fy0, std::fma(s11[i], fx0, s1h[i]));
+        const float b2 = std::fma(s22[i], fy0, std::fma(s21[i], fx0, s2h[i]));
+        const float e11 = s11[i] * dx, e12 = s12[i] * dy, e21 = s21[i] * dx, e22 = s22[i] * dy;
+        const int ok1 = static_cast<int>(b1 + std::min(e11, 0.0f) + std::min(e12, 0.0f) >= 0.25f) &
+                        static_cast<int>(b1 + std::max(e11, 0.0f) + std::max(e12, 0.0f) <= hi1);
+        const int ok2 = static_cast<int>(b2 + std::min(e21, 0.0f) + std::min(e22, 0.0f) >= 0.25f) &
+                        static_cast<int>(b2 + std::max(e21, 0.0f) + std::max(e22, 0.0f) <= hi2);
+        inside[i] = static_cast<uint8_t>(ok1 & ok2);
+    }
+}
+
+// One sample over the block's rows: v = fma(a12, j2, in) per row, clamped to
+// [0, n - 1/2] (unless Clamp is false: an interior block), rounded down, the
+// flat index, one masked gather from the target slice vt per row, added to
+// that row's accumulator. in1 = fma(a11, j1, c1h) (in2 alike) is per sample
+// and block. Always inlined, so that va stays in registers.
+template <bool Small, bool Clamp, uint32_t kRows>
+FLOCKGEN_ALWAYS_INLINE void gather_rows(__m512 (&va)[kRows], const float (&jy)[kRows], __m512 a12, __m512 a22,
+                                        __m512 in1, __m512 in2, const Limits& lim, __mmask16 lanes, const float* vt)
+{
+    const __m512 zero = _mm512_setzero_ps();
+#pragma GCC unroll 16
+    for (uint32_t r = 0; r < kRows; ++r) {
+        const __m512 y = _mm512_set1_ps(jy[r]);  // an embedded broadcast operand
+        __m512 v1 = _mm512_fmadd_ps(a12, y, in1);
+        __m512 v2 = _mm512_fmadd_ps(a22, y, in2);
+        if constexpr (Clamp) {
+            v1 = _mm512_min_ps(_mm512_max_ps(v1, zero), lim.top1);
+            v2 = _mm512_min_ps(_mm512_max_ps(v2, zero), lim.top2);
+        }
+        const __m512i i1 = _mm512_cvt_roundps_epi32(v1, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+        const __m512i i2 = _mm512_cvt_roundps_epi32(v2, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+        const __m512i idx = flat_index<Small>(i1, i2, lim.n1);
+        va[r] = _mm512_add_ps(va[r], _mm512_mask_i32gather_ps(zero, lanes, idx, vt, 4));
+    }
+}
+
+// The AVX-512 path: acc[r][l] = sum over the samples, in order, of v_next at
+// the point rounded by the identity above; the kRows accumulators stay in
+// registers while the samples go by.
+template <bool Small, uint32_t kRows>
+void accumulate_block_avx512(const SampleMap* maps, const MapColumns& cols, uint32_t ns, const float* v_next,
+                             const Block<kRows>& b, const Limits& lim, float (&acc)[kRows][kLanes])
+{
+    mark_interior(cols, ns, b, lim);
+    const uint8_t* inside = cols.inside;
+    // Lanes past the last column are masked off: no load, no work.
+    const __mmask16 lanes = static_cast<__mmask16>(b.columns == kLanes ? 0xFFFFu : (1u << b.columns) - 1u);
+    const __m512 vjx = _mm512_load_ps(b.jx);
+    __m512 va[kRows];
+#pragma GCC unroll 16
+    for (uint32_t r = 0; r < kRows; ++r) va[r] = _mm512_setzero_ps();
+    for (uint32_t i = 0; i < ns; ++i) {
+        const SampleMap& m = maps[i];
+        const float* vt = v_next + m.base;
+        const __m512 a12 = _mm512_set1_ps(m.a12), a22 = _mm512_set1_ps(m.a22);
+        const __m512 in1 = _mm512_fmadd_ps(_mm512_set1_ps(m.a11), vjx, _mm512_set1_ps(m.c1h));
+        const __m512 in2 = _mm512_fmadd_ps(_mm512_set1_ps(m.a21), vjx, _mm512_set1_ps(m.c2h));
+        if (inside[i])
+            gather_rows<Small, false>(va, b.jy, a12, a22, in1, in2, lim, lanes, vt);
+        else
+            gather_rows<Small, true>(va, b.jy, a12, a22, in1, in2, lim, lanes, vt);
+    }
+#pragma GCC unroll 16
+    for (uint32_t r = 0; r < kRows; ++r) _mm512_store_ps(acc[r], va[r]);
+}
+#endif
+
+}  // namespace
+
 template <bool Small, uint32_t kRows>
 void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q, float* scratch) const
 {
     const uint32_t ns = samples_.count();
     const uint32_t n1 = n1_, n2 = n2_;
 #if FLOCKGEN_AVX512
-    const __m512 zero = _mm512_setzero_ps();
-    const __m512 top1 = _mm512_set1_ps(static_cast<float>(n1) - 0.5f);
-    const __m512 top2 = _mm512_set1_ps(static_cast<float>(n2) - 0.5f);
-    const float hi1 = static_cast<float>(n1) - 0.75f, hi2 = static_cast<float>(n2) - 0.75f;
-#endif
-    const float inv = static_cast<float>(ns);
-#if FLOCKGEN_AVX512
-    // Map coefficients as separate arrays (scratch: 7 ns floats) so the interior
-    // test of a block runs vectorised over all samples at once.
-    float* s11 = scratch;
-    float* s12 = scratch + ns;
-    float* s1h = scratch + 2 * ns;
-    float* s21 = scratch + 3 * ns;
-    float* s22 = scratch + 4 * ns;
-    float* s2h = scratch + 5 * ns;
-    uint8_t* inside = reinterpret_cast<uint8_t*>(scratch + 6 * ns);
-    for (uint32_t i = 0; i < ns; ++i) {
-        s11[i] = maps[i].a11;
-        s12[i] = maps[i].a12;
-        s1h[i] = maps[i].c1h;
-        s21[i] = maps[i].a21;
-        s22[i] = maps[i].a22;
-        s2h[i] = maps[i].c2h;
-    }
+    const MapColumns cols = split_maps(maps, ns, scratch);
+    const Limits lim = make_limits(n1, n2);
 #else
     (void)scratch;
 #endif
     for (uint32_t x0 = 0; x0 < n1; x0 += kLanes) {
-        alignas(64) float jx[kLanes];
-        for (uint32_t l = 0; l < kLanes; ++l) jx[l] = static_cast<float>(std::min(x0 + l, n1 - 1));
-#if FLOCKGEN_AVX512
-        // Lanes past the last column are masked off: no load, no work.
-        const __mmask16 lanes =
-            static_cast<__mmask16>(n1 - x0 >= kLanes ? 0xFFFFu : (1u << (n1 - x0)) - 1u);
-#endif
-        [[maybe_unused]] const float fx0 = static_cast<float>(x0);
-        [[maybe_unused]] const float dx = static_cast<float>(std::min(x0 + kLanes - 1, n1 - 1) - x0);
         for (uint32_t y0 = 0; y0 < n2; y0 += kRows) {
-            [[maybe_unused]] const float fy0 = static_cast<float>(y0);
-            [[maybe_unused]] const float dy = static_cast<float>(std::min(y0 + kRows - 1, n2 - 1) - y0);
-            float jy[kRows];
-            for (uint32_t r = 0; r < kRows; ++r) jy[r] = static_cast<float>(std::min(y0 + r, n2 - 1));
+            const Block<kRows> b = make_block<kRows>(x0, y0, n1, n2);
             alignas(64) float acc[kRows][kLanes];
 #if FLOCKGEN_AVX512
-            __m512 va[kRows];
-#pragma GCC unroll 16
-            for (uint32_t r = 0; r < kRows; ++r) va[r] = _mm512_setzero_ps();
-            const __m512 vjx = _mm512_load_ps(jx);
-            const __m512i vn1 = _mm512_set1_epi32(static_cast<int>(n1));
-#else
-            for (uint32_t r = 0; r < kRows; ++r)
-                for (uint32_t l = 0; l < kLanes; ++l) acc[r][l] = 0.0f;
+            if (fast_path_)
+                accumulate_block_avx512<Small>(maps, cols, ns, v_next, b, lim, acc);
+            else
 #endif
-#if FLOCKGEN_AVX512
-            // Interior blocks (every v in [0.25, n - 0.75], checked at the corners
-            // with a margin far above float error): the clamps are no-ops there.
-#pragma omp simd
-            for (uint32_t i = 0; i < ns; ++i) {
-                const float b1 = std::fma(s12[i], fy0, std::fma(s11[i], fx0, s1h[i]));
-                const float b2 = std::fma(s22[i], fy0, std::fma(s21[i], fx0, s2h[i]));
-                const float e11 = s11[i] * dx, e12 = s12[i] * dy, e21 = s21[i] * dx, e22 = s22[i] * dy;
-                const int ok1 = static_cast<int>(b1 + std::min(e11, 0.0f) + std::min(e12, 0.0f) >= 0.25f) &
-                                static_cast<int>(b1 + std::max(e11, 0.0f) + std::max(e12, 0.0f) <= hi1);
-                const int ok2 = static_cast<int>(b2 + std::min(e21, 0.0f) + std::min(e22, 0.0f) >= 0.25f) &
-                                static_cast<int>(b2 + std::max(e21, 0.0f) + std::max(e22, 0.0f) <= hi2);
-                inside[i] = static_cast<uint8_t>(ok1 & ok2);
-            }
-#endif
-            for (uint32_t i = 0; i < ns; ++i) {
-                const Map& m = maps[i];
-                const float* vt = v_next + m.base;
-#if FLOCKGEN_AVX512
-                if (fast_path_) {
-                    const __m512 a12 = _mm512_set1_ps(m.a12), a22 = _mm512_set1_ps(m.a22);
-                    // Per sample and block: fma(a11, j1, c1h) once, then one fma per row.
-                    const __m512 in1 = _mm512_fmadd_ps(_mm512_set1_ps(m.a11), vjx, _mm512_set1_ps(m.c1h));
-                    const __m512 in2 = _mm512_fmadd_ps(_mm512_set1_ps(m.a21), vjx, _mm512_set1_ps(m.c2h));
-                    if (inside[i]) {
-#pragma GCC unroll 16
-                        for (uint32_t r = 0; r < kRows; ++r) {
-                            const __m512 y = _mm512_set1_ps(jy[r]);
-                            const __m512 v1 = _mm512_fmadd_ps(a12, y, in1);
-                            const __m512 v2 = _mm512_fmadd_ps(a22, y, in2);
-                            const __m512i i1 = _mm512_cvt_roundps_epi32(v1, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-                            const __m512i i2 = _mm512_cvt_roundps_epi32(v2, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-                            const __m512i idx = flat_index<Small>(i1, i2, vn1);
-                            va[r] = _mm512_add_ps(va[r], _mm512_mask_i32gather_ps(zero, lanes, idx, vt, 4));
-                        }
-                        continue;
-                    }
-#pragma GCC unroll 16
-                    for (uint32_t r = 0; r < kRows; ++r) {
-                        const __m512 y = _mm512_set1_ps(jy[r]);  // an embedded broadcast operand
-                        const __m512 v1 = _mm512_fmadd_ps(a12, y, in1);
-                        const __m512 v2 = _mm512_fmadd_ps(a22, y, in2);
-                        const __m512 c1 = _mm512_min_ps(_mm512_max_ps(v1, zero), top1);
-                        const __m512 c2 = _mm512_min_ps(_mm512_max_ps(v2, zero), top2);
-                        const __m512i i1 = _mm512_cvt_roundps_epi32(c1, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-                        const __m512i i2 = _mm512_cvt_roundps_epi32(c2, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-                        const __m512i idx = flat_index<Small>(i1, i2, vn1);
-                        va[r] = _mm512_add_ps(va[r], _mm512_mask_i32gather_ps(zero, lanes, idx, vt, 4));
-                    }
-                    continue;
-                }
-#endif
-                alignas(64) float g[kRows][kLanes];
-                for (uint32_t r = 0; r < kRows; ++r) {
-#pragma omp simd
-                    for (uint32_t l = 0; l < kLanes; ++l) {
-                        const float u1 = std::fma(m.a12, jy[r], std::fma(m.a11, jx[l], m.c1h)) - 0.5f;
-                        const float u2 = std::fma(m.a22, jy[r], std::fma(m.a21, jx[l], m.c2h)) - 0.5f;
-                        uint32_t clamped1 = 0, clamped2 = 0;
-                        const uint32_t r1 = flock_axis_round(u1, n1, 0u, &clamped1);
-                        const uint32_t r2 = flock_axis_round(u2, n2, 0u, &clamped2);
-                        g[r][l] = vt[static_cast<int32_t>(r1 + n1 * r2)];
-                    }
-                }
-#if FLOCKGEN_AVX512
-#pragma GCC unroll 16
-                for (uint32_t r = 0; r < kRows; ++r) va[r] = _mm512_add_ps(va[r], _mm512_load_ps(g[r]));
-#else
-                for (uint32_t r = 0; r < kRows; ++r)
-                    for (uint32_t l = 0; l < kLanes; ++l) acc[r][l] += g[r][l];
-#endif
-            }
-#if FLOCKGEN_AVX512
-#pragma GCC unroll 16
-            for (uint32_t r = 0; r < kRows; ++r) _mm512_store_ps(acc[r], va[r]);
-#endif
-            for (uint32_t r = 0; r < kRows && y0 + r < n2; ++r)
-                for (uint32_t l = 0; l < kLanes && x0 + l < n1; ++l)
-                    q[(y0 + r) * n1 + x0 + l] = acc[r][l] / inv;
+                accumulate_block_portable(maps, ns, v_next, b, n1, n2, acc);
+            store_block(acc, b, n1, ns, q);
         }
     }
 }

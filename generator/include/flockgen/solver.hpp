@@ -49,6 +49,8 @@ struct Solution {
     uint64_t work = 0;      ///< gather-accumulates done
 };
 
+struct SampleMap;  // one sample's affine map of a slice for one action (solver.cpp)
+
 class Solver {
 public:
     /// grid validated, samples built for the same command set. Throws Error
@@ -89,7 +91,7 @@ public:
     void transition_targets(uint32_t slice, int8_t offset, uint32_t* bases) const;
 
 private:
-    struct Map;
+    using Map = SampleMap;
     void build_maps(uint32_t slice, int8_t offset, Map* maps) const;
     void accumulate(const Map* maps, const float* v_next, float* q, float* tile) const;
     template <bool Small, uint32_t Rows>
