@@ -171,339 +171,434 @@ uint32_t worst_state(const flock_table_t& t, uint32_t* group_bytes)
     return slice * n1 * n2 + row * n1 + (n1 - 1);
 }
 
-}  // namespace
-
-int main(int argc, char** argv)
-{
+struct Options {
     std::string h5;
     std::string write_path;
     std::size_t lookups = 1000000;
     bool xz = true;
     bool rt = true;
+};
+
+// Returns false (after the usage line) on a bad command line.
+bool parse_args(int argc, char** argv, Options* o)
+{
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--lookups" && i + 1 < argc) {
-            lookups = std::strtoull(argv[++i], nullptr, 10);
+            o->lookups = std::strtoull(argv[++i], nullptr, 10);
         } else if (a == "--no-rt") {
-            rt = false;
+            o->rt = false;
         } else if (a == "--no-xz") {
-            xz = false;
+            o->xz = false;
         } else if (a == "--write" && i + 1 < argc) {
-            write_path = argv[++i];
-        } else if (h5.empty() && a[0] != '-') {
-            h5 = a;
+            o->write_path = argv[++i];
+        } else if (o->h5.empty() && a[0] != '-') {
+            o->h5 = a;
         } else {
             std::fprintf(stderr, "usage: bench_table POLICY_H5 [--lookups N] [--no-xz] [--write TABLE]\n");
-            return 2;
+            return false;
         }
     }
-    if (h5.empty() || lookups < 1000) {
+    if (o->h5.empty() || o->lookups < 1000) {
         std::fprintf(stderr, "usage: bench_table POLICY_H5 [--lookups N>=1000] [--no-xz] [--write TABLE]\n");
+        return false;
+    }
+    return true;
+}
+
+// F0 and its shape: n states in slices of ss = n1 x n2 points.
+struct Policy {
+    flockgen::PolicyF0 p;
+    std::size_t n, ss, slices;
+    uint32_t n1, n2;
+};
+
+Policy load_policy(const std::string& h5)
+{
+    const auto t0 = Clock::now();
+    Policy q;
+    q.p = flockgen::read_policy_f0(h5);
+    q.n = q.p.f0.size();
+    q.n1 = q.p.meta.grid.axis[0].count;
+    q.n2 = q.p.meta.grid.axis[1].count;
+    q.ss = std::size_t{q.n1} * q.n2;
+    q.slices = q.n / q.ss;
+    std::printf("policy %s: %zu states, grid %u x %u x %u x %u x %u x %u, %zu slices (read in %.1f s)\n",
+                h5.c_str(), q.n, q.n1, q.n2, q.p.meta.grid.axis[2].count, q.p.meta.grid.axis[3].count,
+                q.p.meta.grid.axis[4].count, q.p.meta.grid.axis[5].count, q.slices, seconds_since(t0));
+    return q;
+}
+
+// The two sizes every other size is compared with.
+struct Reference {
+    std::size_t two_bit;    // 2-bit packing
+    std::size_t defl_best;  // the smaller per-slice deflate
+};
+
+void size_row(const char* name, std::size_t bytes, const Reference& ref)
+{
+    std::printf("  %-40s %10zu   %7.4f   %7.3f\n", name, bytes, static_cast<double>(bytes) / static_cast<double>(ref.two_bit),
+                static_cast<double>(bytes) / static_cast<double>(ref.defl_best));
+}
+
+// 2-bit packing, deflate -9 per slice (raw bytes and 2-bit packed), xz -9 of the whole F0.
+Reference reference_sizes(const Policy& q, bool xz)
+{
+    std::vector<uint8_t> raw(q.n);
+    for (std::size_t i = 0; i < q.n; ++i) {
+        raw[i] = static_cast<uint8_t>(q.p.f0[i] + 1);
+    }
+    const std::vector<uint8_t> two = pack2(q.p.f0.data(), q.n);
+    auto t0 = Clock::now();
+    std::size_t defl_raw = 0, defl_two = 0;
+    for (std::size_t s = 0; s < q.slices; ++s) {
+        defl_raw += deflate_size(raw.data() + s * q.ss, q.ss);
+        const std::vector<uint8_t> ps = pack2(q.p.f0.data() + s * q.ss, q.ss);
+        defl_two += deflate_size(ps.data(), ps.size());
+    }
+    const double defl_s = seconds_since(t0);
+    const std::size_t defl_index = 4 * (q.slices + 1);  // the offsets random access would need
+    const Reference ref{two.size(), std::min(defl_raw, defl_two)};
+    std::printf("\nsize                                         bytes      x 2-bit   x deflate/slice\n");
+    size_row("2-bit packing (random access)", two.size(), ref);
+    size_row("deflate -9 per slice, raw bytes", defl_raw, ref);
+    size_row("deflate -9 per slice, 2-bit packed", defl_two, ref);
+    std::printf("    (per-slice deflate: %.1f s; random access would add a %zu-byte offset index)\n", defl_s,
+                defl_index);
+    if (xz) {
+        t0 = Clock::now();
+        const std::size_t xz_two = xz_size(two.data(), two.size());
+        size_row("xz -9 whole F0, 2-bit packed (no r.a.)", xz_two, ref);
+        const std::size_t xz_raw = xz_size(raw.data(), raw.size());
+        size_row("xz -9 whole F0, raw bytes (no r.a.)", xz_raw, ref);
+        std::printf("    (xz: %.1f s)\n", seconds_since(t0));
+    }
+    return ref;
+}
+
+// Entropy bound of a context-model coder (no codec built: what arithmetic coding with a static
+// model on the north, west and north-west neighbours could reach).
+void context_entropy(const Policy& q, const Reference& ref)
+{
+    const uint32_t n1 = q.n1, n2 = q.n2;
+    std::unordered_map<std::string, int> seen;
+    std::vector<double> counts(64 * 3, 0.0);
+    std::size_t distinct = 0;
+    for (std::size_t s = 0; s < q.slices; ++s) {
+        const int8_t* sl = q.p.f0.data() + s * q.ss;
+        if (!seen.emplace(std::string(reinterpret_cast<const char*>(sl), q.ss), 1).second) {
+            continue;
+        }
+        ++distinct;
+        for (uint32_t j = 0; j < n2; ++j) {
+            for (uint32_t i = 0; i < n1; ++i) {
+                const int nn = j ? sl[(j - 1) * n1 + i] + 1 : 3;
+                const int w = i ? sl[j * n1 + i - 1] + 1 : 3;
+                const int nw = (i && j) ? sl[(j - 1) * n1 + i - 1] + 1 : 3;
+                counts[static_cast<std::size_t>(((nn * 4 + w) * 4 + nw) * 3 + sl[j * n1 + i] + 1)] += 1.0;
+            }
+        }
+    }
+    double bits = 0;
+    for (std::size_t c = 0; c < 64; ++c) {
+        const double tot = counts[3 * c] + counts[3 * c + 1] + counts[3 * c + 2];
+        for (int k = 0; k < 3; ++k) {
+            const double x = counts[3 * c + static_cast<std::size_t>(k)];
+            if (x > 0) {
+                bits -= x * std::log2(x / tot);
+            }
+        }
+    }
+    size_row("context-model entropy, distinct slices", static_cast<std::size_t>(bits / 8.0), ref);
+    std::printf("    (%zu distinct slices; static model on N, W, NW: a bound for an arithmetic coder,\n"
+                "     which would decode bit-serially up to a whole slice per lookup)\n",
+                distinct);
+}
+
+// The flock table with its codec options switched on and off and several checkpoint spacings:
+// size and the mean of a random-state lookup (flats). Returns the default table.
+std::vector<uint8_t> codec_variants(const Policy& q, const Reference& ref, const std::vector<uint32_t>& flats)
+{
+    struct Variant {
+        const char* name;
+        bool dedup, copy;
+        uint32_t ckpt;
+    };
+    const Variant variants[] = {
+        {"flock table (default: dedup+copy, R=8)", true, true, FLOCK_TBL_DEFAULT_CHECKPOINT_ROWS},
+        {"  without slice dedup", false, true, 8},
+        {"  without row copy", true, false, 8},
+        {"  runs only (no dedup, no copy)", false, false, 8},
+        {"  checkpoint every 4 rows", true, true, 4},
+        {"  checkpoint every 16 rows", true, true, 16},
+        {"  checkpoint every 32 rows", true, true, 32},
+        {"  no checkpoints (R = n2)", true, true, q.n2},
+    };
+    const std::size_t nv = sizeof variants / sizeof variants[0];
+    std::vector<std::vector<uint8_t>> tables(nv);
+    std::vector<flock_table_t> opened(nv);
+    for (std::size_t k = 0; k < nv; ++k) {
+        flockgen::TableCodecOptions o;
+        o.dedup_slices = variants[k].dedup;
+        o.copy_rows = variants[k].copy;
+        o.checkpoint_rows = variants[k].ckpt;
+        o.verify_all = k == 0;  // the default table: every state checked against F0
+        tables[k] = flockgen::TableWriter(o).encode(q.p.meta, q.p.f0);
+        if (flock_table_open(&opened[k], tables[k].data(), tables[k].size()) != FLOCK_OK) {
+            throw flockgen::Error("variant does not open");
+        }
+    }
+    // Lookup-only mean over the random flats (batch timing, no per-call timer): 5 rounds over
+    // all variants in turn, best round per variant, so that load changes hit all alike.
+    std::vector<double> lookup_ns(nv, 1e18);
+    int sink = 0;
+    for (int pass = 0; pass < 5; ++pass) {
+        for (std::size_t k = 0; k < nv; ++k) {
+            const auto tl = Clock::now();
+            for (uint32_t f : flats) {
+                int8_t a;
+                flock_table_action(&opened[k], f, &a);
+                sink += a;
+            }
+            lookup_ns[k] = std::min(lookup_ns[k], 1e9 * seconds_since(tl) / static_cast<double>(flats.size()));
+        }
+    }
+    std::printf("\n%-44s %10s %8s %9s %8s %10s\n", "codec variant", "bytes", "x 2-bit", "x deflate", "records",
+                "lookup ns");  // mean of a random-state lookup
+    for (std::size_t k = 0; k < nv; ++k) {
+        const std::size_t bytes = tables[k].size();
+        std::printf("%-44s %10zu %8.4f %9.3f %8u %10.1f%s\n", variants[k].name, bytes,
+                    static_cast<double>(bytes) / static_cast<double>(ref.two_bit),
+                    static_cast<double>(bytes) / static_cast<double>(ref.defl_best), opened[k].record_count,
+                    lookup_ns[k], sink == 0x7FFFFFFF ? "!" : "");
+    }
+    return std::move(tables[0]);
+}
+
+// flock_table_open (CRC + full validation), best of 5, and the table's layout.
+flock_table_t open_table(const std::vector<uint8_t>& table)
+{
+    flock_table_t t;
+    double open_best = 1e9;
+    for (int i = 0; i < 5; ++i) {
+        const auto to = Clock::now();
+        if (flock_table_open(&t, table.data(), table.size()) != FLOCK_OK) {
+            throw flockgen::Error("table does not open");
+        }
+        open_best = std::min(open_best, seconds_since(to));
+    }
+    uint32_t hb, sb, rb, pb, cb;
+    flock_table_layout(&t, &hb, &sb, &rb, &pb, &cb);
+    std::printf("\ntable layout: header %u, slice index %u, record index %u, payload %u, crc %u bytes;"
+                " %u of %u slices distinct (%.1f%%)\n",
+                hb, sb, rb, pb, cb, t.record_count, t.slice_count,
+                100.0 * t.record_count / static_cast<double>(t.slice_count));
+    std::printf("open (CRC-32 + full validation): %.2f ms (best of 5); sizeof(flock_table_t) = %zu bytes\n",
+                1e3 * open_best, sizeof(flock_table_t));
+    return t;
+}
+
+// SCHED_FIFO priority 1 for the latency passes when asked and allowed; returns whether it is on.
+bool enter_fifo(bool rt)
+{
+    bool fifo = false;
+    if (rt) {
+        sched_param sp{};
+        sp.sched_priority = 1;
+        fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+    }
+    std::printf("\nlatency scheduling: %s\n", fifo ? "SCHED_FIFO priority 1" : "normal (SCHED_OTHER)");
+    return fifo;
+}
+
+void leave_fifo(bool fifo)
+{
+    if (fifo) {
+        sched_param sp{};
+        sp.sched_priority = 0;
+        sched_setscheduler(0, SCHED_OTHER, &sp);
+    }
+}
+
+struct FullPath {
+    Stats first;  // first pass
+    Stats best3;  // best of 3 passes per state
+};
+
+// Full path flock_table_decide over the random pairs, each call timed alone, 3 passes.
+FullPath full_path_latency(const flock_table_t& t, const std::vector<Pair>& pairs)
+{
+    const std::size_t lookups = pairs.size();
+    const Stats timer = timer_only(lookups);
+    const double overhead = timer.median;
+    std::vector<double> ns(lookups), best(lookups, 1e18);
+    std::size_t clamped = 0, limited = 0;
+    for (int pass = 0; pass < 3; ++pass) {
+        for (std::size_t i = 0; i < lookups; ++i) {
+            flock_decision_t d;
+            const auto a = Clock::now();
+            const int st = flock_table_decide(&t, &pairs[i].leader, &pairs[i].follower, pairs[i].prev_cmd_rad, &d);
+            const auto b = Clock::now();
+            const double x = std::chrono::duration<double, std::nano>(b - a).count();
+            if (pass == 0) {
+                ns[i] = x;
+                if (st < 0) {
+                    throw flockgen::Error("decide failed on a random state");
+                }
+                clamped += st == FLOCK_CLAMPED;
+                limited += d.rate_limited;
+            }
+            best[i] = std::min(best[i], x);
+        }
+    }
+    const Stats s1 = stats_of(ns);
+    const Stats sb3 = stats_of(best);
+    std::printf("full path flock_table_decide, %zu random states (%.1f%% clamped, %.1f%% rate-limited),"
+                " each call timed alone\n  (steady_clock, timer overhead %.1f ns included):\n",
+                lookups, 100.0 * static_cast<double>(clamped) / static_cast<double>(lookups),
+                100.0 * static_cast<double>(limited) / static_cast<double>(lookups), overhead);
+    std::printf("  first pass:            median %7.1f ns  p99 %7.1f ns  p99.9 %7.1f ns  max %9.1f ns  mean %6.1f ns\n",
+                s1.median, s1.p99, s1.p999, s1.max, s1.mean);
+    std::printf("  best of 3 passes/state: median %7.1f ns  p99 %7.1f ns  p99.9 %7.1f ns  max %9.1f ns\n",
+                sb3.median, sb3.p99, sb3.p999, sb3.max);
+    std::printf("  calls over 5 us: first pass %zu of %zu, best of 3 %zu; noise floor (%zu timer-only"
+                " pairs): median %.1f ns, p99.9 %.1f ns, max %.1f ns\n",
+                count_over(ns, 5000.0), lookups, count_over(best, 5000.0), lookups, timer.median, timer.p999,
+                timer.max);
+    return FullPath{s1, sb3};
+}
+
+// Where the time of the full path goes (batch means over the same states).
+void time_breakdown(const flock_table_t& t, const std::vector<Pair>& pairs)
+{
+    const std::size_t lookups = pairs.size();
+    std::vector<float> zs(lookups * FLOCK_DIMS);
+    std::vector<uint32_t> is(lookups * FLOCK_DIMS), fl(lookups);
+    uint32_t mask = 0;
+    auto tb = Clock::now();
+    for (std::size_t i = 0; i < lookups; ++i) {
+        flock_relative_state(&pairs[i].leader, &pairs[i].follower, &zs[i * FLOCK_DIMS]);
+    }
+    const double t_rel = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
+    tb = Clock::now();
+    for (std::size_t i = 0; i < lookups; ++i) {
+        flock_quantize(&t.grid, &zs[i * FLOCK_DIMS], &is[i * FLOCK_DIMS], &mask);
+    }
+    const double t_q = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
+    float g = 0, gsum = 0;
+    tb = Clock::now();
+    for (std::size_t i = 0; i < lookups; ++i) {
+        flock_cost(&t.cost, &zs[i * FLOCK_DIMS], &g, nullptr, nullptr);
+        gsum += g;
+    }
+    const double t_c = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
+    for (std::size_t i = 0; i < lookups; ++i) {
+        flock_grid_flat_index(&t.grid, &is[i * FLOCK_DIMS], &fl[i]);
+    }
+    int sink = 0;
+    tb = Clock::now();
+    for (std::size_t i = 0; i < lookups; ++i) {
+        int8_t a;
+        flock_table_action(&t, fl[i], &a);
+        sink += a;
+    }
+    const double t_l = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
+    tb = Clock::now();
+    for (std::size_t i = 0; i < lookups; ++i) {
+        flock_decision_t dd;
+        flock_table_decide(&t, &pairs[i].leader, &pairs[i].follower, pairs[i].prev_cmd_rad, &dd);
+        sink += dd.action;
+    }
+    const double t_d = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
+    std::printf("mean per call (batch, no timer): relative state %.1f ns, quantize %.1f ns, cost %.1f ns,"
+                " table lookup %.1f ns; decide %.1f ns%s\n",
+                t_rel, t_q, t_c, t_l, t_d, (sink == 0x7FFFFFFF || gsum < 0) ? "!" : "");
+}
+
+// Lookup-only flock_table_action over the random flats, each call timed.
+void lookup_latency(const flock_table_t& t, const std::vector<uint32_t>& flats)
+{
+    std::vector<double> lk(flats.size());
+    for (std::size_t i = 0; i < flats.size(); ++i) {
+        int8_t a;
+        const auto t1 = Clock::now();
+        flock_table_action(&t, flats[i], &a);
+        const auto t2 = Clock::now();
+        lk[i] = std::chrono::duration<double, std::nano>(t2 - t1).count();
+    }
+    const Stats sl = stats_of(lk);
+    std::printf("lookup only flock_table_action: median %7.1f ns  p99 %7.1f ns  max %9.1f ns\n", sl.median, sl.p99,
+                sl.max);
+}
+
+// The worst-case state of the table (worst_state()), full path, timed 100000 times.
+void worst_case_latency(const flock_table_t& t)
+{
+    uint32_t group_bytes = 0;
+    const uint32_t wf = worst_state(t, &group_bytes);
+    uint32_t idx[FLOCK_DIMS];
+    float z[FLOCK_DIMS];
+    flock_grid_unflatten(&t.grid, wf, idx);
+    flock_grid_point(&t.grid, idx, z);
+    // Leader at the origin heading east: z1 = x, z2 = y; follower heading z3; rolls z4..z6.
+    const flock_aircraft_t leader{0.0f, 0.0f, 0.0f, z[4], 18.0f, z[5]};
+    const flock_aircraft_t follower{z[0], z[1], z[2], z[3], 18.0f, 0.0f};
+    std::vector<double> wv(100000);
+    flock_decision_t d{};
+    for (double& x : wv) {
+        const auto t1 = Clock::now();
+        flock_table_decide(&t, &leader, &follower, z[3], &d);
+        const auto t2 = Clock::now();
+        x = std::chrono::duration<double, std::nano>(t2 - t1).count();
+    }
+    const Stats sw = stats_of(wv);
+    std::printf("worst-case state (flat %u, longest checkpoint group: %u code bytes; decide hits flat %u):\n"
+                "  full path median %7.1f ns  p99 %7.1f ns  max %9.1f ns (100000 calls)\n",
+                wf, group_bytes, d.flat, sw.median, sw.p99, sw.max);
+}
+
+void print_targets(std::size_t table_bytes, const Reference& ref, const FullPath& fp)
+{
+    const Stats& s1 = fp.first;
+    const Stats& sb3 = fp.best3;
+    std::printf("\ntargets: table <= 0.6x per-slice deflate: %.3f (%s); <= 1.5 MB: %zu bytes (%s);"
+                " median <= 300 ns: %.1f (%s); max <= 5 us: first pass %.1f ns, best-of-3 %.1f ns (%s)\n",
+                static_cast<double>(table_bytes) / static_cast<double>(ref.defl_best),
+                static_cast<double>(table_bytes) <= 0.6 * static_cast<double>(ref.defl_best) ? "met" : "MISSED", table_bytes,
+                table_bytes <= 1500000 ? "met" : "MISSED", s1.median, s1.median <= 300 ? "met" : "MISSED",
+                s1.max, sb3.max, sb3.max <= 5000 ? "met" : "MISSED");
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    Options o;
+    if (!parse_args(argc, argv, &o)) {
         return 2;
     }
     try {
-        auto t0 = Clock::now();
-        const flockgen::PolicyF0 p = flockgen::read_policy_f0(h5);
-        const std::size_t n = p.f0.size();
-        const uint32_t n1 = p.meta.grid.axis[0].count, n2 = p.meta.grid.axis[1].count;
-        const std::size_t ss = std::size_t{n1} * n2, slices = n / ss;
-        std::printf("policy %s: %zu states, grid %u x %u x %u x %u x %u x %u, %zu slices (read in %.1f s)\n",
-                    h5.c_str(), n, n1, n2, p.meta.grid.axis[2].count, p.meta.grid.axis[3].count,
-                    p.meta.grid.axis[4].count, p.meta.grid.axis[5].count, slices, seconds_since(t0));
-
-        // ---- reference sizes
-        std::vector<uint8_t> raw(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            raw[i] = static_cast<uint8_t>(p.f0[i] + 1);
-        }
-        const std::vector<uint8_t> two = pack2(p.f0.data(), n);
-        t0 = Clock::now();
-        std::size_t defl_raw = 0, defl_two = 0;
-        for (std::size_t s = 0; s < slices; ++s) {
-            defl_raw += deflate_size(raw.data() + s * ss, ss);
-            const std::vector<uint8_t> ps = pack2(p.f0.data() + s * ss, ss);
-            defl_two += deflate_size(ps.data(), ps.size());
-        }
-        const double defl_s = seconds_since(t0);
-        const std::size_t defl_index = 4 * (slices + 1);  // the offsets random access would need
-        const std::size_t defl_best = std::min(defl_raw, defl_two);
-        std::printf("\nsize                                         bytes      x 2-bit   x deflate/slice\n");
-        const auto row = [&](const char* name, std::size_t bytes) {
-            std::printf("  %-40s %10zu   %7.4f   %7.3f\n", name, bytes, static_cast<double>(bytes) / static_cast<double>(two.size()),
-                        static_cast<double>(bytes) / static_cast<double>(defl_best));
-        };
-        row("2-bit packing (random access)", two.size());
-        row("deflate -9 per slice, raw bytes", defl_raw);
-        row("deflate -9 per slice, 2-bit packed", defl_two);
-        std::printf("    (per-slice deflate: %.1f s; random access would add a %zu-byte offset index)\n", defl_s,
-                    defl_index);
-        if (xz) {
-            t0 = Clock::now();
-            const std::size_t xz_two = xz_size(two.data(), two.size());
-            row("xz -9 whole F0, 2-bit packed (no r.a.)", xz_two);
-            const std::size_t xz_raw = xz_size(raw.data(), raw.size());
-            row("xz -9 whole F0, raw bytes (no r.a.)", xz_raw);
-            std::printf("    (xz: %.1f s)\n", seconds_since(t0));
-        }
-
-        // ---- entropy bound of a context-model coder (no codec built: what arithmetic coding
-        // with a static model on the north, west and north-west neighbours could reach)
-        {
-            std::unordered_map<std::string, int> seen;
-            std::vector<double> counts(64 * 3, 0.0);
-            std::size_t distinct = 0;
-            for (std::size_t s = 0; s < slices; ++s) {
-                const int8_t* sl = p.f0.data() + s * ss;
-                if (!seen.emplace(std::string(reinterpret_cast<const char*>(sl), ss), 1).second) {
-                    continue;
-                }
-                ++distinct;
-                for (uint32_t j = 0; j < n2; ++j) {
-                    for (uint32_t i = 0; i < n1; ++i) {
-                        const int nn = j ? sl[(j - 1) * n1 + i] + 1 : 3;
-                        const int w = i ? sl[j * n1 + i - 1] + 1 : 3;
-                        const int nw = (i && j) ? sl[(j - 1) * n1 + i - 1] + 1 : 3;
-                        counts[static_cast<std::size_t>(((nn * 4 + w) * 4 + nw) * 3 + sl[j * n1 + i] + 1)] += 1.0;
-                    }
-                }
-            }
-            double bits = 0;
-            for (std::size_t c = 0; c < 64; ++c) {
-                const double tot = counts[3 * c] + counts[3 * c + 1] + counts[3 * c + 2];
-                for (int k = 0; k < 3; ++k) {
-                    const double x = counts[3 * c + static_cast<std::size_t>(k)];
-                    if (x > 0) {
-                        bits -= x * std::log2(x / tot);
-                    }
-                }
-            }
-            row("context-model entropy, distinct slices", static_cast<std::size_t>(bits / 8.0));
-            std::printf("    (%zu distinct slices; static model on N, W, NW: a bound for an arithmetic coder,\n"
-                        "     which would decode bit-serially up to a whole slice per lookup)\n",
-                        distinct);
-        }
-
-        // ---- the flock table and its variants
-        struct Variant {
-            const char* name;
-            bool dedup, copy;
-            uint32_t ckpt;
-        };
-        const Variant variants[] = {
-            {"flock table (default: dedup+copy, R=8)", true, true, FLOCK_TBL_DEFAULT_CHECKPOINT_ROWS},
-            {"  without slice dedup", false, true, 8},
-            {"  without row copy", true, false, 8},
-            {"  runs only (no dedup, no copy)", false, false, 8},
-            {"  checkpoint every 4 rows", true, true, 4},
-            {"  checkpoint every 16 rows", true, true, 16},
-            {"  checkpoint every 32 rows", true, true, 32},
-            {"  no checkpoints (R = n2)", true, true, n2},
-        };
+        const Policy q = load_policy(o.h5);
+        const Reference ref = reference_sizes(q, o.xz);
+        context_entropy(q, ref);
         std::mt19937_64 rng(42);
-        std::vector<uint32_t> flats(lookups);
+        std::vector<uint32_t> flats(o.lookups);
         for (uint32_t& f : flats) {
-            f = static_cast<uint32_t>(rng() % n);
+            f = static_cast<uint32_t>(rng() % q.n);
         }
-        const std::size_t nv = sizeof variants / sizeof variants[0];
-        std::vector<std::vector<uint8_t>> tables(nv);
-        std::vector<flock_table_t> opened(nv);
-        for (std::size_t k = 0; k < nv; ++k) {
-            flockgen::TableCodecOptions o;
-            o.dedup_slices = variants[k].dedup;
-            o.copy_rows = variants[k].copy;
-            o.checkpoint_rows = variants[k].ckpt;
-            o.verify_all = k == 0;  // the default table: every state checked against F0
-            tables[k] = flockgen::TableWriter(o).encode(p.meta, p.f0);
-            if (flock_table_open(&opened[k], tables[k].data(), tables[k].size()) != FLOCK_OK) {
-                throw flockgen::Error("variant does not open");
-            }
+        const std::vector<uint8_t> main_table = codec_variants(q, ref, flats);
+        if (!o.write_path.empty()) {
+            flockgen::write_table_file(o.write_path, main_table);
         }
-        // Lookup-only mean over the random flats (batch timing, no per-call timer): 5 rounds over
-        // all variants in turn, best round per variant, so that load changes hit all alike.
-        std::vector<double> lookup_ns(nv, 1e18);
-        int sink = 0;
-        for (int pass = 0; pass < 5; ++pass) {
-            for (std::size_t k = 0; k < nv; ++k) {
-                const auto tl = Clock::now();
-                for (uint32_t f : flats) {
-                    int8_t a;
-                    flock_table_action(&opened[k], f, &a);
-                    sink += a;
-                }
-                lookup_ns[k] = std::min(lookup_ns[k], 1e9 * seconds_since(tl) / static_cast<double>(lookups));
-            }
-        }
-        std::printf("\n%-44s %10s %8s %9s %8s %10s\n", "codec variant", "bytes", "x 2-bit", "x deflate", "records",
-                    "lookup ns");  // mean of a random-state lookup
-        for (std::size_t k = 0; k < nv; ++k) {
-            const std::size_t bytes = tables[k].size();
-            std::printf("%-44s %10zu %8.4f %9.3f %8u %10.1f%s\n", variants[k].name, bytes,
-                        static_cast<double>(bytes) / static_cast<double>(two.size()),
-                        static_cast<double>(bytes) / static_cast<double>(defl_best), opened[k].record_count,
-                        lookup_ns[k], sink == 0x7FFFFFFF ? "!" : "");
-        }
-        std::vector<uint8_t> main_table = std::move(tables[0]);
-        tables.clear();
-        if (!write_path.empty()) {
-            flockgen::write_table_file(write_path, main_table);
-        }
-
-        // ---- open, layout
-        flock_table_t t;
-        double open_best = 1e9;
-        for (int i = 0; i < 5; ++i) {
-            const auto to = Clock::now();
-            if (flock_table_open(&t, main_table.data(), main_table.size()) != FLOCK_OK) {
-                throw flockgen::Error("table does not open");
-            }
-            open_best = std::min(open_best, seconds_since(to));
-        }
-        uint32_t hb, sb, rb, pb, cb;
-        flock_table_layout(&t, &hb, &sb, &rb, &pb, &cb);
-        std::printf("\ntable layout: header %u, slice index %u, record index %u, payload %u, crc %u bytes;"
-                    " %u of %u slices distinct (%.1f%%)\n",
-                    hb, sb, rb, pb, cb, t.record_count, t.slice_count,
-                    100.0 * t.record_count / static_cast<double>(t.slice_count));
-        std::printf("open (CRC-32 + full validation): %.2f ms (best of 5); sizeof(flock_table_t) = %zu bytes\n",
-                    1e3 * open_best, sizeof(flock_table_t));
-
-        // ---- full-path latency
-        const std::vector<Pair> pairs = random_pairs(lookups, 7);
-        bool fifo = false;
-        if (rt) {
-            sched_param sp{};
-            sp.sched_priority = 1;
-            fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
-        }
-        std::printf("\nlatency scheduling: %s\n", fifo ? "SCHED_FIFO priority 1" : "normal (SCHED_OTHER)");
-        const Stats timer = timer_only(lookups);
-        const double overhead = timer.median;
-        std::vector<double> ns(lookups), best(lookups, 1e18);
-        std::size_t clamped = 0, limited = 0;
-        for (int pass = 0; pass < 3; ++pass) {
-            for (std::size_t i = 0; i < lookups; ++i) {
-                flock_decision_t d;
-                const auto a = Clock::now();
-                const int st = flock_table_decide(&t, &pairs[i].leader, &pairs[i].follower, pairs[i].prev_cmd_rad, &d);
-                const auto b = Clock::now();
-                const double x = std::chrono::duration<double, std::nano>(b - a).count();
-                if (pass == 0) {
-                    ns[i] = x;
-                    if (st < 0) {
-                        throw flockgen::Error("decide failed on a random state");
-                    }
-                    clamped += st == FLOCK_CLAMPED;
-                    limited += d.rate_limited;
-                }
-                best[i] = std::min(best[i], x);
-            }
-        }
-        const Stats s1 = stats_of(ns);
-        const Stats sb3 = stats_of(best);
-        std::printf("full path flock_table_decide, %zu random states (%.1f%% clamped, %.1f%% rate-limited),"
-                    " each call timed alone\n  (steady_clock, timer overhead %.1f ns included):\n",
-                    lookups, 100.0 * static_cast<double>(clamped) / static_cast<double>(lookups),
-                    100.0 * static_cast<double>(limited) / static_cast<double>(lookups), overhead);
-        std::printf("  first pass:            median %7.1f ns  p99 %7.1f ns  p99.9 %7.1f ns  max %9.1f ns  mean %6.1f ns\n",
-                    s1.median, s1.p99, s1.p999, s1.max, s1.mean);
-        std::printf("  best of 3 passes/state: median %7.1f ns  p99 %7.1f ns  p99.9 %7.1f ns  max %9.1f ns\n",
-                    sb3.median, sb3.p99, sb3.p999, sb3.max);
-        std::printf("  calls over 5 us: first pass %zu of %zu, best of 3 %zu; noise floor (%zu timer-only"
-                    " pairs): median %.1f ns, p99.9 %.1f ns, max %.1f ns\n",
-                    count_over(ns, 5000.0), lookups, count_over(best, 5000.0), lookups, timer.median, timer.p999,
-                    timer.max);
-
-        // ---- where the time of the full path goes (batch means over the same states)
-        {
-            std::vector<float> zs(lookups * FLOCK_DIMS);
-            std::vector<uint32_t> is(lookups * FLOCK_DIMS), fl(lookups);
-            uint32_t mask = 0;
-            auto tb = Clock::now();
-            for (std::size_t i = 0; i < lookups; ++i) {
-                flock_relative_state(&pairs[i].leader, &pairs[i].follower, &zs[i * FLOCK_DIMS]);
-            }
-            const double t_rel = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
-            tb = Clock::now();
-            for (std::size_t i = 0; i < lookups; ++i) {
-                flock_quantize(&t.grid, &zs[i * FLOCK_DIMS], &is[i * FLOCK_DIMS], &mask);
-            }
-            const double t_q = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
-            float g = 0, gsum = 0;
-            tb = Clock::now();
-            for (std::size_t i = 0; i < lookups; ++i) {
-                flock_cost(&t.cost, &zs[i * FLOCK_DIMS], &g, nullptr, nullptr);
-                gsum += g;
-            }
-            const double t_c = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
-            for (std::size_t i = 0; i < lookups; ++i) {
-                flock_grid_flat_index(&t.grid, &is[i * FLOCK_DIMS], &fl[i]);
-            }
-            int sink = 0;
-            tb = Clock::now();
-            for (std::size_t i = 0; i < lookups; ++i) {
-                int8_t a;
-                flock_table_action(&t, fl[i], &a);
-                sink += a;
-            }
-            const double t_l = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
-            tb = Clock::now();
-            for (std::size_t i = 0; i < lookups; ++i) {
-                flock_decision_t dd;
-                flock_table_decide(&t, &pairs[i].leader, &pairs[i].follower, pairs[i].prev_cmd_rad, &dd);
-                sink += dd.action;
-            }
-            const double t_d = 1e9 * seconds_since(tb) / static_cast<double>(lookups);
-            std::printf("mean per call (batch, no timer): relative state %.1f ns, quantize %.1f ns, cost %.1f ns,"
-                        " table lookup %.1f ns; decide %.1f ns%s\n",
-                        t_rel, t_q, t_c, t_l, t_d, (sink == 0x7FFFFFFF || gsum < 0) ? "!" : "");
-        }
-
-        // ---- lookup-only latency, each call timed
-        std::vector<double> lk(lookups);
-        for (std::size_t i = 0; i < lookups; ++i) {
-            int8_t a;
-            const auto t1 = Clock::now();
-            flock_table_action(&t, flats[i], &a);
-            const auto t2 = Clock::now();
-            lk[i] = std::chrono::duration<double, std::nano>(t2 - t1).count();
-        }
-        const Stats sl = stats_of(lk);
-        std::printf("lookup only flock_table_action: median %7.1f ns  p99 %7.1f ns  max %9.1f ns\n", sl.median, sl.p99,
-                    sl.max);
-
-        // ---- worst-case state, full path
-        uint32_t group_bytes = 0;
-        const uint32_t wf = worst_state(t, &group_bytes);
-        uint32_t idx[FLOCK_DIMS];
-        float z[FLOCK_DIMS];
-        flock_grid_unflatten(&t.grid, wf, idx);
-        flock_grid_point(&t.grid, idx, z);
-        // Leader at the origin heading east: z1 = x, z2 = y; follower heading z3; rolls z4..z6.
-        const flock_aircraft_t leader{0.0f, 0.0f, 0.0f, z[4], 18.0f, z[5]};
-        const flock_aircraft_t follower{z[0], z[1], z[2], z[3], 18.0f, 0.0f};
-        std::vector<double> wv(100000);
-        flock_decision_t d{};
-        for (double& x : wv) {
-            const auto t1 = Clock::now();
-            flock_table_decide(&t, &leader, &follower, z[3], &d);
-            const auto t2 = Clock::now();
-            x = std::chrono::duration<double, std::nano>(t2 - t1).count();
-        }
-        const Stats sw = stats_of(wv);
-        std::printf("worst-case state (flat %u, longest checkpoint group: %u code bytes; decide hits flat %u):\n"
-                    "  full path median %7.1f ns  p99 %7.1f ns  max %9.1f ns (100000 calls)\n",
-                    wf, group_bytes, d.flat, sw.median, sw.p99, sw.max);
-        if (fifo) {
-            sched_param sp{};
-            sp.sched_priority = 0;
-            sched_setscheduler(0, SCHED_OTHER, &sp);
-        }
-        std::printf("\ntargets: table <= 0.6x per-slice deflate: %.3f (%s); <= 1.5 MB: %zu bytes (%s);"
-                    " median <= 300 ns: %.1f (%s); max <= 5 us: first pass %.1f ns, best-of-3 %.1f ns (%s)\n",
-                    static_cast<double>(main_table.size()) / static_cast<double>(defl_best),
-                    static_cast<double>(main_table.size()) <= 0.6 * static_cast<double>(defl_best) ? "met" : "MISSED", main_table.size(),
-                    main_table.size() <= 1500000 ? "met" : "MISSED", s1.median, s1.median <= 300 ? "met" : "MISSED",
-                    s1.max, sb3.max, sb3.max <= 5000 ? "met" : "MISSED");
+        const flock_table_t t = open_table(main_table);
+        const std::vector<Pair> pairs = random_pairs(o.lookups, 7);
+        const bool fifo = enter_fifo(o.rt);
+        const FullPath fp = full_path_latency(t, pairs);
+        time_breakdown(t, pairs);
+        lookup_latency(t, flats);
+        worst_case_latency(t);
+        leave_fifo(fifo);
+        print_targets(main_table.size(), ref, fp);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_table: %s\n", e.what());
         return 1;
