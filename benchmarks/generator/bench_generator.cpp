@@ -2,9 +2,14 @@
 //
 //   flockgen-bench [--preset paper] [--output build/paper/policy.h5] [--floor-stride 8]
 //                  [--speedup-preset quick] [--speedup-states 300] [--skip-solve]
+//   flockgen-bench --floor-only [--preset paper] [--floor-stride 64]
 //
+// 0. Machine: the CPU, its AVX-512 and VNNI support, the hot loop this build
+//    compiled (Solver::kernel_isa()), threads and load.
 // 1. Floor: a tight vectorised gather loop (floor.cpp) over the same data
 //    sizes, run on every floor-stride-th slice of one stage, all threads.
+//    --floor-only prints the machine and this floor and stops (seconds: the
+//    solve time of a preset depends mostly on it).
 // 2. Solve: the full preset (K stages) through the real pipeline, writing
 //    policy.h5 (kept: other benches reuse it); wall time, peak memory, rate.
 // 3. Speed-up: on a reduced grid, the fast backup vs the plain per-state
@@ -16,6 +21,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -172,13 +178,15 @@ void measure_speedup(const std::string& preset, uint32_t states)
                 preset.c_str(), solver.points(), p.samples.count(), fast_s, ref_s, ref_s / fast_s, sink);
 }
 
-}  // namespace
-
-int main(int argc, char** argv)
-{
+struct Options {
     std::string preset = "paper", output = "build/paper/policy.h5", speedup_preset = "quick";
     uint32_t stride = 8, speedup_states = 300;
-    bool skip_solve = false;
+    bool stride_given = false, skip_solve = false, floor_only = false;
+};
+
+// Returns false (after the usage line) on a bad command line; exits 2 on a missing value.
+bool parse_args(int argc, char** argv, Options* o)
+{
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&]() -> std::string {
@@ -188,80 +196,152 @@ int main(int argc, char** argv)
             }
             return argv[++i];
         };
-        if (a == "--preset") preset = next();
-        else if (a == "--output") output = next();
-        else if (a == "--floor-stride") stride = static_cast<uint32_t>(std::stoul(next()));
-        else if (a == "--speedup-preset") speedup_preset = next();
-        else if (a == "--speedup-states") speedup_states = static_cast<uint32_t>(std::stoul(next()));
-        else if (a == "--skip-solve") skip_solve = true;
+        if (a == "--preset") o->preset = next();
+        else if (a == "--output") o->output = next();
+        else if (a == "--floor-stride") {
+            o->stride = static_cast<uint32_t>(std::stoul(next()));
+            o->stride_given = true;
+        } else if (a == "--speedup-preset") o->speedup_preset = next();
+        else if (a == "--speedup-states") o->speedup_states = static_cast<uint32_t>(std::stoul(next()));
+        else if (a == "--skip-solve") o->skip_solve = true;
+        else if (a == "--floor-only") o->floor_only = true;
         else {
             std::fprintf(stderr,
                          "usage: flockgen-bench [--preset P] [--output FILE] [--floor-stride N] "
-                         "[--speedup-preset P] [--speedup-states N] [--skip-solve]\n");
-            return 2;
+                         "[--speedup-preset P] [--speedup-states N] [--skip-solve] [--floor-only]\n");
+            return false;
         }
     }
+    if (o->stride == 0) {
+        std::fprintf(stderr, "flockgen-bench: --floor-stride must be at least 1\n");
+        return false;
+    }
+    // The floor alone: fewer slices by default, so that it takes seconds on the paper preset.
+    if (o->floor_only && !o->stride_given) o->stride = 64;
+    return true;
+}
+
+// "model name" and whether the "flags" of /proc/cpuinfo's first processor contain each flag.
+std::string cpu_model(bool* avx512, bool* vnni)
+{
+    std::ifstream in("/proc/cpuinfo");
+    std::string line, model = "unknown CPU";
+    bool have_model = false, have_flags = false;
+    *avx512 = *vnni = false;
+    while ((!have_model || !have_flags) && std::getline(in, line)) {
+        const size_t colon = line.find(':');
+        if (colon == std::string::npos) continue;
+        const std::string key = line.substr(0, line.find_last_not_of(" \t", colon - 1) + 1);
+        const std::string value = colon + 2 <= line.size() ? line.substr(colon + 2) : "";
+        if (key == "model name" && !have_model) {
+            model = value;
+            have_model = true;
+        } else if (key == "flags" && !have_flags) {
+            std::istringstream flags(value);
+            for (std::string f; flags >> f;) {
+                *avx512 = *avx512 || f == "avx512f";
+                *vnni = *vnni || f == "avx512_vnni";
+            }
+            have_flags = true;
+        }
+    }
+    return model;
+}
+
+// The machine description: CPU, logical CPUs, AVX-512 and VNNI, the build's hot loop.
+void print_machine(int threads)
+{
+    bool avx512 = false, vnni = false;
+    const std::string model = cpu_model(&avx512, &vnni);
+    std::printf("cpu: %s, %d logical CPUs, AVX-512 %s, AVX-512 VNNI %s; this build's hot loop: %s\n", model.c_str(),
+                omp_get_num_procs(), avx512 ? "yes" : "no", vnni ? "yes" : "no", Solver::kernel_isa());
+    std::printf("machine: %d OpenMP threads, load average at start %s\n", threads, loadavg().c_str());
+}
+
+// Floor (and, unless floor_only, the solver's own backup) on the same slices, interleaved
+// twice so both see the same machine load; the best of each counts. Returns the best floor.
+double floor_rounds(const Solver& solver, const Problem& p, const Options& o, uint64_t total, uint64_t naive)
+{
+    const flock_grid_t grid = p.config.grid();
+    const int threads = omp_get_max_threads();
+    double best_floor = 0, best_kernel = 0;
+    for (int round = 0; round < 2; ++round) {
+        uint64_t fw = 0;
+        double fs = 0, ks = 0;
+        const double f = measure_floor(solver, grid, p.samples, o.stride, &fw, &fs);
+        best_floor = std::max(best_floor, f);
+        if (o.floor_only) {
+            std::printf("round %d: floor %.4g gather-accumulates in %.2f s = %.4g /s\n", round + 1,
+                        static_cast<double>(fw), fs, f);
+            continue;
+        }
+        const double k = measure_kernel(solver, o.stride, &ks) * p.samples.count();
+        std::printf("round %d: floor %.4g gather-accumulates in %.2f s = %.4g /s; solver backup on the same "
+                    "slices %.2f s = %.4g /s (%.2fx the floor's time)\n",
+                    round + 1, static_cast<double>(fw), fs, f, ks, k, f / k);
+        best_kernel = std::max(best_kernel, k);
+    }
+    std::printf("floor: %.4g gather-accumulates/s (%d threads, every %u-th slice of one stage, best of 2); "
+                "floor time for the work performed %.1f s, for the plain method's %.4g %.1f s\n",
+                best_floor, threads, o.stride, static_cast<double>(total) / best_floor,
+                static_cast<double>(naive), static_cast<double>(naive) / best_floor);
+    if (!o.floor_only)
+        std::printf("kernel: %.4g gather-accumulates/s on the same slices, %.2fx the floor's time\n", best_kernel,
+                    best_floor / best_kernel);
+    return best_floor;
+}
+
+// The full preset through the real pipeline, writing policy.h5; rates against the floor.
+void run_solve(const Problem& p, const std::string& output, uint64_t total, uint64_t naive, double floor_rate)
+{
+    const double t0 = omp_get_wtime();
+    const Solver solver(p.config.grid(), p.config.cost(), p.samples);
+    PolicyWriter writer(output, p.config, p.samples, p.roll);
+    Progress progress(total, "solve", false);
+    const Solution sol = solver.solve(static_cast<uint32_t>(p.config.horizon_k), &writer, &progress);
+    progress.finish();
+    writer.finish(sol);
+    const double wall = omp_get_wtime() - t0;
+    const double rate = static_cast<double>(sol.work) / sol.seconds;
+    std::printf("solve: value iteration %.1f s (%.4g gather-accumulates/s), wall with policy.h5 %.1f s, "
+                "peak memory %s, wrote %s\n",
+                sol.seconds, rate, wall, format_bytes(peak_rss_bytes()).c_str(), output.c_str());
+    const double compute = sol.seconds - sol.sink_seconds;
+    std::printf("solve: of the %.1f s, %.1f s wrote stages (V_1) to policy.h5; computing %.1f s = %.4g "
+                "gather-accumulates/s\n",
+                sol.seconds, sol.sink_seconds, compute, static_cast<double>(sol.work) / compute);
+    std::printf("ratio: computing time / floor time of the same work = %.2f; value iteration time / floor "
+                "time of the plain method's work = %.2f\n",
+                (static_cast<double>(sol.work) / floor_rate) > 0 ? compute / (static_cast<double>(sol.work) / floor_rate) : 0.0,
+                sol.seconds / (static_cast<double>(naive) / floor_rate));
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    Options o;
+    if (!parse_args(argc, argv, &o)) return 2;
     try {
-        const int threads = omp_get_max_threads();
-        std::printf("machine: %d OpenMP threads, load average at start %s\n", threads, loadavg().c_str());
-        Problem p = make_problem(preset);
-        const flock_grid_t grid = p.config.grid();
+        print_machine(omp_get_max_threads());
+        const Problem p = make_problem(o.preset);
         const uint32_t K = static_cast<uint32_t>(p.config.horizon_k);
         uint64_t total = 0, naive = 0;
         double floor_rate = 0;
         {
-            const Solver solver(grid, p.config.cost(), p.samples);
+            const Solver solver(p.config.grid(), p.config.cost(), p.samples);
             total = solver.work(K);
             naive = solver.work_naive(K);
             std::printf("problem: preset %s, %u states, %u samples, K = %u, %.4g gather-accumulates for the plain "
                         "method, %.4g performed (slices equal by the z5 symmetry are computed once)\n",
-                        preset.c_str(), solver.points(), p.samples.count(), K, static_cast<double>(naive),
+                        o.preset.c_str(), solver.points(), p.samples.count(), K, static_cast<double>(naive),
                         static_cast<double>(total));
-            // Floor and the solver's own backup on the same slices, interleaved
-            // twice so both see the same machine load; the best of each counts.
-            double best_floor = 0, best_kernel = 0;
-            for (int round = 0; round < 2; ++round) {
-                uint64_t fw = 0;
-                double fs = 0, ks = 0;
-                const double f = measure_floor(solver, grid, p.samples, stride, &fw, &fs);
-                const double k = measure_kernel(solver, stride, &ks) * p.samples.count();
-                std::printf("round %d: floor %.4g gather-accumulates in %.2f s = %.4g /s; solver backup on the same "
-                            "slices %.2f s = %.4g /s (%.2fx the floor's time)\n",
-                            round + 1, static_cast<double>(fw), fs, f, ks, k, f / k);
-                best_floor = std::max(best_floor, f);
-                best_kernel = std::max(best_kernel, k);
-            }
-            floor_rate = best_floor;
-            std::printf("floor: %.4g gather-accumulates/s (%d threads, every %u-th slice of one stage, best of 2); "
-                        "floor time for the work performed %.1f s, for the plain method's %.4g %.1f s\n",
-                        floor_rate, threads, stride, static_cast<double>(total) / floor_rate,
-                        static_cast<double>(naive), static_cast<double>(naive) / floor_rate);
-            std::printf("kernel: %.4g gather-accumulates/s on the same slices, %.2fx the floor's time\n", best_kernel,
-                        floor_rate / best_kernel);
+            floor_rate = floor_rounds(solver, p, o, total, naive);
         }
-        if (!skip_solve) {
-            const double t0 = omp_get_wtime();
-            const Solver solver(grid, p.config.cost(), p.samples);
-            PolicyWriter writer(output, p.config, p.samples, p.roll);
-            Progress progress(total, "solve", false);
-            const Solution sol = solver.solve(K, &writer, &progress);
-            progress.finish();
-            writer.finish(sol);
-            const double wall = omp_get_wtime() - t0;
-            const double rate = static_cast<double>(sol.work) / sol.seconds;
-            std::printf("solve: value iteration %.1f s (%.4g gather-accumulates/s), wall with policy.h5 %.1f s, "
-                        "peak memory %s, wrote %s\n",
-                        sol.seconds, rate, wall, format_bytes(peak_rss_bytes()).c_str(), output.c_str());
-            const double compute = sol.seconds - sol.sink_seconds;
-            std::printf("solve: of the %.1f s, %.1f s wrote stages (V_1) to policy.h5; computing %.1f s = %.4g "
-                        "gather-accumulates/s\n",
-                        sol.seconds, sol.sink_seconds, compute, static_cast<double>(sol.work) / compute);
-            std::printf("ratio: computing time / floor time of the same work = %.2f; value iteration time / floor "
-                        "time of the plain method's work = %.2f\n",
-                        (static_cast<double>(sol.work) / floor_rate) > 0 ? compute / (static_cast<double>(sol.work) / floor_rate) : 0.0,
-                        sol.seconds / (static_cast<double>(naive) / floor_rate));
+        if (!o.floor_only) {
+            if (!o.skip_solve) run_solve(p, o.output, total, naive, floor_rate);
+            measure_speedup(o.speedup_preset, o.speedup_states);
         }
-        measure_speedup(speedup_preset, speedup_states);
         std::printf("machine: load average at end %s\n", loadavg().c_str());
     } catch (const Error& e) {
         std::fprintf(stderr, "flockgen-bench: error: %s\n", e.what());

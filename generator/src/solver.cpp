@@ -474,6 +474,17 @@ void Solver::accumulate_impl(const Map* maps, const float* v_next, float* q, flo
     }
 }
 
+const char* Solver::kernel_isa()
+{
+#if FLOCKGEN_AVX512 && defined(__AVX512VNNI__)
+    return "AVX-512 with VNNI";
+#elif FLOCKGEN_AVX512
+    return "AVX-512";
+#else
+    return "portable";
+#endif
+}
+
 void Solver::accumulate(const Map* maps, const float* v_next, float* q, float* scratch) const
 {
     // Small: r2 * n1 with one vpmaddwd (both fit in a signed 16-bit half).

@@ -12,3 +12,10 @@ set_tests_properties(gen_bellman_audit PROPERTIES LABELS unit TIMEOUT 300)
 
 add_test(NAME gen_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(gen_cli PROPERTIES LABELS e2e TIMEOUT 300)
+
+# flockgen-bench --floor-only, where the benchmarks are built (benchmarks/generator).
+if(TARGET flockgen-bench)
+  add_test(NAME gen_bench_floor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bench_floor.sh
+    $<TARGET_FILE:flockgen-bench> ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(gen_bench_floor PROPERTIES LABELS e2e TIMEOUT 120)
+endif()

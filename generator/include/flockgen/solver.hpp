@@ -85,6 +85,10 @@ public:
     /// bit-identical either way; the switch exists so tests can prove it.
     void set_fast_path(bool on) { fast_path_ = on; }
 
+    /// The hot loop this build compiled: "AVX-512 with VNNI", "AVX-512" or
+    /// "portable" (flock_axis_round() per lane; FLOCK_GEN_NATIVE off or no AVX-512).
+    static const char* kernel_isa();
+
     /// Flat index of the first point of the target slice of every sample
     /// for one slice and action offset (bases[i], i < samples.count()).
     /// Used by the benchmark's gather floor (same memory pattern).
