@@ -54,18 +54,9 @@ void string_attr(hid_t obj, const char* name, const std::string& v)
     H5Tclose(t);
 }
 
-}  // namespace
-
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
+// The root's format attributes, each present or not.
+void write_root(hid_t file, Bytes& in, uint8_t f1)
 {
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    Bytes in{data, size};
-    static const std::string path = "/tmp/fuzz_table_pack_" + std::to_string(getpid()) + ".h5";
-    const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    if (file < 0) {
-        return 0;
-    }
-    const uint8_t f1 = in.u8(), f2 = in.u8();
     if (!(f1 & 1)) {
         string_attr(file, "format", (f1 & 2) ? "flock-policy" : "flock-roll");
     }
@@ -73,118 +64,153 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
         const uint32_t v = (f1 & 8) ? in.u8() : 1u;
         attr(file, "format_version", H5T_NATIVE_UINT32, &v, 0);
     }
-    // Grid: small counts; canonical values or raw fuzz floats.
-    uint32_t count[6], wraps[6] = {0, 0, 1, 0, 0, 0};
+}
+
+struct Grid {
+    uint32_t count[6], wraps[6];
     float first[6], step[6];
-    count[0] = 1 + in.u8() % 12;
-    count[1] = 1 + in.u8() % 12;
-    count[2] = 1 + in.u8() % 6;
-    count[3] = count[4] = count[5] = 1 + 2 * (in.u8() % 2);  // 1 or 3 commands
+};
+
+// Small counts; canonical values, or one raw fuzz value or flag.
+Grid make_grid(Bytes& in, uint8_t f1)
+{
+    Grid g{};
+    g.wraps[2] = 1;
+    g.count[0] = 1 + in.u8() % 12;
+    g.count[1] = 1 + in.u8() % 12;
+    g.count[2] = 1 + in.u8() % 6;
+    g.count[3] = g.count[4] = g.count[5] = 1 + 2 * (in.u8() % 2);  // 1 or 3 commands
     for (int i = 0; i < 6; ++i) {
         if (i < 2) {
-            first[i] = -10.0f * static_cast<float>(count[i] / 2);
-            step[i] = 10.0f;
+            g.first[i] = -10.0f * static_cast<float>(g.count[i] / 2);
+            g.step[i] = 10.0f;
         } else if (i == 2) {
-            first[i] = 0.0f;
-            step[i] = 6.2831853f / static_cast<float>(count[2]);
+            g.first[i] = 0.0f;
+            g.step[i] = 6.2831853f / static_cast<float>(g.count[2]);
         } else {
-            first[i] = count[i] == 1 ? 0.0f : -0.17453292f;
-            step[i] = 0.17453292f;
+            g.first[i] = g.count[i] == 1 ? 0.0f : -0.17453292f;
+            g.step[i] = 0.17453292f;
         }
     }
     if (f1 & 16) {  // fuzz one grid value or flag
         const uint8_t which = in.u8() % 24;
         if (which < 6) {
-            first[which] = in.f32();
+            g.first[which] = in.f32();
         } else if (which < 12) {
-            step[which - 6] = in.f32();
+            g.step[which - 6] = in.f32();
         } else if (which < 18) {
-            wraps[which - 12] = in.u8();
+            g.wraps[which - 12] = in.u8();
         } else {
-            count[which - 18] = in.u8();
+            g.count[which - 18] = in.u8();
         }
     }
-    if (!(f1 & 32)) {
-        const hid_t g = H5Gcreate2(file, "grid", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-        const hsize_t n = (f2 & 1) ? 5 : 6;  // a wrong length sometimes
-        attr(g, "first", H5T_NATIVE_FLOAT, first, n);
-        attr(g, "step", H5T_NATIVE_FLOAT, step, 6);
-        if (!(f2 & 2)) {
-            attr(g, "count", H5T_NATIVE_UINT32, count, 6);
-        }
-        attr(g, "wraps", (f2 & 4) ? H5T_NATIVE_FLOAT : H5T_NATIVE_UINT32, wraps, 6);
-        H5Gclose(g);
+    return g;
+}
+
+// /grid with a wrong length, a missing count or a wrong type sometimes.
+void write_grid(hid_t file, const Grid& grid, uint8_t f2)
+{
+    const hid_t g = H5Gcreate2(file, "grid", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const hsize_t n = (f2 & 1) ? 5 : 6;  // a wrong length sometimes
+    attr(g, "first", H5T_NATIVE_FLOAT, grid.first, n);
+    attr(g, "step", H5T_NATIVE_FLOAT, grid.step, 6);
+    if (!(f2 & 2)) {
+        attr(g, "count", H5T_NATIVE_UINT32, grid.count, 6);
     }
-    if (!(f1 & 64)) {
-        const hid_t g = H5Gcreate2(file, "params", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-        const float a = (f2 & 8) ? in.f32() : 40.0f, b = 65.0f, beta = 0.05f;
-        const double mean = (f2 & 16) ? static_cast<double>(in.f32()) : 18.0, sigma = 0.8, dt = 2.0, g0 = 9.81;
-        const uint32_t k = in.u8(), np = 100;
-        const uint64_t seed = 1, hash = 0x1234;
-        attr(g, "a_m", H5T_NATIVE_FLOAT, &a, 0);
-        attr(g, "b_m", H5T_NATIVE_FLOAT, &b, 0);
-        attr(g, "beta_per_m", H5T_NATIVE_FLOAT, &beta, 0);
-        attr(g, "airspeed_mean_mps", H5T_NATIVE_DOUBLE, &mean, 0);
-        attr(g, "airspeed_sigma_mps", H5T_NATIVE_DOUBLE, &sigma, 0);
-        attr(g, "step_s", H5T_NATIVE_DOUBLE, &dt, 0);
-        if (!(f2 & 32)) {
-            attr(g, "gravity_mps2", H5T_NATIVE_DOUBLE, &g0, 0);
-        }
-        attr(g, "horizon_k", H5T_NATIVE_UINT32, &k, 0);
-        attr(g, "samples_np", H5T_NATIVE_UINT32, &np, 0);
-        attr(g, "seed", H5T_NATIVE_UINT64, &seed, 0);
-        attr(g, "config_hash", H5T_NATIVE_UINT64, &hash, 0);
-        H5Gclose(g);
+    attr(g, "wraps", (f2 & 4) ? H5T_NATIVE_FLOAT : H5T_NATIVE_UINT32, grid.wraps, 6);
+    H5Gclose(g);
+}
+
+// /params: the paper's values, a fuzzed a, airspeed and horizon, gravity missing sometimes.
+void write_params(hid_t file, Bytes& in, uint8_t f2)
+{
+    const hid_t g = H5Gcreate2(file, "params", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const float a = (f2 & 8) ? in.f32() : 40.0f, b = 65.0f, beta = 0.05f;
+    const double mean = (f2 & 16) ? static_cast<double>(in.f32()) : 18.0, sigma = 0.8, dt = 2.0, g0 = 9.81;
+    const uint32_t k = in.u8(), np = 100;
+    const uint64_t seed = 1, hash = 0x1234;
+    attr(g, "a_m", H5T_NATIVE_FLOAT, &a, 0);
+    attr(g, "b_m", H5T_NATIVE_FLOAT, &b, 0);
+    attr(g, "beta_per_m", H5T_NATIVE_FLOAT, &beta, 0);
+    attr(g, "airspeed_mean_mps", H5T_NATIVE_DOUBLE, &mean, 0);
+    attr(g, "airspeed_sigma_mps", H5T_NATIVE_DOUBLE, &sigma, 0);
+    attr(g, "step_s", H5T_NATIVE_DOUBLE, &dt, 0);
+    if (!(f2 & 32)) {
+        attr(g, "gravity_mps2", H5T_NATIVE_DOUBLE, &g0, 0);
     }
-    if (!(f1 & 128)) {  // /F0: shape from the grid (or off by one), values from the input
-        hsize_t dims[6];
-        uint64_t n = 1;
-        for (int i = 0; i < 6; ++i) {
-            dims[i] = count[5 - i] > 0 && count[5 - i] <= 64 ? count[5 - i] : 1;
-            n *= dims[i];
-        }
-        if (f2 & 64) {
-            dims[0] += 1;
-            n = n / (dims[0] - 1) * dims[0];
-        }
-        const int rank = (f2 & 128) ? 5 : 6;
-        std::vector<int8_t> v(static_cast<size_t>(n));
-        const uint8_t mode = in.u8();
-        for (size_t i = 0; i < v.size(); ++i) {
-            // Mostly legal values with runs; sometimes any byte.
-            const uint8_t b = in.n ? in.p[i % in.n] : 0;
-            v[i] = (mode & 1) ? static_cast<int8_t>(b) : static_cast<int8_t>(static_cast<int>((b >> (i % 3)) % 3) - 1);
-            if (mode & 2) {  // keep the command on its axis, as a real policy does
-                const uint64_t i4 = (i / (dims[5] * dims[4] * dims[3])) % dims[2];
-                if ((i4 == 0 && v[i] < 0) || (i4 + 1 == dims[2] && v[i] > 0)) {
-                    v[i] = 0;
-                }
+    attr(g, "horizon_k", H5T_NATIVE_UINT32, &k, 0);
+    attr(g, "samples_np", H5T_NATIVE_UINT32, &np, 0);
+    attr(g, "seed", H5T_NATIVE_UINT64, &seed, 0);
+    attr(g, "config_hash", H5T_NATIVE_UINT64, &hash, 0);
+    H5Gclose(g);
+}
+
+// /F0: shape from the grid (or off by one, or rank 5), values from the input.
+void write_f0(hid_t file, Bytes& in, const uint32_t count[6], uint8_t f2)
+{
+    hsize_t dims[6];
+    uint64_t n = 1;
+    for (int i = 0; i < 6; ++i) {
+        dims[i] = count[5 - i] > 0 && count[5 - i] <= 64 ? count[5 - i] : 1;
+        n *= dims[i];
+    }
+    if (f2 & 64) {
+        dims[0] += 1;
+        n = n / (dims[0] - 1) * dims[0];
+    }
+    const int rank = (f2 & 128) ? 5 : 6;
+    std::vector<int8_t> v(static_cast<size_t>(n));
+    const uint8_t mode = in.u8();
+    for (size_t i = 0; i < v.size(); ++i) {
+        // Mostly legal values with runs; sometimes any byte.
+        const uint8_t b = in.n ? in.p[i % in.n] : 0;
+        v[i] = (mode & 1) ? static_cast<int8_t>(b) : static_cast<int8_t>(static_cast<int>((b >> (i % 3)) % 3) - 1);
+        if (mode & 2) {  // keep the command on its axis, as a real policy does
+            const uint64_t i4 = (i / (dims[5] * dims[4] * dims[3])) % dims[2];
+            if ((i4 == 0 && v[i] < 0) || (i4 + 1 == dims[2] && v[i] > 0)) {
+                v[i] = 0;
             }
         }
-        const hid_t s = H5Screate_simple(rank, dims, nullptr);
-        const hid_t d = H5Dcreate2(file, "F0", H5T_STD_I8LE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-        H5Dwrite(d, H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-        H5Dclose(d);
-        H5Sclose(s);
+    }
+    const hid_t s = H5Screate_simple(rank, dims, nullptr);
+    const hid_t d = H5Dcreate2(file, "F0", H5T_STD_I8LE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(d, H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(d);
+    H5Sclose(s);
+}
+
+// The policy.h5 the input describes, at path; false if it cannot be created.
+bool write_policy_file(const std::string& path, Bytes& in)
+{
+    const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (file < 0) {
+        return false;
+    }
+    const uint8_t f1 = in.u8(), f2 = in.u8();
+    write_root(file, in, f1);
+    const Grid grid = make_grid(in, f1);
+    if (!(f1 & 32)) {
+        write_grid(file, grid, f2);
+    }
+    if (!(f1 & 64)) {
+        write_params(file, in, f2);
+    }
+    if (!(f1 & 128)) {
+        write_f0(file, in, grid.count, f2);
     }
     H5Fclose(file);
+    return true;
+}
 
-    flockgen::PolicyF0 policy;
-    bool read_ok = true;
-    try {
-        policy = flockgen::read_policy_f0(path);
-    } catch (const flockgen::Error&) {
-        read_ok = false;
-    }
-    std::remove(path.c_str());
-    if (!read_ok) {
-        return 0;
-    }
+// A policy read from the file must be rejected by the writer with flockgen::Error, or give a
+// table that the runtime opens and that decodes every state to exactly the F0 value read.
+void check_pack(const flockgen::PolicyF0& policy)
+{
     std::vector<uint8_t> table;
     try {
         table = flockgen::TableWriter().encode(policy.meta, policy.f0);
     } catch (const flockgen::Error&) {
-        return 0;
+        return;
     }
     flock_table_t t;
     if (flock_table_open(&t, table.data(), table.size()) != FLOCK_OK || t.n_states != policy.f0.size()) {
@@ -195,6 +221,29 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
         if (flock_table_action(&t, f, &a) != FLOCK_OK || a != policy.f0[f]) {
             std::abort();
         }
+    }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
+{
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    Bytes in{data, size};
+    static const std::string path = "/tmp/fuzz_table_pack_" + std::to_string(getpid()) + ".h5";
+    if (!write_policy_file(path, in)) {
+        return 0;
+    }
+    flockgen::PolicyF0 policy;
+    bool read_ok = true;
+    try {
+        policy = flockgen::read_policy_f0(path);
+    } catch (const flockgen::Error&) {
+        read_ok = false;
+    }
+    std::remove(path.c_str());
+    if (read_ok) {
+        check_pack(policy);
     }
     return 0;
 }
