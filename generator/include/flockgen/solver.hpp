@@ -49,6 +49,8 @@ struct Solution {
     uint64_t work = 0;      ///< gather-accumulates done
 };
 
+struct SampleMap;  // one sample's affine map of a slice for one action (solver.cpp)
+
 class Solver {
 public:
     /// grid validated, samples built for the same command set. Throws Error
@@ -83,13 +85,17 @@ public:
     /// bit-identical either way; the switch exists so tests can prove it.
     void set_fast_path(bool on) { fast_path_ = on; }
 
+    /// The hot loop this build compiled: "AVX-512 with VNNI", "AVX-512" or
+    /// "portable" (flock_axis_round() per lane; FLOCK_GEN_NATIVE off or no AVX-512).
+    static const char* kernel_isa();
+
     /// Flat index of the first point of the target slice of every sample
     /// for one slice and action offset (bases[i], i < samples.count()).
     /// Used by the benchmark's gather floor (same memory pattern).
     void transition_targets(uint32_t slice, int8_t offset, uint32_t* bases) const;
 
 private:
-    struct Map;
+    using Map = SampleMap;
     void build_maps(uint32_t slice, int8_t offset, Map* maps) const;
     void accumulate(const Map* maps, const float* v_next, float* q, float* tile) const;
     template <bool Small, uint32_t Rows>
