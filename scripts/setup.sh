@@ -10,13 +10,36 @@ packages=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi
   clang libclang-rt-14-dev libomp-14-dev afl++ valgrind
   iproute2 util-linux xz-utils
-  python3-numpy python3-matplotlib python3-h5py
+  python3-numpy python3-matplotlib python3-h5py python3-venv python3-lxml
 )
 
 if [ "$(id -u)" -ne 0 ]; then
   echo "setup.sh: must run as root (it calls apt-get)" >&2
   exit 1
 fi
+
+# The project's Python environment: .venv/ at the repository root, from Debian's python3 (with its
+# numpy, h5py, matplotlib, lxml), plus the pinned packages of requirements.txt. pip runs only when
+# requirements.txt changed since the last install (its hash is kept in .venv/flock-requirements.sha256).
+python_env() {
+  local root venv req stamp sum
+  root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+  venv=$root/.venv req=$root/requirements.txt stamp=$root/.venv/flock-requirements.sha256
+  sum=$(sha256sum "$req" | cut -d' ' -f1)
+  if [ -x "$venv/bin/python" ] && [ "$(cat "$stamp" 2>/dev/null)" = "$sum" ]; then
+    echo "setup.sh: python environment .venv up to date"
+    return 0
+  fi
+  rm -f "$stamp"
+  [ -x "$venv/bin/python" ] || /usr/bin/python3 -m venv --system-site-packages "$venv"
+  "$venv/bin/python" -m pip install -q --no-deps -r "$req" &&
+    "$venv/bin/python" -c "import jsbsim, pymavlink.DFReader, atheris, numpy, h5py, matplotlib" || {
+    echo "setup.sh: installing requirements.txt into .venv failed" >&2
+    exit 1
+  }
+  echo "$sum" >"$stamp"
+  echo "setup.sh: python environment .venv installed from requirements.txt"
+}
 
 missing=()
 for p in "${packages[@]}"; do
@@ -25,6 +48,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup.sh: all ${#packages[@]} packages already installed"
+  python_env
   exit 0
 fi
 
@@ -45,3 +69,4 @@ for p in "${missing[@]}"; do
   }
 done
 echo "setup.sh: installed ${#missing[@]} packages: ${missing[*]}"
+python_env
