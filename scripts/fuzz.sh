@@ -8,6 +8,8 @@
 # leak or timeout; the reproducer is left in build/fuzz/artifacts/<target>/.
 # Seeds: random by default; with CI set (or FLOCK_FUZZ_SEED=N) a fixed seed, so that CI repeats
 # the mutation sequence that was checked before a change landed.
+# The Python targets tests/fuzz/fuzz_*.py (atheris, the same libFuzzer options) run with the
+# project's venv python (.venv, scripts/setup.sh).
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,23 +27,27 @@ cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER="$cc" 
   -DFLOCK_BUILD_GENERATOR="${FLOCK_FUZZ_TOOLS:-ON}" -DFLOCK_BUILD_TOOLS="${FLOCK_FUZZ_TOOLS:-ON}" >/dev/null
 if [ $# -gt 0 ]; then
   targets=("$@")
-  cmake --build "$dir" --target "${targets[@]}" -j2
+  native=()
+  for t in "${targets[@]}"; do [ -f "tests/fuzz/$t.py" ] || native+=("$t"); done
+  [ ${#native[@]} -eq 0 ] || cmake --build "$dir" --target "${native[@]}" -j2
 else
   cmake --build "$dir" --target flock_fuzz_all -j2
   mapfile -t targets < <(find "$dir/fuzz" -maxdepth 1 -type f -perm -u+x -printf '%f\n' | sort)
+  for f in tests/fuzz/fuzz_*.py; do targets+=("$(basename "$f" .py)"); done
 fi
 [ ${#targets[@]} -gt 0 ] || { echo "fuzz.sh: no fuzz targets built" >&2; exit 1; }
 
 # One target: prepare its corpus, fuzz, write its verdict to $dir/$t.result.
 run_one() {
-  local t=$1 corpus="$dir/corpus/$1" artifacts="$dir/artifacts/$1" dict=()
+  local t=$1 corpus="$dir/corpus/$1" artifacts="$dir/artifacts/$1" dict=() cmd=("$dir/fuzz/$1")
+  [ -f "tests/fuzz/$t.py" ] && cmd=(.venv/bin/python "tests/fuzz/$t.py")
   mkdir -p "$corpus" "$artifacts"
   if [ -d "tests/fuzz/corpus/$t" ]; then
     cp -n tests/fuzz/corpus/"$t"/* "$corpus"/ 2>/dev/null || true
   fi
   [ -f "tests/fuzz/$t.dict" ] && dict=(-dict="tests/fuzz/$t.dict")
   if ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    "$dir/fuzz/$t" -max_total_time="$seconds" -seed="$fuzz_seed" -timeout=2 -rss_limit_mb=2048 -max_len=65536 \
+    "${cmd[@]}" -max_total_time="$seconds" -seed="$fuzz_seed" -timeout=2 -rss_limit_mb=2048 -max_len=65536 \
       -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict[@]}" "$corpus" 2>"$dir/$t.log"; then
     echo ok >"$dir/$t.result"
   else

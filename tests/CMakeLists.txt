@@ -22,6 +22,8 @@ if(FLOCK_BUILD_TOOLS)
   add_subdirectory(hil)            # flock-bench end to end, follower processes over LCM
   add_subdirectory(inspect)        # flock-inspect end to end
 endif()
+add_subdirectory(aircraft)         # JSBSim aircraft, autopilot and plant (Python, .venv)
+add_subdirectory(rollid)           # flock-rollid roll-response identification (Python, .venv)
 
 # find_package(flock) and pkg-config work from an outside project against an installed tree.
 if(FLOCK_INSTALL)

@@ -54,6 +54,7 @@ def roll_step(r0_deg, r1_deg, after_s=6.0):
         "settling_time_s": settle,
         "roll_at_2s_deg": series[int(round(2.0 / SAMPLE_S)) - 1][1],
         "final_deg": series[-1][1],
+        "roll_at_4s_deg": series[int(round(4.0 / SAMPLE_S)) - 1][1],
         "series": [(ti, p[1]) for ti, p in zip(t, series)],
     }
 

@@ -90,8 +90,9 @@ def _set_ic(fdm, altitude_m, airspeed_mps, psi_true_deg, roll_rad, theta_rad, al
 
 
 def trim(altitude_m, airspeed_mps):
-    """Wings-level trim of the airframe under its autopilot: pitch, angle of attack, elevator and
-    throttle after 30 s of hold in still air from a nearby guess. Deterministic; cached."""
+    """Wings-level trim of the airframe under its autopilot: pitch, angle of attack, elevator,
+    aileron (against the propeller torque) and throttle after 30 s of hold in still air from a
+    nearby guess. Deterministic; cached."""
     key = (round(altitude_m, 3), round(airspeed_mps, 4))
     if key in _TRIM_CACHE:
         return _TRIM_CACHE[key]
@@ -110,6 +111,7 @@ def trim(altitude_m, airspeed_mps):
         "theta_rad": fdm["attitude/theta-rad"],
         "alpha_deg": fdm["aero/alpha-deg"],
         "elevator_rad": fdm["ap/elevator-cmd-rad"],
+        "aileron_rad": fdm["ap/aileron-cmd-rad"],
         "throttle": fdm["ap/throttle-cmd"],
         "rpm": fdm["propulsion/engine/propeller-rpm"],
     }
@@ -167,12 +169,19 @@ class Aircraft:
             fdm["atmosphere/turbulence/milspec/severity"] = index
         fdm["propulsion/set-running"] = -1
         for k, v in (("ap/pitch-trim-rad", t["theta_rad"]), ("ap/elevator-trim-rad", t["elevator_rad"]),
-                     ("ap/throttle-trim", t["throttle"]), ("ap/altitude-setpoint-m", altitude_m),
+                     ("ap/aileron-trim-rad", t["aileron_rad"]), ("ap/throttle-trim", t["throttle"]), ("ap/altitude-setpoint-m", altitude_m),
                      ("ap/airspeed-setpoint-mps", airspeed_mps), ("ap/roll-setpoint-rad", roll_rad),
                      ("ap/engage", 1.0)):
             fdm[k] = v
         for k, v in (gains or {}).items():   # tuning runs only (autopilot_steps.py --gain)
             fdm["ap/gain/" + k] = v
+        # Spin the propeller up and let the servos reach their trim with the aircraft frozen at
+        # its initial state (JSBSim starts a propeller at 0 rpm): 1 s with the equations of
+        # motion off. Time, position and the flight start after it.
+        fdm["simulation/models/FGPropagate/enabled"] = 0
+        for _ in range(int(round(1.0 / DT_S))):
+            fdm.run()
+        fdm["simulation/models/FGPropagate/enabled"] = 1
         self.x_m, self.y_m = float(x_m), float(y_m)
         self.steps = 0
         self.roll_setpoint_rad = float(roll_rad)
@@ -342,7 +351,11 @@ def main(argv=None):
         "The JSBSim plant: N Zagi flying wings under their autopilots, lock-step. Reads one JSON "
         "request per line on stdin, writes one JSON reply per line on stdout (docs/jsbsim.md)."))
     ap.parse_args(argv)
-    return serve(sys.stdin, sys.stdout)
+    # The protocol owns stdout; anything else written there (JSBSim's C++ messages) goes to stderr.
+    proto = os.fdopen(os.dup(1), "w", buffering=1)
+    os.dup2(2, 1)
+    sys.stdout = sys.stderr
+    return serve(sys.stdin, proto)
 
 
 if __name__ == "__main__":

@@ -39,6 +39,11 @@ class RollIdError(Exception):
     """Refused input or a failed run; the message is one line."""
 
 
+def _show(text, n=60):
+    """Input bytes quoted in a message: printable, one line, at most n characters."""
+    return "".join(c if c.isprintable() else "?" for c in str(text)[:n])
+
+
 # ----------------------------------------------------------------------------- windows
 
 def check_series(t, sp_deg, roll_deg, dt_s, what):
@@ -157,7 +162,7 @@ def read_csv_bytes(data, what="csv"):
             scale = 180.0 / math.pi
         else:
             raise RollIdError("%s: header must be time_s,roll_setpoint_deg,roll_deg (or the _rad pair), got '%s'"
-                              % (what, ",".join(header)[:80]))
+                              % (what, _show(",".join(header), 80)))
         out = []
         for n, row in enumerate(rows, 2):
             if len(row) != 3:
@@ -165,14 +170,14 @@ def read_csv_bytes(data, what="csv"):
             try:
                 vals = [float(v) for v in row]
             except ValueError:
-                raise RollIdError("%s: row %d: not a number: '%s'" % (what, n, ",".join(row)[:60])) from None
+                raise RollIdError("%s: row %d: not a number: '%s'" % (what, n, _show(",".join(row)))) from None
             if not all(math.isfinite(v) for v in vals):
                 raise RollIdError("%s: row %d: non-finite value (NaN or infinity)" % (what, n))
             out.append(vals)
             if len(out) > MAX_ROWS:
                 raise RollIdError("%s: more than %d rows" % (what, MAX_ROWS))
     except csv.Error as e:
-        raise RollIdError("%s: malformed CSV: %s" % (what, e)) from None
+        raise RollIdError("%s: malformed CSV: %s" % (what, _show(e, 100))) from None
     if not out:
         raise RollIdError("%s: no data rows" % what)
     a = np.asarray(out, dtype=float)
@@ -204,6 +209,44 @@ def _captured_output():
         buf.close()
 
 
+DF_HEAD = b"\xa3\x95"
+DF_FMT = 128
+
+
+def check_dataflash_framing(data, what):
+    """Walks the records of a DataFlash log as its format defines them (0xA3 0x95 TYPE payload,
+    the payload length from the type's earlier FMT record, FMT itself 89 bytes) and refuses a log
+    that does not frame exactly: DFReader skips, stops or loops on such bytes without saying so."""
+    import struct
+    from pymavlink.DFReader import FORMAT_TO_STRUCT
+    lengths = {DF_FMT: 89}
+    off, n = 0, len(data)
+    while off < n:
+        if n - off < 3:
+            raise RollIdError("%s: truncated: %d bytes after the last record" % (what, n - off))
+        if data[off:off + 2] != DF_HEAD:
+            raise RollIdError("%s: damaged: no record header at byte %d" % (what, off))
+        typ = data[off + 2]
+        if typ not in lengths:
+            raise RollIdError("%s: damaged: record type %d at byte %d has no FMT before it" % (what, typ, off))
+        size = lengths[typ]
+        if off + size > n:
+            raise RollIdError("%s: truncated: ends inside a record at byte %d" % (what, off))
+        if typ == DF_FMT:
+            ftype, flen = data[off + 3], data[off + 4]
+            fmt = data[off + 9:off + 25].split(b"\0")[0].decode("ascii", "replace")
+            try:
+                want = 3 + struct.calcsize("<" + "".join(FORMAT_TO_STRUCT[c][0] for c in fmt))
+            except (KeyError, struct.error):
+                raise RollIdError("%s: damaged: FMT at byte %d has an unknown format '%s'"
+                                  % (what, off, _show(fmt, 16))) from None
+            if flen != want or (ftype == DF_FMT and flen != 89):
+                raise RollIdError("%s: damaged: FMT at byte %d gives type %d length %d, its format '%s' needs %d"
+                                  % (what, off, ftype, flen, _show(fmt, 16), want))
+            lengths[ftype] = flen
+        off += size
+
+
 def read_dataflash(path, what=None):
     """ATT messages of an ArduPilot DataFlash log: TimeUS, DesRoll, Roll (deg). A log that ends
     inside a message, has bytes the reader had to skip or has no ATT message is refused."""
@@ -214,6 +257,13 @@ def read_dataflash(path, what=None):
         raise RollIdError("%s: %s" % (what, e.strerror)) from None
     if size < 3:
         raise RollIdError("%s: empty or too short (%d bytes)" % (what, size))
+    if size > 2**31:
+        raise RollIdError("%s: larger than 2 GiB" % what)
+    try:
+        with open(path, "rb") as f:
+            check_dataflash_framing(f.read(), what)
+    except OSError as e:
+        raise RollIdError("%s: %s" % (what, e.strerror)) from None
     from pymavlink import DFReader
     t, sp, roll = [], [], []
     failure = None
@@ -229,12 +279,12 @@ def read_dataflash(path, what=None):
                 roll.append(float(m.Roll))
             end, data_len = log.offset, log.data_len
         except Exception as e:  # pymavlink raises many kinds on damaged bytes
-            failure = "%s: %s" % (type(e).__name__, str(e)[:80])
+            failure = "%s: %s" % (type(e).__name__, _show(e, 80))
     if failure:
         raise RollIdError("%s: cannot parse: %s" % (what, failure))
     noise = said().strip().splitlines()
     if noise:
-        raise RollIdError("%s: damaged: %s" % (what, noise[0][:100]))
+        raise RollIdError("%s: damaged: %s" % (what, _show(noise[0], 100)))
     if end < data_len:
         raise RollIdError("%s: truncated: ends inside a message (%d of %d bytes parsed)" % (what, end, data_len))
     if not t:
@@ -377,7 +427,7 @@ def main(argv=None):
     try:
         return run(sys.argv[1:] if argv is None else argv)
     except RollIdError as e:
-        sys.stderr.write("flock-rollid: error: %s\n" % e)
+        sys.stderr.write("flock-rollid: error: %s\n" % _show(e, 400))
         return 2
 
 
