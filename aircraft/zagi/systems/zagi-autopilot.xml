@@ -13,8 +13,8 @@
   airspeed:  PI on the true-airspeed error + the trim throttle -> throttle (0..1).
 
   Inputs set by the plant (tools/jsbsim/flock_jsbsim.py): ap/roll-setpoint-rad,
-  ap/altitude-setpoint-m, ap/airspeed-setpoint-mps, the trims ap/*-trim* (from JSBSim's trim of
-  the initial condition) and ap/engage (0: the pilot's fcs/*-cmd-norm drive the surfaces and every
+  ap/altitude-setpoint-m, ap/airspeed-setpoint-mps, the trims ap/*-trim* (pitch, elevator,
+  aileron against the propeller torque, throttle: from a settled wings-level flight, see trim()) and ap/engage (0: the pilot's fcs/*-cmd-norm drive the surfaces and every
   integrator is held). Gains are properties (ap/gain/...), so a tuning run can change them.
 -->
 <system name="zagi-autopilot">
@@ -24,6 +24,7 @@
   <property value="18"> ap/airspeed-setpoint-mps </property>
   <property value="0"> ap/pitch-trim-rad </property>
   <property value="0"> ap/elevator-trim-rad </property>
+  <property value="0"> ap/aileron-trim-rad </property>
   <property value="0.5"> ap/throttle-trim </property>
 
   <property value="5.0"> ap/gain/roll-p </property>        <!-- roll-rate demand per roll error, 1/s -->
@@ -82,11 +83,11 @@
       <kd> ap/gain/rate-d </kd>
       <trigger> ap/roll-hold </trigger>
     </pid>
-    <pure_gain name="ap/aileron-cmd-rad">
+    <summer name="ap/aileron-cmd-rad">
+      <input> ap/aileron-trim-rad </input>
       <input> ap/roll-rate-pid </input>
-      <gain> 1 </gain>
       <clipto> <min> -0.25 </min> <max> 0.25 </max> </clipto>
-    </pure_gain>
+    </summer>
   </channel>
 
   <channel name="ap-altitude">
