@@ -3,3 +3,10 @@
 # so labelled slow: the sanitizer pass skips it.
 include(${CMAKE_CURRENT_SOURCE_DIR}/../python.cmake)
 flock_python_test(aircraft.jsbsim ${CMAKE_CURRENT_SOURCE_DIR}/test_aircraft.py LABELS "unit;python;slow")
+if(EXISTS "${FLOCK_PYTHON}")
+  add_test(NAME aircraft.plant_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plant_cli.sh ${PROJECT_SOURCE_DIR}/tools/jsbsim/flock-jsbsim)
+else()
+  add_test(NAME aircraft.plant_cli COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: no Python environment at ${FLOCK_PYTHON} (run scripts/setup.sh)")
+endif()
+set_tests_properties(aircraft.plant_cli PROPERTIES LABELS "unit;python;slow" TIMEOUT 120 ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}"
+  SKIP_REGULAR_EXPRESSION "SKIPPED: no Python")
