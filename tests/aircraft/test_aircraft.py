@@ -2,9 +2,12 @@
 step responses within the bounds docs/jsbsim.md states, wind and turbulence doing what they
 should, determinism for a seed, and the stdin/stdout protocol including its refusals.
 Run by ctest (tests/aircraft/CMakeLists.txt) with the project's venv python."""
+import contextlib
+import io
 import json
 import math
 import os
+import random
 import subprocess
 import sys
 import unittest
@@ -158,6 +161,47 @@ class Protocol(unittest.TestCase):
             self.assertRegex(out[-1]["error"], pattern)
             self.assertEqual(len(err.strip().splitlines()), 1, err)
             self.assertTrue(err.startswith("flock-jsbsim: error: "), err)
+
+    def test_mutated_requests_give_clean_errors(self):
+        """Requests with fields replaced by odd values: a reply and status 0 or 2, never a traceback."""
+        rng = random.Random(1)
+        odd = [None, True, 1, -1, 0.5, 1e308, 10**400, "x", [], {}, [1], {"a": 1}, -5, 3000, "moderate", [0.1]]
+
+        def mutate(o):
+            if isinstance(o, dict):
+                o = dict(o)
+                if o and rng.random() < 0.7:
+                    k = rng.choice(list(o))
+                    o[k] = mutate(o[k]) if rng.random() < 0.5 else rng.choice(odd)
+                if rng.random() < 0.1:
+                    o[rng.choice(["zz", "op", "x_m"])] = rng.choice(odd)
+                return o
+            if isinstance(o, list):
+                o = list(o)
+                if o and rng.random() < 0.7:
+                    i = rng.randrange(len(o))
+                    o[i] = mutate(o[i])
+                if rng.random() < 0.1:
+                    o.append(rng.choice(odd))
+                return o
+            return rng.choice(odd)
+
+        init = {"op": "init", "seed": 1, "wind": {"speed_mps": 5, "from_deg": 270}, "turbulence": "light",
+                "step_s": 2.0, "samples_per_step": 2, "aircraft": [dict(two_aircraft()[0], roll_rad=0.0)]}
+        refused = 0
+        for _ in range(150):
+            lines = json.dumps(mutate(init)) + "\n" + json.dumps(mutate({"op": "step", "roll_setpoints_rad": [0.1]})) + "\n"
+            out, err = io.StringIO(), io.StringIO()
+            with contextlib.redirect_stderr(err):
+                rc = fj.serve(io.StringIO(lines), out)
+            self.assertIn(rc, (0, 2))
+            replies = [json.loads(x) for x in out.getvalue().splitlines()]
+            self.assertTrue(replies)
+            if rc == 2:
+                refused += 1
+                self.assertFalse(replies[-1]["ok"])
+                self.assertEqual(len(err.getvalue().splitlines()), 1)
+        self.assertGreater(refused, 50)
 
 
 if __name__ == "__main__":

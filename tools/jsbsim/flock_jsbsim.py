@@ -43,6 +43,16 @@ class PlantError(Exception):
     """A bad request or configuration; the message is one line."""
 
 
+def _is_number(v):
+    """A finite JSON number (not a bool, not an int beyond float range)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    try:
+        return math.isfinite(v)
+    except OverflowError:
+        return False
+
+
 def wrap_pi(a):
     """Angle wrapped to [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
@@ -132,9 +142,9 @@ def parse_wind(text):
 
 def check_wind(wind):
     speed, from_deg = wind
-    if not (math.isfinite(speed) and 0.0 <= speed <= 15.0):
+    if not (_is_number(speed) and 0.0 <= speed <= 15.0):
         raise PlantError("wind speed must be in [0, 15] m/s, got %r" % speed)
-    if not (math.isfinite(from_deg) and -360.0 <= from_deg <= 360.0):
+    if not (_is_number(from_deg) and -360.0 <= from_deg <= 360.0):
         raise PlantError("wind direction must be in [-360, 360] deg, got %r" % from_deg)
 
 
@@ -144,15 +154,15 @@ class Aircraft:
 
     def __init__(self, x_m=0.0, y_m=0.0, altitude_m=200.0, heading_rad=0.0, airspeed_mps=18.0,
                  roll_rad=0.0, wind=(0.0, 0.0), turbulence="none", seed=1, aircraft_id=0, gains=None):
-        if turbulence not in TURBULENCE:
-            raise PlantError("turbulence must be one of %s, got '%s'" % ("/".join(TURBULENCE), turbulence))
+        if not isinstance(turbulence, str) or turbulence not in TURBULENCE:
+            raise PlantError("turbulence must be one of %s, got %s" % ("/".join(TURBULENCE), json.dumps(turbulence)[:40]))
         check_wind(wind)
         for name, v, lo, hi in (("altitude_m", altitude_m, 20.0, 3000.0), ("airspeed_mps", airspeed_mps, 12.0, 25.0),
                                 ("roll_rad", roll_rad, -0.8, 0.8), ("x_m", x_m, -1e7, 1e7), ("y_m", y_m, -1e7, 1e7),
                                 ("heading_rad", heading_rad, -100.0, 100.0)):
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
+            if not (_is_number(v) and lo <= v <= hi):
                 raise PlantError("%s must be a number in [%g, %g], got %r" % (name, lo, hi, v))
-        if not (isinstance(seed, int) and 0 <= seed < 2**31):
+        if not (not isinstance(seed, bool) and isinstance(seed, int) and 0 <= seed < 2**31):
             raise PlantError("seed must be an integer in [0, 2^31), got %r" % (seed,))
         self.id = aircraft_id
         t = trim(altitude_m, airspeed_mps)
@@ -207,7 +217,7 @@ class Aircraft:
             self.steps += 1
 
     def set_roll_setpoint(self, roll_rad):
-        if not (isinstance(roll_rad, (int, float)) and math.isfinite(roll_rad) and abs(roll_rad) <= 1.0):
+        if not (_is_number(roll_rad) and abs(roll_rad) <= 1.0):
             raise PlantError("roll setpoint of aircraft %d must be a number in [-1, 1] rad, got %r"
                              % (self.id, roll_rad))
         self.roll_setpoint_rad = float(roll_rad)
@@ -241,16 +251,17 @@ class Plant:
     them through step_s seconds."""
 
     def __init__(self, aircraft, seed=1, wind=(0.0, 0.0), turbulence="none", step_s=2.0, samples_per_step=1):
-        if not (isinstance(step_s, (int, float)) and 0.05 <= step_s <= 60.0):
+        if not (_is_number(step_s) and 0.05 <= step_s <= 60.0):
             raise PlantError("step_s must be in [0.05, 60] s, got %r" % (step_s,))
         n = int(round(step_s / DT_S))
         if abs(n * DT_S - step_s) > 1e-9:
             raise PlantError("step_s must be a whole number of JSBSim steps of 1/120 s, got %r" % (step_s,))
-        if not (isinstance(samples_per_step, int) and 1 <= samples_per_step <= n and n % samples_per_step == 0):
+        if not (not isinstance(samples_per_step, bool) and isinstance(samples_per_step, int)
+                and 1 <= samples_per_step <= n and n % samples_per_step == 0):
             raise PlantError("samples_per_step must divide the %d JSBSim steps of a decision step" % n)
         if not (isinstance(aircraft, list) and 1 <= len(aircraft) <= 64):
             raise PlantError("aircraft must be a list of 1..64 initial states")
-        if not (isinstance(seed, int) and 0 <= seed < 2**31):
+        if not (not isinstance(seed, bool) and isinstance(seed, int) and 0 <= seed < 2**31):
             raise PlantError("seed must be an integer in [0, 2^31), got %r" % (seed,))
         self.steps_per_decision = n
         self.samples_per_step = samples_per_step
@@ -263,7 +274,7 @@ class Plant:
                 raise PlantError("aircraft[%d]: unknown field '%s'" % (i, sorted(unknown)[0]))
             kw = {k: a[k] for k in ("x_m", "y_m", "altitude_m", "heading_rad", "airspeed_mps", "roll_rad") if k in a}
             aid = a.get("id", i)
-            if not (isinstance(aid, int) and 0 <= aid < 2**31):
+            if not (not isinstance(aid, bool) and isinstance(aid, int) and 0 <= aid < 2**31):
                 raise PlantError("aircraft[%d]: id must be an integer >= 0" % i)
             # Each aircraft its own turbulence stream, from the plant seed and its place.
             sub = (seed * 1000003 + 7919 * (i + 1)) % (2**31 - 1)
@@ -296,7 +307,7 @@ def _init(req):
     if not isinstance(wind, dict) or set(wind) - {"speed_mps", "from_deg"}:
         raise PlantError("wind must be {\"speed_mps\": S, \"from_deg\": D}")
     w = (wind.get("speed_mps", 0.0), wind.get("from_deg", 0.0))
-    if not all(isinstance(v, (int, float)) for v in w):
+    if not all(_is_number(v) for v in w):
         raise PlantError("wind speed_mps and from_deg must be numbers")
     unknown = set(req) - {"op", "seed", "wind", "turbulence", "step_s", "samples_per_step", "aircraft"}
     if unknown:
