@@ -1,7 +1,9 @@
 /*
  * test_follower_core.c - the follower's decision logic, black-box through
  * follower_core.h: plausibility checks, staleness fallback and return,
- * dead reckoning, the rate limit, restarts, out-of-grid fallback.
+ * dead reckoning, the rate limit, restarts, out-of-grid fallback, the return
+ * codes (bad arguments apart from every reject reason), the stateless
+ * plausibility check the bench shares, and where the model parameters come from.
  * Optional argument: a policy table (.flkt) for the table-controller cases.
  */
 #include <math.h>
@@ -38,83 +40,88 @@ static flock_aircraft_state_t state(int32_t id, int64_t utime, double x, double 
     return s;
 }
 
-static int offer(flock_follower_t *f, int src, const flock_aircraft_state_t *s, int64_t now)
+static int offer(follower_t *f, int src, const flock_aircraft_state_t *s, int64_t now)
 {
     uint8_t buf[256];
     const int n = flock_aircraft_state_t_encode(buf, 0, (int)sizeof buf, s);
     assert_true(n > 0);
-    return flock_follower_on_state(f, src, buf, (size_t)n, now);
+    return follower_on_state(f, src, buf, (size_t)n, now);
 }
 
-static void make(flock_follower_t *f, int controller, const flock_table_t *table)
+static void make(follower_t *f, int controller, const flock_table_t *table)
 {
-    flock_follower_config_t cfg;
-    flock_follower_config_default(&cfg);
+    follower_config_t cfg;
+    follower_config_default(&cfg);
     cfg.self_id = 1;
     cfg.leader_id = 0;
     cfg.controller = controller;
-    assert_int_equal(flock_follower_init(f, &cfg, table), FLOCK_OK);
+    assert_int_equal(follower_init(f, &cfg, table), FLOCK_OK);
 }
 
-static int reason(int rc) { return -rc - 1; }
+/* The reason of a rejection; a rejection is always > 0 (FLOCK_EINVAL < 0, accepted 0). */
+static int reason(int rc)
+{
+    assert_true(rc > 0);
+    return FOLLOWER_REJECT_REASON(rc);
+}
 
 static void test_accepts_plausible_and_counts_nothing(void **st)
 {
-    flock_follower_t f;
+    follower_t f;
     flock_aircraft_state_t l = state(0, T0, 0, 0, 0);
     (void)st;
-    make(&f, FLOCK_CONTROLLER_PURSUIT, NULL);
-    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, T0), FLOCK_FOLLOWER_ACCEPTED);
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT, NULL);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l, T0), FOLLOWER_ACCEPTED);
     l.utime += 2 * SEC;
     l.x_m += 36.0;
-    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, T0 + 2 * SEC), FLOCK_FOLLOWER_ACCEPTED);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l, T0 + 2 * SEC), FOLLOWER_ACCEPTED);
     assert_int_equal(f.n_rejected, 0);
 }
 
 static void test_rejects_each_reason_and_counts(void **st)
 {
-    flock_follower_t f;
+    follower_t f;
     flock_aircraft_state_t l = state(0, T0, 0, 0, 0), b;
     uint8_t junk[40];
     uint8_t buf[256];
     int n;
     size_t i;
     (void)st;
-    make(&f, FLOCK_CONTROLLER_PURSUIT, NULL);
-    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, T0), FLOCK_FOLLOWER_ACCEPTED);
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT, NULL);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l, T0), FOLLOWER_ACCEPTED);
 
     for (i = 0; i < sizeof junk; ++i) junk[i] = (uint8_t)(i * 37u + 11u);
-    assert_int_equal(reason(flock_follower_on_state(&f, FLOCK_FOLLOWER_SRC_LEADER, junk, sizeof junk, T0)),
+    assert_int_equal(reason(follower_on_state(&f, FOLLOWER_SRC_LEADER, junk, sizeof junk, T0)),
                      FLOCK_ROLL_COMMAND_T_REJECT_DECODE);
     /* A valid message cut short does not decode either. */
     b = l;
     b.utime += SEC;
     n = flock_aircraft_state_t_encode(buf, 0, (int)sizeof buf, &b);
-    assert_int_equal(reason(flock_follower_on_state(&f, FLOCK_FOLLOWER_SRC_LEADER, buf, (size_t)n - 3, T0)),
+    assert_int_equal(reason(follower_on_state(&f, FOLLOWER_SRC_LEADER, buf, (size_t)n - 3, T0)),
                      FLOCK_ROLL_COMMAND_T_REJECT_DECODE);
-    assert_int_equal(reason(flock_follower_on_state(&f, FLOCK_FOLLOWER_SRC_LEADER, NULL, 0, T0)),
+    assert_int_equal(reason(follower_on_state(&f, FOLLOWER_SRC_LEADER, NULL, 0, T0)),
                      FLOCK_ROLL_COMMAND_T_REJECT_DECODE);
 
     b = l; b.utime += SEC; b.aircraft_id = 7;
-    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_ID);
+    assert_int_equal(reason(offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_ID);
     b = l; b.utime += SEC; b.x_m = NAN;
-    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
+    assert_int_equal(reason(offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
     b = l; b.utime += SEC; b.heading_rad = INFINITY;
-    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
+    assert_int_equal(reason(offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
     b = l; b.utime += SEC; b.valid = FLOCK_AIRCRAFT_STATE_T_VALID_POSITION; /* heading etc. not valid */
-    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
+    assert_int_equal(reason(offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
     b = l; b.utime += SEC; b.airspeed_mps = 400.0f;
-    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_RANGE);
+    assert_int_equal(reason(offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_RANGE);
     b = l; b.utime += SEC; b.roll_rad = 85.0f * DEG;
-    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_RANGE);
+    assert_int_equal(reason(offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_RANGE);
     b = l; b.utime = T0 + 3600 * SEC;
-    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_TIME);
+    assert_int_equal(reason(offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_TIME);
     b = l; b.utime = T0 - 3600 * SEC;
-    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, -1)), FLOCK_ROLL_COMMAND_T_REJECT_TIME);
+    assert_int_equal(reason(offer(&f, FOLLOWER_SRC_LEADER, &b, -1)), FLOCK_ROLL_COMMAND_T_REJECT_TIME);
     b = l; /* same timestamp again: not newer */
-    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_TIME);
+    assert_int_equal(reason(offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC)), FLOCK_ROLL_COMMAND_T_REJECT_TIME);
     b = l; b.utime += 2 * SEC; b.x_m += 200.0; /* 100 m/s */
-    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &b, T0 + 2 * SEC)), FLOCK_ROLL_COMMAND_T_REJECT_JUMP);
+    assert_int_equal(reason(offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + 2 * SEC)), FLOCK_ROLL_COMMAND_T_REJECT_JUMP);
 
     assert_int_equal(f.rejected[FLOCK_ROLL_COMMAND_T_REJECT_DECODE], 3);
     assert_int_equal(f.rejected[FLOCK_ROLL_COMMAND_T_REJECT_ID], 1);
@@ -128,29 +135,29 @@ static void test_rejects_each_reason_and_counts(void **st)
     assert_true(f.leader.last.x_m == 0.0);
     /* The own channel wants the own id. */
     b = state(0, T0, 0, 0, 0);
-    assert_int_equal(reason(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &b, T0)), FLOCK_ROLL_COMMAND_T_REJECT_ID);
+    assert_int_equal(reason(offer(&f, FOLLOWER_SRC_OWN, &b, T0)), FLOCK_ROLL_COMMAND_T_REJECT_ID);
 }
 
 static void test_jump_reference_expires(void **st)
 {
-    flock_follower_t f;
+    follower_t f;
     flock_aircraft_state_t l = state(0, T0, 0, 0, 0);
     (void)st;
-    make(&f, FLOCK_CONTROLLER_PURSUIT, NULL);
-    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, T0), FLOCK_FOLLOWER_ACCEPTED);
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT, NULL);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l, T0), FOLLOWER_ACCEPTED);
     /* 20 s later, 2 km away: the old fix is older than the leader timeout, so it no longer vetoes. */
     l.utime += 20 * SEC;
     l.x_m += 2000.0;
-    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, T0 + 20 * SEC), FLOCK_FOLLOWER_ACCEPTED);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l, T0 + 20 * SEC), FOLLOWER_ACCEPTED);
 }
 
 static void test_no_own_state_holds(void **st)
 {
-    flock_follower_t f;
+    follower_t f;
     flock_roll_command_t c;
     (void)st;
-    make(&f, FLOCK_CONTROLLER_PURSUIT, NULL);
-    assert_int_equal(flock_follower_decide(&f, T0, 0, &c), FLOCK_OK);
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT, NULL);
+    assert_int_equal(follower_decide(&f, T0, 0, &c), FLOCK_OK);
     assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE);
     assert_true(fabsf(c.roll_cmd_rad) < 1e-6f);
     assert_int_equal(c.leader_age_us, -1);
@@ -160,12 +167,12 @@ static void test_no_own_state_holds(void **st)
         flock_aircraft_state_t own = state(1, T0 + 2 * SEC, 0.0, 0.0, 0.0f);
         own.roll_cmd_rad = 30.0f * DEG;
         own.roll_rad = 30.0f * DEG;
-        assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &own, own.utime), FLOCK_FOLLOWER_ACCEPTED);
-        assert_int_equal(flock_follower_decide(&f, own.utime, 1, &c), FLOCK_OK);
+        assert_int_equal(offer(&f, FOLLOWER_SRC_OWN, &own, own.utime), FOLLOWER_ACCEPTED);
+        assert_int_equal(follower_decide(&f, own.utime, 1, &c), FLOCK_OK);
         assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE);
         assert_float_equal(c.roll_cmd_rad, 20.0f * DEG, 1e-5);
         /* Own state lost again: keep the setpoint, repeating the last instruction (20). */
-        assert_int_equal(flock_follower_decide(&f, own.utime + 5 * SEC, 2, &c), FLOCK_OK);
+        assert_int_equal(follower_decide(&f, own.utime + 5 * SEC, 2, &c), FLOCK_OK);
         assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE);
         assert_float_equal(c.roll_cmd_rad, 20.0f * DEG, 1e-5);
     }
@@ -173,21 +180,21 @@ static void test_no_own_state_holds(void **st)
 
 static void test_stale_fallback_steps_and_recovers(void **st)
 {
-    flock_follower_t f;
+    follower_t f;
     flock_roll_command_t c;
     flock_aircraft_state_t own = state(1, T0, -52.0, 0.0, 0.0f);
     flock_aircraft_state_t l = state(0, T0, 0.0, 0.0, 0.0f);
     const float expect_deg[] = {20, 10, 0, -10, -10};
     int k;
     (void)st;
-    make(&f, FLOCK_CONTROLLER_PURSUIT, NULL);
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT, NULL);
     own.roll_cmd_rad = 30.0f * DEG; /* autopilot flies +30 deg when the node starts */
     own.roll_rad = 30.0f * DEG;
     for (k = 0; k < 5; ++k) {
         own.utime = T0 + k * 2 * SEC;
         own.x_m = -52.0 + 36.0 * k;
-        assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &own, own.utime), FLOCK_FOLLOWER_ACCEPTED);
-        assert_int_equal(flock_follower_decide(&f, own.utime, k, &c), FLOCK_OK);
+        assert_int_equal(offer(&f, FOLLOWER_SRC_OWN, &own, own.utime), FOLLOWER_ACCEPTED);
+        assert_int_equal(follower_decide(&f, own.utime, k, &c), FLOCK_OK);
         assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE);
         assert_float_equal(c.roll_cmd_rad, expect_deg[k] * DEG, 1e-4);
         assert_int_equal(c.step, k);
@@ -198,9 +205,9 @@ static void test_stale_fallback_steps_and_recovers(void **st)
     l.x_m = 36.0 * 5;
     own.utime = T0 + 10 * SEC;
     own.x_m = 36.0 * 5 - 52.0;
-    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, own.utime), FLOCK_FOLLOWER_ACCEPTED);
-    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &own, own.utime), FLOCK_FOLLOWER_ACCEPTED);
-    assert_int_equal(flock_follower_decide(&f, own.utime, 5, &c), FLOCK_OK);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l, own.utime), FOLLOWER_ACCEPTED);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_OWN, &own, own.utime), FOLLOWER_ACCEPTED);
+    assert_int_equal(follower_decide(&f, own.utime, 5, &c), FLOCK_OK);
     assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_FLOCK);
     assert_int_equal(c.leader_age_us, 0);
     assert_float_equal(c.z[0], -52.0f, 1e-3);
@@ -212,8 +219,8 @@ static void test_stale_fallback_steps_and_recovers(void **st)
     /* Leader silent again for longer than the timeout: stale. */
     own.utime = T0 + 17 * SEC;
     own.x_m += 7 * 18.0;
-    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &own, own.utime), FLOCK_FOLLOWER_ACCEPTED);
-    assert_int_equal(flock_follower_decide(&f, own.utime, 6, &c), FLOCK_OK);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_OWN, &own, own.utime), FOLLOWER_ACCEPTED);
+    assert_int_equal(follower_decide(&f, own.utime, 6, &c), FLOCK_OK);
     assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE);
     assert_int_equal(c.leader_age_us, 7 * SEC);
 }
@@ -221,24 +228,32 @@ static void test_stale_fallback_steps_and_recovers(void **st)
 static void test_dead_reckoning(void **st)
 {
     flock_aircraft_state_t s = state(0, T0, 100.0, 50.0, 0.5f * FLOCK_PI_F), o;
+    const double g = 9.81;
     double period;
     (void)st;
     /* Straight north at 18 m/s for 4 s: 72 m north. */
-    flock_dead_reckon(&s, T0 + 4 * SEC, &o);
+    follower_dead_reckon(&s, T0 + 4 * SEC, g, &o);
     assert_float_equal(o.x_m, 100.0, 1e-3);
     assert_float_equal(o.y_m, 50.0 + 72.0, 1e-3);
     assert_int_equal(o.utime, T0 + 4 * SEC);
     /* Banked 30 deg right: a full turn (20 s) brings it back where it started. */
     s.roll_rad = 30.0f * DEG;
     period = 2.0 * 3.14159265358979 * 18.0 / (9.81 * tan(30.0 * 3.14159265358979 / 180.0));
-    flock_dead_reckon(&s, T0 + (int64_t)(period * 1e6), &o);
+    follower_dead_reckon(&s, T0 + (int64_t)(period * 1e6), g, &o);
     assert_float_equal(o.x_m, 100.0, 0.05);
     assert_float_equal(o.y_m, 50.0, 0.05);
     /* Half a turn: right turn from heading north ends 2R to the east, heading south. */
-    flock_dead_reckon(&s, T0 + (int64_t)(period * 0.5e6), &o);
+    follower_dead_reckon(&s, T0 + (int64_t)(period * 0.5e6), g, &o);
     assert_float_equal(o.x_m, 100.0 + 2.0 * 18.0 * 18.0 / (9.81 * tan(30.0 * 3.14159265358979 / 180.0)), 0.05);
     assert_float_equal(fabsf(o.heading_rad), 0.5f * FLOCK_PI_F, 1e-4);
     assert_true(o.heading_rad < 0.0f);
+    /* The turn rate is g / s tan(phi): with twice the gravity, half the period closes the circle
+     * and the half turn there ends half as far east. */
+    follower_dead_reckon(&s, T0 + (int64_t)(period * 0.5e6), 2.0 * g, &o);
+    assert_float_equal(o.x_m, 100.0, 0.05);
+    assert_float_equal(o.y_m, 50.0, 0.05);
+    follower_dead_reckon(&s, T0 + (int64_t)(period * 0.25e6), 2.0 * g, &o);
+    assert_float_equal(o.x_m, 100.0 + 18.0 * 18.0 / (9.81 * tan(30.0 * 3.14159265358979 / 180.0)), 0.05);
 }
 
 static void test_limit(void **st)
@@ -246,13 +261,13 @@ static void test_limit(void **st)
     flock_grid_t g;
     (void)st;
     flock_grid_init_paper(&g);
-    assert_float_equal(flock_follower_limit(&g, 0.0f, 30.0f * DEG), 10.0f * DEG, 1e-5);
-    assert_float_equal(flock_follower_limit(&g, 0.0f, -30.0f * DEG), -10.0f * DEG, 1e-5);
-    assert_float_equal(flock_follower_limit(&g, 20.0f * DEG, 14.0f * DEG), 10.0f * DEG, 1e-5);
-    assert_float_equal(flock_follower_limit(&g, 30.0f * DEG, 90.0f * DEG), 30.0f * DEG, 1e-5);
-    assert_float_equal(flock_follower_limit(&g, 10.0f * DEG, NAN), 10.0f * DEG, 1e-5);
+    assert_float_equal(follower_limit(&g, 0.0f, 30.0f * DEG), 10.0f * DEG, 1e-5);
+    assert_float_equal(follower_limit(&g, 0.0f, -30.0f * DEG), -10.0f * DEG, 1e-5);
+    assert_float_equal(follower_limit(&g, 20.0f * DEG, 14.0f * DEG), 10.0f * DEG, 1e-5);
+    assert_float_equal(follower_limit(&g, 30.0f * DEG, 90.0f * DEG), 30.0f * DEG, 1e-5);
+    assert_float_equal(follower_limit(&g, 10.0f * DEG, NAN), 10.0f * DEG, 1e-5);
     /* An off-grid previous value is first put on the grid. */
-    assert_float_equal(flock_follower_limit(&g, 13.0f * DEG, -30.0f * DEG), 0.0f, 1e-5);
+    assert_float_equal(follower_limit(&g, 13.0f * DEG, -30.0f * DEG), 0.0f, 1e-5);
 }
 
 static void test_pursuit_turns_towards_slot(void **st)
@@ -262,18 +277,136 @@ static void test_pursuit_turns_towards_slot(void **st)
     float r;
     (void)st;
     /* In the slot, aligned: no roll. */
-    r = flock_pursuit_roll(&l, &me, -52.5f, 0.0f, 1.0f, 4.0f, 60.0f);
+    r = follower_pursuit_roll(&l, &me, -52.5f, 0.0f, 1.0f, 4.0f, 60.0f);
     assert_float_equal(r, 0.0f, 1e-4);
     /* 150 m east of the leader, both heading north: turn left (negative roll), towards it. */
     me.x_m = 150.0f;
-    r = flock_pursuit_roll(&l, &me, -52.5f, 0.0f, 1.0f, 4.0f, 60.0f);
+    r = follower_pursuit_roll(&l, &me, -52.5f, 0.0f, 1.0f, 4.0f, 60.0f);
     assert_true(r < -5.0f * DEG);
     /* West of it: turn right. */
     me.x_m = -150.0f;
-    r = flock_pursuit_roll(&l, &me, -52.5f, 0.0f, 1.0f, 4.0f, 60.0f);
+    r = follower_pursuit_roll(&l, &me, -52.5f, 0.0f, 1.0f, 4.0f, 60.0f);
     assert_true(r > 5.0f * DEG);
     assert_true(r <= 30.0f * DEG + 1e-6f);
 }
+
+static void test_null_apart_from_every_reason(void **st)
+{
+    follower_t f;
+    flock_aircraft_state_t l = state(0, T0, 0, 0, 0), b;
+    uint8_t junk[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+    int rc[FOLLOWER_N_REJECT];
+    int i, j;
+    (void)st;
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT, NULL);
+    /* Bad arguments: FLOCK_EINVAL, nothing counted. */
+    assert_int_equal(follower_on_state(NULL, FOLLOWER_SRC_LEADER, junk, sizeof junk, T0), FLOCK_EINVAL);
+    assert_int_equal(follower_on_state(&f, FOLLOWER_SRC_LEADER, NULL, 5, T0), FLOCK_EINVAL);
+    assert_int_equal(f.n_rejected, 0);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l, T0), FOLLOWER_ACCEPTED);
+    /* One real rejection per reason. */
+    rc[FLOCK_ROLL_COMMAND_T_REJECT_DECODE] = follower_on_state(&f, FOLLOWER_SRC_LEADER, junk, sizeof junk, T0);
+    b = l; b.utime += SEC; b.aircraft_id = 3;
+    rc[FLOCK_ROLL_COMMAND_T_REJECT_ID] = offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC);
+    b = l; b.utime += SEC; b.y_m = NAN;
+    rc[FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE] = offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC);
+    b = l; b.utime += SEC; b.airspeed_mps = 1.0f;
+    rc[FLOCK_ROLL_COMMAND_T_REJECT_RANGE] = offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC);
+    b = l; b.utime = 0;
+    rc[FLOCK_ROLL_COMMAND_T_REJECT_TIME] = offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC);
+    b = l; b.utime += SEC; b.y_m = 500.0;
+    rc[FLOCK_ROLL_COMMAND_T_REJECT_JUMP] = offer(&f, FOLLOWER_SRC_LEADER, &b, T0 + SEC);
+    for (i = 0; i < FOLLOWER_N_REJECT; ++i) {
+        assert_int_equal(rc[i], FOLLOWER_REJECTED(i));
+        assert_int_equal(FOLLOWER_REJECT_REASON(rc[i]), i);
+        assert_true(rc[i] != FLOCK_EINVAL);
+        assert_true(rc[i] != FOLLOWER_ACCEPTED);
+        for (j = 0; j < i; ++j) {
+            assert_true(rc[i] != rc[j]);
+        }
+        assert_int_equal(f.rejected[i], 1);
+    }
+    assert_int_equal(f.n_rejected, FOLLOWER_N_REJECT);
+    /* The counters are the message's: one per reason, the reasons of roll_command_t. */
+    assert_int_equal(FOLLOWER_N_REJECT, (int)(sizeof f.rejected / sizeof f.rejected[0]));
+    assert_int_equal(FOLLOWER_N_REJECT, FLOCK_ROLL_COMMAND_T_REJECT_ID + 1);
+}
+
+static void test_check_state_alone(void **st)
+{
+    follower_config_t cfg;
+    flock_aircraft_state_t s = state(4, T0, 10.0, 20.0, 1.0f), b;
+    (void)st;
+    follower_config_default(&cfg);
+    assert_int_equal(follower_check_state(NULL, &s, 4, T0), FLOCK_EINVAL);
+    assert_int_equal(follower_check_state(&cfg, NULL, 4, T0), FLOCK_EINVAL);
+    assert_int_equal(follower_check_state(&cfg, &s, 4, T0), FOLLOWER_ACCEPTED);
+    assert_int_equal(follower_check_state(&cfg, &s, 4, -1), FOLLOWER_ACCEPTED);
+    /* The same message twice is fine here: monotonicity and jumps need history. */
+    assert_int_equal(follower_check_state(&cfg, &s, 4, T0), FOLLOWER_ACCEPTED);
+    assert_int_equal(reason(follower_check_state(&cfg, &s, 5, T0)), FLOCK_ROLL_COMMAND_T_REJECT_ID);
+    b = s; b.roll_rad = NAN;
+    assert_int_equal(reason(follower_check_state(&cfg, &b, 4, T0)), FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
+    b = s; b.roll_cmd_rad = INFINITY;
+    assert_int_equal(reason(follower_check_state(&cfg, &b, 4, T0)), FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
+    b.valid &= ~FLOCK_AIRCRAFT_STATE_T_VALID_ROLL_CMD; /* not marked valid: not used, not checked */
+    assert_int_equal(follower_check_state(&cfg, &b, 4, T0), FOLLOWER_ACCEPTED);
+    b = s; b.x_m = 2.0e6;
+    assert_int_equal(reason(follower_check_state(&cfg, &b, 4, T0)), FLOCK_ROLL_COMMAND_T_REJECT_RANGE);
+    b = s; b.heading_rad = 70.0f;
+    assert_int_equal(reason(follower_check_state(&cfg, &b, 4, T0)), FLOCK_ROLL_COMMAND_T_REJECT_RANGE);
+    b = s; b.airspeed_mps = 61.0f;
+    assert_int_equal(reason(follower_check_state(&cfg, &b, 4, T0)), FLOCK_ROLL_COMMAND_T_REJECT_RANGE);
+    cfg.max_airspeed_mps = 70.0f; /* the limits are the config's */
+    assert_int_equal(follower_check_state(&cfg, &b, 4, T0), FOLLOWER_ACCEPTED);
+    follower_config_default(&cfg);
+    b = s; b.utime = -5;
+    assert_int_equal(reason(follower_check_state(&cfg, &b, 4, -1)), FLOCK_ROLL_COMMAND_T_REJECT_TIME);
+    b = s; b.utime = T0 + 3 * SEC;
+    assert_int_equal(reason(follower_check_state(&cfg, &b, 4, T0)), FLOCK_ROLL_COMMAND_T_REJECT_TIME);
+    assert_int_equal(follower_check_state(&cfg, &b, 4, -1), FOLLOWER_ACCEPTED); /* clock unknown */
+    b = s; b.utime = T0 - 61 * SEC;
+    assert_int_equal(reason(follower_check_state(&cfg, &b, 4, T0)), FLOCK_ROLL_COMMAND_T_REJECT_TIME);
+}
+
+static void test_model_parameters_without_table(void **st)
+{
+    follower_t f, g2;
+    flock_grid_t paper;
+    flock_roll_command_t c1, c2;
+    flock_aircraft_state_t l = state(0, T0, 0.0, 0.0, 0.0f), own = state(1, T0 + 4 * SEC, -60.0, 10.0, 0.0f);
+    (void)st;
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT, NULL);
+    flock_grid_init_paper(&paper);
+    assert_memory_equal(&f.grid, &paper, sizeof paper);
+    assert_float_equal(f.cost.a_m, FOLLOWER_DEFAULT_COST_A_M, 0.0);
+    assert_float_equal(f.cost.b_m, FOLLOWER_DEFAULT_COST_B_M, 0.0);
+    assert_float_equal(f.cost.beta_per_m, FOLLOWER_DEFAULT_COST_BETA_PER_M, 0.0);
+    assert_true(f.gravity_mps2 == FOLLOWER_DEFAULT_GRAVITY_MPS2);
+    /* Dead reckoning in decide() uses the follower's gravity: a banked leader 4 s old. */
+    l.roll_rad = 20.0f * DEG;
+    g2 = f;
+    g2.gravity_mps2 = 2.0 * f.gravity_mps2;
+    assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l, own.utime), FOLLOWER_ACCEPTED);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_OWN, &own, own.utime), FOLLOWER_ACCEPTED);
+    assert_int_equal(offer(&g2, FOLLOWER_SRC_LEADER, &l, own.utime), FOLLOWER_ACCEPTED);
+    assert_int_equal(offer(&g2, FOLLOWER_SRC_OWN, &own, own.utime), FOLLOWER_ACCEPTED);
+    assert_int_equal(follower_decide(&f, own.utime, 0, &c1), FLOCK_OK);
+    assert_int_equal(follower_decide(&g2, own.utime, 0, &c2), FLOCK_OK);
+    {
+        flock_aircraft_state_t dr;
+        flock_aircraft_t la, fa;
+        float z[FLOCK_DIMS];
+        follower_dead_reckon(&l, own.utime, 2.0 * FOLLOWER_DEFAULT_GRAVITY_MPS2, &dr);
+        follower_to_aircraft(&dr, &la);
+        follower_to_aircraft(&own, &fa);
+        assert_int_equal(flock_relative_state(&la, &fa, z), FLOCK_OK);
+        assert_float_equal(c2.z[0], z[0], 1e-3);
+        assert_float_equal(c2.z[2], z[2], 1e-5);
+    }
+    assert_true(fabsf(c1.z[2] - c2.z[2]) > 0.1f); /* the leader turned twice as far */
+}
+
 
 static void *load(const char *path, size_t *n)
 {
@@ -294,7 +427,7 @@ static void *load(const char *path, size_t *n)
 static void test_table_controller(void **st)
 {
     flock_table_t t;
-    flock_follower_t f;
+    follower_t f;
     flock_roll_command_t c;
     flock_decision_t d;
     flock_aircraft_t la, fa;
@@ -309,16 +442,20 @@ static void test_table_controller(void **st)
     }
     bytes = load(g_table_path, &n);
     assert_int_equal(flock_table_open(&t, bytes, n), FLOCK_OK);
-    make(&f, FLOCK_CONTROLLER_TABLE, &t);
-    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, T0), FLOCK_FOLLOWER_ACCEPTED);
-    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &own, T0), FLOCK_FOLLOWER_ACCEPTED);
-    assert_int_equal(flock_follower_decide(&f, T0, 0, &c), FLOCK_OK);
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_TABLE, &t);
+    /* With a table, its own model parameters. */
+    assert_memory_equal(&f.grid, &t.grid, sizeof t.grid);
+    assert_memory_equal(&f.cost, &t.cost, sizeof t.cost);
+    assert_true(f.gravity_mps2 == t.gravity_mps2);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l, T0), FOLLOWER_ACCEPTED);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_OWN, &own, T0), FOLLOWER_ACCEPTED);
+    assert_int_equal(follower_decide(&f, T0, 0, &c), FLOCK_OK);
     assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_FLOCK);
     assert_int_equal(c.controller, FLOCK_ROLL_COMMAND_T_CONTROLLER_TABLE);
     assert_true((uint64_t)c.table_config_hash == t.config_hash);
     /* The command is the table's decision for the same states. */
-    flock_follower_to_aircraft(&l, &la);
-    flock_follower_to_aircraft(&own, &fa);
+    follower_to_aircraft(&l, &la);
+    follower_to_aircraft(&own, &fa);
     assert_true(flock_table_decide(&t, &la, &fa, 0.0f, &d) >= 0);
     assert_float_equal(c.roll_cmd_rad, d.roll_cmd_rad, 1e-6);
     assert_float_equal(c.z[0], d.z[0], 1e-4);
@@ -333,9 +470,9 @@ static void test_table_controller(void **st)
     own.y_m = -(double)span - 300.0; /* far to the right (south) of a leader flying east */
     own.heading_rad = 0.0f;
     f.own.have = 0; /* new own fix, no jump test */
-    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_LEADER, &l, own.utime), FLOCK_FOLLOWER_ACCEPTED);
-    assert_int_equal(offer(&f, FLOCK_FOLLOWER_SRC_OWN, &own, own.utime), FLOCK_FOLLOWER_ACCEPTED);
-    assert_int_equal(flock_follower_decide(&f, own.utime, 1, &c), FLOCK_OK);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l, own.utime), FOLLOWER_ACCEPTED);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_OWN, &own, own.utime), FOLLOWER_ACCEPTED);
+    assert_int_equal(follower_decide(&f, own.utime, 1, &c), FLOCK_OK);
     assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_OUT_OF_GRID);
     assert_true((c.clamped_mask & 2) != 0);
     /* The leader is to its left: one step further left than the previous command (or -30). */
@@ -354,6 +491,9 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_dead_reckoning),
         cmocka_unit_test(test_limit),
         cmocka_unit_test(test_pursuit_turns_towards_slot),
+        cmocka_unit_test(test_null_apart_from_every_reason),
+        cmocka_unit_test(test_check_state_alone),
+        cmocka_unit_test(test_model_parameters_without_table),
         cmocka_unit_test(test_table_controller),
     };
     if (argc > 1) {

@@ -36,16 +36,16 @@ static void check(int ok, const char *what)
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    flock_follower_t f;
-    flock_follower_config_t cfg;
+    follower_t f;
+    follower_config_t cfg;
     int64_t now = 1600000000000000LL;
     int64_t step = 0;
     float prev = 0.0f;
     int have_prev = 0;
     size_t pos = 0;
-    flock_follower_config_default(&cfg);
-    cfg.controller = FLOCK_CONTROLLER_PURSUIT;
-    if (flock_follower_init(&f, &cfg, NULL) != FLOCK_OK) {
+    follower_config_default(&cfg);
+    cfg.controller = FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT;
+    if (follower_init(&f, &cfg, NULL) != FLOCK_OK) {
         abort();
     }
     while (pos + 5 <= size) {
@@ -59,10 +59,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
         now += (int64_t)dt * 10000;
         if (kind == 0 || kind == 1) {
-            const int rc = flock_follower_on_state(&f, kind == 0 ? FLOCK_FOLLOWER_SRC_LEADER : FLOCK_FOLLOWER_SRC_OWN,
+            const int rc = follower_on_state(&f, kind == 0 ? FOLLOWER_SRC_LEADER : FOLLOWER_SRC_OWN,
                                                    p, len, now);
-            check(rc == FLOCK_FOLLOWER_ACCEPTED || (rc <= -1 && rc >= -FLOCK_FOLLOWER_N_REJECT), "status");
-            if (rc == FLOCK_FOLLOWER_ACCEPTED) {
+            check(rc == FOLLOWER_ACCEPTED || (rc >= FOLLOWER_REJECTED(0) && rc <= FOLLOWER_REJECTED(FOLLOWER_N_REJECT - 1)),
+                  "status");
+            if (rc == FOLLOWER_ACCEPTED) {
                 const flock_aircraft_state_t *s = kind == 0 ? &f.leader.last : &f.own.last;
                 check(isfinite(s->x_m) && isfinite(s->y_m) && isfinite(s->heading_rad) &&
                           isfinite(s->airspeed_mps) && s->airspeed_mps <= cfg.max_airspeed_mps,
@@ -72,7 +73,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             flock_roll_command_t c;
             const flock_axis_t *ax = &f.grid.axis[FLOCK_Z4];
             float u;
-            check(flock_follower_decide(&f, now, step++, &c) == FLOCK_OK, "decide");
+            check(follower_decide(&f, now, step++, &c) == FLOCK_OK, "decide");
             check(isfinite(c.roll_cmd_rad), "finite command");
             u = (c.roll_cmd_rad - ax->first) / ax->step;
             check(fabsf(u - roundf(u)) < 1e-3f && u > -0.01f && u < (float)ax->count - 0.99f,

@@ -12,16 +12,18 @@ static int64_t time_diff_us(int64_t a, int64_t b)
     return a - b;
 }
 
-#define FLOCK_GRAVITY_MPS2 9.81
-#define FLOCK_DR_MAX_S 30.0
-#define FLOCK_MAX_ROLL_CMD_RAD (30.0f * FLOCK_DEG_TO_RAD_F)
+#define FOLLOWER_DR_MAX_S 30.0
+#define FOLLOWER_MAX_ROLL_CMD_RAD (30.0f * FLOCK_DEG_TO_RAD_F)
 
-void flock_follower_config_default(flock_follower_config_t *cfg)
+/* rejected[] has one counter per REJECT_* reason (C99: no _Static_assert). */
+typedef char follower_reject_count_check[(FOLLOWER_N_REJECT == FLOCK_ROLL_COMMAND_T_REJECT_ID + 1) ? 1 : -1];
+
+void follower_config_default(follower_config_t *cfg)
 {
     memset(cfg, 0, sizeof *cfg);
     cfg->self_id = 1;
     cfg->leader_id = 0;
-    cfg->controller = FLOCK_CONTROLLER_TABLE;
+    cfg->controller = FLOCK_ROLL_COMMAND_T_CONTROLLER_TABLE;
     cfg->step_s = 2.0f;
     cfg->leader_timeout_us = 6000000;
     cfg->own_timeout_us = 3000000;
@@ -38,13 +40,12 @@ void flock_follower_config_default(flock_follower_config_t *cfg)
     cfg->pursuit_blend_m = 60.0f;
 }
 
-int flock_follower_init(flock_follower_t *f, const flock_follower_config_t *cfg,
-                        const flock_table_t *table)
+int follower_init(follower_t *f, const follower_config_t *cfg, const flock_table_t *table)
 {
     if (f == NULL || cfg == NULL) {
         return FLOCK_EINVAL;
     }
-    if (table == NULL && cfg->controller == FLOCK_CONTROLLER_TABLE) {
+    if (table == NULL && cfg->controller == FLOCK_ROLL_COMMAND_T_CONTROLLER_TABLE) {
         return FLOCK_EINVAL;
     }
     memset(f, 0, sizeof *f);
@@ -53,16 +54,18 @@ int flock_follower_init(flock_follower_t *f, const flock_follower_config_t *cfg,
     if (table != NULL) {
         f->grid = table->grid;
         f->cost = table->cost;
+        f->gravity_mps2 = table->gravity_mps2;
     } else {
         flock_grid_init_paper(&f->grid);
-        f->cost.a_m = 40.0f;
-        f->cost.b_m = 65.0f;
-        f->cost.beta_per_m = 0.05f;
+        f->cost.a_m = FOLLOWER_DEFAULT_COST_A_M;
+        f->cost.b_m = FOLLOWER_DEFAULT_COST_B_M;
+        f->cost.beta_per_m = FOLLOWER_DEFAULT_COST_BETA_PER_M;
+        f->gravity_mps2 = FOLLOWER_DEFAULT_GRAVITY_MPS2;
     }
     return FLOCK_OK;
 }
 
-void flock_follower_to_aircraft(const flock_aircraft_state_t *s, flock_aircraft_t *a)
+void follower_to_aircraft(const flock_aircraft_state_t *s, flock_aircraft_t *a)
 {
     a->x_m = (float)s->x_m;
     a->y_m = (float)s->y_m;
@@ -72,11 +75,11 @@ void flock_follower_to_aircraft(const flock_aircraft_state_t *s, flock_aircraft_
     a->roll_cmd_rad = (s->valid & FLOCK_AIRCRAFT_STATE_T_VALID_ROLL_CMD) ? s->roll_cmd_rad : s->roll_rad;
 }
 
-static int reject(flock_follower_t *f, int reason)
+static int reject(follower_t *f, int reason)
 {
     f->rejected[reason]++;
     f->n_rejected++;
-    return -(1 + reason);
+    return FOLLOWER_REJECTED(reason);
 }
 
 static int finite_f(float v)
@@ -84,23 +87,52 @@ static int finite_f(float v)
     return isfinite(v) ? 1 : 0;
 }
 
-int flock_follower_on_state(flock_follower_t *f, int src, const void *data, size_t len,
-                            int64_t now_us)
+int follower_check_state(const follower_config_t *c, const flock_aircraft_state_t *s,
+                         int32_t want_id, int64_t now_us)
 {
-    flock_aircraft_state_t s;
-    flock_follower_stream_t *st;
-    int32_t want_id;
     const int32_t required = FLOCK_AIRCRAFT_STATE_T_VALID_POSITION |
                              FLOCK_AIRCRAFT_STATE_T_VALID_HEADING |
                              FLOCK_AIRCRAFT_STATE_T_VALID_ROLL |
                              FLOCK_AIRCRAFT_STATE_T_VALID_AIRSPEED;
-    const flock_follower_config_t *c;
+    if (c == NULL || s == NULL) {
+        return FLOCK_EINVAL;
+    }
+    if (s->aircraft_id != want_id) {
+        return FOLLOWER_REJECTED(FLOCK_ROLL_COMMAND_T_REJECT_ID);
+    }
+    if ((s->valid & required) != required || !isfinite(s->x_m) || !isfinite(s->y_m) ||
+        !finite_f(s->heading_rad) || !finite_f(s->roll_rad) || !finite_f(s->airspeed_mps) ||
+        ((s->valid & FLOCK_AIRCRAFT_STATE_T_VALID_ROLL_CMD) && !finite_f(s->roll_cmd_rad))) {
+        return FOLLOWER_REJECTED(FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
+    }
+    if (fabs(s->x_m) > (double)FLOCK_MAX_ABS_POSITION_M ||
+        fabs(s->y_m) > (double)FLOCK_MAX_ABS_POSITION_M ||
+        fabsf(s->heading_rad) > FLOCK_MAX_ABS_ANGLE_RAD || fabsf(s->roll_rad) > c->max_abs_roll_rad ||
+        s->airspeed_mps > c->max_airspeed_mps || s->airspeed_mps < c->min_airspeed_mps ||
+        ((s->valid & FLOCK_AIRCRAFT_STATE_T_VALID_ROLL_CMD) &&
+         fabsf(s->roll_cmd_rad) > c->max_abs_roll_rad)) {
+        return FOLLOWER_REJECTED(FLOCK_ROLL_COMMAND_T_REJECT_RANGE);
+    }
+    if (s->utime <= 0 || (now_us >= 0 && (time_diff_us(s->utime, now_us) > c->max_future_us ||
+                                          time_diff_us(now_us, s->utime) > c->max_past_us))) {
+        return FOLLOWER_REJECTED(FLOCK_ROLL_COMMAND_T_REJECT_TIME);
+    }
+    return FOLLOWER_ACCEPTED;
+}
+
+int follower_on_state(follower_t *f, int src, const void *data, size_t len, int64_t now_us)
+{
+    flock_aircraft_state_t s;
+    follower_stream_t *st;
+    int32_t want_id;
+    int rc;
+    const follower_config_t *c;
 
     if (f == NULL || (data == NULL && len > 0)) {
         return FLOCK_EINVAL;
     }
     c = &f->cfg;
-    if (src == FLOCK_FOLLOWER_SRC_LEADER) {
+    if (src == FOLLOWER_SRC_LEADER) {
         st = &f->leader;
         want_id = c->leader_id;
     } else {
@@ -112,25 +144,11 @@ int flock_follower_on_state(flock_follower_t *f, int src, const void *data, size
         return reject(f, FLOCK_ROLL_COMMAND_T_REJECT_DECODE);
     }
     /* aircraft_state_t has no variable-size fields: nothing to free. */
-    if (s.aircraft_id != want_id) {
-        return reject(f, FLOCK_ROLL_COMMAND_T_REJECT_ID);
+    rc = follower_check_state(c, &s, want_id, now_us);
+    if (rc != FOLLOWER_ACCEPTED) {
+        return reject(f, FOLLOWER_REJECT_REASON(rc));
     }
-    if ((s.valid & required) != required || !isfinite(s.x_m) || !isfinite(s.y_m) ||
-        !finite_f(s.heading_rad) || !finite_f(s.roll_rad) || !finite_f(s.airspeed_mps) ||
-        ((s.valid & FLOCK_AIRCRAFT_STATE_T_VALID_ROLL_CMD) && !finite_f(s.roll_cmd_rad))) {
-        return reject(f, FLOCK_ROLL_COMMAND_T_REJECT_NONFINITE);
-    }
-    if (fabs(s.x_m) > (double)FLOCK_MAX_ABS_POSITION_M ||
-        fabs(s.y_m) > (double)FLOCK_MAX_ABS_POSITION_M ||
-        fabsf(s.heading_rad) > FLOCK_MAX_ABS_ANGLE_RAD || fabsf(s.roll_rad) > c->max_abs_roll_rad ||
-        s.airspeed_mps > c->max_airspeed_mps || s.airspeed_mps < c->min_airspeed_mps ||
-        ((s.valid & FLOCK_AIRCRAFT_STATE_T_VALID_ROLL_CMD) &&
-         fabsf(s.roll_cmd_rad) > c->max_abs_roll_rad)) {
-        return reject(f, FLOCK_ROLL_COMMAND_T_REJECT_RANGE);
-    }
-    if (s.utime <= 0 || (now_us >= 0 && (time_diff_us(s.utime, now_us) > c->max_future_us ||
-                                         time_diff_us(now_us, s.utime) > c->max_past_us)) ||
-        (st->have && s.utime <= st->last.utime)) {
+    if (st->have && s.utime <= st->last.utime) {
         return reject(f, FLOCK_ROLL_COMMAND_T_REJECT_TIME);
     }
     if (st->have && s.utime - st->last.utime <= c->leader_timeout_us) {
@@ -144,22 +162,23 @@ int flock_follower_on_state(flock_follower_t *f, int src, const void *data, size
     }
     st->have = 1;
     st->last = s;
-    return FLOCK_FOLLOWER_ACCEPTED;
+    return FOLLOWER_ACCEPTED;
 }
 
-void flock_dead_reckon(const flock_aircraft_state_t *s, int64_t t_us, flock_aircraft_state_t *out)
+void follower_dead_reckon(const flock_aircraft_state_t *s, int64_t t_us, double gravity_mps2,
+                          flock_aircraft_state_t *out)
 {
     double dt = (double)time_diff_us(t_us, s->utime) * 1e-6;
     const double v = (double)s->airspeed_mps;
     const double psi = (double)s->heading_rad;
     double rate;
     *out = *s;
-    if (dt > FLOCK_DR_MAX_S) {
-        dt = FLOCK_DR_MAX_S;
-    } else if (dt < -FLOCK_DR_MAX_S) {
-        dt = -FLOCK_DR_MAX_S;
+    if (dt > FOLLOWER_DR_MAX_S) {
+        dt = FOLLOWER_DR_MAX_S;
+    } else if (dt < -FOLLOWER_DR_MAX_S) {
+        dt = -FOLLOWER_DR_MAX_S;
     }
-    rate = v > 0.0 ? -(FLOCK_GRAVITY_MPS2 / v) * tan((double)s->roll_rad) : 0.0;
+    rate = v > 0.0 ? -(gravity_mps2 / v) * tan((double)s->roll_rad) : 0.0;
     if (fabs(rate) < 1e-9) {
         out->x_m = s->x_m + v * dt * cos(psi);
         out->y_m = s->y_m + v * dt * sin(psi);
@@ -177,7 +196,7 @@ void flock_dead_reckon(const flock_aircraft_state_t *s, int64_t t_us, flock_airc
     out->utime = t_us;
 }
 
-float flock_follower_limit(const flock_grid_t *grid, float prev_rad, float desired_rad)
+float follower_limit(const flock_grid_t *grid, float prev_rad, float desired_rad)
 {
     const flock_axis_t *ax = &grid->axis[FLOCK_Z4];
     uint32_t clamped = 0;
@@ -213,9 +232,9 @@ static float wrap_pi(float a)
     return w;
 }
 
-float flock_pursuit_roll(const flock_aircraft_t *leader, const flock_aircraft_t *self,
-                         float slot_z1_m, float slot_z2_m, float gain, float lead_s,
-                         float blend_m)
+float follower_pursuit_roll(const flock_aircraft_t *leader, const flock_aircraft_t *self,
+                            float slot_z1_m, float slot_z2_m, float gain, float lead_s,
+                            float blend_m)
 {
     const float cl = cosf(leader->heading_rad);
     const float sl = sinf(leader->heading_rad);
@@ -240,15 +259,15 @@ float flock_pursuit_roll(const flock_aircraft_t *leader, const flock_aircraft_t 
     if (!isfinite(roll)) {
         roll = 0.0f;
     }
-    if (roll > FLOCK_MAX_ROLL_CMD_RAD) {
-        roll = FLOCK_MAX_ROLL_CMD_RAD;
-    } else if (roll < -FLOCK_MAX_ROLL_CMD_RAD) {
-        roll = -FLOCK_MAX_ROLL_CMD_RAD;
+    if (roll > FOLLOWER_MAX_ROLL_CMD_RAD) {
+        roll = FOLLOWER_MAX_ROLL_CMD_RAD;
+    } else if (roll < -FOLLOWER_MAX_ROLL_CMD_RAD) {
+        roll = -FOLLOWER_MAX_ROLL_CMD_RAD;
     }
     return roll;
 }
 
-static void fill_common(const flock_follower_t *f, int64_t t_us, flock_roll_command_t *out)
+static void fill_common(const follower_t *f, int64_t t_us, flock_roll_command_t *out)
 {
     int i;
     memset(out, 0, sizeof *out);
@@ -263,23 +282,22 @@ static void fill_common(const flock_follower_t *f, int64_t t_us, flock_roll_comm
     }
     out->leader_age_us = f->leader.have ? time_diff_us(t_us, f->leader.last.utime) : -1;
     out->n_rejected = f->n_rejected;
-    for (i = 0; i < FLOCK_FOLLOWER_N_REJECT; ++i) {
+    for (i = 0; i < FOLLOWER_N_REJECT; ++i) {
         out->rejected[i] = f->rejected[i];
     }
     out->n_stale = f->n_stale;
 }
 
-void flock_follower_starting(const flock_follower_t *f, int64_t t_us, flock_roll_command_t *out)
+void follower_starting(const follower_t *f, int64_t t_us, flock_roll_command_t *out)
 {
     fill_common(f, t_us, out);
     out->mode = FLOCK_ROLL_COMMAND_T_MODE_STARTING;
     out->roll_cmd_rad = f->have_prev_cmd ? f->prev_cmd_rad : 0.0f;
 }
 
-int flock_follower_decide(flock_follower_t *f, int64_t t_us, int64_t step,
-                          flock_roll_command_t *out)
+int follower_decide(follower_t *f, int64_t t_us, int64_t step, flock_roll_command_t *out)
 {
-    const flock_follower_config_t *c;
+    const follower_config_t *c;
     float desired;
     float prev;
     uint32_t table_limited = 0u;
@@ -313,23 +331,23 @@ int flock_follower_decide(flock_follower_t *f, int64_t t_us, int64_t step,
         out->roll_cmd_rad = f->have_prev_cmd ? f->prev_cmd_rad : 0.0f;
         return FLOCK_OK;
     }
-    flock_dead_reckon(&f->own.last, t_us, &own_dr);
-    flock_follower_to_aircraft(&own_dr, &own);
+    follower_dead_reckon(&f->own.last, t_us, f->gravity_mps2, &own_dr);
+    follower_to_aircraft(&own_dr, &own);
 
     if (!f->leader.have || time_diff_us(t_us, f->leader.last.utime) > c->leader_timeout_us) {
         f->n_stale++;
         fill_common(f, t_us, out);
         out->step = step;
         out->mode = FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE;
-        out->roll_cmd_rad = flock_follower_limit(&f->grid, prev, c->lost_roll_rad);
-        out->rate_limited = out->roll_cmd_rad != flock_follower_limit(&f->grid, c->lost_roll_rad,
-                                                                       c->lost_roll_rad);
+        out->roll_cmd_rad = follower_limit(&f->grid, prev, c->lost_roll_rad);
+        out->rate_limited = out->roll_cmd_rad != follower_limit(&f->grid, c->lost_roll_rad,
+                                                                 c->lost_roll_rad);
         f->prev_cmd_rad = out->roll_cmd_rad;
         f->have_prev_cmd = 1;
         return FLOCK_OK;
     }
-    flock_dead_reckon(&f->leader.last, t_us, &lead_dr);
-    flock_follower_to_aircraft(&lead_dr, &lead);
+    follower_dead_reckon(&f->leader.last, t_us, f->gravity_mps2, &lead_dr);
+    follower_to_aircraft(&lead_dr, &lead);
 
     fill_common(f, t_us, out);
     out->step = step;
@@ -347,7 +365,7 @@ int flock_follower_decide(flock_follower_t *f, int64_t t_us, int64_t step,
             }
         }
     }
-    if (c->controller == FLOCK_CONTROLLER_TABLE) {
+    if (c->controller == FLOCK_ROLL_COMMAND_T_CONTROLLER_TABLE) {
         flock_decision_t d;
         const int rc = flock_table_decide(f->table, &lead, &own, prev, &d);
         const uint32_t pos_mask = (1u << FLOCK_Z1) | (1u << FLOCK_Z2);
@@ -360,17 +378,17 @@ int flock_follower_decide(flock_follower_t *f, int64_t t_us, int64_t step,
                 out->clamped_mask = (int32_t)d.clamped_mask;
             }
             mode = FLOCK_ROLL_COMMAND_T_MODE_OUT_OF_GRID;
-            desired = flock_pursuit_roll(&lead, &own, 0.0f, 0.0f, c->pursuit_gain, 0.0f, 0.0f);
+            desired = follower_pursuit_roll(&lead, &own, 0.0f, 0.0f, c->pursuit_gain, 0.0f, 0.0f);
         }
     } else {
         const float slot_z1 = -0.5f * (f->cost.a_m + f->cost.b_m);
-        desired = flock_pursuit_roll(&lead, &own, slot_z1, 0.0f, c->pursuit_gain,
-                                     c->pursuit_lead_s, c->pursuit_blend_m);
+        desired = follower_pursuit_roll(&lead, &own, slot_z1, 0.0f, c->pursuit_gain,
+                                        c->pursuit_lead_s, c->pursuit_blend_m);
     }
     out->mode = mode;
     {
-        const float unlimited = flock_follower_limit(&f->grid, desired, desired);
-        out->roll_cmd_rad = flock_follower_limit(&f->grid, prev, desired);
+        const float unlimited = follower_limit(&f->grid, desired, desired);
+        out->roll_cmd_rad = follower_limit(&f->grid, prev, desired);
         out->rate_limited = (out->roll_cmd_rad != unlimited || table_limited) ? 1 : 0;
     }
     f->prev_cmd_rad = out->roll_cmd_rad;

@@ -2,24 +2,28 @@
  * follower_core.h - the decision logic of flock-follower, without any I/O.
  *
  * The node (follower_main.c) feeds raw LCM message bytes and decision instants
- * into a flock_follower_t; this file decides what is used and what is sent.
+ * into a follower_t; this file decides what is used and what is sent.
  * Keeping it free of sockets and clocks lets the tests and the fuzz target
- * drive it directly.
+ * drive it directly. The names are the tool's own (follower_*, FOLLOWER_*);
+ * flock_* is the runtime's (libflock) and lcm-gen's (flock_*_t).
  *
- * Per message (flock_follower_on_state()): decode, then plausibility checks in
+ * Per message (follower_on_state()): decode, then plausibility checks in
  * this order, each failure counted by reason and the message dropped:
  *   REJECT_DECODE    bytes do not decode as flock.aircraft_state_t
  *   REJECT_ID        aircraft_id is not the one expected on that channel
  *   REJECT_NONFINITE NaN or inf in a field that the VALID_* bits mark as used,
  *                    or a required field not marked valid
- *   REJECT_RANGE     a value outside its physical range (see flock_follower_config_t)
+ *   REJECT_RANGE     a value outside its physical range (see follower_config_t)
  *   REJECT_TIME      utime <= 0, later than now + max_future_us, earlier than
  *                    now - max_past_us, or not newer than the last accepted one
  *   REJECT_JUMP      moved further than max_speed_mps * dt + jump_margin_m
  *                    since the last accepted state (only checked while that
  *                    state is younger than the leader timeout)
+ * The checks of one message alone (ID, NONFINITE, RANGE and the time window)
+ * are follower_check_state(): the project's one plausibility filter, which the
+ * bench (for real aircraft's reports) and its log analysis call too.
  *
- * Per decision instant t (flock_follower_decide()), in this order:
+ * Per decision instant t (follower_decide()), in this order:
  *   no own state, or own state older than own_timeout_us -> MODE_NO_OWN_STATE:
  *       not an instruction ("keep your setpoint"): roll_cmd_rad repeats the last
  *       command sent (0 if none yet) and is not the reference of the rate limit.
@@ -28,20 +32,25 @@
  *       loiter turn by default) and keep it; flocking resumes by itself at the
  *       first decision after a plausible leader message arrives.
  *   otherwise the leader's last state is dead-reckoned to t (constant airspeed
- *       and roll: a circular arc), the own state too, and the controller runs:
+ *       and roll: a circular arc, with the table's gravity), the own state too,
+ *       and the controller runs:
  *       table   flock_table_decide(); if (z1, z2) lies outside the table's grid
  *               -> MODE_OUT_OF_GRID: the pursuit law aimed at the leader itself.
- *       pursuit the baseline law (flock_pursuit_roll()).
- * Every command is finally put through flock_follower_limit(): a member of the
+ *       pursuit the baseline law (follower_pursuit_roll()).
+ * Every command is finally put through follower_limit(): a member of the
  * command set (grid axis z4) at most one step (10 deg) from the previous
  * command. After a restart the previous command is the autopilot's current
  * setpoint (roll_cmd_rad of the own state), so a restart never steps either.
  *
+ * Model parameters: with a table, its grid, cost (a, b, beta) and gravity. The
+ * pursuit controller may run without a table; then the FOLLOWER_DEFAULT_* below
+ * (the paper's grid, cost and standard gravity; docs/follower.md) are used.
+ *
  * Cost: no allocation after init; a decision is one table lookup plus a few
  * hundred floating-point operations.
  */
-#ifndef FLOCK_FOLLOWER_CORE_H
-#define FLOCK_FOLLOWER_CORE_H
+#ifndef FOLLOWER_CORE_H
+#define FOLLOWER_CORE_H
 
 #include <stddef.h>
 #include <stdint.h>
@@ -56,23 +65,36 @@
 extern "C" {
 #endif
 
-#define FLOCK_FOLLOWER_N_REJECT 6
+/* Number of reject reasons: the length of roll_command_t.rejected[] (lcmtypes/flock/
+ * roll_command_t.lcm), indexed by its REJECT_* constants. */
+#define FOLLOWER_N_REJECT ((int)(sizeof(((flock_roll_command_t *)0)->rejected) / sizeof(int32_t)))
 
-/* Which controller computes the command. */
-#define FLOCK_CONTROLLER_TABLE 0
-#define FLOCK_CONTROLLER_PURSUIT 1
-
-/* Result of flock_follower_on_state(): accepted, or -(1 + REJECT_* reason). */
-#define FLOCK_FOLLOWER_ACCEPTED 0
+/*
+ * Results of follower_on_state() and follower_check_state(), three disjoint spaces:
+ *   FOLLOWER_ACCEPTED (0)        the message passed every check
+ *   FOLLOWER_REJECTED(reason)    > 0: dropped for reason (a REJECT_* value), 1 + reason;
+ *                                FOLLOWER_REJECT_REASON(rc) gives the reason back
+ *   FLOCK_EINVAL                 < 0: a bad argument (NULL); nothing decoded or counted
+ */
+#define FOLLOWER_ACCEPTED 0
+#define FOLLOWER_REJECTED(reason) (1 + (int)(reason))
+#define FOLLOWER_REJECT_REASON(rc) ((rc) - 1)
 
 /* Which stream a state message came in on. */
-#define FLOCK_FOLLOWER_SRC_LEADER 0
-#define FLOCK_FOLLOWER_SRC_OWN 1
+#define FOLLOWER_SRC_LEADER 0
+#define FOLLOWER_SRC_OWN 1
 
-typedef struct flock_follower_config {
+/* Without a table (pursuit controller only): the paper's grid (flock_grid_init_paper()),
+ * its Table I cost and standard gravity. */
+#define FOLLOWER_DEFAULT_COST_A_M 40.0f
+#define FOLLOWER_DEFAULT_COST_B_M 65.0f
+#define FOLLOWER_DEFAULT_COST_BETA_PER_M 0.05f
+#define FOLLOWER_DEFAULT_GRAVITY_MPS2 9.81
+
+typedef struct follower_config {
     int32_t self_id;          /* own aircraft id */
     int32_t leader_id;        /* leader's aircraft id */
-    int controller;           /* FLOCK_CONTROLLER_* */
+    int controller;           /* FLOCK_ROLL_COMMAND_T_CONTROLLER_* (table or pursuit) */
     float step_s;             /* decision period, s (2) */
     int64_t leader_timeout_us;/* leader data older than this is stale (6 s) */
     int64_t own_timeout_us;   /* own state older than this is missing (3 s) */
@@ -84,79 +106,89 @@ typedef struct flock_follower_config {
     float min_airspeed_mps;   /* REJECT_RANGE below it (3) */
     float max_abs_roll_rad;   /* REJECT_RANGE beyond this roll or roll command (80 deg) */
     float lost_roll_rad;      /* roll held while the leader is stale (-10 deg: left loiter) */
-    /* baseline pursuit law (see flock_pursuit_roll()) */
+    /* baseline pursuit law (see follower_pursuit_roll()) */
     float pursuit_gain;       /* roll per heading error, rad/rad (0.75) */
     float pursuit_lead_s;     /* aim this far ahead of the leader's position, s (12) */
     float pursuit_blend_m;    /* beyond this distance from the slot, pure pursuit (60) */
-} flock_follower_config_t;
+} follower_config_t;
 
 /* Fills cfg with the defaults given in parentheses above. */
-void flock_follower_config_default(flock_follower_config_t *cfg);
+void follower_config_default(follower_config_t *cfg);
 
-typedef struct flock_follower_stream {
+typedef struct follower_stream {
     int have;                   /* an accepted state exists */
     flock_aircraft_state_t last;/* last accepted state */
-} flock_follower_stream_t;
+} follower_stream_t;
 
-typedef struct flock_follower {
-    flock_follower_config_t cfg;
+typedef struct follower {
+    follower_config_t cfg;
     const flock_table_t *table; /* NULL allowed for the pursuit controller */
-    flock_grid_t grid;          /* the command set and grid (table's, or the paper's) */
-    flock_cost_params_t cost;   /* for cost_g in the status */
-    flock_follower_stream_t leader;
-    flock_follower_stream_t own;
+    flock_grid_t grid;          /* the command set and grid (table's, or the default) */
+    flock_cost_params_t cost;   /* for cost_g in the status and the pursuit slot */
+    double gravity_mps2;        /* for dead reckoning */
+    follower_stream_t leader;
+    follower_stream_t own;
     int have_prev_cmd;
     float prev_cmd_rad;         /* last command published */
-    int32_t rejected[FLOCK_FOLLOWER_N_REJECT];
+    int32_t rejected[FOLLOWER_N_REJECT];
     int32_t n_rejected;
     int32_t n_stale;
     int64_t n_decisions;
-} flock_follower_t;
+} follower_t;
 
 /*
  * Sets up f. table may be NULL only for the pursuit controller (then the
- * paper's grid and Table I cost are used). The table must outlive f.
+ * FOLLOWER_DEFAULT_* model parameters are used). The table must outlive f.
  * Returns FLOCK_OK or FLOCK_EINVAL.
  */
-int flock_follower_init(flock_follower_t *f, const flock_follower_config_t *cfg,
-                        const flock_table_t *table);
+int follower_init(follower_t *f, const follower_config_t *cfg, const flock_table_t *table);
+
+/*
+ * The plausibility checks of one decoded state message on its own, in the order
+ * above: REJECT_ID (aircraft_id != want_id), REJECT_NONFINITE, REJECT_RANGE (with
+ * cfg's limits) and REJECT_TIME's window (utime <= 0; and if now_us >= 0, more than
+ * max_future_us ahead of it or max_past_us behind it). Counts nothing. Returns
+ * FOLLOWER_ACCEPTED, FOLLOWER_REJECTED(reason) or FLOCK_EINVAL (NULL).
+ */
+int follower_check_state(const follower_config_t *cfg, const flock_aircraft_state_t *s,
+                         int32_t want_id, int64_t now_us);
 
 /*
  * Offers the raw bytes of one LCM message received on the leader's
- * (src = FLOCK_FOLLOWER_SRC_LEADER) or the own state channel. now_us is the
+ * (src = FOLLOWER_SRC_LEADER) or the own state channel. now_us is the
  * node's notion of the current time (wall clock, or in lock-step the next
  * decision instant), or a negative value when unknown (then only the
- * monotonicity and jump tests apply to time). Returns FLOCK_FOLLOWER_ACCEPTED
- * or -(1 + reason) with reason a FLOCK_ROLL_COMMAND_T_REJECT_* value; the
- * counters are updated either way. Never reads beyond len.
+ * monotonicity and jump tests apply to time). Returns FOLLOWER_ACCEPTED,
+ * FOLLOWER_REJECTED(reason) with reason a FLOCK_ROLL_COMMAND_T_REJECT_* value
+ * (the counters are updated), or FLOCK_EINVAL if f is NULL or data is NULL with
+ * len > 0 (nothing counted). Never reads beyond len.
  */
-int flock_follower_on_state(flock_follower_t *f, int src, const void *data, size_t len,
-                            int64_t now_us);
+int follower_on_state(follower_t *f, int src, const void *data, size_t len, int64_t now_us);
 
 /*
  * Decides the command for instant t_us (the lock-step tick or the timer) and
- * fills out completely (utime = t_us, step). Returns FLOCK_OK.
+ * fills out completely (utime = t_us, step). Returns FLOCK_OK, or FLOCK_EINVAL (NULL).
  */
-int flock_follower_decide(flock_follower_t *f, int64_t t_us, int64_t step,
-                          flock_roll_command_t *out);
+int follower_decide(follower_t *f, int64_t t_us, int64_t step, flock_roll_command_t *out);
 
 /*
  * Fills out as the MODE_STARTING message a node sends once when it is up.
  */
-void flock_follower_starting(const flock_follower_t *f, int64_t t_us, flock_roll_command_t *out);
+void follower_starting(const follower_t *f, int64_t t_us, flock_roll_command_t *out);
 
 /*
  * The final guard on every command: the value of the command set (grid axis
  * z4) nearest to desired_rad among those at most one step from prev_rad's own
  * nearest value. Non-finite desired_rad gives prev's value.
  */
-float flock_follower_limit(const flock_grid_t *grid, float prev_rad, float desired_rad);
+float follower_limit(const flock_grid_t *grid, float prev_rad, float desired_rad);
 
 /*
  * Dead-reckons state s (its utime) to t_us: constant airspeed and roll, so a
- * circular arc (psi' = -(g/s) tan(phi)); |t - utime| capped at 30 s.
+ * circular arc (psi' = -(g/s) tan(phi), g = gravity_mps2); |t - utime| capped at 30 s.
  */
-void flock_dead_reckon(const flock_aircraft_state_t *s, int64_t t_us, flock_aircraft_state_t *out);
+void follower_dead_reckon(const flock_aircraft_state_t *s, int64_t t_us, double gravity_mps2,
+                          flock_aircraft_state_t *out);
 
 /*
  * The baseline pursuit law (documented in docs/follower.md). It aims at the
@@ -166,15 +198,15 @@ void flock_dead_reckon(const flock_aircraft_state_t *s, int64_t t_us, flock_airc
  * roll = leader roll - gain * wrap(desired heading - own heading), clamped to
  * +-30 deg (the caller quantizes and rate-limits). Returns the roll in rad.
  */
-float flock_pursuit_roll(const flock_aircraft_t *leader, const flock_aircraft_t *self,
-                         float slot_z1_m, float slot_z2_m, float gain, float lead_s,
-                         float blend_m);
+float follower_pursuit_roll(const flock_aircraft_t *leader, const flock_aircraft_t *self,
+                            float slot_z1_m, float slot_z2_m, float gain, float lead_s,
+                            float blend_m);
 
 /* Converts a message to the runtime's aircraft struct (positions to float). */
-void flock_follower_to_aircraft(const flock_aircraft_state_t *s, flock_aircraft_t *a);
+void follower_to_aircraft(const flock_aircraft_state_t *s, flock_aircraft_t *a);
 
 #ifdef __cplusplus
 }
 #endif
 
-#endif /* FLOCK_FOLLOWER_CORE_H */
+#endif /* FOLLOWER_CORE_H */

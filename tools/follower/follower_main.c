@@ -25,7 +25,7 @@ static void on_signal(int sig)
 }
 
 typedef struct node {
-    flock_follower_t core;
+    follower_t core;
     lcm_t *lcm;
     char cmd_channel[128];
     int lockstep;
@@ -37,6 +37,20 @@ typedef struct node {
     int last_tick_final;
     int64_t n_bad_ticks;
 } node_t;
+
+/* What the command line says. */
+typedef struct options {
+    follower_config_t cfg;
+    const char *table_path;
+    const char *url;
+    char tick_ch[128];
+    char leader_ch[128];
+    char state_ch[128];
+    char cmd_ch[128];
+    int lockstep;
+    int verbose;
+    double max_runtime_s;
+} options_t;
 
 static int64_t wall_us(void)
 {
@@ -60,26 +74,23 @@ static int64_t node_now_us(const node_t *n)
     return wall_us();
 }
 
+static void on_state(node_t *n, int src, const lcm_recv_buf_t *rbuf, const char *channel)
+{
+    const int rc = follower_on_state(&n->core, src, rbuf->data, rbuf->data_size, node_now_us(n));
+    if (rc > 0 && n->verbose) {
+        fprintf(stderr, "flock-follower %d: rejected message on %s (reason %d)\n",
+                n->core.cfg.self_id, channel, FOLLOWER_REJECT_REASON(rc));
+    }
+}
+
 static void on_leader(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
-    node_t *n = (node_t *)user;
-    const int rc = flock_follower_on_state(&n->core, FLOCK_FOLLOWER_SRC_LEADER, rbuf->data,
-                                           rbuf->data_size, node_now_us(n));
-    if (rc != FLOCK_FOLLOWER_ACCEPTED && n->verbose) {
-        fprintf(stderr, "flock-follower %d: rejected message on %s (reason %d)\n",
-                n->core.cfg.self_id, channel, -rc - 1);
-    }
+    on_state((node_t *)user, FOLLOWER_SRC_LEADER, rbuf, channel);
 }
 
 static void on_own(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
-    node_t *n = (node_t *)user;
-    const int rc = flock_follower_on_state(&n->core, FLOCK_FOLLOWER_SRC_OWN, rbuf->data,
-                                           rbuf->data_size, node_now_us(n));
-    if (rc != FLOCK_FOLLOWER_ACCEPTED && n->verbose) {
-        fprintf(stderr, "flock-follower %d: rejected message on %s (reason %d)\n",
-                n->core.cfg.self_id, channel, -rc - 1);
-    }
+    on_state((node_t *)user, FOLLOWER_SRC_OWN, rbuf, channel);
 }
 
 static void on_tick(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
@@ -102,7 +113,7 @@ static void on_tick(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 static void publish_decision(node_t *n, int64_t t_us, int64_t step)
 {
     flock_roll_command_t cmd;
-    flock_follower_decide(&n->core, t_us, step, &cmd);
+    follower_decide(&n->core, t_us, step, &cmd);
     flock_roll_command_t_publish(n->lcm, n->cmd_channel, &cmd);
     if (n->verbose) {
         fprintf(stderr,
@@ -197,7 +208,64 @@ static int parse_double(const char *s, double *out)
     return errno == 0 && end != s && *end == '\0';
 }
 
-int main(int argc, char **argv)
+/* Sets the numeric option opt to v. Returns 0, 1 (v out of range) or -1 (no such option). */
+static int set_number(options_t *o, int opt, double v)
+{
+    follower_config_t *cfg = &o->cfg;
+    switch (opt) {
+    case OPT_STEP:
+        if (!(v > 0.0 && v < 3600.0)) return 1;
+        cfg->step_s = (float)v;
+        return 0;
+    case OPT_LEADER_TO:
+        if (!(v > 0.0 && v < 3600.0)) return 1;
+        cfg->leader_timeout_us = (int64_t)(v * 1e6);
+        return 0;
+    case OPT_OWN_TO:
+        if (!(v > 0.0 && v < 3600.0)) return 1;
+        cfg->own_timeout_us = (int64_t)(v * 1e6);
+        return 0;
+    case OPT_LOST_ROLL:
+        if (!(v >= -30.0 && v <= 30.0)) return 1;
+        cfg->lost_roll_rad = (float)v * FLOCK_DEG_TO_RAD_F;
+        return 0;
+    case OPT_MAX_SPEED:
+        if (!(v > 0.0 && v < 1000.0)) return 1;
+        cfg->max_speed_mps = (float)v;
+        return 0;
+    case OPT_P_GAIN:
+        if (!(v > 0.0 && v < 100.0)) return 1;
+        cfg->pursuit_gain = (float)v;
+        return 0;
+    case OPT_P_LEAD:
+        if (!(v >= 0.0 && v < 100.0)) return 1;
+        cfg->pursuit_lead_s = (float)v;
+        return 0;
+    case OPT_P_BLEND:
+        if (!(v >= 0.0 && v < 10000.0)) return 1;
+        cfg->pursuit_blend_m = (float)v;
+        return 0;
+    case OPT_MAX_RUNTIME:
+        if (!(v >= 0.0)) return 1;
+        o->max_runtime_s = v;
+        return 0;
+    default: return -1;
+    }
+}
+
+/* An aircraft id option (--id, --leader). Returns 0, or 1 after the message. */
+static int set_id(int32_t *id, int numeric, double v, const char *name)
+{
+    if (!numeric || v < 0 || v > 2147483647.0) {
+        fprintf(stderr, "flock-follower: --%s needs a non-negative integer\n", name);
+        return 1;
+    }
+    *id = (int32_t)v;
+    return 0;
+}
+
+/* Reads the command line into o. Returns -1 to go on, or the exit status (0 after --help). */
+static int parse_options(int argc, char **argv, options_t *o)
 {
     static const struct option opts[] = {
         {"id", required_argument, NULL, 'i'},
@@ -222,64 +290,42 @@ int main(int argc, char **argv)
         {"verbose", no_argument, NULL, 'v'},
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
-    flock_follower_config_t cfg;
-    node_t n;
-    const char *table_path = NULL;
-    const char *url = NULL;
-    char tick_ch[128] = "FLOCK_TICK";
-    char leader_ch[128] = "";
-    char state_ch[128] = "";
     int have_id = 0, have_leader = 0;
-    double max_runtime_s = 0.0;
-    flock_table_t table;
-    void *table_buf = NULL;
-    size_t table_size = 0;
     int opt;
-
-    flock_follower_config_default(&cfg);
-    memset(&n, 0, sizeof n);
-    n.last_tick_us = -1;
 
     while ((opt = getopt_long(argc, argv, "i:l:t:c:u:vh", opts, NULL)) != -1) {
         double v = 0.0;
         const int numeric = optarg != NULL && parse_double(optarg, &v);
         switch (opt) {
         case 'i':
-            if (!numeric || v < 0 || v > 2147483647.0) {
-                fprintf(stderr, "flock-follower: --id needs a non-negative integer\n");
-                return 1;
-            }
-            cfg.self_id = (int32_t)v;
+            if (set_id(&o->cfg.self_id, numeric, v, "id") != 0) return 1;
             have_id = 1;
             break;
         case 'l':
-            if (!numeric || v < 0 || v > 2147483647.0) {
-                fprintf(stderr, "flock-follower: --leader needs a non-negative integer\n");
-                return 1;
-            }
-            cfg.leader_id = (int32_t)v;
+            if (set_id(&o->cfg.leader_id, numeric, v, "leader") != 0) return 1;
             have_leader = 1;
             break;
-        case 't': table_path = optarg; break;
+        case 't': o->table_path = optarg; break;
         case 'c':
             if (strcmp(optarg, "table") == 0) {
-                cfg.controller = FLOCK_CONTROLLER_TABLE;
+                o->cfg.controller = FLOCK_ROLL_COMMAND_T_CONTROLLER_TABLE;
             } else if (strcmp(optarg, "pursuit") == 0) {
-                cfg.controller = FLOCK_CONTROLLER_PURSUIT;
+                o->cfg.controller = FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT;
             } else {
                 fprintf(stderr, "flock-follower: unknown controller '%s' (table | pursuit)\n", optarg);
                 return 1;
             }
             break;
-        case 'u': url = optarg; break;
-        case 'v': n.verbose = 1; break;
+        case 'u': o->url = optarg; break;
+        case 'v': o->verbose = 1; break;
         case 'h': usage(stdout); return 0;
-        case OPT_LOCKSTEP: n.lockstep = 1; break;
-        case OPT_TICK_CH: snprintf(tick_ch, sizeof tick_ch, "%s", optarg); break;
-        case OPT_LEADER_CH: snprintf(leader_ch, sizeof leader_ch, "%s", optarg); break;
-        case OPT_STATE_CH: snprintf(state_ch, sizeof state_ch, "%s", optarg); break;
-        case OPT_CMD_CH: snprintf(n.cmd_channel, sizeof n.cmd_channel, "%s", optarg); break;
+        case OPT_LOCKSTEP: o->lockstep = 1; break;
+        case OPT_TICK_CH: snprintf(o->tick_ch, sizeof o->tick_ch, "%s", optarg); break;
+        case OPT_LEADER_CH: snprintf(o->leader_ch, sizeof o->leader_ch, "%s", optarg); break;
+        case OPT_STATE_CH: snprintf(o->state_ch, sizeof o->state_ch, "%s", optarg); break;
+        case OPT_CMD_CH: snprintf(o->cmd_ch, sizeof o->cmd_ch, "%s", optarg); break;
         default: {
+            int rc;
             if (opt == '?' || !numeric) {
                 if (opt != '?') {
                     fprintf(stderr, "flock-follower: option needs a number: '%s'\n",
@@ -288,49 +334,16 @@ int main(int argc, char **argv)
                 usage(stderr);
                 return 1;
             }
-            switch (opt) {
-            case OPT_STEP:
-                if (!(v > 0.0 && v < 3600.0)) goto bad_value;
-                cfg.step_s = (float)v;
-                break;
-            case OPT_LEADER_TO:
-                if (!(v > 0.0 && v < 3600.0)) goto bad_value;
-                cfg.leader_timeout_us = (int64_t)(v * 1e6);
-                break;
-            case OPT_OWN_TO:
-                if (!(v > 0.0 && v < 3600.0)) goto bad_value;
-                cfg.own_timeout_us = (int64_t)(v * 1e6);
-                break;
-            case OPT_LOST_ROLL:
-                if (!(v >= -30.0 && v <= 30.0)) goto bad_value;
-                cfg.lost_roll_rad = (float)v * FLOCK_DEG_TO_RAD_F;
-                break;
-            case OPT_MAX_SPEED:
-                if (!(v > 0.0 && v < 1000.0)) goto bad_value;
-                cfg.max_speed_mps = (float)v;
-                break;
-            case OPT_P_GAIN:
-                if (!(v > 0.0 && v < 100.0)) goto bad_value;
-                cfg.pursuit_gain = (float)v;
-                break;
-            case OPT_P_LEAD:
-                if (!(v >= 0.0 && v < 100.0)) goto bad_value;
-                cfg.pursuit_lead_s = (float)v;
-                break;
-            case OPT_P_BLEND:
-                if (!(v >= 0.0 && v < 10000.0)) goto bad_value;
-                cfg.pursuit_blend_m = (float)v;
-                break;
-            case OPT_MAX_RUNTIME:
-                if (!(v >= 0.0)) goto bad_value;
-                max_runtime_s = v;
-                break;
-            default: usage(stderr); return 1;
+            rc = set_number(o, opt, v);
+            if (rc < 0) {
+                usage(stderr);
+                return 1;
+            }
+            if (rc > 0) {
+                fprintf(stderr, "flock-follower: value out of range: '%s'\n", optarg);
+                return 1;
             }
             break;
-        bad_value:
-            fprintf(stderr, "flock-follower: value out of range: '%s'\n", optarg);
-            return 1;
         }
         }
     }
@@ -339,56 +352,152 @@ int main(int argc, char **argv)
         usage(stderr);
         return 1;
     }
-    if (cfg.self_id == cfg.leader_id) {
+    if (o->cfg.self_id == o->cfg.leader_id) {
         fprintf(stderr, "flock-follower: --id and --leader must differ\n");
         return 1;
     }
-    if (cfg.controller == FLOCK_CONTROLLER_TABLE && table_path == NULL) {
+    if (o->cfg.controller == FLOCK_ROLL_COMMAND_T_CONTROLLER_TABLE && o->table_path == NULL) {
         fprintf(stderr, "flock-follower: --table FILE is required for the table controller\n");
         return 1;
     }
-    if (table_path != NULL) {
-        int rc;
-        table_buf = read_file(table_path, &table_size);
-        if (table_buf == NULL) {
-            fprintf(stderr, "flock-follower: cannot read table '%s': %s\n", table_path,
-                    strerror(errno));
-            return 2;
+    /* Default channels. */
+    if (o->leader_ch[0] == '\0') {
+        snprintf(o->leader_ch, sizeof o->leader_ch, "FLOCK_STATE_%d", o->cfg.leader_id);
+    }
+    if (o->state_ch[0] == '\0') {
+        snprintf(o->state_ch, sizeof o->state_ch, "FLOCK_STATE_%d", o->cfg.self_id);
+    }
+    if (o->cmd_ch[0] == '\0') {
+        snprintf(o->cmd_ch, sizeof o->cmd_ch, "FLOCK_CMD_%d", o->cfg.self_id);
+    }
+    return -1;
+}
+
+/* Reads and opens the policy table. Returns 0, or exit status 2 after the message. */
+static int load_table(const char *path, flock_table_t *table, void **buf)
+{
+    size_t size = 0;
+    int rc;
+    *buf = read_file(path, &size);
+    if (*buf == NULL) {
+        fprintf(stderr, "flock-follower: cannot read table '%s': %s\n", path, strerror(errno));
+        return 2;
+    }
+    rc = flock_table_open(table, *buf, size);
+    if (rc < 0) {
+        fprintf(stderr, "flock-follower: table '%s' is not usable: %s\n", path, flock_strerror(rc));
+        free(*buf);
+        *buf = NULL;
+        return 2;
+    }
+    return 0;
+}
+
+/* The MODE_STARTING message: once when up, and in lock-step every second until the clock runs. */
+static void say_hello(node_t *n, int64_t t_us)
+{
+    flock_roll_command_t hello;
+    follower_starting(&n->core, t_us, &hello);
+    hello.step = -1;
+    flock_roll_command_t_publish(n->lcm, n->cmd_channel, &hello);
+}
+
+/* Opens LCM and subscribes. Returns 0, or exit status 3 after the message. */
+static int node_open(node_t *n, const options_t *o)
+{
+    n->lcm = lcm_create(o->url);
+    if (n->lcm == NULL) {
+        fprintf(stderr, "flock-follower: cannot create LCM (%s)\n", o->url ? o->url : "default URL");
+        return 3;
+    }
+    lcm_subscribe(n->lcm, o->leader_ch, on_leader, n);
+    lcm_subscribe(n->lcm, o->state_ch, on_own, n);
+    if (n->lockstep) {
+        lcm_subscribe(n->lcm, o->tick_ch, on_tick, n);
+    }
+    return 0;
+}
+
+/* Decides every step (real time) or on every tick (lock-step) until a signal, the final
+ * tick or max_runtime_s (0: no limit). */
+static void run_node(node_t *n, double max_runtime_s)
+{
+    const int64_t start = mono_us();
+    int64_t next_decision = start + n->step_us;
+    int64_t decision_count = 0;
+    int64_t next_hello = start + 1000000;
+    while (!g_stop) {
+        int timeout_ms = 100;
+        const int64_t now = mono_us();
+        if (max_runtime_s > 0.0 && (double)(now - start) * 1e-6 > max_runtime_s) {
+            break;
         }
-        rc = flock_table_open(&table, table_buf, table_size);
-        if (rc < 0) {
-            fprintf(stderr, "flock-follower: table '%s' is not usable: %s\n", table_path,
-                    flock_strerror(rc));
-            free(table_buf);
-            return 2;
+        if (!n->lockstep) {
+            const int64_t wait = next_decision - now;
+            if (wait <= 0) {
+                publish_decision(n, wall_us(), decision_count++);
+                next_decision += n->step_us;
+                if (next_decision < now) {
+                    next_decision = now + n->step_us; /* fell behind: re-phase */
+                }
+                continue;
+            }
+            timeout_ms = wait > 100000 ? 100 : (int)(wait / 1000) + 1;
+        }
+        if (n->lockstep && n->last_tick_us < 0 && now >= next_hello) {
+            /* Until the clock starts, say hello every second: a bench started after
+             * this node (hardware in the loop) must hear it too. */
+            say_hello(n, 0);
+            next_hello = now + 1000000;
+        }
+        if (lcm_handle_timeout(n->lcm, timeout_ms) < 0) {
+            if (!g_stop) { /* a signal interrupts the wait: not an error */
+                fprintf(stderr, "flock-follower: LCM receive failed\n");
+            }
+            break;
+        }
+        if (n->lockstep && n->have_tick) {
+            n->have_tick = 0;
+            publish_decision(n, n->last_tick_us, n->tick_step);
+            if (n->last_tick_final) {
+                break;
+            }
         }
     }
-    if (flock_follower_init(&n.core, &cfg, table_path ? &table : NULL) != FLOCK_OK) {
+}
+
+int main(int argc, char **argv)
+{
+    options_t o;
+    node_t n;
+    flock_table_t table;
+    void *table_buf = NULL;
+    int rc;
+
+    memset(&o, 0, sizeof o);
+    follower_config_default(&o.cfg);
+    snprintf(o.tick_ch, sizeof o.tick_ch, "FLOCK_TICK");
+    rc = parse_options(argc, argv, &o);
+    if (rc >= 0) {
+        return rc;
+    }
+    if (o.table_path != NULL && (rc = load_table(o.table_path, &table, &table_buf)) != 0) {
+        return rc;
+    }
+    memset(&n, 0, sizeof n);
+    n.last_tick_us = -1;
+    n.lockstep = o.lockstep;
+    n.verbose = o.verbose;
+    snprintf(n.cmd_channel, sizeof n.cmd_channel, "%s", o.cmd_ch);
+    if (follower_init(&n.core, &o.cfg, o.table_path ? &table : NULL) != FLOCK_OK) {
         fprintf(stderr, "flock-follower: bad configuration\n");
         free(table_buf);
         return 1;
     }
-    n.step_us = (int64_t)((double)cfg.step_s * 1e6);
-    if (leader_ch[0] == '\0') {
-        snprintf(leader_ch, sizeof leader_ch, "FLOCK_STATE_%d", cfg.leader_id);
-    }
-    if (state_ch[0] == '\0') {
-        snprintf(state_ch, sizeof state_ch, "FLOCK_STATE_%d", cfg.self_id);
-    }
-    if (n.cmd_channel[0] == '\0') {
-        snprintf(n.cmd_channel, sizeof n.cmd_channel, "FLOCK_CMD_%d", cfg.self_id);
-    }
-
-    n.lcm = lcm_create(url);
-    if (n.lcm == NULL) {
-        fprintf(stderr, "flock-follower: cannot create LCM (%s)\n", url ? url : "default URL");
+    n.step_us = (int64_t)((double)o.cfg.step_s * 1e6);
+    if ((rc = node_open(&n, &o)) != 0) {
         free(table_buf);
-        return 3;
-    }
-    lcm_subscribe(n.lcm, leader_ch, on_leader, &n);
-    lcm_subscribe(n.lcm, state_ch, on_own, &n);
-    if (n.lockstep) {
-        lcm_subscribe(n.lcm, tick_ch, on_tick, &n);
+        return rc;
     }
     {
         struct sigaction sa;
@@ -397,65 +506,14 @@ int main(int argc, char **argv)
         sigaction(SIGINT, &sa, NULL);
         sigaction(SIGTERM, &sa, NULL);
     }
-    {
-        flock_roll_command_t hello;
-        flock_follower_starting(&n.core, n.lockstep ? 0 : wall_us(), &hello);
-        hello.step = -1;
-        flock_roll_command_t_publish(n.lcm, n.cmd_channel, &hello);
-    }
+    say_hello(&n, n.lockstep ? 0 : wall_us());
     if (n.verbose) {
-        fprintf(stderr, "flock-follower %d: up, leader %d, %s controller, %s mode\n", cfg.self_id,
-                cfg.leader_id, cfg.controller == FLOCK_CONTROLLER_TABLE ? "table" : "pursuit",
+        fprintf(stderr, "flock-follower %d: up, leader %d, %s controller, %s mode\n", o.cfg.self_id,
+                o.cfg.leader_id,
+                o.cfg.controller == FLOCK_ROLL_COMMAND_T_CONTROLLER_TABLE ? "table" : "pursuit",
                 n.lockstep ? "lock-step" : "real-time");
     }
-
-    {
-        const int64_t start = mono_us();
-        int64_t next_decision = start + n.step_us;
-        int64_t decision_count = 0;
-        int64_t next_hello = start + 1000000;
-        while (!g_stop) {
-            int timeout_ms = 100;
-            const int64_t now = mono_us();
-            if (max_runtime_s > 0.0 && (double)(now - start) * 1e-6 > max_runtime_s) {
-                break;
-            }
-            if (!n.lockstep) {
-                const int64_t wait = next_decision - now;
-                if (wait <= 0) {
-                    publish_decision(&n, wall_us(), decision_count++);
-                    next_decision += n.step_us;
-                    if (next_decision < now) {
-                        next_decision = now + n.step_us; /* fell behind: re-phase */
-                    }
-                    continue;
-                }
-                timeout_ms = wait > 100000 ? 100 : (int)(wait / 1000) + 1;
-            }
-            if (n.lockstep && n.last_tick_us < 0 && now >= next_hello) {
-                /* Until the clock starts, say hello every second: a bench started after
-                 * this node (hardware in the loop) must hear it too. */
-                flock_roll_command_t hello;
-                flock_follower_starting(&n.core, 0, &hello);
-                hello.step = -1;
-                flock_roll_command_t_publish(n.lcm, n.cmd_channel, &hello);
-                next_hello = now + 1000000;
-            }
-            if (lcm_handle_timeout(n.lcm, timeout_ms) < 0) {
-                if (!g_stop) { /* a signal interrupts the wait: not an error */
-                    fprintf(stderr, "flock-follower: LCM receive failed\n");
-                }
-                break;
-            }
-            if (n.lockstep && n.have_tick) {
-                n.have_tick = 0;
-                publish_decision(&n, n.last_tick_us, n.tick_step);
-                if (n.last_tick_final) {
-                    break;
-                }
-            }
-        }
-    }
+    run_node(&n, o.max_runtime_s);
     lcm_destroy(n.lcm);
     free(table_buf);
     return 0;
