@@ -8,9 +8,13 @@ if(NOT TARGET flock_gen)
 endif()
 find_package(CLI11 REQUIRED)
 
-add_library(flock_bench_lib STATIC scenario.cpp faults.cpp runner.cpp analysis.cpp)
+# The parts of a run (runner.hpp): scenario, bus, fleet of follower processes, fault
+# schedule, step loop; and the analysis of its log. The plausibility checks are the
+# follower's (flock_follower_core).
+add_library(flock_bench_lib STATIC scenario.cpp faults.cpp bus.cpp fleet.cpp runner.cpp analysis.cpp
+  self_exe.cpp)
 target_include_directories(flock_bench_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(flock_bench_lib PUBLIC flock::runtime flock::gen flock::lcmtypes)
+target_link_libraries(flock_bench_lib PUBLIC flock::runtime flock::gen flock::lcmtypes flock_follower_core)
 target_compile_options(flock_bench_lib PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow>)
 
 add_executable(flock-bench main.cpp)
@@ -18,11 +22,16 @@ target_link_libraries(flock-bench PRIVATE flock_bench_lib CLI11::CLI11)
 target_compile_options(flock-bench PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
 add_dependencies(flock-bench flock-follower)
 
-# The figure script sits next to the executable (build tree) and in share/flock (install).
+# The figure script sits next to the executable (build tree) and in share/flock (install),
+# each time with the Python message classes (package flock, for the LCM constants) beside it.
 configure_file(plot_run.py ${CMAKE_CURRENT_BINARY_DIR}/flock-bench-plot.py COPYONLY)
+flock_lcm_python(flock_bench_python ${CMAKE_CURRENT_BINARY_DIR})
+add_dependencies(flock-bench flock_bench_python)
 
 if(FLOCK_INSTALL)
   install(TARGETS flock-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(FILES plot_run.py RENAME flock-bench-plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flock)
+  install(DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/flock DESTINATION ${CMAKE_INSTALL_DATADIR}/flock
+          FILES_MATCHING PATTERN "*.py")
   install(FILES ${PROJECT_SOURCE_DIR}/docs/man/flock-bench.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 endif()

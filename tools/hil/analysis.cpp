@@ -1,7 +1,6 @@
 // analysis.cpp - see analysis.hpp.
 #include "analysis.hpp"
 
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +17,7 @@
 #include "flock/flock_bench_info_t.h"
 #include "flock/flock_roll_command_t.h"
 #include "flock/flock_target_state_t.h"
+#include "follower_core.h"
 
 namespace flockbench {
 
@@ -143,6 +143,11 @@ std::string num(double v)
 
 void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
 {
+    static const follower_config_t plausible = [] {
+        follower_config_t c;
+        follower_config_default(&c);
+        return c;
+    }();
     n_events_++;
     if (ch.compare(0, 6, "FLOCK_") != 0) return;
     if (len > 0x7fffffff) {
@@ -188,10 +193,11 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
             undecodable_++;
             return;
         }
-        if (m.aircraft_id != id || m.utime <= 0 || m.utime > kMaxUtime || !std::isfinite(m.x_m) || !std::isfinite(m.y_m) ||
-            !std::isfinite(m.heading_rad) || !std::isfinite(m.roll_rad) || !std::isfinite(m.altitude_m) ||
-            std::fabs(m.x_m) > 1e6 || std::fabs(m.y_m) > 1e6 || std::fabs(m.heading_rad) > 64.0f) {
-            return;  // an implausible copy (fault injection); never the truth
+        // The follower's plausibility checks (an implausible copy: fault injection, never the
+        // truth), plus what the sensing model and the time arithmetic here need.
+        if (follower_check_state(&plausible, &m, id, -1) != FOLLOWER_ACCEPTED || m.utime > kMaxUtime ||
+            !std::isfinite(m.altitude_m)) {
+            return;
         }
         const State s{m.x_m, m.y_m, m.altitude_m, m.heading_rad, m.roll_rad, m.airspeed_mps, m.roll_cmd_rad};
         if (ch[6] == 'T') {
@@ -216,7 +222,7 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
         }
         if (m.aircraft_id != id || !std::isfinite(m.roll_cmd_rad)) return;
         Cmd c{m.utime, m.mode, m.roll_cmd_rad, m.cost_g, m.n_rejected,
-              std::vector<int64_t>(m.rejected, m.rejected + 6), m.n_stale, m.leader_age_us};
+              std::vector<int64_t>(m.rejected, m.rejected + FOLLOWER_N_REJECT), m.n_stale, m.leader_age_us};
         cmds_[id].push_back(c);
     } else if (ch == "FLOCK_BENCH_EVENT") {
         flock_bench_event_t m;
@@ -240,6 +246,149 @@ const std::map<int64_t, LogAnalyzer::State>& LogAnalyzer::states_of(int id) cons
     return s != seen_.end() ? s->second : empty;
 }
 
+Sighting sight(const SensorModel& sensor, double x_m, double y_m, double alt_m, double psi_rad, double target_x_m,
+               double target_y_m)
+{
+    Sighting o;
+    const double dx = target_x_m - x_m, dy = target_y_m - y_m;
+    o.bearing_rad = std::atan2(dy, dx);
+    o.azimuth_rad = flock_wrap_angle_d(psi_rad - o.bearing_rad);
+    o.range_m = std::hypot(dx, dy);
+    o.altitude_m = alt_m;
+    o.sees = o.azimuth_rad >= sensor.for_min_rad && o.azimuth_rad <= sensor.for_max_rad && alt_m > 1.0;
+    if (o.sees) {
+        const double L = std::sqrt(o.range_m * o.range_m + alt_m * alt_m);
+        const double sc = L * sensor.sigma_rad;
+        const double sa = sc * L / alt_m;
+        o.trace_m2 = sa * sa + sc * sc;
+    }
+    return o;
+}
+
+void FusedInformation::add(const SensorModel& sensor, const Sighting& s)
+{
+    if (!s.sees) return;
+    const double r = s.range_m;
+    const double L = std::sqrt(r * r + s.altitude_m * s.altitude_m);
+    const double sc = L * sensor.sigma_rad;
+    const double sa = sc * L / s.altitude_m;
+    // Information matrix R diag(1/sa^2, 1/sc^2) R^T.
+    const double c = std::cos(s.bearing_rad), sn = std::sin(s.bearing_rad);
+    const double ia = 1.0 / (sa * sa), ic = 1.0 / (sc * sc);
+    i11_ += ia * c * c + ic * sn * sn;
+    i12_ += (ia - ic) * c * sn;
+    i22_ += ia * sn * sn + ic * c * c;
+    any_ = true;
+}
+
+double FusedInformation::trace() const
+{
+    if (!any_) return INFINITY;
+    const double det = i11_ * i22_ - i12_ * i12_;
+    return det > 0.0 ? (i11_ + i22_) / det : INFINITY;
+}
+
+FlockingSample flocking_sample(const LogAnalyzer::State& l, const LogAnalyzer::State& f, const flock_cost_params_t& cost)
+{
+    const flock_aircraft_t la{static_cast<float>(l.x), static_cast<float>(l.y), static_cast<float>(l.psi),
+                              static_cast<float>(l.phi), static_cast<float>(l.s), static_cast<float>(l.cmd)};
+    const flock_aircraft_t fa{static_cast<float>(f.x), static_cast<float>(f.y), static_cast<float>(f.psi),
+                              static_cast<float>(f.phi), static_cast<float>(f.s), static_cast<float>(f.cmd)};
+    float z[FLOCK_DIMS];
+    float gv = NAN, dv = NAN, rv = NAN;
+    if (flock_relative_state(&la, &fa, z) == FLOCK_OK && flock_cost(&cost, z, &gv, &dv, &rv) == FLOCK_OK) {
+        return FlockingSample{gv, dv, z[FLOCK_Z3], rv};
+    }
+    return FlockingSample{};
+}
+
+void summarize_flocking(const std::vector<double>& g, const std::vector<double>& rho, const std::vector<int64_t>& times_us,
+                        const FlockingThresholds& th, FollowerMetrics* fm)
+{
+    const double dt_s = times_us.size() > 1 ? static_cast<double>(times_us[1] - times_us[0]) * 1e-6 : 2.0;
+    const size_t n = g.size();
+    size_t in_annulus = 0, valid = 0;
+    double gsum = 0.0;
+    for (size_t k = 0; k < n; ++k) {
+        if (!std::isfinite(g[k])) continue;
+        valid++;
+        gsum += g[k];
+        if (rho[k] >= th.a_m && rho[k] <= th.b_m) in_annulus++;
+    }
+    fm->annulus_share = valid ? static_cast<double>(in_annulus) / static_cast<double>(valid) : 0.0;
+    fm->mean_g = valid ? gsum / static_cast<double>(valid) : NAN;
+    fm->final_g = n ? g[n - 1] : NAN;
+    // Recovery: first k from which g < threshold holds for recover_hold_s (or to the end).
+    const size_t hold = static_cast<size_t>(std::ceil(th.recover_hold_s / dt_s - 1e-9));
+    for (size_t k = 0; k < n; ++k) {
+        bool ok = true;
+        for (size_t j = k; j < n && j <= k + hold; ++j) {
+            if (!(g[j] < th.recover_g_m)) {
+                ok = false;
+                break;
+            }
+        }
+        if (ok) {
+            fm->recovery_s = static_cast<double>(times_us[k] - times_us[0]) * 1e-6;
+            double s = 0.0;
+            size_t c = 0;
+            for (size_t j = k; j < n; ++j) {
+                if (std::isfinite(g[j])) {
+                    s += g[j];
+                    c++;
+                }
+            }
+            fm->mean_g_after_recovery = c ? s / static_cast<double>(c) : NAN;
+            break;
+        }
+    }
+}
+
+void count_commands(const std::vector<LogAnalyzer::Cmd>& cmds, FollowerMetrics* fm)
+{
+    // The follower's counters restart with its process: bank them at every MODE_STARTING.
+    const size_t nr = static_cast<size_t>(FOLLOWER_N_REJECT);
+    double prev = NAN;
+    std::vector<int64_t> banked(nr, 0), last(nr, 0);
+    int64_t banked_total = 0, last_total = 0;
+    for (const LogAnalyzer::Cmd& c : cmds) {
+        if (c.mode == FLOCK_ROLL_COMMAND_T_MODE_STARTING) {
+            for (size_t r = 0; r < nr; ++r) banked[r] += last[r];
+            banked_total += last_total;
+            std::fill(last.begin(), last.end(), 0);
+            last_total = 0;
+            continue;
+        }
+        fm->decisions++;
+        fm->modes[c.mode]++;
+        if (c.mode == FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE) continue;  // not an instruction
+        if (std::isfinite(prev)) fm->max_cmd_step_deg = std::max(fm->max_cmd_step_deg, std::fabs(c.roll_cmd - prev) / kDeg);
+        prev = c.roll_cmd;
+        last = c.by_reason;
+        last_total = c.rejected;
+    }
+    fm->rejected = banked_total + last_total;
+    fm->rejected_by_reason.resize(nr);
+    for (size_t r = 0; r < nr; ++r) fm->rejected_by_reason[r] = banked[r] + last[r];
+    fm->stale_decisions = fm->modes.count(FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE)
+                              ? fm->modes[FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE] : 0;
+}
+
+void count_events(const std::vector<LogAnalyzer::Event>& events, RunMetrics* m)
+{
+    for (const LogAnalyzer::Event& e : events) {
+        switch (e.kind) {
+        case FLOCK_BENCH_EVENT_T_KIND_COMMAND_MISSED: m->events_missed++; break;
+        case FLOCK_BENCH_EVENT_T_KIND_PROCESS_STARTED: m->events_restarts++; break;
+        case FLOCK_BENCH_EVENT_T_KIND_GARBAGE_SENT: m->events_garbage++; break;
+        case FLOCK_BENCH_EVENT_T_KIND_LEADER_DROPPED: m->events_dropped++; break;
+        case FLOCK_BENCH_EVENT_T_KIND_LEADER_DELAYED: m->events_delayed++; break;
+        case FLOCK_BENCH_EVENT_T_KIND_SILENT_START: m->silent_intervals++; break;
+        default: break;
+        }
+    }
+}
+
 RunMetrics LogAnalyzer::finish()
 {
     if (!have_info_) throw std::runtime_error("the log holds no FLOCK_BENCH_INFO: not a flock-bench run");
@@ -251,8 +400,17 @@ RunMetrics LogAnalyzer::finish()
     m.undecodable = undecodable_;
     m.log_events = n_events_;
     m.log_bytes_skipped = skipped_;
-    const flock_cost_params_t cost{static_cast<float>(a_), static_cast<float>(b_), static_cast<float>(beta_)};
+    find_instants(&m);
+    sensing(&m);
+    for (int id : ids_) {
+        if (id != leader_id_) m.followers.push_back(flocking(id));
+    }
+    count_events(events_, &m);
+    return m;
+}
 
+void LogAnalyzer::find_instants(RunMetrics* m)
+{
     // Instants: those with leader truth and a target position.
     const auto& leader = states_of(leader_id_);
     times_.clear();
@@ -261,216 +419,90 @@ RunMetrics LogAnalyzer::finish()
         if (target_.count(t)) times_.push_back(t);
     }
     if (times_.empty()) throw std::runtime_error("the log holds no leader states with target positions");
-    m.instants = static_cast<int64_t>(times_.size());
-
-    std::vector<int> followers;
-    for (int id : ids_) if (id != leader_id_) followers.push_back(id);
+    m->instants = static_cast<int64_t>(times_.size());
     for (size_t k = 1; k < times_.size(); ++k) {
         const double step = std::fabs(leader.at(times_[k]).cmd - leader.at(times_[k - 1]).cmd) / kDeg;
-        if (std::isfinite(step)) m.leader_max_cmd_step_deg = std::max(m.leader_max_cmd_step_deg, step);
+        if (std::isfinite(step)) m->leader_max_cmd_step_deg = std::max(m->leader_max_cmd_step_deg, step);
     }
+}
 
+void LogAnalyzer::sensing(RunMetrics* m)
+{
+    const SensorModel sensor{for_min_, for_max_, sigma_};
+    std::map<int, std::vector<Sighting>> sightings;
     for (int id : ids_) {
         const auto& st = states_of(id);
-        auto& az = az_[id];
-        auto& rg = range_[id];
-        auto& tr = trace_[id];
-        auto& se = sees_[id];
+        auto& v = sightings[id];
         for (int64_t t : times_) {
             auto it = st.find(t);
             if (it == st.end()) {
-                az.push_back(NAN);
-                rg.push_back(NAN);
-                tr.push_back(INFINITY);
-                se.push_back(0);
-                continue;
-            }
-            const State& s = it->second;
-            const auto& tg = target_.at(t);
-            const double dx = tg.first - s.x, dy = tg.second - s.y;
-            const double theta = std::atan2(dy, dx);
-            const double a = flock_wrap_angle_d(s.psi - theta);
-            const double r = std::hypot(dx, dy);
-            az.push_back(a);
-            rg.push_back(r);
-            const bool sees = a >= for_min_ && a <= for_max_ && s.alt > 1.0;
-            se.push_back(sees ? 1 : 0);
-            if (sees) {
-                const double L = std::sqrt(r * r + s.alt * s.alt);
-                const double sc = L * sigma_;
-                const double sa = sc * L / s.alt;
-                tr.push_back(sa * sa + sc * sc);
+                v.push_back(Sighting{});
             } else {
-                tr.push_back(INFINITY);
+                const State& s = it->second;
+                const auto& tg = target_.at(t);
+                v.push_back(sight(sensor, s.x, s.y, s.alt, s.psi, tg.first, tg.second));
             }
+            az_[id].push_back(v.back().azimuth_rad);
+            range_[id].push_back(v.back().range_m);
+            trace_[id].push_back(v.back().trace_m2);
+            sees_[id].push_back(v.back().sees ? 1 : 0);
         }
     }
-    // Fused covariance.
+    // Fused covariance, and the leader's own, over the instants where the leader sees the target.
     double fused_sum = 0.0, leader_sum = 0.0;
     int64_t n_leader = 0, n_flock = 0;
     fused_.assign(times_.size(), INFINITY);
     leader_.assign(times_.size(), INFINITY);
     for (size_t k = 0; k < times_.size(); ++k) {
-        double i11 = 0.0, i12 = 0.0, i22 = 0.0;
-        bool any = false;
-        const auto& tg = target_.at(times_[k]);
-        for (int id : ids_) {
-            if (!sees_[id][k]) continue;
-            const State& s = states_of(id).at(times_[k]);
-            const double theta = std::atan2(tg.second - s.y, tg.first - s.x);
-            const double r = range_[id][k];
-            const double L = std::sqrt(r * r + s.alt * s.alt);
-            const double sc = L * sigma_;
-            const double sa = sc * L / s.alt;
-            // Information matrix R diag(1/sa^2, 1/sc^2) R^T.
-            const double c = std::cos(theta), sn = std::sin(theta);
-            const double ia = 1.0 / (sa * sa), ic = 1.0 / (sc * sc);
-            i11 += ia * c * c + ic * sn * sn;
-            i12 += (ia - ic) * c * sn;
-            i22 += ia * sn * sn + ic * c * c;
-            any = true;
-        }
-        if (any) {
+        FusedInformation info;
+        for (int id : ids_) info.add(sensor, sightings[id][k]);
+        if (info.any()) {
             n_flock++;
-            const double det = i11 * i22 - i12 * i12;
-            fused_[k] = det > 0.0 ? (i11 + i22) / det : INFINITY;
+            fused_[k] = info.trace();
         }
         leader_[k] = trace_[leader_id_][k];
         if (std::isfinite(leader_[k]) && std::isfinite(fused_[k])) {
             n_leader++;
             fused_sum += fused_[k];
             leader_sum += leader_[k];
-            m.fused_trace_peak = std::max(m.fused_trace_peak, fused_[k]);
-            m.leader_trace_peak = std::max(m.leader_trace_peak, leader_[k]);
+            m->fused_trace_peak = std::max(m->fused_trace_peak, fused_[k]);
+            m->leader_trace_peak = std::max(m->leader_trace_peak, leader_[k]);
         }
     }
-    m.leader_coverage = static_cast<double>(n_leader) / static_cast<double>(times_.size());
-    m.flock_coverage = static_cast<double>(n_flock) / static_cast<double>(times_.size());
+    m->leader_coverage = static_cast<double>(n_leader) / static_cast<double>(times_.size());
+    m->flock_coverage = static_cast<double>(n_flock) / static_cast<double>(times_.size());
     if (n_leader > 0) {
-        m.fused_trace_mean = fused_sum / static_cast<double>(n_leader);
-        m.leader_trace_mean = leader_sum / static_cast<double>(n_leader);
-        m.trace_reduction = 1.0 - m.fused_trace_mean / m.leader_trace_mean;
+        m->fused_trace_mean = fused_sum / static_cast<double>(n_leader);
+        m->leader_trace_mean = leader_sum / static_cast<double>(n_leader);
+        m->trace_reduction = 1.0 - m->fused_trace_mean / m->leader_trace_mean;
     } else {
-        m.fused_trace_mean = m.leader_trace_mean = NAN;
-        m.trace_reduction = NAN;
+        m->fused_trace_mean = m->leader_trace_mean = NAN;
+        m->trace_reduction = NAN;
     }
+}
 
-    // Flocking metrics.
-    const double dt_s = times_.size() > 1 ? static_cast<double>(times_[1] - times_[0]) * 1e-6 : 2.0;
-    for (int id : followers) {
-        FollowerMetrics fm;
-        fm.id = id;
-        const auto& st = states_of(id);
-        auto& g = g_[id];
-        auto& d = d_[id];
-        auto& z3 = z3_[id];
-        auto& rho = rho_[id];
-        for (int64_t t : times_) {
-            auto it = st.find(t);
-            if (it == st.end()) {
-                g.push_back(NAN);
-                d.push_back(NAN);
-                z3.push_back(NAN);
-                rho.push_back(NAN);
-                continue;
-            }
-            const State& l = leader.at(t);
-            const State& f = it->second;
-            const flock_aircraft_t la{static_cast<float>(l.x), static_cast<float>(l.y), static_cast<float>(l.psi),
-                                      static_cast<float>(l.phi), static_cast<float>(l.s), static_cast<float>(l.cmd)};
-            const flock_aircraft_t fa{static_cast<float>(f.x), static_cast<float>(f.y), static_cast<float>(f.psi),
-                                      static_cast<float>(f.phi), static_cast<float>(f.s), static_cast<float>(f.cmd)};
-            float z[FLOCK_DIMS];
-            float gv = NAN, dv = NAN, rv = NAN;
-            if (flock_relative_state(&la, &fa, z) == FLOCK_OK && flock_cost(&cost, z, &gv, &dv, &rv) == FLOCK_OK) {
-                g.push_back(gv);
-                d.push_back(dv);
-                z3.push_back(z[FLOCK_Z3]);
-                rho.push_back(rv);
-            } else {
-                g.push_back(NAN);
-                d.push_back(NAN);
-                z3.push_back(NAN);
-                rho.push_back(NAN);
-            }
-        }
-        const size_t n = g.size();
-        size_t in_annulus = 0, valid = 0;
-        double gsum = 0.0;
-        for (size_t k = 0; k < n; ++k) {
-            if (!std::isfinite(g[k])) continue;
-            valid++;
-            gsum += g[k];
-            if (rho[k] >= a_ && rho[k] <= b_) in_annulus++;
-        }
-        fm.annulus_share = valid ? static_cast<double>(in_annulus) / static_cast<double>(valid) : 0.0;
-        fm.mean_g = valid ? gsum / static_cast<double>(valid) : NAN;
-        fm.final_g = n ? g[n - 1] : NAN;
-        // Recovery: first k from which g < threshold holds for rec_hold_ (or to the end).
-        const size_t hold = static_cast<size_t>(std::ceil(rec_hold_ / dt_s - 1e-9));
-        for (size_t k = 0; k < n; ++k) {
-            bool ok = true;
-            for (size_t j = k; j < n && j <= k + hold; ++j) {
-                if (!(g[j] < rec_g_)) {
-                    ok = false;
-                    break;
-                }
-            }
-            if (ok) {
-                fm.recovery_s = static_cast<double>(times_[k] - times_[0]) * 1e-6;
-                double s = 0.0;
-                size_t c = 0;
-                for (size_t j = k; j < n; ++j) {
-                    if (std::isfinite(g[j])) {
-                        s += g[j];
-                        c++;
-                    }
-                }
-                fm.mean_g_after_recovery = c ? s / static_cast<double>(c) : NAN;
-                break;
-            }
-        }
-        // Commands.
-        const auto& cs = cmds_[id];
-        // The follower's counters restart with its process: bank them at every MODE_STARTING.
-        double prev = NAN;
-        std::vector<int64_t> banked(6, 0), last(6, 0);
-        int64_t banked_total = 0, last_total = 0;
-        for (const Cmd& c : cs) {
-            if (c.mode == FLOCK_ROLL_COMMAND_T_MODE_STARTING) {
-                for (size_t r = 0; r < 6; ++r) banked[r] += last[r];
-                banked_total += last_total;
-                std::fill(last.begin(), last.end(), 0);
-                last_total = 0;
-                continue;
-            }
-            fm.decisions++;
-            fm.modes[c.mode]++;
-            if (c.mode == FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE) continue;  // not an instruction
-            if (std::isfinite(prev)) fm.max_cmd_step_deg = std::max(fm.max_cmd_step_deg, std::fabs(c.roll_cmd - prev) / kDeg);
-            prev = c.roll_cmd;
-            last = c.by_reason;
-            last_total = c.rejected;
-        }
-        fm.rejected = banked_total + last_total;
-        fm.rejected_by_reason.resize(6);
-        for (size_t r = 0; r < 6; ++r) fm.rejected_by_reason[r] = banked[r] + last[r];
-        fm.stale_decisions = fm.modes.count(FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE)
-                                 ? fm.modes[FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE] : 0;
-        m.followers.push_back(fm);
+FollowerMetrics LogAnalyzer::flocking(int id)
+{
+    const flock_cost_params_t cost{static_cast<float>(a_), static_cast<float>(b_), static_cast<float>(beta_)};
+    const auto& leader = states_of(leader_id_);
+    const auto& st = states_of(id);
+    auto& g = g_[id];
+    auto& d = d_[id];
+    auto& z3 = z3_[id];
+    auto& rho = rho_[id];
+    for (int64_t t : times_) {
+        auto it = st.find(t);
+        const FlockingSample s = it == st.end() ? FlockingSample{} : flocking_sample(leader.at(t), it->second, cost);
+        g.push_back(s.g);
+        d.push_back(s.d);
+        z3.push_back(s.z3);
+        rho.push_back(s.rho);
     }
-    for (const Event& e : events_) {
-        switch (e.kind) {
-        case FLOCK_BENCH_EVENT_T_KIND_COMMAND_MISSED: m.events_missed++; break;
-        case FLOCK_BENCH_EVENT_T_KIND_PROCESS_STARTED: m.events_restarts++; break;
-        case FLOCK_BENCH_EVENT_T_KIND_GARBAGE_SENT: m.events_garbage++; break;
-        case FLOCK_BENCH_EVENT_T_KIND_LEADER_DROPPED: m.events_dropped++; break;
-        case FLOCK_BENCH_EVENT_T_KIND_LEADER_DELAYED: m.events_delayed++; break;
-        case FLOCK_BENCH_EVENT_T_KIND_SILENT_START: m.silent_intervals++; break;
-        default: break;
-        }
-    }
-    return m;
+    FollowerMetrics fm;
+    fm.id = id;
+    summarize_flocking(g, rho, times_, FlockingThresholds{a_, b_, rec_g_, rec_hold_}, &fm);
+    count_commands(cmds_[id], &fm);
+    return fm;
 }
 
 void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const

@@ -16,19 +16,27 @@
 // and altitude h from the target, slant range L = sqrt(R^2 + h^2), bearing
 // theta (world frame) and azimuth az = wrap(psi - theta) (relative to the
 // nose, positive to the right). It sees the target iff for_min <= az <= for_max
-// (-152 .. +32 deg). Its geolocation error covariance, in the line-of-sight
+// (the field of regard recorded in FLOCK_BENCH_INFO; flock-bench records
+// bench_info_t's FOR_MIN_DEG .. FOR_MAX_DEG). Its geolocation error covariance, in the line-of-sight
 // frame on the ground, is diag(sa^2, sc^2) with sc = L sigma (cross-range)
 // and sa = sc L / h (along the line of sight: the ground projection of the
 // elevation error), sigma the angular error (1.9 deg). Fused: P^-1 = sum of
 // P_j^-1 over the aircraft that see it. Mean and peak of trace(P) and of the
 // leader's own trace(P_0) are taken over the instants where the leader sees
 // the target (elsewhere its trace is unbounded); coverage says how often that is.
+//
+// LogAnalyzer::finish() computes the instants, then the sensing, then per follower the
+// flocking and its command counters, then the event counters; each part is a function
+// below that the tests call on their own.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
+
+#include "flock/model.h"
 
 namespace flockbench {
 
@@ -90,11 +98,15 @@ public:
     struct Event { int64_t utime; int kind; int id; std::string text; };
 
 private:
+    void find_instants(RunMetrics* m);
+    void sensing(RunMetrics* m);
+    FollowerMetrics flocking(int id);
+
     bool have_info_ = false;
     int64_t t0_us_ = 0;
     int64_t seed_ = 0;
     std::string controller_, faults_;
-    double duration_s_ = 0.0, a_ = 40.0, b_ = 65.0, beta_ = 0.05, rec_g_ = 40.0, rec_hold_ = 30.0;
+    double duration_s_ = 0.0, a_ = 0.0, b_ = 0.0, beta_ = 0.0, rec_g_ = 0.0, rec_hold_ = 0.0;  // from FLOCK_BENCH_INFO
     double for_min_ = 0.0, for_max_ = 0.0, sigma_ = 0.0;
     int leader_id_ = 0;
     std::vector<int> ids_;
@@ -110,6 +122,64 @@ private:
     std::vector<double> fused_, leader_;
     const std::map<int64_t, State>& states_of(int id) const;
 };
+
+/// The sensing model's parameters (from FLOCK_BENCH_INFO).
+struct SensorModel {
+    double for_min_rad;  ///< field of regard, azimuth, right positive
+    double for_max_rad;
+    double sigma_rad;    ///< geolocation angular error
+};
+
+/// One aircraft's view of the target at one instant (NaN / infinite fields: no state).
+struct Sighting {
+    double bearing_rad = NAN;   ///< theta, world frame, from the aircraft to the target
+    double azimuth_rad = NAN;   ///< wrap(psi - theta)
+    double range_m = NAN;       ///< horizontal range R
+    double altitude_m = NAN;    ///< h
+    bool sees = false;          ///< for_min <= az <= for_max and h > 1 m
+    double trace_m2 = INFINITY; ///< trace of its geolocation error covariance; inf if it does not see
+};
+
+/// The sighting of an aircraft at (x, y, alt) heading psi of a target at (tx, ty).
+Sighting sight(const SensorModel& sensor, double x_m, double y_m, double alt_m, double psi_rad, double target_x_m,
+               double target_y_m);
+
+/// Fused geolocation: P^-1 = sum of P_j^-1 over the sightings that see the target.
+class FusedInformation {
+public:
+    void add(const SensorModel& sensor, const Sighting& s);  ///< ignored unless s.sees
+    bool any() const { return any_; }
+    double trace() const;  ///< trace(P); infinite without a sighting (or singular)
+
+private:
+    double i11_ = 0.0, i12_ = 0.0, i22_ = 0.0;
+    bool any_ = false;
+};
+
+/// z3, g(z), d and rho of one follower against the leader at one instant (NaN: not formed).
+struct FlockingSample {
+    double g = NAN, d = NAN, z3 = NAN, rho = NAN;
+};
+FlockingSample flocking_sample(const LogAnalyzer::State& leader, const LogAnalyzer::State& follower,
+                               const flock_cost_params_t& cost);
+
+struct FlockingThresholds {
+    double a_m, b_m;          ///< the annulus
+    double recover_g_m;       ///< recovered: g below this ...
+    double recover_hold_s;    ///< ... for this long (or to the end)
+};
+/// A follower's annulus share, mean and final g, recovery time and mean g after it, from its
+/// g and rho at the instants times_us.
+void summarize_flocking(const std::vector<double>& g, const std::vector<double>& rho, const std::vector<int64_t>& times_us,
+                        const FlockingThresholds& th, FollowerMetrics* fm);
+
+/// A follower's command stream: decisions per mode, the largest step between instructions,
+/// its reject counters summed over its restarts (each MODE_STARTING is a new process whose
+/// counters start at 0), its stale decisions.
+void count_commands(const std::vector<LogAnalyzer::Cmd>& cmds, FollowerMetrics* fm);
+
+/// The bench's events by kind.
+void count_events(const std::vector<LogAnalyzer::Event>& events, RunMetrics* m);
 
 /// Walks the bytes of an LCM event log (the lcm_eventlog format: per event a 0xEDA1DA01
 /// magic, event number, timestamp, channel length, data length, channel, data; big endian)

@@ -1,6 +1,7 @@
 // faults.cpp - see faults.hpp.
 #include "faults.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
@@ -82,6 +83,106 @@ std::string describe_faults(const std::vector<Fault>& faults)
         s += f.text;
     }
     return s;
+}
+
+flock_aircraft_state_t implausible_message(const flock_aircraft_state_t& m, int n, std::string* what)
+{
+    constexpr int64_t kHourUs = 3600LL * 1000000;
+    flock_aircraft_state_t bad = m;
+    bad.seq = -1;
+    switch (n % kImplausibleKinds) {
+    case 0: bad.x_m = std::nan(""); *what = "NaN position"; break;
+    case 1: bad.x_m += 5000.0; bad.utime = m.utime + 1; *what = "position jump of 5 km"; break;
+    case 2: bad.utime = m.utime + kHourUs; *what = "timestamp 1 h in the future"; break;
+    case 3: bad.utime = m.utime - kHourUs; *what = "timestamp 1 h in the past"; break;
+    case 4: bad.aircraft_id = 99; bad.utime = m.utime + 1; *what = "wrong aircraft id"; break;
+    default: bad.airspeed_mps = 400.0f; bad.utime = m.utime + 1; *what = "airspeed 400 m/s"; break;
+    }
+    return bad;
+}
+
+FaultSchedule::FaultSchedule(std::vector<Fault> faults, uint64_t seed, double step_s)
+    : faults_(std::move(faults)), step_s_(step_s), rng_(seed * 0x9E3779B97F4A7C15ULL + 29),
+      kill_done_(faults_.size(), false)
+{
+}
+
+std::vector<std::pair<size_t, int>> FaultSchedule::kills_due(double t_s) const
+{
+    std::vector<std::pair<size_t, int>> due;
+    for (size_t fi = 0; fi < faults_.size(); ++fi) {
+        const Fault& f = faults_[fi];
+        if (f.kind != Fault::Kind::kill || kill_done_[fi] || !(t_s >= f.t0_s)) continue;
+        due.emplace_back(fi, static_cast<int>(f.value));
+    }
+    return due;
+}
+
+void FaultSchedule::killed(size_t fi)
+{
+    kill_done_.at(fi) = true;
+    restart_at_[static_cast<int>(faults_[fi].value)] = faults_[fi].t1_s;
+}
+
+std::vector<int> FaultSchedule::restarts_due(double t_s)
+{
+    std::vector<int> due;
+    for (auto it = restart_at_.begin(); it != restart_at_.end();) {
+        if (t_s >= it->second) {
+            due.push_back(it->first);
+            it = restart_at_.erase(it);
+        } else {
+            ++it;
+        }
+    }
+    return due;
+}
+
+LeaderFate FaultSchedule::leader_fate(double t_s)
+{
+    LeaderFate fate;
+    double delay_s = 0.0;
+    for (const Fault& f : faults_) {
+        if (!f.active(t_s)) continue;
+        if (f.kind == Fault::Kind::silent) fate.silent = true;
+        if (f.kind == Fault::Kind::loss && rng_.uniform01() < f.value) fate.dropped = true;
+        if (f.kind == Fault::Kind::delay) delay_s = std::max(delay_s, f.value);
+    }
+    fate.silent_changed = fate.silent != silent_on_;
+    silent_on_ = fate.silent;
+    if (delay_s > 0.0) {
+        fate.delayed = true;
+        fate.delay_steps = static_cast<size_t>(std::llround(delay_s / step_s_));
+    }
+    return fate;
+}
+
+std::vector<Injection> FaultSchedule::injections(double t_s, const flock_aircraft_state_t& leader_msg,
+                                                 const std::vector<std::string>& garbage_channels)
+{
+    std::vector<Injection> out;
+    for (const Fault& f : faults_) {
+        if (!f.active(t_s)) continue;
+        if (f.kind == Fault::Kind::garbage) {
+            Injection inj;
+            inj.kind = Injection::Kind::garbage;
+            for (int n = 0; n < static_cast<int>(f.value); ++n) {
+                for (const auto& c : garbage_channels) {
+                    std::vector<uint8_t> junk(1 + rng_.index(200));
+                    for (auto& b : junk) b = static_cast<uint8_t>(rng_.index(256));
+                    inj.junk.emplace_back(c, std::move(junk));
+                }
+            }
+            out.push_back(std::move(inj));
+        }
+        if (f.kind == Fault::Kind::implausible) {
+            Injection inj;
+            inj.kind = Injection::Kind::implausible;
+            inj.message = implausible_message(leader_msg, implausible_n_++, &inj.what);
+            out.push_back(std::move(inj));
+        }
+    }
+    return out;
 }
 
 }  // namespace flockbench

@@ -11,10 +11,21 @@
 //                       through NaN, a position jump, a future and a past timestamp, a wrong
 //                       aircraft id and an out-of-range airspeed
 // Every fault is bounded by its window, so a run always ends by itself.
+//
+// FaultSchedule says what the faults do at each step, without any I/O: which follower to
+// kill or restart, what becomes of the leader's state message, and what to inject. Its
+// random numbers (loss, garbage bytes) come from one stream seeded by the scenario seed.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "flock/flock_aircraft_state_t.h"
+#include "flockgen/rng.hpp"
 
 namespace flockbench {
 
@@ -33,5 +44,66 @@ Fault parse_fault(const std::string& spec);
 
 /// All faults of a run, joined with ';' (for bench_info_t.faults).
 std::string describe_faults(const std::vector<Fault>& faults);
+
+/// What the faults do to one step's leader state message.
+struct LeaderFate {
+    bool silent = false;          ///< silent: no message at all
+    bool silent_changed = false;  ///< silent differs from the previous step's
+    bool dropped = false;         ///< loss: this message is withheld
+    bool delayed = false;         ///< delay: send an older state instead ...
+    size_t delay_steps = 0;       ///< ... this many steps old
+};
+
+/// One injection into the bus: a burst of random bytes, or one implausible leader message.
+struct Injection {
+    enum class Kind { garbage, implausible };
+    Kind kind = Kind::garbage;
+    std::vector<std::pair<std::string, std::vector<uint8_t>>> junk;  ///< garbage: (channel, bytes), in order
+    flock_aircraft_state_t message{};                              ///< implausible: the message
+    std::string what;                                              ///< implausible: what is wrong with it
+};
+
+/// Number of kinds of implausible leader message (the cycle of the implausible fault).
+constexpr int kImplausibleKinds = 6;
+
+/// The leader message m made implausible in way n (0 .. kImplausibleKinds - 1), with what
+/// is wrong with it: NaN position, a 5 km jump, a timestamp 1 h in the future, 1 h in the
+/// past, a wrong aircraft id, 400 m/s airspeed. Its seq is -1.
+flock_aircraft_state_t implausible_message(const flock_aircraft_state_t& m, int n, std::string* what);
+
+class FaultSchedule {
+public:
+    /// faults in the order given; seed the scenario seed; step_s the decision period.
+    FaultSchedule(std::vector<Fault> faults, uint64_t seed, double step_s);
+
+    const std::vector<Fault>& faults() const { return faults_; }
+
+    /// Kill faults due at t_s (t_s >= T0) and not carried out yet: (fault index, follower id),
+    /// in the order given. A kill is carried out at the first step at which its follower runs.
+    std::vector<std::pair<size_t, int>> kills_due(double t_s) const;
+    /// Records that kill fault fi was carried out: its follower is due again at the fault's T1.
+    void killed(size_t fi);
+    /// Followers whose restart is due at t_s, ascending id; each is returned once.
+    std::vector<int> restarts_due(double t_s);
+
+    /// The fate of the leader's state message at t_s. Call once per step (it draws the loss
+    /// faults' random numbers and tracks the silent intervals).
+    LeaderFate leader_fate(double t_s);
+
+    /// What to inject at t_s, in the order the faults were given, after the leader's message
+    /// leader_msg of this step: garbage on each of garbage_channels, implausible copies of
+    /// leader_msg. Call once per step, after leader_fate() (it draws the garbage bytes).
+    std::vector<Injection> injections(double t_s, const flock_aircraft_state_t& leader_msg,
+                                      const std::vector<std::string>& garbage_channels);
+
+private:
+    std::vector<Fault> faults_;
+    double step_s_;
+    flockgen::Rng rng_;
+    std::vector<bool> kill_done_;
+    std::map<int, double> restart_at_;  // killed follower -> restart time
+    bool silent_on_ = false;
+    int implausible_n_ = 0;
+};
 
 }  // namespace flockbench

@@ -15,20 +15,14 @@
 #include "analysis.hpp"
 #include "faults.hpp"
 #include "runner.hpp"
+#include "self_exe.hpp"
 
 namespace {
 
 std::string plot_script()
 {
     if (const char* env = std::getenv("FLOCK_PLOT_SCRIPT")) return env;
-    char buf[4096];
-    const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-    std::string dir = ".";
-    if (n > 0) {
-        buf[n] = '\0';
-        dir = buf;
-        dir = dir.substr(0, dir.rfind('/'));
-    }
+    const std::string dir = flockbench::executable_dir();
     for (const std::string& c : {dir + "/flock-bench-plot.py", dir + "/../share/flock/flock-bench-plot.py"}) {
         if (access(c.c_str(), R_OK) == 0) return c;
     }

@@ -2,6 +2,11 @@
 // run each follower as its own flock-follower process over LCM, record every
 // message into an LCM event log.
 //
+// run_bench() reads as the run does: check the configuration, load the table and the
+// roll data, make the private network, set up the scenario (scenario.hpp), open the bus
+// and the log (bus.hpp), start the fleet of follower processes (fleet.hpp), then the step
+// loop under the fault schedule (faults.hpp).
+//
 // Channels (see docs/bench.md):
 //   FLOCK_STATE_<id>   flock.aircraft_state_t  what the followers see (faults applied)
 //   FLOCK_TRUTH_<id>   flock.aircraft_state_t  ground truth for the analysis (never faulted)
@@ -12,62 +17,12 @@
 //   FLOCK_BENCH_EVENT  flock.bench_event_t     injected faults, misses, restarts
 #pragma once
 
-#include <cstdint>
-#include <string>
-#include <vector>
-
-#include "faults.hpp"
+#include "run_config.hpp"
 
 namespace flockbench {
 
-struct RunConfig {
-    uint64_t seed = 1;
-    double duration_s = 180.0;
-    bool lockstep = true;
-    std::string controller = "table";      // table | pursuit
-    std::string table_path;                // required: command set, cost and model parameters
-    std::string roll_path;                 // roll-response HDF5; empty: the synthetic roll model
-    std::string log_path = "flock-run.lcmlog";
-    std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
-    bool netns = true;                     // make a private network namespace first
-    std::string follower_exe;              // empty: next to flock-bench, then ../follower/
-    std::vector<std::string> follower_args;// passed to every follower
-    std::vector<int> no_spawn;             // follower ids run elsewhere (hardware in the loop)
-    std::vector<int> external;             // real aircraft (real time only): not simulated, their
-                                           // own FLOCK_STATE_<id> messages are sampled as truth
-    std::string follower_log_dir;          // empty: followers inherit stderr
-    int n_followers = 2;
-    double leader_altitude_m = 170.0;
-    double follower_altitude_m = 200.0;    // first follower; each next one +altitude_step
-    double follower_altitude_step_m = 30.0;
-    double standoff_m = 150.0;             // leader's orbit radius around the target
-    double leader_gain_per_s = 0.3;        // leader heading-rate gain
-    double target_min_speed_mps = 2.0;
-    double target_max_speed_mps = 8.0;
-    double start_min_range_m = 130.0;      // followers start this far from the leader ...
-    double start_max_range_m = 250.0;      // ... at most this far,
-    double start_min_heading_deg = 90.0;   // ... heading off the leader's by at least this
-    double airspeed_sigma_mps = -1.0;      // < 0: the table's
-    double cmd_timeout_s = 2.0;            // lock-step: wait this long (wall) for each command
-    double start_timeout_s = 10.0;         // wait this long for a follower to come up
-    double recover_g_m = 40.0;             // analysis: g(z) threshold for "recovered"
-    double recover_hold_s = 30.0;          // analysis: ... held this long
-    double sensor_sigma_deg = 1.9;         // analysis: geolocation angular error (see docs/bench.md)
-    std::vector<Fault> faults;
-    bool verbose = false;
-};
-
-struct RunSummary {
-    int64_t steps = 0;
-    int64_t commands_received = 0;
-    int64_t commands_missed = 0;
-    int64_t bad_command_messages = 0;
-    int64_t command_step_violations = 0;  // a follower asked for more than one step of change
-    int64_t restarts = 0;
-    int64_t follower_failures = 0;        // follower processes that ended abnormally (not our kills)
-    int64_t logged_events = 0;
-    double wall_s = 0.0;
-};
+/// Checks the options that need nothing loaded. Throws std::runtime_error naming the problem.
+void check_config(const RunConfig& cfg);
 
 /// Runs the scenario. Throws std::runtime_error with a one-line message.
 RunSummary run_bench(const RunConfig& cfg);

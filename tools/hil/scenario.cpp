@@ -2,10 +2,16 @@
 #include "scenario.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 
+#include "flock/flock.h"
 #include "flock/model.h"
+#include "flockgen/error.hpp"
 #include "flockgen/kinematics.hpp"
 
 namespace flockbench {
@@ -72,8 +78,9 @@ std::size_t nearest_command(const std::vector<double>& commands_rad, double valu
 }
 
 LeaderGuidance::LeaderGuidance(std::vector<double> commands_rad, double standoff_m,
-                               double heading_gain_per_s)
-    : commands_(std::move(commands_rad)), standoff_m_(standoff_m), gain_(heading_gain_per_s)
+                               double heading_gain_per_s, double gravity_mps2)
+    : commands_(std::move(commands_rad)), standoff_m_(standoff_m), gain_(heading_gain_per_s),
+      gravity_(gravity_mps2)
 {
     if (commands_.empty()) throw std::invalid_argument("empty command set");
 }
@@ -96,7 +103,7 @@ double LeaderGuidance::command(const AircraftState& l, double tx, double ty, dou
     const double err = flock_wrap_angle_d(desired - l.heading_rad);
     // Heading-rate demand from the heading error (the field itself turns as the orbit does).
     const double rate = gain_ * err;
-    double roll = -std::atan(s * rate / 9.81);
+    double roll = -std::atan(s * rate / gravity_);
     const double lim = 30.0 * kDeg;
     roll = std::clamp(roll, -lim, lim);
     const std::size_t prev = nearest_command(commands_, prev_cmd_rad);
@@ -134,6 +141,74 @@ void AircraftModel::step(AircraftState& s, double cmd_rad, flockgen::Rng& rng) c
     s.roll_rad = o.roll_end_rad;
     s.airspeed_mps = speed;
     s.roll_cmd_rad = cmd;
+}
+
+PolicyTable load_table(const std::string& path)
+{
+    PolicyTable t;
+    {
+        std::ifstream in(path, std::ios::binary);
+        if (!in) throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
+        t.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    const int rc = flock_table_open(&t.table, t.bytes.data(), t.bytes.size());
+    if (rc < 0) throw std::runtime_error("table '" + path + "': " + flock_strerror(rc));
+    const flock_axis_t& cax = t.table.grid.axis[FLOCK_Z4];
+    for (uint32_t i = 0; i < cax.count; ++i) {
+        t.commands.push_back(static_cast<double>(cax.first + static_cast<float>(i) * cax.step));
+    }
+    return t;
+}
+
+flockgen::RollData load_roll(const std::string& roll_path, const std::vector<double>& commands_rad,
+                             double step_s, std::string* desc)
+{
+    try {
+        if (!roll_path.empty()) {
+            *desc = roll_path;
+            return flockgen::read_roll_data(roll_path, step_s);
+        }
+        flockgen::SyntheticRollParams p;
+        *desc = "synthetic roll model (defaults, seed 1000003)";
+        return flockgen::SyntheticRollModel(p).collect(commands_rad, step_s, 1000003ULL);
+    } catch (const flockgen::Error& e) {
+        throw std::runtime_error(e.what());
+    }
+}
+
+Scenario::Scenario(const RunConfig& cfg, double airspeed_mean_mps)
+    : target(cfg.seed, cfg.target_min_speed_mps, cfg.target_max_speed_mps), external(cfg.external)
+{
+    flockgen::Rng setup(cfg.seed * 0x9E3779B97F4A7C15ULL + 17);
+    ids.push_back(leader_id);
+    for (int i = 1; i <= cfg.n_followers; ++i) ids.push_back(i);
+    aircraft.resize(ids.size());
+    for (size_t i = 0; i < ids.size(); ++i) rng.emplace_back(cfg.seed * 1000003ULL + 7919ULL * (i + 1));
+    // Leader on its standoff circle, flying the counter-clockwise tangent.
+    const double bearing = (setup.uniform01() * 2.0 - 1.0) * kPi;
+    AircraftState& l = aircraft[0];
+    l.x_m = target.x_m() + cfg.standoff_m * std::cos(bearing);
+    l.y_m = target.y_m() + cfg.standoff_m * std::sin(bearing);
+    l.heading_rad = flock_wrap_angle_d(bearing + kPi / 2.0);
+    l.airspeed_mps = airspeed_mean_mps;
+    l.altitude_m = cfg.leader_altitude_m;
+    for (size_t i = 1; i < ids.size(); ++i) {
+        AircraftState& f = aircraft[i];
+        const double range = cfg.start_min_range_m + (cfg.start_max_range_m - cfg.start_min_range_m) * setup.uniform01();
+        const double brg = (setup.uniform01() * 2.0 - 1.0) * kPi;
+        const double off = (cfg.start_min_heading_deg + (180.0 - cfg.start_min_heading_deg) * setup.uniform01()) * kDeg;
+        const double side = setup.uniform01() < 0.5 ? -1.0 : 1.0;
+        f.x_m = l.x_m + range * std::cos(brg);
+        f.y_m = l.y_m + range * std::sin(brg);
+        f.heading_rad = flock_wrap_angle_d(l.heading_rad + side * off);
+        f.airspeed_mps = airspeed_mean_mps;
+        f.altitude_m = cfg.follower_altitude_m + cfg.follower_altitude_step_m * static_cast<double>(i - 1);
+    }
+}
+
+bool Scenario::is_external(int id) const
+{
+    return std::find(external.begin(), external.end(), id) != external.end();
 }
 
 }  // namespace flockbench

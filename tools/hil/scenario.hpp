@@ -1,8 +1,10 @@
 // scenario.hpp - what the HIL bench simulates: the ground target, the
-// leader's standoff-tracking guidance, and each aircraft's 2 s step under the
-// stochastic roll/airspeed model (the generator's model, flock_gen).
+// leader's standoff-tracking guidance, each aircraft's 2 s step under the
+// stochastic roll/airspeed model (the generator's model, flock_gen), and the
+// scenario a run starts from (Scenario: deterministic for the seed). The model's
+// parameters (command set, airspeed, gravity, step) are the loaded table's.
 //
-// Frames and signs as in DESIGN.md: ENU, heading CCW from east, positive roll
+// Frames and signs as in docs/model.md: ENU, heading CCW from east, positive roll
 // = right turn. All angles in radians inside, degrees only in docs.
 #pragma once
 
@@ -10,8 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "flock/table.h"
 #include "flockgen/rng.hpp"
 #include "flockgen/roll_data.hpp"
+#include "run_config.hpp"
 
 namespace flockbench {
 
@@ -53,12 +57,13 @@ struct AircraftState {
 /// The leader's guidance: a Lyapunov vector field (Frew & Lawrence) that
 /// circles the target counter-clockwise at standoff_m, so the target stays on
 /// the left (azimuth near -90 deg, inside the field of regard), corrected for
-/// the target's velocity; heading error -> roll through a heading-rate gain;
-/// the roll command is the nearest member of the command set, at most one
-/// step (10 deg) from the previous command.
+/// the target's velocity; heading error -> roll through a heading-rate gain
+/// (roll = -atan(s rate / g)); the roll command is the nearest member of the
+/// command set, at most one step (10 deg) from the previous command.
 class LeaderGuidance {
 public:
-    LeaderGuidance(std::vector<double> commands_rad, double standoff_m, double heading_gain_per_s);
+    LeaderGuidance(std::vector<double> commands_rad, double standoff_m, double heading_gain_per_s,
+                   double gravity_mps2);
     /// New roll command for the coming step.
     double command(const AircraftState& leader, double target_x_m, double target_y_m,
                    double target_vx_mps, double target_vy_mps, double prev_cmd_rad) const;
@@ -67,6 +72,7 @@ private:
     std::vector<double> commands_;
     double standoff_m_;
     double gain_;
+    double gravity_;
 };
 
 /// Index of the command nearest to value in an ascending command set.
@@ -88,6 +94,44 @@ private:
     const flockgen::RollData& data_;
     std::vector<double> commands_;
     double mean_, sigma_, gravity_;
+};
+
+/// The policy table a run flies with: its bytes (which the opened table points into), the
+/// opened table (command set, cost and model parameters), its command set in rad.
+struct PolicyTable {
+    PolicyTable() = default;
+    PolicyTable(PolicyTable&&) = default;  // the bytes move with their buffer: table stays valid
+    PolicyTable& operator=(PolicyTable&&) = default;
+    PolicyTable(const PolicyTable&) = delete;
+    PolicyTable& operator=(const PolicyTable&) = delete;
+
+    std::vector<uint8_t> bytes;
+    flock_table_t table{};
+    std::vector<double> commands;
+};
+
+/// Reads and opens a table. Throws std::runtime_error naming the file and the problem.
+PolicyTable load_table(const std::string& path);
+
+/// The roll-response data the aircraft fly: read from roll_path (the generator's HDF5
+/// schema), or empty roll_path: the generator's synthetic roll model with its defaults
+/// (seed 1000003) for the command set. *desc says which. Throws std::runtime_error.
+flockgen::RollData load_roll(const std::string& roll_path, const std::vector<double>& commands_rad,
+                             double step_s, std::string* desc);
+
+/// Where a run starts, deterministic for cfg.seed: the target, the leader on its standoff
+/// circle flying the counter-clockwise tangent, each follower badly placed (start range,
+/// heading off the leader's), altitudes, one random stream per aircraft.
+struct Scenario {
+    Scenario(const RunConfig& cfg, double airspeed_mean_mps);
+    bool is_external(int id) const;  ///< flown by a real aircraft (cfg.external)
+
+    int leader_id = 0;
+    std::vector<int> ids;                  ///< leader first, then followers 1..n
+    std::vector<AircraftState> aircraft;   ///< in the order of ids
+    std::vector<flockgen::Rng> rng;        ///< each aircraft's model noise
+    TargetPath target;
+    std::vector<int> external;
 };
 
 }  // namespace flockbench

@@ -1,0 +1,146 @@
+// bus.cpp - see bus.hpp.
+#include "bus.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+#include "flock/flock_roll_command_t.h"
+#include "follower_core.h"
+
+namespace flockbench {
+
+int64_t mono_us()
+{
+    return std::chrono::duration_cast<std::chrono::microseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+}
+
+int64_t wall_us()
+{
+    return std::chrono::duration_cast<std::chrono::microseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+}
+
+Bus::Bus(const std::string& url, const std::string& log_path, const std::vector<int>& followers,
+         const std::vector<int>& external)
+{
+    for (int id : external) external_[id].utime = -1;
+    log_ = lcm_eventlog_create(log_path.c_str(), "w");
+    if (log_ == nullptr) throw std::runtime_error("cannot write log '" + log_path + "': " + std::strerror(errno));
+    lcm_ = lcm_create(url.c_str());
+    if (lcm_ == nullptr) {
+        lcm_eventlog_destroy(log_);
+        throw std::runtime_error("cannot create LCM for '" + url + "'");
+    }
+    lcm_subscribe(lcm_, ".*", on_any, this);
+    for (int id : followers) slots_[id] = CommandSlot{};
+}
+
+Bus::~Bus()
+{
+    lcm_destroy(lcm_);
+    lcm_eventlog_destroy(log_);
+}
+
+void Bus::handle_for(int64_t us)
+{
+    const int64_t end = mono_us() + us;
+    for (;;) {
+        const int64_t left = end - mono_us();
+        if (left <= 0) break;
+        lcm_handle_timeout(lcm_, static_cast<int>(std::max<int64_t>(1, left / 1000)));
+    }
+}
+
+bool Bus::wait_started(const std::vector<int>& ids, double timeout_s)
+{
+    const int64_t end = mono_us() + static_cast<int64_t>(timeout_s * 1e6);
+    for (;;) {
+        bool all = true;
+        for (int id : ids) all = all && slots_[id].started;
+        if (all) return true;
+        if (mono_us() > end) return false;
+        lcm_handle_timeout(lcm_, 20);
+    }
+}
+
+bool Bus::wait_external(double timeout_s)
+{
+    const int64_t end = mono_us() + static_cast<int64_t>(timeout_s * 1e6);
+    for (;;) {
+        bool all = true;
+        for (auto& [id, m] : external_) all = all && m.utime > 0;
+        if (all) return true;
+        if (mono_us() > end) return false;
+        lcm_handle_timeout(lcm_, 20);
+    }
+}
+
+void Bus::on_any(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
+{
+    Bus* bus = static_cast<Bus*>(user);
+    lcm_eventlog_event_t ev;
+    ev.eventnum = bus->event_num_++;
+    ev.timestamp = rbuf->recv_utime;
+    ev.channellen = static_cast<int32_t>(std::strlen(channel));
+    ev.datalen = static_cast<int32_t>(rbuf->data_size);
+    ev.channel = const_cast<char*>(channel);
+    ev.data = rbuf->data;
+    lcm_eventlog_write_event(bus->log_, &ev);
+
+    if (std::strncmp(channel, "FLOCK_STATE_", 12) == 0 && !bus->external_.empty()) {
+        bus->on_external_state(rbuf, channel);
+    } else if (std::strncmp(channel, "FLOCK_CMD_", 10) == 0) {
+        bus->on_command(rbuf, channel);
+    }
+}
+
+void Bus::on_external_state(const lcm_recv_buf_t* rbuf, const char* channel)
+{
+    // A real aircraft's own report: kept if it passes the follower's plausibility checks.
+    static const follower_config_t limits = [] {
+        follower_config_t c;
+        follower_config_default(&c);
+        return c;
+    }();
+    char* e = nullptr;
+    const long sid = std::strtol(channel + 12, &e, 10);
+    auto ext = external_.find(static_cast<int>(sid));
+    flock_aircraft_state_t m;
+    if (e != channel + 12 && *e == '\0' && static_cast<long>(static_cast<int32_t>(sid)) == sid &&
+        ext != external_.end() && rbuf->data_size <= 0x7fffffff &&
+        flock_aircraft_state_t_decode(rbuf->data, 0, static_cast<int>(rbuf->data_size), &m) >= 0 &&
+        follower_check_state(&limits, &m, static_cast<int32_t>(sid), -1) == FOLLOWER_ACCEPTED) {
+        ext->second = m;
+    }
+}
+
+void Bus::on_command(const lcm_recv_buf_t* rbuf, const char* channel)
+{
+    char* end = nullptr;
+    const long id = std::strtol(channel + 10, &end, 10);
+    if (end == channel + 10 || *end != '\0') return;
+    auto it = slots_.find(static_cast<int>(id));
+    if (it == slots_.end()) return;
+    flock_roll_command_t cmd;
+    if (rbuf->data_size > 0x7fffffff ||
+        flock_roll_command_t_decode(rbuf->data, 0, static_cast<int>(rbuf->data_size), &cmd) < 0 ||
+        cmd.aircraft_id != id || !std::isfinite(cmd.roll_cmd_rad)) {
+        bad_commands_++;
+        return;
+    }
+    it->second.started = true;  // MODE_STARTING, or a node that was already running
+    if (cmd.mode == FLOCK_ROLL_COMMAND_T_MODE_STARTING) return;
+    it->second.step = cmd.step;
+    it->second.roll_cmd_rad = cmd.roll_cmd_rad;
+    it->second.instruction = cmd.mode != FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE;
+}
+
+}  // namespace flockbench

@@ -1,0 +1,70 @@
+// bus.hpp - the bench's side of LCM: one subscription to every channel, everything
+// received written to the run's LCM event log, and what the step loop needs kept: each
+// follower's latest command and each real aircraft's latest own state.
+#pragma once
+
+#include <lcm/eventlog.h>
+#include <lcm/lcm.h>
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "flock/flock_aircraft_state_t.h"
+
+namespace flockbench {
+
+/// Latest command seen from one follower.
+struct CommandSlot {
+    bool started = false;     // its MODE_STARTING message arrived (since the last (re)start)
+    int64_t step = -2;        // step of the latest command
+    double roll_cmd_rad = 0.0;
+    bool instruction = true;  // false for MODE_NO_OWN_STATE: keep the setpoint
+};
+
+/// Monotonic and wall clocks, microseconds.
+int64_t mono_us();
+int64_t wall_us();
+
+class Bus {
+public:
+    /// Opens the log for writing and LCM at url; a command slot for each of followers, a
+    /// state for each of external (real aircraft). Throws std::runtime_error.
+    Bus(const std::string& url, const std::string& log_path, const std::vector<int>& followers,
+        const std::vector<int>& external);
+    ~Bus();
+    Bus(const Bus&) = delete;
+    Bus& operator=(const Bus&) = delete;
+
+    lcm_t* lcm() const { return lcm_; }
+    /// Serves LCM for us microseconds.
+    void handle_for(int64_t us);
+    /// Serves LCM until each of ids has announced itself (CommandSlot::started), at most
+    /// timeout_s. Returns whether they all did.
+    bool wait_started(const std::vector<int>& ids, double timeout_s);
+    /// Serves LCM until every real aircraft has reported a state, at most timeout_s.
+    bool wait_external(double timeout_s);
+
+    CommandSlot& slot(int id) { return slots_[id]; }
+    const std::map<int, CommandSlot>& slots() const { return slots_; }
+    /// The latest plausible own state of real aircraft id.
+    const flock_aircraft_state_t& external_state(int id) const { return external_.at(id); }
+
+    int64_t bad_commands() const { return bad_commands_; }
+    int64_t events_logged() const { return event_num_; }
+
+private:
+    static void on_any(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
+    void on_external_state(const lcm_recv_buf_t* rbuf, const char* channel);
+    void on_command(const lcm_recv_buf_t* rbuf, const char* channel);
+
+    lcm_eventlog_t* log_ = nullptr;
+    lcm_t* lcm_ = nullptr;
+    int64_t event_num_ = 0;
+    std::map<int, CommandSlot> slots_;
+    std::map<int, flock_aircraft_state_t> external_;
+    int64_t bad_commands_ = 0;
+};
+
+}  // namespace flockbench
