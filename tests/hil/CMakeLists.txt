@@ -1,4 +1,6 @@
 # Tests of flock-bench, the hardware-in-the-loop bench (tools/hil), with real follower processes.
+#   hil.parts           unit: the fault schedule, the followers' command line, the scenario
+#                       set-up and the analysis parts, without processes or sockets
 #   hil.fuzz_bench_log_replay  unit: the analysis fuzz target (tests/fuzz) over its seeds and mutations
 #   hil.e2e_faults      e2e: lock-step run, two follower processes over udpm in a private
 #                       namespace, every fault, log read back, metrics checked, run repeated
@@ -15,6 +17,15 @@ endif()
 set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
 set(_table ${FLOCK_TEST_TINY_TABLE})
 
+# The Python checks take the LCM constants from the message classes generated next to
+# flock-bench (lcm-gen --python, tools/hil).
+set(_python_env "PYTHONPATH=$<TARGET_FILE_DIR:flock-bench>")
+
+add_executable(test_bench_parts test_bench_parts.cpp)
+target_link_libraries(test_bench_parts PRIVATE flock_bench_lib PkgConfig::CMOCKA)
+add_test(NAME hil.parts COMMAND test_bench_parts)
+set_tests_properties(hil.parts PROPERTIES LABELS unit)
+
 add_executable(fuzz_bench_log_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_bench_log.cpp)
 target_compile_definitions(fuzz_bench_log_replay PRIVATE FLOCK_FUZZ_REPLAY)
 target_link_libraries(fuzz_bench_log_replay PRIVATE flock_bench_lib)
@@ -24,11 +35,13 @@ set_tests_properties(hil.fuzz_bench_log_replay PROPERTIES LABELS unit)
 
 add_test(NAME hil.e2e_faults
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_bench.sh $<TARGET_FILE:flock-bench> ${_table} ${_work}/e2e)
-set_tests_properties(hil.e2e_faults PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 120)
+set_tests_properties(hil.e2e_faults PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 120
+  ENVIRONMENT "${_python_env}")
 
 add_test(NAME hil.e2e_realtime
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_realtime.sh $<TARGET_FILE:flock-bench> ${_table} ${_work}/rt)
-set_tests_properties(hil.e2e_realtime PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60)
+set_tests_properties(hil.e2e_realtime PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60
+  ENVIRONMENT "${_python_env}")
 
 add_test(NAME hil.e2e_hil
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_hil.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:flock-follower>

@@ -1,8 +1,18 @@
 #!/usr/bin/python3
-"""Checks the outputs of e2e_bench.sh. usage: check_e2e.py WORKDIR"""
+"""Checks the outputs of e2e_bench.sh. usage: check_e2e.py WORKDIR
+
+Modes and reject reasons are the LCM constants, from the Python message classes that
+lcm-gen generates at build time (package flock; ctest puts it on PYTHONPATH)."""
 import json
 import os
 import sys
+
+from flock import roll_command_t
+
+MODE_FLOCK = str(roll_command_t.MODE_FLOCK)
+MODE_LEADER_STALE = str(roll_command_t.MODE_LEADER_STALE)
+REJECT_NAMES = sorted((v, k[len("REJECT_"):].lower()) for k, v in vars(roll_command_t).items()
+                      if k.startswith("REJECT_"))
 
 work = sys.argv[1]
 failures = []
@@ -34,11 +44,14 @@ for f in a["followers"]:
     fid = f["id"]
     need(f["max_cmd_step_deg"] <= 10.0 + 1e-3, "follower %d: no command step over 10 deg (%.2f)" % (fid, f["max_cmd_step_deg"]))
     modes = f["modes"]
-    need(modes.get("2", 0) >= 2, "follower %d: stale-leader fallback during the silent leader (modes %r)" % (fid, modes))
-    need(modes.get("1", 0) >= f["decisions"] // 2, "follower %d: flocking most of the time (modes %r)" % (fid, modes))
+    need(modes.get(MODE_LEADER_STALE, 0) >= 2,
+         "follower %d: stale-leader fallback during the silent leader (modes %r)" % (fid, modes))
+    need(modes.get(MODE_FLOCK, 0) >= f["decisions"] // 2, "follower %d: flocking most of the time (modes %r)" % (fid, modes))
     r = f["rejected_by_reason"]
-    # decode, nonfinite, range, jump, time, id: all six reasons seen, counted, never used.
-    for i, name in enumerate(["decode", "nonfinite", "range", "jump", "time", "id"]):
+    # Every reject reason (decode, nonfinite, range, jump, time, id) seen, counted, never used.
+    need(len(r) == len(roll_command_t().rejected) == len(REJECT_NAMES),
+         "follower %d: one counter per reject reason (%r)" % (fid, r))
+    for i, name in REJECT_NAMES:
         need(r[i] >= 1, "follower %d: rejected %s messages counted (%r)" % (fid, name, r))
     # Recovered by the end: flocking again after the last fault.
     need(f["final_g_m"] < 65.0, "follower %d: back near the leader at the end (g %.1f)" % (fid, f["final_g_m"]))

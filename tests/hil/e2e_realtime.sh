@@ -13,6 +13,7 @@ mkdir -p "$work"
 "$bench" run --realtime -t "$table" -s 2 -d 8 -o "$work/rt.lcmlog" --analyze "$work/rt" --no-plot
 /usr/bin/python3 - "$work/rt/metrics.json" <<'PY'
 import json, sys
+from flock import roll_command_t  # the LCM constants (lcm-gen --python; ctest sets PYTHONPATH)
 m = json.load(open(sys.argv[1]))
 bad = []
 if m["instants"] != 5:
@@ -22,7 +23,7 @@ for f in m["followers"]:
         bad.append("follower %d: 3..5 decisions on its own 2 s timer in ~9 s, got %r" % (f["id"], f["decisions"]))
     if f["max_cmd_step_deg"] > 10.001:
         bad.append("follower %d: command step over 10 deg" % f["id"])
-    if f["modes"].get("0"):
+    if f["modes"].get(str(roll_command_t.MODE_STARTING)):
         bad.append("follower %d: starting message counted as a decision" % f["id"])
 if bad:
     print("\n".join("FAILED: " + b for b in bad))
