@@ -22,6 +22,7 @@ extern "C" {
 #include "faults.hpp"
 #include "fleet.hpp"
 #include "flock/flock_bench_event_t.h"
+#include "flock/flock_bench_info_t.h"
 #include "flock/flock_roll_command_t.h"
 #include "follower_core.h"
 #include "scenario.hpp"
@@ -241,7 +242,8 @@ void test_scenario(void**)
     assert_false(a.is_external(1));
 }
 
-const SensorModel kSensor{-152.0 * kDeg, 32.0 * kDeg, 2.0 * kDeg};
+// The paper's field of regard (bench_info_t.lcm), 2 deg angular error.
+const SensorModel kSensor{FLOCK_BENCH_INFO_T_FOR_MIN_DEG * kDeg, FLOCK_BENCH_INFO_T_FOR_MAX_DEG * kDeg, 2.0 * kDeg};
 
 void test_sight(void**)
 {
