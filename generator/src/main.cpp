@@ -1,4 +1,4 @@
-// flockgen - computes the follower policy (DESIGN.md sections 1-2).
+// flockgen - computes the follower policy (docs/model.md).
 //
 //   flockgen [solve] [options]         solve the DP, write policy.h5 (default: the paper)
 //   flockgen roll-model -o roll.h5     write synthetic roll-response data

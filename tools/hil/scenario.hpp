@@ -2,7 +2,7 @@
 // leader's standoff-tracking guidance, and each aircraft's 2 s step under the
 // stochastic roll/airspeed model (the generator's model, flock_gen).
 //
-// Frames and signs as in DESIGN.md: ENU, heading CCW from east, positive roll
+// Frames and signs as in docs/model.md: ENU, heading CCW from east, positive roll
 // = right turn. All angles in radians inside, degrees only in docs.
 #pragma once
 

@@ -1,6 +1,6 @@
 // kinematics.hpp - one aircraft over one decision step.
 //
-// Planar kinematics at constant airspeed s (DESIGN.md section 2):
+// Planar kinematics at constant airspeed s (docs/model.md):
 //   x' = s cos(psi),  y' = s sin(psi),  psi' = -(g / s) tan(phi)
 // with the roll trajectory phi(tau) = r + e(tau) given at tau = j * dt_s,
 // j = 0 .. n-1, linearly interpolated in between, integrated with classical

@@ -2,7 +2,7 @@
 //
 // Used by the audit test and the benchmark to check the fast solver. It does
 // the textbook computation for one state and knows nothing of slices or
-// affine maps: z from the grid, z' by the formulas of DESIGN.md section 2 in
+// affine maps: z from the grid, z' by the formulas of docs/model.md in
 // double, q(z') with the runtime's flock_quantize(), V_{k+1} looked up by the
 // runtime's flat index, the mean in double.
 //

@@ -1,4 +1,4 @@
-// solver.hpp - backward value iteration over the grid (DESIGN.md section 2).
+// solver.hpp - backward value iteration over the grid (docs/model.md).
 //
 //   V_K = g;  V_k(z) = g(z) + min_{r in U(z4)} (1/N) sum_i V_{k+1}(q(z'_i));  F_k = argmin
 //

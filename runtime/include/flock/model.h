@@ -1,6 +1,6 @@
 /*
  * model.h - the flock model core: aircraft state, relative state, cost,
- * grid, quantizer and action set (DESIGN.md section 2).
+ * grid, quantizer and action set (the model: docs/model.md).
  *
  * This is the single source of truth for the model. The generator links it
  * and calls the same quantizer, so a policy table and the runtime that reads
