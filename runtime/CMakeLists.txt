@@ -29,6 +29,16 @@ if(NOT MSVC)
   target_link_libraries(flock_runtime PUBLIC m)
 endif()
 
+# Compile-time options of the runtime (listed in flock/flock.h). PUBLIC, so that every target
+# linking flock::runtime, the installed CMake package and pkg-config see the same definitions
+# as the library was built with.
+option(FLOCK_NO_ERRSTR "flock_strerror() returns \"\" for every code (no message texts in the runtime)" OFF)
+set(FLOCK_PC_CFLAGS "" PARENT_SCOPE)
+if(FLOCK_NO_ERRSTR)
+  target_compile_definitions(flock_runtime PUBLIC FLOCK_NO_ERRSTR)
+  set(FLOCK_PC_CFLAGS " -DFLOCK_NO_ERRSTR" PARENT_SCOPE)
+endif()
+
 if(FLOCK_INSTALL)
   install(TARGETS flock_runtime EXPORT flockTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

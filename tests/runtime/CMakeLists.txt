@@ -16,6 +16,14 @@ endfunction()
 
 flock_runtime_test(test_model test_model.c)
 
+# The CMake option FLOCK_NO_ERRSTR: a runtime built and installed with it, used from another
+# project (find_package and pkg-config), sees the definition and gets "" from flock_strerror().
+add_test(NAME runtime.no_errstr
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/no_errstr
+          -DGENERATOR=${CMAKE_GENERATOR} "-DC_FLAGS=${CMAKE_C_FLAGS}" "-DLINK_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/no_errstr.cmake)
+set_tests_properties(runtime.no_errstr PROPERTIES LABELS unit)
+
 # Policy table tests (C++17 + CMocka): tables are encoded with the generator's table writer
 # (target flock::table_writer), read back with the runtime.
 if(TARGET flock_table_writer)

@@ -275,6 +275,87 @@ static void test_grid_validate_rejects(void **state)
     assert_int_equal(n, 77u);
 }
 
+/* Each rule documented at flock_grid_validate() and flock_cost_params_validate(), at its edge. */
+static void test_validate_documented_rules(void **state)
+{
+    (void)state;
+    const flock_grid_t good = paper_grid();
+    flock_grid_t g;
+    uint32_t i;
+    flock_cost_params_t c;
+
+    g = good;
+    g.axis[FLOCK_Z1].first = -1.0e6f; /* |first| <= 1e6 */
+    assert_int_equal(flock_grid_validate(&g), FLOCK_OK);
+    g.axis[FLOCK_Z1].first = -1.01e6f;
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z2].step = INFINITY;
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z1].count = FLOCK_MAX_AXIS_COUNT; /* 65536 x 121 x 24 x 343 < 2^32 */
+    g.axis[FLOCK_Z2].count = 1u;
+    assert_int_equal(flock_grid_validate(&g), FLOCK_OK);
+    g.axis[FLOCK_Z1].count = FLOCK_MAX_AXIS_COUNT + 1u;
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z1].wraps = 2u; /* wraps is 0 or 1 */
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z3].first = -FLOCK_TWO_PI_F; /* wrapping: |first| <= 2 pi */
+    assert_int_equal(flock_grid_validate(&g), FLOCK_OK);
+    g.axis[FLOCK_Z3].first = -7.0f;
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z3].step *= 1.00002f; /* span 2 pi to 1e-5 relative */
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z1].count = 11u;
+    g.axis[FLOCK_Z2].count = 11u;
+    for (i = FLOCK_Z4; i <= FLOCK_Z6; ++i) { /* a wrapping command axis (36 x 10 deg) is refused */
+        g.axis[i].first = DEG(-180);
+        g.axis[i].step = DEG(10);
+        g.axis[i].count = 36u;
+        g.axis[i].wraps = 1u;
+    }
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    g.axis[FLOCK_Z6].first = DEG(-20); /* axes 4..6 must be identical (-20..40 deg alone is fine) */
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    for (i = FLOCK_Z4; i <= FLOCK_Z6; ++i) { /* zero within 1e-3 of a step of a value: accepted */
+        g.axis[i].first = DEG(-30) + 0.0005f * DEG(10);
+    }
+    assert_int_equal(flock_grid_validate(&g), FLOCK_OK);
+    for (i = FLOCK_Z4; i <= FLOCK_Z6; ++i) {
+        g.axis[i].first = DEG(-30) + 0.002f * DEG(10);
+    }
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+    g = good;
+    for (i = FLOCK_Z4; i <= FLOCK_Z6; ++i) { /* zero one step past the last value: not a value */
+        g.axis[i].first = DEG(-70);
+    }
+    assert_int_equal(flock_grid_validate(&g), FLOCK_EGRID);
+
+    c = paper_cost;
+    c.a_m = 0.0f; /* a = 0 and beta = 0 are allowed */
+    c.beta_per_m = 0.0f;
+    assert_int_equal(flock_cost_params_validate(&c), FLOCK_OK);
+    c.a_m = c.b_m; /* a = b too */
+    assert_int_equal(flock_cost_params_validate(&c), FLOCK_OK);
+    c.a_m = -1.0f;
+    assert_int_equal(flock_cost_params_validate(&c), FLOCK_EPARAM);
+    c = paper_cost;
+    c.b_m = FLOCK_MAX_ABS_POSITION_M;
+    assert_int_equal(flock_cost_params_validate(&c), FLOCK_OK);
+    c.b_m = 1.01e6f;
+    assert_int_equal(flock_cost_params_validate(&c), FLOCK_EPARAM);
+    c = paper_cost;
+    c.b_m = INFINITY;
+    assert_int_equal(flock_cost_params_validate(&c), FLOCK_EPARAM);
+    assert_int_equal(flock_cost_params_validate(NULL), FLOCK_EINVAL);
+}
+
 static void test_flat_index_round_trip_full_paper_grid(void **state)
 {
     (void)state;
@@ -569,6 +650,15 @@ static void test_strerror_covers_every_code(void **state)
     const char *unknown = flock_strerror(-999);
     size_t i, j;
     assert_non_null(unknown);
+#ifdef FLOCK_NO_ERRSTR
+    /* A runtime built without message texts (CMake option FLOCK_NO_ERRSTR). */
+    assert_string_equal(unknown, "");
+    for (i = 0; i < sizeof codes / sizeof codes[0]; ++i) {
+        assert_string_equal(flock_strerror(codes[i]), "");
+    }
+    (void)j;
+    return;
+#endif
     for (i = 0; i < sizeof codes / sizeof codes[0]; ++i) {
         const char *s = flock_strerror(codes[i]);
         assert_non_null(s);
@@ -595,6 +685,7 @@ int main(void)
         cmocka_unit_test(test_cost_rejects_bad_input),
         cmocka_unit_test(test_paper_grid_size),
         cmocka_unit_test(test_grid_validate_rejects),
+        cmocka_unit_test(test_validate_documented_rules),
         cmocka_unit_test(test_flat_index_round_trip_full_paper_grid),
         cmocka_unit_test(test_grid_point_values),
         cmocka_unit_test(test_quantize_half_way_rounds_up),

@@ -12,11 +12,23 @@
  *   < 0       an error; outputs are left untouched.
  * flock_strerror() turns any status into a short English text.
  *
- * Compile-time options (define before including, or on the command line):
- *   #define FLOCK_NO_ERRSTR   flock_strerror() returns "" (saves ~1 KB of flash)
+ * Compile-time options: see the list below.
  */
 #ifndef FLOCK_FLOCK_H
 #define FLOCK_FLOCK_H
+
+/*
+ * Compile-time options. Each changes the library itself, so it must be in effect when the
+ * runtime's sources are compiled, not merely where this header is included:
+ *   - with CMake, configure with -D<OPTION>=ON; the definition is PUBLIC, so every target
+ *     linking flock::runtime and the installed package (find_package, pkg-config) see it;
+ *   - in any other build, pass -D<OPTION>=1 to the runtime's sources and to their users
+ *     alike, or uncomment the line here (the runtime's sources include this header).
+ */
+
+/* flock_strerror() returns "" for every code: no message texts in the runtime (about
+ * 0.5 KB less code on the Cortex-M4F). Off by default. */
+/* #define FLOCK_NO_ERRSTR 1 */
 
 #ifdef __cplusplus
 extern "C" {
@@ -50,7 +62,8 @@ extern "C" {
 
 /*
  * Returns a static, NUL-terminated English description of a status code.
- * Never returns NULL; unknown codes give "unknown status".
+ * Never returns NULL; unknown codes give "unknown status". Built with
+ * FLOCK_NO_ERRSTR, it returns "" for every code.
  */
 const char *flock_strerror(int status);
 

@@ -112,7 +112,7 @@ typedef struct flock_grid {
 /* Cost parameters (paper Table I: a = 40 m, b = 65 m, beta = 0.05 1/m). */
 typedef struct flock_cost_params {
     float a_m;        /* inner radius of the annulus, m, 0 <= a <= b */
-    float b_m;        /* outer radius, m */
+    float b_m;        /* outer radius, m, b <= FLOCK_MAX_ABS_POSITION_M */
     float beta_per_m; /* heading-term weight decay, 1/m, >= 0 */
 } flock_cost_params_t;
 
@@ -125,11 +125,21 @@ typedef struct flock_cost_params {
 int flock_grid_init_paper(flock_grid_t *grid);
 
 /*
- * Checks a grid description: every step finite and > 0, first finite,
- * 1 <= count <= FLOCK_MAX_AXIS_COUNT, |first| <= FLOCK_MAX_ABS_POSITION_M (and
- * <= 2 pi on wrapping axes), wrapping axes span exactly 2 pi, the product of counts at most
- * FLOCK_MAX_GRID_POINTS, and axes 4..6 identical with a value at 0 rad
- * (the command set must contain "wings level").
+ * Checks a grid description. The rules it enforces (docs/model.md, "The grid
+ * and the quantizer"):
+ *   every axis     first finite, |first| <= FLOCK_MAX_ABS_POSITION_M;
+ *                  step finite and > 0; 1 <= count <= FLOCK_MAX_AXIS_COUNT;
+ *                  wraps is 0 or 1;
+ *   wrapping axes  |count * step - 2 pi| <= 1e-5 * 2 pi (in float) and
+ *                  |first| <= 2 pi;
+ *   the grid       product of the counts <= FLOCK_MAX_GRID_POINTS;
+ *                  z1 and z2 clamp, z3 wraps;
+ *                  axes 4, 5, 6 identical (first, step, count, wraps equal),
+ *                  axis 4 clamps and has a value at 0 rad: -first / step
+ *                  within 1e-3 of an integer in [0, count - 1] (the command
+ *                  set must contain "wings level").
+ * Not checked: where an axis ends (first + (count - 1) * step), or that the
+ * command values lie inside (-pi/2, pi/2).
  * Returns FLOCK_OK, FLOCK_EINVAL (NULL) or FLOCK_EGRID.
  */
 int flock_grid_validate(const flock_grid_t *grid);
@@ -198,8 +208,10 @@ static inline uint32_t flock_axis_round(float u, uint32_t count, uint32_t wraps,
  * Edges: exactly half-way between two values rounds to the larger index
  * (e.g. z1 = 2.5 m on the paper grid gives 5 m). On wrapping axes, values
  * wrap: with Psi = {0, 15, ..., 345} deg, -90 deg gives 270 deg, and
- * 352.5 deg and above give index 0 (0 deg). A value beyond the grid by more
- * than half a step on a clamping axis gives the end index and sets its bit.
+ * 352.5 deg and above give index 0 (0 deg). On a clamping axis a value
+ * beyond an end gives the end index; it sets its bit from half a step above
+ * the last value (u >= count - 1/2) or more than half a step below the first
+ * (u < -1/2, with u = (v - first) / step as at flock_axis_round()).
  *
  * Returns FLOCK_OK (inside the grid), FLOCK_CLAMPED (some axis clamped),
  * FLOCK_EINVAL (NULL), FLOCK_ENONFINITE (NaN/inf in z), FLOCK_ERANGE
@@ -271,8 +283,9 @@ int flock_relative_state(const flock_aircraft_t *leader, const flock_aircraft_t 
 int flock_aircraft_validate(const flock_aircraft_t *aircraft);
 
 /*
- * Checks cost parameters: all finite, 0 <= a <= b, beta >= 0.
- * Returns FLOCK_OK, FLOCK_EINVAL or FLOCK_EPARAM.
+ * Checks cost parameters: a, b and beta all finite, 0 <= a <= b,
+ * b <= FLOCK_MAX_ABS_POSITION_M and beta >= 0.
+ * Returns FLOCK_OK, FLOCK_EINVAL (NULL) or FLOCK_EPARAM (any rule broken).
  */
 int flock_cost_params_validate(const flock_cost_params_t *params);
 
