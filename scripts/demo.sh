@@ -1,16 +1,24 @@
 #!/usr/bin/env bash
-# The main job on its default: set up, build, generate a quick policy (policy.h5 and its table),
-# fly the paper's 3-minute scenario on the HIL bench (each follower its own process, LCM inside a
-# private network namespace), print the metrics and say where the figures are.
-# Environment: FLOCK_PRESET (quick; 'paper' solves the full 120.5 M-state problem, ~5 min),
-#              FLOCK_OUT (out/demo), FLOCK_SEED (bench seed, 1).
+# The main job on its default: set up, build, solve the follower policy on the paper's grid
+# (policy.h5 and its table), fly the paper's 3-minute scenario on the HIL bench on several
+# seeds, each with the table and with the baseline pursuit law (each follower its own process,
+# LCM inside a private network namespace), print one side-by-side summary and say where the
+# figures are.
+# Environment: FLOCK_PRESET  paper (default: the paper's 120.5 M-state grid) or quick (a
+#                             coarser grid, for a fast look)
+#              FLOCK_SAMPLES transition samples Np (default 200 with paper, the preset's own
+#                             otherwise; the paper itself used 1000)
+#              FLOCK_SEEDS   seeds flown (5), FLOCK_OUT (out/demo)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-preset=${FLOCK_PRESET:-quick}
+preset=${FLOCK_PRESET:-paper}
+samples=${FLOCK_SAMPLES:-}
+if [ -z "$samples" ] && [ "$preset" = paper ]; then samples=200; fi
+seeds=${FLOCK_SEEDS:-5}
 out=${FLOCK_OUT:-out/demo}
 build=build/release
-step() { printf '\n==== %s ====\n' "$*"; }
+step() { printf '\n==== %s (at %d s) ====\n' "$*" "$SECONDS"; }
 
 step "set-up (system packages)"
 bash scripts/setup.sh
@@ -26,12 +34,15 @@ step "roll-response data (synthetic roll-loop model; the bench flies another dra
 "$gen" roll-model --seed 11 -o "$out/roll-model.h5"
 "$gen" roll-model --seed 12 -o "$out/roll-aircraft.h5"
 
-step "generate the follower policy (preset $preset)"
-"$gen" solve --preset "$preset" --roll-data "$out/roll-model.h5" -o "$out/policy.h5"
+step "generate the follower policy (preset $preset${samples:+, Np = $samples})"
+"$gen" solve --preset "$preset" ${samples:+--samples "$samples"} --roll-data "$out/roll-model.h5" \
+  -o "$out/policy.h5"
 
 step "the policy table"
 "$build/tools/inspect/flock-inspect" info "$out/policy.flkt"
 "$build/tools/inspect/flock-inspect" verify "$out/policy.flkt" --against "$out/policy.h5"
 
-step "fly the paper's scenario on the HIL bench"
-FLOCK_BENCH="$build/tools/hil/flock-bench" bash scripts/fly.sh "$out/policy.flkt" "$out/roll-aircraft.h5" "$out/flight"
+step "fly the paper's scenario on the HIL bench, $seeds seeds, table and baseline"
+FLOCK_BENCH="$build/tools/hil/flock-bench" FLOCK_SEEDS="$seeds" \
+  bash scripts/fly.sh "$out/policy.flkt" "$out/roll-aircraft.h5" "$out/flight"
+printf '\ndemo: done in %d s\n' "$SECONDS"

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Aggregates run_seeds.sh results. usage: aggregate.py OUTDIR N TABLE
+"""Aggregates run_seeds.sh results. usage: aggregate.py [--summary] OUTDIR N TABLE
 
 Figures (over all followers of all seeds; a follower that never recovers counts as
 not recovered, with recovery time = +inf in the median):
@@ -8,6 +8,11 @@ not recovered, with recovery time = +inf in the median):
   mean g(z) after recovery       target: table >= 25% below the baseline's
 Also, as a check that does not depend on each follower's own recovery time:
   mean g(z) over t >= 60 s (the last two minutes) for both controllers.
+Exit status 3 when a target is missed.
+
+--summary: only a small side-by-side table of the same figures for the two controllers
+(median recovery, mean g after recovery, time in the annulus, fused covariance trace),
+no targets; exit status 0 (scripts/demo.sh shows it).
 """
 import csv
 import json
@@ -16,7 +21,13 @@ import os
 import statistics
 import sys
 
-out, n, table = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+args = sys.argv[1:]
+summary = bool(args) and args[0] == "--summary"
+if summary:
+    args = args[1:]
+if len(args) != 3:
+    sys.exit("usage: aggregate.py [--summary] OUTDIR N TABLE")
+out, n, table = args[0], int(args[1]), args[2]
 
 
 def load(c, s):
@@ -40,6 +51,7 @@ for c in ("table", "pursuit"):
     rec, after, late, fused, leader, annulus, never = [], [], [], [], [], [], 0
     for s in range(1, n + 1):
         m, lt = load(c, s)
+        meta = m
         fused.append(m["fused_trace_mean_m2"])
         leader.append(m["leader_trace_mean_m2"])
         for f in m["followers"]:
@@ -61,9 +73,38 @@ for c in ("table", "pursuit"):
         leader=statistics.fmean(leader),
         annulus=statistics.fmean(annulus),
         rec_p90=sorted(rec)[int(0.9 * (len(rec) - 1))],
+        meta=meta,
     )
 
 t, p = res["table"], res["pursuit"]
+
+
+def print_summary():
+    def recovery(r):
+        txt = "%.0f s" % r["median_recovery"] if math.isfinite(r["median_recovery"]) else "never"
+        return txt + (" (%d never)" % r["never"] if r["never"] else "")
+
+    m = t["meta"]
+    rows = [
+        ("median recovery time (g < %g m for %g s)" % (m["recover_g_m"], m["recover_hold_s"]),
+         recovery(t), recovery(p)),
+        ("mean g(z) after recovery", "%.2f m" % t["mean_after"], "%.2f m" % p["mean_after"]),
+        ("time in the annulus (%g..%g m)" % (m["a_m"], m["b_m"]),
+         "%.0f %%" % (100 * t["annulus"]), "%.0f %%" % (100 * p["annulus"])),
+        ("mean fused covariance trace", "%.1f m^2" % t["fused"], "%.1f m^2" % p["fused"]),
+    ]
+    print("%d seeds x %d followers, %g s each, the same seeds for both controllers"
+          % (n, t["followers"] // n, m["duration_s"]))
+    print("%-42s %14s %14s" % ("", "policy table", "baseline"))
+    for name, a, b in rows:
+        print("%-42s %14s %14s" % (name, a, b))
+    print("%-42s %14s" % ("  (the leader alone)", "%.1f m^2" % t["leader"]))
+
+
+if summary:
+    print_summary()
+    sys.exit(0)
+
 print("== flock benchmark: %d seeds x 2 followers, 180 s, table %s ==" % (n, table))
 for c, r in (("table", t), ("pursuit", p)):
     print("%-8s median recovery %.0f s (90th pct %s s, %d of %d never), mean g after recovery %.2f m, "
