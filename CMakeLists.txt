@@ -3,7 +3,7 @@ project(flock VERSION 0.1.0 DESCRIPTION "Stochastic optimal flocking for fixed-w
 
 include(GNUInstallDirs)
 
-option(FLOCK_BUILD_GENERATOR "Build the policy generator flockgen (C++17, Eigen, HDF5)" ON)
+option(FLOCK_BUILD_GENERATOR "Build the policy generator flockgen (C++17, HDF5, OpenMP)" ON)
 option(FLOCK_BUILD_TOOLS "Build flock-inspect, flock-follower and flock-bench (LCM, libpng)" ON)
 option(FLOCK_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(FLOCK_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})

@@ -4,7 +4,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config git
-  libeigen3-dev libhdf5-dev hdf5-tools zlib1g-dev
+  libhdf5-dev hdf5-tools zlib1g-dev liblzma-dev
   liblcm-dev liblcm-bin
   libcmocka-dev libtomlplusplus-dev libcli11-dev libbenchmark-dev libpng-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi

@@ -5,7 +5,8 @@
 #   build/paper/policy.h5    the paper-preset policy (Np = 1000, K = 4, seed 1)
 #   build/paper/policy.flkt  its runtime table (flockgen pack)
 #   build/paper/bench.txt    everything printed here
-# Takes about 5-10 minutes on 2 cores and uses both; peak memory about 1.2 GB.
+# Takes a few minutes on 2 cores (uses both), mostly set by the gather floor it prints (the
+# solve alone: 72 s to 6 min, docs/RESULTS.md); peak memory about 1.2 GB.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${1:-$ROOT/build/gen}

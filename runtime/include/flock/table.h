@@ -26,8 +26,9 @@
  * actions, every action keeps the roll command on its axis) once, so that no
  * later lookup can read outside the table or return anything but -1, 0, +1.
  *
- * Cost (measured figures in docs/RESULTS.md, "Policy table"; stack = deepest
- * call chain on the Cortex-M4F from scripts/arm-size.sh, libm calls excluded):
+ * Cost (measured figures in docs/RESULTS.md, "Policy table"; "a PC" is its 2-core
+ * x86-64 Xeon; stack = deepest call chain on the Cortex-M4F from
+ * scripts/arm-size.sh, libm calls excluded):
  *   open     one pass over the table (CRC-32 + structure of every record),
  *            O(file bytes): about 7 ms for the 1.0 MB paper table on a PC; stack 416 B.
  *   lookup   two index reads, at most one checkpoint, then the tokens of at most
