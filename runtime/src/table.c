@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "flock/crc32.h"
+#include "flock/policy_meta.h"
 #include "flock/table_format.h"
 
 #define TABLE_OPEN_TAG 0x464C4B54u /* "FLKT" */
@@ -60,10 +61,65 @@ static int f64_bits_in_range(uint64_t bits, int allow_zero, uint64_t max_bits)
     return bits <= max_bits; /* also rejects inf and NaN (larger than any finite max) */
 }
 
-/* Bit patterns of the upper limits (see table_format.h). */
-#define BITS_200_0 0x4069000000000000u  /* 200.0 */
-#define BITS_3600_0 0x40AC200000000000u /* 3600.0 */
-#define BITS_100_0 0x4059000000000000u  /* 100.0 */
+/*
+ * The header's parameter fields (flock/policy_meta.h): field_<type>_<limit>()
+ * reads one and says whether it is within its limit.
+ */
+static int f64_field(const uint8_t *p, double *out, int allow_zero, double max)
+{
+    uint64_t max_bits;
+    const uint64_t bits = rd64(p);
+    memcpy(&max_bits, &max, sizeof max_bits); /* the limit's bits: no double arithmetic */
+    *out = bits_to_double(bits);
+    return f64_bits_in_range(bits, allow_zero, max_bits);
+}
+
+static int field_F32_COST(const uint8_t *p, float *out, double max)
+{
+    (void)max;
+    *out = rdf32(p);
+    return 1; /* the three together: flock_cost_params_validate() */
+}
+
+static int field_F64_POS(const uint8_t *p, double *out, double max)
+{
+    return f64_field(p, out, 0, max);
+}
+
+static int field_F64_NONNEG(const uint8_t *p, double *out, double max)
+{
+    return f64_field(p, out, 1, max);
+}
+
+static int field_U32_MIN1(const uint8_t *p, uint32_t *out, double max)
+{
+    (void)max;
+    *out = rd32(p);
+    return *out >= 1u;
+}
+
+static int field_U64_ANY(const uint8_t *p, uint64_t *out, double max)
+{
+    (void)max;
+    *out = rd64(p);
+    return 1;
+}
+
+static int field_X64_ANY(const uint8_t *p, uint64_t *out, double max)
+{
+    return field_U64_ANY(p, out, max);
+}
+
+/* Reads every parameter field the table header carries. FLOCK_OK or FLOCK_EPARAM. */
+static int params_decode(flock_table_t *t, const uint8_t *p)
+{
+    int ok = 1;
+#define DECODE_FIELD_(scope, group, name, type, unit, offset, limit, max, meaning) \
+    FLOCK_PM_IF_TABLE(scope, ok &= field_##type##_##limit(p + (offset), &t->FLOCK_PM_MEMBER(group, name), max);)
+    FLOCK_POLICY_PARAMS(DECODE_FIELD_)
+#undef DECODE_FIELD_
+    return ok && flock_cost_params_validate(&t->cost) == FLOCK_OK ? FLOCK_OK : FLOCK_EPARAM;
+}
 
 static uint32_t rd_width(const uint8_t *p, uint32_t width, uint32_t i)
 {
@@ -151,7 +207,6 @@ static int record_has_kind(const flock_table_t *t, const uint8_t *rec, uint32_t 
 static int header_decode(flock_table_t *t, const uint8_t *p)
 {
     uint32_t i;
-    uint64_t bits;
     int status;
     t->codec = rd32(p + FLOCK_TBL_OFF_CODEC);
     if (t->codec != FLOCK_TBL_CODEC_ROWRUN || rd32(p + FLOCK_TBL_OFF_FLAGS) != 0u ||
@@ -174,39 +229,10 @@ static int header_decode(flock_table_t *t, const uint8_t *p)
     if (status != FLOCK_OK) {
         return FLOCK_EGRID;
     }
-    t->cost.a_m = rdf32(p + FLOCK_TBL_OFF_A_M);
-    t->cost.b_m = rdf32(p + FLOCK_TBL_OFF_B_M);
-    t->cost.beta_per_m = rdf32(p + FLOCK_TBL_OFF_BETA_PER_M);
-    if (flock_cost_params_validate(&t->cost) != FLOCK_OK) {
-        return FLOCK_EPARAM;
+    status = params_decode(t, p);
+    if (status != FLOCK_OK) {
+        return status;
     }
-    t->horizon_k = rd32(p + FLOCK_TBL_OFF_HORIZON_K);
-    t->samples_np = rd32(p + FLOCK_TBL_OFF_SAMPLES_NP);
-    if (t->horizon_k < 1u || t->samples_np < 1u) {
-        return FLOCK_EPARAM;
-    }
-    bits = rd64(p + FLOCK_TBL_OFF_AIRSPEED_MEAN_MPS);
-    if (!f64_bits_in_range(bits, 0, BITS_200_0)) {
-        return FLOCK_EPARAM;
-    }
-    t->airspeed_mean_mps = bits_to_double(bits);
-    bits = rd64(p + FLOCK_TBL_OFF_AIRSPEED_SIGMA_MPS);
-    if (!f64_bits_in_range(bits, 1, BITS_200_0)) {
-        return FLOCK_EPARAM;
-    }
-    t->airspeed_sigma_mps = bits_to_double(bits);
-    bits = rd64(p + FLOCK_TBL_OFF_STEP_S);
-    if (!f64_bits_in_range(bits, 0, BITS_3600_0)) {
-        return FLOCK_EPARAM;
-    }
-    t->step_s = bits_to_double(bits);
-    bits = rd64(p + FLOCK_TBL_OFF_GRAVITY_MPS2);
-    if (!f64_bits_in_range(bits, 0, BITS_100_0)) {
-        return FLOCK_EPARAM;
-    }
-    t->gravity_mps2 = bits_to_double(bits);
-    t->seed = rd64(p + FLOCK_TBL_OFF_SEED);
-    t->config_hash = rd64(p + FLOCK_TBL_OFF_CONFIG_HASH);
 
     t->slice_states = t->grid.axis[FLOCK_Z1].count * t->grid.axis[FLOCK_Z2].count;
     t->slice_count = rd32(p + FLOCK_TBL_OFF_SLICE_COUNT);

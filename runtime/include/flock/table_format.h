@@ -55,7 +55,11 @@
 /* Codecs (header field codec). */
 #define FLOCK_TBL_CODEC_ROWRUN 1u
 
-/* Header field offsets (bytes from the start of the file) and types. */
+/*
+ * Header field offsets (bytes from the start of the file) and types. The
+ * parameter fields (a_m .. config_hash), their limits and their order are
+ * listed once in flock/policy_meta.h.
+ */
 #define FLOCK_TBL_OFF_MAGIC 0u                 /* uint8[8] */
 #define FLOCK_TBL_OFF_FORMAT_VERSION 8u        /* uint32 = FLOCK_TBL_FORMAT_VERSION */
 #define FLOCK_TBL_OFF_HEADER_BYTES 12u         /* uint32 = FLOCK_TBL_HEADER_BYTES */
@@ -76,12 +80,12 @@
 #define FLOCK_TBL_OFF_A_M 160u                 /* float32 */
 #define FLOCK_TBL_OFF_B_M 164u                 /* float32 */
 #define FLOCK_TBL_OFF_BETA_PER_M 168u          /* float32 */
-#define FLOCK_TBL_OFF_HORIZON_K 172u           /* uint32, >= 1 */
-#define FLOCK_TBL_OFF_AIRSPEED_MEAN_MPS 176u   /* float64, (0, 200] */
-#define FLOCK_TBL_OFF_AIRSPEED_SIGMA_MPS 184u  /* float64, [0, 200] */
-#define FLOCK_TBL_OFF_STEP_S 192u              /* float64, (0, 3600] */
-#define FLOCK_TBL_OFF_GRAVITY_MPS2 200u        /* float64, (0, 100] */
-#define FLOCK_TBL_OFF_SAMPLES_NP 208u          /* uint32, >= 1 */
+#define FLOCK_TBL_OFF_HORIZON_K 172u           /* uint32 */
+#define FLOCK_TBL_OFF_AIRSPEED_MEAN_MPS 176u   /* float64 */
+#define FLOCK_TBL_OFF_AIRSPEED_SIGMA_MPS 184u  /* float64 */
+#define FLOCK_TBL_OFF_STEP_S 192u              /* float64 */
+#define FLOCK_TBL_OFF_GRAVITY_MPS2 200u        /* float64 */
+#define FLOCK_TBL_OFF_SAMPLES_NP 208u          /* uint32 */
 #define FLOCK_TBL_OFF_RESERVED0 212u           /* uint32, must be 0 */
 #define FLOCK_TBL_OFF_SEED 216u                /* uint64 */
 #define FLOCK_TBL_OFF_CONFIG_HASH 224u         /* uint64, FNV-1a 64 of the canonical config */
@@ -96,7 +100,7 @@
 #define FLOCK_TBL_TOKEN_MAX_LEN 63u
 #define FLOCK_TBL_KIND_COPY 3u
 
-/* Limits on the model parameters of the header (checked by the reader). */
+/* Upper limits of model parameters (the limit column of flock/policy_meta.h). */
 #define FLOCK_TBL_MAX_AIRSPEED_MPS 200.0
 #define FLOCK_TBL_MAX_STEP_S 3600.0
 #define FLOCK_TBL_MAX_GRAVITY_MPS2 100.0
