@@ -1,4 +1,5 @@
-# flock generator: library flock_gen (flock::gen) and the CLI flockgen.
+# flock generator: library flock_gen (flock::gen) and the CLI flockgen. policy.h5 is read and
+# written through policy-files/ (flock::policy_files); HDF5 directly only for roll-data files.
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(ZLIB REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -7,15 +8,13 @@ find_package(CLI11 REQUIRED)
 
 option(FLOCK_GEN_NATIVE "Compile the generator's hot loop for the build machine (-march=native)" ON)
 
-# The table writer on its own (runtime + zlib + HDF5), so that the runtime's table tests can
-# link it without the rest of the generator.
+# The table writer on its own (runtime, the HDF5-free half of policy-files, zlib; no HDF5),
+# so that the runtime's table tests can link it without the rest of the generator.
 add_library(flock_table_writer STATIC src/table_writer.cpp)
 add_library(flock::table_writer ALIAS flock_table_writer)
 set_target_properties(flock_table_writer PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(flock_table_writer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_include_directories(flock_table_writer PRIVATE ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(flock_table_writer PRIVATE ${HDF5_DEFINITIONS})
-target_link_libraries(flock_table_writer PUBLIC flock::runtime PRIVATE ${HDF5_C_LIBRARIES} ZLIB::ZLIB)
+target_link_libraries(flock_table_writer PUBLIC flock::runtime PRIVATE flock::policy_files_core ZLIB::ZLIB)
 target_compile_options(flock_table_writer PRIVATE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion>)
 
@@ -39,7 +38,7 @@ target_include_directories(flock_gen PUBLIC
 target_include_directories(flock_gen PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(flock_gen
   PUBLIC flock::runtime flock::table_writer OpenMP::OpenMP_CXX
-  PRIVATE ${HDF5_C_LIBRARIES} ZLIB::ZLIB tomlplusplus::tomlplusplus)
+  PRIVATE flock::policy_files ${HDF5_C_LIBRARIES} ZLIB::ZLIB tomlplusplus::tomlplusplus)
 target_compile_definitions(flock_gen PRIVATE ${HDF5_DEFINITIONS}
 )
 # No -ffast-math anywhere: the hot loop must round exactly like the runtime's quantizer.
@@ -55,7 +54,7 @@ if(FLOCK_GEN_NATIVE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 add_executable(flockgen src/main.cpp)
-target_link_libraries(flockgen PRIVATE flock::gen CLI11::CLI11)
+target_link_libraries(flockgen PRIVATE flock::gen flock::policy_files_core CLI11::CLI11)
 target_compile_options(flockgen PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
 
 if(FLOCK_INSTALL)

@@ -31,6 +31,7 @@
 #include "flock/table.h"
 #include "flock/table_format.h"
 #include "flockgen/error.hpp"
+#include "flockgen/policy_h5.hpp"
 #include "flockgen/table_writer.hpp"
 
 namespace {

@@ -206,29 +206,20 @@ std::vector<hsize_t> dataset_dims(hid_t dset)
 
 }  // namespace flockgen::h5
 
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
-
 namespace flockgen {
 
-AtomicPath::AtomicPath(std::string target) : target_(std::move(target))
+AtomicPath::AtomicPath(const std::string& target)
 {
-    temp_ = target_ + ".tmp-" + std::to_string(static_cast<long>(getpid()));
+    char err[FLOCK_ATOMIC_PATH_BYTES + 256];
+    if (flock_atomic_begin(&file_, target.c_str(), nullptr, err, sizeof err) != 0) throw Error(err);
 }
 
-AtomicPath::~AtomicPath()
-{
-    if (!done_) std::remove(temp_.c_str());
-}
+AtomicPath::~AtomicPath() { flock_atomic_abort(&file_); }
 
 void AtomicPath::commit()
 {
-    if (std::rename(temp_.c_str(), target_.c_str()) != 0)
-        throw Error("cannot rename '" + temp_ + "' to '" + target_ + "': " + std::strerror(errno));
-    done_ = true;
+    char err[FLOCK_ATOMIC_PATH_BYTES + 256];
+    if (flock_atomic_commit(&file_, err, sizeof err) != 0) throw Error(err);
 }
 
 }  // namespace flockgen

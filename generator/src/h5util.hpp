@@ -1,7 +1,10 @@
-// h5util.hpp - small RAII and attribute helpers over the HDF5 C API (internal).
+// h5util.hpp - small RAII and attribute helpers over the HDF5 C API, for the roll-data
+// files (roll_data.cpp; policy.h5 is policy-files/'s part) (internal).
 #pragma once
 
 #include <hdf5.h>
+
+#include "flock/atomic_file.h"
 
 #include <cstdint>
 #include <string>
@@ -74,21 +77,22 @@ std::vector<hsize_t> dataset_dims(hid_t dset);
 
 namespace flockgen {
 
-/// A temporary sibling path of `target` that is renamed onto it by commit()
-/// and removed by the destructor otherwise (so a failure leaves nothing).
+/// A temporary sibling file of `target` (flock/atomic_file.h: unique name,
+/// removed on SIGINT/SIGTERM) that is renamed onto it by commit() and removed
+/// by the destructor otherwise (so a failure leaves nothing). Throws Error if
+/// it cannot be created.
 class AtomicPath {
 public:
-    explicit AtomicPath(std::string target);
+    explicit AtomicPath(const std::string& target);
     AtomicPath(const AtomicPath&) = delete;
     AtomicPath& operator=(const AtomicPath&) = delete;
     ~AtomicPath();
-    const std::string& temp() const { return temp_; }
-    const std::string& target() const { return target_; }
+    std::string temp() const { return file_.temp; }
+    std::string target() const { return file_.target; }
     void commit();
 
 private:
-    std::string target_, temp_;
-    bool done_ = false;
+    flock_atomic_file_t file_;
 };
 
 }  // namespace flockgen

@@ -11,8 +11,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <csignal>
-
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -22,6 +20,7 @@
 #include <algorithm>
 #include <CLI/CLI.hpp>
 
+#include "flock/atomic_file.h"
 #include "flockgen/config.hpp"
 #include "flockgen/error.hpp"
 #include "flockgen/policy_h5.hpp"
@@ -35,26 +34,6 @@
 namespace {
 
 using namespace flockgen;
-
-// Ctrl-C / SIGTERM during a solve: remove the temporary output, then exit.
-// (A signal handler can only reach process-wide state; this is the one piece.)
-char g_temp_path[4096] = {0};
-
-extern "C" void on_signal(int sig)
-{
-    if (g_temp_path[0]) unlink(g_temp_path);
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
-}
-
-// Registers `path` for removal if the process is interrupted; empty = none.
-void remove_on_signal(const std::string& path)
-{
-    g_temp_path[0] = '\0';
-    if (!path.empty() && path.size() < sizeof g_temp_path) std::memcpy(g_temp_path, path.c_str(), path.size() + 1);
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
-}
 
 // Options shared by the subcommands that build a Config.
 struct ConfigOptions {
@@ -152,13 +131,12 @@ int run_solve(const SolveOptions& o)
                     " is available; use a coarser grid (see --preset quick)");
     if (o.dry_run) return 0;
 
+    // Written under a temporary name, removed on an error or on SIGINT/SIGTERM.
     PolicyWriter writer(o.output, c, samples, roll);
-    remove_on_signal(writer.temp_path());
     Progress progress(work, "flockgen", o.quiet);
     const Solution sol = solver.solve(k, &writer, &progress);
     progress.finish();
     writer.finish(sol);
-    remove_on_signal("");
     if (!o.no_table) {
         const std::string table_path = o.table.empty() ? table_path_for(o.output) : o.table;
         const std::vector<uint8_t> table = TableWriter().encode(read_policy_meta(o.output), sol.f0);
@@ -281,6 +259,9 @@ int main(int argc, char** argv)
         app.exit(e);
         return 2;
     }
+    // Ctrl-C / SIGTERM stop a run (also one started in the background, where SIGINT
+    // comes ignored) and remove its temporary output (flock/atomic_file.h).
+    flock_atomic_catch_signals();
     try {
         if (s->parsed()) return run_solve(solve);
         if (r->parsed()) return run_roll_model(roll);

@@ -1,371 +1,291 @@
-// policy_h5.cpp - see policy_h5.hpp.
+// policy_h5.cpp - see policy_h5.hpp. The file itself is read and written by
+// policy-files/ (flock/policy_files.h); this adds the generator's types, the
+// parallel compression of the grid datasets, and exceptions.
 #include "flockgen/policy_h5.hpp"
 
-#include <zlib.h>
-
-#include <array>
+#include <algorithm>
+#include <cstdlib>
 #include <cstring>
 
+#include "flock/policy_files.h"
 #include "flockgen/error.hpp"
-#include "h5util.hpp"
 
 namespace flockgen {
 
 namespace {
 
-constexpr const char* kFormat = "flock-policy";
-constexpr uint32_t kFormatVersion = 1;
+// Error text of the policy-files calls: "<path>: <what>".
+struct Err {
+    char text[FLOCK_ATOMIC_PATH_BYTES + 512] = {0};
+    char* buf() { return text; }
+    std::size_t size() const { return sizeof text; }
+};
 
-std::array<hsize_t, 6> grid_dims(const flock_grid_t& g)
+void check(int rc, const Err& e)
 {
-    return {g.axis[5].count, g.axis[4].count, g.axis[3].count, g.axis[2].count, g.axis[1].count, g.axis[0].count};
+    if (rc != 0) throw Error(e.text);
 }
 
-// Writes a [n6..n1] dataset chunked one (z1, z2) slice per chunk, deflated.
-void write_grid_dataset(hid_t parent, const std::string& name, const flock_grid_t& g, hid_t type,
-                        size_t elem_size, const void* data, int level)
+// Owns a reader; closes it on scope exit.
+struct Reader {
+    flock_pf_reader_t* r = nullptr;
+    explicit Reader(const std::string& path)
+    {
+        Err e;
+        check(flock_pf_open(&r, path.c_str(), 0, e.buf(), e.size()), e);
+    }
+    ~Reader() { flock_pf_close(r); }
+    Reader(const Reader&) = delete;
+    Reader& operator=(const Reader&) = delete;
+    TableMeta meta() const
+    {
+        TableMeta m;
+        static_cast<flock_policy_meta_t&>(m) = *flock_pf_meta(r);
+        return m;
+    }
+    std::string string_attr(const char* object, const char* name)
+    {
+        Err e;
+        char* s = nullptr;
+        check(flock_pf_read_string(r, object, name, &s, e.buf(), e.size()), e);
+        std::string out(s);
+        std::free(s);
+        return out;
+    }
+    template <typename T>
+    std::vector<T> grid_dataset(const std::string& name, flock_pf_elem_t elem)
+    {
+        uint32_t n = 0;
+        flock_grid_size(&flock_pf_meta(r)->grid, &n);  // valid: checked on open
+        std::vector<T> v(n);
+        Err e;
+        check(flock_pf_read_grid_dataset(r, name.c_str(), elem, v.data(), e.buf(), e.size()), e);
+        return v;
+    }
+    SampleSet samples();
+};
+
+// Dataset names as the reader takes them (no leading slash).
+std::string dataset_name(const std::string& name)
 {
-    const auto dims = grid_dims(g);
-    const hsize_t chunk[6] = {1, 1, 1, 1, dims[4], dims[5]};
-    h5::Handle space(h5::check(H5Screate_simple(6, dims.data(), nullptr), "HDF5: dataspace for " + name));
-    h5::Handle dcpl(h5::check(H5Pcreate(H5P_DATASET_CREATE), "HDF5: H5Pcreate"));
-    h5::check_status(H5Pset_obj_track_times(dcpl, 0), "HDF5: track times");
-    h5::check_status(H5Pset_chunk(dcpl, 6, chunk), "HDF5: H5Pset_chunk");
-    // Multi-byte values: byte shuffle before deflate (HDF5's shuffle filter, applied
-    // here because the chunks are written pre-filtered), which roughly halves V.
-    const bool shuffle = level > 0 && elem_size > 1;
-    if (shuffle) h5::check_status(H5Pset_shuffle(dcpl), "HDF5: H5Pset_shuffle");
-    if (level > 0) h5::check_status(H5Pset_deflate(dcpl, static_cast<unsigned>(level)), "HDF5: H5Pset_deflate");
-    h5::check_status(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "HDF5: fill time");
-    h5::check_status(H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_INCR), "HDF5: alloc time");
-    h5::Handle d(h5::check(H5Dcreate2(parent, name.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
-                           "HDF5: cannot create dataset " + name));
-    const size_t slice_bytes = static_cast<size_t>(dims[4] * dims[5]) * elem_size;
-    const size_t slices = static_cast<size_t>(dims[0] * dims[1] * dims[2] * dims[3]);
-    const size_t batch = 512;
-    std::vector<std::vector<unsigned char>> out(batch);
-    std::vector<int> ok(batch);
-    const unsigned char* bytes = static_cast<const unsigned char*>(data);
-    for (size_t b0 = 0; b0 < slices; b0 += batch) {
-        const size_t nb = std::min(batch, slices - b0);
-        if (level > 0) {
-#pragma omp parallel for schedule(dynamic, 4)
-            for (int64_t jj = 0; jj < static_cast<int64_t>(nb); ++jj) {
-                const size_t j = static_cast<size_t>(jj);
-                const unsigned char* src = bytes + (b0 + j) * slice_bytes;
-                std::vector<unsigned char> shuffled;
-                if (shuffle) {  // H5Z shuffle: byte k of every element together, k = 0..size-1
-                    shuffled.resize(slice_bytes);
-                    const size_t n = slice_bytes / elem_size;
-                    for (size_t e = 0; e < n; ++e)
-                        for (size_t b = 0; b < elem_size; ++b) shuffled[b * n + e] = src[e * elem_size + b];
-                    src = shuffled.data();
-                }
-                uLongf len = compressBound(static_cast<uLong>(slice_bytes));
-                out[j].resize(len);
-                ok[j] = compress2(out[j].data(), &len, src, static_cast<uLong>(slice_bytes), level) == Z_OK;
-                out[j].resize(len);
+    return !name.empty() && name[0] == '/' ? name.substr(1) : name;
+}
+
+SampleSet Reader::samples()
+{
+    Err e;
+    uint32_t n = 0, mirrored = 0;
+    check(flock_pf_read_samples_count(r, &n, &mirrored, e.buf(), e.size()), e);
+    const uint32_t c = flock_pf_meta(r)->grid.axis[FLOCK_Z4].count;
+    const std::size_t outcomes = static_cast<std::size_t>(n) * c * 12;
+    std::vector<double> follower(outcomes), leader(outcomes);
+    std::vector<int8_t> next(static_cast<std::size_t>(n) * c);
+    SampleSet s(n, c);
+    s.set_mirrored(mirrored != 0);
+    s.airspeed_mps.resize(static_cast<std::size_t>(n) * 2);
+    s.trajectory.resize(static_cast<std::size_t>(n) * 6);
+    flock_pf_samples_t in{n, c, mirrored, follower.data(), leader.data(), next.data(), s.airspeed_mps.data(),
+                          s.trajectory.data()};
+    check(flock_pf_read_samples(r, &in, e.buf(), e.size()), e);
+    for (uint32_t i = 0; i < n; ++i) {
+        for (uint32_t k = 0; k < c; ++k) {
+            s.leader_next(i, k) = next[static_cast<std::size_t>(i) * c + k];
+            for (int fam = 0; fam < 3; ++fam) {
+                const std::size_t at = ((static_cast<std::size_t>(i) * c + k) * 3 + static_cast<std::size_t>(fam)) * 4;
+                const double* q = &follower[at];
+                const double* l = &leader[at];
+                s.follower(i, k, static_cast<Family>(fam)) = {q[0], q[1], q[2], q[3]};
+                s.leader(i, k, static_cast<Family>(fam)) = {l[0], l[1], l[2], l[3]};
             }
         }
-        for (size_t j = 0; j < nb; ++j) {
-            size_t s = b0 + j;
-            hsize_t off[6] = {0, 0, 0, 0, 0, 0};
-            off[3] = s % dims[3];
-            s /= dims[3];
-            off[2] = s % dims[2];
-            s /= dims[2];
-            off[1] = s % dims[1];
-            off[0] = s / dims[1];
-            if (level > 0) {
-                if (!ok[j]) throw Error("zlib: compression failed for " + name);
-                h5::check_status(H5Dwrite_chunk(d, H5P_DEFAULT, 0, off, out[j].size(), out[j].data()),
-                                 "HDF5: cannot write " + name + " (disk full?)");
-            } else {
-                h5::check_status(H5Dwrite_chunk(d, H5P_DEFAULT, 0, off, slice_bytes, bytes + (b0 + j) * slice_bytes),
-                                 "HDF5: cannot write " + name + " (disk full?)");
-            }
-        }
     }
+    return s;
 }
 
-void write_grid_group(hid_t file, const flock_grid_t& g)
+// The sample outcomes as the [N][nC][3][4] doubles of /samples.
+std::vector<double> outcome_table(const std::vector<StepOutcome>& all)
 {
-    h5::Handle grp = h5::create_group(file, "grid");
-    float first[6], step[6];
-    uint32_t count[6], wraps[6];
-    for (int i = 0; i < 6; ++i) {
-        first[i] = g.axis[i].first;
-        step[i] = g.axis[i].step;
-        count[i] = g.axis[i].count;
-        wraps[i] = g.axis[i].wraps;
+    std::vector<double> buf(all.size() * 4);
+    for (std::size_t i = 0; i < all.size(); ++i) {
+        buf[i * 4 + 0] = all[i].dx_m;
+        buf[i * 4 + 1] = all[i].dy_m;
+        buf[i * 4 + 2] = all[i].dpsi_rad;
+        buf[i * 4 + 3] = all[i].roll_end_rad;
     }
-    h5::attr_f32_array(grp, "first", first, 6);
-    h5::attr_f32_array(grp, "step", step, 6);
-    h5::attr_u32_array(grp, "count", count, 6);
-    h5::attr_u32_array(grp, "wraps", wraps, 6);
-    h5::attr_string(grp, "units", "m,m,rad,rad,rad,rad");
-    h5::attr_string(grp, "axes", "z1,z2,z3,z4,z5,z6");
-}
-
-void write_samples(hid_t file, const SampleSet& s)
-{
-    h5::Handle grp = h5::create_group(file, "samples");
-    h5::attr_u32(grp, "count", s.count());
-    h5::attr_u32(grp, "mirrored", s.mirrored() ? 1u : 0u);
-    h5::attr_string(grp, "fields", "dx_m,dy_m,dpsi_rad,roll_end_rad");
-    h5::attr_string(grp, "families", "decrease,hold,increase");
-    const std::vector<hsize_t> dims = {s.count(), s.commands(), 3, 4};
-    std::vector<double> buf(static_cast<size_t>(s.count()) * s.commands() * 12);
-    for (int who = 0; who < 2; ++who) {
-        const auto& all = who == 0 ? s.follower_all() : s.leader_all();
-        for (size_t i = 0; i < all.size(); ++i) {
-            buf[i * 4 + 0] = all[i].dx_m;
-            buf[i * 4 + 1] = all[i].dy_m;
-            buf[i * 4 + 2] = all[i].dpsi_rad;
-            buf[i * 4 + 3] = all[i].roll_end_rad;
-        }
-        h5::write_dataset(grp, who == 0 ? "follower" : "leader", H5T_NATIVE_DOUBLE, dims, buf.data());
-    }
-    h5::write_dataset(grp, "leader_next", H5T_NATIVE_INT8, {s.count(), s.commands()}, s.leader_next_all().data());
-    h5::write_dataset(grp, "airspeed_mps", H5T_NATIVE_DOUBLE, {s.count(), 2}, s.airspeed_mps.data());
-    h5::write_dataset(grp, "trajectory", H5T_NATIVE_UINT32, {s.count(), 2, 3}, s.trajectory.data());
-}
-
-void write_roll(hid_t file, const RollData& r)
-{
-    h5::Handle grp = h5::create_group(file, "roll");
-    h5::attr_f64(grp, "dt_s", r.dt_s());
-    h5::attr_string(grp, "units", "rad");
-    h5::attr_string(grp, "source", r.source);
-    for (int f = 0; f < 3; ++f) {
-        const Family fam = static_cast<Family>(f);
-        h5::write_dataset(grp, family_name(fam), H5T_NATIVE_DOUBLE, {r.count(fam), r.samples()},
-                          r.values(fam).data());
-    }
+    return buf;
 }
 
 }  // namespace
 
+TableMeta policy_meta(const Config& config)
+{
+    // The mapping from the configuration to FLOCK_POLICY_PARAMS (flock/policy_meta.h).
+    constexpr int kFields = 0
+#define COUNT_FIELD_(...) +1
+        FLOCK_POLICY_PARAMS(COUNT_FIELD_);
+#undef COUNT_FIELD_
+    static_assert(kFields == 12, "policy_meta(): set every field of FLOCK_POLICY_PARAMS");
+    const std::string text = config.canonical_toml();
+    TableMeta m;
+    m.grid = config.grid();
+    m.cost = config.cost();
+    m.airspeed_mean_mps = config.airspeed_mean_mps;
+    m.airspeed_sigma_mps = config.airspeed_sigma_mps;
+    m.step_s = config.step_s;
+    m.gravity_mps2 = config.gravity_mps2;
+    m.horizon_k = static_cast<uint32_t>(config.horizon_k);
+    m.samples_np = static_cast<uint32_t>(config.samples_np);
+    m.mirror = config.mirror ? 1u : 0u;
+    m.seed = config.seed;
+    m.config_hash = fnv1a64(text.data(), text.size());
+    return m;
+}
+
 struct PolicyWriter::Impl {
-    AtomicPath path;
-    h5::Handle file;
-    h5::Handle stages;
-    flock_grid_t grid;
-    bool keep_stages;
-    int level;
-    explicit Impl(const std::string& p) : path(p) {}
+    flock_pf_writer_t* w = nullptr;
+    std::string temp;
+    flock_grid_t grid{};
+    bool keep_stages = false;
+    int level = 0;
+    ~Impl() { flock_pf_abort(w); }
+
+    // Writes a grid dataset: slices compressed in parallel, batch by batch, written in order.
+    void grid_dataset(const std::string& name, flock_pf_elem_t elem, const void* data)
+    {
+        Err e;
+        flock_pf_dataset_t d;
+        check(flock_pf_dataset_create(w, &d, name.c_str(), &grid, elem, level, e.buf(), e.size()), e);
+        struct Close {
+            flock_pf_dataset_t* d;
+            ~Close() { flock_pf_dataset_close(d); }
+        } close{&d};
+        const std::size_t slice_bytes = flock_pf_slice_bytes(&d), bound = flock_pf_chunk_bound(&d);
+        const std::size_t slices = grid.axis[2].count * std::size_t{grid.axis[3].count} * grid.axis[4].count *
+                                   grid.axis[5].count;
+        const std::size_t batch = 512;
+        std::vector<std::vector<unsigned char>> out(batch, std::vector<unsigned char>(bound));
+        std::vector<std::size_t> len(batch);
+        std::vector<int> ok(batch);
+        const unsigned char* bytes = static_cast<const unsigned char*>(data);
+        for (std::size_t b0 = 0; b0 < slices; b0 += batch) {
+            const std::size_t nb = std::min(batch, slices - b0);
+#pragma omp parallel for schedule(dynamic, 4)
+            for (int64_t jj = 0; jj < static_cast<int64_t>(nb); ++jj) {
+                const std::size_t j = static_cast<std::size_t>(jj);
+                ok[j] = flock_pf_chunk_encode(&d, bytes + (b0 + j) * slice_bytes, out[j].data(), &len[j]) == 0;
+            }
+            for (std::size_t j = 0; j < nb; ++j) {
+                if (!ok[j]) throw Error("zlib: compression failed for " + name);
+                check(flock_pf_dataset_write_chunk(w, &d, static_cast<uint32_t>(b0 + j), out[j].data(), len[j],
+                                                   e.buf(), e.size()),
+                      e);
+            }
+        }
+    }
 };
 
 PolicyWriter::PolicyWriter(const std::string& path, const Config& config, const SampleSet& samples,
                            const RollData& roll)
-    : impl_(std::make_unique<Impl>(path))
+    : impl_(std::make_unique<Impl>())
 {
-    h5::quiet();
-    impl_->grid = config.grid();
+    Err e;
+    const TableMeta meta = policy_meta(config);
+    impl_->grid = meta.grid;
     impl_->keep_stages = config.keep_stages;
     impl_->level = static_cast<int>(config.deflate_level);
-    h5::Handle fcpl = h5::file_create_plist();
-    impl_->file = h5::Handle(H5Fcreate(impl_->path.temp().c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT));
-    if (!impl_->file.valid()) throw Error("cannot create '" + impl_->path.temp() + "' (directory missing or not writable?)");
-    hid_t f = impl_->file;
-    h5::attr_string(f, "format", kFormat);
-    h5::attr_u32(f, "format_version", kFormatVersion);
-    h5::attr_string(f, "flock_version", FLOCK_VERSION_STRING);
-    write_grid_group(f, impl_->grid);
-    {
-        h5::Handle p = h5::create_group(f, "params");
-        h5::attr_f32(p, "a_m", static_cast<float>(config.a_m));
-        h5::attr_f32(p, "b_m", static_cast<float>(config.b_m));
-        h5::attr_f32(p, "beta_per_m", static_cast<float>(config.beta_per_m));
-        h5::attr_f64(p, "airspeed_mean_mps", config.airspeed_mean_mps);
-        h5::attr_f64(p, "airspeed_sigma_mps", config.airspeed_sigma_mps);
-        h5::attr_f64(p, "step_s", config.step_s);
-        h5::attr_f64(p, "gravity_mps2", config.gravity_mps2);
-        h5::attr_u32(p, "horizon_k", static_cast<uint32_t>(config.horizon_k));
-        h5::attr_u32(p, "samples_np", static_cast<uint32_t>(config.samples_np));
-        h5::attr_u32(p, "mirror", config.mirror ? 1u : 0u);
-        h5::attr_u64(p, "seed", config.seed);
-        const std::string text = config.canonical_toml();
-        h5::attr_u64(p, "config_hash", fnv1a64(text.data(), text.size()));
-        h5::attr_string(p, "config", text);
-    }
-    write_samples(f, samples);
-    write_roll(f, roll);
-    impl_->stages = h5::create_group(f, "stages");
+    check(flock_pf_create(&impl_->w, path.c_str(), FLOCK_PF_FORMAT_POLICY, nullptr, e.buf(), e.size()), e);
+    flock_pf_writer_t* w = impl_->w;
+    impl_->temp = flock_pf_temp_path(w);
+    check(flock_pf_write_grid(w, &meta.grid, e.buf(), e.size()), e);
+    check(flock_pf_write_params(w, &meta, config.canonical_toml().c_str(), e.buf(), e.size()), e);
+    std::vector<double> follower = outcome_table(samples.follower_all()), leader = outcome_table(samples.leader_all());
+    // The writer only reads the arrays.
+    const flock_pf_samples_t s{samples.count(),
+                               samples.commands(),
+                               samples.mirrored() ? 1u : 0u,
+                               follower.data(),
+                               leader.data(),
+                               const_cast<int8_t*>(samples.leader_next_all().data()),
+                               const_cast<double*>(samples.airspeed_mps.data()),
+                               const_cast<uint32_t*>(samples.trajectory.data())};
+    check(flock_pf_write_samples(w, &s, e.buf(), e.size()), e);
+    const uint32_t counts[3] = {roll.count(Family::decrease), roll.count(Family::hold), roll.count(Family::increase)};
+    const double* const values[3] = {roll.values(Family::decrease).data(), roll.values(Family::hold).data(),
+                                     roll.values(Family::increase).data()};
+    check(flock_pf_write_roll(w, roll.dt_s(), roll.source.c_str(), counts, roll.samples(), values, e.buf(), e.size()),
+          e);
+    check(flock_pf_write_group(w, "stages", e.buf(), e.size()), e);
 }
 
 PolicyWriter::~PolicyWriter() = default;
 
-const std::string& PolicyWriter::temp_path() const { return impl_->path.temp(); }
+const std::string& PolicyWriter::temp_path() const { return impl_->temp; }
 
 void PolicyWriter::stage(uint32_t k, const float* v, const int8_t* f)
 {
     const bool keep = impl_->keep_stages && k > 0;
-    if (keep || k == 1)
-        write_grid_dataset(impl_->stages, "V" + std::to_string(k), impl_->grid, H5T_NATIVE_FLOAT, sizeof(float), v,
-                           impl_->level);
-    if (keep && f)
-        write_grid_dataset(impl_->stages, "F" + std::to_string(k), impl_->grid, H5T_NATIVE_INT8, 1, f, impl_->level);
+    if (keep || k == 1) impl_->grid_dataset("stages/V" + std::to_string(k), FLOCK_PF_FLOAT32, v);
+    if (keep && f) impl_->grid_dataset("stages/F" + std::to_string(k), FLOCK_PF_INT8, f);
 }
 
 void PolicyWriter::finish(const Solution& s)
 {
-    write_grid_dataset(impl_->file, "F0", impl_->grid, H5T_NATIVE_INT8, 1, s.f0.data(), impl_->level);
-    write_grid_dataset(impl_->file, "V0", impl_->grid, H5T_NATIVE_FLOAT, sizeof(float), s.v0.data(), impl_->level);
-    impl_->stages.reset();
-    if (H5Fflush(impl_->file, H5F_SCOPE_GLOBAL) < 0) throw Error("cannot write '" + impl_->path.temp() + "'");
-    impl_->file.reset();
-    impl_->path.commit();
+    impl_->grid_dataset("F0", FLOCK_PF_INT8, s.f0.data());
+    impl_->grid_dataset("V0", FLOCK_PF_FLOAT32, s.v0.data());
+    Err e;
+    flock_pf_writer_t* w = impl_->w;
+    impl_->w = nullptr;  // commit frees it, also on failure
+    check(flock_pf_commit(w, e.buf(), e.size()), e);
 }
-
-namespace {
-
-std::vector<hsize_t> expect_dims(hid_t d, const std::string& name, const std::vector<hsize_t>& want)
-{
-    auto dims = h5::dataset_dims(d);
-    if (dims != want) throw Error("dataset " + name + " has the wrong shape");
-    return dims;
-}
-
-template <typename T>
-std::vector<T> read_all(hid_t file, const std::string& name, hid_t type, const std::vector<hsize_t>& want)
-{
-    if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) throw Error("dataset " + name + " missing");
-    h5::Handle d(H5Dopen2(file, name.c_str(), H5P_DEFAULT));
-    if (!d.valid()) throw Error("cannot open dataset " + name);
-    expect_dims(d, name, want);
-    size_t n = 1;
-    for (hsize_t x : want) n *= static_cast<size_t>(x);
-    std::vector<T> v(n);
-    if (H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) throw Error("cannot read dataset " + name);
-    return v;
-}
-
-h5::Handle open_policy(const std::string& path)
-{
-    h5::quiet();
-    if (H5Fis_hdf5(path.c_str()) <= 0) throw Error("policy '" + path + "': not an HDF5 file (or unreadable)");
-    h5::Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
-    if (!f.valid()) throw Error("policy '" + path + "': cannot open");
-    return f;
-}
-
-std::vector<hsize_t> grid_shape(const flock_grid_t& g)
-{
-    const auto a = grid_dims(g);
-    return std::vector<hsize_t>(a.begin(), a.end());
-}
-
-flock_grid_t read_grid(hid_t file)
-{
-    h5::Handle g(H5Gopen2(file, "grid", H5P_DEFAULT));
-    if (!g.valid()) throw Error("group /grid missing");
-    const auto first = h5::read_attr_f64_array(g, "first");
-    const auto step = h5::read_attr_f64_array(g, "step");
-    const auto count = h5::read_attr_u64_array(g, "count");
-    const auto wraps = h5::read_attr_u64_array(g, "wraps");
-    if (first.size() != 6 || step.size() != 6 || count.size() != 6 || wraps.size() != 6)
-        throw Error("/grid attributes must have 6 values");
-    flock_grid_t grid;
-    for (int i = 0; i < 6; ++i) {
-        if (count[i] > UINT32_MAX) throw Error("/grid count out of range");
-        grid.axis[i] = {static_cast<float>(first[i]), static_cast<float>(step[i]), static_cast<uint32_t>(count[i]),
-                        wraps[i] ? 1u : 0u};
-    }
-    if (flock_grid_validate(&grid) != FLOCK_OK) throw Error("/grid is not a valid grid");
-    return grid;
-}
-
-}  // namespace
 
 PolicyFile read_policy_h5(const std::string& path, bool load_values)
 {
-    h5::Handle f = open_policy(path);
-    try {
-        PolicyFile p;
-        if (h5::read_attr_string(f, "format") != kFormat) throw Error("format is not flock-policy");
-        if (h5::read_attr_u64(f, "format_version") != kFormatVersion) throw Error("unsupported format_version");
-        p.flock_version = h5::read_attr_string(f, "flock_version");
-        p.grid = read_grid(f);
-        {
-            h5::Handle g(H5Gopen2(f, "params", H5P_DEFAULT));
-            if (!g.valid()) throw Error("group /params missing");
-            p.cost.a_m = static_cast<float>(h5::read_attr_f64(g, "a_m"));
-            p.cost.b_m = static_cast<float>(h5::read_attr_f64(g, "b_m"));
-            p.cost.beta_per_m = static_cast<float>(h5::read_attr_f64(g, "beta_per_m"));
-            p.airspeed_mean_mps = h5::read_attr_f64(g, "airspeed_mean_mps");
-            p.airspeed_sigma_mps = h5::read_attr_f64(g, "airspeed_sigma_mps");
-            p.step_s = h5::read_attr_f64(g, "step_s");
-            p.gravity_mps2 = h5::read_attr_f64(g, "gravity_mps2");
-            p.horizon_k = static_cast<uint32_t>(h5::read_attr_u64(g, "horizon_k"));
-            p.samples_np = static_cast<uint32_t>(h5::read_attr_u64(g, "samples_np"));
-            p.seed = h5::read_attr_u64(g, "seed");
-            p.config_hash = h5::read_attr_u64(g, "config_hash");
-            p.config = h5::read_attr_string(g, "config");
-        }
-        {
-            h5::Handle g(H5Gopen2(f, "samples", H5P_DEFAULT));
-            if (!g.valid()) throw Error("group /samples missing");
-            const uint32_t n = static_cast<uint32_t>(h5::read_attr_u64(g, "count"));
-            const uint32_t c = p.grid.axis[FLOCK_Z4].count;
-            if (n == 0 || n > 10000000) throw Error("/samples count out of range");
-            SampleSet s(n, c);
-            s.set_mirrored(h5::read_attr_u64(g, "mirrored") != 0);
-            for (int who = 0; who < 2; ++who) {
-                const std::string name = who == 0 ? "samples/follower" : "samples/leader";
-                auto v = read_all<double>(f, name, H5T_NATIVE_DOUBLE, {n, c, 3, 4});
-                for (uint32_t i = 0; i < n; ++i)
-                    for (uint32_t k = 0; k < c; ++k)
-                        for (int fam = 0; fam < 3; ++fam) {
-                            const double* q = &v[((static_cast<size_t>(i) * c + k) * 3 + fam) * 4];
-                            StepOutcome& o = who == 0 ? s.follower(i, k, static_cast<Family>(fam))
-                                                      : s.leader(i, k, static_cast<Family>(fam));
-                            o = {q[0], q[1], q[2], q[3]};
-                        }
-            }
-            auto next = read_all<int8_t>(f, "samples/leader_next", H5T_NATIVE_INT8, {n, c});
-            for (uint32_t i = 0; i < n; ++i)
-                for (uint32_t k = 0; k < c; ++k) {
-                    const int8_t o = next[static_cast<size_t>(i) * c + k];
-                    const int t = static_cast<int>(k) + o;
-                    if (o < -1 || o > 1 || t < 0 || t >= static_cast<int>(c))
-                        throw Error("/samples/leader_next holds an impossible command change");
-                    s.leader_next(i, k) = o;
-                }
-            s.airspeed_mps = read_all<double>(f, "samples/airspeed_mps", H5T_NATIVE_DOUBLE, {n, 2});
-            s.trajectory = read_all<uint32_t>(f, "samples/trajectory", H5T_NATIVE_UINT32, {n, 2, 3});
-            p.samples = std::move(s);
-        }
-        if (load_values) {
-            const auto shape = grid_shape(p.grid);
-            p.f0 = read_all<int8_t>(f, "F0", H5T_NATIVE_INT8, shape);
-            p.v0 = read_all<float>(f, "V0", H5T_NATIVE_FLOAT, shape);
-            p.v1 = read_all<float>(f, "stages/V1", H5T_NATIVE_FLOAT, shape);
-        }
-        return p;
-    } catch (const Error& e) {
-        throw Error("policy '" + path + "': " + e.what());
+    Reader rd(path);
+    PolicyFile p;
+    static_cast<TableMeta&>(p) = rd.meta();
+    p.flock_version = rd.string_attr("/", "flock_version");
+    p.config = rd.string_attr("/params", "config");
+    p.samples = rd.samples();
+    if (load_values) {
+        p.f0 = rd.grid_dataset<int8_t>("F0", FLOCK_PF_INT8);
+        p.v0 = rd.grid_dataset<float>("V0", FLOCK_PF_FLOAT32);
+        p.v1 = rd.grid_dataset<float>("stages/V1", FLOCK_PF_FLOAT32);
     }
+    return p;
 }
 
 std::vector<float> read_policy_values(const std::string& path, const std::string& dataset)
 {
-    h5::Handle f = open_policy(path);
-    try {
-        return read_all<float>(f, dataset, H5T_NATIVE_FLOAT, grid_shape(read_grid(f)));
-    } catch (const Error& e) {
-        throw Error("policy '" + path + "': " + e.what());
-    }
+    Reader rd(path);
+    return rd.grid_dataset<float>(dataset_name(dataset), FLOCK_PF_FLOAT32);
 }
 
 std::vector<int8_t> read_policy_actions(const std::string& path, const std::string& dataset)
 {
-    h5::Handle f = open_policy(path);
-    try {
-        return read_all<int8_t>(f, dataset, H5T_NATIVE_INT8, grid_shape(read_grid(f)));
-    } catch (const Error& e) {
-        throw Error("policy '" + path + "': " + e.what());
-    }
+    Reader rd(path);
+    return rd.grid_dataset<int8_t>(dataset_name(dataset), FLOCK_PF_INT8);
+}
+
+PolicyF0 read_policy_f0(const std::string& h5_path)
+{
+    Reader rd(h5_path);
+    PolicyF0 out;
+    out.meta = rd.meta();
+    out.f0 = rd.grid_dataset<int8_t>("F0", FLOCK_PF_INT8);
+    return out;
+}
+
+TableMeta read_policy_meta(const std::string& h5_path)
+{
+    return Reader(h5_path).meta();
+}
+
+std::size_t pack_policy(const std::string& h5_path, const std::string& table_path, const TableCodecOptions& options)
+{
+    const PolicyF0 policy = read_policy_f0(h5_path);
+    const std::vector<uint8_t> bytes = TableWriter(options).encode(policy.meta, policy.f0);
+    write_table_file(table_path, bytes);
+    return bytes.size();
 }
 
 }  // namespace flockgen

@@ -1,19 +1,19 @@
 // table_writer.cpp - policy table writer (see table_writer.hpp, docs/table-format.md).
 #include "flockgen/table_writer.hpp"
 
-#include <hdf5.h>
 #include <zlib.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
+#include "flock/atomic_file.h"
 #include "flock/crc32.h"
+#include "flock/policy_fields.h"
+#include "flock/policy_meta.h"
 #include "flock/table.h"
 #include "flockgen/error.hpp"
 
@@ -120,6 +120,220 @@ std::string state_text(const flock_grid_t& grid, std::size_t flat)
     return out;
 }
 
+
+// Writers of the header's field types (the type column of flock/policy_meta.h).
+void put_F32(std::vector<uint8_t>& out, std::size_t at, float v) { put_f32(out, at, v); }
+void put_F64(std::vector<uint8_t>& out, std::size_t at, double v) { put_f64(out, at, v); }
+void put_U32(std::vector<uint8_t>& out, std::size_t at, uint32_t v) { put32(out, at, v); }
+void put_U64(std::vector<uint8_t>& out, std::size_t at, uint64_t v) { put64(out, at, v); }
+void put_X64(std::vector<uint8_t>& out, std::size_t at, uint64_t v) { put64(out, at, v); }
+
+// Checks the grid, the parameters and every F0 value; returns the number of states.
+uint32_t check_input(const TableMeta& meta, const int8_t* f0, std::size_t count)
+{
+    uint32_t n_states = 0;
+    if (flock_grid_size(&meta.grid, &n_states) != FLOCK_OK) {
+        throw Error("table writer: invalid grid");
+    }
+    char why[256];
+    if (flock_pf_meta_validate(&meta, 0, why, sizeof why) != 0) {
+        throw Error(std::string("table writer: ") + why);
+    }
+    if (count != n_states || f0 == nullptr) {
+        throw Error("table writer: F0 has " + std::to_string(count) + " values, the grid has " +
+                    std::to_string(n_states) + " states");
+    }
+    const std::size_t slice_states = std::size_t{meta.grid.axis[FLOCK_Z1].count} * meta.grid.axis[FLOCK_Z2].count;
+    const uint32_t n3 = meta.grid.axis[FLOCK_Z3].count;
+    const uint32_t n4 = meta.grid.axis[FLOCK_Z4].count;
+    for (std::size_t f = 0; f < count; ++f) {
+        const int8_t v = f0[f];
+        const uint32_t i4 = static_cast<uint32_t>((f / slice_states / n3) % n4);
+        if (v < -1 || v > 1) {
+            throw Error("table writer: F0 value " + std::to_string(v) + " at " + state_text(meta.grid, f) +
+                        " is not -1, 0 or +1");
+        }
+        if ((i4 == 0 && v < 0) || (i4 == n4 - 1 && v > 0)) {
+            throw Error("table writer: F0 value " + std::to_string(v) + " at " + state_text(meta.grid, f) +
+                        " leaves the roll-command axis");
+        }
+    }
+    return n_states;
+}
+
+// The slice records, deduplicated by their code (equal code <=> equal slice).
+struct Records {
+    std::vector<RecordCode> records;
+    std::vector<uint32_t> slice_ids;  // record of each slice
+    bool wide_ckpt = false;           // a record's code exceeds 64 KiB: 4-byte checkpoints
+};
+
+Records build_records(const int8_t* f0, const flock_grid_t& grid, uint32_t slice_count, const TableCodecOptions& opt)
+{
+    const uint32_t n1 = grid.axis[FLOCK_Z1].count;
+    const uint32_t n2 = grid.axis[FLOCK_Z2].count;
+    const std::size_t slice_states = std::size_t{n1} * n2;
+    Records r;
+    r.slice_ids.resize(slice_count);
+    std::unordered_map<std::string, uint32_t> seen;
+    for (uint32_t s = 0; s < slice_count; ++s) {
+        RecordCode rc = encode_slice(f0 + s * slice_states, n1, n2, opt);
+        if (opt.dedup_slices) {
+            std::string key(rc.code.begin(), rc.code.end());
+            auto it = seen.find(key);
+            if (it != seen.end()) {
+                r.slice_ids[s] = it->second;
+                continue;
+            }
+            seen.emplace(std::move(key), static_cast<uint32_t>(r.records.size()));
+        }
+        r.slice_ids[s] = static_cast<uint32_t>(r.records.size());
+        if (rc.code.size() > 0xFFFFu) {
+            r.wide_ckpt = true;
+        }
+        r.records.push_back(std::move(rc));
+    }
+    return r;
+}
+
+// Where everything goes (docs/table-format.md, "Layout").
+struct Layout {
+    uint32_t slice_count = 0, record_count = 0, id_bytes = 2, ckpt_bytes = 2;
+    uint64_t record_index_offset = 0, payload_offset = 0, payload_bytes = 0, file_bytes = 0;
+    std::vector<uint32_t> record_offsets;  // record_count + 1, into the payload
+};
+
+Layout plan_layout(const Records& r, uint32_t slice_count, const TableCodecOptions& opt)
+{
+    Layout l;
+    l.slice_count = slice_count;
+    l.record_count = static_cast<uint32_t>(r.records.size());
+    l.id_bytes = l.record_count <= 65536u && !opt.wide_fields ? 2u : 4u;
+    l.ckpt_bytes = r.wide_ckpt || opt.wide_fields ? 4u : 2u;
+    const uint64_t sidx_bytes = (uint64_t{slice_count} * l.id_bytes + 3u) & ~uint64_t{3};
+    l.record_index_offset = FLOCK_TBL_HEADER_BYTES + sidx_bytes;
+    l.payload_offset = l.record_index_offset + 4u * (uint64_t{l.record_count} + 1u);
+    l.record_offsets.resize(l.record_count + 1u);
+    uint64_t payload = 0;
+    for (uint32_t u = 0; u < l.record_count; ++u) {
+        l.record_offsets[u] = static_cast<uint32_t>(payload);
+        payload += r.records[u].checkpoints.size() * l.ckpt_bytes + r.records[u].code.size();
+        if (payload > 0xFFFFFFFFu) {
+            break;
+        }
+    }
+    l.file_bytes = l.payload_offset + payload + FLOCK_TBL_CRC_BYTES;
+    if (l.file_bytes > 0xFFFFFFFFu) {
+        throw Error("table writer: table would exceed 4 GiB");
+    }
+    l.payload_bytes = payload;
+    l.record_offsets[l.record_count] = static_cast<uint32_t>(payload);
+    return l;
+}
+
+void put_header(std::vector<uint8_t>& out, const TableMeta& meta, const Layout& l, const TableCodecOptions& opt)
+{
+    static const uint8_t magic[FLOCK_TBL_MAGIC_BYTES] = {
+        FLOCK_TBL_MAGIC_0, FLOCK_TBL_MAGIC_1, FLOCK_TBL_MAGIC_2, FLOCK_TBL_MAGIC_3,
+        FLOCK_TBL_MAGIC_4, FLOCK_TBL_MAGIC_5, FLOCK_TBL_MAGIC_6, FLOCK_TBL_MAGIC_7};
+    std::memcpy(out.data(), magic, sizeof magic);
+    put32(out, FLOCK_TBL_OFF_FORMAT_VERSION, FLOCK_TBL_FORMAT_VERSION);
+    put32(out, FLOCK_TBL_OFF_HEADER_BYTES, FLOCK_TBL_HEADER_BYTES);
+    put32(out, FLOCK_TBL_OFF_FILE_BYTES, static_cast<uint32_t>(l.file_bytes));
+    put32(out, FLOCK_TBL_OFF_CODEC, FLOCK_TBL_CODEC_ROWRUN);
+    put32(out, FLOCK_TBL_OFF_FLAGS, 0);
+    put32(out, FLOCK_TBL_OFF_CHECKPOINT_ROWS, opt.checkpoint_rows);
+    put32(out, FLOCK_TBL_OFF_CKPT_BYTES, l.ckpt_bytes);
+    put32(out, FLOCK_TBL_OFF_ID_BYTES, l.id_bytes);
+    put32(out, FLOCK_TBL_OFF_SLICE_COUNT, l.slice_count);
+    put32(out, FLOCK_TBL_OFF_RECORD_COUNT, l.record_count);
+    put32(out, FLOCK_TBL_OFF_SLICE_INDEX_OFFSET, FLOCK_TBL_HEADER_BYTES);
+    put32(out, FLOCK_TBL_OFF_RECORD_INDEX_OFFSET, static_cast<uint32_t>(l.record_index_offset));
+    put32(out, FLOCK_TBL_OFF_PAYLOAD_OFFSET, static_cast<uint32_t>(l.payload_offset));
+    put32(out, FLOCK_TBL_OFF_PAYLOAD_BYTES, static_cast<uint32_t>(l.payload_bytes));
+    for (uint32_t i = 0; i < FLOCK_DIMS; ++i) {
+        const std::size_t a = FLOCK_TBL_OFF_GRID + i * FLOCK_TBL_GRID_AXIS_BYTES;
+        put_f32(out, a, meta.grid.axis[i].first);
+        put_f32(out, a + 4, meta.grid.axis[i].step);
+        put32(out, a + 8, meta.grid.axis[i].count);
+        put32(out, a + 12, meta.grid.axis[i].wraps);
+    }
+#define PUT_FIELD_(scope, group, name, type, unit, offset, ...) \
+    FLOCK_PM_IF_TABLE(scope, put_##type(out, offset, meta.FLOCK_PM_MEMBER(group, name));)
+    FLOCK_POLICY_PARAMS(PUT_FIELD_)
+#undef PUT_FIELD_
+}
+
+// The slice index, the record index and the records.
+void put_body(std::vector<uint8_t>& out, const Records& r, const Layout& l)
+{
+    for (uint32_t s = 0; s < l.slice_count; ++s) {
+        const std::size_t at = FLOCK_TBL_HEADER_BYTES + std::size_t{s} * l.id_bytes;
+        if (l.id_bytes == 2) {
+            out[at] = static_cast<uint8_t>(r.slice_ids[s]);
+            out[at + 1] = static_cast<uint8_t>(r.slice_ids[s] >> 8);
+        } else {
+            put32(out, at, r.slice_ids[s]);
+        }
+    }
+    for (uint32_t u = 0; u <= l.record_count; ++u) {
+        put32(out, static_cast<std::size_t>(l.record_index_offset) + 4u * std::size_t{u}, l.record_offsets[u]);
+    }
+    for (uint32_t u = 0; u < l.record_count; ++u) {
+        std::size_t at = static_cast<std::size_t>(l.payload_offset) + l.record_offsets[u];
+        for (uint32_t c : r.records[u].checkpoints) {
+            out[at] = static_cast<uint8_t>(c);
+            out[at + 1] = static_cast<uint8_t>(c >> 8);
+            if (l.ckpt_bytes == 4) {
+                out[at + 2] = static_cast<uint8_t>(c >> 16);
+                out[at + 3] = static_cast<uint8_t>(c >> 24);
+            }
+            at += l.ckpt_bytes;
+        }
+        std::memcpy(out.data() + at, r.records[u].code.data(), r.records[u].code.size());
+    }
+}
+
+// The CRC: the runtime's, cross-checked with zlib's.
+void put_crc(std::vector<uint8_t>& out)
+{
+    const std::size_t crc_len = out.size() - FLOCK_TBL_CRC_BYTES;
+    uint32_t crc = 0;
+    (void)flock_crc32(&crc, out.data(), crc_len);
+    uLong zcrc = crc32(0L, Z_NULL, 0);
+    std::size_t done = 0;
+    while (done < crc_len) {  // zlib takes uInt lengths
+        const std::size_t chunk = std::min<std::size_t>(crc_len - done, 1u << 30);
+        zcrc = crc32(zcrc, out.data() + done, static_cast<uInt>(chunk));
+        done += chunk;
+    }
+    if (static_cast<uint32_t>(zcrc) != crc) {
+        throw Error("table writer: runtime CRC-32 disagrees with zlib's");
+    }
+    put32(out, crc_len, crc);
+}
+
+// Opens the table with the runtime's reader and, with verify_all, looks every state up.
+void self_check(const std::vector<uint8_t>& out, const TableMeta& meta, const int8_t* f0, uint32_t n_states,
+                bool verify_all)
+{
+    flock_table_t table;
+    const int st = flock_table_open(&table, out.data(), out.size());
+    if (st != FLOCK_OK) {
+        throw Error(std::string("table writer: runtime rejects the table: ") + flock_strerror(st));
+    }
+    if (!verify_all) {
+        return;
+    }
+    for (uint32_t f = 0; f < n_states; ++f) {
+        int8_t a = 9;
+        if (flock_table_action(&table, f, &a) != FLOCK_OK || a != f0[f]) {
+            throw Error("table writer: table decodes " + std::to_string(a) + " at " + state_text(meta.grid, f) +
+                        ", F0 holds " + std::to_string(f0[f]));
+        }
+    }
+}
+
 }  // namespace
 
 TableWriter::TableWriter(TableCodecOptions options) : options_(options)
@@ -137,376 +351,16 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const std::vecto
 
 std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0, std::size_t count) const
 {
-    uint32_t n_states = 0;
-    if (flock_grid_size(&meta.grid, &n_states) != FLOCK_OK) {
-        throw Error("table writer: invalid grid");
-    }
-    if (flock_cost_params_validate(&meta.cost) != FLOCK_OK) {
-        throw Error("table writer: invalid cost parameters (a_m, b_m, beta_per_m)");
-    }
-    if (count != n_states || f0 == nullptr) {
-        throw Error("table writer: F0 has " + std::to_string(count) +
-                                    " values, the grid has " + std::to_string(n_states) + " states");
-    }
-    const uint32_t n1 = meta.grid.axis[FLOCK_Z1].count;
-    const uint32_t n2 = meta.grid.axis[FLOCK_Z2].count;
-    const uint32_t n3 = meta.grid.axis[FLOCK_Z3].count;
-    const uint32_t n4 = meta.grid.axis[FLOCK_Z4].count;
-    const std::size_t slice_states = std::size_t{n1} * n2;
-    const uint32_t slice_count = static_cast<uint32_t>(n_states / slice_states);
-    for (std::size_t f = 0; f < count; ++f) {
-        const int8_t v = f0[f];
-        const uint32_t i4 = static_cast<uint32_t>((f / slice_states / n3) % n4);
-        if (v < -1 || v > 1) {
-            throw Error("table writer: F0 value " + std::to_string(v) + " at " +
-                                        state_text(meta.grid, f) + " is not -1, 0 or +1");
-        }
-        if ((i4 == 0 && v < 0) || (i4 == n4 - 1 && v > 0)) {
-            throw Error("table writer: F0 value " + std::to_string(v) + " at " +
-                                        state_text(meta.grid, f) + " leaves the roll-command axis");
-        }
-    }
-
-    // Records, deduplicated by their code (equal code <=> equal slice).
-    std::vector<RecordCode> records;
-    std::vector<uint32_t> slice_ids(slice_count);
-    std::unordered_map<std::string, uint32_t> seen;
-    bool wide_ckpt = false;
-    for (uint32_t s = 0; s < slice_count; ++s) {
-        RecordCode rc = encode_slice(f0 + s * slice_states, n1, n2, options_);
-        if (options_.dedup_slices) {
-            std::string key(rc.code.begin(), rc.code.end());
-            auto it = seen.find(key);
-            if (it != seen.end()) {
-                slice_ids[s] = it->second;
-                continue;
-            }
-            seen.emplace(std::move(key), static_cast<uint32_t>(records.size()));
-        }
-        slice_ids[s] = static_cast<uint32_t>(records.size());
-        if (rc.code.size() > 0xFFFFu) {
-            wide_ckpt = true;
-        }
-        records.push_back(std::move(rc));
-    }
-    const uint32_t record_count = static_cast<uint32_t>(records.size());
-    const uint32_t id_bytes = record_count <= 65536u && !options_.wide_fields ? 2u : 4u;
-    const uint32_t ckpt_bytes = wide_ckpt || options_.wide_fields ? 4u : 2u;
-
-    // Layout.
-    const uint64_t sidx_bytes = (uint64_t{slice_count} * id_bytes + 3u) & ~uint64_t{3};
-    const uint64_t rio = FLOCK_TBL_HEADER_BYTES + sidx_bytes;
-    const uint64_t po = rio + 4u * (uint64_t{record_count} + 1u);
-    std::vector<uint32_t> rec_off(record_count + 1u);
-    uint64_t payload = 0;
-    for (uint32_t u = 0; u < record_count; ++u) {
-        rec_off[u] = static_cast<uint32_t>(payload);
-        payload += records[u].checkpoints.size() * ckpt_bytes + records[u].code.size();
-        if (payload > 0xFFFFFFFFu) {
-            break;
-        }
-    }
-    const uint64_t file_bytes = po + payload + FLOCK_TBL_CRC_BYTES;
-    if (file_bytes > 0xFFFFFFFFu) {
-        throw Error("table writer: table would exceed 4 GiB");
-    }
-    rec_off[record_count] = static_cast<uint32_t>(payload);
-
-    std::vector<uint8_t> out(static_cast<std::size_t>(file_bytes), 0);
-    static const uint8_t magic[FLOCK_TBL_MAGIC_BYTES] = {
-        FLOCK_TBL_MAGIC_0, FLOCK_TBL_MAGIC_1, FLOCK_TBL_MAGIC_2, FLOCK_TBL_MAGIC_3,
-        FLOCK_TBL_MAGIC_4, FLOCK_TBL_MAGIC_5, FLOCK_TBL_MAGIC_6, FLOCK_TBL_MAGIC_7};
-    std::memcpy(out.data(), magic, sizeof magic);
-    put32(out, FLOCK_TBL_OFF_FORMAT_VERSION, FLOCK_TBL_FORMAT_VERSION);
-    put32(out, FLOCK_TBL_OFF_HEADER_BYTES, FLOCK_TBL_HEADER_BYTES);
-    put32(out, FLOCK_TBL_OFF_FILE_BYTES, static_cast<uint32_t>(file_bytes));
-    put32(out, FLOCK_TBL_OFF_CODEC, FLOCK_TBL_CODEC_ROWRUN);
-    put32(out, FLOCK_TBL_OFF_FLAGS, 0);
-    put32(out, FLOCK_TBL_OFF_CHECKPOINT_ROWS, options_.checkpoint_rows);
-    put32(out, FLOCK_TBL_OFF_CKPT_BYTES, ckpt_bytes);
-    put32(out, FLOCK_TBL_OFF_ID_BYTES, id_bytes);
-    put32(out, FLOCK_TBL_OFF_SLICE_COUNT, slice_count);
-    put32(out, FLOCK_TBL_OFF_RECORD_COUNT, record_count);
-    put32(out, FLOCK_TBL_OFF_SLICE_INDEX_OFFSET, FLOCK_TBL_HEADER_BYTES);
-    put32(out, FLOCK_TBL_OFF_RECORD_INDEX_OFFSET, static_cast<uint32_t>(rio));
-    put32(out, FLOCK_TBL_OFF_PAYLOAD_OFFSET, static_cast<uint32_t>(po));
-    put32(out, FLOCK_TBL_OFF_PAYLOAD_BYTES, static_cast<uint32_t>(payload));
-    for (uint32_t i = 0; i < FLOCK_DIMS; ++i) {
-        const std::size_t a = FLOCK_TBL_OFF_GRID + i * FLOCK_TBL_GRID_AXIS_BYTES;
-        put_f32(out, a, meta.grid.axis[i].first);
-        put_f32(out, a + 4, meta.grid.axis[i].step);
-        put32(out, a + 8, meta.grid.axis[i].count);
-        put32(out, a + 12, meta.grid.axis[i].wraps);
-    }
-    put_f32(out, FLOCK_TBL_OFF_A_M, meta.cost.a_m);
-    put_f32(out, FLOCK_TBL_OFF_B_M, meta.cost.b_m);
-    put_f32(out, FLOCK_TBL_OFF_BETA_PER_M, meta.cost.beta_per_m);
-    put32(out, FLOCK_TBL_OFF_HORIZON_K, meta.horizon_k);
-    put_f64(out, FLOCK_TBL_OFF_AIRSPEED_MEAN_MPS, meta.airspeed_mean_mps);
-    put_f64(out, FLOCK_TBL_OFF_AIRSPEED_SIGMA_MPS, meta.airspeed_sigma_mps);
-    put_f64(out, FLOCK_TBL_OFF_STEP_S, meta.step_s);
-    put_f64(out, FLOCK_TBL_OFF_GRAVITY_MPS2, meta.gravity_mps2);
-    put32(out, FLOCK_TBL_OFF_SAMPLES_NP, meta.samples_np);
-    put64(out, FLOCK_TBL_OFF_SEED, meta.seed);
-    put64(out, FLOCK_TBL_OFF_CONFIG_HASH, meta.config_hash);
-
-    for (uint32_t s = 0; s < slice_count; ++s) {
-        const std::size_t at = FLOCK_TBL_HEADER_BYTES + std::size_t{s} * id_bytes;
-        if (id_bytes == 2) {
-            out[at] = static_cast<uint8_t>(slice_ids[s]);
-            out[at + 1] = static_cast<uint8_t>(slice_ids[s] >> 8);
-        } else {
-            put32(out, at, slice_ids[s]);
-        }
-    }
-    for (uint32_t u = 0; u <= record_count; ++u) {
-        put32(out, static_cast<std::size_t>(rio) + 4u * std::size_t{u}, rec_off[u]);
-    }
-    for (uint32_t u = 0; u < record_count; ++u) {
-        std::size_t at = static_cast<std::size_t>(po) + rec_off[u];
-        for (uint32_t c : records[u].checkpoints) {
-            out[at] = static_cast<uint8_t>(c);
-            out[at + 1] = static_cast<uint8_t>(c >> 8);
-            if (ckpt_bytes == 4) {
-                out[at + 2] = static_cast<uint8_t>(c >> 16);
-                out[at + 3] = static_cast<uint8_t>(c >> 24);
-            }
-            at += ckpt_bytes;
-        }
-        std::memcpy(out.data() + at, records[u].code.data(), records[u].code.size());
-    }
-
-    // CRC: the runtime's, cross-checked with zlib's.
-    const std::size_t crc_len = out.size() - FLOCK_TBL_CRC_BYTES;
-    uint32_t crc = 0;
-    (void)flock_crc32(&crc, out.data(), crc_len);
-    uLong zcrc = crc32(0L, Z_NULL, 0);
-    std::size_t done = 0;
-    while (done < crc_len) {  // zlib takes uInt lengths
-        const std::size_t chunk = std::min<std::size_t>(crc_len - done, 1u << 30);
-        zcrc = crc32(zcrc, out.data() + done, static_cast<uInt>(chunk));
-        done += chunk;
-    }
-    if (static_cast<uint32_t>(zcrc) != crc) {
-        throw Error("table writer: runtime CRC-32 disagrees with zlib's");
-    }
-    put32(out, crc_len, crc);
-
-    // Self-check with the runtime's reader.
-    flock_table_t table;
-    const int st = flock_table_open(&table, out.data(), out.size());
-    if (st != FLOCK_OK) {
-        throw Error(std::string("table writer: runtime rejects the table: ") + flock_strerror(st));
-    }
-    if (options_.verify_all) {
-        for (uint32_t f = 0; f < n_states; ++f) {
-            int8_t a = 9;
-            if (flock_table_action(&table, f, &a) != FLOCK_OK || a != f0[f]) {
-                throw Error("table writer: table decodes " + std::to_string(a) + " at " +
-                                         state_text(meta.grid, f) + ", F0 holds " + std::to_string(f0[f]));
-            }
-        }
-    }
-    return out;
-}
-
-// ---------------------------------------------------------------- policy.h5
-
-namespace {
-
-// Closes an HDF5 handle on scope exit.
-class H5Handle {
-public:
-    H5Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-    ~H5Handle()
-    {
-        if (id_ >= 0) {
-            close_(id_);
-        }
-    }
-    H5Handle(const H5Handle&) = delete;
-    H5Handle& operator=(const H5Handle&) = delete;
-    hid_t get() const { return id_; }
-    bool ok() const { return id_ >= 0; }
-
-private:
-    hid_t id_;
-    herr_t (*close_)(hid_t);
-};
-
-class H5Reader {
-public:
-    explicit H5Reader(std::string path) : path_(std::move(path)) {}
-
-    [[noreturn]] void fail(const std::string& what) const
-    {
-        throw Error(path_ + ": " + what);
-    }
-
-    // Reads a numeric attribute of n elements, converted to the memory type.
-    void attr(hid_t obj, const char* obj_name, const char* name, hid_t mem_type, void* buf,
-              hssize_t n) const
-    {
-        if (H5Aexists(obj, name) <= 0) {
-            fail(std::string("missing attribute ") + obj_name + "/" + name);
-        }
-        H5Handle a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
-        H5Handle sp(a.ok() ? H5Aget_space(a.get()) : -1, H5Sclose);
-        if (!sp.ok() || H5Sget_simple_extent_npoints(sp.get()) != n) {
-            fail(std::string("attribute ") + obj_name + "/" + name + " must have " + std::to_string(n) +
-                 " element(s)");
-        }
-        H5Handle ft(H5Aget_type(a.get()), H5Tclose);
-        const H5T_class_t cls = H5Tget_class(ft.get());
-        if (cls != H5T_INTEGER && cls != H5T_FLOAT) {
-            fail(std::string("attribute ") + obj_name + "/" + name + " is not numeric");
-        }
-        if (H5Aread(a.get(), mem_type, buf) < 0) {
-            fail(std::string("cannot read attribute ") + obj_name + "/" + name);
-        }
-    }
-
-    std::string string_attr(hid_t obj, const char* name) const
-    {
-        if (H5Aexists(obj, name) <= 0) {
-            fail(std::string("missing attribute /") + name);
-        }
-        H5Handle a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
-        H5Handle ft(H5Aget_type(a.get()), H5Tclose);
-        if (H5Tget_class(ft.get()) != H5T_STRING) {
-            fail(std::string("attribute /") + name + " is not a string");
-        }
-        if (H5Tis_variable_str(ft.get()) > 0) {
-            H5Handle mt(H5Tcopy(H5T_C_S1), H5Tclose);
-            H5Tset_size(mt.get(), H5T_VARIABLE);
-            char* s = nullptr;
-            if (H5Aread(a.get(), mt.get(), &s) < 0 || s == nullptr) {
-                fail(std::string("cannot read attribute /") + name);
-            }
-            std::string out(s);
-            H5free_memory(s);
-            return out;
-        }
-        // Fixed length: read in the file's own string type (its character set and padding).
-        const std::size_t n = H5Tget_size(ft.get());
-        std::vector<char> buf(n + 1, '\0');
-        if (H5Aread(a.get(), ft.get(), buf.data()) < 0) {
-            fail(std::string("cannot read attribute /") + name);
-        }
-        return std::string(buf.data());
-    }
-
-private:
-    std::string path_;
-};
-
-}  // namespace
-
-namespace {
-
-// Opens a policy.h5 and checks its format attributes.
-hid_t open_policy(const H5Reader& rd, const std::string& h5_path)
-{
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by exceptions
-    if (H5Fis_hdf5(h5_path.c_str()) <= 0) {
-        rd.fail("not a readable HDF5 file");
-    }
-    const hid_t file = H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (file < 0) {
-        rd.fail("cannot open as HDF5");
-    }
-    return file;
-}
-
-TableMeta read_meta(const H5Reader& rd, hid_t file)
-{
-    if (rd.string_attr(file, "format") != "flock-policy") {
-        rd.fail("attribute /format is not \"flock-policy\"");
-    }
-    uint32_t version = 0;
-    rd.attr(file, "", "format_version", H5T_NATIVE_UINT32, &version, 1);
-    if (version != 1) {
-        rd.fail("unsupported policy.h5 format_version " + std::to_string(version) + " (expected 1)");
-    }
-    TableMeta m;
-    {
-        if (H5Lexists(file, "grid", H5P_DEFAULT) <= 0) {
-            rd.fail("missing group /grid");
-        }
-        H5Handle g(H5Gopen2(file, "grid", H5P_DEFAULT), H5Gclose);
-        float first[FLOCK_DIMS], step[FLOCK_DIMS];
-        uint32_t count[FLOCK_DIMS], wraps[FLOCK_DIMS];
-        rd.attr(g.get(), "/grid", "first", H5T_NATIVE_FLOAT, first, FLOCK_DIMS);
-        rd.attr(g.get(), "/grid", "step", H5T_NATIVE_FLOAT, step, FLOCK_DIMS);
-        rd.attr(g.get(), "/grid", "count", H5T_NATIVE_UINT32, count, FLOCK_DIMS);
-        rd.attr(g.get(), "/grid", "wraps", H5T_NATIVE_UINT32, wraps, FLOCK_DIMS);
-        for (int i = 0; i < FLOCK_DIMS; ++i) {
-            m.grid.axis[i] = flock_axis_t{first[i], step[i], count[i], wraps[i]};
-        }
-        if (flock_grid_validate(&m.grid) != FLOCK_OK) {
-            rd.fail("/grid does not describe a valid grid");
-        }
-    }
-    if (H5Lexists(file, "params", H5P_DEFAULT) <= 0) {
-        rd.fail("missing group /params");
-    }
-    H5Handle g(H5Gopen2(file, "params", H5P_DEFAULT), H5Gclose);
-    rd.attr(g.get(), "/params", "a_m", H5T_NATIVE_FLOAT, &m.cost.a_m, 1);
-    rd.attr(g.get(), "/params", "b_m", H5T_NATIVE_FLOAT, &m.cost.b_m, 1);
-    rd.attr(g.get(), "/params", "beta_per_m", H5T_NATIVE_FLOAT, &m.cost.beta_per_m, 1);
-    rd.attr(g.get(), "/params", "airspeed_mean_mps", H5T_NATIVE_DOUBLE, &m.airspeed_mean_mps, 1);
-    rd.attr(g.get(), "/params", "airspeed_sigma_mps", H5T_NATIVE_DOUBLE, &m.airspeed_sigma_mps, 1);
-    rd.attr(g.get(), "/params", "step_s", H5T_NATIVE_DOUBLE, &m.step_s, 1);
-    rd.attr(g.get(), "/params", "gravity_mps2", H5T_NATIVE_DOUBLE, &m.gravity_mps2, 1);
-    rd.attr(g.get(), "/params", "horizon_k", H5T_NATIVE_UINT32, &m.horizon_k, 1);
-    rd.attr(g.get(), "/params", "samples_np", H5T_NATIVE_UINT32, &m.samples_np, 1);
-    rd.attr(g.get(), "/params", "seed", H5T_NATIVE_UINT64, &m.seed, 1);
-    rd.attr(g.get(), "/params", "config_hash", H5T_NATIVE_UINT64, &m.config_hash, 1);
-    return m;
-}
-
-}  // namespace
-
-TableMeta read_policy_meta(const std::string& h5_path)
-{
-    H5Reader rd(h5_path);
-    H5Handle file(open_policy(rd, h5_path), H5Fclose);
-    return read_meta(rd, file.get());
-}
-
-PolicyF0 read_policy_f0(const std::string& h5_path)
-{
-    H5Reader rd(h5_path);
-    H5Handle file(open_policy(rd, h5_path), H5Fclose);
-    PolicyF0 out;
-    out.meta = read_meta(rd, file.get());
-    {
-        if (H5Lexists(file.get(), "F0", H5P_DEFAULT) <= 0) {
-            rd.fail("missing dataset /F0");
-        }
-        H5Handle d(H5Dopen2(file.get(), "F0", H5P_DEFAULT), H5Dclose);
-        H5Handle sp(d.ok() ? H5Dget_space(d.get()) : -1, H5Sclose);
-        if (!sp.ok() || H5Sget_simple_extent_ndims(sp.get()) != FLOCK_DIMS) {
-            rd.fail("/F0 must have 6 dimensions [n6, n5, n4, n3, n2, n1]");
-        }
-        hsize_t dims[FLOCK_DIMS];
-        H5Sget_simple_extent_dims(sp.get(), dims, nullptr);
-        std::size_t n = 1;
-        for (int i = 0; i < FLOCK_DIMS; ++i) {
-            if (dims[i] != out.meta.grid.axis[FLOCK_DIMS - 1 - i].count) {
-                rd.fail("/F0 shape does not match /grid count (dimension " + std::to_string(i) + ")");
-            }
-            n *= static_cast<std::size_t>(dims[i]);
-        }
-        H5Handle ft(H5Dget_type(d.get()), H5Tclose);
-        if (H5Tget_class(ft.get()) != H5T_INTEGER) {
-            rd.fail("/F0 is not an integer dataset");
-        }
-        out.f0.resize(n);
-        if (H5Dread(d.get(), H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.f0.data()) < 0) {
-            rd.fail("cannot read /F0");
-        }
-    }
+    const uint32_t n_states = check_input(meta, f0, count);
+    const uint32_t slice_count =
+        static_cast<uint32_t>(n_states / (std::size_t{meta.grid.axis[FLOCK_Z1].count} * meta.grid.axis[FLOCK_Z2].count));
+    const Records records = build_records(f0, meta.grid, slice_count, options_);
+    const Layout layout = plan_layout(records, slice_count, options_);
+    std::vector<uint8_t> out(static_cast<std::size_t>(layout.file_bytes), 0);
+    put_header(out, meta, layout, options_);
+    put_body(out, records, layout);
+    put_crc(out);
+    self_check(out, meta, f0, n_states, options_.verify_all);
     return out;
 }
 
@@ -521,23 +375,9 @@ std::string table_path_for(const std::string& h5_path)
 
 void write_table_file(const std::string& path, const std::vector<uint8_t>& bytes)
 {
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        if (!f) {
-            throw Error(tmp + ": cannot create file");
-        }
-        f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-        f.flush();
-        if (!f) {
-            f.close();
-            std::remove(tmp.c_str());
-            throw Error(tmp + ": write failed");
-        }
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw Error(path + ": cannot rename the finished table into place");
+    char err[FLOCK_ATOMIC_PATH_BYTES + 256];
+    if (flock_atomic_write(path.c_str(), bytes.data(), bytes.size(), err, sizeof err) != 0) {
+        throw Error(err);
     }
 }
 
@@ -558,15 +398,6 @@ std::vector<uint8_t> read_file_bytes(const std::string& path)
         throw Error(path + ": read failed");
     }
     return out;
-}
-
-std::size_t pack_policy(const std::string& h5_path, const std::string& table_path,
-                        const TableCodecOptions& options)
-{
-    const PolicyF0 policy = read_policy_f0(h5_path);
-    const std::vector<uint8_t> bytes = TableWriter(options).encode(policy.meta, policy.f0);
-    write_table_file(table_path, bytes);
-    return bytes.size();
 }
 
 }  // namespace flockgen

@@ -1,4 +1,7 @@
-// policy_h5.hpp - writing and reading policy.h5 (layout: docs/policy-h5.md).
+// policy_h5.hpp - writing and reading policy.h5 (layout: docs/policy-h5.md), the
+// generator's side of the one reader and writer in policy-files/
+// (flock/policy_files.h): these wrap it in the generator's types and turn its
+// errors into flockgen::Error.
 //
 // PolicyWriter is a StageSink: hand it to Solver::solve() and it stores the
 // stages it needs as they are computed (always V_1, for the Bellman audit;
@@ -14,6 +17,7 @@
 //   flockgen::Solution sol = solver.solve(K, &w, &progress);
 //   w.finish(sol);                     // sol.f0 still in memory
 //   flockgen::PolicyFile p = flockgen::read_policy_h5("policy.h5");
+//   flockgen::PolicyF0 q = flockgen::read_policy_f0("policy.h5");   // for the table writer
 #pragma once
 
 #include <cstdint>
@@ -25,6 +29,7 @@
 #include "flockgen/roll_data.hpp"
 #include "flockgen/samples.hpp"
 #include "flockgen/solver.hpp"
+#include "flockgen/table_writer.hpp"
 
 namespace flockgen {
 
@@ -46,13 +51,12 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
-/// Contents of a policy.h5 (values loaded only when asked).
-struct PolicyFile {
-    flock_grid_t grid{};
-    flock_cost_params_t cost{};
-    double airspeed_mean_mps = 0, airspeed_sigma_mps = 0, step_s = 0, gravity_mps2 = 0;
-    uint32_t horizon_k = 0, samples_np = 0;
-    uint64_t seed = 0, config_hash = 0;
+/// The metadata of `config` as policy.h5 stores it (grid, /params; config_hash of canonical_toml()).
+TableMeta policy_meta(const Config& config);
+
+/// Contents of a policy.h5 (values loaded only when asked): the metadata
+/// (grid, cost, airspeed, ..., seed, config_hash: TableMeta) and the rest.
+struct PolicyFile : TableMeta {
     std::string config;       ///< canonical TOML
     std::string flock_version;
     SampleSet samples;
@@ -67,5 +71,23 @@ PolicyFile read_policy_h5(const std::string& path, bool load_values = true);
 /// Reads one float32 stage dataset ("/V0", "/stages/V2", ...) or int8 ("/F0", ...).
 std::vector<float> read_policy_values(const std::string& path, const std::string& dataset);
 std::vector<int8_t> read_policy_actions(const std::string& path, const std::string& dataset);
+
+/// F_0 and its metadata as read from a policy.h5.
+struct PolicyF0 {
+    TableMeta meta;
+    std::vector<int8_t> f0;
+};
+
+/// Reads /grid, /params and /F0 of a policy.h5 (only F0 of the datasets: the
+/// paper policy needs 120 MB). Throws Error with the file and the offending
+/// object on any problem (missing, wrong type, shape, a value out of its limit).
+PolicyF0 read_policy_f0(const std::string& h5_path);
+
+/// Only the metadata (/grid, /params) of a policy.h5. Throws like read_policy_f0.
+TableMeta read_policy_meta(const std::string& h5_path);
+
+/// `flockgen pack`: read_policy_f0 + encode + write_table_file. Returns the size written.
+std::size_t pack_policy(const std::string& h5_path, const std::string& table_path,
+                        const TableCodecOptions& options = TableCodecOptions{});
 
 }  // namespace flockgen

@@ -6,8 +6,12 @@
 // every state is looked up and compared with F_0: a table that leaves the
 // writer is one the runtime accepts and decodes losslessly.
 //
+// The header's parameters are those of flock/policy_meta.h (the one list of the
+// metadata fields); reading them from a policy.h5 is flockgen/policy_h5.hpp's
+// part (read_policy_f0()), not this one's: the table writer needs no HDF5.
+//
 // Example:
-//   flockgen::PolicyF0 policy = flockgen::read_policy_f0("policy.h5");
+//   flockgen::PolicyF0 policy = flockgen::read_policy_f0("policy.h5");   // policy_h5.hpp
 //   flockgen::TableWriter writer;               // default codec options
 //   std::vector<uint8_t> table = writer.encode(policy.meta, policy.f0);
 //   flockgen::write_table_file("policy.flkt", table);
@@ -20,22 +24,15 @@
 #include <vector>
 
 #include "flock/model.h"
+#include "flock/policy_meta.h"
 #include "flock/table_format.h"
 
 namespace flockgen {
 
-// Everything the table header carries besides the policy itself.
-struct TableMeta {
-    flock_grid_t grid{};
-    flock_cost_params_t cost{};
-    double airspeed_mean_mps = 0.0;
-    double airspeed_sigma_mps = 0.0;
-    double step_s = 0.0;
-    double gravity_mps2 = 0.0;
-    uint32_t horizon_k = 0;
-    uint32_t samples_np = 0;
-    uint64_t seed = 0;
-    uint64_t config_hash = 0;
+// Everything the table header carries besides the policy itself: the grid and
+// the fields of FLOCK_POLICY_PARAMS (flock/policy_meta.h), all zero to start with.
+struct TableMeta : flock_policy_meta_t {
+    TableMeta() : flock_policy_meta_t{} {}
 };
 
 // Codec choices. The defaults are what flockgen writes; the others exist so the
@@ -62,20 +59,6 @@ private:
     TableCodecOptions options_;
 };
 
-// F_0 and its metadata as read from a policy.h5 (docs/policy-h5.md).
-struct PolicyF0 {
-    TableMeta meta;
-    std::vector<int8_t> f0;
-};
-
-// Reads /grid, /params and /F0 of a policy.h5 (only F0 of the datasets: the
-// paper policy needs 120 MB). Throws flockgen::Error with the file and the
-// offending object on any problem (missing, wrong type, shape).
-PolicyF0 read_policy_f0(const std::string& h5_path);
-
-// Only the metadata (/grid, /params) of a policy.h5. Throws like read_policy_f0.
-TableMeta read_policy_meta(const std::string& h5_path);
-
 // The file name extension of policy tables.
 #define FLOCK_TABLE_FILE_EXT ".flkt"
 
@@ -83,17 +66,14 @@ TableMeta read_policy_meta(const std::string& h5_path);
 // (a name not ending in ".h5" gets ".flkt" appended).
 std::string table_path_for(const std::string& h5_path);
 
-// Writes bytes to path atomically (temporary file in the same folder, then
-// rename); an existing file is replaced only when the new one is complete.
-// Throws flockgen::Error naming the path on failure.
+// Writes bytes to path atomically (flock/atomic_file.h: a temporary file with a
+// unique name in the same folder, then rename); an existing file is replaced
+// only when the new one is complete, and concurrent writers of one path do not
+// collide. Throws flockgen::Error naming the path on failure.
 void write_table_file(const std::string& path, const std::vector<uint8_t>& bytes);
 
 // Reads a whole file. Throws flockgen::Error naming the path on failure.
 std::vector<uint8_t> read_file_bytes(const std::string& path);
-
-// `flockgen pack`: read_policy_f0 + encode + write_table_file. Returns the size written.
-std::size_t pack_policy(const std::string& h5_path, const std::string& table_path,
-                        const TableCodecOptions& options = TableCodecOptions{});
 
 }  // namespace flockgen
 
