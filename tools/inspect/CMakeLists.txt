@@ -1,7 +1,7 @@
-# flock-inspect: the policy table inspector (C99). Links the runtime and libpng;
-# HDF5 only for `verify --against policy.h5` and `export --format hdf5`. No LCM.
+# flock-inspect: the policy table inspector (C99). Links the runtime, libpng and policy-files
+# (policy.h5 for `verify --against policy.h5` and `export --format hdf5`, and the metadata
+# fields it prints and compares). No LCM.
 find_package(PNG REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C)
 
 # The subcommands as a library, so that tests and fuzz targets can call them in-process.
 add_library(flock_inspect_core STATIC
@@ -20,9 +20,8 @@ add_library(flock_inspect_core STATIC
 )
 set_target_properties(flock_inspect_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_include_directories(flock_inspect_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(flock_inspect_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(flock_inspect_core PRIVATE _POSIX_C_SOURCE=200809L ${HDF5_DEFINITIONS})
-target_link_libraries(flock_inspect_core PUBLIC flock::runtime PNG::PNG ${HDF5_C_LIBRARIES})
+target_compile_definitions(flock_inspect_core PRIVATE _POSIX_C_SOURCE=200809L)
+target_link_libraries(flock_inspect_core PUBLIC flock::runtime PNG::PNG PRIVATE flock::policy_files)
 target_compile_options(flock_inspect_core PRIVATE
   $<$<C_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes>)
 

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flock/policy_fields.h"
 #include "inspect.h"
 #include "json.h"
 
@@ -41,41 +42,33 @@ typedef struct diff_result {
     uint32_t slices_differ;
 } diff_result_t;
 
+/*
+ * Lists the parameters (every field the table header carries,
+ * flock/policy_meta.h) that differ: as text lines and/or JSON strings.
+ * Returns how many differ.
+ */
 static int header_diffs(const flock_table_t *a, const flock_table_t *b, flock_json_t *j, int text)
 {
+    flock_policy_meta_t ma, mb;
+    char x[48], y[48];
+    size_t k;
     int n = 0;
-#define HD(name, fmt, x, y)                                                          \
-    if ((x) != (y)) {                                                                \
-        if (text) printf("  header  %-18s " fmt " vs " fmt "\n", name, x, y);        \
-        if (j != NULL) flock_json_string(j, NULL, name);                             \
-        n++;                                                                         \
-    }
-    HD("a_m", "%.9g", (double)a->cost.a_m, (double)b->cost.a_m)
-    HD("b_m", "%.9g", (double)a->cost.b_m, (double)b->cost.b_m)
-    HD("beta_per_m", "%.9g", (double)a->cost.beta_per_m, (double)b->cost.beta_per_m)
-    HD("airspeed_mean_mps", "%.9g", a->airspeed_mean_mps, b->airspeed_mean_mps)
-    HD("airspeed_sigma_mps", "%.9g", a->airspeed_sigma_mps, b->airspeed_sigma_mps)
-    HD("step_s", "%.9g", a->step_s, b->step_s)
-    HD("gravity_mps2", "%.9g", a->gravity_mps2, b->gravity_mps2)
-    HD("horizon_k", "%lu", (unsigned long)a->horizon_k, (unsigned long)b->horizon_k)
-    HD("samples_np", "%lu", (unsigned long)a->samples_np, (unsigned long)b->samples_np)
-    HD("seed", "%llu", (unsigned long long)a->seed, (unsigned long long)b->seed)
-    HD("config_hash", "0x%016llx", (unsigned long long)a->config_hash, (unsigned long long)b->config_hash)
-#undef HD
-    return n;
-}
-
-static int grids_equal(const flock_grid_t *a, const flock_grid_t *b, int *axis)
-{
-    int i;
-    for (i = 0; i < FLOCK_DIMS; i++) {
-        if (a->axis[i].first != b->axis[i].first || a->axis[i].step != b->axis[i].step ||
-            a->axis[i].count != b->axis[i].count || a->axis[i].wraps != b->axis[i].wraps) {
-            *axis = i;
-            return 0;
+    flock_pf_meta_from_table(&ma, a);
+    flock_pf_meta_from_table(&mb, b);
+    for (k = 0; k < flock_pf_field_count; k++) {
+        const flock_pf_field_t *f = &flock_pf_fields[k];
+        if (!f->in_table || flock_pf_field_equal(f, &ma, &mb)) {
+            continue;
         }
+        if (text) {
+            flock_pf_field_format(f, &ma, x, sizeof x);
+            flock_pf_field_format(f, &mb, y, sizeof y);
+            printf("  header  %-18s %s vs %s\n", f->name, x, y);
+        }
+        if (j != NULL) flock_json_string(j, NULL, f->name);
+        n++;
     }
-    return 1;
+    return n;
 }
 
 static int compute(const flock_table_t *ta, const flock_table_t *tb, diff_result_t *r)
@@ -181,29 +174,21 @@ static uint32_t top_slices(const diff_result_t *r, uint32_t ns, uint32_t ntop, u
     return k;
 }
 
-int flock_cmd_diff(int argc, char **argv)
+/* Parses the options. Returns -1 to go on, or the exit code. */
+static int parse_args(int argc, char **argv, int *json, unsigned long *ntop)
 {
     static const struct option opts[] = {{"json", no_argument, NULL, 'j'},
                                          {"top", required_argument, NULL, 't'},
                                          {"help", no_argument, NULL, 'h'},
                                          {NULL, 0, NULL, 0}};
-    static const char *const act[3] = {"-1", "0", "+1"};
-    flock_inspect_file_t fa, fb;
-    unsigned long ntop = 10;
-    int json = 0, c, rc, axis = 0, nh;
-    diff_result_t r;
-    uint32_t *top = NULL, ntop_found, k, idx[FLOCK_DIMS];
-    flock_json_t j;
-    double share;
-
-    memset(&r, 0, sizeof r);
+    int c;
     optind = 0;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":h", opts, NULL)) != -1) {
         switch (c) {
-        case 'j': json = 1; break;
+        case 'j': *json = 1; break;
         case 't':
-            if (flock_parse_uint(optarg, 0, 100000, &ntop) != 0) {
+            if (flock_parse_uint(optarg, 0, 100000, ntop) != 0) {
                 flock_inspect_error("diff", "--top needs a count in 0..100000, not '%s'", optarg);
                 return FLOCK_EXIT_USAGE;
             }
@@ -216,6 +201,168 @@ int flock_cmd_diff(int argc, char **argv)
         flock_inspect_error("diff", "expected two FILEs A B (see 'flock-inspect diff --help')");
         return FLOCK_EXIT_USAGE;
     }
+    return -1;
+}
+
+/* The grids differ on axis: no entry-by-entry comparison. */
+static void print_grid_mismatch(const flock_inspect_file_t *fa, const flock_inspect_file_t *fb, int axis, int json)
+{
+    char x[96], y[96];
+    flock_json_t j;
+    if (json) {
+        flock_json_init(&j, stdout);
+        flock_json_object_begin(&j, NULL);
+        flock_json_string(&j, "a", fa->path);
+        flock_json_string(&j, "b", fb->path);
+        flock_json_bool(&j, "grids_equal", 0);
+        flock_json_string(&j, "grid_axis_differs", flock_axis_name(axis));
+        flock_json_bool(&j, "identical", 0);
+        flock_json_object_end(&j);
+        flock_json_finish(&j);
+        return;
+    }
+    flock_pf_axis_format(&fa->table.grid, axis, x, sizeof x);
+    flock_pf_axis_format(&fb->table.grid, axis, y, sizeof y);
+    printf("diff %s %s\n  grids differ on axis %s: %s vs %s; the entries cannot be compared one by one\n", fa->path,
+           fb->path, flock_axis_name(axis), x, y);
+}
+
+static void print_json(const flock_table_t *ta, const flock_table_t *tb, const char *pa, const char *pb,
+                       const diff_result_t *r, const uint32_t *top, uint32_t ntop_found)
+{
+    const flock_grid_t *g = &ta->grid;
+    uint32_t k, idx[FLOCK_DIMS];
+    flock_json_t j;
+    int ax;
+    flock_json_init(&j, stdout);
+    flock_json_object_begin(&j, NULL);
+    flock_json_string(&j, "a", pa);
+    flock_json_string(&j, "b", pb);
+    flock_json_bool(&j, "grids_equal", 1);
+    flock_json_array_begin(&j, "header_differences");
+    header_diffs(ta, tb, &j, 0);
+    flock_json_array_end(&j);
+    flock_json_uint(&j, "states", ta->n_states);
+    flock_json_uint(&j, "differ", r->differ);
+    flock_json_number(&j, "share", (double)r->differ / (double)ta->n_states);
+    flock_json_uint(&j, "slices", ta->slice_count);
+    flock_json_uint(&j, "slices_differ", r->slices_differ);
+    flock_json_bool(&j, "identical", r->differ == 0);
+    flock_json_array_begin(&j, "changes");
+    for (k = 0; k < 9; k++) {
+        if (k % 4 != 0 && r->m[k] > 0) {
+            flock_json_object_begin(&j, NULL);
+            flock_json_int(&j, "a", (int)(k / 3) - 1);
+            flock_json_int(&j, "b", (int)(k % 3) - 1);
+            flock_json_uint(&j, "count", r->m[k]);
+            flock_json_object_end(&j);
+        }
+    }
+    flock_json_array_end(&j);
+    flock_json_object_begin(&j, "by_axis");
+    for (ax = FLOCK_Z3; ax < FLOCK_DIMS; ax++) {
+        uint32_t v;
+        flock_json_array_begin(&j, flock_axis_name(ax));
+        for (v = 0; v < g->axis[ax].count; v++) {
+            flock_json_object_begin(&j, NULL);
+            flock_json_number(&j, "deg", flock_axis_to_human(ax, flock_axis_value(g, ax, v)));
+            flock_json_uint(&j, "differ", r->by_axis[ax][v]);
+            flock_json_object_end(&j);
+        }
+        flock_json_array_end(&j);
+    }
+    flock_json_object_end(&j);
+    flock_json_array_begin(&j, "top_slices");
+    for (k = 0; k < ntop_found; k++) {
+        flock_slice_indices(g, top[k], idx);
+        flock_json_object_begin(&j, NULL);
+        flock_json_uint(&j, "slice", top[k]);
+        flock_json_number(&j, "z3_deg", flock_axis_to_human(2, flock_axis_value(g, 2, idx[2])));
+        flock_json_number(&j, "z4_deg", flock_axis_to_human(3, flock_axis_value(g, 3, idx[3])));
+        flock_json_number(&j, "z5_deg", flock_axis_to_human(4, flock_axis_value(g, 4, idx[4])));
+        flock_json_number(&j, "z6_deg", flock_axis_to_human(5, flock_axis_value(g, 5, idx[5])));
+        flock_json_uint(&j, "differ", r->slice_differ[top[k]]);
+        flock_json_number(&j, "share", (double)r->slice_differ[top[k]] / (double)ta->slice_states);
+        flock_json_object_end(&j);
+    }
+    flock_json_array_end(&j);
+    flock_json_object_end(&j);
+    flock_json_finish(&j);
+}
+
+/* The differences per value of z3..z6 and the most different slices. */
+static void print_text_where(const flock_table_t *ta, const diff_result_t *r, const uint32_t *top,
+                             uint32_t ntop_found)
+{
+    const flock_grid_t *g = &ta->grid;
+    uint32_t k, idx[FLOCK_DIMS];
+    int ax;
+    for (ax = FLOCK_Z3; ax < FLOCK_DIMS; ax++) {
+        uint32_t v, shown = 0;
+        printf("  by %s (deg) ", flock_axis_name(ax));
+        for (v = 0; v < g->axis[ax].count; v++) {
+            char val[32];
+            if (r->by_axis[ax][v] == 0) continue;
+            if (shown > 0 && shown % 8 == 0) {
+                printf("\n              ");
+            }
+            flock_format_value(val, sizeof val, flock_axis_to_human(ax, flock_axis_value(g, ax, v)));
+            printf(" %4s: %-8llu", val, (unsigned long long)r->by_axis[ax][v]);
+            shown++;
+        }
+        printf("\n");
+    }
+    printf("  most different slices:\n");
+    for (k = 0; k < ntop_found; k++) {
+        char v[4][32];
+        int i;
+        flock_slice_indices(g, top[k], idx);
+        for (i = 0; i < 4; i++) {
+            flock_format_value(v[i], sizeof v[i], flock_axis_to_human(i + 2, flock_axis_value(g, i + 2, idx[i + 2])));
+        }
+        printf("    slice %-6lu z3 = %s, z4 = %s, z5 = %s, z6 = %s deg: %lu of %lu differ (%.2f%%)\n",
+               (unsigned long)top[k], v[0], v[1], v[2], v[3], (unsigned long)r->slice_differ[top[k]],
+               (unsigned long)ta->slice_states, 100.0 * r->slice_differ[top[k]] / (double)ta->slice_states);
+    }
+}
+
+static void print_text(const flock_table_t *ta, const flock_table_t *tb, const char *pa, const char *pb,
+                       const diff_result_t *r, const uint32_t *top, uint32_t ntop_found)
+{
+    static const char *const act[3] = {"-1", "0", "+1"};
+    const double share = (double)r->differ / (double)ta->n_states;
+    uint32_t k;
+    printf("diff %s %s\n", pa, pb);
+    if (header_diffs(ta, tb, NULL, 1) == 0) {
+        printf("  header  equal (grid, parameters, seed, config hash)\n");
+    }
+    printf("  states  %llu of %lu differ (%.4f%%), in %lu of %lu slices\n", (unsigned long long)r->differ,
+           (unsigned long)ta->n_states, 100.0 * share,
+           (unsigned long)r->slices_differ, (unsigned long)ta->slice_count);
+    if (r->differ > 0) {
+        printf("  changes");
+        for (k = 0; k < 9; k++) {
+            if (k % 4 != 0 && r->m[k] > 0) {
+                printf("  %s -> %s: %llu", act[k / 3], act[k % 3], (unsigned long long)r->m[k]);
+            }
+        }
+        printf("\n");
+        print_text_where(ta, r, top, ntop_found);
+    }
+    printf("diff: %s\n", r->differ == 0 ? "the tables decide identically" : "the tables differ");
+}
+
+int flock_cmd_diff(int argc, char **argv)
+{
+    flock_inspect_file_t fa, fb;
+    unsigned long ntop = 10;
+    int json = 0, rc, axis;
+    diff_result_t r;
+    uint32_t *top = NULL, ntop_found;
+
+    memset(&r, 0, sizeof r);
+    rc = parse_args(argc, argv, &json, &ntop);
+    if (rc >= 0) return rc;
     rc = flock_inspect_load(&fa, argv[optind]);
     if (rc != FLOCK_EXIT_OK) return rc;
     rc = flock_inspect_load(&fb, argv[optind + 1]);
@@ -223,25 +370,9 @@ int flock_cmd_diff(int argc, char **argv)
         flock_inspect_unload(&fa);
         return rc;
     }
-    if (!grids_equal(&fa.table.grid, &fb.table.grid, &axis)) {
-        const flock_axis_t *x = &fa.table.grid.axis[axis], *y = &fb.table.grid.axis[axis];
-        if (json) {
-            flock_json_init(&j, stdout);
-            flock_json_object_begin(&j, NULL);
-            flock_json_string(&j, "a", fa.path);
-            flock_json_string(&j, "b", fb.path);
-            flock_json_bool(&j, "grids_equal", 0);
-            flock_json_string(&j, "grid_axis_differs", flock_axis_name(axis));
-            flock_json_bool(&j, "identical", 0);
-            flock_json_object_end(&j);
-            flock_json_finish(&j);
-        } else {
-            printf("diff %s %s\n  grids differ on axis %s: first %.9g step %.9g count %lu wraps %lu vs first %.9g "
-                   "step %.9g count %lu wraps %lu; the entries cannot be compared one by one\n",
-                   fa.path, fb.path, flock_axis_name(axis), (double)x->first, (double)x->step,
-                   (unsigned long)x->count, (unsigned long)x->wraps, (double)y->first, (double)y->step,
-                   (unsigned long)y->count, (unsigned long)y->wraps);
-        }
+    axis = flock_pf_grid_first_difference(&fa.table.grid, &fb.table.grid);
+    if (axis >= 0) {
+        print_grid_mismatch(&fa, &fb, axis, json);
         flock_inspect_unload(&fa);
         flock_inspect_unload(&fb);
         return FLOCK_EXIT_FAIL;
@@ -256,113 +387,10 @@ int flock_cmd_diff(int argc, char **argv)
         return FLOCK_EXIT_BADFILE;
     }
     ntop_found = top_slices(&r, fa.table.slice_count, (uint32_t)ntop, top);
-    share = (double)r.differ / (double)fa.table.n_states;
     if (json) {
-        int ax;
-        flock_json_init(&j, stdout);
-        flock_json_object_begin(&j, NULL);
-        flock_json_string(&j, "a", fa.path);
-        flock_json_string(&j, "b", fb.path);
-        flock_json_bool(&j, "grids_equal", 1);
-        flock_json_array_begin(&j, "header_differences");
-        nh = header_diffs(&fa.table, &fb.table, &j, 0);
-        flock_json_array_end(&j);
-        flock_json_uint(&j, "states", fa.table.n_states);
-        flock_json_uint(&j, "differ", r.differ);
-        flock_json_number(&j, "share", share);
-        flock_json_uint(&j, "slices", fa.table.slice_count);
-        flock_json_uint(&j, "slices_differ", r.slices_differ);
-        flock_json_bool(&j, "identical", r.differ == 0);
-        flock_json_array_begin(&j, "changes");
-        for (k = 0; k < 9; k++) {
-            if (k % 4 != 0 && r.m[k] > 0) {
-                flock_json_object_begin(&j, NULL);
-                flock_json_int(&j, "a", (int)(k / 3) - 1);
-                flock_json_int(&j, "b", (int)(k % 3) - 1);
-                flock_json_uint(&j, "count", r.m[k]);
-                flock_json_object_end(&j);
-            }
-        }
-        flock_json_array_end(&j);
-        flock_json_object_begin(&j, "by_axis");
-        for (ax = FLOCK_Z3; ax < FLOCK_DIMS; ax++) {
-            uint32_t v;
-            flock_json_array_begin(&j, flock_axis_name(ax));
-            for (v = 0; v < fa.table.grid.axis[ax].count; v++) {
-                flock_json_object_begin(&j, NULL);
-                flock_json_number(&j, "deg", flock_axis_to_human(ax, flock_axis_value(&fa.table.grid, ax, v)));
-                flock_json_uint(&j, "differ", r.by_axis[ax][v]);
-                flock_json_object_end(&j);
-            }
-            flock_json_array_end(&j);
-        }
-        flock_json_object_end(&j);
-        flock_json_array_begin(&j, "top_slices");
-        for (k = 0; k < ntop_found; k++) {
-            flock_slice_indices(&fa.table.grid, top[k], idx);
-            flock_json_object_begin(&j, NULL);
-            flock_json_uint(&j, "slice", top[k]);
-            flock_json_number(&j, "z3_deg", flock_axis_to_human(2, flock_axis_value(&fa.table.grid, 2, idx[2])));
-            flock_json_number(&j, "z4_deg", flock_axis_to_human(3, flock_axis_value(&fa.table.grid, 3, idx[3])));
-            flock_json_number(&j, "z5_deg", flock_axis_to_human(4, flock_axis_value(&fa.table.grid, 4, idx[4])));
-            flock_json_number(&j, "z6_deg", flock_axis_to_human(5, flock_axis_value(&fa.table.grid, 5, idx[5])));
-            flock_json_uint(&j, "differ", r.slice_differ[top[k]]);
-            flock_json_number(&j, "share", (double)r.slice_differ[top[k]] / (double)fa.table.slice_states);
-            flock_json_object_end(&j);
-        }
-        flock_json_array_end(&j);
-        flock_json_object_end(&j);
-        flock_json_finish(&j);
-        (void)nh;
+        print_json(&fa.table, &fb.table, fa.path, fb.path, &r, top, ntop_found);
     } else {
-        int ax;
-        printf("diff %s %s\n", fa.path, fb.path);
-        nh = header_diffs(&fa.table, &fb.table, NULL, 1);
-        if (nh == 0) {
-            printf("  header  equal (grid, parameters, seed, config hash)\n");
-        }
-        printf("  states  %llu of %lu differ (%.4f%%), in %lu of %lu slices\n", (unsigned long long)r.differ,
-               (unsigned long)fa.table.n_states, 100.0 * share, (unsigned long)r.slices_differ,
-               (unsigned long)fa.table.slice_count);
-        if (r.differ > 0) {
-            printf("  changes");
-            for (k = 0; k < 9; k++) {
-                if (k % 4 != 0 && r.m[k] > 0) {
-                    printf("  %s -> %s: %llu", act[k / 3], act[k % 3], (unsigned long long)r.m[k]);
-                }
-            }
-            printf("\n");
-            for (ax = FLOCK_Z3; ax < FLOCK_DIMS; ax++) {
-                uint32_t v, shown = 0;
-                printf("  by %s (deg) ", flock_axis_name(ax));
-                for (v = 0; v < fa.table.grid.axis[ax].count; v++) {
-                    char val[32];
-                    if (r.by_axis[ax][v] == 0) continue;
-                    if (shown > 0 && shown % 8 == 0) {
-                        printf("\n              ");
-                    }
-                    flock_format_value(val, sizeof val, flock_axis_to_human(ax, flock_axis_value(&fa.table.grid, ax, v)));
-                    printf(" %4s: %-8llu", val, (unsigned long long)r.by_axis[ax][v]);
-                    shown++;
-                }
-                printf("\n");
-            }
-            printf("  most different slices:\n");
-            for (k = 0; k < ntop_found; k++) {
-                char v[4][32];
-                int i;
-                flock_slice_indices(&fa.table.grid, top[k], idx);
-                for (i = 0; i < 4; i++) {
-                    flock_format_value(v[i], sizeof v[i],
-                                       flock_axis_to_human(i + 2, flock_axis_value(&fa.table.grid, i + 2, idx[i + 2])));
-                }
-                printf("    slice %-6lu z3 = %s, z4 = %s, z5 = %s, z6 = %s deg: %lu of %lu differ (%.2f%%)\n",
-                       (unsigned long)top[k], v[0], v[1], v[2], v[3], (unsigned long)r.slice_differ[top[k]],
-                       (unsigned long)fa.table.slice_states,
-                       100.0 * r.slice_differ[top[k]] / (double)fa.table.slice_states);
-            }
-        }
-        printf("diff: %s\n", r.differ == 0 ? "the tables decide identically" : "the tables differ");
+        print_text(&fa.table, &fb.table, fa.path, fb.path, &r, top, ntop_found);
     }
     rc = r.differ == 0 ? FLOCK_EXIT_OK : FLOCK_EXIT_FAIL;
     free(top);

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flock/atomic_file.h"
 #include "inspect.h"
 #include "policy_h5.h"
 
@@ -81,33 +82,38 @@ static int write_csv(FILE *out, const flock_table_t *t, uint32_t s0, uint32_t s1
     return 0;
 }
 
-int flock_cmd_export(int argc, char **argv)
+/* What to export and where. */
+typedef struct export_args {
+    double zh[FLOCK_DIMS]; /* --z3..--z6 in degrees (z1, z2 unused) */
+    int have_slice;
+    int hdf5;
+    const char *out_path;
+    const char *file;
+} export_args_t;
+
+/* Parses the options. Returns -1 to go on, or the exit code. */
+static int parse_args(int argc, char **argv, export_args_t *a)
 {
     static const struct option opts[] = {
         {"z3", required_argument, NULL, '3'},     {"z4", required_argument, NULL, '4'},
         {"z5", required_argument, NULL, '5'},     {"z6", required_argument, NULL, '6'},
         {"output", required_argument, NULL, 'o'}, {"format", required_argument, NULL, 'f'},
         {"help", no_argument, NULL, 'h'},         {NULL, 0, NULL, 0}};
-    double zh[FLOCK_DIMS] = {0, 0, 0, 0, 0, 0}, zsi[FLOCK_DIMS];
-    const char *out_path = NULL, *format = NULL;
-    int have_slice = 0, c, rc, i, hdf5;
-    uint32_t idx[FLOCK_DIMS], slice = 0, mask = 0;
-    flock_inspect_file_t f;
-    char err[512], source[512];
-    int8_t *buf;
-
+    const char *format = NULL;
+    int c;
+    memset(a, 0, sizeof *a);
     optind = 0;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":ho:", opts, NULL)) != -1) {
         switch (c) {
         case '3': case '4': case '5': case '6':
-            if (flock_parse_double(optarg, &zh[c - '1']) != 0) {
+            if (flock_parse_double(optarg, &a->zh[c - '1']) != 0) {
                 flock_inspect_error("export", "--z%c needs a number of degrees, not '%s'", c, optarg);
                 return FLOCK_EXIT_USAGE;
             }
-            have_slice = 1;
+            a->have_slice = 1;
             break;
-        case 'o': out_path = optarg; break;
+        case 'o': a->out_path = optarg; break;
         case 'f': format = optarg; break;
         case 'h': usage(stdout); return FLOCK_EXIT_OK;
         default: return flock_inspect_bad_option("export", c, argv);
@@ -117,40 +123,113 @@ int flock_cmd_export(int argc, char **argv)
         flock_inspect_error("export", "expected one FILE (see 'flock-inspect export --help')");
         return FLOCK_EXIT_USAGE;
     }
-    if (out_path == NULL) {
+    a->file = argv[optind];
+    if (a->out_path == NULL) {
         flock_inspect_error("export", "say where the export goes: -o OUT ('-' for standard output)");
         return FLOCK_EXIT_USAGE;
     }
     if (format == NULL) {
-        hdf5 = ends_with(out_path, ".h5") || ends_with(out_path, ".hdf5");
+        a->hdf5 = ends_with(a->out_path, ".h5") || ends_with(a->out_path, ".hdf5");
     } else if (strcmp(format, "csv") == 0) {
-        hdf5 = 0;
+        a->hdf5 = 0;
     } else if (strcmp(format, "hdf5") == 0 || strcmp(format, "h5") == 0) {
-        hdf5 = 1;
+        a->hdf5 = 1;
     } else {
         flock_inspect_error("export", "--format is csv or hdf5, not '%s'", format);
         return FLOCK_EXIT_USAGE;
     }
-    if (hdf5 && strcmp(out_path, "-") == 0) {
+    if (a->hdf5 && strcmp(a->out_path, "-") == 0) {
         flock_inspect_error("export", "HDF5 cannot go to standard output; give a file name");
         return FLOCK_EXIT_USAGE;
     }
-    rc = flock_inspect_load(&f, argv[optind]);
+    return -1;
+}
+
+/* The slice nearest to --z3..--z6. Returns -1 to go on, or the exit code. */
+static int select_slice(const flock_table_t *t, const export_args_t *a, uint32_t *slice)
+{
+    double zsi[FLOCK_DIMS];
+    uint32_t idx[FLOCK_DIMS], mask = 0;
+    int i;
+    for (i = 0; i < FLOCK_DIMS; i++) {
+        zsi[i] = flock_axis_from_human(i, a->zh[i]);
+    }
+    if (flock_slice_select(&t->grid, zsi, idx, slice, &mask) < 0) {
+        flock_inspect_error("export", "slice values out of range");
+        return FLOCK_EXIT_USAGE;
+    }
+    if (mask != 0) {
+        flock_inspect_error("export", "note: some of z3..z6 lie outside the grid; the nearest edge values are used");
+    }
+    return -1;
+}
+
+static int export_hdf5(const flock_table_t *t, const export_args_t *a, uint32_t slice, const char *source,
+                       int8_t *buf)
+{
+    char err[FLOCK_ATOMIC_PATH_BYTES + 512];
+    int st;
+    if (a->have_slice) {
+        st = flock_slice_decode(t, slice, buf) != FLOCK_OK
+                 ? (snprintf(err, sizeof err, "cannot decode slice %lu", (unsigned long)slice), -1)
+                 : flock_export_slice_h5(t, slice, buf, a->out_path, source, err, sizeof err);
+    } else {
+        st = flock_export_table_h5(t, a->out_path, source, err, sizeof err);
+    }
+    if (st != 0) {
+        flock_inspect_error("export", "%s", err);
+        return FLOCK_EXIT_BADFILE;
+    }
+    return FLOCK_EXIT_OK;
+}
+
+static int export_csv(const flock_table_t *t, const export_args_t *a, uint32_t slice, int8_t *buf)
+{
+    const int to_stdout = strcmp(a->out_path, "-") == 0;
+    FILE *out = to_stdout ? stdout : fopen(a->out_path, "w");
+    int st;
+    if (out == NULL) {
+        flock_inspect_error("export", "cannot create %s: %s", a->out_path, strerror(errno));
+        return FLOCK_EXIT_BADFILE;
+    }
+    st = write_csv(out, t, a->have_slice ? slice : 0u, a->have_slice ? slice + 1u : t->slice_count, buf);
+    if (fflush(out) != 0 || ferror(out)) {
+        st = -1;
+    }
+    if (!to_stdout && fclose(out) != 0) {
+        st = -1;
+    }
+    if (st != 0) {
+        flock_inspect_error("export", "cannot write %s%s", to_stdout ? "standard output" : a->out_path,
+                            st == -2 ? " (a slice did not decode)" : " (disk full?)");
+        if (!to_stdout) {
+            flock_remove_partial(a->out_path);
+        }
+        return FLOCK_EXIT_BADFILE;
+    }
+    return FLOCK_EXIT_OK;
+}
+
+int flock_cmd_export(int argc, char **argv)
+{
+    export_args_t a;
+    flock_inspect_file_t f;
+    uint32_t slice = 0;
+    char source[512];
+    int8_t *buf;
+    int rc;
+
+    rc = parse_args(argc, argv, &a);
+    if (rc >= 0) {
+        return rc;
+    }
+    rc = flock_inspect_load(&f, a.file);
     if (rc != FLOCK_EXIT_OK) {
         return rc;
     }
-    if (have_slice) {
-        for (i = 0; i < FLOCK_DIMS; i++) {
-            zsi[i] = flock_axis_from_human(i, zh[i]);
-        }
-        if (flock_slice_select(&f.table.grid, zsi, idx, &slice, &mask) < 0) {
-            flock_inspect_error("export", "slice values out of range");
-            flock_inspect_unload(&f);
-            return FLOCK_EXIT_USAGE;
-        }
-        if (mask != 0) {
-            flock_inspect_error("export", "note: some of z3..z6 lie outside the grid; the nearest edge values are used");
-        }
+    if (a.have_slice && (rc = select_slice(&f.table, &a, &slice)) >= 0) {
+        flock_inspect_unload(&f);
+        return rc;
     }
     snprintf(source, sizeof source, "flock-inspect %s export of %s", FLOCK_VERSION_STRING, f.path);
     buf = malloc(f.table.slice_states);
@@ -159,45 +238,7 @@ int flock_cmd_export(int argc, char **argv)
         flock_inspect_unload(&f);
         return FLOCK_EXIT_BADFILE;
     }
-    rc = FLOCK_EXIT_OK;
-    if (hdf5) {
-        int st;
-        if (have_slice) {
-            st = flock_slice_decode(&f.table, slice, buf) != FLOCK_OK
-                     ? (snprintf(err, sizeof err, "cannot decode slice %lu", (unsigned long)slice), -1)
-                     : flock_export_slice_h5(&f.table, slice, buf, out_path, source, err, sizeof err);
-        } else {
-            st = flock_export_table_h5(&f.table, out_path, source, err, sizeof err);
-        }
-        if (st != 0) {
-            flock_inspect_error("export", "%s", err);
-            rc = FLOCK_EXIT_BADFILE;
-        }
-    } else {
-        const int to_stdout = strcmp(out_path, "-") == 0;
-        FILE *out = to_stdout ? stdout : fopen(out_path, "w");
-        int st;
-        if (out == NULL) {
-            flock_inspect_error("export", "cannot create %s: %s", out_path, strerror(errno));
-            rc = FLOCK_EXIT_BADFILE;
-        } else {
-            st = write_csv(out, &f.table, have_slice ? slice : 0u, have_slice ? slice + 1u : f.table.slice_count, buf);
-            if (fflush(out) != 0 || ferror(out)) {
-                st = -1;
-            }
-            if (!to_stdout && fclose(out) != 0) {
-                st = -1;
-            }
-            if (st != 0) {
-                flock_inspect_error("export", "cannot write %s%s", to_stdout ? "standard output" : out_path,
-                                    st == -2 ? " (a slice did not decode)" : " (disk full?)");
-                if (!to_stdout) {
-                    flock_remove_partial(out_path);
-                }
-                rc = FLOCK_EXIT_BADFILE;
-            }
-        }
-    }
+    rc = a.hdf5 ? export_hdf5(&f.table, &a, slice, source, buf) : export_csv(&f.table, &a, slice, buf);
     free(buf);
     flock_inspect_unload(&f);
     return rc;

@@ -4,6 +4,7 @@
 #include <getopt.h>
 #include <string.h>
 
+#include "flock/policy_fields.h"
 #include "inspect.h"
 #include "json.h"
 
@@ -75,6 +76,31 @@ static void print_text(const flock_inspect_file_t *f)
            (unsigned long)crc);
 }
 
+/* "params": every field the table carries (flock/policy_meta.h); numbers, X64 fields as hex strings. */
+static void print_json_params(flock_json_t *j, const flock_table_t *t)
+{
+    flock_policy_meta_t m;
+    char hex[32];
+    size_t k;
+    flock_pf_meta_from_table(&m, t);
+    flock_json_object_begin(j, "params");
+    for (k = 0; k < flock_pf_field_count; k++) {
+        const flock_pf_field_t *f = &flock_pf_fields[k];
+        if (!f->in_table) {
+            continue;
+        }
+        if (flock_pf_field_is_real(f)) {
+            flock_json_number(j, f->name, flock_pf_field_real(f, &m));
+        } else if (f->type == FLOCK_PF_X64) {
+            flock_pf_field_format(f, &m, hex, sizeof hex);
+            flock_json_string(j, f->name, hex);
+        } else {
+            flock_json_uint(j, f->name, flock_pf_field_uint(f, &m));
+        }
+    }
+    flock_json_object_end(j);
+}
+
 static void print_json(const flock_inspect_file_t *f)
 {
     const flock_table_t *t = &f->table;
@@ -115,20 +141,7 @@ static void print_json(const flock_inspect_file_t *f)
         flock_json_object_end(&j);
     }
     flock_json_array_end(&j);
-    flock_json_object_begin(&j, "params");
-    flock_json_number(&j, "a_m", (double)t->cost.a_m);
-    flock_json_number(&j, "b_m", (double)t->cost.b_m);
-    flock_json_number(&j, "beta_per_m", (double)t->cost.beta_per_m);
-    flock_json_number(&j, "airspeed_mean_mps", t->airspeed_mean_mps);
-    flock_json_number(&j, "airspeed_sigma_mps", t->airspeed_sigma_mps);
-    flock_json_number(&j, "step_s", t->step_s);
-    flock_json_number(&j, "gravity_mps2", t->gravity_mps2);
-    flock_json_uint(&j, "horizon_k", t->horizon_k);
-    flock_json_uint(&j, "samples_np", t->samples_np);
-    flock_json_uint(&j, "seed", t->seed);
-    snprintf(hex, sizeof hex, "0x%016llx", (unsigned long long)t->config_hash);
-    flock_json_string(&j, "config_hash", hex);
-    flock_json_object_end(&j);
+    print_json_params(&j, t);
     flock_json_object_begin(&j, "size");
     flock_json_uint(&j, "entries", t->n_states);
     flock_json_uint(&j, "slices", t->slice_count);

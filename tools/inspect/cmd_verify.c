@@ -7,9 +7,9 @@
 #include <string.h>
 
 #include "flock/crc32.h"
+#include "flock/policy_files.h"
 #include "flock/table_format.h"
 #include "inspect.h"
-#include "policy_h5.h"
 
 static void usage(FILE *out)
 {
@@ -51,40 +51,37 @@ static void describe_point(const flock_grid_t *g, uint32_t flat, char *buf, size
     }
 }
 
-/* Compares header fields with policy.h5; prints each difference. Returns the number found. */
-static int compare_header(const flock_table_t *t, const flock_policy_h5_t *p, int *grid_differs)
+/*
+ * Compares the table's grid and parameters with those of policy.h5 (every
+ * field the table carries, flock/policy_meta.h); prints each difference.
+ * Returns the number found.
+ */
+static int compare_header(const flock_table_t *t, const flock_policy_meta_t *p, int *grid_differs)
 {
+    flock_policy_meta_t m;
+    char x[96], y[96];
+    size_t k;
     int n = 0, i;
     *grid_differs = 0;
     for (i = 0; i < FLOCK_DIMS; i++) {
-        const flock_axis_t *a = &t->grid.axis[i], *b = &p->grid.axis[i];
-        if (a->first != b->first || a->step != b->step || a->count != b->count || a->wraps != b->wraps) {
-            printf("  FAILED  grid axis %s differs: table first %.9g step %.9g count %lu wraps %lu, "
-                   "policy first %.9g step %.9g count %lu wraps %lu\n",
-                   flock_axis_name(i), (double)a->first, (double)a->step, (unsigned long)a->count,
-                   (unsigned long)a->wraps, (double)b->first, (double)b->step, (unsigned long)b->count,
-                   (unsigned long)b->wraps);
+        if (!flock_pf_axis_equal(&t->grid.axis[i], &p->grid.axis[i])) {
+            flock_pf_axis_format(&t->grid, i, x, sizeof x);
+            flock_pf_axis_format(&p->grid, i, y, sizeof y);
+            printf("  FAILED  grid axis %s differs: table %s, policy %s\n", flock_axis_name(i), x, y);
             *grid_differs = 1;
             n++;
         }
     }
-#define CMP_F(name, fmt, x, y)                                                                   \
-    if ((x) != (y)) {                                                                            \
-        printf("  FAILED  parameter %s differs: table " fmt ", policy " fmt "\n", name, x, y);   \
-        n++;                                                                                     \
+    flock_pf_meta_from_table(&m, t);
+    for (k = 0; k < flock_pf_field_count; k++) {
+        const flock_pf_field_t *f = &flock_pf_fields[k];
+        if (f->in_table && !flock_pf_field_equal(f, &m, p)) {
+            flock_pf_field_format(f, &m, x, sizeof x);
+            flock_pf_field_format(f, p, y, sizeof y);
+            printf("  FAILED  parameter %s differs: table %s, policy %s\n", f->name, x, y);
+            n++;
+        }
     }
-    CMP_F("a_m", "%.9g", (double)t->cost.a_m, (double)p->cost.a_m)
-    CMP_F("b_m", "%.9g", (double)t->cost.b_m, (double)p->cost.b_m)
-    CMP_F("beta_per_m", "%.9g", (double)t->cost.beta_per_m, (double)p->cost.beta_per_m)
-    CMP_F("airspeed_mean_mps", "%.17g", t->airspeed_mean_mps, p->airspeed_mean_mps)
-    CMP_F("airspeed_sigma_mps", "%.17g", t->airspeed_sigma_mps, p->airspeed_sigma_mps)
-    CMP_F("step_s", "%.17g", t->step_s, p->step_s)
-    CMP_F("gravity_mps2", "%.17g", t->gravity_mps2, p->gravity_mps2)
-    CMP_F("horizon_k", "%lu", (unsigned long)t->horizon_k, (unsigned long)p->horizon_k)
-    CMP_F("samples_np", "%lu", (unsigned long)t->samples_np, (unsigned long)p->samples_np)
-    CMP_F("seed", "%llu", (unsigned long long)t->seed, (unsigned long long)p->seed)
-    CMP_F("config_hash", "0x%016llx", (unsigned long long)t->config_hash, (unsigned long long)p->config_hash)
-#undef CMP_F
     return n;
 }
 
@@ -131,7 +128,7 @@ static int verify_entries(const flock_table_t *t, unsigned long max_report, uint
     return (int)(bad > 0);
 }
 
-static int verify_against(const flock_table_t *t, flock_policy_h5_t *p, unsigned long max_report,
+static int verify_against(const flock_table_t *t, flock_pf_reader_t *p, unsigned long max_report,
                           uint32_t *differ_out)
 {
     int8_t *a = malloc(t->slice_states), *b = malloc(t->slice_states);
@@ -150,7 +147,7 @@ static int verify_against(const flock_table_t *t, flock_policy_h5_t *p, unsigned
             rc = -1;
             break;
         }
-        if (flock_policy_h5_read_slice(p, s, b, err, sizeof err) != 0) {
+        if (flock_pf_read_slice(p, "F0", FLOCK_PF_INT8, s, b, err, sizeof err) != 0) {
             flock_inspect_error("verify", "%s", err);
             rc = -2;
             break;
@@ -205,7 +202,7 @@ int flock_cmd_verify(int argc, char **argv)
     const char *against = NULL;
     unsigned long max_report = 10;
     flock_inspect_file_t f;
-    flock_policy_h5_t p;
+    flock_pf_reader_t *p = NULL;
     uint32_t crc = 0, counts[3];
     int c, rc, failed = 0;
     char err[512];
@@ -234,8 +231,10 @@ int flock_cmd_verify(int argc, char **argv)
         printf("verify %s: FAILED (unreadable or corrupt, see the message above)\n", argv[optind]);
         return rc;
     }
-    if (against != NULL && flock_policy_h5_open(&p, against, err, sizeof err) != 0) {
+    if (against != NULL && (flock_pf_open(&p, against, FLOCK_PF_ACCEPT_EXPORT, err, sizeof err) != 0 ||
+                            flock_pf_check_grid_dataset(p, "F0", FLOCK_PF_INT8, err, sizeof err) != 0)) {
         flock_inspect_error("verify", "%s", err);
+        flock_pf_close(p);
         flock_inspect_unload(&f);
         return FLOCK_EXIT_BADFILE;
     }
@@ -266,7 +265,7 @@ int flock_cmd_verify(int argc, char **argv)
     }
     if (against != NULL) {
         int grid_differs = 0;
-        int nh = compare_header(&f.table, &p, &grid_differs);
+        int nh = compare_header(&f.table, flock_pf_meta(p), &grid_differs);
         if (nh > 0) {
             failed = 1;
         } else {
@@ -276,9 +275,9 @@ int flock_cmd_verify(int argc, char **argv)
             printf("  FAILED  entries not compared: the grids differ\n");
         } else {
             uint32_t differ = 0;
-            rc = verify_against(&f.table, &p, max_report, &differ);
+            rc = verify_against(&f.table, p, max_report, &differ);
             if (rc == -2) {
-                flock_policy_h5_close(&p);
+                flock_pf_close(p);
                 flock_inspect_unload(&f);
                 return FLOCK_EXIT_BADFILE;
             }
@@ -288,7 +287,7 @@ int flock_cmd_verify(int argc, char **argv)
                 printf("  ok      all %lu entries equal F0 of %s\n", (unsigned long)f.table.n_states, against);
             }
         }
-        flock_policy_h5_close(&p);
+        flock_pf_close(p);
     }
     printf("verify %s: %s\n", f.path, failed ? "FAILED" : "OK");
     flock_inspect_unload(&f);
