@@ -12,3 +12,10 @@ set_tests_properties(gen_bellman_audit PROPERTIES LABELS unit TIMEOUT 300)
 
 add_test(NAME gen_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(gen_cli PROPERTIES LABELS e2e TIMEOUT 300)
+
+# Concurrent `flockgen pack` of one policy to one path (the atomic file writer of policy-files):
+# every one succeeds, a valid table and no temporary file are left.
+add_test(NAME gen_pack_concurrent
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_pack_concurrent.sh $<TARGET_FILE:flockgen>
+    ${CMAKE_CURRENT_BINARY_DIR}/pack_concurrent)
+set_tests_properties(gen_pack_concurrent PROPERTIES LABELS "unit;e2e" TIMEOUT 300)

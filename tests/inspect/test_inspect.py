@@ -55,10 +55,22 @@ def run_json(*args, check_rc=0):
     return json.loads(out)
 
 
+# The float64 right after 0.8: it prints as 0.8 with 16 significant digits or fewer (%.9g did).
+SIGMA_NEXT = float(np.nextafter(0.8, 1.0))
+
+
+def param_text(value):
+    """A parameter as flock-inspect prints it in verify and diff: the shortest decimal that reads
+    back as the same value (Python's repr for float64)."""
+    return repr(float(value))
+
+
 def setup_tables():
-    """Generates the fixture: tiny policies (seed 1, seed 2, a smaller grid) and their tables."""
+    """Generates the fixture: tiny policies (seed 1, seed 2, a smaller grid, an airspeed sigma one
+    float64 step above 0.8) and their tables."""
     os.makedirs(WORK, exist_ok=True)
-    jobs = [("a", ["--seed", "1"]), ("b", ["--seed", "2"]), ("g", ["--seed", "1", "--set", "grid.z1.count=11"])]
+    jobs = [("a", ["--seed", "1"]), ("b", ["--seed", "2"]), ("g", ["--seed", "1", "--set", "grid.z1.count=11"]),
+            ("s", ["--seed", "1", "--set", "dynamics.airspeed_sigma_mps=%r" % SIGMA_NEXT])]
     for name, extra in jobs:
         h5, flkt = path(name + ".h5"), path(name + ".flkt")
         subprocess.run([FLOCKGEN, "solve", "--preset", "tiny", "-q", "-o", h5] + extra, check=True,
@@ -240,6 +252,16 @@ class TestVerify(unittest.TestCase):
     def test_other_grid(self):
         rc, out, err = run("verify", "--against", path("g.h5"), path("a.flkt"), check_rc=1)
         self.assertIn("grid axis z1 differs", out)
+
+    def test_parameters_printed_exactly(self):
+        # one float64 step apart: both values printed so that they read back exactly, as in diff
+        a, s = policy("a"), policy("s")
+        x, y = float(a.params["airspeed_sigma_mps"]), float(s.params["airspeed_sigma_mps"])
+        self.assertEqual(y, SIGMA_NEXT)
+        rc, out, err = run("verify", "--against", path("s.h5"), path("a.flkt"), check_rc=1)
+        self.assertIn("parameter airspeed_sigma_mps differs: table %s, policy %s" % (param_text(x), param_text(y)),
+                      out)
+        self.assertIn("table 0.8, policy 0.8000000000000002", out)
 
     def test_bad_policy_file_exits_3(self):
         bad = path("not_h5.h5")
@@ -503,6 +525,20 @@ class TestDiff(unittest.TestCase):
     def test_other_grid(self):
         rc, out, err = run("diff", path("a.flkt"), path("g.flkt"), check_rc=1)
         self.assertIn("grids differ on axis z1", out)
+
+    def test_parameters_printed_exactly(self):
+        # the same format as verify: values that differ never print alike
+        a, s = policy("a"), policy("s")
+        x, y = float(a.params["airspeed_sigma_mps"]), float(s.params["airspeed_sigma_mps"])
+        rc, out, err = run("diff", path("a.flkt"), path("s.flkt"))
+        self.assertIn(rc, (0, 1))
+        self.assertIn("  header  %-18s %s vs %s\n" % ("airspeed_sigma_mps", param_text(x), param_text(y)), out)
+        self.assertIn("0.8 vs 0.8000000000000002", out)
+        self.assertIn("header  config_hash", out)  # the configuration text differs too
+        for name in ("a_m", "seed", "airspeed_mean_mps"):
+            self.assertNotIn("header  " + name + " ", out)
+        j = run_json("diff", "--json", path("a.flkt"), path("s.flkt"), check_rc=rc)
+        self.assertIn("airspeed_sigma_mps", j["header_differences"])
 
 
 class TestExport(unittest.TestCase):

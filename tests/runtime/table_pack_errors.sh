@@ -20,7 +20,7 @@ echo "previous table" >"$dir/keep.flkt"
 echo "this is not HDF5" >"$dir/text.h5"
 expect 1 "text.h5: not a readable HDF5 file" -- "$gen" pack "$dir/text.h5" -o "$dir/keep.flkt"
 [ "$(cat "$dir/keep.flkt")" = "previous table" ] || fail "existing output was changed"
-[ ! -e "$dir/keep.flkt.tmp" ] || fail "temporary file left behind"
+[ -z "$(ls -A "$dir" | grep '\.tmp')" ] || fail "temporary file left behind: $(ls -A "$dir")"
 
 # An HDF5 file that is not a policy (roll-response data).
 "$gen" roll-model --preset tiny -o "$dir/roll.h5" 2>/dev/null || fail "roll-model failed"
@@ -36,4 +36,5 @@ expect 2 "" -- "$gen" pack "$dir/text.h5" --checkpoint-rows 0
 expect 1 "cannot create file" -- "$gen" pack "$dir/policy.h5" -o "$dir/no/such/dir/t.flkt"
 expect 0 "every state verified" -- "$gen" pack "$dir/policy.h5"
 [ -s "$dir/policy.flkt" ] || fail "pack did not write next to the input"
+[ -z "$(ls -A "$dir" | grep '\.tmp')" ] || fail "temporary file left behind: $(ls -A "$dir")"
 echo "table_pack_errors: ok"

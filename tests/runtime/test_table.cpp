@@ -307,6 +307,25 @@ void test_writer_rejects_bad_input(void**)
         threw = true;
     }
     assert_true(threw);
+    // A parameter outside its limit (flock/policy_meta.h) is named before anything is encoded.
+    flockgen::TableMeta bad = m;
+    bad.airspeed_mean_mps = 250.0;
+    std::string what;
+    try {
+        flockgen::TableWriter().encode(bad, p.f0);
+    } catch (const flockgen::Error& e) {
+        what = e.what();
+    }
+    assert_non_null(std::strstr(what.c_str(), "airspeed_mean_mps = 250 must be in (0, 200] m/s"));
+    bad = m;
+    bad.horizon_k = 0;
+    what.clear();
+    try {
+        flockgen::TableWriter().encode(bad, p.f0);
+    } catch (const flockgen::Error& e) {
+        what = e.what();
+    }
+    assert_non_null(std::strstr(what.c_str(), "horizon_k = 0 must be >= 1"));
 }
 
 // ------------------------------------------------------------------ corruption
