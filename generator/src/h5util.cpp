@@ -35,25 +35,11 @@ void check_status(herr_t status, const std::string& what)
     if (status < 0) throw Error(what);
 }
 
-Handle group_create_plist()
-{
-    Handle p(check(H5Pcreate(H5P_GROUP_CREATE), "HDF5: H5Pcreate failed"));
-    check_status(H5Pset_obj_track_times(p, 0), "HDF5: H5Pset_obj_track_times failed");
-    return p;
-}
-
 Handle file_create_plist()
 {
     Handle p(check(H5Pcreate(H5P_FILE_CREATE), "HDF5: H5Pcreate failed"));
     check_status(H5Pset_obj_track_times(p, 0), "HDF5: H5Pset_obj_track_times failed");
     return p;
-}
-
-Handle create_group(hid_t parent, const std::string& name)
-{
-    Handle gcpl = group_create_plist();
-    return Handle(check(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT),
-                        "HDF5: cannot create group " + name));
 }
 
 namespace {
@@ -68,13 +54,6 @@ void attr_write(hid_t obj, const std::string& name, hid_t type, hid_t space, con
 void attr_scalar(hid_t obj, const std::string& name, hid_t type, const void* v)
 {
     Handle s(check(H5Screate(H5S_SCALAR), "HDF5: H5Screate failed"));
-    attr_write(obj, name, type, s, v);
-}
-
-void attr_array(hid_t obj, const std::string& name, hid_t type, const void* v, size_t n)
-{
-    const hsize_t dims[1] = {n};
-    Handle s(check(H5Screate_simple(1, dims, nullptr), "HDF5: H5Screate_simple failed"));
     attr_write(obj, name, type, s, v);
 }
 
@@ -104,17 +83,7 @@ void attr_string(hid_t obj, const std::string& name, const std::string& value)
     attr_scalar(obj, name, t, v.data());
 }
 void attr_u32(hid_t obj, const std::string& name, uint32_t v) { attr_scalar(obj, name, H5T_NATIVE_UINT32, &v); }
-void attr_u64(hid_t obj, const std::string& name, uint64_t v) { attr_scalar(obj, name, H5T_NATIVE_UINT64, &v); }
-void attr_f32(hid_t obj, const std::string& name, float v) { attr_scalar(obj, name, H5T_NATIVE_FLOAT, &v); }
 void attr_f64(hid_t obj, const std::string& name, double v) { attr_scalar(obj, name, H5T_NATIVE_DOUBLE, &v); }
-void attr_f32_array(hid_t obj, const std::string& name, const float* v, size_t n)
-{
-    attr_array(obj, name, H5T_NATIVE_FLOAT, v, n);
-}
-void attr_u32_array(hid_t obj, const std::string& name, const uint32_t* v, size_t n)
-{
-    attr_array(obj, name, H5T_NATIVE_UINT32, v, n);
-}
 
 bool has_attr(hid_t obj, const std::string& name) { return H5Aexists(obj, name.c_str()) > 0; }
 
@@ -158,27 +127,6 @@ uint64_t read_attr_u64(hid_t obj, const std::string& name)
     if (H5Tget_class(t) != H5T_INTEGER) throw Error("attribute '" + name + "' is not an integer");
     uint64_t v = 0;
     check_status(H5Aread(a, H5T_NATIVE_UINT64, &v), "cannot read attribute '" + name + "'");
-    return v;
-}
-
-std::vector<double> read_attr_f64_array(hid_t obj, const std::string& name)
-{
-    Handle a = open_attr(obj, name);
-    Handle t(H5Aget_type(a));
-    const H5T_class_t c = H5Tget_class(t);
-    if (c != H5T_FLOAT && c != H5T_INTEGER) throw Error("attribute '" + name + "' is not numeric");
-    std::vector<double> v(attr_elements(a));
-    if (!v.empty()) check_status(H5Aread(a, H5T_NATIVE_DOUBLE, v.data()), "cannot read attribute '" + name + "'");
-    return v;
-}
-
-std::vector<uint64_t> read_attr_u64_array(hid_t obj, const std::string& name)
-{
-    Handle a = open_attr(obj, name);
-    Handle t(H5Aget_type(a));
-    if (H5Tget_class(t) != H5T_INTEGER) throw Error("attribute '" + name + "' is not an integer array");
-    std::vector<uint64_t> v(attr_elements(a));
-    if (!v.empty()) check_status(H5Aread(a, H5T_NATIVE_UINT64, v.data()), "cannot read attribute '" + name + "'");
     return v;
 }
 

@@ -46,26 +46,17 @@ void quiet();
 hid_t check(hid_t id, const std::string& what);
 void check_status(herr_t status, const std::string& what);
 
-/// Property lists with timestamps off (reproducible bytes).
-Handle group_create_plist();
+/// File-creation property list with timestamps off (reproducible bytes).
 Handle file_create_plist();
-
-Handle create_group(hid_t parent, const std::string& name);
 
 void attr_string(hid_t obj, const std::string& name, const std::string& value);
 void attr_u32(hid_t obj, const std::string& name, uint32_t value);
-void attr_u64(hid_t obj, const std::string& name, uint64_t value);
-void attr_f32(hid_t obj, const std::string& name, float value);
 void attr_f64(hid_t obj, const std::string& name, double value);
-void attr_f32_array(hid_t obj, const std::string& name, const float* v, size_t n);
-void attr_u32_array(hid_t obj, const std::string& name, const uint32_t* v, size_t n);
 
 bool has_attr(hid_t obj, const std::string& name);
 std::string read_attr_string(hid_t obj, const std::string& name);
 double read_attr_f64(hid_t obj, const std::string& name);       // any numeric type
 uint64_t read_attr_u64(hid_t obj, const std::string& name);     // any integer type
-std::vector<double> read_attr_f64_array(hid_t obj, const std::string& name);
-std::vector<uint64_t> read_attr_u64_array(hid_t obj, const std::string& name);
 
 /// Writes a small contiguous dataset (no filters) of native type `type`.
 void write_dataset(hid_t parent, const std::string& name, hid_t type, const std::vector<hsize_t>& dims,
