@@ -19,3 +19,10 @@ if(TARGET flockgen-bench)
     $<TARGET_FILE:flockgen-bench> ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(gen_bench_floor PROPERTIES LABELS e2e TIMEOUT 120)
 endif()
+
+# Concurrent `flockgen pack` of one policy to one path (the atomic file writer of policy-files):
+# every one succeeds, a valid table and no temporary file are left.
+add_test(NAME gen_pack_concurrent
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_pack_concurrent.sh $<TARGET_FILE:flockgen>
+    ${CMAKE_CURRENT_BINARY_DIR}/pack_concurrent)
+set_tests_properties(gen_pack_concurrent PROPERTIES LABELS "unit;e2e" TIMEOUT 300)
