@@ -34,7 +34,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     (void)argc;
     (void)argv;
     devnull = fopen("/dev/null", "w");
-    flock_inspect_set_diagnostics(devnull);
+    inspect_set_diagnostics(devnull);
     fd = open("/dev/null", O_WRONLY);
     if (fd >= 0) {
         dup2(fd, 1); /* the subcommands' reports */
@@ -80,19 +80,19 @@ static void exercise(const char *path, const uint8_t *data, size_t size)
         big = t.n_states > 2000000u;
         wide = t.slice_states > 200000u;
     }
-    run(flock_cmd_info, "info", path, NULL, NULL, NULL, NULL);
-    run(flock_cmd_info, "info", "--json", path, NULL, NULL, NULL);
-    run(flock_cmd_query, "query", "--z1", "10", "--z3", "45", path);
-    run(flock_cmd_query, "query", "--leader", "0,0,90,5,18,0", "--follower", "-40,30,80,-10,17,-10", path);
+    run(cmd_info, "info", path, NULL, NULL, NULL, NULL);
+    run(cmd_info, "info", "--json", path, NULL, NULL, NULL);
+    run(cmd_query, "query", "--z1", "10", "--z3", "45", path);
+    run(cmd_query, "query", "--leader", "0,0,90,5,18,0", "--follower", "-40,30,80,-10,17,-10", path);
     if (!wide) {
-        run(flock_cmd_slice, "slice", "--ascii", "--z3", "30", path, NULL);
+        run(cmd_slice, "slice", "--ascii", "--z3", "30", path, NULL);
     }
     if (!big) {
-        run(flock_cmd_verify, "verify", path, NULL, NULL, NULL, NULL);
-        run(flock_cmd_stats, "stats", "--json", path, NULL, NULL, NULL);
-        run(flock_cmd_stats, "stats", path, NULL, NULL, NULL, NULL);
-        run(flock_cmd_diff, "diff", "--json", path, path, NULL, NULL);
-        run(flock_cmd_export, "export", "-o", "/dev/null", "--z4", "10", path);
+        run(cmd_verify, "verify", path, NULL, NULL, NULL, NULL);
+        run(cmd_stats, "stats", "--json", path, NULL, NULL, NULL);
+        run(cmd_stats, "stats", path, NULL, NULL, NULL, NULL);
+        run(cmd_diff, "diff", "--json", path, path, NULL, NULL);
+        run(cmd_export, "export", "-o", "/dev/null", "--z4", "10", path);
     }
 }
 

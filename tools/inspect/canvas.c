@@ -13,7 +13,7 @@
 
 #include "font.h"
 
-int flock_canvas_init(flock_canvas_t *c, int width, int height, flock_rgb_t bg)
+int canvas_init(canvas_t *c, int width, int height, rgb_t bg)
 {
     size_t n;
     if (c == NULL || width < 1 || height < 1 || width > FLOCK_CANVAS_MAX_SIDE ||
@@ -27,11 +27,11 @@ int flock_canvas_init(flock_canvas_t *c, int width, int height, flock_rgb_t bg)
     }
     c->width = width;
     c->height = height;
-    flock_canvas_fill(c, 0, 0, width, height, bg);
+    canvas_fill(c, 0, 0, width, height, bg);
     return 0;
 }
 
-void flock_canvas_free(flock_canvas_t *c)
+void canvas_free(canvas_t *c)
 {
     if (c != NULL) {
         free(c->rgb);
@@ -41,7 +41,7 @@ void flock_canvas_free(flock_canvas_t *c)
     }
 }
 
-void flock_canvas_set(flock_canvas_t *c, int x, int y, flock_rgb_t colour)
+void canvas_set(canvas_t *c, int x, int y, rgb_t colour)
 {
     uint8_t *p;
     if (x < 0 || y < 0 || x >= c->width || y >= c->height) {
@@ -53,7 +53,7 @@ void flock_canvas_set(flock_canvas_t *c, int x, int y, flock_rgb_t colour)
     p[2] = (uint8_t)colour;
 }
 
-flock_rgb_t flock_canvas_get(const flock_canvas_t *c, int x, int y)
+rgb_t canvas_get(const canvas_t *c, int x, int y)
 {
     const uint8_t *p;
     if (x < 0 || y < 0 || x >= c->width || y >= c->height) {
@@ -63,7 +63,7 @@ flock_rgb_t flock_canvas_get(const flock_canvas_t *c, int x, int y)
     return FLOCK_RGB(p[0], p[1], p[2]);
 }
 
-void flock_canvas_fill(flock_canvas_t *c, int x, int y, int w, int h, flock_rgb_t colour)
+void canvas_fill(canvas_t *c, int x, int y, int w, int h, rgb_t colour)
 {
     int x0 = x < 0 ? 0 : x;
     int y0 = y < 0 ? 0 : y;
@@ -72,22 +72,22 @@ void flock_canvas_fill(flock_canvas_t *c, int x, int y, int w, int h, flock_rgb_
     int i, j;
     for (j = y0; j < y1; j++) {
         for (i = x0; i < x1; i++) {
-            flock_canvas_set(c, i, j, colour);
+            canvas_set(c, i, j, colour);
         }
     }
 }
 
-void flock_canvas_rect(flock_canvas_t *c, int x, int y, int w, int h, flock_rgb_t colour)
+void canvas_rect(canvas_t *c, int x, int y, int w, int h, rgb_t colour)
 {
-    flock_canvas_fill(c, x, y, w, 1, colour);
-    flock_canvas_fill(c, x, y + h - 1, w, 1, colour);
-    flock_canvas_fill(c, x, y, 1, h, colour);
-    flock_canvas_fill(c, x + w - 1, y, 1, h, colour);
+    canvas_fill(c, x, y, w, 1, colour);
+    canvas_fill(c, x, y + h - 1, w, 1, colour);
+    canvas_fill(c, x, y, 1, h, colour);
+    canvas_fill(c, x + w - 1, y, 1, h, colour);
 }
 
 /* Sets every pixel whose centre lies within width/2 of the segment. */
-void flock_canvas_line(flock_canvas_t *c, double x0, double y0, double x1, double y1, double width,
-                       flock_rgb_t colour)
+void canvas_line(canvas_t *c, double x0, double y0, double x1, double y1, double width,
+                       rgb_t colour)
 {
     const double half = (width < 1.0 ? 1.0 : width) / 2.0;
     const double dx = x1 - x0, dy = y1 - y0;
@@ -109,14 +109,14 @@ void flock_canvas_line(flock_canvas_t *c, double x0, double y0, double x1, doubl
             ex = px - (x0 + t * dx);
             ey = py - (y0 + t * dy);
             if (ex * ex + ey * ey <= half * half) {
-                flock_canvas_set(c, i, j, colour);
+                canvas_set(c, i, j, colour);
             }
         }
     }
 }
 
-void flock_canvas_circle(flock_canvas_t *c, double cx, double cy, double r, double width, double dash_px,
-                         flock_rgb_t colour)
+void canvas_circle(canvas_t *c, double cx, double cy, double r, double width, double dash_px,
+                         rgb_t colour)
 {
     const double half = (width < 1.0 ? 1.0 : width) / 2.0;
     int xa = (int)floor(cx - r - half), xb = (int)ceil(cx + r + half);
@@ -137,7 +137,7 @@ void flock_canvas_circle(flock_canvas_t *c, double cx, double cy, double r, doub
                         continue;
                     }
                 }
-                flock_canvas_set(c, i, j, colour);
+                canvas_set(c, i, j, colour);
             }
         }
     }
@@ -148,8 +148,8 @@ static double edge(double ax, double ay, double bx, double by, double px, double
     return (bx - ax) * (py - ay) - (by - ay) * (px - ax);
 }
 
-void flock_canvas_triangle(flock_canvas_t *c, double x0, double y0, double x1, double y1, double x2,
-                           double y2, flock_rgb_t colour)
+void canvas_triangle(canvas_t *c, double x0, double y0, double x1, double y1, double x2,
+                           double y2, rgb_t colour)
 {
     int xa = (int)floor(fmin(x0, fmin(x1, x2))), xb = (int)ceil(fmax(x0, fmax(x1, x2)));
     int ya = (int)floor(fmin(y0, fmin(y1, y2))), yb = (int)ceil(fmax(y0, fmax(y1, y2)));
@@ -169,13 +169,13 @@ void flock_canvas_triangle(flock_canvas_t *c, double x0, double y0, double x1, d
             const double w1 = edge(x2, y2, x0, y0, px, py) * area;
             const double w2 = edge(x0, y0, x1, y1, px, py) * area;
             if (w0 >= 0.0 && w1 >= 0.0 && w2 >= 0.0) {
-                flock_canvas_set(c, i, j, colour);
+                canvas_set(c, i, j, colour);
             }
         }
     }
 }
 
-int flock_canvas_text_width(const char *text, int scale)
+int canvas_text_width(const char *text, int scale)
 {
     size_t n = strlen(text);
     if (n == 0) {
@@ -184,29 +184,29 @@ int flock_canvas_text_width(const char *text, int scale)
     return ((int)n * FLOCK_FONT_ADVANCE - 1) * scale;
 }
 
-int flock_canvas_text_height(int scale)
+int canvas_text_height(int scale)
 {
     return FLOCK_FONT_H * scale;
 }
 
-int flock_canvas_text(flock_canvas_t *c, int x, int y, const char *text, int scale, flock_rgb_t colour)
+int canvas_text(canvas_t *c, int x, int y, const char *text, int scale, rgb_t colour)
 {
     int k, col, row;
     const int n = (int)strlen(text);
     for (k = 0; k < n; k++) {
         for (row = 0; row < FLOCK_FONT_H; row++) {
             for (col = 0; col < FLOCK_FONT_W; col++) {
-                if (flock_font_pixel(text[k], col, row)) {
-                    flock_canvas_fill(c, x + (k * FLOCK_FONT_ADVANCE + col) * scale, y + row * scale, scale,
+                if (font_pixel(text[k], col, row)) {
+                    canvas_fill(c, x + (k * FLOCK_FONT_ADVANCE + col) * scale, y + row * scale, scale,
                                       scale, colour);
                 }
             }
         }
     }
-    return flock_canvas_text_width(text, scale);
+    return canvas_text_width(text, scale);
 }
 
-int flock_canvas_write_png(const flock_canvas_t *c, const char *path, char *err, size_t err_size)
+int canvas_write_png(const canvas_t *c, const char *path, char *err, size_t err_size)
 {
     FILE *f;
     png_structp png = NULL;

@@ -47,7 +47,7 @@ typedef struct diff_result {
  * flock/policy_meta.h) that differ: as text lines and/or JSON strings.
  * Returns how many differ.
  */
-static int header_diffs(const flock_table_t *a, const flock_table_t *b, flock_json_t *j, int text)
+static int header_diffs(const flock_table_t *a, const flock_table_t *b, json_t *j, int text)
 {
     flock_policy_meta_t ma, mb;
     char x[48], y[48];
@@ -65,7 +65,7 @@ static int header_diffs(const flock_table_t *a, const flock_table_t *b, flock_js
             flock_pf_field_format(f, &mb, y, sizeof y);
             printf("  header  %-18s %s vs %s\n", f->name, x, y);
         }
-        if (j != NULL) flock_json_string(j, NULL, f->name);
+        if (j != NULL) json_string(j, NULL, f->name);
         n++;
     }
     return n;
@@ -112,7 +112,7 @@ static int compute(const flock_table_t *ta, const flock_table_t *tb, diff_result
         e = &cache[i];
         if (e->key == 0) {
             e->key = key;
-            if (flock_slice_decode(ta, s, a) != FLOCK_OK || flock_slice_decode(tb, s, b) != FLOCK_OK) {
+            if (inspect_slice_decode(ta, s, a) != FLOCK_OK || inspect_slice_decode(tb, s, b) != FLOCK_OK) {
                 free(a);
                 free(b);
                 free(cache);
@@ -132,7 +132,7 @@ static int compute(const flock_table_t *ta, const flock_table_t *tb, diff_result
         r->differ += here;
         if (here > 0) {
             r->slices_differ++;
-            flock_slice_indices(&ta->grid, s, idx);
+            inspect_slice_indices(&ta->grid, s, idx);
             for (ax = FLOCK_Z3; ax < FLOCK_DIMS; ax++) {
                 r->by_axis[ax][idx[ax]] += here;
             }
@@ -188,43 +188,43 @@ static int parse_args(int argc, char **argv, int *json, unsigned long *ntop)
         switch (c) {
         case 'j': *json = 1; break;
         case 't':
-            if (flock_parse_uint(optarg, 0, 100000, ntop) != 0) {
-                flock_inspect_error("diff", "--top needs a count in 0..100000, not '%s'", optarg);
+            if (inspect_parse_uint(optarg, 0, 100000, ntop) != 0) {
+                inspect_error("diff", "--top needs a count in 0..100000, not '%s'", optarg);
                 return FLOCK_EXIT_USAGE;
             }
             break;
         case 'h': usage(stdout); return FLOCK_EXIT_OK;
-        default: return flock_inspect_bad_option("diff", c, argv);
+        default: return inspect_bad_option("diff", c, argv);
         }
     }
     if (argc - optind != 2) {
-        flock_inspect_error("diff", "expected two FILEs A B (see 'flock-inspect diff --help')");
+        inspect_error("diff", "expected two FILEs A B (see 'flock-inspect diff --help')");
         return FLOCK_EXIT_USAGE;
     }
     return -1;
 }
 
 /* The grids differ on axis: no entry-by-entry comparison. */
-static void print_grid_mismatch(const flock_inspect_file_t *fa, const flock_inspect_file_t *fb, int axis, int json)
+static void print_grid_mismatch(const inspect_file_t *fa, const inspect_file_t *fb, int axis, int json)
 {
     char x[96], y[96];
-    flock_json_t j;
+    json_t j;
     if (json) {
-        flock_json_init(&j, stdout);
-        flock_json_object_begin(&j, NULL);
-        flock_json_string(&j, "a", fa->path);
-        flock_json_string(&j, "b", fb->path);
-        flock_json_bool(&j, "grids_equal", 0);
-        flock_json_string(&j, "grid_axis_differs", flock_axis_name(axis));
-        flock_json_bool(&j, "identical", 0);
-        flock_json_object_end(&j);
-        flock_json_finish(&j);
+        json_init(&j, stdout);
+        json_object_begin(&j, NULL);
+        json_string(&j, "a", fa->path);
+        json_string(&j, "b", fb->path);
+        json_bool(&j, "grids_equal", 0);
+        json_string(&j, "grid_axis_differs", inspect_axis_name(axis));
+        json_bool(&j, "identical", 0);
+        json_object_end(&j);
+        json_finish(&j);
         return;
     }
     flock_pf_axis_format(&fa->table.grid, axis, x, sizeof x);
     flock_pf_axis_format(&fb->table.grid, axis, y, sizeof y);
     printf("diff %s %s\n  grids differ on axis %s: %s vs %s; the entries cannot be compared one by one\n", fa->path,
-           fb->path, flock_axis_name(axis), x, y);
+           fb->path, inspect_axis_name(axis), x, y);
 }
 
 static void print_json(const flock_table_t *ta, const flock_table_t *tb, const char *pa, const char *pb,
@@ -232,62 +232,62 @@ static void print_json(const flock_table_t *ta, const flock_table_t *tb, const c
 {
     const flock_grid_t *g = &ta->grid;
     uint32_t k, idx[FLOCK_DIMS];
-    flock_json_t j;
+    json_t j;
     int ax;
-    flock_json_init(&j, stdout);
-    flock_json_object_begin(&j, NULL);
-    flock_json_string(&j, "a", pa);
-    flock_json_string(&j, "b", pb);
-    flock_json_bool(&j, "grids_equal", 1);
-    flock_json_array_begin(&j, "header_differences");
+    json_init(&j, stdout);
+    json_object_begin(&j, NULL);
+    json_string(&j, "a", pa);
+    json_string(&j, "b", pb);
+    json_bool(&j, "grids_equal", 1);
+    json_array_begin(&j, "header_differences");
     header_diffs(ta, tb, &j, 0);
-    flock_json_array_end(&j);
-    flock_json_uint(&j, "states", ta->n_states);
-    flock_json_uint(&j, "differ", r->differ);
-    flock_json_number(&j, "share", (double)r->differ / (double)ta->n_states);
-    flock_json_uint(&j, "slices", ta->slice_count);
-    flock_json_uint(&j, "slices_differ", r->slices_differ);
-    flock_json_bool(&j, "identical", r->differ == 0);
-    flock_json_array_begin(&j, "changes");
+    json_array_end(&j);
+    json_uint(&j, "states", ta->n_states);
+    json_uint(&j, "differ", r->differ);
+    json_number(&j, "share", (double)r->differ / (double)ta->n_states);
+    json_uint(&j, "slices", ta->slice_count);
+    json_uint(&j, "slices_differ", r->slices_differ);
+    json_bool(&j, "identical", r->differ == 0);
+    json_array_begin(&j, "changes");
     for (k = 0; k < 9; k++) {
         if (k % 4 != 0 && r->m[k] > 0) {
-            flock_json_object_begin(&j, NULL);
-            flock_json_int(&j, "a", (int)(k / 3) - 1);
-            flock_json_int(&j, "b", (int)(k % 3) - 1);
-            flock_json_uint(&j, "count", r->m[k]);
-            flock_json_object_end(&j);
+            json_object_begin(&j, NULL);
+            json_int(&j, "a", (int)(k / 3) - 1);
+            json_int(&j, "b", (int)(k % 3) - 1);
+            json_uint(&j, "count", r->m[k]);
+            json_object_end(&j);
         }
     }
-    flock_json_array_end(&j);
-    flock_json_object_begin(&j, "by_axis");
+    json_array_end(&j);
+    json_object_begin(&j, "by_axis");
     for (ax = FLOCK_Z3; ax < FLOCK_DIMS; ax++) {
         uint32_t v;
-        flock_json_array_begin(&j, flock_axis_name(ax));
+        json_array_begin(&j, inspect_axis_name(ax));
         for (v = 0; v < g->axis[ax].count; v++) {
-            flock_json_object_begin(&j, NULL);
-            flock_json_number(&j, "deg", flock_axis_to_human(ax, flock_axis_value(g, ax, v)));
-            flock_json_uint(&j, "differ", r->by_axis[ax][v]);
-            flock_json_object_end(&j);
+            json_object_begin(&j, NULL);
+            json_number(&j, "deg", inspect_axis_to_human(ax, inspect_axis_value(g, ax, v)));
+            json_uint(&j, "differ", r->by_axis[ax][v]);
+            json_object_end(&j);
         }
-        flock_json_array_end(&j);
+        json_array_end(&j);
     }
-    flock_json_object_end(&j);
-    flock_json_array_begin(&j, "top_slices");
+    json_object_end(&j);
+    json_array_begin(&j, "top_slices");
     for (k = 0; k < ntop_found; k++) {
-        flock_slice_indices(g, top[k], idx);
-        flock_json_object_begin(&j, NULL);
-        flock_json_uint(&j, "slice", top[k]);
-        flock_json_number(&j, "z3_deg", flock_axis_to_human(2, flock_axis_value(g, 2, idx[2])));
-        flock_json_number(&j, "z4_deg", flock_axis_to_human(3, flock_axis_value(g, 3, idx[3])));
-        flock_json_number(&j, "z5_deg", flock_axis_to_human(4, flock_axis_value(g, 4, idx[4])));
-        flock_json_number(&j, "z6_deg", flock_axis_to_human(5, flock_axis_value(g, 5, idx[5])));
-        flock_json_uint(&j, "differ", r->slice_differ[top[k]]);
-        flock_json_number(&j, "share", (double)r->slice_differ[top[k]] / (double)ta->slice_states);
-        flock_json_object_end(&j);
+        inspect_slice_indices(g, top[k], idx);
+        json_object_begin(&j, NULL);
+        json_uint(&j, "slice", top[k]);
+        json_number(&j, "z3_deg", inspect_axis_to_human(2, inspect_axis_value(g, 2, idx[2])));
+        json_number(&j, "z4_deg", inspect_axis_to_human(3, inspect_axis_value(g, 3, idx[3])));
+        json_number(&j, "z5_deg", inspect_axis_to_human(4, inspect_axis_value(g, 4, idx[4])));
+        json_number(&j, "z6_deg", inspect_axis_to_human(5, inspect_axis_value(g, 5, idx[5])));
+        json_uint(&j, "differ", r->slice_differ[top[k]]);
+        json_number(&j, "share", (double)r->slice_differ[top[k]] / (double)ta->slice_states);
+        json_object_end(&j);
     }
-    flock_json_array_end(&j);
-    flock_json_object_end(&j);
-    flock_json_finish(&j);
+    json_array_end(&j);
+    json_object_end(&j);
+    json_finish(&j);
 }
 
 /* The differences per value of z3..z6 and the most different slices. */
@@ -299,14 +299,14 @@ static void print_text_where(const flock_table_t *ta, const diff_result_t *r, co
     int ax;
     for (ax = FLOCK_Z3; ax < FLOCK_DIMS; ax++) {
         uint32_t v, shown = 0;
-        printf("  by %s (deg) ", flock_axis_name(ax));
+        printf("  by %s (deg) ", inspect_axis_name(ax));
         for (v = 0; v < g->axis[ax].count; v++) {
             char val[32];
             if (r->by_axis[ax][v] == 0) continue;
             if (shown > 0 && shown % 8 == 0) {
                 printf("\n              ");
             }
-            flock_format_value(val, sizeof val, flock_axis_to_human(ax, flock_axis_value(g, ax, v)));
+            inspect_format_value(val, sizeof val, inspect_axis_to_human(ax, inspect_axis_value(g, ax, v)));
             printf(" %4s: %-8llu", val, (unsigned long long)r->by_axis[ax][v]);
             shown++;
         }
@@ -316,9 +316,9 @@ static void print_text_where(const flock_table_t *ta, const diff_result_t *r, co
     for (k = 0; k < ntop_found; k++) {
         char v[4][32];
         int i;
-        flock_slice_indices(g, top[k], idx);
+        inspect_slice_indices(g, top[k], idx);
         for (i = 0; i < 4; i++) {
-            flock_format_value(v[i], sizeof v[i], flock_axis_to_human(i + 2, flock_axis_value(g, i + 2, idx[i + 2])));
+            inspect_format_value(v[i], sizeof v[i], inspect_axis_to_human(i + 2, inspect_axis_value(g, i + 2, idx[i + 2])));
         }
         printf("    slice %-6lu z3 = %s, z4 = %s, z5 = %s, z6 = %s deg: %lu of %lu differ (%.2f%%)\n",
                (unsigned long)top[k], v[0], v[1], v[2], v[3], (unsigned long)r->slice_differ[top[k]],
@@ -352,9 +352,9 @@ static void print_text(const flock_table_t *ta, const flock_table_t *tb, const c
     printf("diff: %s\n", r->differ == 0 ? "the tables decide identically" : "the tables differ");
 }
 
-int flock_cmd_diff(int argc, char **argv)
+int cmd_diff(int argc, char **argv)
 {
-    flock_inspect_file_t fa, fb;
+    inspect_file_t fa, fb;
     unsigned long ntop = 10;
     int json = 0, rc, axis;
     diff_result_t r;
@@ -363,27 +363,27 @@ int flock_cmd_diff(int argc, char **argv)
     memset(&r, 0, sizeof r);
     rc = parse_args(argc, argv, &json, &ntop);
     if (rc >= 0) return rc;
-    rc = flock_inspect_load(&fa, argv[optind]);
+    rc = inspect_load(&fa, argv[optind]);
     if (rc != FLOCK_EXIT_OK) return rc;
-    rc = flock_inspect_load(&fb, argv[optind + 1]);
+    rc = inspect_load(&fb, argv[optind + 1]);
     if (rc != FLOCK_EXIT_OK) {
-        flock_inspect_unload(&fa);
+        inspect_unload(&fa);
         return rc;
     }
     axis = flock_pf_grid_first_difference(&fa.table.grid, &fb.table.grid);
     if (axis >= 0) {
         print_grid_mismatch(&fa, &fb, axis, json);
-        flock_inspect_unload(&fa);
-        flock_inspect_unload(&fb);
+        inspect_unload(&fa);
+        inspect_unload(&fb);
         return FLOCK_EXIT_FAIL;
     }
     top = malloc((ntop > 0 ? ntop : 1) * sizeof *top);
     if (top == NULL || compute(&fa.table, &fb.table, &r) != 0) {
-        flock_inspect_error("diff", "cannot compare the tables (out of memory?)");
+        inspect_error("diff", "cannot compare the tables (out of memory?)");
         free(top);
         free_result(&r);
-        flock_inspect_unload(&fa);
-        flock_inspect_unload(&fb);
+        inspect_unload(&fa);
+        inspect_unload(&fb);
         return FLOCK_EXIT_BADFILE;
     }
     ntop_found = top_slices(&r, fa.table.slice_count, (uint32_t)ntop, top);
@@ -395,7 +395,7 @@ int flock_cmd_diff(int argc, char **argv)
     rc = r.differ == 0 ? FLOCK_EXIT_OK : FLOCK_EXIT_FAIL;
     free(top);
     free_result(&r);
-    flock_inspect_unload(&fa);
-    flock_inspect_unload(&fb);
+    inspect_unload(&fa);
+    inspect_unload(&fb);
     return rc;
 }

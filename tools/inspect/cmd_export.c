@@ -58,22 +58,22 @@ static int write_csv(FILE *out, const flock_table_t *t, uint32_t s0, uint32_t s1
     for (s = s0; s < s1; s++) {
         double zd[4];
         int i;
-        if (flock_slice_decode(t, s, buf) != FLOCK_OK) {
+        if (inspect_slice_decode(t, s, buf) != FLOCK_OK) {
             return -2;
         }
-        flock_slice_indices(&t->grid, s, idx);
+        inspect_slice_indices(&t->grid, s, idx);
         for (i = 0; i < 4; i++) {
-            zd[i] = flock_axis_to_human(i + 2, flock_axis_value(&t->grid, i + 2, idx[i + 2]));
+            zd[i] = inspect_axis_to_human(i + 2, inspect_axis_value(&t->grid, i + 2, idx[i + 2]));
         }
         for (i2 = 0; i2 < n2; i2++) {
-            const double z2 = flock_axis_value(&t->grid, 1, i2);
+            const double z2 = inspect_axis_value(&t->grid, 1, i2);
             for (i1 = 0; i1 < n1; i1++) {
                 const int a = buf[i1 + n1 * i2];
                 double cmd = 0.0;
-                flock_action_command(&t->grid, idx[3], a, &cmd);
+                inspect_action_command(&t->grid, idx[3], a, &cmd);
                 if (fprintf(out, "%lu,%.7g,%.7g,%.6g,%.6g,%.6g,%.6g,%d,%.6g\n",
-                            (unsigned long)(s * t->slice_states + i1 + n1 * i2), flock_axis_value(&t->grid, 0, i1),
-                            z2, zd[0], zd[1], zd[2], zd[3], a, flock_axis_to_human(FLOCK_Z4, cmd)) < 0) {
+                            (unsigned long)(s * t->slice_states + i1 + n1 * i2), inspect_axis_value(&t->grid, 0, i1),
+                            z2, zd[0], zd[1], zd[2], zd[3], a, inspect_axis_to_human(FLOCK_Z4, cmd)) < 0) {
                     return -1;
                 }
             }
@@ -107,8 +107,8 @@ static int parse_args(int argc, char **argv, export_args_t *a)
     while ((c = getopt_long(argc, argv, ":ho:", opts, NULL)) != -1) {
         switch (c) {
         case '3': case '4': case '5': case '6':
-            if (flock_parse_double(optarg, &a->zh[c - '1']) != 0) {
-                flock_inspect_error("export", "--z%c needs a number of degrees, not '%s'", c, optarg);
+            if (inspect_parse_double(optarg, &a->zh[c - '1']) != 0) {
+                inspect_error("export", "--z%c needs a number of degrees, not '%s'", c, optarg);
                 return FLOCK_EXIT_USAGE;
             }
             a->have_slice = 1;
@@ -116,16 +116,16 @@ static int parse_args(int argc, char **argv, export_args_t *a)
         case 'o': a->out_path = optarg; break;
         case 'f': format = optarg; break;
         case 'h': usage(stdout); return FLOCK_EXIT_OK;
-        default: return flock_inspect_bad_option("export", c, argv);
+        default: return inspect_bad_option("export", c, argv);
         }
     }
     if (argc - optind != 1) {
-        flock_inspect_error("export", "expected one FILE (see 'flock-inspect export --help')");
+        inspect_error("export", "expected one FILE (see 'flock-inspect export --help')");
         return FLOCK_EXIT_USAGE;
     }
     a->file = argv[optind];
     if (a->out_path == NULL) {
-        flock_inspect_error("export", "say where the export goes: -o OUT ('-' for standard output)");
+        inspect_error("export", "say where the export goes: -o OUT ('-' for standard output)");
         return FLOCK_EXIT_USAGE;
     }
     if (format == NULL) {
@@ -135,11 +135,11 @@ static int parse_args(int argc, char **argv, export_args_t *a)
     } else if (strcmp(format, "hdf5") == 0 || strcmp(format, "h5") == 0) {
         a->hdf5 = 1;
     } else {
-        flock_inspect_error("export", "--format is csv or hdf5, not '%s'", format);
+        inspect_error("export", "--format is csv or hdf5, not '%s'", format);
         return FLOCK_EXIT_USAGE;
     }
     if (a->hdf5 && strcmp(a->out_path, "-") == 0) {
-        flock_inspect_error("export", "HDF5 cannot go to standard output; give a file name");
+        inspect_error("export", "HDF5 cannot go to standard output; give a file name");
         return FLOCK_EXIT_USAGE;
     }
     return -1;
@@ -152,14 +152,14 @@ static int select_slice(const flock_table_t *t, const export_args_t *a, uint32_t
     uint32_t idx[FLOCK_DIMS], mask = 0;
     int i;
     for (i = 0; i < FLOCK_DIMS; i++) {
-        zsi[i] = flock_axis_from_human(i, a->zh[i]);
+        zsi[i] = inspect_axis_from_human(i, a->zh[i]);
     }
-    if (flock_slice_select(&t->grid, zsi, idx, slice, &mask) < 0) {
-        flock_inspect_error("export", "slice values out of range");
+    if (inspect_slice_select(&t->grid, zsi, idx, slice, &mask) < 0) {
+        inspect_error("export", "slice values out of range");
         return FLOCK_EXIT_USAGE;
     }
     if (mask != 0) {
-        flock_inspect_error("export", "note: some of z3..z6 lie outside the grid; the nearest edge values are used");
+        inspect_error("export", "note: some of z3..z6 lie outside the grid; the nearest edge values are used");
     }
     return -1;
 }
@@ -170,14 +170,14 @@ static int export_hdf5(const flock_table_t *t, const export_args_t *a, uint32_t 
     char err[FLOCK_ATOMIC_PATH_BYTES + 512];
     int st;
     if (a->have_slice) {
-        st = flock_slice_decode(t, slice, buf) != FLOCK_OK
+        st = inspect_slice_decode(t, slice, buf) != FLOCK_OK
                  ? (snprintf(err, sizeof err, "cannot decode slice %lu", (unsigned long)slice), -1)
-                 : flock_export_slice_h5(t, slice, buf, a->out_path, source, err, sizeof err);
+                 : inspect_export_slice_h5(t, slice, buf, a->out_path, source, err, sizeof err);
     } else {
-        st = flock_export_table_h5(t, a->out_path, source, err, sizeof err);
+        st = inspect_export_table_h5(t, a->out_path, source, err, sizeof err);
     }
     if (st != 0) {
-        flock_inspect_error("export", "%s", err);
+        inspect_error("export", "%s", err);
         return FLOCK_EXIT_BADFILE;
     }
     return FLOCK_EXIT_OK;
@@ -189,7 +189,7 @@ static int export_csv(const flock_table_t *t, const export_args_t *a, uint32_t s
     FILE *out = to_stdout ? stdout : fopen(a->out_path, "w");
     int st;
     if (out == NULL) {
-        flock_inspect_error("export", "cannot create %s: %s", a->out_path, strerror(errno));
+        inspect_error("export", "cannot create %s: %s", a->out_path, strerror(errno));
         return FLOCK_EXIT_BADFILE;
     }
     st = write_csv(out, t, a->have_slice ? slice : 0u, a->have_slice ? slice + 1u : t->slice_count, buf);
@@ -200,20 +200,20 @@ static int export_csv(const flock_table_t *t, const export_args_t *a, uint32_t s
         st = -1;
     }
     if (st != 0) {
-        flock_inspect_error("export", "cannot write %s%s", to_stdout ? "standard output" : a->out_path,
+        inspect_error("export", "cannot write %s%s", to_stdout ? "standard output" : a->out_path,
                             st == -2 ? " (a slice did not decode)" : " (disk full?)");
         if (!to_stdout) {
-            flock_remove_partial(a->out_path);
+            inspect_remove_partial(a->out_path);
         }
         return FLOCK_EXIT_BADFILE;
     }
     return FLOCK_EXIT_OK;
 }
 
-int flock_cmd_export(int argc, char **argv)
+int cmd_export(int argc, char **argv)
 {
     export_args_t a;
-    flock_inspect_file_t f;
+    inspect_file_t f;
     uint32_t slice = 0;
     char source[512];
     int8_t *buf;
@@ -223,23 +223,23 @@ int flock_cmd_export(int argc, char **argv)
     if (rc >= 0) {
         return rc;
     }
-    rc = flock_inspect_load(&f, a.file);
+    rc = inspect_load(&f, a.file);
     if (rc != FLOCK_EXIT_OK) {
         return rc;
     }
     if (a.have_slice && (rc = select_slice(&f.table, &a, &slice)) >= 0) {
-        flock_inspect_unload(&f);
+        inspect_unload(&f);
         return rc;
     }
     snprintf(source, sizeof source, "flock-inspect %s export of %s", FLOCK_VERSION_STRING, f.path);
     buf = malloc(f.table.slice_states);
     if (buf == NULL) {
-        flock_inspect_error("export", "out of memory");
-        flock_inspect_unload(&f);
+        inspect_error("export", "out of memory");
+        inspect_unload(&f);
         return FLOCK_EXIT_BADFILE;
     }
     rc = a.hdf5 ? export_hdf5(&f.table, &a, slice, source, buf) : export_csv(&f.table, &a, slice, buf);
     free(buf);
-    flock_inspect_unload(&f);
+    inspect_unload(&f);
     return rc;
 }

@@ -27,14 +27,14 @@ static void axis_line(const flock_grid_t *g, int i, char *buf, size_t size)
 {
     const flock_axis_t *a = &g->axis[i];
     char lo[32], hi[32], st[32];
-    flock_format_value(lo, sizeof lo, flock_axis_to_human(i, a->first));
-    flock_format_value(hi, sizeof hi, flock_axis_to_human(i, flock_axis_value(g, i, a->count - 1u)));
-    flock_format_value(st, sizeof st, flock_axis_to_human(i, a->step));
-    snprintf(buf, size, "%s .. %s %s, step %s %s, %lu values, %s", lo, hi, flock_axis_unit(i), st,
-             flock_axis_unit(i), (unsigned long)a->count, a->wraps ? "wraps" : "clamps at the ends");
+    inspect_format_value(lo, sizeof lo, inspect_axis_to_human(i, a->first));
+    inspect_format_value(hi, sizeof hi, inspect_axis_to_human(i, inspect_axis_value(g, i, a->count - 1u)));
+    inspect_format_value(st, sizeof st, inspect_axis_to_human(i, a->step));
+    snprintf(buf, size, "%s .. %s %s, step %s %s, %lu values, %s", lo, hi, inspect_axis_unit(i), st,
+             inspect_axis_unit(i), (unsigned long)a->count, a->wraps ? "wraps" : "clamps at the ends");
 }
 
-static void print_text(const flock_inspect_file_t *f)
+static void print_text(const inspect_file_t *f)
 {
     const flock_table_t *t = &f->table;
     uint32_t hdr = 0, sidx = 0, ridx = 0, pay = 0, crc = 0;
@@ -57,7 +57,7 @@ static void print_text(const flock_inspect_file_t *f)
            (unsigned long)t->grid.axis[4].count, (unsigned long)t->grid.axis[5].count);
     for (i = 0; i < FLOCK_DIMS; i++) {
         axis_line(&t->grid, i, line, sizeof line);
-        printf("  %s %-33s %s\n", flock_axis_name(i), flock_axis_meaning(i), line);
+        printf("  %s %-33s %s\n", inspect_axis_name(i), inspect_axis_meaning(i), line);
     }
     printf("cost          a = %g m, b = %g m, beta = %g 1/m\n", (double)t->cost.a_m, (double)t->cost.b_m,
            (double)t->cost.beta_per_m);
@@ -77,96 +77,96 @@ static void print_text(const flock_inspect_file_t *f)
 }
 
 /* "params": every field the table carries (flock/policy_meta.h); numbers, X64 fields as hex strings. */
-static void print_json_params(flock_json_t *j, const flock_table_t *t)
+static void print_json_params(json_t *j, const flock_table_t *t)
 {
     flock_policy_meta_t m;
     char hex[32];
     size_t k;
     flock_pf_meta_from_table(&m, t);
-    flock_json_object_begin(j, "params");
+    json_object_begin(j, "params");
     for (k = 0; k < flock_pf_field_count; k++) {
         const flock_pf_field_t *f = &flock_pf_fields[k];
         if (!f->in_table) {
             continue;
         }
         if (flock_pf_field_is_real(f)) {
-            flock_json_number(j, f->name, flock_pf_field_real(f, &m));
+            json_number(j, f->name, flock_pf_field_real(f, &m));
         } else if (f->type == FLOCK_PF_X64) {
             flock_pf_field_format(f, &m, hex, sizeof hex);
-            flock_json_string(j, f->name, hex);
+            json_string(j, f->name, hex);
         } else {
-            flock_json_uint(j, f->name, flock_pf_field_uint(f, &m));
+            json_uint(j, f->name, flock_pf_field_uint(f, &m));
         }
     }
-    flock_json_object_end(j);
+    json_object_end(j);
 }
 
-static void print_json(const flock_inspect_file_t *f)
+static void print_json(const inspect_file_t *f)
 {
     const flock_table_t *t = &f->table;
     uint32_t hdr = 0, sidx = 0, ridx = 0, pay = 0, crc = 0;
     char hex[32];
-    flock_json_t j;
+    json_t j;
     int i;
 
     flock_table_layout(t, &hdr, &sidx, &ridx, &pay, &crc);
-    flock_json_init(&j, stdout);
-    flock_json_object_begin(&j, NULL);
-    flock_json_string(&j, "file", f->path);
-    flock_json_uint(&j, "file_size_bytes", f->size);
-    flock_json_uint(&j, "format_version", t->format_version);
-    flock_json_uint(&j, "codec", t->codec);
-    flock_json_uint(&j, "checkpoint_rows", t->checkpoint_rows);
-    flock_json_object_begin(&j, "checksum");
-    flock_json_string(&j, "algorithm", "crc32");
+    json_init(&j, stdout);
+    json_object_begin(&j, NULL);
+    json_string(&j, "file", f->path);
+    json_uint(&j, "file_size_bytes", f->size);
+    json_uint(&j, "format_version", t->format_version);
+    json_uint(&j, "codec", t->codec);
+    json_uint(&j, "checkpoint_rows", t->checkpoint_rows);
+    json_object_begin(&j, "checksum");
+    json_string(&j, "algorithm", "crc32");
     snprintf(hex, sizeof hex, "0x%08lx", (unsigned long)t->crc32);
-    flock_json_string(&j, "stored", hex);
-    flock_json_bool(&j, "ok", 1);
-    flock_json_object_end(&j);
-    flock_json_uint(&j, "trailing_bytes", f->size > t->file_bytes ? f->size - t->file_bytes : 0u);
-    flock_json_array_begin(&j, "axes");
+    json_string(&j, "stored", hex);
+    json_bool(&j, "ok", 1);
+    json_object_end(&j);
+    json_uint(&j, "trailing_bytes", f->size > t->file_bytes ? f->size - t->file_bytes : 0u);
+    json_array_begin(&j, "axes");
     for (i = 0; i < FLOCK_DIMS; i++) {
         const flock_axis_t *a = &t->grid.axis[i];
-        flock_json_object_begin(&j, NULL);
-        flock_json_string(&j, "name", flock_axis_name(i));
-        flock_json_string(&j, "meaning", flock_axis_meaning(i));
-        flock_json_string(&j, "unit", flock_axis_unit(i));
-        flock_json_number(&j, "first", flock_axis_to_human(i, a->first));
-        flock_json_number(&j, "last", flock_axis_to_human(i, flock_axis_value(&t->grid, i, a->count - 1u)));
-        flock_json_number(&j, "step", flock_axis_to_human(i, a->step));
-        flock_json_uint(&j, "count", a->count);
-        flock_json_bool(&j, "wraps", a->wraps != 0);
-        flock_json_number(&j, "first_si", (double)a->first);
-        flock_json_number(&j, "step_si", (double)a->step);
-        flock_json_object_end(&j);
+        json_object_begin(&j, NULL);
+        json_string(&j, "name", inspect_axis_name(i));
+        json_string(&j, "meaning", inspect_axis_meaning(i));
+        json_string(&j, "unit", inspect_axis_unit(i));
+        json_number(&j, "first", inspect_axis_to_human(i, a->first));
+        json_number(&j, "last", inspect_axis_to_human(i, inspect_axis_value(&t->grid, i, a->count - 1u)));
+        json_number(&j, "step", inspect_axis_to_human(i, a->step));
+        json_uint(&j, "count", a->count);
+        json_bool(&j, "wraps", a->wraps != 0);
+        json_number(&j, "first_si", (double)a->first);
+        json_number(&j, "step_si", (double)a->step);
+        json_object_end(&j);
     }
-    flock_json_array_end(&j);
+    json_array_end(&j);
     print_json_params(&j, t);
-    flock_json_object_begin(&j, "size");
-    flock_json_uint(&j, "entries", t->n_states);
-    flock_json_uint(&j, "slices", t->slice_count);
-    flock_json_uint(&j, "slice_states", t->slice_states);
-    flock_json_uint(&j, "records", t->record_count);
-    flock_json_uint(&j, "table_bytes", t->file_bytes);
-    flock_json_number(&j, "bits_per_entry", 8.0 * (double)t->file_bytes / (double)t->n_states);
-    flock_json_number(&j, "ratio_to_2bit", (double)t->file_bytes / ((double)t->n_states / 4.0));
-    flock_json_object_end(&j);
-    flock_json_object_begin(&j, "layout_bytes");
-    flock_json_uint(&j, "header", hdr);
-    flock_json_uint(&j, "slice_index", sidx);
-    flock_json_uint(&j, "record_index", ridx);
-    flock_json_uint(&j, "payload", pay);
-    flock_json_uint(&j, "crc", crc);
-    flock_json_object_end(&j);
-    flock_json_object_end(&j);
-    flock_json_finish(&j);
+    json_object_begin(&j, "size");
+    json_uint(&j, "entries", t->n_states);
+    json_uint(&j, "slices", t->slice_count);
+    json_uint(&j, "slice_states", t->slice_states);
+    json_uint(&j, "records", t->record_count);
+    json_uint(&j, "table_bytes", t->file_bytes);
+    json_number(&j, "bits_per_entry", 8.0 * (double)t->file_bytes / (double)t->n_states);
+    json_number(&j, "ratio_to_2bit", (double)t->file_bytes / ((double)t->n_states / 4.0));
+    json_object_end(&j);
+    json_object_begin(&j, "layout_bytes");
+    json_uint(&j, "header", hdr);
+    json_uint(&j, "slice_index", sidx);
+    json_uint(&j, "record_index", ridx);
+    json_uint(&j, "payload", pay);
+    json_uint(&j, "crc", crc);
+    json_object_end(&j);
+    json_object_end(&j);
+    json_finish(&j);
 }
 
-int flock_cmd_info(int argc, char **argv)
+int cmd_info(int argc, char **argv)
 {
     static const struct option opts[] = {
         {"json", no_argument, NULL, 'j'}, {"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0}};
-    flock_inspect_file_t f;
+    inspect_file_t f;
     int json = 0, c, rc;
 
     optind = 0;
@@ -175,14 +175,14 @@ int flock_cmd_info(int argc, char **argv)
         switch (c) {
         case 'j': json = 1; break;
         case 'h': usage(stdout); return FLOCK_EXIT_OK;
-        default: return flock_inspect_bad_option("info", c, argv);
+        default: return inspect_bad_option("info", c, argv);
         }
     }
     if (argc - optind != 1) {
-        flock_inspect_error("info", "expected one FILE (see 'flock-inspect info --help')");
+        inspect_error("info", "expected one FILE (see 'flock-inspect info --help')");
         return FLOCK_EXIT_USAGE;
     }
-    rc = flock_inspect_load(&f, argv[optind]);
+    rc = inspect_load(&f, argv[optind]);
     if (rc != FLOCK_EXIT_OK) {
         return rc;
     }
@@ -191,6 +191,6 @@ int flock_cmd_info(int argc, char **argv)
     } else {
         print_text(&f);
     }
-    flock_inspect_unload(&f);
+    inspect_unload(&f);
     return FLOCK_EXIT_OK;
 }

@@ -50,12 +50,12 @@ static void print_text(const flock_table_t *t, const float z_in[FLOCK_DIMS], con
     char v[FLOCK_DIMS][32];
     int i;
     for (i = 0; i < FLOCK_DIMS; i++) {
-        flock_format_value(v[i], sizeof v[i], flock_axis_to_human(i, (double)z_in[i]));
+        inspect_format_value(v[i], sizeof v[i], inspect_axis_to_human(i, (double)z_in[i]));
     }
     printf("state         z1 = %s m, z2 = %s m, z3 = %s deg, z4 = %s deg, z5 = %s deg, z6 = %s deg\n", v[0], v[1],
            v[2], v[3], v[4], v[5]);
     for (i = 0; i < FLOCK_DIMS; i++) {
-        flock_format_value(v[i], sizeof v[i], flock_axis_to_human(i, flock_axis_value(&t->grid, i, d->idx[i])));
+        inspect_format_value(v[i], sizeof v[i], inspect_axis_to_human(i, inspect_axis_value(&t->grid, i, d->idx[i])));
     }
     printf("grid point    z1 = %s m, z2 = %s m, z3 = %s deg, z4 = %s deg, z5 = %s deg, z6 = %s deg\n", v[0], v[1],
            v[2], v[3], v[4], v[5]);
@@ -67,7 +67,7 @@ static void print_text(const flock_table_t *t, const float z_in[FLOCK_DIMS], con
         int first = 1;
         for (i = 0; i < FLOCK_DIMS; i++) {
             if (d->clamped_mask & (1u << i)) {
-                printf("%s%s", first ? "yes: " : ", ", flock_axis_name(i));
+                printf("%s%s", first ? "yes: " : ", ", inspect_axis_name(i));
                 first = 0;
             }
         }
@@ -75,11 +75,11 @@ static void print_text(const flock_table_t *t, const float z_in[FLOCK_DIMS], con
     } else {
         printf("no\n");
     }
-    flock_format_value(v[0], sizeof v[0], flock_axis_to_human(FLOCK_Z4, unlimited_cmd));
-    printf("action        %s (command %s deg: %s)\n", flock_action_str(d->action), v[0],
+    inspect_format_value(v[0], sizeof v[0], inspect_axis_to_human(FLOCK_Z4, unlimited_cmd));
+    printf("action        %s (command %s deg: %s)\n", inspect_action_str(d->action), v[0],
            d->action == 0 ? "hold the quantized roll" : d->action < 0 ? "one step left" : "one step right");
-    flock_format_value(v[0], sizeof v[0], flock_axis_to_human(FLOCK_Z4, (double)d->roll_cmd_rad));
-    flock_format_value(v[1], sizeof v[1], flock_axis_to_human(FLOCK_Z4, prev_cmd));
+    inspect_format_value(v[0], sizeof v[0], inspect_axis_to_human(FLOCK_Z4, (double)d->roll_cmd_rad));
+    inspect_format_value(v[1], sizeof v[1], inspect_axis_to_human(FLOCK_Z4, prev_cmd));
     printf("roll command  %s deg%s (previous command %s deg)\n", v[0],
            d->rate_limited ? ", rate limited" : "", v[1]);
     printf("cost g(z)     %.4g m (distance rho = %.4g m, outside the annulus by %.4g m; a = %g m, b = %g m)\n",
@@ -89,73 +89,73 @@ static void print_text(const flock_table_t *t, const float z_in[FLOCK_DIMS], con
 static void print_json(const flock_table_t *t, const float z_in[FLOCK_DIMS], const flock_decision_t *d,
                        int status, double unlimited_cmd, float rho, float dist, double prev_cmd)
 {
-    flock_json_t j;
+    json_t j;
     int i;
-    flock_json_init(&j, stdout);
-    flock_json_object_begin(&j, NULL);
-    flock_json_object_begin(&j, "state");
+    json_init(&j, stdout);
+    json_object_begin(&j, NULL);
+    json_object_begin(&j, "state");
     for (i = 0; i < FLOCK_DIMS; i++) {
         char key[16];
-        snprintf(key, sizeof key, "%s_%s", flock_axis_name(i), flock_axis_unit(i));
-        flock_json_number(&j, key, flock_axis_to_human(i, (double)z_in[i]));
+        snprintf(key, sizeof key, "%s_%s", inspect_axis_name(i), inspect_axis_unit(i));
+        json_number(&j, key, inspect_axis_to_human(i, (double)z_in[i]));
     }
-    flock_json_object_end(&j);
-    flock_json_object_begin(&j, "grid_point");
+    json_object_end(&j);
+    json_object_begin(&j, "grid_point");
     for (i = 0; i < FLOCK_DIMS; i++) {
         char key[16];
-        snprintf(key, sizeof key, "%s_%s", flock_axis_name(i), flock_axis_unit(i));
-        flock_json_number(&j, key, flock_axis_to_human(i, flock_axis_value(&t->grid, i, d->idx[i])));
+        snprintf(key, sizeof key, "%s_%s", inspect_axis_name(i), inspect_axis_unit(i));
+        json_number(&j, key, inspect_axis_to_human(i, inspect_axis_value(&t->grid, i, d->idx[i])));
     }
-    flock_json_object_end(&j);
-    flock_json_array_begin(&j, "index");
+    json_object_end(&j);
+    json_array_begin(&j, "index");
     for (i = 0; i < FLOCK_DIMS; i++) {
-        flock_json_uint(&j, NULL, d->idx[i]);
+        json_uint(&j, NULL, d->idx[i]);
     }
-    flock_json_array_end(&j);
-    flock_json_uint(&j, "flat", d->flat);
-    flock_json_bool(&j, "clamped", status == FLOCK_CLAMPED);
-    flock_json_array_begin(&j, "clamped_axes");
+    json_array_end(&j);
+    json_uint(&j, "flat", d->flat);
+    json_bool(&j, "clamped", status == FLOCK_CLAMPED);
+    json_array_begin(&j, "clamped_axes");
     for (i = 0; i < FLOCK_DIMS; i++) {
         if (d->clamped_mask & (1u << i)) {
-            flock_json_string(&j, NULL, flock_axis_name(i));
+            json_string(&j, NULL, inspect_axis_name(i));
         }
     }
-    flock_json_array_end(&j);
-    flock_json_int(&j, "action", d->action);
-    flock_json_number(&j, "action_cmd_deg", flock_axis_to_human(FLOCK_Z4, unlimited_cmd));
-    flock_json_number(&j, "roll_cmd_deg", flock_axis_to_human(FLOCK_Z4, (double)d->roll_cmd_rad));
-    flock_json_number(&j, "prev_cmd_deg", flock_axis_to_human(FLOCK_Z4, prev_cmd));
-    flock_json_bool(&j, "rate_limited", d->rate_limited != 0);
-    flock_json_number(&j, "cost_g_m", (double)d->cost_g);
-    flock_json_number(&j, "rho_m", (double)rho);
-    flock_json_number(&j, "d_m", (double)dist);
-    flock_json_object_end(&j);
-    flock_json_finish(&j);
+    json_array_end(&j);
+    json_int(&j, "action", d->action);
+    json_number(&j, "action_cmd_deg", inspect_axis_to_human(FLOCK_Z4, unlimited_cmd));
+    json_number(&j, "roll_cmd_deg", inspect_axis_to_human(FLOCK_Z4, (double)d->roll_cmd_rad));
+    json_number(&j, "prev_cmd_deg", inspect_axis_to_human(FLOCK_Z4, prev_cmd));
+    json_bool(&j, "rate_limited", d->rate_limited != 0);
+    json_number(&j, "cost_g_m", (double)d->cost_g);
+    json_number(&j, "rho_m", (double)rho);
+    json_number(&j, "d_m", (double)dist);
+    json_object_end(&j);
+    json_finish(&j);
 }
 
 static int parse_aircraft(const char *text, const char *what, flock_aircraft_t *ac)
 {
     double v[6];
-    if (flock_parse_list(text, v, 6) != 0) {
-        flock_inspect_error("query", "--%s needs six numbers X,Y,HEADING_DEG,ROLL_DEG,AIRSPEED_MPS,CMD_DEG, not '%s'",
+    if (inspect_parse_list(text, v, 6) != 0) {
+        inspect_error("query", "--%s needs six numbers X,Y,HEADING_DEG,ROLL_DEG,AIRSPEED_MPS,CMD_DEG, not '%s'",
                             what, text);
         return -1;
     }
     ac->x_m = (float)v[0];
     ac->y_m = (float)v[1];
-    ac->heading_rad = (float)flock_axis_from_human(FLOCK_Z3, v[2]);
-    ac->roll_rad = (float)flock_axis_from_human(FLOCK_Z4, v[3]);
+    ac->heading_rad = (float)inspect_axis_from_human(FLOCK_Z3, v[2]);
+    ac->roll_rad = (float)inspect_axis_from_human(FLOCK_Z4, v[3]);
     ac->airspeed_mps = (float)v[4];
-    ac->roll_cmd_rad = (float)flock_axis_from_human(FLOCK_Z4, v[5]);
+    ac->roll_cmd_rad = (float)inspect_axis_from_human(FLOCK_Z4, v[5]);
     if (flock_aircraft_validate(ac) != FLOCK_OK) {
-        flock_inspect_error("query", "--%s %s: %s (limits: |x|, |y| <= 1e6 m, |roll|, |cmd| < 90 deg, "
+        inspect_error("query", "--%s %s: %s (limits: |x|, |y| <= 1e6 m, |roll|, |cmd| < 90 deg, "
                             "0 <= airspeed <= 200 m/s)", what, text, flock_strerror(flock_aircraft_validate(ac)));
         return -1;
     }
     return 0;
 }
 
-int flock_cmd_query(int argc, char **argv)
+int cmd_query(int argc, char **argv)
 {
     static const struct option opts[] = {
         {"z1", required_argument, NULL, '1'},       {"z2", required_argument, NULL, '2'},
@@ -168,7 +168,7 @@ int flock_cmd_query(int argc, char **argv)
     const char *leader_s = NULL, *follower_s = NULL;
     int have_z = 0, have_prev = 0, json = 0, c, rc, st, i;
     flock_aircraft_t leader, follower;
-    flock_inspect_file_t f;
+    inspect_file_t f;
     flock_decision_t d;
     float z_in[FLOCK_DIMS], g = 0, dist = 0, rho = 0;
     double unlimited = 0.0;
@@ -178,8 +178,8 @@ int flock_cmd_query(int argc, char **argv)
     while ((c = getopt_long(argc, argv, ":h", opts, NULL)) != -1) {
         switch (c) {
         case '1': case '2': case '3': case '4': case '5': case '6':
-            if (flock_parse_double(optarg, &zh[c - '1']) != 0) {
-                flock_inspect_error("query", "--z%c needs a number, not '%s'", c, optarg);
+            if (inspect_parse_double(optarg, &zh[c - '1']) != 0) {
+                inspect_error("query", "--z%c needs a number, not '%s'", c, optarg);
                 return FLOCK_EXIT_USAGE;
             }
             have_z = 1;
@@ -187,27 +187,27 @@ int flock_cmd_query(int argc, char **argv)
         case 'l': leader_s = optarg; break;
         case 'f': follower_s = optarg; break;
         case 'p':
-            if (flock_parse_double(optarg, &prev_deg) != 0) {
-                flock_inspect_error("query", "--prev-cmd needs a number of degrees, not '%s'", optarg);
+            if (inspect_parse_double(optarg, &prev_deg) != 0) {
+                inspect_error("query", "--prev-cmd needs a number of degrees, not '%s'", optarg);
                 return FLOCK_EXIT_USAGE;
             }
             have_prev = 1;
             break;
         case 'j': json = 1; break;
         case 'h': usage(stdout); return FLOCK_EXIT_OK;
-        default: return flock_inspect_bad_option("query", c, argv);
+        default: return inspect_bad_option("query", c, argv);
         }
     }
     if (argc - optind != 1) {
-        flock_inspect_error("query", "expected one FILE (see 'flock-inspect query --help')");
+        inspect_error("query", "expected one FILE (see 'flock-inspect query --help')");
         return FLOCK_EXIT_USAGE;
     }
     if ((leader_s != NULL) != (follower_s != NULL)) {
-        flock_inspect_error("query", "--leader and --follower go together");
+        inspect_error("query", "--leader and --follower go together");
         return FLOCK_EXIT_USAGE;
     }
     if (leader_s != NULL && have_z) {
-        flock_inspect_error("query", "give either --z1..--z6 or --leader/--follower, not both");
+        inspect_error("query", "give either --z1..--z6 or --leader/--follower, not both");
         return FLOCK_EXIT_USAGE;
     }
     if (leader_s != NULL) {
@@ -215,7 +215,7 @@ int flock_cmd_query(int argc, char **argv)
             return FLOCK_EXIT_USAGE;
         }
     }
-    rc = flock_inspect_load(&f, argv[optind]);
+    rc = inspect_load(&f, argv[optind]);
     if (rc != FLOCK_EXIT_OK) {
         return rc;
     }
@@ -223,7 +223,7 @@ int flock_cmd_query(int argc, char **argv)
         /* The relative state as a leader at the origin heading east: z comes back unchanged. */
         uint32_t idx[FLOCK_DIMS], mask = 0;
         for (i = 0; i < FLOCK_DIMS; i++) {
-            z_in[i] = (float)flock_axis_from_human(i, zh[i]);
+            z_in[i] = (float)inspect_axis_from_human(i, zh[i]);
         }
         memset(&leader, 0, sizeof leader);
         memset(&follower, 0, sizeof follower);
@@ -237,24 +237,24 @@ int flock_cmd_query(int argc, char **argv)
         follower.airspeed_mps = (float)f.table.airspeed_mean_mps;
         st = flock_quantize(&f.table.grid, z_in, idx, &mask);
         if (st < 0) {
-            flock_inspect_error("query", "state out of range: %s", flock_strerror(st));
-            flock_inspect_unload(&f);
+            inspect_error("query", "state out of range: %s", flock_strerror(st));
+            inspect_unload(&f);
             return FLOCK_EXIT_USAGE;
         }
-        prev_cmd = flock_axis_value(&f.table.grid, FLOCK_Z4, idx[FLOCK_Z4]);
+        prev_cmd = inspect_axis_value(&f.table.grid, FLOCK_Z4, idx[FLOCK_Z4]);
         follower.roll_cmd_rad = (float)prev_cmd;
     } else {
         prev_cmd = (double)follower.roll_cmd_rad;
     }
     if (have_prev) {
-        prev_cmd = flock_axis_from_human(FLOCK_Z4, prev_deg);
+        prev_cmd = inspect_axis_from_human(FLOCK_Z4, prev_deg);
     }
     st = flock_table_decide(&f.table, &leader, &follower, (float)prev_cmd, &d);
     if (st < 0) {
-        flock_inspect_error("query", "cannot decide for this state: %s%s", flock_strerror(st),
+        inspect_error("query", "cannot decide for this state: %s%s", flock_strerror(st),
                             st == FLOCK_ERANGE ? " (|roll|, |prev-cmd| must stay below 90 deg, positions "
                                                  "within 1000 km, angles within 64 rad)" : "");
-        flock_inspect_unload(&f);
+        inspect_unload(&f);
         return FLOCK_EXIT_USAGE;
     }
     if (leader_s != NULL) {
@@ -263,7 +263,7 @@ int flock_cmd_query(int argc, char **argv)
         z_in[FLOCK_Z3] = d.z[FLOCK_Z3]; /* wrapped to [-180, 180) */
     }
     flock_cost(&f.table.cost, d.z, &g, &dist, &rho);
-    if (flock_action_command(&f.table.grid, d.idx[FLOCK_Z4], d.action, &unlimited) != 0) {
+    if (inspect_action_command(&f.table.grid, d.idx[FLOCK_Z4], d.action, &unlimited) != 0) {
         unlimited = (double)d.roll_cmd_rad;
     }
     if (json) {
@@ -271,6 +271,6 @@ int flock_cmd_query(int argc, char **argv)
     } else {
         print_text(&f.table, z_in, &d, st, unlimited, rho, dist, prev_cmd);
     }
-    flock_inspect_unload(&f);
+    inspect_unload(&f);
     return FLOCK_EXIT_OK;
 }

@@ -17,7 +17,7 @@
 #include "json.h"
 
 /* Colours of the actions -1, 0, +1 (Paul Tol's "bright" blue, light grey, red). */
-static const flock_rgb_t action_rgb[3] = {FLOCK_RGB(0x44, 0x77, 0xAA), FLOCK_RGB(0xDD, 0xDD, 0xDD),
+static const rgb_t action_rgb[3] = {FLOCK_RGB(0x44, 0x77, 0xAA), FLOCK_RGB(0xDD, 0xDD, 0xDD),
                                           FLOCK_RGB(0xEE, 0x66, 0x77)};
 #define RGB_BLACK FLOCK_RGB(0, 0, 0)
 #define RGB_WHITE FLOCK_RGB(255, 255, 255)
@@ -105,7 +105,7 @@ static long tick_count(double lo, double hi, double tick, long max_ticks, double
 
 static void human(const slice_view_t *v, int axis, char *buf, size_t size)
 {
-    flock_format_value(buf, size, flock_axis_to_human(axis, flock_axis_value(&v->t->grid, axis, v->idx[axis])));
+    inspect_format_value(buf, size, inspect_axis_to_human(axis, inspect_axis_value(&v->t->grid, axis, v->idx[axis])));
 }
 
 static void action_label(const slice_view_t *v, int a, char *buf, size_t size)
@@ -113,12 +113,12 @@ static void action_label(const slice_view_t *v, int a, char *buf, size_t size)
     double cmd;
     char c[32];
     static const char *const what[3] = {"left", "hold", "right"};
-    if (flock_action_command(&v->t->grid, v->idx[FLOCK_Z4], a, &cmd) != 0) {
-        snprintf(buf, size, "%2s %s: not available", flock_action_str(a), what[a + 1]);
+    if (inspect_action_command(&v->t->grid, v->idx[FLOCK_Z4], a, &cmd) != 0) {
+        snprintf(buf, size, "%2s %s: not available", inspect_action_str(a), what[a + 1]);
         return;
     }
-    flock_format_value(c, sizeof c, flock_axis_to_human(FLOCK_Z4, cmd));
-    snprintf(buf, size, "%2s %-5s cmd %s deg", flock_action_str(a), what[a + 1], c);
+    inspect_format_value(c, sizeof c, inspect_axis_to_human(FLOCK_Z4, cmd));
+    snprintf(buf, size, "%2s %-5s cmd %s deg", inspect_action_str(a), what[a + 1], c);
 }
 
 typedef struct plot_geom {
@@ -130,18 +130,19 @@ typedef struct plot_geom {
 static double px_of_z1(const plot_geom_t *g, double z1) { return g->left + (z1 - g->z1_min) * g->ppm; }
 static double py_of_z2(const plot_geom_t *g, double z2) { return g->top + (g->z2_max - z2) * g->ppm; }
 
-static int draw_png(const slice_view_t *v, const char *out_path, int size_px, plot_geom_t *g, int *img_w,
-                    int *img_h)
+/* What the picture holds around the plot: titles, the legend's column, the image size. */
+typedef struct plot_frame {
+    char title[256], subtitle[1024];
+    int legend_x, width, height;
+} plot_frame_t;
+
+/* Plot geometry (square metres at size_px over the longer extent) and the frame around it. */
+static void plot_layout(const slice_view_t *v, int size_px, plot_geom_t *g, plot_frame_t *f)
 {
     const flock_table_t *t = v->t;
     const flock_axis_t *a1 = &t->grid.axis[FLOCK_Z1], *a2 = &t->grid.axis[FLOCK_Z2];
-    const uint32_t n1 = a1->count;
     const double e1 = (double)a1->count * (double)a1->step, e2 = (double)a2->count * (double)a2->step;
-    flock_canvas_t c;
-    char text[256], title[256], subtitle[1024], v3[32], v4[32], v5[32], v6[32], err[512];
-    int px, py, k, y, width, height, legend_x;
-    double tick, ox, oy, k0 = 0.0;
-    long nt, kt;
+    char v3[32], v4[32], v5[32], v6[32];
 
     g->ppm = (double)size_px / (e1 > e2 ? e1 : e2);
     g->w = (int)lround(e1 * g->ppm);
@@ -152,31 +153,31 @@ static int draw_png(const slice_view_t *v, const char *out_path, int size_px, pl
     g->top = MARGIN_TOP;
     g->z1_min = (double)a1->first - 0.5 * (double)a1->step;
     g->z1_max = g->z1_min + g->w / g->ppm;
-    g->z2_max = flock_axis_value(&t->grid, FLOCK_Z2, a2->count - 1u) + 0.5 * (double)a2->step;
+    g->z2_max = inspect_axis_value(&t->grid, FLOCK_Z2, a2->count - 1u) + 0.5 * (double)a2->step;
     g->z2_min = g->z2_max - g->h / g->ppm;
     human(v, FLOCK_Z3, v3, sizeof v3);
     human(v, FLOCK_Z4, v4, sizeof v4);
     human(v, FLOCK_Z5, v5, sizeof v5);
     human(v, FLOCK_Z6, v6, sizeof v6);
-    snprintf(title, sizeof title, "z3 = %s deg  z4 = %s deg  z5 = %s deg  z6 = %s deg", v3, v4, v5, v6);
-    snprintf(subtitle, sizeof subtitle, "%s   slice %lu of %lu   K = %lu  Np = %lu  seed %llu  config 0x%016llx",
+    snprintf(f->title, sizeof f->title, "z3 = %s deg  z4 = %s deg  z5 = %s deg  z6 = %s deg", v3, v4, v5, v6);
+    snprintf(f->subtitle, sizeof f->subtitle,
+             "%s   slice %lu of %lu   K = %lu  Np = %lu  seed %llu  config 0x%016llx",
              v->path, (unsigned long)v->slice, (unsigned long)t->slice_count, (unsigned long)t->horizon_k,
              (unsigned long)t->samples_np, (unsigned long long)t->seed, (unsigned long long)t->config_hash);
     /* The legend goes right of the plot and of the z1 axis title, whichever is wider. */
-    legend_x = g->left + (g->w > flock_canvas_text_width(XTITLE, 2) ? g->w : flock_canvas_text_width(XTITLE, 2)) + 24;
-    width = legend_x + MARGIN_RIGHT;
-    if (width < 16 + flock_canvas_text_width(title, 2)) width = 16 + flock_canvas_text_width(title, 2);
-    if (width < 16 + flock_canvas_text_width(subtitle, 1)) width = 16 + flock_canvas_text_width(subtitle, 1);
-    height = MARGIN_TOP + g->h + MARGIN_BOTTOM;
-    if (height < MARGIN_TOP + 300) height = MARGIN_TOP + 300; /* room for the legend */
-    *img_w = width;
-    *img_h = height;
-    if (flock_canvas_init(&c, width, height, RGB_WHITE) != 0) {
-        flock_inspect_error("slice", "cannot allocate a %d x %d picture", width, height);
-        return FLOCK_EXIT_BADFILE;
-    }
+    f->legend_x = g->left + (g->w > canvas_text_width(XTITLE, 2) ? g->w : canvas_text_width(XTITLE, 2)) + 24;
+    f->width = f->legend_x + MARGIN_RIGHT;
+    if (f->width < 16 + canvas_text_width(f->title, 2)) f->width = 16 + canvas_text_width(f->title, 2);
+    if (f->width < 16 + canvas_text_width(f->subtitle, 1)) f->width = 16 + canvas_text_width(f->subtitle, 1);
+    f->height = MARGIN_TOP + g->h + MARGIN_BOTTOM;
+    if (f->height < MARGIN_TOP + 300) f->height = MARGIN_TOP + 300; /* room for the legend */
+}
 
-    /* Cells: every pixel gets the action of the grid point its centre quantizes to. */
+/* Cells: every pixel gets the action of the grid point its centre quantizes to. */
+static void draw_cells(canvas_t *c, const slice_view_t *v, const plot_geom_t *g)
+{
+    const flock_axis_t *a1 = &v->t->grid.axis[FLOCK_Z1], *a2 = &v->t->grid.axis[FLOCK_Z2];
+    int px, py;
     for (py = 0; py < g->h; py++) {
         const float z2 = (float)(g->z2_max - (py + 0.5) / g->ppm);
         uint32_t cl = 0;
@@ -184,94 +185,126 @@ static int draw_png(const slice_view_t *v, const char *out_path, int size_px, pl
         for (px = 0; px < g->w; px++) {
             const float z1 = (float)(g->z1_min + (px + 0.5) / g->ppm);
             const uint32_t i1 = flock_axis_round((z1 - a1->first) / a1->step, a1->count, a1->wraps, &cl);
-            const int act = v->actions[i1 + n1 * i2];
-            flock_canvas_set(&c, g->left + px, g->top + py, action_rgb[act + 1]);
+            const int act = v->actions[i1 + a1->count * i2];
+            canvas_set(c, g->left + px, g->top + py, action_rgb[act + 1]);
         }
     }
+}
 
-    /* Annulus a..b around the leader. */
-    ox = px_of_z1(g, 0.0);
-    oy = py_of_z2(g, 0.0);
-    flock_canvas_circle(&c, ox, oy, (double)t->cost.a_m * g->ppm, 2.0, 0.0, RGB_BLACK);
-    flock_canvas_circle(&c, ox, oy, (double)t->cost.b_m * g->ppm, 2.0, 6.0, RGB_BLACK);
+/* The annulus a..b and the leader at the origin, clipped to the plot, and the plot's frame. */
+static void draw_leader(canvas_t *c, const flock_table_t *t, const plot_geom_t *g, const plot_frame_t *f)
+{
+    const double ox = px_of_z1(g, 0.0), oy = py_of_z2(g, 0.0);
+    canvas_circle(c, ox, oy, (double)t->cost.a_m * g->ppm, 2.0, 0.0, RGB_BLACK);
+    canvas_circle(c, ox, oy, (double)t->cost.b_m * g->ppm, 2.0, 6.0, RGB_BLACK);
 
     /* Leader: a triangle at the origin pointing along +z1 (to the right). */
-    flock_canvas_triangle(&c, ox + 15, oy, ox - 10, oy - 10, ox - 10, oy + 10, RGB_WHITE);
-    flock_canvas_triangle(&c, ox + 12, oy, ox - 8, oy - 7, ox - 8, oy + 7, RGB_BLACK);
+    canvas_triangle(c, ox + 15, oy, ox - 10, oy - 10, ox - 10, oy + 10, RGB_WHITE);
+    canvas_triangle(c, ox + 12, oy, ox - 8, oy - 7, ox - 8, oy + 7, RGB_BLACK);
 
     /* Clip anything drawn outside the plot (circles of large radii). */
-    flock_canvas_fill(&c, 0, 0, width, g->top, RGB_WHITE);
-    flock_canvas_fill(&c, 0, g->top + g->h, width, height - g->top - g->h, RGB_WHITE);
-    flock_canvas_fill(&c, 0, g->top, g->left, g->h, RGB_WHITE);
-    flock_canvas_fill(&c, g->left + g->w, g->top, width - g->left - g->w, g->h, RGB_WHITE);
-    flock_canvas_rect(&c, g->left - 1, g->top - 1, g->w + 2, g->h + 2, RGB_FRAME);
+    canvas_fill(c, 0, 0, f->width, g->top, RGB_WHITE);
+    canvas_fill(c, 0, g->top + g->h, f->width, f->height - g->top - g->h, RGB_WHITE);
+    canvas_fill(c, 0, g->top, g->left, g->h, RGB_WHITE);
+    canvas_fill(c, g->left + g->w, g->top, f->width - g->left - g->w, g->h, RGB_WHITE);
+    canvas_rect(c, g->left - 1, g->top - 1, g->w + 2, g->h + 2, RGB_FRAME);
+}
 
-    /* Axes: ticks and labels in metres. */
-    /* The smallest round spacing (1, 2, 5 x 10^k m) at least 60 pixels apart; the same on both axes. */
-    tick = nice_step(60.0 / g->ppm, 1);
+/* Axes: ticks and labels in metres, the same round spacing on both (metres look alike). */
+static void draw_axes(canvas_t *c, const plot_geom_t *g)
+{
+    /* The smallest round spacing (1, 2, 5 x 10^k m) at least 60 pixels apart. */
+    const double tick = nice_step(60.0 / g->ppm, 1);
+    char text[64];
+    double k0 = 0.0;
+    long nt, kt;
+
     nt = tick_count(g->z1_min, g->z1_max, tick, 1000, &k0);
     for (kt = 0; kt < nt; ++kt) {
         const double z = (k0 + (double)kt) * tick;
         const int x = (int)lround(px_of_z1(g, z));
-        flock_canvas_fill(&c, x, g->top + g->h + 1, 1, 6, RGB_FRAME);
-        flock_format_value(text, sizeof text, z);
-        flock_canvas_text(&c, x - flock_canvas_text_width(text, 2) / 2, g->top + g->h + 10, text, 2, RGB_TEXT);
+        canvas_fill(c, x, g->top + g->h + 1, 1, 6, RGB_FRAME);
+        inspect_format_value(text, sizeof text, z);
+        canvas_text(c, x - canvas_text_width(text, 2) / 2, g->top + g->h + 10, text, 2, RGB_TEXT);
     }
-    /* the same spacing on z2 (metres look alike on both axes) */
     nt = tick_count(g->z2_min, g->z2_max, tick, 1000, &k0);
     for (kt = 0; kt < nt; ++kt) {
         const double z = (k0 + (double)kt) * tick;
         const int yy = (int)lround(py_of_z2(g, z));
-        flock_canvas_fill(&c, g->left - 7, yy, 6, 1, RGB_FRAME);
-        flock_format_value(text, sizeof text, z);
-        flock_canvas_text(&c, g->left - 10 - flock_canvas_text_width(text, 2), yy - 7, text, 2, RGB_TEXT);
+        canvas_fill(c, g->left - 7, yy, 6, 1, RGB_FRAME);
+        inspect_format_value(text, sizeof text, z);
+        canvas_text(c, g->left - 10 - canvas_text_width(text, 2), yy - 7, text, 2, RGB_TEXT);
     }
-    flock_canvas_text(&c, g->left, g->top + g->h + 34, XTITLE, 2, RGB_TEXT);
-    flock_canvas_text(&c, 8, g->top - 22, "z2 (m): left of the leader", 2, RGB_TEXT);
+    canvas_text(c, g->left, g->top + g->h + 34, XTITLE, 2, RGB_TEXT);
+    canvas_text(c, 8, g->top - 22, "z2 (m): left of the leader", 2, RGB_TEXT);
+}
 
-    /* Title. */
-    flock_canvas_text(&c, 8, 8, title, 2, RGB_TEXT);
-    flock_canvas_text(&c, 8, 32, subtitle, 1, FLOCK_RGB(0x55, 0x55, 0x55));
+/* Legend: the three actions with their share of the slice, the annulus, the leader. */
+static void draw_legend(canvas_t *c, const slice_view_t *v, const plot_geom_t *g, int legend_x)
+{
+    const flock_table_t *t = v->t;
+    char text[256];
+    int k, y = g->top;
 
-    /* Legend. */
-    y = g->top;
-    flock_canvas_text(&c, legend_x, y, "action", 2, RGB_TEXT);
+    canvas_text(c, legend_x, y, "action", 2, RGB_TEXT);
     y += 24;
     for (k = 0; k < 3; k++) {
         const double share = 100.0 * v->counts[k] / (double)t->slice_states;
-        flock_canvas_fill(&c, legend_x, y, 22, 16, action_rgb[k]);
-        flock_canvas_rect(&c, legend_x, y, 22, 16, RGB_FRAME);
+        canvas_fill(c, legend_x, y, 22, 16, action_rgb[k]);
+        canvas_rect(c, legend_x, y, 22, 16, RGB_FRAME);
         action_label(v, k - 1, text, sizeof text);
-        flock_canvas_text(&c, legend_x + 30, y + 1, text, 2, RGB_TEXT);
+        canvas_text(c, legend_x + 30, y + 1, text, 2, RGB_TEXT);
         snprintf(text, sizeof text, "%.1f%% of the slice", share);
-        flock_canvas_text(&c, legend_x + 30, y + 21, text, 2, FLOCK_RGB(0x55, 0x55, 0x55));
+        canvas_text(c, legend_x + 30, y + 21, text, 2, FLOCK_RGB(0x55, 0x55, 0x55));
         y += 46;
     }
     y += 10;
-    flock_canvas_line(&c, legend_x, y + 7, legend_x + 22, y + 7, 2.0, RGB_BLACK);
+    canvas_line(c, legend_x, y + 7, legend_x + 22, y + 7, 2.0, RGB_BLACK);
     snprintf(text, sizeof text, "a = %g m", (double)t->cost.a_m);
-    flock_canvas_text(&c, legend_x + 30, y, text, 2, RGB_TEXT);
+    canvas_text(c, legend_x + 30, y, text, 2, RGB_TEXT);
     y += 24;
     for (k = 0; k < 22; k += 12) {
-        flock_canvas_line(&c, legend_x + k, y + 7, legend_x + k + 6, y + 7, 2.0, RGB_BLACK);
+        canvas_line(c, legend_x + k, y + 7, legend_x + k + 6, y + 7, 2.0, RGB_BLACK);
     }
     snprintf(text, sizeof text, "b = %g m (annulus)", (double)t->cost.b_m);
-    flock_canvas_text(&c, legend_x + 30, y, text, 2, RGB_TEXT);
+    canvas_text(c, legend_x + 30, y, text, 2, RGB_TEXT);
     y += 28;
-    flock_canvas_triangle(&c, legend_x + 20, y + 7, legend_x + 2, y, legend_x + 2, y + 14, RGB_BLACK);
-    flock_canvas_text(&c, legend_x + 30, y, "leader, heading +z1", 2, RGB_TEXT);
+    canvas_triangle(c, legend_x + 20, y + 7, legend_x + 2, y, legend_x + 2, y + 14, RGB_BLACK);
+    canvas_text(c, legend_x + 30, y, "leader, heading +z1", 2, RGB_TEXT);
     y += 28;
     if (v->clamped_mask != 0) {
-        flock_canvas_text(&c, legend_x, y, "note: requested values were", 1, RGB_TEXT);
-        flock_canvas_text(&c, legend_x, y + 10, "outside the grid (clamped)", 1, RGB_TEXT);
+        canvas_text(c, legend_x, y, "note: requested values were", 1, RGB_TEXT);
+        canvas_text(c, legend_x, y + 10, "outside the grid (clamped)", 1, RGB_TEXT);
     }
+}
 
-    if (flock_canvas_write_png(&c, out_path, err, sizeof err) != 0) {
-        flock_inspect_error("slice", "%s", err);
-        flock_canvas_free(&c);
+static int draw_png(const slice_view_t *v, const char *out_path, int size_px, plot_geom_t *g, int *img_w,
+                    int *img_h)
+{
+    plot_frame_t f;
+    canvas_t c;
+    char err[512];
+
+    plot_layout(v, size_px, g, &f);
+    *img_w = f.width;
+    *img_h = f.height;
+    if (canvas_init(&c, f.width, f.height, RGB_WHITE) != 0) {
+        inspect_error("slice", "cannot allocate a %d x %d picture", f.width, f.height);
         return FLOCK_EXIT_BADFILE;
     }
-    flock_canvas_free(&c);
+    draw_cells(&c, v, g);
+    draw_leader(&c, v->t, g, &f);
+    draw_axes(&c, g);
+    canvas_text(&c, 8, 8, f.title, 2, RGB_TEXT);
+    canvas_text(&c, 8, 32, f.subtitle, 1, FLOCK_RGB(0x55, 0x55, 0x55));
+    draw_legend(&c, v, g, f.legend_x);
+
+    if (canvas_write_png(&c, out_path, err, sizeof err) != 0) {
+        inspect_error("slice", "%s", err);
+        canvas_free(&c);
+        return FLOCK_EXIT_BADFILE;
+    }
+    canvas_free(&c);
     return FLOCK_EXIT_OK;
 }
 
@@ -295,8 +328,8 @@ static void print_ascii(const slice_view_t *v, uint32_t stride)
         return;
     }
     /* The leader's cell, if the origin lies on the grid. */
-    if (0.0 >= a1->first - 0.5 * a1->step && 0.0 <= flock_axis_value(&t->grid, 0, n1 - 1) + 0.5 * a1->step &&
-        0.0 >= a2->first - 0.5 * a2->step && 0.0 <= flock_axis_value(&t->grid, 1, n2 - 1) + 0.5 * a2->step) {
+    if (0.0 >= a1->first - 0.5 * a1->step && 0.0 <= inspect_axis_value(&t->grid, 0, n1 - 1) + 0.5 * a1->step &&
+        0.0 >= a2->first - 0.5 * a2->step && 0.0 <= inspect_axis_value(&t->grid, 1, n2 - 1) + 0.5 * a2->step) {
         o1 = flock_axis_round((0.0f - a1->first) / a1->step, n1, a1->wraps, &cl);
         o2 = flock_axis_round((0.0f - a2->first) / a2->step, n2, a2->wraps, &cl);
     }
@@ -317,7 +350,7 @@ static void print_ascii(const slice_view_t *v, uint32_t stride)
     for (r = (long)((n2 - 1) / stride) * (long)stride; r >= 0; r -= (long)stride) {
         i2 = (uint32_t)r;
         for (i1 = 0, col = 0; i1 < n1; i1 += stride, col++) {
-            const double z1 = flock_axis_value(&t->grid, 0, i1), z2 = flock_axis_value(&t->grid, 1, i2);
+            const double z1 = inspect_axis_value(&t->grid, 0, i1), z2 = inspect_axis_value(&t->grid, 1, i2);
             const double rho = sqrt(z1 * z1 + z2 * z2);
             const int act = v->actions[i1 + n1 * i2];
             const int in_ring = rho >= (double)t->cost.a_m && rho <= (double)t->cost.b_m;
@@ -328,7 +361,7 @@ static void print_ascii(const slice_view_t *v, uint32_t stride)
             }
         }
         line[col] = '\0';
-        flock_format_value(buf, sizeof buf, flock_axis_value(&t->grid, 1, i2));
+        inspect_format_value(buf, sizeof buf, inspect_axis_value(&t->grid, 1, i2));
         printf("%7s |%s\n", buf, line);
     }
     /* x axis: a ruler with ticks and labels at round metre values. */
@@ -340,7 +373,7 @@ static void print_ascii(const slice_view_t *v, uint32_t stride)
     {
         long last_end = -2;
         double k0 = 0.0;
-        const long nt = tick_count(a1->first, flock_axis_value(&t->grid, 0, n1 - 1), tick, 1000, &k0);
+        const long nt = tick_count(a1->first, inspect_axis_value(&t->grid, 0, n1 - 1), tick, 1000, &k0);
         long kt;
         for (kt = 0; kt < nt; ++kt) {
             const double z = (k0 + (double)kt) * tick;
@@ -350,7 +383,7 @@ static void print_ascii(const slice_view_t *v, uint32_t stride)
             long start;
             if (c0 < 0 || c0 >= (long)ncols) continue;
             line[c0] = '+';
-            flock_format_value(buf, sizeof buf, z);
+            inspect_format_value(buf, sizeof buf, z);
             len = strlen(buf);
             start = c0 - (long)len / 2;
             if (start < 0) start = 0;
@@ -372,59 +405,59 @@ static void print_ascii(const slice_view_t *v, uint32_t stride)
 
 static void print_json(const slice_view_t *v, const char *out_path, int w, int h, const plot_geom_t *g)
 {
-    flock_json_t j;
+    json_t j;
     char hex[16];
     int i, k;
-    flock_json_init(&j, stdout);
-    flock_json_object_begin(&j, NULL);
-    flock_json_object_begin(&j, "image");
-    flock_json_string(&j, "path", out_path);
-    flock_json_int(&j, "width_px", w);
-    flock_json_int(&j, "height_px", h);
-    flock_json_object_end(&j);
-    flock_json_object_begin(&j, "plot");
-    flock_json_int(&j, "left_px", g->left);
-    flock_json_int(&j, "top_px", g->top);
-    flock_json_int(&j, "width_px", g->w);
-    flock_json_int(&j, "height_px", g->h);
-    flock_json_number(&j, "px_per_m", g->ppm);
-    flock_json_number(&j, "z1_min_m", g->z1_min);
-    flock_json_number(&j, "z1_max_m", g->z1_max);
-    flock_json_number(&j, "z2_min_m", g->z2_min);
-    flock_json_number(&j, "z2_max_m", g->z2_max);
-    flock_json_object_end(&j);
-    flock_json_object_begin(&j, "colors");
+    json_init(&j, stdout);
+    json_object_begin(&j, NULL);
+    json_object_begin(&j, "image");
+    json_string(&j, "path", out_path);
+    json_int(&j, "width_px", w);
+    json_int(&j, "height_px", h);
+    json_object_end(&j);
+    json_object_begin(&j, "plot");
+    json_int(&j, "left_px", g->left);
+    json_int(&j, "top_px", g->top);
+    json_int(&j, "width_px", g->w);
+    json_int(&j, "height_px", g->h);
+    json_number(&j, "px_per_m", g->ppm);
+    json_number(&j, "z1_min_m", g->z1_min);
+    json_number(&j, "z1_max_m", g->z1_max);
+    json_number(&j, "z2_min_m", g->z2_min);
+    json_number(&j, "z2_max_m", g->z2_max);
+    json_object_end(&j);
+    json_object_begin(&j, "colors");
     for (k = 0; k < 3; k++) {
         char key[4];
         snprintf(key, sizeof key, "%+d", k - 1);
         snprintf(hex, sizeof hex, "#%06lx", (unsigned long)action_rgb[k]);
-        flock_json_string(&j, k == 1 ? "0" : key, hex);
+        json_string(&j, k == 1 ? "0" : key, hex);
     }
-    flock_json_object_end(&j);
-    flock_json_object_begin(&j, "slice");
-    flock_json_uint(&j, "index", v->slice);
+    json_object_end(&j);
+    json_object_begin(&j, "slice");
+    json_uint(&j, "index", v->slice);
     for (i = FLOCK_Z3; i < FLOCK_DIMS; i++) {
         char key[16];
-        snprintf(key, sizeof key, "%s_deg", flock_axis_name(i));
-        flock_json_number(&j, key, flock_axis_to_human(i, flock_axis_value(&v->t->grid, i, v->idx[i])));
+        snprintf(key, sizeof key, "%s_deg", inspect_axis_name(i));
+        json_number(&j, key, inspect_axis_to_human(i, inspect_axis_value(&v->t->grid, i, v->idx[i])));
     }
-    flock_json_array_begin(&j, "index_z3_z6");
+    json_array_begin(&j, "index_z3_z6");
     for (i = FLOCK_Z3; i < FLOCK_DIMS; i++) {
-        flock_json_uint(&j, NULL, v->idx[i]);
+        json_uint(&j, NULL, v->idx[i]);
     }
-    flock_json_array_end(&j);
-    flock_json_bool(&j, "clamped", v->clamped_mask != 0);
-    flock_json_object_end(&j);
-    flock_json_object_begin(&j, "counts");
-    flock_json_uint(&j, "-1", v->counts[0]);
-    flock_json_uint(&j, "0", v->counts[1]);
-    flock_json_uint(&j, "+1", v->counts[2]);
-    flock_json_object_end(&j);
-    flock_json_object_end(&j);
-    flock_json_finish(&j);
+    json_array_end(&j);
+    json_bool(&j, "clamped", v->clamped_mask != 0);
+    json_object_end(&j);
+    json_object_begin(&j, "counts");
+    json_uint(&j, "-1", v->counts[0]);
+    json_uint(&j, "0", v->counts[1]);
+    json_uint(&j, "+1", v->counts[2]);
+    json_object_end(&j);
+    json_object_end(&j);
+    json_finish(&j);
 }
 
-int flock_cmd_slice(int argc, char **argv)
+int cmd_slice(int argc, char **argv)
 {
     static const struct option opts[] = {
         {"z3", required_argument, NULL, '3'},   {"z4", required_argument, NULL, '4'},
@@ -437,7 +470,7 @@ int flock_cmd_slice(int argc, char **argv)
     const char *out_path = NULL;
     unsigned long size_px = 640, stride = 1;
     int ascii = 0, json = 0, c, rc, st, i, w = 0, h = 0;
-    flock_inspect_file_t f;
+    inspect_file_t f;
     slice_view_t v;
     plot_geom_t g;
     uint32_t k;
@@ -447,43 +480,43 @@ int flock_cmd_slice(int argc, char **argv)
     while ((c = getopt_long(argc, argv, ":ho:", opts, NULL)) != -1) {
         switch (c) {
         case '3': case '4': case '5': case '6':
-            if (flock_parse_double(optarg, &zh[c - '1']) != 0) {
-                flock_inspect_error("slice", "--z%c needs a number of degrees, not '%s'", c, optarg);
+            if (inspect_parse_double(optarg, &zh[c - '1']) != 0) {
+                inspect_error("slice", "--z%c needs a number of degrees, not '%s'", c, optarg);
                 return FLOCK_EXIT_USAGE;
             }
             break;
         case 'o': out_path = optarg; break;
         case 's':
-            if (flock_parse_uint(optarg, 64, 8192, &size_px) != 0) {
-                flock_inspect_error("slice", "--size needs a number of pixels in 64..8192, not '%s'", optarg);
+            if (inspect_parse_uint(optarg, 64, 8192, &size_px) != 0) {
+                inspect_error("slice", "--size needs a number of pixels in 64..8192, not '%s'", optarg);
                 return FLOCK_EXIT_USAGE;
             }
             break;
         case 'a': ascii = 1; break;
         case 't':
-            if (flock_parse_uint(optarg, 1, 65536, &stride) != 0) {
-                flock_inspect_error("slice", "--stride needs a whole number >= 1, not '%s'", optarg);
+            if (inspect_parse_uint(optarg, 1, 65536, &stride) != 0) {
+                inspect_error("slice", "--stride needs a whole number >= 1, not '%s'", optarg);
                 return FLOCK_EXIT_USAGE;
             }
             break;
         case 'j': json = 1; break;
         case 'h': usage(stdout); return FLOCK_EXIT_OK;
-        default: return flock_inspect_bad_option("slice", c, argv);
+        default: return inspect_bad_option("slice", c, argv);
         }
     }
     if (argc - optind != 1) {
-        flock_inspect_error("slice", "expected one FILE (see 'flock-inspect slice --help')");
+        inspect_error("slice", "expected one FILE (see 'flock-inspect slice --help')");
         return FLOCK_EXIT_USAGE;
     }
     if (out_path == NULL && !ascii) {
-        flock_inspect_error("slice", "say where the picture goes (-o SLICE.png) or use --ascii");
+        inspect_error("slice", "say where the picture goes (-o SLICE.png) or use --ascii");
         return FLOCK_EXIT_USAGE;
     }
     if (ascii && json) {
-        flock_inspect_error("slice", "--json describes the PNG; it does not go with --ascii");
+        inspect_error("slice", "--json describes the PNG; it does not go with --ascii");
         return FLOCK_EXIT_USAGE;
     }
-    rc = flock_inspect_load(&f, argv[optind]);
+    rc = inspect_load(&f, argv[optind]);
     if (rc != FLOCK_EXIT_OK) {
         return rc;
     }
@@ -492,26 +525,26 @@ int flock_cmd_slice(int argc, char **argv)
     v.path = f.path;
     for (i = 0; i < FLOCK_DIMS; i++) {
         v.requested[i] = zh[i];
-        zsi[i] = flock_axis_from_human(i, zh[i]);
+        zsi[i] = inspect_axis_from_human(i, zh[i]);
     }
-    st = flock_slice_select(&f.table.grid, zsi, v.idx, &v.slice, &v.clamped_mask);
+    st = inspect_slice_select(&f.table.grid, zsi, v.idx, &v.slice, &v.clamped_mask);
     if (st < 0) {
-        flock_inspect_error("slice", "slice values out of range: %s", flock_strerror(st));
-        flock_inspect_unload(&f);
+        inspect_error("slice", "slice values out of range: %s", flock_strerror(st));
+        inspect_unload(&f);
         return FLOCK_EXIT_USAGE;
     }
     v.actions = malloc(f.table.slice_states);
-    if (v.actions == NULL || flock_slice_decode(&f.table, v.slice, v.actions) != FLOCK_OK) {
-        flock_inspect_error("slice", "cannot decode slice %lu", (unsigned long)v.slice);
+    if (v.actions == NULL || inspect_slice_decode(&f.table, v.slice, v.actions) != FLOCK_OK) {
+        inspect_error("slice", "cannot decode slice %lu", (unsigned long)v.slice);
         free(v.actions);
-        flock_inspect_unload(&f);
+        inspect_unload(&f);
         return FLOCK_EXIT_BADFILE;
     }
     for (k = 0; k < f.table.slice_states; k++) {
         v.counts[v.actions[k] + 1]++;
     }
     if (v.clamped_mask != 0) {
-        flock_inspect_error("slice", "note: some of z3..z6 lie outside the grid; the nearest edge values are shown");
+        inspect_error("slice", "note: some of z3..z6 lie outside the grid; the nearest edge values are shown");
     }
     rc = FLOCK_EXIT_OK;
     if (ascii) {
@@ -528,6 +561,6 @@ int flock_cmd_slice(int argc, char **argv)
         }
     }
     free(v.actions);
-    flock_inspect_unload(&f);
+    inspect_unload(&f);
     return rc;
 }

@@ -88,7 +88,7 @@ static int compute(const flock_table_t *t, stats_t *s, uint32_t ntop)
         }
         rs = &s->rec[r];
         if (!rs->seen) {
-            if (flock_slice_decode(t, b, buf) != FLOCK_OK) {
+            if (inspect_slice_decode(t, b, buf) != FLOCK_OK) {
                 free(buf);
                 return -1;
             }
@@ -104,7 +104,7 @@ static int compute(const flock_table_t *t, stats_t *s, uint32_t ntop)
             s->max_uses = rs->uses;
             s->max_uses_record = r;
         }
-        flock_slice_indices(&t->grid, b, idx);
+        inspect_slice_indices(&t->grid, b, idx);
         for (k = 0; k < 3; k++) {
             s->counts[k] += rs->counts[k];
             s->by_z4[idx[FLOCK_Z4] * 3u + k] += rs->counts[k];
@@ -161,15 +161,15 @@ static void slice_desc(const flock_table_t *t, uint32_t b, char *buf, size_t siz
     uint32_t idx[FLOCK_DIMS];
     char v[4][32];
     int i;
-    flock_slice_indices(&t->grid, b, idx);
+    inspect_slice_indices(&t->grid, b, idx);
     for (i = 0; i < 4; i++) {
-        flock_format_value(v[i], sizeof v[i], flock_axis_to_human(i + 2, flock_axis_value(&t->grid, i + 2, idx[i + 2])));
+        inspect_format_value(v[i], sizeof v[i], inspect_axis_to_human(i + 2, inspect_axis_value(&t->grid, i + 2, idx[i + 2])));
     }
     snprintf(buf, size, "slice %lu (z3 = %s, z4 = %s, z5 = %s, z6 = %s deg)", (unsigned long)b, v[0], v[1], v[2],
              v[3]);
 }
 
-static void print_text(const flock_inspect_file_t *f, const stats_t *s)
+static void print_text(const inspect_file_t *f, const stats_t *s)
 {
     const flock_table_t *t = &f->table;
     const uint32_t n4 = t->grid.axis[FLOCK_Z4].count, nr = t->record_count;
@@ -185,7 +185,7 @@ static void print_text(const flock_inspect_file_t *f, const stats_t *s)
     printf("by follower roll z4:\n");
     for (i = 0; i < n4; i++) {
         const double m = (double)(s->by_z4[i * 3u] + s->by_z4[i * 3u + 1u] + s->by_z4[i * 3u + 2u]);
-        flock_format_value(v, sizeof v, flock_axis_to_human(FLOCK_Z4, flock_axis_value(&t->grid, FLOCK_Z4, i)));
+        inspect_format_value(v, sizeof v, inspect_axis_to_human(FLOCK_Z4, inspect_axis_value(&t->grid, FLOCK_Z4, i)));
         printf("  z4 = %6s deg    -1: %6.2f%%    0: %6.2f%%    +1: %6.2f%%\n", v,
                100.0 * (double)s->by_z4[i * 3u] / m, 100.0 * (double)s->by_z4[i * 3u + 1u] / m,
                100.0 * (double)s->by_z4[i * 3u + 2u] / m);
@@ -227,94 +227,94 @@ static void print_text(const flock_inspect_file_t *f, const stats_t *s)
     }
 }
 
-static void print_json(const flock_inspect_file_t *f, const stats_t *s)
+static void print_json(const inspect_file_t *f, const stats_t *s)
 {
     const flock_table_t *t = &f->table;
     const uint32_t n4 = t->grid.axis[FLOCK_Z4].count, nr = t->record_count;
     static const char *const part[5] = {"header", "slice_index", "record_index", "payload", "crc"};
-    flock_json_t j;
+    json_t j;
     uint32_t i, k, idx[FLOCK_DIMS];
 
-    flock_json_init(&j, stdout);
-    flock_json_object_begin(&j, NULL);
-    flock_json_string(&j, "file", f->path);
-    flock_json_uint(&j, "entries", t->n_states);
-    flock_json_object_begin(&j, "actions");
-    flock_json_uint(&j, "-1", s->counts[0]);
-    flock_json_uint(&j, "0", s->counts[1]);
-    flock_json_uint(&j, "+1", s->counts[2]);
-    flock_json_object_end(&j);
-    flock_json_object_begin(&j, "action_share");
-    flock_json_number(&j, "-1", (double)s->counts[0] / (double)t->n_states);
-    flock_json_number(&j, "0", (double)s->counts[1] / (double)t->n_states);
-    flock_json_number(&j, "+1", (double)s->counts[2] / (double)t->n_states);
-    flock_json_object_end(&j);
-    flock_json_array_begin(&j, "by_z4");
+    json_init(&j, stdout);
+    json_object_begin(&j, NULL);
+    json_string(&j, "file", f->path);
+    json_uint(&j, "entries", t->n_states);
+    json_object_begin(&j, "actions");
+    json_uint(&j, "-1", s->counts[0]);
+    json_uint(&j, "0", s->counts[1]);
+    json_uint(&j, "+1", s->counts[2]);
+    json_object_end(&j);
+    json_object_begin(&j, "action_share");
+    json_number(&j, "-1", (double)s->counts[0] / (double)t->n_states);
+    json_number(&j, "0", (double)s->counts[1] / (double)t->n_states);
+    json_number(&j, "+1", (double)s->counts[2] / (double)t->n_states);
+    json_object_end(&j);
+    json_array_begin(&j, "by_z4");
     for (i = 0; i < n4; i++) {
-        flock_json_object_begin(&j, NULL);
-        flock_json_number(&j, "z4_deg", flock_axis_to_human(FLOCK_Z4, flock_axis_value(&t->grid, FLOCK_Z4, i)));
-        flock_json_uint(&j, "-1", s->by_z4[i * 3u]);
-        flock_json_uint(&j, "0", s->by_z4[i * 3u + 1u]);
-        flock_json_uint(&j, "+1", s->by_z4[i * 3u + 2u]);
-        flock_json_object_end(&j);
+        json_object_begin(&j, NULL);
+        json_number(&j, "z4_deg", inspect_axis_to_human(FLOCK_Z4, inspect_axis_value(&t->grid, FLOCK_Z4, i)));
+        json_uint(&j, "-1", s->by_z4[i * 3u]);
+        json_uint(&j, "0", s->by_z4[i * 3u + 1u]);
+        json_uint(&j, "+1", s->by_z4[i * 3u + 2u]);
+        json_object_end(&j);
     }
-    flock_json_array_end(&j);
-    flock_json_object_begin(&j, "bytes");
-    flock_json_uint(&j, "total", t->file_bytes);
+    json_array_end(&j);
+    json_object_begin(&j, "bytes");
+    json_uint(&j, "total", t->file_bytes);
     for (k = 0; k < 5; k++) {
-        flock_json_uint(&j, part[k], s->layout[k]);
+        json_uint(&j, part[k], s->layout[k]);
     }
-    flock_json_number(&j, "bits_per_entry", 8.0 * (double)t->file_bytes / (double)t->n_states);
-    flock_json_object_end(&j);
-    flock_json_object_begin(&j, "blocks");
-    flock_json_uint(&j, "slices", t->slice_count);
-    flock_json_uint(&j, "slice_states", t->slice_states);
-    flock_json_uint(&j, "records", nr);
-    flock_json_uint(&j, "max_uses", s->max_uses);
-    flock_json_uint(&j, "record_bytes_min", s->sizes_sorted[0]);
-    flock_json_uint(&j, "record_bytes_median", percentile(s, nr, 0.5));
-    flock_json_number(&j, "record_bytes_mean", s->mean_bytes);
-    flock_json_uint(&j, "record_bytes_p90", percentile(s, nr, 0.9));
-    flock_json_uint(&j, "record_bytes_max", s->sizes_sorted[nr - 1u]);
-    flock_json_array_begin(&j, "histogram");
+    json_number(&j, "bits_per_entry", 8.0 * (double)t->file_bytes / (double)t->n_states);
+    json_object_end(&j);
+    json_object_begin(&j, "blocks");
+    json_uint(&j, "slices", t->slice_count);
+    json_uint(&j, "slice_states", t->slice_states);
+    json_uint(&j, "records", nr);
+    json_uint(&j, "max_uses", s->max_uses);
+    json_uint(&j, "record_bytes_min", s->sizes_sorted[0]);
+    json_uint(&j, "record_bytes_median", percentile(s, nr, 0.5));
+    json_number(&j, "record_bytes_mean", s->mean_bytes);
+    json_uint(&j, "record_bytes_p90", percentile(s, nr, 0.9));
+    json_uint(&j, "record_bytes_max", s->sizes_sorted[nr - 1u]);
+    json_array_begin(&j, "histogram");
     for (k = 0; k < HIST_BUCKETS; k++) {
         if (s->hist[k] > 0) {
-            flock_json_object_begin(&j, NULL);
-            flock_json_uint(&j, "min_bytes", k == 0 ? 0u : 1ull << (k - 1));
-            flock_json_uint(&j, "max_bytes", k == 0 ? 0u : (1ull << k) - 1u);
-            flock_json_uint(&j, "records", s->hist[k]);
-            flock_json_object_end(&j);
+            json_object_begin(&j, NULL);
+            json_uint(&j, "min_bytes", k == 0 ? 0u : 1ull << (k - 1));
+            json_uint(&j, "max_bytes", k == 0 ? 0u : (1ull << k) - 1u);
+            json_uint(&j, "records", s->hist[k]);
+            json_object_end(&j);
         }
     }
-    flock_json_array_end(&j);
-    flock_json_array_begin(&j, "largest");
+    json_array_end(&j);
+    json_array_begin(&j, "largest");
     for (k = 0; k < s->ntop; k++) {
         const record_stat_t *r = &s->rec[s->top[k]];
-        flock_json_object_begin(&j, NULL);
-        flock_json_uint(&j, "record", s->top[k]);
-        flock_json_uint(&j, "bytes", r->bytes);
-        flock_json_uint(&j, "uses", r->uses);
-        flock_json_uint(&j, "example_slice", r->first_block);
-        flock_slice_indices(&t->grid, r->first_block, idx);
-        flock_json_number(&j, "z3_deg", flock_axis_to_human(2, flock_axis_value(&t->grid, 2, idx[2])));
-        flock_json_number(&j, "z4_deg", flock_axis_to_human(3, flock_axis_value(&t->grid, 3, idx[3])));
-        flock_json_number(&j, "z5_deg", flock_axis_to_human(4, flock_axis_value(&t->grid, 4, idx[4])));
-        flock_json_number(&j, "z6_deg", flock_axis_to_human(5, flock_axis_value(&t->grid, 5, idx[5])));
-        flock_json_object_end(&j);
+        json_object_begin(&j, NULL);
+        json_uint(&j, "record", s->top[k]);
+        json_uint(&j, "bytes", r->bytes);
+        json_uint(&j, "uses", r->uses);
+        json_uint(&j, "example_slice", r->first_block);
+        inspect_slice_indices(&t->grid, r->first_block, idx);
+        json_number(&j, "z3_deg", inspect_axis_to_human(2, inspect_axis_value(&t->grid, 2, idx[2])));
+        json_number(&j, "z4_deg", inspect_axis_to_human(3, inspect_axis_value(&t->grid, 3, idx[3])));
+        json_number(&j, "z5_deg", inspect_axis_to_human(4, inspect_axis_value(&t->grid, 4, idx[4])));
+        json_number(&j, "z6_deg", inspect_axis_to_human(5, inspect_axis_value(&t->grid, 5, idx[5])));
+        json_object_end(&j);
     }
-    flock_json_array_end(&j);
-    flock_json_object_end(&j);
-    flock_json_object_end(&j);
-    flock_json_finish(&j);
+    json_array_end(&j);
+    json_object_end(&j);
+    json_object_end(&j);
+    json_finish(&j);
 }
 
-int flock_cmd_stats(int argc, char **argv)
+int cmd_stats(int argc, char **argv)
 {
     static const struct option opts[] = {{"json", no_argument, NULL, 'j'},
                                          {"top", required_argument, NULL, 't'},
                                          {"help", no_argument, NULL, 'h'},
                                          {NULL, 0, NULL, 0}};
-    flock_inspect_file_t f;
+    inspect_file_t f;
     unsigned long ntop = TOP_RECORDS;
     int json = 0, c, rc;
     stats_t s;
@@ -325,27 +325,27 @@ int flock_cmd_stats(int argc, char **argv)
         switch (c) {
         case 'j': json = 1; break;
         case 't':
-            if (flock_parse_uint(optarg, 0, 1000, &ntop) != 0) {
-                flock_inspect_error("stats", "--top needs a count in 0..1000, not '%s'", optarg);
+            if (inspect_parse_uint(optarg, 0, 1000, &ntop) != 0) {
+                inspect_error("stats", "--top needs a count in 0..1000, not '%s'", optarg);
                 return FLOCK_EXIT_USAGE;
             }
             break;
         case 'h': usage(stdout); return FLOCK_EXIT_OK;
-        default: return flock_inspect_bad_option("stats", c, argv);
+        default: return inspect_bad_option("stats", c, argv);
         }
     }
     if (argc - optind != 1) {
-        flock_inspect_error("stats", "expected one FILE (see 'flock-inspect stats --help')");
+        inspect_error("stats", "expected one FILE (see 'flock-inspect stats --help')");
         return FLOCK_EXIT_USAGE;
     }
-    rc = flock_inspect_load(&f, argv[optind]);
+    rc = inspect_load(&f, argv[optind]);
     if (rc != FLOCK_EXIT_OK) {
         return rc;
     }
     if (compute(&f.table, &s, (uint32_t)ntop) != 0) {
-        flock_inspect_error("stats", "%s: cannot walk the table's blocks (out of memory?)", f.path);
+        inspect_error("stats", "%s: cannot walk the table's blocks (out of memory?)", f.path);
         free_stats(&s);
-        flock_inspect_unload(&f);
+        inspect_unload(&f);
         return FLOCK_EXIT_BADFILE;
     }
     if (json) {
@@ -354,6 +354,6 @@ int flock_cmd_stats(int argc, char **argv)
         print_text(&f, &s);
     }
     free_stats(&s);
-    flock_inspect_unload(&f);
+    inspect_unload(&f);
     return FLOCK_EXIT_OK;
 }

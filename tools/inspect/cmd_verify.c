@@ -42,9 +42,9 @@ static void describe_point(const flock_grid_t *g, uint32_t flat, char *buf, size
     used += (size_t)snprintf(buf, size, "flat %lu (", (unsigned long)flat);
     for (i = 0; i < FLOCK_DIMS && used < size; i++) {
         char v[32];
-        flock_format_value(v, sizeof v, flock_axis_to_human(i, flock_axis_value(g, i, idx[i])));
-        used += (size_t)snprintf(buf + used, size - used, "%s%s = %s %s", i ? ", " : "", flock_axis_name(i), v,
-                                 flock_axis_unit(i));
+        inspect_format_value(v, sizeof v, inspect_axis_to_human(i, inspect_axis_value(g, i, idx[i])));
+        used += (size_t)snprintf(buf + used, size - used, "%s%s = %s %s", i ? ", " : "", inspect_axis_name(i), v,
+                                 inspect_axis_unit(i));
     }
     if (used < size) {
         snprintf(buf + used, size - used, ")");
@@ -67,7 +67,7 @@ static int compare_header(const flock_table_t *t, const flock_policy_meta_t *p, 
         if (!flock_pf_axis_equal(&t->grid.axis[i], &p->grid.axis[i])) {
             flock_pf_axis_format(&t->grid, i, x, sizeof x);
             flock_pf_axis_format(&p->grid, i, y, sizeof y);
-            printf("  FAILED  grid axis %s differs: table %s, policy %s\n", flock_axis_name(i), x, y);
+            printf("  FAILED  grid axis %s differs: table %s, policy %s\n", inspect_axis_name(i), x, y);
             *grid_differs = 1;
             n++;
         }
@@ -102,14 +102,14 @@ static int verify_entries(const flock_table_t *t, unsigned long max_report, uint
             st = FLOCK_EOFFSET;
         }
         if (st == FLOCK_OK) {
-            st = flock_slice_decode(t, s, buf);
+            st = inspect_slice_decode(t, s, buf);
         }
         if (st != FLOCK_OK) {
             printf("  FAILED  slice %lu does not decode: %s\n", (unsigned long)s, flock_strerror(st));
             free(buf);
             return -1;
         }
-        flock_slice_indices(&t->grid, s, idx);
+        inspect_slice_indices(&t->grid, s, idx);
         for (k = 0; k < n; k++) {
             const int a = buf[k];
             const long cmd = (long)idx[3] + a;
@@ -143,12 +143,12 @@ static int verify_against(const flock_table_t *t, flock_pf_reader_t *p, unsigned
     }
     for (s = 0; s < t->slice_count; s++) {
         uint32_t here = 0;
-        if (flock_slice_decode(t, s, a) != FLOCK_OK) {
+        if (inspect_slice_decode(t, s, a) != FLOCK_OK) {
             rc = -1;
             break;
         }
         if (flock_pf_read_slice(p, "F0", FLOCK_PF_INT8, s, b, err, sizeof err) != 0) {
-            flock_inspect_error("verify", "%s", err);
+            inspect_error("verify", "%s", err);
             rc = -2;
             break;
         }
@@ -156,7 +156,7 @@ static int verify_against(const flock_table_t *t, flock_pf_reader_t *p, unsigned
             if (a[k] != b[k]) {
                 if (differ < max_report) {
                     describe_point(&t->grid, s * t->slice_states + k, where, sizeof where);
-                    printf("  FAILED  %s: table %s, F0 %s\n", where, flock_action_str(a[k]), flock_action_str(b[k]));
+                    printf("  FAILED  %s: table %s, F0 %s\n", where, inspect_action_str(a[k]), inspect_action_str(b[k]));
                 }
                 differ++;
                 here++;
@@ -177,9 +177,9 @@ static int verify_against(const flock_table_t *t, flock_pf_reader_t *p, unsigned
         uint32_t idx[FLOCK_DIMS];
         char v[4][32];
         int i;
-        flock_slice_indices(&t->grid, worst_slice, idx);
+        inspect_slice_indices(&t->grid, worst_slice, idx);
         for (i = 0; i < 4; i++) {
-            flock_format_value(v[i], sizeof v[i], flock_axis_to_human(i + 2, flock_axis_value(&t->grid, i + 2, idx[i + 2])));
+            inspect_format_value(v[i], sizeof v[i], inspect_axis_to_human(i + 2, inspect_axis_value(&t->grid, i + 2, idx[i + 2])));
         }
         if (differ > max_report) {
             printf("          ... and %lu more\n", (unsigned long)(differ - max_report));
@@ -193,7 +193,7 @@ static int verify_against(const flock_table_t *t, flock_pf_reader_t *p, unsigned
     return rc;
 }
 
-int flock_cmd_verify(int argc, char **argv)
+int cmd_verify(int argc, char **argv)
 {
     static const struct option opts[] = {{"against", required_argument, NULL, 'a'},
                                          {"max-report", required_argument, NULL, 'm'},
@@ -201,7 +201,7 @@ int flock_cmd_verify(int argc, char **argv)
                                          {NULL, 0, NULL, 0}};
     const char *against = NULL;
     unsigned long max_report = 10;
-    flock_inspect_file_t f;
+    inspect_file_t f;
     flock_pf_reader_t *p = NULL;
     uint32_t crc = 0, counts[3];
     int c, rc, failed = 0;
@@ -213,29 +213,29 @@ int flock_cmd_verify(int argc, char **argv)
         switch (c) {
         case 'a': against = optarg; break;
         case 'm':
-            if (flock_parse_uint(optarg, 0, 1000000000ul, &max_report) != 0) {
-                flock_inspect_error("verify", "--max-report needs a count, not '%s'", optarg);
+            if (inspect_parse_uint(optarg, 0, 1000000000ul, &max_report) != 0) {
+                inspect_error("verify", "--max-report needs a count, not '%s'", optarg);
                 return FLOCK_EXIT_USAGE;
             }
             break;
         case 'h': usage(stdout); return FLOCK_EXIT_OK;
-        default: return flock_inspect_bad_option("verify", c, argv);
+        default: return inspect_bad_option("verify", c, argv);
         }
     }
     if (argc - optind != 1) {
-        flock_inspect_error("verify", "expected one FILE (see 'flock-inspect verify --help')");
+        inspect_error("verify", "expected one FILE (see 'flock-inspect verify --help')");
         return FLOCK_EXIT_USAGE;
     }
-    rc = flock_inspect_load(&f, argv[optind]);
+    rc = inspect_load(&f, argv[optind]);
     if (rc != FLOCK_EXIT_OK) {
         printf("verify %s: FAILED (unreadable or corrupt, see the message above)\n", argv[optind]);
         return rc;
     }
     if (against != NULL && (flock_pf_open(&p, against, FLOCK_PF_ACCEPT_EXPORT, err, sizeof err) != 0 ||
                             flock_pf_check_grid_dataset(p, "F0", FLOCK_PF_INT8, err, sizeof err) != 0)) {
-        flock_inspect_error("verify", "%s", err);
+        inspect_error("verify", "%s", err);
         flock_pf_close(p);
-        flock_inspect_unload(&f);
+        inspect_unload(&f);
         return FLOCK_EXIT_BADFILE;
     }
     printf("verify %s\n", f.path);
@@ -278,7 +278,7 @@ int flock_cmd_verify(int argc, char **argv)
             rc = verify_against(&f.table, p, max_report, &differ);
             if (rc == -2) {
                 flock_pf_close(p);
-                flock_inspect_unload(&f);
+                inspect_unload(&f);
                 return FLOCK_EXIT_BADFILE;
             }
             if (rc != 0 || differ > 0) {
@@ -290,6 +290,6 @@ int flock_cmd_verify(int argc, char **argv)
         flock_pf_close(p);
     }
     printf("verify %s: %s\n", f.path, failed ? "FAILED" : "OK");
-    flock_inspect_unload(&f);
+    inspect_unload(&f);
     return failed ? FLOCK_EXIT_FAIL : FLOCK_EXIT_OK;
 }

@@ -7,7 +7,7 @@
 #include "font.h"
 
 /* clang-format off */
-static const unsigned char flock_font_rows[95][FLOCK_FONT_H] = {
+static const unsigned char font_rows[95][FLOCK_FONT_H] = {
     {0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00}, /*   */
     {0x04, 0x04, 0x04, 0x04, 0x04, 0x00, 0x04, 0x00}, /* ! */
     {0x0a, 0x0a, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00}, /* " */
@@ -106,11 +106,11 @@ static const unsigned char flock_font_rows[95][FLOCK_FONT_H] = {
 };
 /* clang-format on */
 
-int flock_font_pixel(char c, int col, int row)
+int font_pixel(char c, int col, int row)
 {
     const int code = (unsigned char)c;
     if (code < 32 || code > 126 || col < 0 || col >= FLOCK_FONT_W || row < 0 || row >= FLOCK_FONT_H) {
         return 0;
     }
-    return (flock_font_rows[code - 32][row] >> (FLOCK_FONT_W - 1 - col)) & 1;
+    return (font_rows[code - 32][row] >> (FLOCK_FONT_W - 1 - col)) & 1;
 }

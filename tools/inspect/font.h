@@ -11,6 +11,6 @@
 #define FLOCK_FONT_ADVANCE 6
 
 /* 1 when pixel (col, row) of character c is set, else 0 (also out of range). */
-int flock_font_pixel(char c, int col, int row);
+int font_pixel(char c, int col, int row);
 
 #endif /* FLOCK_INSPECT_FONT_H */

@@ -6,7 +6,7 @@
 #include <inttypes.h>
 #include <math.h>
 
-void flock_json_init(flock_json_t *j, FILE *out)
+void json_init(json_t *j, FILE *out)
 {
     int i;
     j->out = out;
@@ -38,7 +38,7 @@ static void put_string(FILE *out, const char *s)
     fputc('"', out);
 }
 
-static void indent(const flock_json_t *j)
+static void indent(const json_t *j)
 {
     int i;
     for (i = 0; i < j->depth; i++) {
@@ -47,7 +47,7 @@ static void indent(const flock_json_t *j)
 }
 
 /* Separator, newline, indentation and key before a value. */
-static void prefix(flock_json_t *j, const char *key)
+static void prefix(json_t *j, const char *key)
 {
     if (j->depth > 0) {
         if (j->count[j->depth] > 0) {
@@ -63,7 +63,7 @@ static void prefix(flock_json_t *j, const char *key)
     }
 }
 
-static void open_(flock_json_t *j, const char *key, char c)
+static void open_(json_t *j, const char *key, char c)
 {
     prefix(j, key);
     fputc(c, j->out);
@@ -73,7 +73,7 @@ static void open_(flock_json_t *j, const char *key, char c)
     }
 }
 
-static void close_(flock_json_t *j, char c)
+static void close_(json_t *j, char c)
 {
     const int had = j->count[j->depth];
     if (j->depth > 0) {
@@ -86,30 +86,30 @@ static void close_(flock_json_t *j, char c)
     fputc(c, j->out);
 }
 
-void flock_json_object_begin(flock_json_t *j, const char *key) { open_(j, key, '{'); }
-void flock_json_object_end(flock_json_t *j) { close_(j, '}'); }
-void flock_json_array_begin(flock_json_t *j, const char *key) { open_(j, key, '['); }
-void flock_json_array_end(flock_json_t *j) { close_(j, ']'); }
+void json_object_begin(json_t *j, const char *key) { open_(j, key, '{'); }
+void json_object_end(json_t *j) { close_(j, '}'); }
+void json_array_begin(json_t *j, const char *key) { open_(j, key, '['); }
+void json_array_end(json_t *j) { close_(j, ']'); }
 
-void flock_json_string(flock_json_t *j, const char *key, const char *value)
+void json_string(json_t *j, const char *key, const char *value)
 {
     prefix(j, key);
     put_string(j->out, value);
 }
 
-void flock_json_int(flock_json_t *j, const char *key, int64_t value)
+void json_int(json_t *j, const char *key, int64_t value)
 {
     prefix(j, key);
     fprintf(j->out, "%" PRId64, value);
 }
 
-void flock_json_uint(flock_json_t *j, const char *key, uint64_t value)
+void json_uint(json_t *j, const char *key, uint64_t value)
 {
     prefix(j, key);
     fprintf(j->out, "%" PRIu64, value);
 }
 
-void flock_json_number(flock_json_t *j, const char *key, double value)
+void json_number(json_t *j, const char *key, double value)
 {
     prefix(j, key);
     if (isfinite(value)) {
@@ -119,19 +119,19 @@ void flock_json_number(flock_json_t *j, const char *key, double value)
     }
 }
 
-void flock_json_bool(flock_json_t *j, const char *key, int value)
+void json_bool(json_t *j, const char *key, int value)
 {
     prefix(j, key);
     fputs(value ? "true" : "false", j->out);
 }
 
-void flock_json_null(flock_json_t *j, const char *key)
+void json_null(json_t *j, const char *key)
 {
     prefix(j, key);
     fputs("null", j->out);
 }
 
-void flock_json_finish(flock_json_t *j)
+void json_finish(json_t *j)
 {
     fputc('\n', j->out);
     fflush(j->out);

@@ -6,12 +6,12 @@
  * written as null (JSON has no NaN).
  *
  * Example:
- *   flock_json_t j;
- *   flock_json_init(&j, stdout);
- *   flock_json_object_begin(&j, NULL);
- *   flock_json_uint(&j, "entries", 42);
- *   flock_json_object_end(&j);
- *   flock_json_finish(&j);
+ *   json_t j;
+ *   json_init(&j, stdout);
+ *   json_object_begin(&j, NULL);
+ *   json_uint(&j, "entries", 42);
+ *   json_object_end(&j);
+ *   json_finish(&j);
  */
 #ifndef FLOCK_INSPECT_JSON_H
 #define FLOCK_INSPECT_JSON_H
@@ -21,25 +21,25 @@
 
 #define FLOCK_JSON_MAX_DEPTH 32
 
-typedef struct flock_json {
+typedef struct json {
     FILE *out;
     int depth;
     int count[FLOCK_JSON_MAX_DEPTH]; /* values written so far at each depth */
-} flock_json_t;
+} json_t;
 
-void flock_json_init(flock_json_t *j, FILE *out);
-void flock_json_object_begin(flock_json_t *j, const char *key);
-void flock_json_object_end(flock_json_t *j);
-void flock_json_array_begin(flock_json_t *j, const char *key);
-void flock_json_array_end(flock_json_t *j);
-void flock_json_string(flock_json_t *j, const char *key, const char *value);
-void flock_json_int(flock_json_t *j, const char *key, int64_t value);
-void flock_json_uint(flock_json_t *j, const char *key, uint64_t value);
+void json_init(json_t *j, FILE *out);
+void json_object_begin(json_t *j, const char *key);
+void json_object_end(json_t *j);
+void json_array_begin(json_t *j, const char *key);
+void json_array_end(json_t *j);
+void json_string(json_t *j, const char *key, const char *value);
+void json_int(json_t *j, const char *key, int64_t value);
+void json_uint(json_t *j, const char *key, uint64_t value);
 /* Number with up to 9 significant digits (exact for float inputs). */
-void flock_json_number(flock_json_t *j, const char *key, double value);
-void flock_json_bool(flock_json_t *j, const char *key, int value);
-void flock_json_null(flock_json_t *j, const char *key);
+void json_number(json_t *j, const char *key, double value);
+void json_bool(json_t *j, const char *key, int value);
+void json_null(json_t *j, const char *key);
 /* Ends the document with a newline. */
-void flock_json_finish(flock_json_t *j);
+void json_finish(json_t *j);
 
 #endif /* FLOCK_INSPECT_JSON_H */

@@ -17,13 +17,13 @@ typedef struct subcommand {
 } subcommand_t;
 
 static const subcommand_t subcommands[] = {
-    {"info", flock_cmd_info, "format, grid, parameters, seed, config hash, sizes, checksum"},
-    {"verify", flock_cmd_verify, "decode every entry, check the checksum; --against policy.h5"},
-    {"query", flock_cmd_query, "the command for a relative state or a leader/follower pair"},
-    {"slice", flock_cmd_slice, "PNG picture (or --ascii) of a (z1, z2) slice"},
-    {"stats", flock_cmd_stats, "share of each action, bytes per block"},
-    {"diff", flock_cmd_diff, "how many and which states two tables decide differently"},
-    {"export", flock_cmd_export, "a slice or the whole table as CSV or HDF5"},
+    {"info", cmd_info, "format, grid, parameters, seed, config hash, sizes, checksum"},
+    {"verify", cmd_verify, "decode every entry, check the checksum; --against policy.h5"},
+    {"query", cmd_query, "the command for a relative state or a leader/follower pair"},
+    {"slice", cmd_slice, "PNG picture (or --ascii) of a (z1, z2) slice"},
+    {"stats", cmd_stats, "share of each action, bytes per block"},
+    {"diff", cmd_diff, "how many and which states two tables decide differently"},
+    {"export", cmd_export, "a slice or the whole table as CSV or HDF5"},
 };
 #define N_SUBCOMMANDS (sizeof subcommands / sizeof subcommands[0])
 
@@ -79,7 +79,7 @@ int main(int argc, char **argv)
                 return subcommands[i].run(2, sub_argv);
             }
         }
-        flock_inspect_error(NULL, "no subcommand '%s' (see 'flock-inspect --help')", argv[2]);
+        inspect_error(NULL, "no subcommand '%s' (see 'flock-inspect --help')", argv[2]);
         return FLOCK_EXIT_USAGE;
     }
     for (i = 0; i < N_SUBCOMMANDS; i++) {
@@ -87,6 +87,6 @@ int main(int argc, char **argv)
             return subcommands[i].run(argc - 1, argv + 1);
         }
     }
-    flock_inspect_error(NULL, "no subcommand '%s' (see 'flock-inspect --help')", argv[1]);
+    inspect_error(NULL, "no subcommand '%s' (see 'flock-inspect --help')", argv[1]);
     return FLOCK_EXIT_USAGE;
 }

@@ -28,7 +28,7 @@ static int create_with_header(flock_pf_writer_t **w, const flock_table_t *t, con
     return 0;
 }
 
-int flock_export_table_h5(const flock_table_t *t, const char *path, const char *source, char *err,
+int inspect_export_table_h5(const flock_table_t *t, const char *path, const char *source, char *err,
                           size_t err_size)
 {
     flock_pf_writer_t *w;
@@ -53,7 +53,7 @@ int flock_export_table_h5(const flock_table_t *t, const char *path, const char *
         goto done;
     }
     for (s = 0; s < t->slice_count; s++) {
-        if (flock_slice_decode(t, s, buf) != FLOCK_OK) {
+        if (inspect_slice_decode(t, s, buf) != FLOCK_OK) {
             snprintf(err, err_size, "cannot decode slice %lu", (unsigned long)s);
             goto done;
         }
@@ -77,7 +77,7 @@ done:
     return flock_pf_commit(w, err, err_size);
 }
 
-int flock_export_slice_h5(const flock_table_t *t, uint32_t slice, const int8_t *actions, const char *path,
+int inspect_export_slice_h5(const flock_table_t *t, uint32_t slice, const int8_t *actions, const char *path,
                           const char *source, char *err, size_t err_size)
 {
     static const char *const zname[4] = {"z3_rad", "z4_rad", "z5_rad", "z6_rad"};
@@ -95,12 +95,12 @@ int flock_export_slice_h5(const flock_table_t *t, uint32_t slice, const int8_t *
         snprintf(err, err_size, "out of memory");
         goto done;
     }
-    flock_slice_indices(&t->grid, slice, idx);
-    for (i = 0; i < n1; i++) z1[i] = (float)flock_axis_value(&t->grid, 0, i);
-    for (j = 0; j < n2; j++) z2[j] = (float)flock_axis_value(&t->grid, 1, j);
+    inspect_slice_indices(&t->grid, slice, idx);
+    for (i = 0; i < n1; i++) z1[i] = (float)inspect_axis_value(&t->grid, 0, i);
+    for (j = 0; j < n2; j++) z2[j] = (float)inspect_axis_value(&t->grid, 1, j);
     for (i = 0; i < n1 * n2; i++) {
         double c = 0.0;
-        if (flock_action_command(&t->grid, idx[3], actions[i], &c) != 0) {
+        if (inspect_action_command(&t->grid, idx[3], actions[i], &c) != 0) {
             c = 0.0; /* cannot happen in a table that opened */
         }
         cmd[i] = (float)c;
@@ -110,7 +110,7 @@ int flock_export_slice_h5(const flock_table_t *t, uint32_t slice, const int8_t *
     }
     ok = flock_pf_write_root_u32(w, "slice", slice, err, err_size) == 0;
     for (i = 0; ok && i < 4; i++) {
-        ok = flock_pf_write_root_f32(w, zname[i], (float)flock_axis_value(&t->grid, (int)i + 2, idx[i + 2]), err,
+        ok = flock_pf_write_root_f32(w, zname[i], (float)inspect_axis_value(&t->grid, (int)i + 2, idx[i + 2]), err,
                                      err_size) == 0;
     }
     ok = ok && flock_pf_write_array(w, "slice", FLOCK_PF_INT8, 2, d2, actions, err, err_size) == 0;

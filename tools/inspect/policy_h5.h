@@ -18,7 +18,7 @@
  * "flock-table-export": /grid, /params, /F0 chunked one slice per chunk,
  * deflate). Returns 0, or -1 with a message (nothing is left at path).
  */
-int flock_export_table_h5(const flock_table_t *t, const char *path, const char *source, char *err,
+int inspect_export_table_h5(const flock_table_t *t, const char *path, const char *source, char *err,
                           size_t err_size);
 
 /*
@@ -27,7 +27,7 @@ int flock_export_table_h5(const flock_table_t *t, const char *path, const char *
  * dataset /slice int8 [n2, n1], /z1_m float32[n1], /z2_m float32[n2],
  * /roll_cmd_rad float32 [n2, n1]. Returns 0, or -1 with a message.
  */
-int flock_export_slice_h5(const flock_table_t *t, uint32_t slice, const int8_t *actions, const char *path,
+int inspect_export_slice_h5(const flock_table_t *t, uint32_t slice, const int8_t *actions, const char *path,
                           const char *source, char *err, size_t err_size);
 
 #endif /* FLOCK_INSPECT_POLICY_H5_H */

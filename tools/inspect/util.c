@@ -17,12 +17,12 @@
 /* Where diagnostics go: NULL means stderr (the fuzz target silences them). */
 static FILE *diagnostics = NULL;
 
-void flock_inspect_set_diagnostics(FILE *out)
+void inspect_set_diagnostics(FILE *out)
 {
     diagnostics = out;
 }
 
-void flock_inspect_error(const char *subcommand, const char *fmt, ...)
+void inspect_error(const char *subcommand, const char *fmt, ...)
 {
     FILE *out = diagnostics != NULL ? diagnostics : stderr;
     va_list ap;
@@ -41,7 +41,7 @@ static uint32_t get_u32(const uint8_t *p)
     return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
 }
 
-void flock_inspect_explain(int status, const uint8_t *bytes, size_t size, char *msg, size_t msg_size)
+void inspect_explain(int status, const uint8_t *bytes, size_t size, char *msg, size_t msg_size)
 {
     static const uint8_t hdf5_sig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
     static const uint8_t magic[FLOCK_TBL_MAGIC_BYTES] = {
@@ -107,7 +107,7 @@ void flock_inspect_explain(int status, const uint8_t *bytes, size_t size, char *
     }
 }
 
-int flock_inspect_load_memory(flock_inspect_file_t *f, const char *name, const uint8_t *bytes, size_t size)
+int inspect_load_memory(inspect_file_t *f, const char *name, const uint8_t *bytes, size_t size)
 {
     char msg[256];
     int st;
@@ -115,20 +115,20 @@ int flock_inspect_load_memory(flock_inspect_file_t *f, const char *name, const u
     f->path = name;
     f->size = size;
     if (size == 0) {
-        flock_inspect_explain(FLOCK_ETRUNC, bytes, size, msg, sizeof msg);
-        flock_inspect_error(NULL, "%s: %s", name, msg);
+        inspect_explain(FLOCK_ETRUNC, bytes, size, msg, sizeof msg);
+        inspect_error(NULL, "%s: %s", name, msg);
         return FLOCK_EXIT_BADFILE;
     }
     st = flock_table_open(&f->table, bytes, size);
     if (st != FLOCK_OK) {
-        flock_inspect_explain(st, bytes, size, msg, sizeof msg);
-        flock_inspect_error(NULL, "%s: %s", name, msg);
+        inspect_explain(st, bytes, size, msg, sizeof msg);
+        inspect_error(NULL, "%s: %s", name, msg);
         return FLOCK_EXIT_BADFILE;
     }
     return FLOCK_EXIT_OK;
 }
 
-int flock_inspect_load(flock_inspect_file_t *f, const char *path)
+int inspect_load(inspect_file_t *f, const char *path)
 {
     struct stat sb;
     FILE *in;
@@ -138,39 +138,39 @@ int flock_inspect_load(flock_inspect_file_t *f, const char *path)
 
     memset(f, 0, sizeof *f);
     if (stat(path, &sb) != 0) {
-        flock_inspect_error(NULL, "%s: cannot read: %s", path, strerror(errno));
+        inspect_error(NULL, "%s: cannot read: %s", path, strerror(errno));
         return FLOCK_EXIT_BADFILE;
     }
     if (!S_ISREG(sb.st_mode)) {
-        flock_inspect_error(NULL, "%s: not a regular file", path);
+        inspect_error(NULL, "%s: not a regular file", path);
         return FLOCK_EXIT_BADFILE;
     }
     if ((unsigned long long)sb.st_size > 0xFFFFFFFFull) {
-        flock_inspect_error(NULL, "%s: %lld bytes, too large to be a flock policy table (at most 4 GiB)", path,
+        inspect_error(NULL, "%s: %lld bytes, too large to be a flock policy table (at most 4 GiB)", path,
                             (long long)sb.st_size);
         return FLOCK_EXIT_BADFILE;
     }
     size = (size_t)sb.st_size;
     buf = malloc(size > 0 ? size : 1u);
     if (buf == NULL) {
-        flock_inspect_error(NULL, "%s: out of memory reading %zu bytes", path, size);
+        inspect_error(NULL, "%s: out of memory reading %zu bytes", path, size);
         return FLOCK_EXIT_BADFILE;
     }
     in = fopen(path, "rb");
     if (in == NULL) {
-        flock_inspect_error(NULL, "%s: cannot read: %s", path, strerror(errno));
+        inspect_error(NULL, "%s: cannot read: %s", path, strerror(errno));
         free(buf);
         return FLOCK_EXIT_BADFILE;
     }
     got = fread(buf, 1, size, in);
     if (got != size || ferror(in)) {
-        flock_inspect_error(NULL, "%s: read error after %zu of %zu bytes", path, got, size);
+        inspect_error(NULL, "%s: read error after %zu of %zu bytes", path, got, size);
         fclose(in);
         free(buf);
         return FLOCK_EXIT_BADFILE;
     }
     fclose(in);
-    rc = flock_inspect_load_memory(f, path, buf, size);
+    rc = inspect_load_memory(f, path, buf, size);
     if (rc != FLOCK_EXIT_OK) {
         free(buf);
         memset(f, 0, sizeof *f);
@@ -180,13 +180,13 @@ int flock_inspect_load(flock_inspect_file_t *f, const char *path)
     return FLOCK_EXIT_OK;
 }
 
-void flock_inspect_unload(flock_inspect_file_t *f)
+void inspect_unload(inspect_file_t *f)
 {
     free(f->bytes);
     memset(f, 0, sizeof *f);
 }
 
-void flock_remove_partial(const char *path)
+void inspect_remove_partial(const char *path)
 {
     struct stat sb;
     if (lstat(path, &sb) == 0 && S_ISREG(sb.st_mode)) {
@@ -194,7 +194,7 @@ void flock_remove_partial(const char *path)
     }
 }
 
-int flock_parse_double(const char *text, double *value)
+int inspect_parse_double(const char *text, double *value)
 {
     char *end;
     double v;
@@ -210,7 +210,7 @@ int flock_parse_double(const char *text, double *value)
     return 0;
 }
 
-int flock_parse_uint(const char *text, unsigned long lo, unsigned long hi, unsigned long *value)
+int inspect_parse_uint(const char *text, unsigned long lo, unsigned long hi, unsigned long *value)
 {
     char *end;
     unsigned long v;
@@ -226,7 +226,7 @@ int flock_parse_uint(const char *text, unsigned long lo, unsigned long hi, unsig
     return 0;
 }
 
-int flock_parse_list(const char *text, double *values, int n)
+int inspect_parse_list(const char *text, double *values, int n)
 {
     char buf[512];
     char *p, *comma;
@@ -244,7 +244,7 @@ int flock_parse_list(const char *text, double *values, int n)
         if (comma != NULL) {
             *comma = '\0';
         }
-        if (flock_parse_double(p, &values[i]) != 0) {
+        if (inspect_parse_double(p, &values[i]) != 0) {
             return -1;
         }
         p = comma != NULL ? comma + 1 : p;
@@ -257,14 +257,14 @@ static const char *const axis_meanings[FLOCK_DIMS] = {
     "ahead of the leader", "left of the leader", "heading difference psi_f - psi_l",
     "follower roll",       "leader roll",        "leader roll command"};
 
-const char *flock_axis_name(int axis) { return axis >= 0 && axis < FLOCK_DIMS ? axis_names[axis] : "?"; }
-const char *flock_axis_meaning(int axis) { return axis >= 0 && axis < FLOCK_DIMS ? axis_meanings[axis] : "?"; }
-int flock_axis_is_angle(int axis) { return axis >= FLOCK_Z3; }
-const char *flock_axis_unit(int axis) { return flock_axis_is_angle(axis) ? "deg" : "m"; }
+const char *inspect_axis_name(int axis) { return axis >= 0 && axis < FLOCK_DIMS ? axis_names[axis] : "?"; }
+const char *inspect_axis_meaning(int axis) { return axis >= 0 && axis < FLOCK_DIMS ? axis_meanings[axis] : "?"; }
+int inspect_axis_is_angle(int axis) { return axis >= FLOCK_Z3; }
+const char *inspect_axis_unit(int axis) { return inspect_axis_is_angle(axis) ? "deg" : "m"; }
 
-double flock_axis_to_human(int axis, double si)
+double inspect_axis_to_human(int axis, double si)
 {
-    double h = flock_axis_is_angle(axis) ? si * (180.0 / 3.14159265358979323846) : si;
+    double h = inspect_axis_is_angle(axis) ? si * (180.0 / 3.14159265358979323846) : si;
     /* Grid values are float: -30 deg is -30.0000008 after conversion. Show 1e-4 resolution. */
     if (fabs(h) < 1e12) {
         h = floor(h * 1e4 + 0.5) / 1e4;
@@ -272,17 +272,17 @@ double flock_axis_to_human(int axis, double si)
     return h == 0.0 ? 0.0 : h;
 }
 
-const char *flock_action_str(int action)
+const char *inspect_action_str(int action)
 {
     return action < 0 ? "-1" : action > 0 ? "+1" : "0";
 }
 
-double flock_axis_from_human(int axis, double human)
+double inspect_axis_from_human(int axis, double human)
 {
-    return flock_axis_is_angle(axis) ? human * (3.14159265358979323846 / 180.0) : human;
+    return inspect_axis_is_angle(axis) ? human * (3.14159265358979323846 / 180.0) : human;
 }
 
-void flock_format_value(char *buf, size_t size, double human)
+void inspect_format_value(char *buf, size_t size, double human)
 {
     double r = floor(human * 1000.0 + 0.5) / 1000.0; /* table values are float: show 3 decimals at most */
     if (r == 0.0) {
@@ -303,13 +303,13 @@ void flock_format_value(char *buf, size_t size, double human)
     }
 }
 
-double flock_axis_value(const flock_grid_t *grid, int axis, uint32_t i)
+double inspect_axis_value(const flock_grid_t *grid, int axis, uint32_t i)
 {
     const flock_axis_t *a = &grid->axis[axis];
     return (double)a->first + (double)i * (double)a->step;
 }
 
-int flock_slice_select(const flock_grid_t *grid, const double z_si[FLOCK_DIMS], uint32_t idx[FLOCK_DIMS],
+int inspect_slice_select(const flock_grid_t *grid, const double z_si[FLOCK_DIMS], uint32_t idx[FLOCK_DIMS],
                        uint32_t *slice, uint32_t *clamped_mask)
 {
     float z[FLOCK_DIMS];
@@ -329,7 +329,7 @@ int flock_slice_select(const flock_grid_t *grid, const double z_si[FLOCK_DIMS], 
     return st;
 }
 
-void flock_slice_indices(const flock_grid_t *grid, uint32_t s, uint32_t idx[FLOCK_DIMS])
+void inspect_slice_indices(const flock_grid_t *grid, uint32_t s, uint32_t idx[FLOCK_DIMS])
 {
     int i;
     idx[0] = 0;
@@ -340,17 +340,17 @@ void flock_slice_indices(const flock_grid_t *grid, uint32_t s, uint32_t idx[FLOC
     }
 }
 
-int flock_action_command(const flock_grid_t *grid, uint32_t i4, int a, double *cmd_rad)
+int inspect_action_command(const flock_grid_t *grid, uint32_t i4, int a, double *cmd_rad)
 {
     long j = (long)i4 + a;
     if (j < 0 || j >= (long)grid->axis[FLOCK_Z4].count) {
         return -1;
     }
-    *cmd_rad = flock_axis_value(grid, FLOCK_Z4, (uint32_t)j);
+    *cmd_rad = inspect_axis_value(grid, FLOCK_Z4, (uint32_t)j);
     return 0;
 }
 
-int flock_slice_decode(const flock_table_t *t, uint32_t s, int8_t *out)
+int inspect_slice_decode(const flock_table_t *t, uint32_t s, int8_t *out)
 {
     uint32_t first, n, k;
     int st = flock_table_block_info(t, s, &first, &n, NULL, NULL);
@@ -366,14 +366,14 @@ int flock_slice_decode(const flock_table_t *t, uint32_t s, int8_t *out)
     return FLOCK_OK;
 }
 
-int flock_inspect_bad_option(const char *subcommand, int c, char **argv)
+int inspect_bad_option(const char *subcommand, int c, char **argv)
 {
     const char *opt = optind > 0 ? argv[optind - 1] : "?";
     if (c == ':') {
-        flock_inspect_error(subcommand, "option '%s' needs a value (see 'flock-inspect %s --help')", opt,
+        inspect_error(subcommand, "option '%s' needs a value (see 'flock-inspect %s --help')", opt,
                             subcommand);
     } else {
-        flock_inspect_error(subcommand, "unknown option '%s' (see 'flock-inspect %s --help')", opt, subcommand);
+        inspect_error(subcommand, "unknown option '%s' (see 'flock-inspect %s --help')", opt, subcommand);
     }
     return FLOCK_EXIT_USAGE;
 }
