@@ -86,10 +86,10 @@ extern "C" {
 
 /* Without a table (pursuit controller only): the paper's grid (flock_grid_init_paper()),
  * its Table I cost and standard gravity. */
-#define FOLLOWER_DEFAULT_COST_A_M 40.0f
-#define FOLLOWER_DEFAULT_COST_B_M 65.0f
-#define FOLLOWER_DEFAULT_COST_BETA_PER_M 0.05f
-#define FOLLOWER_DEFAULT_GRAVITY_MPS2 9.81
+#define FOLLOWER_DEFAULT_COST_A_M ((float)FLOCK_PAPER_COST_A_M)
+#define FOLLOWER_DEFAULT_COST_B_M ((float)FLOCK_PAPER_COST_B_M)
+#define FOLLOWER_DEFAULT_COST_BETA_PER_M ((float)FLOCK_PAPER_COST_BETA_PER_M)
+#define FOLLOWER_DEFAULT_GRAVITY_MPS2 FLOCK_PAPER_GRAVITY_MPS2
 
 typedef struct follower_config {
     int32_t self_id;          /* own aircraft id */

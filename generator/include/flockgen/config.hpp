@@ -48,11 +48,11 @@ struct Config {
     AngleAxis commands{-30.0, 10.0, 7};
 
     // Cost (paper eq. 5-6).
-    double a_m = 40.0, b_m = 65.0, beta_per_m = 0.05;
+    double a_m = FLOCK_PAPER_COST_A_M, b_m = FLOCK_PAPER_COST_B_M, beta_per_m = FLOCK_PAPER_COST_BETA_PER_M;
 
     // Dynamics.
     double airspeed_mean_mps = 18.0, airspeed_sigma_mps = 0.8;
-    double step_s = 2.0, gravity_mps2 = 9.81;
+    double step_s = 2.0, gravity_mps2 = FLOCK_PAPER_GRAVITY_MPS2;
 
     // Solver.
     int64_t horizon_k = 4;

@@ -109,7 +109,18 @@ typedef struct flock_grid {
     flock_axis_t axis[FLOCK_DIMS];
 } flock_grid_t;
 
-/* Cost parameters (paper Table I: a = 40 m, b = 65 m, beta = 0.05 1/m). */
+/*
+ * The paper's Table I values (docs/model.md): the defaults of the generator's
+ * configuration and of any tool that runs without a table. Wherever a table is
+ * loaded, its own parameters are used instead. Double literals, so that double
+ * code gets exactly 0.05 and 9.81; cast for float fields.
+ */
+#define FLOCK_PAPER_COST_A_M 40.0        /* m */
+#define FLOCK_PAPER_COST_B_M 65.0        /* m */
+#define FLOCK_PAPER_COST_BETA_PER_M 0.05 /* 1/m */
+#define FLOCK_PAPER_GRAVITY_MPS2 9.81    /* m/s^2 */
+
+/* Cost parameters (paper Table I: FLOCK_PAPER_COST_*). */
 typedef struct flock_cost_params {
     float a_m;        /* inner radius of the annulus, m, 0 <= a <= b */
     float b_m;        /* outer radius, m, b <= FLOCK_MAX_ABS_POSITION_M */
