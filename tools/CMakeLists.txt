@@ -3,3 +3,4 @@
 add_subdirectory(follower)
 add_subdirectory(hil)
 add_subdirectory(inspect)
+add_subdirectory(mavlink)

@@ -1,0 +1,132 @@
+/*
+ * bridge_core.h - the MAVLink bridge's logic, free of I/O (docs/mavlink.md): link bytes and
+ * follower commands in, MAVLink frames, FLOCK_STATE and bridge status out. flock-mavlink
+ * (bridge_main.c) does the sockets, the serial port and LCM around it.
+ */
+#ifndef FLOCK_BRIDGE_CORE_H
+#define FLOCK_BRIDGE_CORE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "flock/flock_aircraft_state_t.h"
+#include "flock/flock_bridge_status_t.h"
+#include "flock/flock_roll_command_t.h"
+#include "geodetic.h"
+#include "mavlink_bridge.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ArduPlane's custom modes (HEARTBEAT custom_mode; ArduPlane/mode.h, enum Mode::Number). */
+#define BRIDGE_PLANE_MANUAL 0
+#define BRIDGE_PLANE_CIRCLE 1
+#define BRIDGE_PLANE_STABILIZE 2
+#define BRIDGE_PLANE_FBWA 5
+#define BRIDGE_PLANE_FBWB 6
+#define BRIDGE_PLANE_CRUISE 7
+#define BRIDGE_PLANE_AUTO 10
+#define BRIDGE_PLANE_RTL 11
+#define BRIDGE_PLANE_LOITER 12
+#define BRIDGE_PLANE_GUIDED 15
+
+/* SET_ATTITUDE_TARGET type_mask forcing roll only (docs/mavlink.md, "What ArduPlane does"):
+ * pitch rate (2), yaw rate (4) and throttle (64) ignored; attitude (128) and body roll rate (1)
+ * not ignored, which ArduPlane reads as "force roll". */
+#define BRIDGE_ROLL_ONLY_MASK 70u
+
+#define BRIDGE_OUT_MAX 2048 /* bytes of MAVLink one call can produce */
+
+typedef struct bridge_config {
+    int aircraft_id;          /* flock id: FLOCK_STATE_<id>, FLOCK_CMD_<id> */
+    uint8_t sysid, compid;    /* ours (companion computer; MAV_COMP_ID_ONBOARD_COMPUTER = 191) */
+    uint8_t ap_sysid, ap_compid; /* the autopilot's (1, 1 by default) */
+    geo_origin_t origin;      /* the flock's geodetic origin */
+    int engage;               /* --engage: may ask for GUIDED once */
+    uint32_t engage_from;     /* bit m: the pilot allows engaging from custom mode m (< 32) */
+    int64_t cmd_timeout_us;   /* follower commands older than this: stop forcing roll */
+    int64_t link_timeout_us;  /* autopilot HEARTBEAT older than this: no link */
+    int64_t attitude_period_us; /* SET_ATTITUDE_TARGET period while commanding (<= 500 ms) */
+    float roll_limit_rad;     /* commands clamped to this (the autopilot clamps too) */
+} bridge_config_t;
+
+/* The latest accepted telemetry. */
+typedef struct bridge_telemetry {
+    int64_t hb_us, att_us, pos_us, hud_us, nav_us; /* receive times, -1 never */
+    int32_t mode;   /* custom_mode, -1 unknown */
+    int armed;      /* -1 unknown */
+    double x_m, y_m;
+    float altitude_m, heading_rad, roll_rad, airspeed_mps, nav_roll_rad;
+    uint32_t att_boot_ms, pos_boot_ms;
+} bridge_telemetry_t;
+
+typedef struct bridge {
+    bridge_config_t cfg;
+    bridge_telemetry_t tm;
+    /* MAVLink parser and sender state (the generated library's, one set per instance) */
+    mavlink_message_t rx_msg;
+    mavlink_status_t rx_status, tx_status;
+    /* follower */
+    int have_cmd;
+    int64_t cmd_rx_us;
+    flock_roll_command_t cmd;
+    /* state machine */
+    flock_bridge_status_t st;
+    char text[64];
+    int status_pending;
+    int engage_spent;          /* the engage request was made (or the pilot left GUIDED) */
+    int64_t engage_us;         /* when GUIDED was asked for */
+    int was_commanding;
+    /* timers */
+    int64_t last_hb_tx_us, last_att_tx_us, last_nv_tx_us, last_rate_req_us, last_status_us;
+    /* time mapping: utime = boot_ms * 1000 + offset */
+    int64_t time_offset_us, time_offset_at_us;
+    uint32_t last_boot_ms;
+    int have_offset;
+    /* the state to publish */
+    int state_pending;
+    flock_aircraft_state_t state;
+    int64_t state_seq;
+    /* output */
+    uint8_t out[BRIDGE_OUT_MAX];
+    size_t out_len;
+} bridge_t;
+
+void bridge_config_default(bridge_config_t *cfg);
+int bridge_init(bridge_t *b, const bridge_config_t *cfg, int64_t now_us);
+
+/* Link input: bytes from the autopilot. end_of_datagram = 1 for UDP (a datagram that ends
+ * inside a frame is counted as truncated and the parser reset). Returns messages accepted. */
+int bridge_feed(bridge_t *b, const uint8_t *data, size_t len, int64_t now_us, int end_of_datagram);
+
+/* A FLOCK_CMD_<id> message's bytes from LCM. Returns 1 accepted, 0 rejected (counted). */
+int bridge_on_command(bridge_t *b, const void *data, size_t len, int64_t now_us);
+
+/* Time passes: runs the safety rules and the timers, appends frames to the output. */
+void bridge_tick(bridge_t *b, int64_t now_us);
+
+/* MAVLink bytes to send (appended by feed/tick); bridge_out_clear() after sending them. */
+static inline const uint8_t *bridge_out(const bridge_t *b, size_t *len)
+{
+    *len = b->out_len;
+    return b->out;
+}
+static inline void bridge_out_clear(bridge_t *b) { b->out_len = 0; }
+
+/* A new FLOCK_STATE to publish (after a GLOBAL_POSITION_INT): copies it and returns 1, once. */
+int bridge_take_state(bridge_t *b, flock_aircraft_state_t *out);
+/* A status to publish (transition or the 1 Hz report): copies it and returns 1, once. The
+ * text is valid until the next call into the core. */
+int bridge_take_status(bridge_t *b, flock_bridge_status_t *out);
+
+/* Conversions (docs/mavlink.md, "Frames"), exposed for the tests. */
+float bridge_heading_from_yaw(float yaw_rad, double gamma_rad);
+const char *bridge_state_name(int state);
+const char *bridge_reason_name(int reason);
+int bridge_parse_mode(const char *name); /* "GUIDED" or a number -> custom mode, -1 unknown */
+
+#ifdef __cplusplus
+}
+#endif
+#endif

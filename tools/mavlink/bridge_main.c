@@ -1,0 +1,383 @@
+/*
+ * flock-mavlink - the MAVLink bridge between flock-follower (LCM) and an ArduPlane autopilot
+ * (MAVLink 2 over a serial port or UDP). The rules live in bridge_core.c; this file does the
+ * I/O. See docs/mavlink.md.
+ */
+#define _DEFAULT_SOURCE 1
+
+#include <arpa/inet.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <getopt.h>
+#include <lcm/lcm.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "bridge_core.h"
+
+static volatile sig_atomic_t g_stop = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
+
+typedef struct options {
+    bridge_config_t cfg;
+    const char *url;
+    const char *serial;
+    int baud;
+    const char *udp_listen;
+    const char *udp_connect;
+    double max_runtime_s;
+    int verbose;
+} options_t;
+
+typedef struct node {
+    bridge_t core;
+    lcm_t *lcm;
+    int fd;
+    int is_udp;
+    struct sockaddr_in peer;
+    int have_peer;
+    char state_ch[64], cmd_ch[64], status_ch[64];
+    int64_t n_tx_errors;
+} node_t;
+
+static int64_t wall_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+static int64_t mono_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+/* Every FLOCK_STATE_<id> this bridge publishes goes through here (one place to sign it). */
+static void publish_state(node_t *n, const flock_aircraft_state_t *s)
+{
+    flock_aircraft_state_t_publish(n->lcm, n->state_ch, s);
+}
+
+static void publish_status(node_t *n, const flock_bridge_status_t *s, int transition)
+{
+    flock_bridge_status_t_publish(n->lcm, n->status_ch, s);
+    if (transition) {
+        fprintf(stderr, "flock-mavlink[%d]: %s -> %s: %s (mode %d, armed %d, follower mode %d)\n",
+                s->aircraft_id, bridge_state_name(s->prev_state), bridge_state_name(s->state), s->text,
+                s->ap_mode, s->ap_armed, s->follower_mode);
+    }
+}
+
+static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    node_t *n = (node_t *)user;
+    (void)channel;
+    bridge_on_command(&n->core, rbuf->data, rbuf->data_size, wall_us());
+}
+
+static int parse_hostport(const char *text, struct sockaddr_in *sa)
+{
+    char host[64];
+    const char *colon = strrchr(text, ':');
+    char *end = NULL;
+    long port;
+    if (!colon || (size_t)(colon - text) >= sizeof host) {
+        return -1;
+    }
+    memcpy(host, text, (size_t)(colon - text));
+    host[colon - text] = '\0';
+    port = strtol(colon + 1, &end, 10);
+    if (end == colon + 1 || *end != '\0' || port <= 0 || port > 65535) {
+        return -1;
+    }
+    memset(sa, 0, sizeof *sa);
+    sa->sin_family = AF_INET;
+    sa->sin_port = htons((uint16_t)port);
+    return inet_pton(AF_INET, host[0] ? host : "0.0.0.0", &sa->sin_addr) == 1 ? 0 : -1;
+}
+
+static speed_t baud_constant(int baud)
+{
+    switch (baud) {
+    case 57600: return B57600;
+    case 115200: return B115200;
+    case 230400: return B230400;
+    case 460800: return B460800;
+    case 921600: return B921600;
+    default: return B0;
+    }
+}
+
+static int open_link(node_t *n, const options_t *o)
+{
+    if (o->serial) {
+        struct termios t;
+        const speed_t sp = baud_constant(o->baud);
+        n->fd = open(o->serial, O_RDWR | O_NOCTTY | O_NONBLOCK);
+        if (n->fd < 0 || sp == B0 || tcgetattr(n->fd, &t) != 0) {
+            fprintf(stderr, "flock-mavlink: cannot open %s at %d baud: %s\n", o->serial, o->baud,
+                    sp == B0 ? "unsupported baud" : strerror(errno));
+            return -1;
+        }
+        cfmakeraw(&t);
+        cfsetispeed(&t, sp);
+        cfsetospeed(&t, sp);
+        t.c_cflag |= CLOCAL | CREAD;
+        return tcsetattr(n->fd, TCSANOW, &t);
+    }
+    n->is_udp = 1;
+    n->fd = socket(AF_INET, SOCK_DGRAM, 0);
+    if (n->fd < 0) {
+        return -1;
+    }
+    if (o->udp_listen) {
+        struct sockaddr_in sa;
+        if (parse_hostport(o->udp_listen, &sa) != 0 || bind(n->fd, (struct sockaddr *)&sa, sizeof sa) != 0) {
+            fprintf(stderr, "flock-mavlink: cannot listen on %s: %s\n", o->udp_listen, strerror(errno));
+            return -1;
+        }
+        return 0;
+    }
+    if (parse_hostport(o->udp_connect, &n->peer) != 0) {
+        fprintf(stderr, "flock-mavlink: bad --udp-connect %s\n", o->udp_connect);
+        return -1;
+    }
+    n->have_peer = 1;
+    return 0;
+}
+
+static void flush_link(node_t *n)
+{
+    size_t len = 0;
+    const uint8_t *p = bridge_out(&n->core, &len);
+    if (len > 0) {
+        ssize_t w = -1;
+        if (!n->is_udp) {
+            w = write(n->fd, p, len);
+        } else if (n->have_peer) {
+            w = sendto(n->fd, p, len, 0, (const struct sockaddr *)&n->peer, sizeof n->peer);
+        } else {
+            w = (ssize_t)len; /* listening, no autopilot heard yet: nobody to send to */
+        }
+        if (w != (ssize_t)len) {
+            n->n_tx_errors++;
+        }
+    }
+    bridge_out_clear(&n->core);
+}
+
+static void read_link(node_t *n)
+{
+    uint8_t buf[2048];
+    ssize_t r;
+    if (n->is_udp) {
+        struct sockaddr_in from;
+        socklen_t fl = sizeof from;
+        r = recvfrom(n->fd, buf, sizeof buf, MSG_DONTWAIT, (struct sockaddr *)&from, &fl);
+        if (r > 0 && !n->have_peer) { /* listening: answer whoever speaks first */
+            n->peer = from;
+            n->have_peer = 1;
+        }
+    } else {
+        r = read(n->fd, buf, sizeof buf);
+    }
+    if (r > 0) {
+        bridge_feed(&n->core, buf, (size_t)r, wall_us(), n->is_udp);
+    }
+}
+
+static void publish_pending(node_t *n)
+{
+    flock_aircraft_state_t s;
+    flock_bridge_status_t st;
+    static int64_t last_transitions = -1;
+    if (bridge_take_state(&n->core, &s)) {
+        publish_state(n, &s);
+    }
+    if (bridge_take_status(&n->core, &st)) {
+        publish_status(n, &st, st.n_transitions != last_transitions);
+        last_transitions = st.n_transitions;
+    }
+}
+
+static int run(node_t *n, const options_t *o)
+{
+    const int64_t t0 = mono_us();
+    while (!g_stop) {
+        struct pollfd p[2];
+        p[0].fd = n->fd;
+        p[0].events = POLLIN;
+        p[1].fd = lcm_get_fileno(n->lcm);
+        p[1].events = POLLIN;
+        if (poll(p, 2, 20) < 0 && errno != EINTR) {
+            return 1;
+        }
+        if (p[0].revents & POLLIN) {
+            read_link(n);
+        }
+        if (p[1].revents & POLLIN) {
+            lcm_handle(n->lcm);
+        }
+        bridge_tick(&n->core, wall_us());
+        flush_link(n);
+        publish_pending(n);
+        if (o->max_runtime_s > 0 && (double)(mono_us() - t0) > o->max_runtime_s * 1e6) {
+            break;
+        }
+    }
+    return 0;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: flock-mavlink --id N --origin LAT,LON,ALT (--serial DEV [--baud B] |\n"
+            "         --udp-listen HOST:PORT | --udp-connect HOST:PORT) [options]\n"
+            "  --sysid S --compid C        our MAVLink ids (default 1, 191)\n"
+            "  --ap-sysid S --ap-compid C  the autopilot's (default 1, 1)\n"
+            "  --lcm-url URL               LCM provider (default: LCM's)\n"
+            "  --engage                    may ask the autopilot for GUIDED, once (see docs/mavlink.md)\n"
+            "  --engage-from MODES         modes the pilot allows engaging from (default LOITER)\n"
+            "  --cmd-timeout-s S           follower silence before roll is released (default 5)\n"
+            "  --roll-limit-deg D          clamp on the roll sent (default 50)\n"
+            "  --max-runtime-s S  --verbose  --help\n");
+}
+
+static int parse_engage_from(const char *text, uint32_t *mask)
+{
+    char buf[128];
+    char *tok, *save = NULL;
+    *mask = 0;
+    if (strlen(text) >= sizeof buf) {
+        return -1;
+    }
+    strcpy(buf, text);
+    for (tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        const int m = bridge_parse_mode(tok);
+        if (m < 0 || m == BRIDGE_PLANE_GUIDED) {
+            return -1;
+        }
+        *mask |= 1u << m;
+    }
+    return *mask ? 0 : -1;
+}
+
+static int int_arg(const char *s, long lo, long hi, long *v)
+{
+    char *end = NULL;
+    *v = strtol(s, &end, 10);
+    return (end != s && *end == '\0' && *v >= lo && *v <= hi) ? 0 : -1;
+}
+
+static int parse_options(int argc, char **argv, options_t *o)
+{
+    static const struct option lo[] = {
+        {"id", 1, 0, 'i'}, {"origin", 1, 0, 'o'}, {"serial", 1, 0, 's'}, {"baud", 1, 0, 'b'},
+        {"udp-listen", 1, 0, 'l'}, {"udp-connect", 1, 0, 'c'}, {"sysid", 1, 0, 'S'}, {"compid", 1, 0, 'C'},
+        {"ap-sysid", 1, 0, 'A'}, {"ap-compid", 1, 0, 'P'}, {"lcm-url", 1, 0, 'u'}, {"engage", 0, 0, 'e'},
+        {"engage-from", 1, 0, 'f'}, {"cmd-timeout-s", 1, 0, 't'}, {"roll-limit-deg", 1, 0, 'r'},
+        {"max-runtime-s", 1, 0, 'm'}, {"verbose", 0, 0, 'v'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
+    int c, have_origin = 0, links;
+    long v;
+    memset(o, 0, sizeof *o);
+    bridge_config_default(&o->cfg);
+    o->baud = 57600;
+    while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
+        int bad = 0;
+        switch (c) {
+        case 'i': bad = int_arg(optarg, 0, 1000000, &v); o->cfg.aircraft_id = (int)v; break;
+        case 'o': bad = geo_origin_parse(&o->cfg.origin, optarg); have_origin = !bad; break;
+        case 's': o->serial = optarg; break;
+        case 'b': bad = int_arg(optarg, 1, 4000000, &v); o->baud = (int)v; break;
+        case 'l': o->udp_listen = optarg; break;
+        case 'c': o->udp_connect = optarg; break;
+        case 'S': bad = int_arg(optarg, 1, 255, &v); o->cfg.sysid = (uint8_t)v; break;
+        case 'C': bad = int_arg(optarg, 1, 255, &v); o->cfg.compid = (uint8_t)v; break;
+        case 'A': bad = int_arg(optarg, 1, 255, &v); o->cfg.ap_sysid = (uint8_t)v; break;
+        case 'P': bad = int_arg(optarg, 1, 255, &v); o->cfg.ap_compid = (uint8_t)v; break;
+        case 'u': o->url = optarg; break;
+        case 'e': o->cfg.engage = 1; break;
+        case 'f': bad = parse_engage_from(optarg, &o->cfg.engage_from); break;
+        case 't': o->cfg.cmd_timeout_us = (int64_t)(atof(optarg) * 1e6); bad = o->cfg.cmd_timeout_us <= 0; break;
+        case 'r': o->cfg.roll_limit_rad = (float)(atof(optarg) * 3.14159265358979 / 180.0); break;
+        case 'm': o->max_runtime_s = atof(optarg); break;
+        case 'v': o->verbose = 1; break;
+        case 'h': usage(stdout); exit(0);
+        default: bad = 1; break;
+        }
+        if (bad) {
+            fprintf(stderr, "flock-mavlink: bad option or value: %s\n", argv[optind - 1]);
+            return -1;
+        }
+    }
+    links = (o->serial != NULL) + (o->udp_listen != NULL) + (o->udp_connect != NULL);
+    if (!have_origin || links != 1 || optind != argc) {
+        fprintf(stderr, "flock-mavlink: need --origin and exactly one of --serial, --udp-listen, --udp-connect\n");
+        usage(stderr);
+        return -1;
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    static node_t n;
+    options_t o;
+    int rc;
+    if (parse_options(argc, argv, &o) != 0) {
+        return 2;
+    }
+    memset(&n, 0, sizeof n);
+    n.fd = -1;
+    if (bridge_init(&n.core, &o.cfg, wall_us()) != 0) {
+        fprintf(stderr, "flock-mavlink: invalid configuration\n");
+        return 2;
+    }
+    snprintf(n.state_ch, sizeof n.state_ch, "FLOCK_STATE_%d", o.cfg.aircraft_id);
+    snprintf(n.cmd_ch, sizeof n.cmd_ch, "FLOCK_CMD_%d", o.cfg.aircraft_id);
+    snprintf(n.status_ch, sizeof n.status_ch, "FLOCK_BRIDGE_%d", o.cfg.aircraft_id);
+    n.lcm = lcm_create(o.url);
+    if (!n.lcm) {
+        fprintf(stderr, "flock-mavlink: cannot open LCM %s\n", o.url ? o.url : "(default)");
+        return 1;
+    }
+    if (open_link(&n, &o) != 0) {
+        lcm_destroy(n.lcm);
+        return 1;
+    }
+    lcm_subscribe(n.lcm, n.cmd_ch, on_cmd, &n);
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    fprintf(stderr, "flock-mavlink[%d]: up, autopilot %d/%d, origin %.7f,%.7f,%.1f%s\n", o.cfg.aircraft_id,
+            o.cfg.ap_sysid, o.cfg.ap_compid, o.cfg.origin.lat_deg, o.cfg.origin.lon_deg, o.cfg.origin.alt_m,
+            o.cfg.engage ? ", --engage" : "");
+    rc = run(&n, &o);
+    {
+        flock_bridge_status_t st;
+        bridge_take_status(&n.core, &st);
+        st = n.core.st;
+        fprintf(stderr, "flock-mavlink[%d]: exit: %lld attitude targets sent, %lld messages in, %lld rejected "
+                "(garbage %lld, crc %lld, truncated %lld, sysid %lld, nonfinite %lld, range %lld, command %lld)\n",
+                o.cfg.aircraft_id, (long long)st.n_attitude_sent, (long long)st.n_rx_ok, (long long)st.n_rx_bad,
+                (long long)st.bad[0], (long long)st.bad[1], (long long)st.bad[2], (long long)st.bad[3],
+                (long long)st.bad[4], (long long)st.bad[5], (long long)st.bad[6]);
+    }
+    close(n.fd);
+    lcm_destroy(n.lcm);
+    return rc;
+}
