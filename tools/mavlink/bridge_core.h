@@ -32,9 +32,10 @@ extern "C" {
 #define BRIDGE_PLANE_GUIDED 15
 
 /* SET_ATTITUDE_TARGET type_mask forcing roll only (docs/mavlink.md, "What ArduPlane does"):
- * pitch rate (2), yaw rate (4) and throttle (64) ignored; attitude (128) and body roll rate (1)
- * not ignored, which ArduPlane reads as "force roll". */
-#define BRIDGE_ROLL_ONLY_MASK 70u
+ * attitude (128), throttle (64), pitch rate (2) and yaw rate (4) ignored; body roll rate (1) not
+ * ignored, which ArduPlane reads as "force the roll of q". With the attitude bit clear ArduPlane
+ * would force pitch and yaw from q as well, taking pitch away from TECS. */
+#define BRIDGE_ROLL_ONLY_MASK 198u
 
 #define BRIDGE_OUT_MAX 2048 /* bytes of MAVLink one call can produce */
 

@@ -1,0 +1,82 @@
+"""Checks of tests/mavlink/e2e_mavlink.sh: the bench's metrics, the simulated autopilot's record
+(what it received from flock-mavlink, on its own clock, which also times the pilot's switches)
+and the bridge's log. usage: check_e2e_mavlink.py WORKDIR plain|engage"""
+import json
+import sys
+
+work, kind = sys.argv[1], sys.argv[2]
+m = json.load(open(work + "/e2e/metrics.json"))
+ref = json.load(open(work + "/ref/metrics.json"))
+sim = json.load(open(work + "/sim.json"))
+GUIDED, LOITER = 15, 12
+bad = []
+f1 = next(f for f in m["followers"] if f["id"] == 1)
+r1 = next(f for f in ref["followers"] if f["id"] == 1)
+forced = [a for a in sim["attitude_targets"] if "roll" in a]
+ignored = [a for a in sim["attitude_targets"] if a.get("ignored")]
+texts = [(s["t"], s["text"]) for s in sim["statustext"]]
+print("follower 1 through the bridge: recovery %s s, mean g %.1f m, final g %.1f m (plain bench: recovery %s s, final g %.1f m)"
+      % (f1["recovery_s"], f1["mean_g_m"], f1["final_g_m"], r1["recovery_s"], r1["final_g_m"]))
+print("autopilot received %d roll targets (%d ignored outside GUIDED), forced pitch %d, throttle %d; mode requests %s"
+      % (len(forced), len(ignored), sim["forced_pitch"], sim["forced_throttle"], [r["mode"] for r in sim["mode_requests"]]))
+print("statustext: " + "; ".join("%.1f %s" % t for t in texts))
+if {a["mask"] for a in sim["attitude_targets"]} - {198}:
+    bad.append("every SET_ATTITUDE_TARGET has the roll-only mask 198")
+if sim["forced_pitch"] or sim["forced_yaw"] or sim["forced_throttle"]:
+    bad.append("pitch, yaw and throttle never forced")
+if 18 not in sim["companion_types"] or sim["companion_heartbeats"] < 30:
+    bad.append("bridge HEARTBEATs at 1 Hz as MAV_TYPE_ONBOARD_CONTROLLER (%d)" % sim["companion_heartbeats"])
+if {r["msgid"] for r in sim["rate_requests"]} < {30, 33, 74, 62}:
+    bad.append("message intervals requested for ATTITUDE, GLOBAL_POSITION_INT, VFR_HUD, NAV_CONTROLLER_OUTPUT")
+names = [v["name"] for v in sim["named_values"]]
+dur = sim["track"][-1][0]
+for n in ("flk_mode", "flk_g"):
+    if not 0.8 * dur <= names.count(n) <= 1.2 * dur + 2:
+        bad.append("NAMED_VALUE_FLOAT %s at ~1 Hz (%d in %.0f s)" % (n, names.count(n), dur))
+alts = [p[3] for p in sim["track"] if p[0] > 5.0]
+if max(abs(a - 200.0) for a in alts) > 10.0:
+    bad.append("altitude held within 10 m of 200 m (worst %.1f)" % max(abs(a - 200.0) for a in alts))
+if f1["decisions"] < 0.4 * m["duration_s"]:
+    bad.append("follower 1 decided on its own 2 s timer (%d)" % f1["decisions"])
+
+
+def gaps(ts):
+    return max((b - a for a, b in zip(ts, ts[1:])), default=0.0)
+
+
+if kind == "plain":
+    if sim["mode_requests"]:
+        bad.append("without --engage the bridge never asks for a mode")
+    if ignored:
+        bad.append("no roll targets outside GUIDED")
+    if len(forced) < 2.0 * 0.8 * dur:
+        bad.append("roll targets at >= 2 Hz (%d in %.0f s)" % (len(forced), dur))
+    t = [a["t"] for a in forced if a["t"] > forced[0]["t"]]
+    if gaps(t) > 0.5:
+        bad.append("no gap over 0.5 s between roll targets (%.2f s)" % gaps(t))
+    if f1["recovery_s"] is None:
+        bad.append("follower 1 recovers formation through the bridge (g < 40 m for 20 s)")
+else:
+    sw_out, sw_back = 16.4, 28.4
+    if [r["mode"] for r in sim["mode_requests"]] != [GUIDED]:
+        bad.append("--engage asks for GUIDED exactly once, and never again after the pilot's switch")
+    if not forced or forced[0]["t"] > 8.0:
+        bad.append("engaged and commanding within 8 s")
+    late = [a for a in sim["attitude_targets"] if sw_out + 1.1 < a["t"] < sw_back]
+    if late:
+        bad.append("no roll target later than one heartbeat (1.1 s) after the pilot left GUIDED (%d)" % len(late))
+    stop = [t for t, s in texts if "pilot changed mode" in s and sw_out <= t <= sw_out + 1.1]
+    if not stop:
+        bad.append("STATUSTEXT of the stop within 1.1 s of the pilot's switch")
+    resumed = [a["t"] for a in forced if a["t"] > sw_back]
+    if not resumed or resumed[0] > sw_back + 1.1:
+        bad.append("commanding again within 1.1 s of GUIDED coming back")
+    if resumed and gaps(resumed) > 0.5:
+        bad.append("no gap over 0.5 s after resuming (%.2f)" % gaps(resumed))
+    before = [a["t"] for a in forced if a["t"] < sw_out]
+    if gaps(before) > 0.5:
+        bad.append("no gap over 0.5 s before the switch (%.2f)" % gaps(before))
+if bad:
+    print("\n".join("FAILED: " + b for b in bad))
+    sys.exit(1)
+print("e2e mavlink %s: all checks passed" % kind)

@@ -1,0 +1,52 @@
+#!/bin/sh
+# End to end through the MAVLink bridge, in a private network namespace the test makes itself:
+# flock-bench (leader, target, follower 2 simulated; --external 1) -> LCM -> flock-follower 1
+# (spawned by the bench) -> LCM -> flock-mavlink -> MAVLink/UDP on 127.0.0.1 ->
+# flock-sim-autopilot (JSBSim Zagi as ArduPlane) -> MAVLink -> flock-mavlink -> FLOCK_STATE_1.
+# The simulated aircraft starts where the plain lock-step bench (same seed) starts follower 1.
+#   plain:  armed in FBWA (wings level); the pilot selects GUIDED at 1 s; no --engage; the
+#           follower must recover formation.
+#   engage: the aircraft starts in LOITER; flock-mavlink --engage asks for GUIDED once; the pilot
+#           switches to LOITER at 16.4 s and back to GUIDED at 28.4 s: the bridge must stop at once,
+#           never ask for GUIDED again, and resume when the pilot gives GUIDED back.
+# usage: e2e_mavlink.sh FLOCK_BENCH FLOCK_MAVLINK SIM_AUTOPILOT TABLE WORKDIR plain|engage
+set -eu
+bench=$1 bridge=$2 sim=$3 table=$4 work=$5 kind=$6
+rm -rf "$work"
+mkdir -p "$work"
+seed=37
+if [ "$kind" = plain ]; then dur=56; else dur=40; fi
+# The reference: the plain bench, lock-step, same seed; gives follower 1's start.
+"$bench" run -t "$table" -s $seed -d $dur -o "$work/ref.lcmlog" --analyze "$work/ref" --recover-hold-s 20 --no-plot >/dev/null
+start=$(/usr/bin/python3 -c "
+import csv,sys
+r=next(csv.DictReader(open(sys.argv[1])))
+print(r['x_m_1'], r['y_m_1'], r['heading_deg_1'])" "$work/ref/timeseries.csv")
+set -- $start
+x=$1 y=$2 hdg=$3
+origin="46.5197,6.6323,380"
+if [ "$kind" = plain ]; then
+  simargs="--mode FBWA --pilot 1:GUIDED" bargs=""
+else
+  simargs="--mode LOITER --pilot 16.4:LOITER,28.4:GUIDED" bargs="--engage --engage-from LOITER"
+fi
+ns="unshare -n"
+[ "$(id -u)" = 0 ] || ns="unshare -rn"
+$ns sh -c '
+  set -eu
+  ip link set lo up && ip route add 224.0.0.0/4 dev lo
+  url="udpm://239.255.76.67:7667?ttl=0"
+  w=$4
+  "$2" --id 1 --origin "$9" --udp-listen 127.0.0.1:14550 --lcm-url "$url" ${11} --max-runtime-s $((${10} + 15)) 2>"$w/bridge.txt" &
+  bpid=$!
+  "$3" --out 127.0.0.1:14550 --origin "$9" --x "$6" --y "$7" --heading-deg "$8" --altitude 200 ${12} \
+    --duration-s $((${10} + 12)) --log "$w/sim.json" 2>"$w/sim.txt" &
+  spid=$!
+  trap "kill \$bpid \$spid 2>/dev/null || true" EXIT
+  "$1" run --realtime --no-netns --lcm-url "$url" --external 1 -t "$5" -s ${13} -d ${10} -o "$w/e2e.lcmlog" \
+    --analyze "$w/e2e" --recover-hold-s 20 --no-plot >"$w/bench.txt" 2>&1
+  kill $spid $bpid 2>/dev/null || true
+  wait $spid || true
+  wait $bpid || true' sh "$bench" "$bridge" "$sim" "$work" "$table" "$x" "$y" "$hdg" "$origin" "$dur" "$bargs" "$simargs" "$seed"
+cat "$work/bridge.txt"
+/usr/bin/python3 "$(dirname "$0")/check_e2e_mavlink.py" "$work" "$kind"

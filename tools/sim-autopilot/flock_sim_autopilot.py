@@ -1,0 +1,342 @@
+#!/usr/bin/env python3
+"""flock-sim-autopilot: a simulated ArduPlane for the MAVLink bridge's tests (docs/mavlink.md).
+
+One JSBSim Zagi (tools/jsbsim/flock_jsbsim.py, Aircraft: its autopilot holds altitude and
+airspeed as TECS would and tracks a roll setpoint), flown in real time, speaking MAVLink 2 over
+UDP (pymavlink, ardupilotmega dialect) like ArduPlane where flock-mavlink depends on it:
+
+- HEARTBEAT at 1 Hz (MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_ARDUPILOTMEGA, custom_mode = ArduPlane's
+  mode number, MAV_MODE_FLAG_SAFETY_ARMED when armed); no other stream until asked for with
+  MAV_CMD_SET_MESSAGE_INTERVAL (ATTITUDE, GLOBAL_POSITION_INT, VFR_HUD, NAV_CONTROLLER_OUTPUT).
+- SET_ATTITUDE_TARGET: ignored outside GUIDED; the type_mask read as ArduPlane's
+  GCS_MAVLINK_Plane::handleMessage() reads it (docs/mavlink.md cites it): roll forced when the
+  inverted mask's attitude bit and body-roll-rate bit say so, pitch and throttle likewise
+  (counted: the bridge must never force them). A forced roll lapses GUIDED_TIMEOUT (3 s) after
+  the last message, as in ModeGuided::update(); then GUIDED flies its loiter around the point
+  where GUIDED was entered. Roll clamped to ROLL_LIMIT_DEG.
+- Modes MANUAL/FBWA (wings level: the pilot's sticks centred), LOITER, CIRCLE, RTL, AUTO (a
+  loiter), GUIDED; MAV_CMD_DO_SET_MODE and SET_MODE change the mode (counted by sender).
+- The pilot: --pilot "T:MODE,T:MODE" switches the mode at T seconds after start, as a pilot's
+  mode switch would.
+
+At exit (--duration-s or SIGTERM) it writes --log JSON: every mode change, every accepted or
+ignored SET_ATTITUDE_TARGET (time, mode, roll), the bridge's STATUSTEXTs and NAMED_VALUE_FLOATs,
+rate requests, and the track. Frames: the plant's x east / y north are the ENU coordinates
+around --origin, converted to latitude/longitude here with its own WGS-84 code.
+"""
+import argparse
+import json
+import math
+import os
+import signal
+import socket
+import sys
+import time
+
+os.environ.setdefault("MAVLINK20", "1")
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "jsbsim"))
+import flock_jsbsim  # noqa: E402
+from pymavlink.dialects.v20 import ardupilotmega as mav  # noqa: E402
+
+MODES = {"MANUAL": 0, "CIRCLE": 1, "STABILIZE": 2, "FBWA": 5, "FBWB": 6, "CRUISE": 7, "AUTO": 10,
+         "RTL": 11, "LOITER": 12, "GUIDED": 15}
+NAMES = {v: k for k, v in MODES.items()}
+LOITER_MODES = (1, 10, 11, 12, 15)
+GUIDED = 15
+A, F = 6378137.0, 1.0 / 298.257223563
+E2 = F * (2.0 - F)
+
+
+def ecef(lat, lon, h):
+    sl, cl = math.sin(math.radians(lat)), math.cos(math.radians(lat))
+    n = A / math.sqrt(1.0 - E2 * sl * sl)
+    return ((n + h) * cl * math.cos(math.radians(lon)), (n + h) * cl * math.sin(math.radians(lon)),
+            (n * (1.0 - E2) + h) * sl)
+
+
+def geodetic(x, y, z):
+    lon = math.atan2(y, x)
+    p = math.hypot(x, y)
+    lat = math.atan2(z, p * (1.0 - E2))
+    for _ in range(6):
+        n = A / math.sqrt(1.0 - E2 * math.sin(lat) ** 2)
+        h = p / math.cos(lat) - n
+        lat = math.atan2(z, p * (1.0 - E2 * n / (n + h)))
+    n = A / math.sqrt(1.0 - E2 * math.sin(lat) ** 2)
+    return math.degrees(lat), math.degrees(lon), p / math.cos(lat) - n
+
+
+def enu_to_geodetic(origin, e, n, h):
+    """(east, north) in the origin's ENU frame and height h -> (lat, lon) with the point at
+    height h: the up coordinate is found by iteration."""
+    lat0, lon0, h0 = origin
+    o = ecef(lat0, lon0, h0)
+    sl, cl = math.sin(math.radians(lat0)), math.cos(math.radians(lat0))
+    so, co = math.sin(math.radians(lon0)), math.cos(math.radians(lon0))
+    u = h - h0
+    for _ in range(4):
+        x = o[0] - so * e - sl * co * n + cl * co * u
+        y = o[1] + co * e - sl * so * n + cl * so * u
+        z = o[2] + cl * n + sl * u
+        lat, lon, hh = geodetic(x, y, z)
+        u += h - hh
+    return lat, lon
+
+
+class Link:
+    """UDP to the companion computer: sends to --out, answers whoever sent last."""
+
+    def __init__(self, out):
+        host, port = out.rsplit(":", 1)
+        self.peer = (host, int(port))
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.setblocking(False)
+
+    def write(self, buf):
+        try:
+            self.sock.sendto(buf, self.peer)
+        except OSError:
+            pass
+
+    def read(self):
+        out = []
+        while True:
+            try:
+                data, addr = self.sock.recvfrom(4096)
+            except (BlockingIOError, InterruptedError):
+                return out
+            self.peer = addr
+            out.append(data)
+
+
+class SimPlane:
+    def __init__(self, args):
+        self.args = args
+        self.origin = args.origin
+        self.ac = flock_jsbsim.Aircraft(x_m=args.x, y_m=args.y, altitude_m=args.altitude,
+                                        heading_rad=math.radians(args.heading_deg), airspeed_mps=args.airspeed)
+        self.link = Link(args.out)
+        self.mav = mav.MAVLink(self.link, srcSystem=args.sysid, srcComponent=1)
+        self.mav.robust_parsing = True
+        self.t0 = time.monotonic()
+        self.mode = MODES[args.mode]
+        self.armed = not args.disarmed
+        self.loiter_centre = self._centre_ahead()
+        self.forced_roll = None
+        self.forced_ms = -1e9
+        self.intervals = {}      # msgid -> (period s, next time)
+        self.next_hb = 0.0
+        self.pilot = sorted(args.pilot)
+        self.log = {"mode_changes": [], "attitude_targets": [], "statustext": [], "named_values": [],
+                    "rate_requests": [], "mode_requests": [], "forced_pitch": 0, "forced_yaw": 0, "forced_throttle": 0,
+                    "companion_heartbeats": 0, "companion_types": [], "track": [], "bad": 0}
+        self.next_track = 0.0
+
+    def now(self):
+        return time.monotonic() - self.t0
+
+    def _centre_ahead(self):
+        """ArduPlane loiters around a point; here the point 60 m to the right of the nose."""
+        s = self.ac.state()
+        h = s["heading_rad"] - math.pi / 2.0
+        return (s["x_m"] + self.args.loiter_radius * math.cos(h), s["y_m"] + self.args.loiter_radius * math.sin(h))
+
+    def set_mode(self, mode, why):
+        if mode == self.mode:
+            return
+        self.log["mode_changes"].append({"t": self.now(), "from": self.mode, "to": mode, "why": why})
+        self.mode = mode
+        self.loiter_centre = self._centre_ahead()
+        self.forced_ms = -1e9  # a new mode starts without a forced roll
+
+    # ---- what the aircraft flies -----------------------------------------------------------
+    def loiter_roll(self):
+        """A clockwise loiter: bank for the circle plus a correction on the radial error."""
+        s = self.ac.state()
+        cx, cy = self.loiter_centre
+        dx, dy = s["x_m"] - cx, s["y_m"] - cy
+        r = math.hypot(dx, dy)
+        tangent = math.atan2(dy, dx) - math.pi / 2.0          # clockwise direction at this point
+        tangent += 0.6 * math.atan((r - self.args.loiter_radius) / 40.0)
+        err = flock_jsbsim.wrap_pi(tangent - s["heading_rad"])
+        base = math.atan(s["airspeed_mps"] ** 2 / (9.81 * self.args.loiter_radius))
+        return max(-self.limit(), min(self.limit(), base - 1.2 * err))
+
+    def limit(self):
+        return math.radians(self.args.roll_limit_deg)
+
+    def roll_setpoint(self):
+        t_ms = self.now() * 1000.0
+        if self.mode == GUIDED and t_ms - self.forced_ms < self.args.guided_timeout_s * 1000.0:
+            return max(-self.limit(), min(self.limit(), self.forced_roll))
+        if self.mode in LOITER_MODES:
+            return self.loiter_roll()
+        return 0.0
+
+    # ---- MAVLink in ------------------------------------------------------------------------
+    def on_set_attitude_target(self, m):
+        entry = {"t": self.now(), "mode": self.mode, "mask": m.type_mask, "src": [m.get_srcSystem(), m.get_srcComponent()]}
+        if self.mode != GUIDED:
+            entry["ignored"] = True
+            self.log["attitude_targets"].append(entry)
+            return
+        inv = m.type_mask ^ 0xFF
+        att = inv & 0b10000111
+        q0, q1, q2, q3 = m.q
+        roll = math.atan2(2.0 * (q0 * q1 + q2 * q3), 1.0 - 2.0 * (q1 * q1 + q2 * q2))
+        if (att & 0b10000001) or att == 0b10000000:
+            self.forced_roll = roll
+            self.forced_ms = self.now() * 1000.0
+            entry["roll"] = roll
+        if (att & 0b10000010) or att == 0b10000000:
+            self.log["forced_pitch"] += 1
+        if (att & 0b10000100) or att == 0b10000000:
+            self.log["forced_yaw"] += 1
+        if inv & 0b01000000:
+            self.log["forced_throttle"] += 1
+        self.log["attitude_targets"].append(entry)
+
+    def on_command(self, m):
+        result = mav.MAV_RESULT_ACCEPTED
+        if m.command == mav.MAV_CMD_SET_MESSAGE_INTERVAL:
+            msgid, us = int(m.param1), m.param2
+            self.log["rate_requests"].append({"t": self.now(), "msgid": msgid, "us": us})
+            if us > 0:
+                self.intervals[msgid] = [us * 1e-6, self.now()]
+            else:
+                self.intervals.pop(msgid, None)
+        elif m.command == mav.MAV_CMD_DO_SET_MODE:
+            self.log["mode_requests"].append({"t": self.now(), "mode": int(m.param2), "src": m.get_srcSystem()})
+            if int(m.param2) in NAMES:
+                self.set_mode(int(m.param2), "command")
+            else:
+                result = mav.MAV_RESULT_DENIED
+        else:
+            result = mav.MAV_RESULT_UNSUPPORTED
+        self.mav.command_ack_send(m.command, result)
+
+    def on_message(self, m):
+        t = m.get_type()
+        if t == "BAD_DATA":
+            self.log["bad"] += 1
+        elif t == "SET_ATTITUDE_TARGET":
+            self.on_set_attitude_target(m)
+        elif t == "COMMAND_LONG":
+            self.on_command(m)
+        elif t == "SET_MODE":
+            self.log["mode_requests"].append({"t": self.now(), "mode": m.custom_mode, "src": m.get_srcSystem()})
+            self.set_mode(m.custom_mode, "set_mode")
+        elif t == "HEARTBEAT":
+            self.log["companion_heartbeats"] += 1
+            if m.type not in self.log["companion_types"]:
+                self.log["companion_types"].append(m.type)
+        elif t == "STATUSTEXT":
+            self.log["statustext"].append({"t": self.now(), "severity": m.severity, "text": m.text})
+        elif t == "NAMED_VALUE_FLOAT":
+            self.log["named_values"].append({"t": self.now(), "name": m.name, "value": m.value})
+
+    # ---- MAVLink out -----------------------------------------------------------------------
+    def send_streams(self):
+        now = self.now()
+        boot_ms = int(now * 1000) & 0xFFFFFFFF
+        if now >= self.next_hb:
+            base = mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (mav.MAV_MODE_FLAG_SAFETY_ARMED if self.armed else 0)
+            self.mav.heartbeat_send(mav.MAV_TYPE_FIXED_WING, mav.MAV_AUTOPILOT_ARDUPILOTMEGA, base, self.mode,
+                                    mav.MAV_STATE_ACTIVE)
+            self.next_hb += 1.0
+        s = self.ac.state()
+        yaw = flock_jsbsim.wrap_pi(math.pi / 2.0 - s["heading_rad"])   # clockwise from north
+        for msgid, slot in self.intervals.items():
+            if now < slot[1]:
+                continue
+            slot[1] += slot[0]
+            if slot[1] < now:
+                slot[1] = now + slot[0]
+            if msgid == mav.MAVLINK_MSG_ID_ATTITUDE:
+                self.mav.attitude_send(boot_ms, s["roll_rad"], s["pitch_rad"], yaw, 0.0, 0.0, 0.0)
+            elif msgid == mav.MAVLINK_MSG_ID_GLOBAL_POSITION_INT:
+                h = self.origin[2] + s["altitude_m"]
+                lat, lon = enu_to_geodetic(self.origin, s["x_m"], s["y_m"], h)
+                ve, vn = self.ac._vel
+                self.mav.global_position_int_send(boot_ms, int(round(lat * 1e7)), int(round(lon * 1e7)),
+                                                  int(round(h * 1000)), int(round(s["altitude_m"] * 1000)),
+                                                  int(vn * 100), int(ve * 100), 0,
+                                                  int(math.degrees(yaw) % 360.0 * 100))
+            elif msgid == mav.MAVLINK_MSG_ID_VFR_HUD:
+                self.mav.vfr_hud_send(s["airspeed_mps"], s["groundspeed_mps"], int(math.degrees(yaw) % 360.0),
+                                      50, s["altitude_m"] + self.origin[2], 0.0)
+            elif msgid == mav.MAVLINK_MSG_ID_NAV_CONTROLLER_OUTPUT:
+                self.mav.nav_controller_output_send(math.degrees(self.ac.roll_setpoint_rad), 0.0, 0, 0, 0, 0.0, 0.0, 0.0)
+
+    # ---- the loop --------------------------------------------------------------------------
+    def run(self, stop):
+        steps = 0
+        while not stop[0]:
+            now = self.now()
+            if self.args.duration_s and now >= self.args.duration_s:
+                break
+            while self.pilot and self.pilot[0][0] <= now:
+                self.set_mode(self.pilot.pop(0)[1], "pilot")
+            for data in self.link.read():
+                for m in self.mav.parse_buffer(data) or []:
+                    self.on_message(m)
+            self.ac.set_roll_setpoint(self.roll_setpoint())
+            target = int(now / flock_jsbsim.DT_S)
+            if target > steps:
+                self.ac.step(target - steps)
+                steps = target
+            self.send_streams()
+            if now >= self.next_track:
+                s = self.ac.state()
+                self.log["track"].append([round(now, 2), round(s["x_m"], 2), round(s["y_m"], 2),
+                                          round(s["altitude_m"], 2), round(s["roll_rad"], 4),
+                                          round(s["airspeed_mps"], 2), self.mode])
+                self.next_track += 0.5
+            time.sleep(0.005)
+
+
+def parse_pilot(text):
+    out = []
+    for item in filter(None, (text or "").split(",")):
+        t, m = item.split(":")
+        out.append((float(t), MODES[m]))
+    return out
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="flock-sim-autopilot", description=__doc__.split("\n")[0])
+    p.add_argument("--out", required=True, help="HOST:PORT of the companion computer (flock-mavlink --udp-listen)")
+    p.add_argument("--origin", required=True, type=lambda s: tuple(float(v) for v in s.split(",")),
+                   help="LAT,LON,ALT of the flock's frame (as flock-mavlink --origin)")
+    p.add_argument("--sysid", type=int, default=1)
+    p.add_argument("--x", type=float, default=0.0)
+    p.add_argument("--y", type=float, default=0.0)
+    p.add_argument("--altitude", type=float, default=200.0)
+    p.add_argument("--heading-deg", type=float, default=0.0, help="counter-clockwise from east")
+    p.add_argument("--airspeed", type=float, default=18.0)
+    p.add_argument("--mode", default="GUIDED", choices=sorted(MODES))
+    p.add_argument("--disarmed", action="store_true")
+    p.add_argument("--pilot", type=parse_pilot, default=[], help="T:MODE,... mode switches by the pilot")
+    p.add_argument("--guided-timeout-s", type=float, default=3.0, help="GUIDED_TIMEOUT")
+    p.add_argument("--roll-limit-deg", type=float, default=45.0, help="ROLL_LIMIT_DEG")
+    p.add_argument("--loiter-radius", type=float, default=60.0)
+    p.add_argument("--duration-s", type=float, default=0.0)
+    p.add_argument("--log", help="JSON record written at exit")
+    args = p.parse_args(argv)
+    plane = SimPlane(args)
+    stop = [False]
+    signal.signal(signal.SIGTERM, lambda *_: stop.__setitem__(0, True))
+    signal.signal(signal.SIGINT, lambda *_: stop.__setitem__(0, True))
+    try:
+        plane.run(stop)
+    finally:
+        if args.log:
+            with open(args.log, "w") as f:
+                json.dump(plane.log, f)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
