@@ -1,0 +1,42 @@
+# flock-mavlink (tools/mavlink) and flock-sim-autopilot (tools/sim-autopilot).
+#   mavlink.core         the bridge's rules one by one, frames, conversions, bad link input (CMocka)
+#   mavlink.fuzz_replay  the fuzz target tests/fuzz/fuzz_mavlink.c over its seeds and 4000 mutations
+#   mavlink.geodetic     WGS-84 -> ENU and heading against pyproj within 10 km (venv)
+#   mavlink.launcher     flock-launch: the TOML file -> follower and bridge command lines (venv)
+#   mavlink.e2e_plain    bench -> follower -> bridge -> simulated ArduPlane, formation held (~60 s)
+#   mavlink.e2e_engage   --engage, the pilot's switch out of GUIDED and back (~45 s)
+if(NOT TARGET flock_bridge_core)
+  return()
+endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/../python.cmake)
+add_executable(test_bridge_core test_bridge_core.c)
+set_target_properties(test_bridge_core PROPERTIES C_STANDARD 99)
+target_link_libraries(test_bridge_core PRIVATE flock_bridge_core PkgConfig::CMOCKA)
+add_test(NAME mavlink.core COMMAND test_bridge_core)
+set_tests_properties(mavlink.core PROPERTIES LABELS unit)
+
+add_executable(fuzz_mavlink_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_mavlink.c)
+set_target_properties(fuzz_mavlink_replay PROPERTIES C_STANDARD 99)
+target_compile_definitions(fuzz_mavlink_replay PRIVATE FLOCK_FUZZ_REPLAY)
+target_link_libraries(fuzz_mavlink_replay PRIVATE flock_bridge_core)
+add_test(NAME mavlink.fuzz_replay COMMAND fuzz_mavlink_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/fuzz_mavlink)
+set_tests_properties(mavlink.fuzz_replay PROPERTIES LABELS unit)
+
+add_executable(geo_convert geo_convert.c)
+set_target_properties(geo_convert PROPERTIES C_STANDARD 99)
+target_link_libraries(geo_convert PRIVATE flock_bridge_core)
+flock_python_test(mavlink.geodetic ${CMAKE_CURRENT_SOURCE_DIR}/test_geodetic.py ARGS $<TARGET_FILE:geo_convert>
+  LABELS "unit;python")
+flock_python_test(mavlink.launcher ${CMAKE_CURRENT_SOURCE_DIR}/test_launcher.py
+  ARGS ${PROJECT_SOURCE_DIR}/tools/mavlink/flock-launch LABELS "unit;python")
+
+if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-bench AND TARGET flockgen)
+  foreach(kind plain engage)
+    add_test(NAME mavlink.e2e_${kind}
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/e2e_mavlink.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:flock-mavlink>
+              ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot ${FLOCK_TEST_TINY_TABLE}
+              ${CMAKE_CURRENT_BINARY_DIR}/e2e_${kind} ${kind})
+    set_tests_properties(mavlink.e2e_${kind} PROPERTIES LABELS "e2e;slow" TIMEOUT 150
+      FIXTURES_REQUIRED tiny_table RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
+  endforeach()
+endif()

@@ -1,0 +1,93 @@
+"""flock-launch (tools/mavlink): the one TOML file -> the follower's and the bridge's command lines,
+exactly; bad files refused with the reason (exit 2); the committed example and the systemd units
+agree with it. usage: test_launcher.py FLOCK_LAUNCH"""
+import os
+import shlex
+import subprocess
+import sys
+import tempfile
+
+launch = sys.argv[1]
+here = os.path.dirname(os.path.abspath(launch))
+env = dict(os.environ, FLOCK_BINDIR="/opt/flock/bin")
+bad = []
+
+
+def run(text, what="print"):
+    with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
+        f.write(text)
+    try:
+        p = subprocess.run([sys.executable, launch, what, "--config", f.name], capture_output=True, text=True, env=env)
+    finally:
+        os.unlink(f.name)
+    return p.returncode, p.stdout, p.stderr
+
+
+BASE = """
+[aircraft]
+id = 3
+leader = 1
+[flock]
+origin = [46.5197, 6.6323, 380]
+table = "/etc/flock/p.flkt"
+lcm_url = "udpm://239.255.76.67:7667?ttl=1"
+"""
+rc, out, err = run(BASE + """
+[follower]
+controller = "table"
+extra_args = ["--leader-timeout-s", "6"]
+[mavlink]
+serial = "/dev/ttyAMA0"
+baud = 921600
+sysid = 3
+ap_sysid = 3
+engage = true
+engage_from = ["LOITER", "CIRCLE"]
+cmd_timeout_s = 4
+""")
+want = [
+    ["/opt/flock/bin/flock-follower", "--id", "3", "--leader", "1", "--controller", "table", "--table",
+     "/etc/flock/p.flkt", "--lcm-url", "udpm://239.255.76.67:7667?ttl=1", "--leader-timeout-s", "6"],
+    ["/opt/flock/bin/flock-mavlink", "--id", "3", "--origin", "46.5197,6.6323,380.0", "--lcm-url",
+     "udpm://239.255.76.67:7667?ttl=1", "--serial", "/dev/ttyAMA0", "--baud", "921600", "--sysid", "3",
+     "--ap-sysid", "3", "--engage", "--engage-from", "LOITER,CIRCLE", "--cmd-timeout-s", "4.0"]]
+got = [shlex.split(line) for line in out.splitlines()]
+if rc != 0 or got != want:
+    bad.append("serial config: got rc %d %r, err %s" % (rc, got, err))
+
+rc, out, err = run(BASE + '[mavlink]\nudp_listen = "127.0.0.1:14550"\n')
+got = [shlex.split(line) for line in out.splitlines()]
+if rc != 0 or got[1][-2:] != ["--udp-listen", "127.0.0.1:14550"] or "--engage" in got[1] or "--baud" in got[1]:
+    bad.append("udp config, no engage by default: %r %s" % (got, err))
+
+for text, reason in (
+        (BASE, "[mavlink] section is required"),
+        (BASE + '[mavlink]\nserial = "/dev/x"\nudp_listen = "1.2.3.4:5"\n', "exactly one of"),
+        (BASE.replace("id = 3", 'id = "3"') + '[mavlink]\nserial = "/dev/x"\n', "aircraft.id must be int"),
+        (BASE.replace("[46.5197, 6.6323, 380]", "[46.5, 6.6]") + '[mavlink]\nserial = "/dev/x"\n', "flock.origin"),
+        (BASE.replace("[46.5197, 6.6323, 380]", "[95, 6.6, 3]") + '[mavlink]\nserial = "/dev/x"\n', "out of range"),
+        (BASE + '[mavlink]\nserial = "/dev/x"\nengage = true\nengage_from = ["GUIDED"]\n', "engage_from"),
+        (BASE + '[mavlink]\nserial = "/dev/x"\nsysid = 0\n', "mavlink.sysid must be 1..255"),
+        (BASE + '[follower]\ncontroller = "magic"\n[mavlink]\nserial = "/dev/x"\n', "table or pursuit"),
+        ("[aircraft\n", "flock-launch: ")):
+    rc, out, err = run(text)
+    if rc != 2 or reason not in err or out:
+        bad.append("refused with %r: rc %d, err %r" % (reason, rc, err))
+
+# the committed example is valid, and the systemd unit runs the launcher for both processes
+rc, out, err = subprocess.run([sys.executable, launch, "print", "--config", os.path.join(here, "flock.example.toml")],
+                              capture_output=True, text=True, env=env).returncode, None, None
+if rc != 0:
+    bad.append("flock.example.toml is accepted")
+unit = open(os.path.join(here, "systemd", "flock@.service")).read()
+target = open(os.path.join(here, "systemd", "flock.target")).read()
+for line in ("ExecStart=/usr/local/bin/flock-launch %i --config /etc/flock/flock.toml", "Restart=on-failure",
+             "StandardError=journal", "WantedBy=flock.target"):
+    if line not in unit.splitlines():
+        bad.append("flock@.service has %r" % line)
+if "Wants=flock@follower.service flock@mavlink.service" not in target or "WantedBy=multi-user.target" not in target:
+    bad.append("flock.target starts both at boot")
+if bad:
+    print("\n".join("FAILED: " + b for b in bad))
+    sys.exit(1)
+print("launcher: all checks passed")
