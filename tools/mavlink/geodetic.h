@@ -24,7 +24,7 @@ void geo_to_ecef(double lat_deg, double lon_deg, double h_m, double ecef[3]);
 void geo_to_enu(const geo_origin_t *o, double lat_deg, double lon_deg, double h_m,
                 double *east_m, double *north_m, double *up_m);
 /* Angle from the origin frame's north to true north at (lat, lon), counter-clockwise, rad
- * (the meridian convergence; about dlon sin(lat), 0.001 rad 10 km east at 45 deg). */
+ * (the meridian convergence; about dlon sin(lat), 0.0016 rad 10 km east at 45 deg). */
 double geo_north_rotation(const geo_origin_t *o, double lat_deg, double lon_deg);
 
 #ifdef __cplusplus
