@@ -3,7 +3,7 @@
 #   mavlink.fuzz_replay  the fuzz target tests/fuzz/fuzz_mavlink.c over its seeds and 4000 mutations
 #   mavlink.geodetic     WGS-84 -> ENU and heading against pyproj within 10 km (venv)
 #   mavlink.launcher     flock-launch: the TOML file -> follower and bridge command lines (venv)
-#   mavlink.e2e_plain    bench -> follower -> bridge -> simulated ArduPlane, formation held (~60 s)
+#   mavlink.e2e_plain    bench -> follower -> bridge -> simulated ArduPlane, formation recovered (~70 s)
 #   mavlink.e2e_engage   --engage, the pilot's switch out of GUIDED and back (~45 s)
 if(NOT TARGET flock_bridge_core)
   return()

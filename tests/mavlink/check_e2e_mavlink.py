@@ -34,6 +34,11 @@ for n in ("flk_mode", "flk_g"):
     if not 0.8 * dur <= names.count(n) <= 1.2 * dur + 2:
         bad.append("NAMED_VALUE_FLOAT %s at ~1 Hz (%d in %.0f s)" % (n, names.count(n), dur))
 alts = [p[3] for p in sim["track"] if p[0] > 5.0]
+speeds = [p[5] for p in sim["track"] if p[0] > 5.0]
+print("altitude %.1f..%.1f m (set 200), airspeed %.1f..%.1f m/s; %d roll targets over %.1f s of commanding, "
+      "longest gap %.2f s" % (min(alts), max(alts), min(speeds), max(speeds), len(forced),
+                              forced[-1]["t"] - forced[0]["t"] if forced else 0.0,
+                              max((b["t"] - a["t"] for a, b in zip(forced, forced[1:])), default=0.0)))
 if max(abs(a - 200.0) for a in alts) > 10.0:
     bad.append("altitude held within 10 m of 200 m (worst %.1f)" % max(abs(a - 200.0) for a in alts))
 if f1["decisions"] < 0.4 * m["duration_s"]:
@@ -51,9 +56,12 @@ if kind == "plain":
         bad.append("no roll targets outside GUIDED")
     if len(forced) < 2.0 * 0.8 * dur:
         bad.append("roll targets at >= 2 Hz (%d in %.0f s)" % (len(forced), dur))
-    t = [a["t"] for a in forced if a["t"] > forced[0]["t"]]
-    if gaps(t) > 0.5:
-        bad.append("no gap over 0.5 s between roll targets (%.2f s)" % gaps(t))
+    # the bridge's own schedule (250 ms) is asserted exactly in mavlink.core; here, on the
+    # receiving side with two processes' scheduling in between, the bound is a third of
+    # GUIDED_TIMEOUT: the forced roll never lapses
+    t = [a["t"] for a in forced]
+    if gaps(t) > 1.0:
+        bad.append("no gap over 1 s between roll targets (%.2f s)" % gaps(t))
     if f1["recovery_s"] is None:
         bad.append("follower 1 recovers formation through the bridge (g < 40 m for 20 s)")
 else:
@@ -66,16 +74,20 @@ else:
     if late:
         bad.append("no roll target later than one heartbeat (1.1 s) after the pilot left GUIDED (%d)" % len(late))
     stop = [t for t, s in texts if "pilot changed mode" in s and sw_out <= t <= sw_out + 1.1]
+    last_before = max((a["t"] for a in sim["attitude_targets"] if a["t"] < sw_back), default=-1.0)
+    first_after = min((a["t"] for a in forced if a["t"] > sw_back), default=-1.0)
+    print("pilot out of GUIDED at %.1f s: bridge STANDBY at %s s, last roll target %.2f s; GUIDED back at %.1f s: "
+          "first roll target %.2f s" % (sw_out, ["%.2f" % t for t in stop], last_before, sw_back, first_after))
     if not stop:
         bad.append("STATUSTEXT of the stop within 1.1 s of the pilot's switch")
     resumed = [a["t"] for a in forced if a["t"] > sw_back]
     if not resumed or resumed[0] > sw_back + 1.1:
         bad.append("commanding again within 1.1 s of GUIDED coming back")
-    if resumed and gaps(resumed) > 0.5:
-        bad.append("no gap over 0.5 s after resuming (%.2f)" % gaps(resumed))
+    if resumed and gaps(resumed) > 1.0:
+        bad.append("no gap over 1 s after resuming (%.2f)" % gaps(resumed))
     before = [a["t"] for a in forced if a["t"] < sw_out]
-    if gaps(before) > 0.5:
-        bad.append("no gap over 0.5 s before the switch (%.2f)" % gaps(before))
+    if gaps(before) > 1.0:
+        bad.append("no gap over 1 s before the switch (%.2f)" % gaps(before))
 if bad:
     print("\n".join("FAILED: " + b for b in bad))
     sys.exit(1)

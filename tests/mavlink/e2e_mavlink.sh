@@ -4,18 +4,22 @@
 # (spawned by the bench) -> LCM -> flock-mavlink -> MAVLink/UDP on 127.0.0.1 ->
 # flock-sim-autopilot (JSBSim Zagi as ArduPlane) -> MAVLink -> flock-mavlink -> FLOCK_STATE_1.
 # The simulated aircraft starts where the plain lock-step bench (same seed) starts follower 1.
-#   plain:  armed in FBWA (wings level); the pilot selects GUIDED at 1 s; no --engage; the
-#           follower must recover formation.
-#   engage: the aircraft starts in LOITER; flock-mavlink --engage asks for GUIDED once; the pilot
+#   plain:  66 s, seed 35 (follower 1 starts 100+ m out of formation; on the plain bench it
+#           recovers at 38 s); armed in FBWA (wings level); the pilot selects GUIDED at 1 s; no
+#           --engage; the follower must recover formation (g < 40 m held 20 s) through the bridge.
+#           The bench's first roll commands turn right, as ArduPlane's guided loiter does in
+#           the moment before the bridge takes over (the follower steps from that roll target).
+#   engage: 40 s, same seed; the aircraft starts in LOITER; flock-mavlink --engage asks for GUIDED once; the pilot
 #           switches to LOITER at 16.4 s and back to GUIDED at 28.4 s: the bridge must stop at once,
 #           never ask for GUIDED again, and resume when the pilot gives GUIDED back.
+# FLOCK_E2E_SEED and FLOCK_E2E_DURATION_S (plain) override the scenario.
 # usage: e2e_mavlink.sh FLOCK_BENCH FLOCK_MAVLINK SIM_AUTOPILOT TABLE WORKDIR plain|engage
 set -eu
 bench=$1 bridge=$2 sim=$3 table=$4 work=$5 kind=$6
 rm -rf "$work"
 mkdir -p "$work"
-seed=37
-if [ "$kind" = plain ]; then dur=56; else dur=40; fi
+seed=${FLOCK_E2E_SEED:-35}
+if [ "$kind" = plain ]; then dur=${FLOCK_E2E_DURATION_S:-66}; else dur=40; fi
 # The reference: the plain bench, lock-step, same seed; gives follower 1's start.
 "$bench" run -t "$table" -s $seed -d $dur -o "$work/ref.lcmlog" --analyze "$work/ref" --recover-hold-s 20 --no-plot >/dev/null
 start=$(/usr/bin/python3 -c "

@@ -434,29 +434,32 @@ static void test_state_frames_valid_and_time(void **state)
 {
     bridge_t b;
     flock_aircraft_state_t s;
+    mavlink_message_t m;
     const int64_t now = T0 + 5 * S;
     (void)state;
     setup_bridge(&b, 0);
     hb(&b, BRIDGE_PLANE_GUIDED, 1, now);
     assert_int_equal(position(&b, 465000000, 66000000, 450000, 5000, now), 1);
-    assert_int_equal(bridge_take_state(&b, &s), 1);
-    assert_int_equal(s.valid, FLOCK_AIRCRAFT_STATE_T_VALID_POSITION); /* no attitude, airspeed yet */
-    assert_int_equal(bridge_take_state(&b, &s), 0);
+    assert_int_equal(bridge_take_state(&b, &s), 0); /* no attitude, airspeed yet: not published */
     attitude(&b, 0.3f, 90.0f * PI_F / 180.0f, now + 10000); /* right wing down, nose east */
+    mavlink_msg_vfr_hud_pack_status(1, 1, &g_ap_tx, &m, 17.5f, 18, 90, 50, 450, 0);
+    feed_msg(&b, &m, now + 20000);
     position(&b, 465000000 + 900, 66000000 + 1300, 450000, 5100, now + 100000 + 7000); /* late by 7 ms */
     assert_int_equal(bridge_take_state(&b, &s), 1);
+    assert_int_equal(bridge_take_state(&b, &s), 0); /* once */
     assert_int_equal(s.aircraft_id, 3);
     assert_int_equal(s.valid, FLOCK_AIRCRAFT_STATE_T_VALID_POSITION | FLOCK_AIRCRAFT_STATE_T_VALID_HEADING |
-                                  FLOCK_AIRCRAFT_STATE_T_VALID_ROLL);
+                                  FLOCK_AIRCRAFT_STATE_T_VALID_ROLL | FLOCK_AIRCRAFT_STATE_T_VALID_AIRSPEED);
+    assert_true(fabsf(s.airspeed_mps - 17.5f) < 1e-6f);
     assert_true(fabsf(s.roll_rad - 0.3f) < 1e-6f);  /* roll signs agree */
     assert_true(fabsf(s.heading_rad) < 2e-3f);      /* east: 0 in flock's frame */
     assert_true(fabs(s.x_m - 9.96) < 0.05 && fabs(s.y_m - 10.0) < 0.05); /* 1300e-7 deg lon, 900e-7 lat */
     assert_true(fabsf(s.altitude_m - 50.0f) < 1e-3f);
     /* autopilot time mapped: the smallest delay seen (the first) sets the offset */
     assert_true(llabs(s.utime - (now + 100000)) <= 20); /* + 100 ppm drift allowance */
-    /* stale attitude: heading and roll no longer valid */
+    /* stale attitude and airspeed: no longer valid, the position still published */
     position(&b, 465000000, 66000000, 450000, 7000, now + 2 * S);
-    bridge_take_state(&b, &s);
+    assert_int_equal(bridge_take_state(&b, &s), 1);
     assert_int_equal(s.valid, FLOCK_AIRCRAFT_STATE_T_VALID_POSITION);
     /* reboot of the autopilot: time goes back, the offset is taken anew */
     position(&b, 465000000, 66000000, 450000, 100, now + 3 * S);
@@ -490,7 +493,8 @@ static void test_bad_link_input(void **state)
     assert_int_equal(bridge_feed(&b, buf, n - 3, T0, 1), 0);
     assert_int_equal(b.st.bad[FLOCK_BRIDGE_STATUS_T_BAD_TRUNCATED], 1);
     assert_int_equal(bridge_feed(&b, buf, n, T0, 1), 1); /* the parser recovered */
-    assert_int_equal(bridge_take_state(&b, &s), 1);
+    assert_int_equal(b.tm.pos_us, T0);
+    b.tm.pos_us = -1;
     /* wrong system id, wrong component */
     mavlink_msg_global_position_int_pack_status(2, 1, &other, &m, 10, 465000000, 66000000, 1000, 0, 0, 0, 0, 0);
     assert_int_equal(feed_msg(&b, &m, T0), 0);
@@ -505,6 +509,7 @@ static void test_bad_link_input(void **state)
     assert_int_equal(position(&b, 0, 0, 1000, 10, T0), 0);
     assert_int_equal(b.st.bad[FLOCK_BRIDGE_STATUS_T_BAD_RANGE], 4);
     assert_int_equal(bridge_take_state(&b, &s), 0); /* none forwarded */
+    assert_int_equal(b.tm.pos_us, -1);
     attitude(&b, NAN, 0.0f, T0);
     attitude(&b, 0.0f, INFINITY, T0);
     attitude(&b, 4.0f, 0.0f, T0);

@@ -241,7 +241,9 @@ static void make_state(bridge_t *b, const mavlink_global_position_int_t *p, int6
     b->tm.y_m = n;
     b->tm.altitude_m = s->altitude_m;
     b->tm.pos_us = now_us;
-    b->state_pending = 1;
+    /* from start-up until attitude and airspeed have arrived once, no state: the follower needs
+     * them; afterwards every position is published with its honest valid bits */
+    b->state_pending = b->tm.att_us >= 0 && b->tm.hud_us >= 0;
 }
 
 /* One frame from the link: checked, then used. Returns 1 accepted, 0 rejected. */
