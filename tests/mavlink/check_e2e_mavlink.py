@@ -2,6 +2,7 @@
 (what it received from flock-mavlink, on its own clock, which also times the pilot's switches)
 and the bridge's log. usage: check_e2e_mavlink.py WORKDIR plain|engage"""
 import json
+import struct
 import sys
 
 work, kind = sys.argv[1], sys.argv[2]
@@ -88,6 +89,17 @@ else:
     before = [a["t"] for a in forced if a["t"] < sw_out]
     if gaps(before) > 1.0:
         bad.append("no gap over 1 s before the switch (%.2f)" % gaps(before))
+# the bridge's status on LCM (FLOCK_BRIDGE_1, bridge_status_t) is in the bench's log: once a
+# second and at every transition
+log = open(work + "/e2e.lcmlog", "rb").read()
+n_status, pos = 0, 0
+while pos + 28 <= len(log):
+    clen, dlen = struct.unpack(">II", log[pos + 20:pos + 28])
+    n_status += log[pos + 28:pos + 28 + clen] == b"FLOCK_BRIDGE_1"
+    pos += 28 + clen + dlen
+print("FLOCK_BRIDGE_1 on LCM: %d messages in the bench's log of %.0f s" % (n_status, m["duration_s"]))
+if n_status < 0.8 * m["duration_s"]:
+    bad.append("bridge status on LCM at >= 1 Hz")
 if bad:
     print("\n".join("FAILED: " + b for b in bad))
     sys.exit(1)
