@@ -76,7 +76,9 @@ static void publish_state(node_t *n, const flock_aircraft_state_t *s)
 static void publish_status(node_t *n, const flock_bridge_status_t *s, int transition)
 {
     flock_bridge_status_t_publish(n->lcm, n->status_ch, s);
-    if (transition) {
+    if (transition && s->n_transitions == 0) {
+        fprintf(stderr, "flock-mavlink[%d]: %s\n", s->aircraft_id, s->text);
+    } else if (transition) {
         fprintf(stderr, "flock-mavlink[%d]: %s -> %s: %s (mode %d, armed %d, follower mode %d)\n",
                 s->aircraft_id, bridge_state_name(s->prev_state), bridge_state_name(s->state), s->text,
                 s->ap_mode, s->ap_armed, s->follower_mode);
