@@ -19,6 +19,7 @@ set(FLOCK_LCM_TYPES
   bench_tick_t
   target_state_t
   bench_info_t
+  bench_info_v1_t
   bench_event_t
 )
 set_property(GLOBAL PROPERTY FLOCK_LCM_TYPES ${FLOCK_LCM_TYPES})

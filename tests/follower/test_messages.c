@@ -105,6 +105,8 @@ static void test_roundtrip_memq(void **st)
     info.roll_data = "";
     info.table = "t.flkt";
     info.faults = "";
+    info.plant = "kinematic";
+    info.turbulence = "off";
     info.n_aircraft = 3;
     info.aircraft_id = ids;
     info.altitude_m = alt;

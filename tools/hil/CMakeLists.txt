@@ -12,9 +12,14 @@ find_package(CLI11 REQUIRED)
 # schedule, step loop; and the analysis of its log. The plausibility checks are the
 # follower's (flock_follower_core).
 add_library(flock_bench_lib STATIC scenario.cpp faults.cpp bus.cpp fleet.cpp runner.cpp analysis.cpp
-  self_exe.cpp)
+  self_exe.cpp plant.cpp)
 target_include_directories(flock_bench_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flock_bench_lib PUBLIC flock::runtime flock::gen flock::lcmtypes flock_follower_core)
+# The JSBSim plant (plant.hpp): tools/jsbsim/flock_jsbsim.py run by the project's venv python
+# (scripts/setup.sh; FLOCK_PYTHON at run time overrides it), from the install tree or this source tree.
+set(FLOCK_PYTHON "${PROJECT_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "Python of the project's venv (scripts/setup.sh)")
+set_source_files_properties(plant.cpp PROPERTIES COMPILE_DEFINITIONS
+  "FLOCK_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";FLOCK_VENV_PYTHON=\"${FLOCK_PYTHON}\"")
 target_compile_options(flock_bench_lib PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow>)
 
 add_executable(flock-bench main.cpp)
@@ -31,6 +36,10 @@ add_dependencies(flock-bench flock_bench_python)
 if(FLOCK_INSTALL)
   install(TARGETS flock-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(FILES plot_run.py RENAME flock-bench-plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flock)
+  # The JSBSim plant and its aircraft, laid out as in the source tree (flock_jsbsim.py finds
+  # aircraft/ two levels above itself).
+  install(FILES ${PROJECT_SOURCE_DIR}/tools/jsbsim/flock_jsbsim.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/tools/jsbsim)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/aircraft/zagi DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/aircraft)
   install(DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/flock DESTINATION ${CMAKE_INSTALL_DATADIR}/flock
           FILES_MATCHING PATTERN "*.py")
   install(FILES ${PROJECT_SOURCE_DIR}/docs/man/flock-bench.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)

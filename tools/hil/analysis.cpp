@@ -15,6 +15,7 @@
 #include "flock/flock_aircraft_state_t.h"
 #include "flock/flock_bench_event_t.h"
 #include "flock/flock_bench_info_t.h"
+#include "flock/flock_bench_info_v1_t.h"
 #include "flock/flock_roll_command_t.h"
 #include "flock/flock_target_state_t.h"
 #include "follower_core.h"
@@ -103,7 +104,8 @@ bool wire_ok(const void* data, size_t len, const char* schema)
 }
 
 // bench_info_t and bench_event_t, field by field (see lcmtypes/flock/*.lcm).
-constexpr const char* kInfoSchema = "88441sss8s44444444" "4n" "afb";
+constexpr const char* kInfoSchema = "88441sss8s44444444" "4n" "afb" "s44s";
+constexpr const char* kInfoV1Schema = "88441sss8s44444444" "4n" "afb";
 constexpr const char* kEventSchema = "8814s";
 
 std::string json_escape(const std::string& s)
@@ -141,6 +143,35 @@ std::string num(double v)
 
 }  // namespace
 
+template <class Info>
+void LogAnalyzer::take_info(const Info& m)
+{
+    if (!have_info_ && m.n_aircraft >= 2 && m.n_aircraft <= 64 && std::isfinite(m.step_s) &&
+        std::isfinite(m.duration_s) && m.duration_s > 0 && std::isfinite(m.a_m) &&
+        std::isfinite(m.b_m) && std::isfinite(m.beta_per_m) && m.a_m >= 0 && m.a_m <= m.b_m &&
+        m.beta_per_m >= 0 && std::isfinite(m.sensor_sigma_rad) && m.sensor_sigma_rad > 0 &&
+        std::isfinite(m.for_min_rad) && std::isfinite(m.for_max_rad) &&
+        std::isfinite(m.recover_g_m) && std::isfinite(m.recover_hold_s) && m.recover_hold_s >= 0 &&
+        m.recover_hold_s < 1e6 && m.step_s > 0 && ids_valid(m.aircraft_id, m.n_aircraft, m.leader_id)) {
+        have_info_ = true;
+        t0_us_ = std::clamp<int64_t>(m.utime, 0, kMaxUtime);
+        seed_ = m.seed;
+        controller_ = m.controller;
+        faults_ = m.faults;
+        duration_s_ = m.duration_s;
+        a_ = m.a_m;
+        b_ = m.b_m;
+        beta_ = m.beta_per_m;
+        rec_g_ = m.recover_g_m;
+        rec_hold_ = m.recover_hold_s;
+        for_min_ = m.for_min_rad;
+        for_max_ = m.for_max_rad;
+        sigma_ = m.sensor_sigma_rad;
+        leader_id_ = m.leader_id;
+        ids_.assign(m.aircraft_id, m.aircraft_id + m.n_aircraft);
+    }
+}
+
 void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
 {
     static const follower_config_t plausible = [] {
@@ -157,36 +188,19 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
     const int n = static_cast<int>(len);
     int id = 0;
     if (ch == "FLOCK_BENCH_INFO") {
+        // This bench's bench_info_t, or an older log's (bench_info_v1_t: no plant, no wind).
         flock_bench_info_t m;
-        if (!wire_ok(data, len, kInfoSchema) || flock_bench_info_t_decode(data, 0, n, &m) < 0) {
+        flock_bench_info_v1_t m1;
+        if (wire_ok(data, len, kInfoSchema) && flock_bench_info_t_decode(data, 0, n, &m) >= 0) {
+            take_info(m);
+            flock_bench_info_t_decode_cleanup(&m);
+        } else if (wire_ok(data, len, kInfoV1Schema) && flock_bench_info_v1_t_decode(data, 0, n, &m1) >= 0) {
+            take_info(m1);
+            flock_bench_info_v1_t_decode_cleanup(&m1);
+        } else {
             undecodable_++;
             return;
         }
-        if (!have_info_ && m.n_aircraft >= 2 && m.n_aircraft <= 64 && std::isfinite(m.step_s) &&
-            std::isfinite(m.duration_s) && m.duration_s > 0 && std::isfinite(m.a_m) &&
-            std::isfinite(m.b_m) && std::isfinite(m.beta_per_m) && m.a_m >= 0 && m.a_m <= m.b_m &&
-            m.beta_per_m >= 0 && std::isfinite(m.sensor_sigma_rad) && m.sensor_sigma_rad > 0 &&
-            std::isfinite(m.for_min_rad) && std::isfinite(m.for_max_rad) &&
-            std::isfinite(m.recover_g_m) && std::isfinite(m.recover_hold_s) && m.recover_hold_s >= 0 &&
-            m.recover_hold_s < 1e6 && m.step_s > 0 && ids_valid(m.aircraft_id, m.n_aircraft, m.leader_id)) {
-            have_info_ = true;
-            t0_us_ = std::clamp<int64_t>(m.utime, 0, kMaxUtime);
-            seed_ = m.seed;
-            controller_ = m.controller;
-            faults_ = m.faults;
-            duration_s_ = m.duration_s;
-            a_ = m.a_m;
-            b_ = m.b_m;
-            beta_ = m.beta_per_m;
-            rec_g_ = m.recover_g_m;
-            rec_hold_ = m.recover_hold_s;
-            for_min_ = m.for_min_rad;
-            for_max_ = m.for_max_rad;
-            sigma_ = m.sensor_sigma_rad;
-            leader_id_ = m.leader_id;
-            ids_.assign(m.aircraft_id, m.aircraft_id + m.n_aircraft);
-        }
-        flock_bench_info_t_decode_cleanup(&m);
     } else if (suffix_id(ch, "FLOCK_TRUTH_", &id) || suffix_id(ch, "FLOCK_STATE_", &id)) {
         flock_aircraft_state_t m;
         if (flock_aircraft_state_t_decode(data, 0, n, &m) < 0) {

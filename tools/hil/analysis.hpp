@@ -98,6 +98,7 @@ public:
     struct Event { int64_t utime; int kind; int id; std::string text; };
 
 private:
+    template <class Info> void take_info(const Info& m);  ///< FLOCK_BENCH_INFO, either version
     void find_instants(RunMetrics* m);
     void sensing(RunMetrics* m);
     FollowerMetrics flocking(int id);

@@ -16,6 +16,10 @@ struct RunConfig {
     std::string controller = "table";      // table | pursuit
     std::string table_path;                // required: command set, cost and model parameters
     std::string roll_path;                 // roll-response HDF5; empty: the synthetic roll model
+    std::string plant = "kinematic";       // kinematic | jsbsim (plant.hpp, docs/bench.md)
+    std::string jsbsim_plant;              // the JSBSim plant program; empty: found (plant.hpp)
+    std::string wind;                      // jsbsim: SPEED@FROM_DEG; empty: no wind
+    std::string turbulence;                // jsbsim: off | light | moderate | severe; empty: off
     std::string log_path = "flock-run.lcmlog";
     std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
     bool netns = true;                     // make a private network namespace first

@@ -23,6 +23,7 @@
 #include "flock/flock_bench_info_t.h"
 #include "flock/flock_bench_tick_t.h"
 #include "flock/flock_target_state_t.h"
+#include "plant.hpp"
 #include "scenario.hpp"
 
 namespace flockbench {
@@ -70,6 +71,18 @@ void check_config(const RunConfig& cfg)
     }
     if (cfg.lcm_url.rfind("udpm://", 0) == 0 && !cfg.netns && cfg.lcm_url.find("ttl=0") == std::string::npos) {
         throw std::runtime_error("refusing udpm:// without ?ttl=0 outside a private namespace (see DEVELOPERS.md)");
+    }
+    if (cfg.plant != "kinematic" && cfg.plant != "jsbsim") throw std::runtime_error("--plant must be kinematic or jsbsim");
+    if (cfg.plant == "kinematic" && (!cfg.wind.empty() || !cfg.turbulence.empty() || !cfg.jsbsim_plant.empty())) {
+        throw std::runtime_error("--wind, --turbulence and --jsbsim-plant need --plant jsbsim (the kinematic plant has no wind)");
+    }
+    if (cfg.plant == "jsbsim" && (!cfg.roll_path.empty() || cfg.airspeed_sigma_mps >= 0.0)) {
+        throw std::runtime_error("--roll and --airspeed-sigma are the kinematic plant's (the JSBSim aircraft fly their own roll and airspeed)");
+    }
+    if (!cfg.wind.empty()) parse_wind(cfg.wind);
+    if (!cfg.turbulence.empty() && cfg.turbulence != "off" && cfg.turbulence != "light" &&
+        cfg.turbulence != "moderate" && cfg.turbulence != "severe") {
+        throw std::runtime_error("--turbulence must be off, light, moderate or severe");
     }
     for (int id : cfg.external) {
         if (id < 0 || id > cfg.n_followers) throw std::runtime_error("--external id " + std::to_string(id) + " is not an aircraft of the run");
@@ -121,7 +134,8 @@ class RunInfo {
 public:
     RunInfo(const RunConfig& cfg, const PolicyTable& t, const std::string& roll_desc, const Scenario& sc,
             int64_t base_us)
-        : faults_(describe_faults(cfg.faults)), ids_(sc.ids.begin(), sc.ids.end())
+        : faults_(describe_faults(cfg.faults)), ids_(sc.ids.begin(), sc.ids.end()), plant_(plant_name(cfg)),
+          turbulence_(cfg.turbulence.empty() ? "off" : cfg.turbulence)
     {
         for (size_t i = 0; i < sc.ids.size(); ++i) {
             alt_.push_back(static_cast<float>(sc.aircraft[i].altitude_m));
@@ -150,6 +164,11 @@ public:
         msg_.aircraft_id = ids_.data();
         msg_.altitude_m = alt_.data();
         msg_.simulated = sim_.data();
+        const Wind wind = cfg.wind.empty() ? Wind{} : parse_wind(cfg.wind);
+        msg_.plant = const_cast<char*>(plant_.c_str());
+        msg_.wind_speed_mps = static_cast<float>(wind.speed_mps);
+        msg_.wind_from_deg = static_cast<float>(wind.from_deg);
+        msg_.turbulence = const_cast<char*>(turbulence_.c_str());
     }
     RunInfo(const RunInfo&) = delete;
     RunInfo& operator=(const RunInfo&) = delete;
@@ -165,13 +184,15 @@ private:
     std::vector<int32_t> ids_;
     std::vector<float> alt_;
     std::vector<int8_t> sim_;
+    std::string plant_, turbulence_;
 };
 
 /// What the step loop works with: the run's configuration and model, its bus, fleet and
 /// fault schedule, and what it counts.
 struct RunParts {
     const RunConfig& cfg;
-    const AircraftModel& model;
+    const std::vector<double>& commands;  // the table's command set
+    Plant& plant;
     const LeaderGuidance& guidance;
     Scenario& sc;
     Bus& bus;
@@ -218,7 +239,7 @@ StepLoop::StepLoop(const RunParts& p, double step_s, int64_t base_us)
     : p_(p), cfg_(p.cfg), sc_(p.sc), bus_(p.bus), step_s_(step_s), base_us_(base_us),
       step_us_(static_cast<int64_t>(std::llround(step_s * 1e6))),
       n_steps_(static_cast<int64_t>(std::floor(p.cfg.duration_s / step_s + 1e-9))),
-      commands_(p.model.commands()), seq_(p.sc.ids.size(), 0)
+      commands_(p.commands), seq_(p.sc.ids.size(), 0)
 {
     garbage_channels_.push_back("FLOCK_TICK");
     for (int id : sc_.ids) {
@@ -397,6 +418,9 @@ void StepLoop::wait_commands(int64_t k)
 /// Applies the commands (a missing one: the autopilot keeps its setpoint) and flies the step.
 void StepLoop::fly(int64_t k, int64_t t_us)
 {
+    std::vector<double> setpoint(sc_.ids.size(), leader_cmd_);
+    std::vector<char> simulated(sc_.ids.size());
+    for (size_t i = 0; i < sc_.ids.size(); ++i) simulated[i] = sc_.is_external(sc_.ids[i]) ? 0 : 1;
     for (size_t i = 1; i < sc_.ids.size(); ++i) {
         const int id = sc_.ids[i];
         const CommandSlot& slot = bus_.slot(id);
@@ -416,9 +440,9 @@ void StepLoop::fly(int64_t k, int64_t t_us)
             event(t_us, k, FLOCK_BENCH_EVENT_T_KIND_COMMAND_MISSED, id,
                   "no command from follower " + std::to_string(id) + " for step " + std::to_string(k));
         }
-        if (!sc_.is_external(id)) p_.model.step(a, cmd, sc_.rng[i]);
+        setpoint[i] = cmd;
     }
-    if (!sc_.is_external(sc_.leader_id)) p_.model.step(sc_.aircraft[0], leader_cmd_, sc_.rng[0]);
+    p_.plant.step(sc_.aircraft, setpoint, simulated);
     sc_.target.advance(step_s_);
 }
 
@@ -432,13 +456,17 @@ RunSummary run_bench(const RunConfig& cfg)
     const PolicyTable table = load_table(cfg.table_path);
     const double step_s = table.table.step_s;
     std::string roll_desc;
-    const flockgen::RollData roll = load_roll(cfg.roll_path, table.commands, step_s, &roll_desc);
+    const bool kinematic = cfg.plant == "kinematic";
+    const flockgen::RollData roll = kinematic ? load_roll(cfg.roll_path, table.commands, step_s, &roll_desc)
+                                              : flockgen::RollData();
+    if (!kinematic) roll_desc = "JSBSim Zagi under its autopilot (aircraft/zagi, docs/jsbsim.md)";
     const double sigma = cfg.airspeed_sigma_mps >= 0.0 ? cfg.airspeed_sigma_mps : table.table.airspeed_sigma_mps;
     const AircraftModel model(roll, table.commands, table.table.airspeed_mean_mps, sigma, table.table.gravity_mps2);
     const LeaderGuidance guidance(table.commands, cfg.standoff_m, cfg.leader_gain_per_s, table.table.gravity_mps2);
     if (cfg.netns) enter_private_netns();
 
     Scenario sc(cfg, table.table.airspeed_mean_mps);
+    const std::unique_ptr<Plant> plant = make_plant(cfg, &model, step_s, sc);
     FaultSchedule faults(cfg.faults, cfg.seed, step_s);
     Bus bus(cfg.lcm_url, cfg.log_path, std::vector<int>(sc.ids.begin() + 1, sc.ids.end()), cfg.external);
     Fleet fleet(cfg, sc.ids, find_follower(cfg.follower_exe));
@@ -454,7 +482,7 @@ RunSummary run_bench(const RunConfig& cfg)
         }
     }
     RunInfo info(cfg, table, roll_desc, sc, base_us);
-    StepLoop loop(RunParts{cfg, model, guidance, sc, bus, fleet, faults, sum}, step_s, base_us);
+    StepLoop loop(RunParts{cfg, table.commands, *plant, guidance, sc, bus, fleet, faults, sum}, step_s, base_us);
     loop.run(info);
 
     bus.handle_for(150000);  // drain what is still in flight into the log
