@@ -8,6 +8,10 @@
 #   hil.e2e_realtime    e2e: real-time mode, followers on their own timers (about 9 s)
 #   hil.e2e_hil         e2e: one follower started outside the bench (--no-spawn), in a
 #                       namespace the test makes itself
+#   hil.e2e_jsbsim      e2e: --plant jsbsim (JSBSim Zagi aircraft, the plant process) in wind
+#                       and turbulence, two follower processes, the flock forms, determinism,
+#                       the bench info records plant and wind, bad options (about 10 s;
+#                       skipped without the project's venv, scripts/setup.sh)
 #   hil.e2e_external    e2e: a stand-in real aircraft (fake_aircraft) reporting its own
 #                       state, bench --realtime --external 2 (about 7 s)
 # Not built without the generator (flock-bench needs it).
@@ -55,3 +59,14 @@ add_test(NAME hil.e2e_external
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_external.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:fake_aircraft>
           ${_table} ${_work}/ext)
 set_tests_properties(hil.e2e_external PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60)
+
+# The JSBSim plant runs in the project's venv (scripts/setup.sh; FLOCK_PYTHON, tools/hil).
+if(EXISTS "${FLOCK_PYTHON}")
+  add_test(NAME hil.e2e_jsbsim
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_jsbsim.sh $<TARGET_FILE:flock-bench> ${_table} ${_work}/jsbsim
+            ${FLOCK_PYTHON})
+else()
+  add_test(NAME hil.e2e_jsbsim COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: no Python environment at ${FLOCK_PYTHON} (run scripts/setup.sh)")
+endif()
+set_tests_properties(hil.e2e_jsbsim PROPERTIES FIXTURES_REQUIRED tiny_table LABELS "e2e;python;slow" TIMEOUT 60
+  ENVIRONMENT "${_python_env}")
