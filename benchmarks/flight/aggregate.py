@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Aggregates run_seeds.sh results. usage: aggregate.py [--summary] OUTDIR N TABLE
+"""Aggregates run_seeds.sh results. usage: aggregate.py [--summary] [--json FILE] OUTDIR N TABLE
 
 Figures (over all followers of all seeds; a follower that never recovers counts as
 not recovered, with recovery time = +inf in the median):
@@ -13,6 +13,7 @@ Exit status 3 when a target is missed.
 --summary: only a small side-by-side table of the same figures for the two controllers
 (median recovery, mean g after recovery, time in the annulus, fused covariance trace),
 no targets; exit status 0 (scripts/demo.sh shows it).
+--json FILE: also write the figures of both controllers to FILE (benchmarks/flight/jsbsim_study.sh).
 """
 import csv
 import json
@@ -25,8 +26,11 @@ args = sys.argv[1:]
 summary = bool(args) and args[0] == "--summary"
 if summary:
     args = args[1:]
+json_out = None
+if len(args) >= 2 and args[0] == "--json":
+    json_out, args = args[1], args[2:]
 if len(args) != 3:
-    sys.exit("usage: aggregate.py [--summary] OUTDIR N TABLE")
+    sys.exit("usage: aggregate.py [--summary] [--json FILE] OUTDIR N TABLE")
 out, n, table = args[0], int(args[1]), args[2]
 
 
@@ -77,6 +81,10 @@ for c in ("table", "pursuit"):
     )
 
 t, p = res["table"], res["pursuit"]
+if json_out:
+    with open(json_out, "w") as f:
+        json.dump({c: {k: (v if not (isinstance(v, float) and math.isinf(v)) else None)
+                       for k, v in r.items() if k != "meta"} for c, r in res.items()}, f, indent=1)
 
 
 def print_summary():

@@ -14,7 +14,9 @@
 #   ROLL_H5  roll-response data the aircraft fly (default: the synthetic roll model)
 # Relative paths are taken from the repository root. Figures are drawn for seed 1 only
 # (OUTDIR/table-1/*.png, OUTDIR/pursuit-1/*.png).
-# Environment: FLOCK_BENCH (default build/lcm/tools/hil/flock-bench).
+# FLOCK_AGGREGATE_JSON=FILE: aggregate.py also writes its figures there (--json).
+# Environment: FLOCK_BENCH (default build/lcm/tools/hil/flock-bench); FLOCK_BENCH_ARGS, more
+# options for every run (e.g. "--plant jsbsim --wind 5@270 --turbulence moderate").
 set -eu
 cd "$(dirname "$0")/../.."
 summary=""
@@ -31,6 +33,7 @@ mkdir -p "$out"
 if [ -n "$summary" ]; then exec 3>"$out/runs.txt"; else exec 3>&1; fi
 rollopt=""
 [ -n "$roll" ] && rollopt="--roll $roll"
+extra=${FLOCK_BENCH_ARGS:-}
 start=$(date +%s)
 for s in $(seq 1 "$n"); do
   for c in table pursuit; do
@@ -38,11 +41,11 @@ for s in $(seq 1 "$n"); do
     plot="--no-plot"
     [ "$s" = 1 ] && plot=""
     # shellcheck disable=SC2086
-    "$bench" run -t "$table" $rollopt -s "$s" -d 180 -c "$c" -o "$d.lcmlog" --analyze "$d" $plot >"$d.txt" 3>&-
+    "$bench" run -t "$table" $rollopt $extra -s "$s" -d 180 -c "$c" -o "$d.lcmlog" --analyze "$d" $plot >"$d.txt" 3>&-
     grep '^follower\|^sensing' "$d.txt" | sed "s/^/seed $s $c: /" >&3
   done
 done
 end=$(date +%s)
 echo "runs: $((2 * n)) in $((end - start)) s wall" >&3
 # shellcheck disable=SC2086
-/usr/bin/python3 benchmarks/flight/aggregate.py $summary "$out" "$n" "$table"
+/usr/bin/python3 benchmarks/flight/aggregate.py $summary ${FLOCK_AGGREGATE_JSON:+--json "$FLOCK_AGGREGATE_JSON"} "$out" "$n" "$table"
