@@ -10,6 +10,13 @@
 # and prints one line per row, with the targets of the study: in rows 3 and 4 the table's
 # median recovery and mean g after recovery within 20% of row 1's; in every row the table's
 # mean g after recovery at least 25% below the baseline's. Exit status 3 if a target is missed.
+# Then the measurements behind the rows (FLOCK_STUDY_DIAG=0 skips them), the same way:
+#   1a  as 1 without the airspeed noise (--airspeed-sigma 0)
+#   3k  kinematic plant flying the JSBSim roll data without airspeed noise, policy of row 3
+#   4w  as 3 with the wind only, 4t  with the turbulence only
+#   4s  as 4 with one turbulence stream for all aircraft (flock-jsbsim-shared-turbulence)
+# and benchmarks/flight/jsbsim_diag.py over the logs: airspeed spread, roll error, heading vs
+# course, the turbulence's relative drift, the two roll models' families.
 #
 # usage: benchmarks/flight/jsbsim_study.sh [N] [OUTDIR]
 #   OUTDIR (default build/study) keeps the two tables and the roll data between runs (delete
@@ -53,17 +60,27 @@ row 1 "$out/synth/policy.flkt"
 row 2 "$out/synth/policy.flkt" --plant jsbsim
 row 3 "$out/jsbsim/policy.flkt" --plant jsbsim
 row 4 "$out/jsbsim/policy.flkt" --plant jsbsim --wind 5@270 --turbulence moderate
+diag=${FLOCK_STUDY_DIAG:-1}
+if [ "$diag" != 0 ]; then
+  row 1a "$out/synth/policy.flkt" --airspeed-sigma 0
+  row 3k "$out/jsbsim/policy.flkt" --airspeed-sigma 0 --roll "$out/roll-jsbsim.h5"
+  row 4w "$out/jsbsim/policy.flkt" --plant jsbsim --wind 5@270
+  row 4t "$out/jsbsim/policy.flkt" --plant jsbsim --turbulence moderate
+  row 4s "$out/jsbsim/policy.flkt" --plant jsbsim --wind 5@270 --turbulence moderate \
+    --jsbsim-plant benchmarks/flight/flock-jsbsim-shared-turbulence
+fi
 t2=$(date +%s)
 echo "tables and roll data $((t1 - t0)) s, runs $((t2 - t1)) s wall"
-/usr/bin/python3 - "$out" "$n" <<'PY'
+set +e
+/usr/bin/python3 - "$out" "$n" "$diag" <<'PY'
 import json, math, sys
-out, n = sys.argv[1], int(sys.argv[2])
+out, n, diag = sys.argv[1], int(sys.argv[2]), sys.argv[3] != "0"
 rows = [json.load(open("%s/row%d.json" % (out, k))) for k in (1, 2, 3, 4)]
 name = ["kinematic, synthetic-roll policy", "JSBSim, synthetic-roll policy",
         "JSBSim, JSBSim-roll policy (Np 200)", "as 3, wind 5@270, moderate turb."]
 def fmt_s(v):
     return "never" if v is None else "%.0f s" % v
-print("%d seeds x 2 followers, 180 s; table vs pursuit on the same seeds" % n)
+print("%d seeds x 2 followers, 180 s; table vs pursuit on the same seeds (rec: median recovery, g: mean g after recovery)" % n)
 print("%-38s %9s %9s %8s %8s %6s %6s" % ("row", "rec tab", "rec pur", "g tab", "g pur", "g red", "never"))
 ok = True
 r1 = rows[0]["table"]
@@ -81,5 +98,24 @@ for k, r in enumerate(rows, 1):
     for what, good in targets:
         ok = ok and good
         print("    %-52s %s" % (what, "PASS" if good else "FAIL"))
+if diag:
+    print("measurements (not rows of the study):")
+    extra = [("1a", "as 1, --airspeed-sigma 0"), ("3k", "kinematic, JSBSim roll data, sigma 0, pol. 3"),
+             ("4w", "as 3, wind 5@270 only"), ("4t", "as 3, moderate turbulence only"),
+             ("4s", "as 4, one turbulence stream for all")]
+    for k, what in extra:
+        r = json.load(open("%s/row%s.json" % (out, k)))
+        t, p = r["table"], r["pursuit"]
+        print("%-2s %-36s %9s %9s %6.2f m %6.2f m %5.0f%% %3d/%-3d" % (k, what, fmt_s(t["median_recovery"]),
+              fmt_s(p["median_recovery"]), t["mean_after"], p["mean_after"], 100 * (1 - t["mean_after"] / p["mean_after"]),
+              t["never"], t["followers"]))
 sys.exit(0 if ok else 3)
 PY
+rc=$?
+set -e
+if [ "$diag" != 0 ]; then
+  [ -s "$out/roll-synth.h5" ] || "$flockgen" roll-model -o "$out/roll-synth.h5" >/dev/null
+  PYTHONPATH=$build/tools/hil /usr/bin/python3 benchmarks/flight/jsbsim_diag.py "$out" "$n" \
+    "$out/roll-synth.h5" "$out/roll-jsbsim.h5" 1 1a 2 3 3k 4 4w 4t 4s
+fi
+exit $rc
