@@ -1,6 +1,8 @@
 # Tests of flock-bench, the hardware-in-the-loop bench (tools/hil), with real follower processes.
 #   hil.parts           unit: the fault schedule, the followers' command line, the scenario
 #                       set-up and the analysis parts, without processes or sockets
+#   hil.plant           unit: the plants (plant.hpp): --wind, the kinematic plant against its
+#                       model, the JSBSim plant's pipe protocol and refusals with stand-in programs
 #   hil.fuzz_bench_log_replay  unit: the analysis fuzz target (tests/fuzz) over its seeds and mutations
 #   hil.e2e_faults      e2e: lock-step run, two follower processes over udpm in a private
 #                       namespace, every fault, log read back, metrics checked, run repeated
@@ -29,6 +31,11 @@ add_executable(test_bench_parts test_bench_parts.cpp)
 target_link_libraries(test_bench_parts PRIVATE flock_bench_lib PkgConfig::CMOCKA)
 add_test(NAME hil.parts COMMAND test_bench_parts)
 set_tests_properties(hil.parts PROPERTIES LABELS unit)
+
+add_executable(test_plant test_plant.cpp)
+target_link_libraries(test_plant PRIVATE flock_bench_lib PkgConfig::CMOCKA)
+add_test(NAME hil.plant COMMAND test_plant)
+set_tests_properties(hil.plant PROPERTIES LABELS unit)
 
 add_executable(fuzz_bench_log_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_bench_log.cpp)
 target_compile_definitions(fuzz_bench_log_replay PRIVATE FLOCK_FUZZ_REPLAY)
