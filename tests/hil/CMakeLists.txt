@@ -1,6 +1,8 @@
 # Tests of flock-bench, the hardware-in-the-loop bench (tools/hil), with real follower processes.
 #   hil.parts           unit: the fault schedule, the followers' command line, the scenario
 #                       set-up and the analysis parts, without processes or sockets
+#   hil.plant           unit: the plants (plant.hpp): --wind, the kinematic plant against its
+#                       model, the JSBSim plant's pipe protocol and refusals with stand-in programs
 #   hil.fuzz_bench_log_replay  unit: the analysis fuzz target (tests/fuzz) over its seeds and mutations
 #   hil.e2e_faults      e2e: lock-step run, two follower processes over udpm in a private
 #                       namespace, every fault, log read back, metrics checked, run repeated
@@ -8,6 +10,10 @@
 #   hil.e2e_realtime    e2e: real-time mode, followers on their own timers (about 9 s)
 #   hil.e2e_hil         e2e: one follower started outside the bench (--no-spawn), in a
 #                       namespace the test makes itself
+#   hil.e2e_jsbsim      e2e: --plant jsbsim (JSBSim Zagi aircraft, the plant process) in wind
+#                       and turbulence, two follower processes, the flock forms, determinism,
+#                       the bench info records plant and wind, bad options (about 10 s;
+#                       skipped without the project's venv, scripts/setup.sh)
 #   hil.e2e_external    e2e: a stand-in real aircraft (fake_aircraft) reporting its own
 #                       state, bench --realtime --external 2 (about 7 s)
 # Not built without the generator (flock-bench needs it).
@@ -25,6 +31,11 @@ add_executable(test_bench_parts test_bench_parts.cpp)
 target_link_libraries(test_bench_parts PRIVATE flock_bench_lib PkgConfig::CMOCKA)
 add_test(NAME hil.parts COMMAND test_bench_parts)
 set_tests_properties(hil.parts PROPERTIES LABELS unit)
+
+add_executable(test_plant test_plant.cpp)
+target_link_libraries(test_plant PRIVATE flock_bench_lib PkgConfig::CMOCKA)
+add_test(NAME hil.plant COMMAND test_plant)
+set_tests_properties(hil.plant PROPERTIES LABELS unit)
 
 add_executable(fuzz_bench_log_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_bench_log.cpp)
 target_compile_definitions(fuzz_bench_log_replay PRIVATE FLOCK_FUZZ_REPLAY)
@@ -55,3 +66,14 @@ add_test(NAME hil.e2e_external
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_external.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:fake_aircraft>
           ${_table} ${_work}/ext)
 set_tests_properties(hil.e2e_external PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60)
+
+# The JSBSim plant runs in the project's venv (scripts/setup.sh; FLOCK_PYTHON, tools/hil).
+if(EXISTS "${FLOCK_PYTHON}")
+  add_test(NAME hil.e2e_jsbsim
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_jsbsim.sh $<TARGET_FILE:flock-bench> ${_table} ${_work}/jsbsim
+            ${FLOCK_PYTHON})
+else()
+  add_test(NAME hil.e2e_jsbsim COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: no Python environment at ${FLOCK_PYTHON} (run scripts/setup.sh)")
+endif()
+set_tests_properties(hil.e2e_jsbsim PROPERTIES FIXTURES_REQUIRED tiny_table LABELS "e2e;python" TIMEOUT 60
+  ENVIRONMENT "${_python_env}")
