@@ -9,11 +9,13 @@ option(FLOCK_GEN_NATIVE "Compile the generator's hot loop for the build machine 
 
 # The table writer on its own (runtime + zlib + HDF5), so that the runtime's table tests can
 # link it without the rest of the generator.
-add_library(flock_table_writer STATIC src/table_writer.cpp)
+add_library(flock_table_writer STATIC src/table_writer.cpp src/table_codec2.cpp)
 add_library(flock::table_writer ALIAS flock_table_writer)
 set_target_properties(flock_table_writer PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(flock_table_writer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(flock_table_writer PRIVATE ${HDF5_INCLUDE_DIRS})
+# Codec 2's model (runtime/src/table_codec2.h) is shared with the runtime's reader.
+target_include_directories(flock_table_writer PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 target_compile_definitions(flock_table_writer PRIVATE ${HDF5_DEFINITIONS})
 target_link_libraries(flock_table_writer PUBLIC flock::runtime PRIVATE ${HDF5_C_LIBRARIES} ZLIB::ZLIB)
 target_compile_options(flock_table_writer PRIVATE

@@ -4,6 +4,7 @@ add_library(flock_runtime
   src/model.c
   src/status.c
   src/table.c
+  src/table_codec2.c
 )
 add_library(flock::runtime ALIAS flock_runtime)
 set_target_properties(flock_runtime PROPERTIES

@@ -16,6 +16,7 @@
 #include "flock/crc32.h"
 #include "flock/table.h"
 #include "flockgen/error.hpp"
+#include "table_codec2.hpp"
 
 namespace flockgen {
 namespace {
@@ -52,7 +53,21 @@ void put_f64(std::vector<uint8_t>& out, std::size_t at, double d)
 struct RecordCode {
     std::vector<uint8_t> code;
     std::vector<uint32_t> checkpoints;
+    std::vector<uint8_t> head;   // codec 2: before the checkpoints (action set, groups)
+    uint32_t decisions = 0;      // codec 2: decisions of the costliest group
 };
+
+// Codec 2 (table_codec2.cpp): the record's head, its group offsets as the checkpoints, its code.
+RecordCode encode_slice_edge(const int8_t* s, uint32_t n1, uint32_t n2, const TableCodecOptions& opt)
+{
+    codec2::SliceCode c = codec2::encode_slice(s, n1, n2, opt.decision_budget);
+    RecordCode rc;
+    rc.code = std::move(c.code);
+    rc.checkpoints = std::move(c.offsets);
+    rc.head = std::move(c.head);
+    rc.decisions = c.max_decisions;
+    return rc;
+}
 
 uint8_t token(uint32_t kind, uint32_t len)
 {
@@ -128,6 +143,12 @@ TableWriter::TableWriter(TableCodecOptions options) : options_(options)
         throw Error("table writer: checkpoint_rows must be in 1.." +
                                     std::to_string(FLOCK_TBL_MAX_CHECKPOINT_ROWS));
     }
+    if (options_.codec != FLOCK_TBL_CODEC_ROWRUN && options_.codec != FLOCK_TBL_CODEC_EDGE) {
+        throw Error("table writer: codec must be 1 (row runs) or 2 (edge model + range coder)");
+    }
+    if (options_.decision_budget < 1 || options_.decision_budget > FLOCK_TBL_C2_MAX_BUDGET) {
+        throw Error("table writer: decision_budget must be in 1.." + std::to_string(FLOCK_TBL_C2_MAX_BUDGET));
+    }
 }
 
 std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const std::vector<int8_t>& f0) const
@@ -172,10 +193,17 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0
     std::vector<uint32_t> slice_ids(slice_count);
     std::unordered_map<std::string, uint32_t> seen;
     bool wide_ckpt = false;
+    const bool edge = options_.codec == FLOCK_TBL_CODEC_EDGE;
+    uint32_t max_decisions = 1;
     for (uint32_t s = 0; s < slice_count; ++s) {
-        RecordCode rc = encode_slice(f0 + s * slice_states, n1, n2, options_);
+        RecordCode rc = edge ? encode_slice_edge(f0 + s * slice_states, n1, n2, options_)
+                             : encode_slice(f0 + s * slice_states, n1, n2, options_);
         if (options_.dedup_slices) {
-            std::string key(rc.code.begin(), rc.code.end());
+            std::string key(rc.head.begin(), rc.head.end());  // codec 2: head (group rows) + code
+            key.append(rc.code.begin(), rc.code.end());
+            for (uint32_t c : edge ? rc.checkpoints : std::vector<uint32_t>{}) {
+                key.append(reinterpret_cast<const char*>(&c), sizeof c);
+            }
             auto it = seen.find(key);
             if (it != seen.end()) {
                 slice_ids[s] = it->second;
@@ -187,6 +215,7 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0
         if (rc.code.size() > 0xFFFFu) {
             wide_ckpt = true;
         }
+        max_decisions = std::max(max_decisions, rc.decisions);
         records.push_back(std::move(rc));
     }
     const uint32_t record_count = static_cast<uint32_t>(records.size());
@@ -201,7 +230,7 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0
     uint64_t payload = 0;
     for (uint32_t u = 0; u < record_count; ++u) {
         rec_off[u] = static_cast<uint32_t>(payload);
-        payload += records[u].checkpoints.size() * ckpt_bytes + records[u].code.size();
+        payload += records[u].head.size() + records[u].checkpoints.size() * ckpt_bytes + records[u].code.size();
         if (payload > 0xFFFFFFFFu) {
             break;
         }
@@ -220,9 +249,10 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0
     put32(out, FLOCK_TBL_OFF_FORMAT_VERSION, FLOCK_TBL_FORMAT_VERSION);
     put32(out, FLOCK_TBL_OFF_HEADER_BYTES, FLOCK_TBL_HEADER_BYTES);
     put32(out, FLOCK_TBL_OFF_FILE_BYTES, static_cast<uint32_t>(file_bytes));
-    put32(out, FLOCK_TBL_OFF_CODEC, FLOCK_TBL_CODEC_ROWRUN);
+    put32(out, FLOCK_TBL_OFF_CODEC, options_.codec);
     put32(out, FLOCK_TBL_OFF_FLAGS, 0);
-    put32(out, FLOCK_TBL_OFF_CHECKPOINT_ROWS, options_.checkpoint_rows);
+    // Codec 2: the field holds B, the most decisions any lookup decodes.
+    put32(out, FLOCK_TBL_OFF_CHECKPOINT_ROWS, edge ? max_decisions : options_.checkpoint_rows);
     put32(out, FLOCK_TBL_OFF_CKPT_BYTES, ckpt_bytes);
     put32(out, FLOCK_TBL_OFF_ID_BYTES, id_bytes);
     put32(out, FLOCK_TBL_OFF_SLICE_COUNT, slice_count);
@@ -264,6 +294,8 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0
     }
     for (uint32_t u = 0; u < record_count; ++u) {
         std::size_t at = static_cast<std::size_t>(po) + rec_off[u];
+        std::memcpy(out.data() + at, records[u].head.data(), records[u].head.size());
+        at += records[u].head.size();
         for (uint32_t c : records[u].checkpoints) {
             out[at] = static_cast<uint8_t>(c);
             out[at + 1] = static_cast<uint8_t>(c >> 8);

@@ -5,6 +5,7 @@
 
 #include "flock/crc32.h"
 #include "flock/table_format.h"
+#include "table_codec2.h"
 
 #define TABLE_OPEN_TAG 0x464C4B54u /* "FLKT" */
 
@@ -154,7 +155,7 @@ static int header_decode(flock_table_t *t, const uint8_t *p)
     uint64_t bits;
     int status;
     t->codec = rd32(p + FLOCK_TBL_OFF_CODEC);
-    if (t->codec != FLOCK_TBL_CODEC_ROWRUN || rd32(p + FLOCK_TBL_OFF_FLAGS) != 0u ||
+    if ((t->codec != FLOCK_TBL_CODEC_ROWRUN && t->codec != FLOCK_TBL_CODEC_EDGE) || rd32(p + FLOCK_TBL_OFF_FLAGS) != 0u ||
         rd32(p + FLOCK_TBL_OFF_RESERVED0) != 0u) {
         return FLOCK_EHEADER;
     }
@@ -217,7 +218,8 @@ static int header_decode(flock_table_t *t, const uint8_t *p)
     if (t->slice_count != t->n_states / t->slice_states || t->record_count < 1u ||
         t->record_count > t->slice_count || t->checkpoint_rows < 1u ||
         t->checkpoint_rows > FLOCK_TBL_MAX_CHECKPOINT_ROWS || (t->ckpt_bytes != 2u && t->ckpt_bytes != 4u) ||
-        (t->id_bytes != 2u && t->id_bytes != 4u) || (t->id_bytes == 2u && t->record_count > 65536u)) {
+        (t->id_bytes != 2u && t->id_bytes != 4u) || (t->id_bytes == 2u && t->record_count > 65536u) ||
+        (t->codec == FLOCK_TBL_CODEC_EDGE && t->grid.axis[FLOCK_Z1].count > FLOCK_TBL_C2_MAX_N1)) {
         return FLOCK_EHEADER;
     }
     t->slice_index_offset = rd32(p + FLOCK_TBL_OFF_SLICE_INDEX_OFFSET);
@@ -264,7 +266,10 @@ static int index_validate(const flock_table_t *t, const uint8_t *p)
     }
     for (i = 0; i < t->record_count; ++i) {
         const uint32_t o = rd32(ridx + 4u * i);
-        status = record_validate(t, payload + o, rd32(ridx + 4u * (i + 1u)) - o);
+        uint32_t actions;
+        status = t->codec == FLOCK_TBL_CODEC_EDGE
+                     ? flock_c2_record_validate(t, payload + o, rd32(ridx + 4u * (i + 1u)) - o, &actions)
+                     : record_validate(t, payload + o, rd32(ridx + 4u * (i + 1u)) - o);
         if (status != FLOCK_OK) {
             return status;
         }
@@ -280,7 +285,12 @@ static int index_validate(const flock_table_t *t, const uint8_t *p)
         if (i4 == 0u || i4 == n4 - 1u) {
             const uint32_t o = rd32(ridx + 4u * id);
             const uint32_t len = rd32(ridx + 4u * (id + 1u)) - o;
-            if ((i4 == 0u && record_has_kind(t, payload + o, len, 0u)) ||
+            if (t->codec == FLOCK_TBL_CODEC_EDGE) {
+                const uint32_t a = flock_c2_record_actions(payload + o);
+                if ((i4 == 0u && (a & 1u)) || (i4 == n4 - 1u && (a & 4u))) {
+                    return FLOCK_EPAYLOAD;
+                }
+            } else if ((i4 == 0u && record_has_kind(t, payload + o, len, 0u)) ||
                 (i4 == n4 - 1u && record_has_kind(t, payload + o, len, 2u))) {
                 return FLOCK_EPAYLOAD;
             }
@@ -356,6 +366,10 @@ static int8_t table_get(const flock_table_t *t, uint32_t flat)
     const uint32_t col = w - j * n1;
     const uint32_t id = rd_width(base + t->slice_index_offset, t->id_bytes, s);
     const uint8_t *rec = base + t->payload_offset + rd32(base + t->record_index_offset + 4u * id);
+    if (t->codec == FLOCK_TBL_CODEC_EDGE) {
+        const uint32_t end = rd32(base + t->record_index_offset + 4u * (id + 1u));
+        return flock_c2_get(t, rec, end - rd32(base + t->record_index_offset + 4u * id), j, col);
+    }
     const uint32_t nck = (t->grid.axis[FLOCK_Z2].count - 1u) / r;
     const uint8_t *code = rec + nck * t->ckpt_bytes;
     const uint32_t c = j / r;

@@ -46,6 +46,13 @@ struct TableCodecOptions {
     uint32_t checkpoint_rows = FLOCK_TBL_DEFAULT_CHECKPOINT_ROWS;  // rows between checkpoints
     bool verify_all = true;    // look every state up in the written table
     bool wide_fields = false;  // 4-byte slice ids and checkpoints even where 2 would do (tests)
+    // Codec 1 (FLOCK_TBL_CODEC_ROWRUN, byte tokens) or 2 (FLOCK_TBL_CODEC_EDGE, edge-following
+    // context model + range coder: about 0.4x the size, lookups decode up to B decisions).
+    // copy_rows and checkpoint_rows are codec 1's; codec 2 always uses row copies.
+    uint32_t codec = FLOCK_TBL_CODEC_ROWRUN;
+    // Codec 2: rows are grouped so that a lookup decodes at most this many decisions (where one
+    // row alone needs more, its group is that row); the header records the largest group.
+    uint32_t decision_budget = FLOCK_TBL_C2_DEFAULT_BUDGET;
 };
 
 // Encodes F_0 (values -1/0/+1, flat index order of model.h, one per grid point).

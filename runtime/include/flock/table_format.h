@@ -54,6 +54,7 @@
 
 /* Codecs (header field codec). */
 #define FLOCK_TBL_CODEC_ROWRUN 1u
+#define FLOCK_TBL_CODEC_EDGE 2u /* codec 2: edge-following context model + range coder */
 
 /* Header field offsets (bytes from the start of the file) and types. */
 #define FLOCK_TBL_OFF_MAGIC 0u                 /* uint8[8] */
@@ -95,6 +96,25 @@
 #define FLOCK_TBL_TOKEN_LEN_MASK 0x3Fu
 #define FLOCK_TBL_TOKEN_MAX_LEN 63u
 #define FLOCK_TBL_KIND_COPY 3u
+
+/*
+ * Codec 2 (FLOCK_TBL_CODEC_EDGE, docs/table-format.md "Codec 2"). The header field
+ * checkpoint_rows holds B, the most binary decisions any lookup decodes (every group of
+ * rows is checked against it at open). A record:
+ *   byte 0        bits 0-2: the set of actions the slice holds (bit a + 1 for action a),
+ *                 bits 3-7: G - 1 for G groups of rows, or 31: G - 1 in the next 2 bytes;
+ *   G - 1 rows    where groups 1 .. G-1 start (1 byte each if n2 <= 256, else 2),
+ *                 strictly increasing in 1 .. n2 - 1;
+ *   G - 1 offsets (ckpt_bytes each) of groups 1 .. G-1 from the start of the code;
+ *   code          G range-coder streams back to back (group 0 at offset 0).
+ * Each group decodes its rows with the static model below, from its own first row on.
+ */
+#define FLOCK_TBL_C2_MAX_N1 256u          /* codec 2 needs n1 <= 256 (one packed row in RAM) */
+#define FLOCK_TBL_C2_GROUPS_ESCAPE 31u    /* record byte 0 bits 3-7: count in 2 more bytes */
+#define FLOCK_TBL_C2_MASK_BITS 3u
+#define FLOCK_TBL_C2_PROB_BITS 12u        /* probabilities of a 0 decision, in 1/4096 */
+#define FLOCK_TBL_C2_DEFAULT_BUDGET 256u  /* writer's default target for B */
+#define FLOCK_TBL_C2_MAX_BUDGET 65535u
 
 /* Limits on the model parameters of the header (checked by the reader). */
 #define FLOCK_TBL_MAX_AIRSPEED_MPS 200.0

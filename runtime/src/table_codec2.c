@@ -1,0 +1,397 @@
+/* table_codec2.c - codec 2 of the policy table reader (table_codec2.h, docs/table-format.md). */
+#include "table_codec2.h"
+
+#include <string.h>
+
+#define C2_ROW_DONE 3         /* a row decoded to its end without reaching the state looked up */
+#define C2_NO_STOP 0xFFFFFFFFu /* decode whole rows */
+#define C2_WORDS (FLOCK_TBL_C2_MAX_N1 / 16u)
+
+/*
+ * Decoder state: the range decoder over one group's bytes and the current row,
+ * 2 bits per value (action + 1), 16 values per word, decoded in place over the
+ * row above (a run is written only after everything it needs from the row above
+ * at and right of its start has been read).
+ */
+typedef struct c2_dec {
+    const uint8_t *code;
+    uint32_t len;       /* bytes of the group; reads past them give 0 */
+    uint32_t pos;       /* bytes consumed, including those past the end */
+    uint32_t range;
+    uint32_t val;
+    uint32_t decisions; /* decisions decoded in this group */
+    uint32_t n1;
+    uint32_t seen;      /* values written (bit v) */
+    uint32_t row[C2_WORDS];
+} c2_dec_t;
+
+static uint32_t c2_rd(const uint8_t *p, uint32_t width)
+{
+    return width == 1u ? p[0] : width == 2u ? ((uint32_t)p[0] | ((uint32_t)p[1] << 8))
+                                             : ((uint32_t)p[0] | ((uint32_t)p[1] << 8) |
+                                                ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24));
+}
+
+static uint32_t c2_byte(c2_dec_t *d)
+{
+    const uint32_t b = d->pos < d->len ? d->code[d->pos] : 0u;
+    d->pos++;
+    return b;
+}
+
+static void c2_init(c2_dec_t *d, const uint8_t *code, uint32_t len, uint32_t n1)
+{
+    uint32_t k;
+    d->code = code;
+    d->len = len;
+    d->pos = 0u;
+    d->range = 0xFFFFFFFFu;
+    d->val = 0u;
+    d->decisions = 0u;
+    d->n1 = n1;
+    d->seen = 0u;
+    for (k = 0; k < 4u; ++k) {
+        d->val = (d->val << 8) | c2_byte(d);
+    }
+    memset(d->row, 0, sizeof d->row);
+}
+
+/* One binary decision with probability p0 / 4096 of a 0. */
+static uint32_t c2_bit(c2_dec_t *d, uint32_t p0)
+{
+    const uint32_t bound = (d->range >> FLOCK_TBL_C2_PROB_BITS) * p0;
+    uint32_t bit = 0u;
+    d->decisions++;
+    if (d->val < bound) {
+        d->range = bound;
+    } else {
+        d->val -= bound;
+        d->range -= bound;
+        bit = 1u;
+    }
+    while (d->range < (1u << 24)) {
+        d->range <<= 8;
+        d->val = (d->val << 8) | c2_byte(d);
+    }
+    return bit;
+}
+
+#define C2_BIT(d, ctx) c2_bit((d), c2_prob[(ctx)])
+
+/* A run length >= 1: Elias-gamma prefix with contexts ctx + k, raw suffix bits. 0: malformed. */
+static uint32_t c2_len(c2_dec_t *d, uint32_t ctx)
+{
+    uint32_t nb = 0u;
+    uint32_t x = 1u;
+    while (C2_BIT(d, ctx + (nb < 7u ? nb : 7u))) {
+        if (++nb > C2_LEN_PREFIX_MAX) {
+            return 0u;
+        }
+    }
+    while (nb-- > 0u) {
+        x = (x << 1) | c2_bit(d, C2_RAW_PROB);
+    }
+    return x;
+}
+
+static uint32_t c2_get(const uint32_t *w, uint32_t p)
+{
+    return (w[p >> 4] >> (2u * (p & 15u))) & 3u;
+}
+
+static uint32_t c2_ctz(uint32_t m) /* m != 0 */
+{
+#if defined(__GNUC__) || defined(__clang__)
+    return (uint32_t)__builtin_ctz(m);
+#else
+    uint32_t n = 0u;
+    while (!(m & 1u)) {
+        m >>= 1;
+        ++n;
+    }
+    return n;
+#endif
+}
+
+/*
+ * The first p with from < p < n1 where the row changes (value[p] != value[p - 1])
+ * to a value other than c (c = 3: to any value); n1 if there is none.
+ */
+static uint32_t c2_next_change(const uint32_t *w, uint32_t from, uint32_t n1, uint32_t c)
+{
+    const uint32_t cpat = c < 3u ? 0x55555555u * c : 0u;
+    const uint32_t cmask = c < 3u ? 0xFFFFFFFFu : 0u;
+    uint32_t p = from + 1u;
+    while (p < n1) {
+        const uint32_t k = p >> 4;
+        const uint32_t cur = w[k];
+        const uint32_t prev = (cur << 2) | (k > 0u ? w[k - 1u] >> 30 : cur & 3u);
+        const uint32_t x = cur ^ prev;
+        const uint32_t y = (cur ^ cpat) | ~cmask;
+        uint32_t m = (x | (x >> 1)) & (y | (y >> 1)) & 0x55555555u;
+        m &= 0xFFFFFFFFu << (2u * (p & 15u));
+        if (m != 0u) {
+            const uint32_t q = (k << 4) + (c2_ctz(m) >> 1);
+            return q < n1 ? q : n1;
+        }
+        p = (k + 1u) << 4;
+    }
+    return n1;
+}
+
+/* Writes value v into positions [a, b) of the row. */
+static void c2_fill(uint32_t *w, uint32_t a, uint32_t b, uint32_t v)
+{
+    const uint32_t pat = 0x55555555u * v;
+    while (a < b) {
+        const uint32_t k = a >> 4;
+        const uint32_t e = ((k + 1u) << 4) < b ? (k + 1u) << 4 : b;
+        const uint32_t bits = 2u * (e - a);
+        const uint32_t mask = (bits >= 32u ? 0xFFFFFFFFu : (1u << bits) - 1u) << (2u * (a & 15u));
+        w[k] = (w[k] & ~mask) | (pat & mask);
+        a = e;
+    }
+}
+
+/* The first row of a group: runs with explicit lengths. Returns the value at column stop, C2_ROW_DONE, or -1. */
+static int c2_row_first(c2_dec_t *d, uint32_t stop)
+{
+    const uint32_t n1 = d->n1;
+    uint32_t a0 = 0u;
+    uint32_t c = C2_BIT(d, C2_NR_FIRST) ? 1u : (C2_BIT(d, C2_NR_FIRST + 1) ? 2u : 0u);
+    for (;;) {
+        uint32_t a1 = n1;
+        if (!C2_BIT(d, C2_NR_END)) {
+            const uint32_t len = c2_len(d, C2_NR_LEN);
+            if (len == 0u || len >= n1 - a0) {
+                return -1;
+            }
+            a1 = a0 + len;
+        }
+        c2_fill(d->row, a0, a1, c);
+        d->seen |= 1u << c;
+        if (stop < a1) {
+            return (int)c;
+        }
+        if (a1 == n1) {
+            return C2_ROW_DONE;
+        }
+        c = (c + (C2_BIT(d, C2_NR_NEXT) ? 1u : 2u)) % 3u;
+        a0 = a1;
+    }
+}
+
+/* A row coded against the row above (in d->row). Returns like c2_row_first. */
+static int c2_row_ref(c2_dec_t *d, uint32_t stop)
+{
+    const uint32_t n1 = d->n1;
+    uint32_t *w = d->row;
+    uint32_t a0 = 0u;
+    uint32_t scan = 0u;
+    uint32_t mode = C2_MODE_START;
+    uint32_t c = c2_get(w, 0u);
+    if (!C2_BIT(d, C2_R_FIRST)) {
+        c = (c + (C2_BIT(d, C2_R_FIRST + 1) ? 1u : 2u)) % 3u;
+    }
+    for (;;) {
+        const uint32_t b1 = c2_next_change(w, scan, n1, c);
+        const uint32_t e = b1 == n1;
+        uint32_t a1;
+        uint32_t next = 0u;
+        if (C2_BIT(d, C2_V0 + 2u * mode + e)) {
+            a1 = b1;
+            mode = C2_MODE_V0;
+        } else if (C2_BIT(d, C2_V1 + e)) {
+            a1 = (!e && C2_BIT(d, C2_V1_SIGN)) ? b1 + 1u : b1 - 1u;
+            mode = C2_MODE_V;
+        } else if (C2_BIT(d, C2_V2)) {
+            a1 = (!e && C2_BIT(d, C2_V2_SIGN)) ? b1 + 2u : b1 - 2u;
+            mode = C2_MODE_V;
+        } else {
+            const uint32_t b2 = e ? n1 : c2_next_change(w, b1, n1, 3u);
+            uint32_t len;
+            if (b2 < n1 && C2_BIT(d, C2_PASS)) {
+                scan = b2; /* the run goes on past b2: look for the next change from there */
+                mode = C2_MODE_PASS;
+                continue;
+            }
+            len = c2_len(d, C2_H_LEN);
+            if (len == 0u || len > n1 - a0) {
+                return -1;
+            }
+            a1 = a0 + len;
+            mode = C2_MODE_H;
+        }
+        if (a1 <= a0 || a1 > n1) { /* also b1 - 2 below 0 (wraps to a huge value) */
+            return -1;
+        }
+        if (a1 < n1) {
+            const uint32_t r = c2_get(w, a1);
+            const uint32_t pred = r != c ? r : (c + 1u) % 3u;
+            next = C2_BIT(d, C2_NEW + (mode != C2_MODE_V0)) ? pred : 3u - c - pred;
+        }
+        c2_fill(w, a0, a1, c);
+        d->seen |= 1u << c;
+        if (stop < a1) {
+            return (int)c;
+        }
+        if (a1 == n1) {
+            return C2_ROW_DONE;
+        }
+        a0 = a1;
+        scan = a1;
+        c = next;
+    }
+}
+
+/*
+ * Decodes rows [first, end) of the group in d, or stops at column col of row
+ * stop_row if that row is in the group. Returns the value (action + 1) there,
+ * C2_ROW_DONE after the whole group, or -1 if malformed.
+ */
+static int c2_group(c2_dec_t *d, uint32_t first, uint32_t end, uint32_t stop_row, uint32_t col)
+{
+    uint32_t row;
+    uint32_t prev_copy = 0u;
+    for (row = first; row < end; ++row) {
+        const uint32_t stop = row == stop_row ? col : C2_NO_STOP;
+        int r;
+        if (row == first) {
+            r = c2_row_first(d, stop);
+        } else if (C2_BIT(d, C2_COPY + prev_copy)) {
+            prev_copy = 1u;
+            r = stop != C2_NO_STOP ? (int)c2_get(d->row, stop) : C2_ROW_DONE;
+        } else {
+            prev_copy = 0u;
+            r = c2_row_ref(d, stop);
+        }
+        if (r != C2_ROW_DONE) {
+            return r;
+        }
+    }
+    return C2_ROW_DONE;
+}
+
+/* A record's group table. */
+typedef struct c2_groups {
+    uint32_t count;     /* G >= 1 */
+    uint32_t row_bytes; /* width of a group's first row: 1 or 2 */
+    uint32_t ckpt_bytes;
+    const uint8_t *rows;
+    const uint8_t *offs;
+    const uint8_t *code;
+    uint32_t code_len;
+} c2_groups_t;
+
+/* Parses the record's head (every field set, also on error). FLOCK_OK, or FLOCK_EPAYLOAD if it does not fit. */
+static int c2_parse(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, c2_groups_t *g)
+{
+    uint32_t head = 1u;
+    uint32_t extra = rec_bytes > 0u ? (uint32_t)rec[0] >> FLOCK_TBL_C2_MASK_BITS : 0u;
+    int ok = rec_bytes > 0u;
+    uint64_t need;
+    if (extra == FLOCK_TBL_C2_GROUPS_ESCAPE) {
+        ok = rec_bytes >= 3u;
+        extra = ok ? c2_rd(rec + 1, 2u) : 0u;
+        head = 3u;
+    }
+    g->count = extra + 1u;
+    g->row_bytes = t->grid.axis[FLOCK_Z2].count <= 256u ? 1u : 2u;
+    g->ckpt_bytes = t->ckpt_bytes;
+    need = head + (uint64_t)extra * (g->row_bytes + g->ckpt_bytes);
+    ok = ok && need <= rec_bytes;
+    g->rows = ok ? rec + head : rec;
+    g->offs = ok ? g->rows + extra * g->row_bytes : rec;
+    g->code = ok ? g->offs + extra * g->ckpt_bytes : rec;
+    g->code_len = ok ? rec_bytes - (uint32_t)need : 0u;
+    return ok ? FLOCK_OK : FLOCK_EPAYLOAD;
+}
+
+/* Group k's rows [*first, *end) and bytes [*off, *off_end) of the code. */
+static void c2_bounds(const c2_groups_t *g, uint32_t n2, uint32_t k, uint32_t *first, uint32_t *end,
+                      uint32_t *off, uint32_t *off_end)
+{
+    *first = k > 0u ? c2_rd(g->rows + (k - 1u) * g->row_bytes, g->row_bytes) : 0u;
+    *end = k + 1u < g->count ? c2_rd(g->rows + k * g->row_bytes, g->row_bytes) : n2;
+    *off = k > 0u ? c2_rd(g->offs + (k - 1u) * g->ckpt_bytes, g->ckpt_bytes) : 0u;
+    *off_end = k + 1u < g->count ? c2_rd(g->offs + k * g->ckpt_bytes, g->ckpt_bytes) : g->code_len;
+}
+
+/* The group that row j belongs to (the last one starting at or before j). */
+static uint32_t c2_find(const c2_groups_t *g, uint32_t j)
+{
+    uint32_t k = 0u;
+    while (k + 1u < g->count && c2_rd(g->rows + k * g->row_bytes, g->row_bytes) <= j) {
+        ++k;
+    }
+    return k;
+}
+
+int flock_c2_record_validate(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t *actions)
+{
+    const uint32_t n2 = t->grid.axis[FLOCK_Z2].count;
+    c2_groups_t g;
+    c2_dec_t d;
+    uint32_t k;
+    uint32_t prev_row = 0u;
+    uint32_t prev_off = 0u;
+    uint32_t seen = 0u;
+    if (c2_parse(t, rec, rec_bytes, &g) != FLOCK_OK || g.count > n2 ||
+        (g.count - 1u >= FLOCK_TBL_C2_GROUPS_ESCAPE) != ((rec[0] >> FLOCK_TBL_C2_MASK_BITS) == FLOCK_TBL_C2_GROUPS_ESCAPE)) {
+        return FLOCK_EPAYLOAD;
+    }
+    for (k = 1u; k < g.count; ++k) { /* group starts strictly increasing inside the slice, offsets in order */
+        const uint32_t row = c2_rd(g.rows + (k - 1u) * g.row_bytes, g.row_bytes);
+        const uint32_t off = c2_rd(g.offs + (k - 1u) * g.ckpt_bytes, g.ckpt_bytes);
+        if (row <= prev_row || row >= n2 || off < prev_off || off > g.code_len) {
+            return FLOCK_EPAYLOAD;
+        }
+        prev_row = row;
+        prev_off = off;
+    }
+    for (k = 0u; k < g.count; ++k) {
+        uint32_t first, end, off, off_end;
+        c2_bounds(&g, n2, k, &first, &end, &off, &off_end);
+        c2_init(&d, g.code + off, off_end - off, t->grid.axis[FLOCK_Z1].count);
+        if (c2_group(&d, first, end, C2_NO_STOP, 0u) != C2_ROW_DONE || d.decisions > t->checkpoint_rows ||
+            d.pos < d.len || (d.len > 0u && d.code[d.len - 1u] == 0u)) {
+            return FLOCK_EPAYLOAD; /* malformed, over the bound, unused bytes, or not trimmed */
+        }
+        seen |= d.seen;
+    }
+    if (seen != (rec[0] & ((1u << FLOCK_TBL_C2_MASK_BITS) - 1u))) {
+        return FLOCK_EPAYLOAD;
+    }
+    *actions = seen;
+    return FLOCK_OK;
+}
+
+uint32_t flock_c2_record_actions(const uint8_t *rec)
+{
+    return rec[0] & ((1u << FLOCK_TBL_C2_MASK_BITS) - 1u);
+}
+
+int8_t flock_c2_get(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j, uint32_t i)
+{
+    c2_groups_t g;
+    c2_dec_t d;
+    uint32_t first, end, off, off_end;
+    (void)c2_parse(t, rec, rec_bytes, &g);
+    c2_bounds(&g, t->grid.axis[FLOCK_Z2].count, c2_find(&g, j), &first, &end, &off, &off_end);
+    c2_init(&d, g.code + off, off_end - off, t->grid.axis[FLOCK_Z1].count);
+    return (int8_t)(c2_group(&d, first, end, j, i) - 1);
+}
+
+int flock_c2_group_cost(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j,
+                        uint32_t *first_row, uint32_t *end_row, uint32_t *decisions)
+{
+    c2_groups_t g;
+    c2_dec_t d;
+    uint32_t off, off_end;
+    (void)c2_parse(t, rec, rec_bytes, &g);
+    c2_bounds(&g, t->grid.axis[FLOCK_Z2].count, c2_find(&g, j), first_row, end_row, &off, &off_end);
+    c2_init(&d, g.code + off, off_end - off, t->grid.axis[FLOCK_Z1].count);
+    (void)c2_group(&d, *first_row, *end_row, C2_NO_STOP, 0u);
+    *decisions = d.decisions;
+    return FLOCK_OK;
+}

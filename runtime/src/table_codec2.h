@@ -1,0 +1,96 @@
+/*
+ * table_codec2.h - codec 2 of the policy table (docs/table-format.md, "Codec 2"):
+ * the static context model shared by the C reader (runtime/src/table_codec2.c)
+ * and the C++ writer (generator/src/table_codec2.cpp), and the reader's entry
+ * points for runtime/src/table.c. Internal: not installed, not part of the API.
+ *
+ * A slice is coded row by row in groups of rows; each group is one stream of a
+ * binary range coder (LZMA style: 32-bit range, 12-bit probabilities of a 0)
+ * and decodes on its own, so a lookup decodes one group of one record. Every
+ * decision has a context below with a fixed probability (the model is part of
+ * the codec, not of the file). The first row of a group is coded as runs with
+ * explicit lengths; every later row is a copy of the row above (one decision)
+ * or follows the row above edge by edge, as the 2-D (READ) coding of fax
+ * group 4: each run of the current row ends near b1, the next change of the
+ * row above to a value other than the run's; "vertical" codes the distance
+ * (0, +-1, +-2), "pass" skips a pair of changes of the row above that the
+ * current row does not have, "horizontal" codes the run length explicitly.
+ */
+#ifndef FLOCK_TABLE_CODEC2_H
+#define FLOCK_TABLE_CODEC2_H
+
+#include <stdint.h>
+
+#include "flock/table.h"
+#include "flock/table_format.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Decision contexts. The meaning of a decision's 1 is given after each. */
+enum {
+    C2_COPY = 0,        /* +0/+1 (row above not a copy / a copy): the row equals the row above */
+    C2_NR_FIRST = 2,    /* group's first row: its first value is action 0; then (+1): is +1 */
+    C2_NR_END = 4,      /* group's first row: the run reaches the end of the row */
+    C2_NR_NEXT = 5,     /* group's first row: the next run's value is (v + 1) mod 3 */
+    C2_NR_LEN = 6,      /* +0..7: group's first row, run length - 1, Elias-gamma prefix bit k */
+    C2_R_FIRST = 14,    /* row with a row above: first value equals the row above's; then (+1) */
+    C2_V0 = 16,         /* +2 m + e (m: previous mode of the row, e: b1 is the row's end): a1 = b1 */
+    C2_V1 = 26,         /* +e: |a1 - b1| = 1 */
+    C2_V1_SIGN = 28,    /* a1 = b1 + 1 (asked only when b1 is not the row's end) */
+    C2_V2 = 29,         /* |a1 - b1| = 2 */
+    C2_V2_SIGN = 30,    /* a1 = b1 + 2 (asked only when b1 is not the row's end) */
+    C2_PASS = 31,       /* pass: the run goes on past b2 (asked only when b2 is inside the row) */
+    C2_H_LEN = 32,      /* +0..7: horizontal mode, run length - 1, Elias-gamma prefix bit k */
+    C2_NEW = 40,        /* +0/+1 (vertical 0 / other mode): the next run's value is the predicted one */
+    C2_CONTEXTS = 42
+};
+
+/* Modes of the previous run of a row (context of C2_V0). */
+enum { C2_MODE_START = 0, C2_MODE_V0 = 1, C2_MODE_V = 2, C2_MODE_PASS = 3, C2_MODE_H = 4 };
+
+#define C2_LEN_PREFIX_MAX 8u /* run length - 1 < 256: at most 8 prefix bits */
+#define C2_RAW_PROB 2048u    /* suffix bits of a length: probability 1/2 */
+#define C2_PROB_ONE 4096u    /* 1 << FLOCK_TBL_C2_PROB_BITS */
+
+/*
+ * Probability (in 1/4096) that the decision of each context is 0, measured on the
+ * paper policy's distinct slices (bench_table --train-codec2) and clamped to
+ * [16, 4080]. Changing a value changes the codec: the tables would not decode.
+ */
+static const uint16_t c2_prob[C2_CONTEXTS] = {
+    3061, 1116, 3325, 2041, 2947, 2066, 534, 551, 887, 1077, 1160, 1784, 4080, 2048,
+    59, 1382, 3385, 3382, 2643, 297, 2568, 115, 2885, 243, 3175, 1378, 1519, 3915,
+    2047, 2503, 2064, 2316, 951, 777, 846, 1081, 1216, 1888, 4080, 2048, 100, 960,
+};
+
+/* The reader's part (runtime/src/table_codec2.c), called by table.c. */
+
+/*
+ * Checks record rec[0, rec_bytes) of an (otherwise validated) codec-2 table t:
+ * group table, every group's decode (rows of exactly n1 values, modes inside the
+ * row, at most t->checkpoint_rows decisions, no unused bytes), the action set.
+ * *actions gets the action set (bit a + 1 for action a). FLOCK_OK or FLOCK_EPAYLOAD.
+ */
+int flock_c2_record_validate(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t *actions);
+
+/* The action set of a validated record (bit a + 1 for action a). */
+uint32_t flock_c2_record_actions(const uint8_t *rec);
+
+/* The action at row j, column i of a validated record. */
+int8_t flock_c2_get(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j, uint32_t i);
+
+/*
+ * The group of a validated record that row j belongs to: its first row and its
+ * decision count (the decisions a lookup of its last state decodes) into
+ * *first_row, *last_row (exclusive), *decisions. Returns FLOCK_OK.
+ */
+int flock_c2_group_cost(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j,
+                        uint32_t *first_row, uint32_t *end_row, uint32_t *decisions);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* FLOCK_TABLE_CODEC2_H */
