@@ -4,14 +4,14 @@
 # -fstack-usage and -fcallgraph-info, and prints the code size of each object (text =
 # code + constants, data, bss), the total, the largest stack frames from the .su files,
 # and the deepest call chain of each public function (scripts/stack-depth.py).
-# Fails if the runtime code exceeds FLOCK_ARM_MAX_TEXT (8192 bytes), the deepest call
+# Fails if the runtime code exceeds FLOCK_ARM_MAX_TEXT (12288 bytes: both table codecs), the deepest call
 # chain exceeds FLOCK_ARM_MAX_STACK (512 bytes), any frame is dynamic/unbounded, or the
 # library references a heap function (malloc, free, ...): the runtime uses no heap.
 # Usage: scripts/arm-size.sh [BUILD_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=${1:-build/arm}
-max_text=${FLOCK_ARM_MAX_TEXT:-8192}
+max_text=${FLOCK_ARM_MAX_TEXT:-12288}
 max_stack=${FLOCK_ARM_MAX_STACK:-512}
 
 # A fresh configure, so the toolchain file applies (its CPU/FPU flags are CMAKE_C_FLAGS_INIT; the

@@ -264,12 +264,9 @@ static int index_validate(const flock_table_t *t, const uint8_t *p)
         }
         prev = o;
     }
-    for (i = 0; i < t->record_count; ++i) {
+    for (i = 0; i < t->record_count && t->codec == FLOCK_TBL_CODEC_ROWRUN; ++i) {
         const uint32_t o = rd32(ridx + 4u * i);
-        uint32_t actions;
-        status = t->codec == FLOCK_TBL_CODEC_EDGE
-                     ? flock_c2_record_validate(t, payload + o, rd32(ridx + 4u * (i + 1u)) - o, &actions)
-                     : record_validate(t, payload + o, rd32(ridx + 4u * (i + 1u)) - o);
+        status = record_validate(t, payload + o, rd32(ridx + 4u * (i + 1u)) - o);
         if (status != FLOCK_OK) {
             return status;
         }
@@ -282,15 +279,10 @@ static int index_validate(const flock_table_t *t, const uint8_t *p)
         }
         /* An action may not leave the command axis: no -1 at its first value, no +1 at its last. */
         i4 = (i / n3) % n4;
-        if (i4 == 0u || i4 == n4 - 1u) {
+        if ((i4 == 0u || i4 == n4 - 1u) && t->codec == FLOCK_TBL_CODEC_ROWRUN) { /* codec 2: flock_c2_validate() */
             const uint32_t o = rd32(ridx + 4u * id);
             const uint32_t len = rd32(ridx + 4u * (id + 1u)) - o;
-            if (t->codec == FLOCK_TBL_CODEC_EDGE) {
-                const uint32_t a = flock_c2_record_actions(payload + o);
-                if ((i4 == 0u && (a & 1u)) || (i4 == n4 - 1u && (a & 4u))) {
-                    return FLOCK_EPAYLOAD;
-                }
-            } else if ((i4 == 0u && record_has_kind(t, payload + o, len, 0u)) ||
+            if ((i4 == 0u && record_has_kind(t, payload + o, len, 0u)) ||
                 (i4 == n4 - 1u && record_has_kind(t, payload + o, len, 2u))) {
                 return FLOCK_EPAYLOAD;
             }
@@ -299,16 +291,23 @@ static int index_validate(const flock_table_t *t, const uint8_t *p)
     return FLOCK_OK;
 }
 
-int flock_table_open(flock_table_t *table, const void *data, size_t size)
+#if defined(__GNUC__) || defined(__clang__)
+#define TABLE_NOINLINE __attribute__((noinline))
+#else
+#define TABLE_NOINLINE
+#endif
+
+/*
+ * Everything flock_table_open() checks except codec 2's records: those run in
+ * flock_c2_validate() after this frame, which holds a whole flock_table_t, is
+ * gone (the deepest stack stays within the Cortex-M4F budget). *codec: the codec.
+ */
+static TABLE_NOINLINE int table_check(const uint8_t *p, size_t size, uint32_t *codec)
 {
-    const uint8_t *p = (const uint8_t *)data;
     flock_table_t t;
     uint32_t crc = 0u;
     size_t i;
     int status;
-    if (table == NULL || data == NULL) {
-        return FLOCK_EINVAL;
-    }
     for (i = 0; i < FLOCK_TBL_MAGIC_BYTES && i < size; ++i) {
         if (p[i] != table_magic[i]) {
             return FLOCK_EMAGIC;
@@ -348,9 +347,33 @@ int flock_table_open(flock_table_t *table, const void *data, size_t size)
     if (status != FLOCK_OK) {
         return status;
     }
-    t.base = p;
-    t.open_tag = TABLE_OPEN_TAG;
-    *table = t;
+    *codec = t.codec;
+    return FLOCK_OK;
+}
+
+int flock_table_open(flock_table_t *table, const void *data, size_t size)
+{
+    const uint8_t *p = (const uint8_t *)data;
+    uint32_t codec = 0u;
+    int status;
+    if (table == NULL || data == NULL) {
+        return FLOCK_EINVAL;
+    }
+    status = table_check(p, size, &codec);
+    if (status == FLOCK_OK && codec == FLOCK_TBL_CODEC_EDGE) {
+        status = flock_c2_validate(p);
+    }
+    if (status != FLOCK_OK) {
+        return status;
+    }
+    /* Valid: decode the header (again) into *table. */
+    memset(table, 0, sizeof *table);
+    table->format_version = FLOCK_TBL_FORMAT_VERSION;
+    table->file_bytes = rd32(p + FLOCK_TBL_OFF_FILE_BYTES);
+    table->crc32 = rd32(p + table->file_bytes - FLOCK_TBL_CRC_BYTES);
+    (void)header_decode(table, p);
+    table->base = p;
+    table->open_tag = TABLE_OPEN_TAG;
     return FLOCK_OK;
 }
 

@@ -284,7 +284,7 @@ typedef struct c2_groups {
 } c2_groups_t;
 
 /* Parses the record's head (every field set, also on error). FLOCK_OK, or FLOCK_EPAYLOAD if it does not fit. */
-static int c2_parse(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, c2_groups_t *g)
+static int c2_parse(uint32_t n2, uint32_t ckpt_bytes, const uint8_t *rec, uint32_t rec_bytes, c2_groups_t *g)
 {
     uint32_t head = 1u;
     uint32_t extra = rec_bytes > 0u ? (uint32_t)rec[0] >> FLOCK_TBL_C2_MASK_BITS : 0u;
@@ -296,8 +296,8 @@ static int c2_parse(const flock_table_t *t, const uint8_t *rec, uint32_t rec_byt
         head = 3u;
     }
     g->count = extra + 1u;
-    g->row_bytes = t->grid.axis[FLOCK_Z2].count <= 256u ? 1u : 2u;
-    g->ckpt_bytes = t->ckpt_bytes;
+    g->row_bytes = n2 <= 256u ? 1u : 2u;
+    g->ckpt_bytes = ckpt_bytes;
     need = head + (uint64_t)extra * (g->row_bytes + g->ckpt_bytes);
     ok = ok && need <= rec_bytes;
     g->rows = ok ? rec + head : rec;
@@ -327,16 +327,22 @@ static uint32_t c2_find(const c2_groups_t *g, uint32_t j)
     return k;
 }
 
-int flock_c2_record_validate(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t *actions)
+/* One record (see flock_c2_validate()); *actions gets its action set. */
+/* What the record checks need of the (valid) header. */
+typedef struct c2_shape {
+    uint32_t n1, n2, ckpt_bytes, bound;
+} c2_shape_t;
+
+static int c2_record_validate(const c2_shape_t *sh, const uint8_t *rec, uint32_t rec_bytes, uint32_t *actions)
 {
-    const uint32_t n2 = t->grid.axis[FLOCK_Z2].count;
+    const uint32_t n2 = sh->n2;
     c2_groups_t g;
     c2_dec_t d;
     uint32_t k;
     uint32_t prev_row = 0u;
     uint32_t prev_off = 0u;
     uint32_t seen = 0u;
-    if (c2_parse(t, rec, rec_bytes, &g) != FLOCK_OK || g.count > n2 ||
+    if (c2_parse(n2, sh->ckpt_bytes, rec, rec_bytes, &g) != FLOCK_OK || g.count > n2 ||
         (g.count - 1u >= FLOCK_TBL_C2_GROUPS_ESCAPE) != ((rec[0] >> FLOCK_TBL_C2_MASK_BITS) == FLOCK_TBL_C2_GROUPS_ESCAPE)) {
         return FLOCK_EPAYLOAD;
     }
@@ -352,8 +358,8 @@ int flock_c2_record_validate(const flock_table_t *t, const uint8_t *rec, uint32_
     for (k = 0u; k < g.count; ++k) {
         uint32_t first, end, off, off_end;
         c2_bounds(&g, n2, k, &first, &end, &off, &off_end);
-        c2_init(&d, g.code + off, off_end - off, t->grid.axis[FLOCK_Z1].count);
-        if (c2_group(&d, first, end, C2_NO_STOP, 0u) != C2_ROW_DONE || d.decisions > t->checkpoint_rows ||
+        c2_init(&d, g.code + off, off_end - off, sh->n1);
+        if (c2_group(&d, first, end, C2_NO_STOP, 0u) != C2_ROW_DONE || d.decisions > sh->bound ||
             d.pos < d.len || (d.len > 0u && d.code[d.len - 1u] == 0u)) {
             return FLOCK_EPAYLOAD; /* malformed, over the bound, unused bytes, or not trimmed */
         }
@@ -366,9 +372,45 @@ int flock_c2_record_validate(const flock_table_t *t, const uint8_t *rec, uint32_
     return FLOCK_OK;
 }
 
-uint32_t flock_c2_record_actions(const uint8_t *rec)
+static uint32_t c2_rd_le(const uint8_t *p, uint32_t width, uint32_t i)
 {
-    return rec[0] & ((1u << FLOCK_TBL_C2_MASK_BITS) - 1u);
+    return c2_rd(p + width * i, width);
+}
+
+int flock_c2_validate(const uint8_t *p)
+{
+    const uint32_t n3 = c2_rd(p + FLOCK_TBL_OFF_GRID + 2u * FLOCK_TBL_GRID_AXIS_BYTES + 8u, 4u);
+    const uint32_t n4 = c2_rd(p + FLOCK_TBL_OFF_GRID + 3u * FLOCK_TBL_GRID_AXIS_BYTES + 8u, 4u);
+    const uint32_t id_bytes = c2_rd(p + FLOCK_TBL_OFF_ID_BYTES, 4u);
+    const uint32_t slices = c2_rd(p + FLOCK_TBL_OFF_SLICE_COUNT, 4u);
+    const uint32_t records = c2_rd(p + FLOCK_TBL_OFF_RECORD_COUNT, 4u);
+    const uint8_t *sidx = p + c2_rd(p + FLOCK_TBL_OFF_SLICE_INDEX_OFFSET, 4u);
+    const uint8_t *ridx = p + c2_rd(p + FLOCK_TBL_OFF_RECORD_INDEX_OFFSET, 4u);
+    const uint8_t *payload = p + c2_rd(p + FLOCK_TBL_OFF_PAYLOAD_OFFSET, 4u);
+    c2_shape_t sh;
+    uint32_t i;
+    sh.n1 = c2_rd(p + FLOCK_TBL_OFF_GRID + 8u, 4u);
+    sh.n2 = c2_rd(p + FLOCK_TBL_OFF_GRID + FLOCK_TBL_GRID_AXIS_BYTES + 8u, 4u);
+    sh.ckpt_bytes = c2_rd(p + FLOCK_TBL_OFF_CKPT_BYTES, 4u);
+    sh.bound = c2_rd(p + FLOCK_TBL_OFF_CHECKPOINT_ROWS, 4u);
+    for (i = 0u; i < records; ++i) {
+        const uint32_t o = c2_rd_le(ridx, 4u, i);
+        uint32_t actions;
+        if (c2_record_validate(&sh, payload + o, c2_rd_le(ridx, 4u, i + 1u) - o, &actions) != FLOCK_OK) {
+            return FLOCK_EPAYLOAD;
+        }
+    }
+    for (i = 0u; i < slices; ++i) {
+        /* An action may not leave the command axis: no -1 at its first value, no +1 at its last. */
+        const uint32_t i4 = (i / n3) % n4;
+        if (i4 == 0u || i4 == n4 - 1u) {
+            const uint32_t a = payload[c2_rd_le(ridx, 4u, c2_rd_le(sidx, id_bytes, i))];
+            if ((i4 == 0u && (a & 1u)) || (i4 == n4 - 1u && (a & 4u))) {
+                return FLOCK_EPAYLOAD;
+            }
+        }
+    }
+    return FLOCK_OK;
 }
 
 int8_t flock_c2_get(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j, uint32_t i)
@@ -376,7 +418,7 @@ int8_t flock_c2_get(const flock_table_t *t, const uint8_t *rec, uint32_t rec_byt
     c2_groups_t g;
     c2_dec_t d;
     uint32_t first, end, off, off_end;
-    (void)c2_parse(t, rec, rec_bytes, &g);
+    (void)c2_parse(t->grid.axis[FLOCK_Z2].count, t->ckpt_bytes, rec, rec_bytes, &g);
     c2_bounds(&g, t->grid.axis[FLOCK_Z2].count, c2_find(&g, j), &first, &end, &off, &off_end);
     c2_init(&d, g.code + off, off_end - off, t->grid.axis[FLOCK_Z1].count);
     return (int8_t)(c2_group(&d, first, end, j, i) - 1);
@@ -388,7 +430,7 @@ int flock_c2_group_cost(const flock_table_t *t, const uint8_t *rec, uint32_t rec
     c2_groups_t g;
     c2_dec_t d;
     uint32_t off, off_end;
-    (void)c2_parse(t, rec, rec_bytes, &g);
+    (void)c2_parse(t->grid.axis[FLOCK_Z2].count, t->ckpt_bytes, rec, rec_bytes, &g);
     c2_bounds(&g, t->grid.axis[FLOCK_Z2].count, c2_find(&g, j), first_row, end_row, &off, &off_end);
     c2_init(&d, g.code + off, off_end - off, t->grid.axis[FLOCK_Z1].count);
     (void)c2_group(&d, *first_row, *end_row, C2_NO_STOP, 0u);

@@ -68,15 +68,13 @@ static const uint16_t c2_prob[C2_CONTEXTS] = {
 /* The reader's part (runtime/src/table_codec2.c), called by table.c. */
 
 /*
- * Checks record rec[0, rec_bytes) of an (otherwise validated) codec-2 table t:
- * group table, every group's decode (rows of exactly n1 values, modes inside the
- * row, at most t->checkpoint_rows decisions, no unused bytes), the action set.
- * *actions gets the action set (bit a + 1 for action a). FLOCK_OK or FLOCK_EPAYLOAD.
+ * Checks every record of a codec-2 table whose header and indexes are valid (p:
+ * its first byte): the group table, every group's decode (rows of exactly n1
+ * values, every mode inside the row, at most B decisions, no unused or untrimmed
+ * bytes), the action set of byte 0; then that no slice at the lowest (highest)
+ * command holds -1 (+1). FLOCK_OK or FLOCK_EPAYLOAD.
  */
-int flock_c2_record_validate(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t *actions);
-
-/* The action set of a validated record (bit a + 1 for action a). */
-uint32_t flock_c2_record_actions(const uint8_t *rec);
+int flock_c2_validate(const uint8_t *p);
 
 /* The action at row j, column i of a validated record. */
 int8_t flock_c2_get(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j, uint32_t i);

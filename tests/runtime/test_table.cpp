@@ -309,6 +309,241 @@ void test_writer_rejects_bad_input(void**)
     assert_true(threw);
 }
 
+// ------------------------------------------------------------------ codec 2
+
+flockgen::TableCodecOptions codec2(uint32_t budget = FLOCK_TBL_C2_DEFAULT_BUDGET)
+{
+    flockgen::TableCodecOptions o;
+    o.codec = FLOCK_TBL_CODEC_EDGE;
+    o.decision_budget = budget;
+    return o;
+}
+
+// Decisions of the costliest group (flock_table_worst_lookup), checked against the header's B.
+uint32_t worst_decisions(const flock_table_t& t)
+{
+    uint32_t flat = 0, symbols = 0;
+    assert_int_equal(flock_table_worst_lookup(&t, &flat, &symbols), FLOCK_OK);
+    assert_true(flat < t.n_states);
+    assert_true(symbols >= 1 && symbols <= t.checkpoint_rows);
+    return symbols;
+}
+
+void test_codec2_round_trip_shapes_and_budgets(void**)
+{
+    const uint32_t shapes[][4] = {{13, 11, 4, 3}, {1, 9, 2, 3}, {9, 1, 2, 3}, {200, 3, 2, 3},
+                                  {1, 1, 1, 1},   {130, 70, 2, 1}, {256, 6, 1, 3}, {16, 300, 1, 3}};
+    for (const auto& sh : shapes) {
+        Policy n{fixture::small_grid(sh[0], sh[1], sh[2], sh[3]), {}};
+        n.f0 = fixture::noise_policy(n.grid, 777);
+        Policy m = smooth(sh[0], sh[1], sh[2], sh[3]);
+        for (uint32_t budget : {1u, 8u, 64u, 256u, 65535u}) {
+            for (const Policy* p : {&n, &m}) {
+                const Bytes b = encode(*p, codec2(budget));
+                flock_table_t t;
+                assert_int_equal(open_bytes(b, &t), FLOCK_OK);
+                assert_int_equal(t.codec, FLOCK_TBL_CODEC_EDGE);
+                assert_round_trip(*p, b);
+                // B is the costliest group; a group exceeds the budget only when it is one row.
+                assert_int_equal(worst_decisions(t), t.checkpoint_rows);
+                if (sh[0] <= 16 && budget >= 64) {
+                    assert_true(t.checkpoint_rows <= budget);
+                }
+            }
+        }
+    }
+    // Constant policy: one record, one group, one decision per row.
+    Policy c{fixture::small_grid(121, 121, 2, 1), {}};
+    c.f0.assign(fixture::grid_size(c.grid), 0);
+    const Bytes b = encode(c, codec2());
+    assert_round_trip(c, b);
+    flock_table_t t;
+    assert_int_equal(open_bytes(b, &t), FLOCK_OK);
+    assert_int_equal(t.record_count, 1u);
+    assert_true(b.size() < 300);
+}
+
+void test_codec2_smaller_than_codec1_and_same_policy(void**)
+{
+    const Policy p = smooth(121, 121, 6, 3);
+    const Bytes b1 = encode(p);
+    const Bytes b2 = encode(p, codec2());
+    assert_true(b2.size() < b1.size());
+    flock_table_t t1, t2;
+    assert_int_equal(open_bytes(b1, &t1), FLOCK_OK);
+    assert_int_equal(open_bytes(b2, &t2), FLOCK_OK);
+    assert_int_equal(t1.record_count, t2.record_count);  // same slice deduplication
+    assert_true(t2.checkpoint_rows <= FLOCK_TBL_C2_DEFAULT_BUDGET);
+    for (uint32_t f = 0; f < t1.n_states; ++f) {
+        int8_t a1 = 5, a2 = 6;
+        flock_table_action(&t1, f, &a1);
+        flock_table_action(&t2, f, &a2);
+        assert_int_equal(a1, a2);
+    }
+}
+
+void test_codec2_wide_fields_and_limits(void**)
+{
+    const Policy p = smooth(13, 40, 4, 3);
+    flockgen::TableCodecOptions o = codec2(16);
+    o.wide_fields = true;
+    const Bytes b = encode(p, o);
+    flock_table_t t;
+    assert_int_equal(open_bytes(b, &t), FLOCK_OK);
+    assert_int_equal(t.id_bytes, 4u);
+    assert_int_equal(t.ckpt_bytes, 4u);
+    assert_round_trip(p, b);
+    // More than 30 groups in a record (group count escape), rows wider than a byte (n2 > 256),
+    // a record longer than 65535 bytes (4-byte group offsets).
+    Policy big{fixture::small_grid(256, 700, 1, 3), {}};
+    big.f0 = fixture::noise_policy(big.grid, 3);
+    const Bytes bb = encode(big, codec2(64));
+    assert_int_equal(open_bytes(bb, &t), FLOCK_OK);
+    assert_int_equal(t.ckpt_bytes, 4u);
+    assert_round_trip(big, bb);
+    // n1 above FLOCK_TBL_C2_MAX_N1: the writer refuses, the reader rejects the header.
+    Policy wide = smooth(257, 3, 2, 3);
+    bool threw = false;
+    try {
+        encode(wide, codec2());
+    } catch (const flockgen::Error&) {
+        threw = true;
+    }
+    assert_true(threw);
+    Bytes w = encode(wide);  // codec 1, relabelled as codec 2
+    put32(w, FLOCK_TBL_OFF_CODEC, FLOCK_TBL_CODEC_EDGE);
+    fix_crc(w);
+    assert_int_equal(open_bytes(w, &t), FLOCK_EHEADER);
+    // Writer options out of range.
+    threw = false;
+    try {
+        flockgen::TableCodecOptions bad = codec2(0);
+        flockgen::TableWriter{bad};
+    } catch (const flockgen::Error&) {
+        threw = true;
+    }
+    assert_true(threw);
+}
+
+// B, the bound of the header, is checked against every group: one decision less fails open.
+void test_codec2_bound_is_checked(void**)
+{
+    const Policy p = smooth(30, 20, 4, 3);
+    Bytes b = encode(p, codec2(40));
+    flock_table_t t;
+    assert_int_equal(open_bytes(b, &t), FLOCK_OK);
+    const uint32_t bound = t.checkpoint_rows;
+    assert_true(bound >= 2 && bound <= 40);
+    put32(b, FLOCK_TBL_OFF_CHECKPOINT_ROWS, bound - 1);
+    fix_crc(b);
+    assert_int_equal(open_bytes(b, &t), FLOCK_EPAYLOAD);
+    put32(b, FLOCK_TBL_OFF_CHECKPOINT_ROWS, bound + 1000);  // a looser bound is still true
+    fix_crc(b);
+    assert_int_equal(open_bytes(b, &t), FLOCK_OK);
+    put32(b, FLOCK_TBL_OFF_CHECKPOINT_ROWS, 0);
+    fix_crc(b);
+    assert_int_equal(open_bytes(b, &t), FLOCK_EHEADER);
+}
+
+// Every index or payload byte of a codec-2 table changed (valid CRC): open rejects it with an
+// index or payload error, or accepts a well-formed policy whose every lookup returns -1/0/+1
+// (reads stay inside the buffer: checked by ASan).
+void test_codec2_mutations_with_valid_crc(void**)
+{
+    const Policy p = smooth(13, 11, 4, 3);
+    const Bytes b = encode(p, codec2(32));
+    flock_table_t t;
+    assert_int_equal(open_bytes(b, &t), FLOCK_OK);
+    int rejected = 0, accepted = 0;
+    for (std::size_t i = t.slice_index_offset; i + 4 < b.size(); ++i) {
+        for (uint8_t v : {uint8_t{0x00}, uint8_t{0x01}, uint8_t{0x3F}, uint8_t{0x80}, uint8_t{0xFF}}) {
+            Bytes c = b;
+            if (c[i] == v) {
+                continue;
+            }
+            c[i] = v;
+            fix_crc(c);
+            flock_table_t u;
+            const int st = open_bytes(c, &u);
+            if (st == FLOCK_OK) {
+                ++accepted;
+                for (uint32_t f = 0; f < u.n_states; ++f) {
+                    int8_t a = 9;
+                    assert_int_equal(flock_table_action(&u, f, &a), FLOCK_OK);
+                    assert_true(a >= -1 && a <= 1);
+                }
+            } else {
+                ++rejected;
+                if (st != FLOCK_EOFFSET && st != FLOCK_EPAYLOAD) {
+                    fail_msg("byte %zu = 0x%02x: got %d (%s)", i, v, st, flock_strerror(st));
+                }
+            }
+        }
+    }
+    assert_true(rejected > accepted);
+    // Cut or extended records: a group's bytes are all used and trimmed.
+    Bytes c = b;
+    const uint32_t last = get32(c, t.record_index_offset + 4 * t.record_count);
+    put32(c, t.record_index_offset + 4 * (t.record_count - 1), last);  // empty last record
+    fix_crc(c);
+    assert_int_equal(open_bytes(c, &t), FLOCK_EPAYLOAD);
+}
+
+// A slice at the lowest command that holds -1 (here: pointed at another slice's record).
+void test_codec2_action_leaving_the_command_axis_is_rejected(void**)
+{
+    Policy p = smooth(13, 11, 4, 3);
+    const std::size_t ss = std::size_t{13} * 11;
+    const std::size_t s1 = 4;  // i3 = 0, i4 = 1: may hold -1
+    for (std::size_t f = 0; f < ss; ++f) {
+        p.f0[s1 * ss + f] = -1;
+    }
+    flockgen::TableCodecOptions o = codec2();
+    o.wide_fields = true;  // 4-byte ids: easy to rewrite
+    Bytes b = encode(p, o);
+    flock_table_t t;
+    assert_int_equal(open_bytes(b, &t), FLOCK_OK);
+    uint32_t rec = 0;
+    assert_int_equal(flock_table_block_record(&t, s1, &rec), FLOCK_OK);
+    put32(b, t.slice_index_offset, rec);  // slice 0 (i4 = 0) now decodes to all -1
+    fix_crc(b);
+    assert_int_equal(open_bytes(b, &t), FLOCK_EPAYLOAD);
+}
+
+void test_codec2_decide_matches_codec1(void**)
+{
+    const Policy p = smooth(21, 21, 8, 5);
+    const Bytes b1 = encode(p), b2 = encode(p, codec2(24));
+    flock_table_t t1, t2;
+    assert_int_equal(open_bytes(b1, &t1), FLOCK_OK);
+    assert_int_equal(open_bytes(b2, &t2), FLOCK_OK);
+    uint32_t seed = 12345;
+    const auto rnd = [&seed](float lo, float hi) {
+        seed = seed * 1664525u + 1013904223u;
+        return lo + (hi - lo) * static_cast<float>(seed >> 8) / 16777216.0f;
+    };
+    for (int k = 0; k < 20000; ++k) {
+        const flock_aircraft_t leader{rnd(-500, 500), rnd(-500, 500), rnd(-3, 3), rnd(-0.6f, 0.6f), 18.0f, 0.0f};
+        const flock_aircraft_t follower{leader.x_m + rnd(-120, 120), leader.y_m + rnd(-120, 120), rnd(-3, 3),
+                                        rnd(-0.6f, 0.6f), 18.0f, 0.0f};
+        const float prev = rnd(-0.6f, 0.6f);
+        flock_decision_t d1, d2;
+        const int s1 = flock_table_decide(&t1, &leader, &follower, prev, &d1);
+        const int s2 = flock_table_decide(&t2, &leader, &follower, prev, &d2);
+        assert_int_equal(s1, s2);
+        if (s1 >= 0) {
+            assert_int_equal(d1.flat, d2.flat);
+            assert_int_equal(d1.action, d2.action);
+            assert_true(d1.roll_cmd_rad == d2.roll_cmd_rad);
+        }
+    }
+    // The costliest lookup of codec 1 too: the longest checkpoint group, in tokens.
+    uint32_t flat = 0, symbols = 0;
+    assert_int_equal(flock_table_worst_lookup(&t1, &flat, &symbols), FLOCK_OK);
+    assert_true(symbols >= 1 && flat < t1.n_states);
+    assert_int_equal(flock_table_worst_lookup(nullptr, &flat, &symbols), FLOCK_EINVAL);
+}
+
 // ------------------------------------------------------------------ corruption
 
 void test_open_bad_arguments(void**)
@@ -392,7 +627,8 @@ void test_every_header_field_out_of_range(void**)
         {"header_bytes", FLOCK_TBL_OFF_HEADER_BYTES, 0, 255, FLOCK_EHEADER},
         {"header_bytes", FLOCK_TBL_OFF_HEADER_BYTES, 0, 512, FLOCK_EHEADER},
         {"codec", FLOCK_TBL_OFF_CODEC, 0, 0, FLOCK_EHEADER},
-        {"codec", FLOCK_TBL_OFF_CODEC, 0, 2, FLOCK_EHEADER},
+        {"codec", FLOCK_TBL_OFF_CODEC, 0, 3, FLOCK_EHEADER},
+        {"codec", FLOCK_TBL_OFF_CODEC, 0, 2, FLOCK_EPAYLOAD},  // codec-1 records do not decode as codec 2
         {"flags", FLOCK_TBL_OFF_FLAGS, 0, 1, FLOCK_EHEADER},
         {"checkpoint_rows", FLOCK_TBL_OFF_CHECKPOINT_ROWS, 0, 0, FLOCK_EHEADER},
         {"checkpoint_rows", FLOCK_TBL_OFF_CHECKPOINT_ROWS, 0, 65536, FLOCK_EHEADER},
@@ -793,6 +1029,13 @@ int main(void)
         cmocka_unit_test(test_decide_rate_limit),
         cmocka_unit_test(test_decide_clamping_and_bad_input),
         cmocka_unit_test(test_concurrent_lookups),
+        cmocka_unit_test(test_codec2_round_trip_shapes_and_budgets),
+        cmocka_unit_test(test_codec2_smaller_than_codec1_and_same_policy),
+        cmocka_unit_test(test_codec2_wide_fields_and_limits),
+        cmocka_unit_test(test_codec2_bound_is_checked),
+        cmocka_unit_test(test_codec2_mutations_with_valid_crc),
+        cmocka_unit_test(test_codec2_action_leaving_the_command_axis_is_rejected),
+        cmocka_unit_test(test_codec2_decide_matches_codec1),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

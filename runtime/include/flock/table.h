@@ -174,6 +174,16 @@ int flock_table_block_info(const flock_table_t *table, uint32_t i, uint32_t *fir
 int flock_table_block_record(const flock_table_t *table, uint32_t i, uint32_t *record);
 
 /*
+ * The state whose lookup decodes the most: *symbols gets the count and *flat the
+ * state (the last one of the costliest group, in the first slice that uses it).
+ * Codec 1: tokens, the longest checkpoint group of rows; codec 2: binary
+ * decisions, the group with the most (at most checkpoint_rows, the bound B that
+ * open checked). Decodes every group once: O(table), for tools, not for flight.
+ * Returns FLOCK_OK or FLOCK_EINVAL (NULL argument, table not opened).
+ */
+int flock_table_worst_lookup(const flock_table_t *table, uint32_t *flat, uint32_t *symbols);
+
+/*
  * Where the table's bytes go: header, slice index (with padding), record
  * index, payload (records), CRC. They add up to file_bytes. Any pointer may
  * be NULL. Returns FLOCK_OK or FLOCK_EINVAL.
