@@ -85,6 +85,7 @@ struct SolveOptions {
     std::string roll_file;
     std::string table;  // policy table path (default: next to output, .flkt)
     bool no_table = false;
+    TableCodecOptions table_codec;  // --table-codec, --table-budget
     static constexpr int64_t kUnset = INT64_MIN;
     int64_t samples = kUnset, horizon = kUnset, deflate = kUnset;
     int threads = 0;
@@ -161,7 +162,7 @@ int run_solve(const SolveOptions& o)
     remove_on_signal("");
     if (!o.no_table) {
         const std::string table_path = o.table.empty() ? table_path_for(o.output) : o.table;
-        const std::vector<uint8_t> table = TableWriter().encode(read_policy_meta(o.output), sol.f0);
+        const std::vector<uint8_t> table = TableWriter(o.table_codec).encode(read_policy_meta(o.output), sol.f0);
         write_table_file(table_path, table);
         if (!o.quiet) {
             std::fprintf(stderr, "flockgen: wrote %s (%s, policy table)\n", table_path.c_str(),
@@ -264,10 +265,18 @@ int main(int argc, char** argv)
         ->check(CLI::Range(1u, FLOCK_TBL_MAX_CHECKPOINT_ROWS));
     p->add_flag("--no-dedup", [&pack](std::int64_t) { pack.codec.dedup_slices = false; }, "Do not share records between identical slices");
     p->add_flag("--no-copy-rows", [&pack](std::int64_t) { pack.codec.copy_rows = false; }, "Do not code rows as copies of the row above");
+    p->add_option("--codec", pack.codec.codec, "Table codec: 1 row runs (default), 2 edge model + range coder (about 0.4x the size)")
+        ->check(CLI::Range(FLOCK_TBL_CODEC_ROWRUN, FLOCK_TBL_CODEC_EDGE));
+    p->add_option("--decision-budget", pack.codec.decision_budget, "Codec 2: most decisions a lookup decodes, where a row allows (default 256)")
+        ->check(CLI::Range(1u, FLOCK_TBL_C2_MAX_BUDGET));
     p->add_flag("--no-verify", pack.no_verify, "Skip looking up every state in the written table");
     p->add_flag("-q,--quiet", pack.quiet, "No summary");
     s->add_option("--table", solve.table, "Policy table path (default: the output's name with .flkt)");
     s->add_flag("--no-table", solve.no_table, "Do not write the policy table");
+    s->add_option("--table-codec", solve.table_codec.codec, "Policy table codec: 1 (default) or 2 (as pack --codec)")
+        ->check(CLI::Range(FLOCK_TBL_CODEC_ROWRUN, FLOCK_TBL_CODEC_EDGE));
+    s->add_option("--table-budget", solve.table_codec.decision_budget, "Codec 2: decision budget (as pack --decision-budget)")
+        ->check(CLI::Range(1u, FLOCK_TBL_C2_MAX_BUDGET));
 
     // `solve` is the default: insert it unless a subcommand or top-level flag comes first.
     std::vector<std::string> args(argv + 1, argv + argc);

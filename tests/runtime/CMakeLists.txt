@@ -45,6 +45,14 @@ if(TARGET flock_table_writer)
       add_test(NAME runtime.table.roundtrip.${preset}
         COMMAND sh -c "mkdir -p '${dir}' && '$<TARGET_FILE:flockgen>' --preset ${preset} -q -o '${dir}/policy.h5' && '$<TARGET_FILE:flockgen>' pack -q '${dir}/policy.h5' -o '${dir}/packed.flkt' && cmp '${dir}/policy.flkt' '${dir}/packed.flkt' && '$<TARGET_FILE:table_h5_roundtrip>' '${dir}/policy.h5' '${dir}/policy.flkt'")
     endforeach()
+    # The same with codec 2 (edge model + range coder): solve --table-codec 2, pack --codec 2.
+    foreach(preset tiny quick)
+      set(dir ${CMAKE_CURRENT_BINARY_DIR}/table_${preset}_codec2)
+      add_test(NAME runtime.table.roundtrip.${preset}.codec2
+        COMMAND sh -c "mkdir -p '${dir}' && '$<TARGET_FILE:flockgen>' --preset ${preset} -q --table-codec 2 -o '${dir}/policy.h5' && '$<TARGET_FILE:flockgen>' pack -q --codec 2 '${dir}/policy.h5' -o '${dir}/packed.flkt' && cmp '${dir}/policy.flkt' '${dir}/packed.flkt' && '$<TARGET_FILE:table_h5_roundtrip>' '${dir}/policy.h5' '${dir}/policy.flkt' 2")
+    endforeach()
+    set_tests_properties(runtime.table.roundtrip.tiny.codec2 PROPERTIES LABELS "unit;e2e")
+    set_tests_properties(runtime.table.roundtrip.quick.codec2 PROPERTIES LABELS "e2e;slow")
     add_test(NAME runtime.table.pack_errors
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/table_pack_errors.sh $<TARGET_FILE:flockgen>
         ${CMAKE_CURRENT_BINARY_DIR}/table_pack_errors)

@@ -5,6 +5,7 @@
 #include <hdf5.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -36,8 +37,8 @@ bool read_attr(hid_t obj, const char* name, hid_t type, T* out)
 
 int main(int argc, char** argv)
 {
-    if (argc != 3) {
-        std::fprintf(stderr, "usage: table_h5_roundtrip POLICY_H5 TABLE\n");
+    if (argc != 3 && argc != 4) {
+        std::fprintf(stderr, "usage: table_h5_roundtrip POLICY_H5 TABLE [CODEC]\n");
         return 2;
     }
     std::ifstream tf(argv[2], std::ios::binary);
@@ -46,6 +47,10 @@ int main(int argc, char** argv)
     const int st = flock_table_open(&table, bytes.data(), bytes.size());
     if (st != FLOCK_OK) {
         std::fprintf(stderr, "table_h5_roundtrip: %s: %s\n", argv[2], flock_strerror(st));
+        return 1;
+    }
+    if (argc == 4 && table.codec != std::strtoul(argv[3], nullptr, 10)) {
+        std::fprintf(stderr, "table_h5_roundtrip: %s: codec %u, expected %s\n", argv[2], table.codec, argv[3]);
         return 1;
     }
 
