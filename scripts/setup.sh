@@ -7,7 +7,7 @@ packages=(
   libeigen3-dev libhdf5-dev hdf5-tools zlib1g-dev
   liblcm-dev liblcm-bin
   libcmocka-dev libtomlplusplus-dev libcli11-dev libbenchmark-dev libpng-dev
-  gcc-arm-none-eabi libnewlib-arm-none-eabi
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libunicorn-dev
   clang libclang-rt-14-dev libomp-14-dev afl++ valgrind
   iproute2 util-linux xz-utils
   python3-numpy python3-matplotlib python3-h5py

@@ -56,8 +56,14 @@ static void c2_init(c2_dec_t *d, const uint8_t *code, uint32_t len, uint32_t n1)
     memset(d->row, 0, sizeof d->row);
 }
 
-/* One binary decision with probability p0 / 4096 of a 0. */
-static uint32_t c2_bit(c2_dec_t *d, uint32_t p0)
+#if defined(__GNUC__) || defined(__clang__)
+#define C2_INLINE __inline__ __attribute__((always_inline))
+#else
+#define C2_INLINE
+#endif
+
+/* One binary decision with probability p0 / 4096 of a 0 (inlined: the decoder's inner step). */
+static C2_INLINE uint32_t c2_bit(c2_dec_t *d, uint32_t p0)
 {
     const uint32_t bound = (d->range >> FLOCK_TBL_C2_PROB_BITS) * p0;
     uint32_t bit = 0u;

@@ -113,7 +113,7 @@
 #define FLOCK_TBL_C2_GROUPS_ESCAPE 31u    /* record byte 0 bits 3-7: count in 2 more bytes */
 #define FLOCK_TBL_C2_MASK_BITS 3u
 #define FLOCK_TBL_C2_PROB_BITS 12u        /* probabilities of a 0 decision, in 1/4096 */
-#define FLOCK_TBL_C2_DEFAULT_BUDGET 256u  /* writer's default target for B */
+#define FLOCK_TBL_C2_DEFAULT_BUDGET 128u  /* writer's default target for B */
 #define FLOCK_TBL_C2_MAX_BUDGET 65535u
 
 /* Limits on the model parameters of the header (checked by the reader). */

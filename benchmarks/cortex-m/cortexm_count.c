@@ -1,0 +1,416 @@
+/*
+ * cortexm_count.c - counts the Cortex-M4F instructions of the runtime's table
+ * functions (README.md here; docs/RESULTS.md, "Policy table on the Cortex-M4F").
+ *
+ * Loads the harness image (build-target.sh: the runtime built for the Cortex-M4F
+ * with the flags of scripts/arm-size.sh) into the Unicorn engine as a Cortex-M4,
+ * maps the table at 0x60000000, and calls flock_table_open, flock_table_decide
+ * and flock_table_action there directly, counting every instruction executed
+ * (the callee's, libm's sinf/cosf/sqrtf/floorf included) and the deepest stack
+ * pointer. Every emulated decision is checked against the host's runtime on the
+ * same table. States: random leader/follower pairs (as benchmarks/table), random
+ * flat indices (lookup only), and the table's costliest lookup
+ * (flock_table_worst_lookup) through both paths.
+ *
+ * Usage: cortexm_count TARGET_ELF TABLE [--states N] [--seed S] [--count-open]
+ *                      [--max-decide N] [--max-action N] [--cpi X] [--mhz F]
+ * --max-decide / --max-action: exit 1 if any counted call exceeds N instructions
+ * (the bounds of docs/RESULTS.md; the ctest check). Exit 2 on a usage or setup error.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <unicorn/unicorn.h>
+
+#include "flock/table.h"
+
+#define FLASH_BASE 0x08000000u
+#define FLASH_SIZE 0x00100000u
+#define RAM_BASE 0x20000000u
+#define RAM_SIZE 0x00020000u
+#define TABLE_BASE 0x60000000u
+#define STOP_ADDR (FLASH_BASE + FLASH_SIZE - 0x100u) /* return address of every call */
+
+typedef struct image {
+    uint8_t *file;
+    size_t size;
+} image_t;
+
+typedef struct emu {
+    uc_engine *uc;
+    uint64_t count;     /* instructions of the current call */
+    uint32_t sp_min;    /* lowest stack pointer of the current call */
+    uint32_t table, decision, aircraft, action; /* symbol addresses */
+    uint32_t fn_open, fn_decide, fn_action;
+} emu_t;
+
+static void die(const char *what)
+{
+    fprintf(stderr, "cortexm_count: %s\n", what);
+    exit(2);
+}
+
+static uint32_t le32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+}
+
+static uint16_t le16(const uint8_t *p)
+{
+    return (uint16_t)(p[0] | (p[1] << 8));
+}
+
+static uint8_t *read_file(const char *path, size_t *size)
+{
+    FILE *f = fopen(path, "rb");
+    uint8_t *buf;
+    long n;
+    if (f == NULL || fseek(f, 0, SEEK_END) != 0 || (n = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
+        fprintf(stderr, "cortexm_count: %s: cannot read\n", path);
+        exit(2);
+    }
+    buf = malloc((size_t)n + 1u);
+    if (buf == NULL || fread(buf, 1, (size_t)n, f) != (size_t)n) {
+        die("read failed");
+    }
+    fclose(f);
+    *size = (size_t)n;
+    return buf;
+}
+
+/* The value of a symbol of the ELF32 image (0 if absent). */
+static uint32_t elf_symbol(const image_t *im, const char *name)
+{
+    const uint8_t *e = im->file;
+    const uint32_t shoff = le32(e + 32);
+    const uint16_t shentsize = le16(e + 46), shnum = le16(e + 48);
+    uint16_t i;
+    for (i = 0; i < shnum; i++) {
+        const uint8_t *sh = e + shoff + (size_t)i * shentsize;
+        if (le32(sh + 4) == 2u) { /* SHT_SYMTAB */
+            const uint8_t *strsh = e + shoff + (size_t)le32(sh + 24) * shentsize;
+            const char *strtab = (const char *)e + le32(strsh + 16);
+            const uint32_t off = le32(sh + 16), size = le32(sh + 20), ent = le32(sh + 36);
+            uint32_t k;
+            for (k = 0; k + ent <= size; k += ent) {
+                const uint8_t *sym = e + off + k;
+                if (strcmp(strtab + le32(sym), name) == 0) {
+                    return le32(sym + 4);
+                }
+            }
+        }
+    }
+    return 0u;
+}
+
+static void hook_code(uc_engine *uc, uint64_t address, uint32_t size, void *user)
+{
+    emu_t *m = user;
+    uint32_t sp;
+    (void)address;
+    (void)size;
+    m->count++;
+    uc_reg_read(uc, UC_ARM_REG_SP, &sp);
+    if (sp < m->sp_min) {
+        m->sp_min = sp;
+    }
+}
+
+static void check(uc_err err, const char *what)
+{
+    if (err != UC_ERR_OK) {
+        fprintf(stderr, "cortexm_count: %s: %s\n", what, uc_strerror(err));
+        exit(2);
+    }
+}
+
+static void emu_setup(emu_t *m, const image_t *im, const uint8_t *table, size_t table_size)
+{
+    const uint8_t *e = im->file;
+    const uint32_t phoff = le32(e + 28);
+    const uint16_t phentsize = le16(e + 42), phnum = le16(e + 44);
+    const uint32_t table_map = (uint32_t)((table_size + 0xFFFFu) & ~(size_t)0xFFFFu);
+    uc_hook hook;
+    uint32_t cpacr = 0x00F00000u; /* CP10, CP11: full access (the FPU on) */
+    uint16_t i;
+    if (im->size < 52 || memcmp(e, "\x7f" "ELF\x01\x01", 6) != 0 || le16(e + 18) != 40u) {
+        die("not an ELF32 little-endian ARM image");
+    }
+    check(uc_open(UC_ARCH_ARM, UC_MODE_THUMB | UC_MODE_MCLASS, &m->uc), "uc_open");
+    check(uc_ctl_set_cpu_model(m->uc, UC_CPU_ARM_CORTEX_M4), "cpu model");
+    check(uc_mem_map(m->uc, FLASH_BASE, FLASH_SIZE, UC_PROT_READ | UC_PROT_EXEC), "map flash");
+    check(uc_mem_map(m->uc, RAM_BASE, RAM_SIZE, UC_PROT_READ | UC_PROT_WRITE), "map ram");
+    check(uc_mem_map(m->uc, TABLE_BASE, table_map, UC_PROT_READ), "map table");
+    for (i = 0; i < phnum; i++) {
+        const uint8_t *ph = e + phoff + (size_t)i * phentsize;
+        if (le32(ph) == 1u && le32(ph + 16) > 0u) { /* PT_LOAD with bytes */
+            check(uc_mem_write(m->uc, le32(ph + 8), e + le32(ph + 4), le32(ph + 16)), "load segment");
+        }
+    }
+    check(uc_mem_write(m->uc, TABLE_BASE, table, table_size), "load table");
+    (void)uc_reg_write(m->uc, UC_ARM_REG_C1_C0_2, &cpacr); /* the FPU on where the model needs it */
+    check(uc_hook_add(m->uc, &hook, UC_HOOK_CODE, (void *)hook_code, m, 1, 0), "hook");
+    m->table = elf_symbol(im, "flock_target_table");
+    m->decision = elf_symbol(im, "flock_target_decision");
+    m->aircraft = elf_symbol(im, "flock_target_aircraft");
+    m->action = elf_symbol(im, "flock_target_action");
+    m->fn_open = elf_symbol(im, "flock_table_open");
+    m->fn_decide = elf_symbol(im, "flock_table_decide");
+    m->fn_action = elf_symbol(im, "flock_table_action");
+    if (!m->table || !m->decision || !m->aircraft || !m->action || !m->fn_open || !m->fn_decide || !m->fn_action) {
+        die("harness symbols missing (build the image with build-target.sh)");
+    }
+}
+
+/* Calls fn(r0, r1, r2, r3) with s0 = f in the emulator; returns r0; m->count, m->sp_min set. */
+static int32_t emu_call(emu_t *m, uint32_t fn, uint32_t r0, uint32_t r1, uint32_t r2, uint32_t r3, float f)
+{
+    uint32_t sp = RAM_BASE + RAM_SIZE, lr = STOP_ADDR | 1u, s0, ret;
+    int32_t r;
+    memcpy(&s0, &f, sizeof s0);
+    uc_reg_write(m->uc, UC_ARM_REG_R0, &r0);
+    uc_reg_write(m->uc, UC_ARM_REG_R1, &r1);
+    uc_reg_write(m->uc, UC_ARM_REG_R2, &r2);
+    uc_reg_write(m->uc, UC_ARM_REG_R3, &r3);
+    uc_reg_write(m->uc, UC_ARM_REG_S0, &s0);
+    uc_reg_write(m->uc, UC_ARM_REG_SP, &sp);
+    uc_reg_write(m->uc, UC_ARM_REG_LR, &lr);
+    m->count = 0;
+    m->sp_min = sp;
+    check(uc_emu_start(m->uc, fn | 1u, STOP_ADDR, 0, 0), "emulation");
+    uc_reg_read(m->uc, UC_ARM_REG_R0, &ret);
+    memcpy(&r, &ret, sizeof r);
+    return r;
+}
+
+static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
+
+static double uniform(double lo, double hi)
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return lo + (hi - lo) * (double)(rng_state >> 11) / 9007199254740992.0;
+}
+
+static int cmp_u64(const void *a, const void *b)
+{
+    const uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+typedef struct summary {
+    uint64_t median, p90, p99, max;
+    double mean;
+} summary_t;
+
+static summary_t summarize(uint64_t *v, size_t n)
+{
+    summary_t s;
+    double sum = 0.0;
+    size_t i;
+    qsort(v, n, sizeof *v, cmp_u64);
+    for (i = 0; i < n; i++) {
+        sum += (double)v[i];
+    }
+    s.median = v[n / 2];
+    s.p90 = v[(size_t)(0.90 * (double)(n - 1))];
+    s.p99 = v[(size_t)(0.99 * (double)(n - 1))];
+    s.max = v[n - 1];
+    s.mean = sum / (double)n;
+    return s;
+}
+
+static double us_at(uint64_t instructions, double cpi, double mhz)
+{
+    return (double)instructions * cpi / mhz;
+}
+
+/* One decision in the emulator and on the host; returns its instruction count (exits on a mismatch). */
+static uint64_t decide_both(emu_t *m, const flock_table_t *host, const flock_aircraft_t ac[2], float prev,
+                            uint32_t *flat, uint32_t *stack)
+{
+    flock_decision_t dh, de;
+    const int sh = flock_table_decide(host, &ac[0], &ac[1], prev, &dh);
+    int se;
+    int8_t a = 9;
+    uc_mem_write(m->uc, m->aircraft, ac, 2 * sizeof ac[0]);
+    se = emu_call(m, m->fn_decide, m->table, m->aircraft, m->aircraft + (uint32_t)sizeof ac[0], m->decision, prev);
+    uc_mem_read(m->uc, m->decision, &de, sizeof de);
+    /* The table part must agree exactly; the float path may differ in the last bit (newlib's vs the host's libm). */
+    if ((se >= 0) != (sh >= 0) ||
+        (se >= 0 && (flock_table_action(host, de.flat, &a) != FLOCK_OK || a != de.action))) {
+        fprintf(stderr, "cortexm_count: emulated decision disagrees with the host's (status %d/%d, flat %u/%u)\n", se,
+                sh, de.flat, dh.flat);
+        exit(1);
+    }
+    *flat = se >= 0 ? de.flat : 0xFFFFFFFFu;
+    *stack = RAM_BASE + RAM_SIZE - m->sp_min;
+    return m->count;
+}
+
+int main(int argc, char **argv)
+{
+    image_t im;
+    size_t table_size, n = 10000, i;
+    uint8_t *table;
+    flock_table_t host;
+    emu_t m;
+    uint64_t max_decide = 0, max_action = 0;
+    uint64_t *vd, *va;
+    uint32_t worst_flat = 0, worst_symbols = 0, stack = 0, stack_max = 0, flat, mismatched = 0;
+    double cpi = 1.5, mhz = 168.0;
+    int count_open = 0, status = 0, st;
+    uint64_t worst_decide = 0, worst_action = 0;
+    if (argc < 3) {
+        die("usage: cortexm_count TARGET_ELF TABLE [--states N] [--seed S] [--count-open] [--max-decide N] "
+            "[--max-action N] [--cpi X] [--mhz F]");
+    }
+    for (i = 3; i < (size_t)argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < (size_t)argc ? argv[i + 1] : NULL;
+        if (strcmp(a, "--count-open") == 0) {
+            count_open = 1;
+            continue;
+        }
+        if (v == NULL) {
+            die("option without a value");
+        }
+        if (strcmp(a, "--states") == 0) {
+            n = strtoul(v, NULL, 10);
+        } else if (strcmp(a, "--seed") == 0) {
+            rng_state ^= strtoull(v, NULL, 10) * 0x2545F4914F6CDD1Dull;
+        } else if (strcmp(a, "--max-decide") == 0) {
+            max_decide = strtoull(v, NULL, 10);
+        } else if (strcmp(a, "--max-action") == 0) {
+            max_action = strtoull(v, NULL, 10);
+        } else if (strcmp(a, "--cpi") == 0) {
+            cpi = strtod(v, NULL);
+        } else if (strcmp(a, "--mhz") == 0) {
+            mhz = strtod(v, NULL);
+        } else {
+            die("unknown option");
+        }
+        i++;
+    }
+    if (n < 1) {
+        die("--states must be >= 1");
+    }
+    im.file = read_file(argv[1], &im.size);
+    table = read_file(argv[2], &table_size);
+    if (flock_table_open(&host, table, table_size) != FLOCK_OK) {
+        die("the table does not open on the host");
+    }
+    flock_table_worst_lookup(&host, &worst_flat, &worst_symbols);
+    emu_setup(&m, &im, table, table_size);
+
+    st = emu_call(&m, m.fn_open, m.table, TABLE_BASE, (uint32_t)table_size, 0, 0.0f);
+    if (st != FLOCK_OK) {
+        fprintf(stderr, "cortexm_count: flock_table_open in the emulator: %d\n", st);
+        return 1;
+    }
+    printf("table %s: codec %u, %u bytes, %u states, %u records; costliest lookup %u %s (flat %u)\n", argv[2],
+           host.codec, host.file_bytes, host.n_states, host.record_count, worst_symbols,
+           host.codec == 2u ? "decisions" : "tokens", worst_flat);
+    printf("emulated Cortex-M4 (Unicorn %s, the runtime at -Os as scripts/arm-size.sh builds it); time at %.0f MHz "
+           "assuming %.2f cycles per instruction\n", UC_VERSION_MAJOR == 2 ? "2" : "?", mhz, cpi);
+    if (count_open) {
+        printf("  flock_table_open: %llu instructions (%.1f ms), stack %u B\n", (unsigned long long)m.count,
+               us_at(m.count, cpi, mhz) / 1000.0, RAM_BASE + RAM_SIZE - m.sp_min);
+    }
+
+    vd = malloc(n * sizeof *vd);
+    va = malloc(n * sizeof *va);
+    if (vd == NULL || va == NULL) {
+        die("out of memory");
+    }
+    for (i = 0; i < n; i++) {
+        flock_aircraft_t ac[2];
+        float prev;
+        uint32_t f = (uint32_t)uniform(0.0, (double)host.n_states);
+        int8_t a, ah;
+        ac[0].x_m = (float)uniform(-2000, 2000);
+        ac[0].y_m = (float)uniform(-2000, 2000);
+        ac[0].heading_rad = (float)uniform(-3.14159, 3.14159);
+        ac[0].roll_rad = (float)uniform(-0.61, 0.61);
+        ac[0].airspeed_mps = 18.0f;
+        ac[0].roll_cmd_rad = (float)uniform(-0.61, 0.61);
+        ac[1].x_m = ac[0].x_m + (float)uniform(-320, 320);
+        ac[1].y_m = ac[0].y_m + (float)uniform(-320, 320);
+        ac[1].heading_rad = (float)uniform(-3.14159, 3.14159);
+        ac[1].roll_rad = (float)uniform(-0.61, 0.61);
+        ac[1].airspeed_mps = 18.0f;
+        ac[1].roll_cmd_rad = (float)uniform(-0.61, 0.61);
+        prev = fmaxf(-0.61f, fminf(0.61f, ac[1].roll_rad + 0.15f * (float)uniform(-0.61, 0.61)));
+        vd[i] = decide_both(&m, &host, ac, prev, &flat, &stack);
+        stack_max = stack > stack_max ? stack : stack_max;
+        if (f >= host.n_states) {
+            f = host.n_states - 1u;
+        }
+        st = emu_call(&m, m.fn_action, m.table, f, m.action, 0, 0.0f);
+        uc_mem_read(m.uc, m.action, &a, 1);
+        if (st != FLOCK_OK || flock_table_action(&host, f, &ah) != FLOCK_OK || a != ah) {
+            fprintf(stderr, "cortexm_count: emulated lookup of flat %u disagrees with the host's\n", f);
+            return 1;
+        }
+        va[i] = m.count;
+        stack = RAM_BASE + RAM_SIZE - m.sp_min;
+        stack_max = stack > stack_max ? stack : stack_max;
+    }
+
+    /* The costliest lookup, alone and through the full path (a pair that quantizes to it, as benchmarks/table). */
+    {
+        uint32_t idx[FLOCK_DIMS];
+        float z[FLOCK_DIMS];
+        flock_aircraft_t ac[2];
+        int8_t a;
+        st = emu_call(&m, m.fn_action, m.table, worst_flat, m.action, 0, 0.0f);
+        uc_mem_read(m.uc, m.action, &a, 1);
+        worst_action = m.count;
+        flock_grid_unflatten(&host.grid, worst_flat, idx);
+        flock_grid_point(&host.grid, idx, z);
+        ac[0] = (flock_aircraft_t){0.0f, 0.0f, 0.0f, z[4], 18.0f, z[5]};
+        ac[1] = (flock_aircraft_t){z[0], z[1], z[2], z[3], 18.0f, 0.0f};
+        worst_decide = decide_both(&m, &host, ac, z[3], &flat, &stack);
+        stack_max = stack > stack_max ? stack : stack_max;
+        mismatched = flat != worst_flat;
+    }
+    {
+        const summary_t d = summarize(vd, n), a = summarize(va, n);
+        printf("  flock_table_decide, %zu random leader/follower pairs: median %llu, p90 %llu, p99 %llu, max %llu "
+               "instructions (mean %.0f)\n", n, (unsigned long long)d.median, (unsigned long long)d.p90,
+               (unsigned long long)d.p99, (unsigned long long)d.max, d.mean);
+        printf("      = median %.1f us, max %.1f us\n", us_at(d.median, cpi, mhz), us_at(d.max, cpi, mhz));
+        printf("  flock_table_action, %zu random states: median %llu, p90 %llu, p99 %llu, max %llu instructions"
+               " (mean %.0f)\n", n, (unsigned long long)a.median, (unsigned long long)a.p90,
+               (unsigned long long)a.p99, (unsigned long long)a.max, a.mean);
+        printf("      = median %.1f us, max %.1f us\n", us_at(a.median, cpi, mhz), us_at(a.max, cpi, mhz));
+        printf("  costliest lookup (flat %u, %u %s): flock_table_action %llu instructions (%.1f us); "
+               "flock_table_decide %llu (%.1f us)%s\n", worst_flat, worst_symbols,
+               host.codec == 2u ? "decisions" : "tokens", (unsigned long long)worst_action,
+               us_at(worst_action, cpi, mhz), (unsigned long long)worst_decide, us_at(worst_decide, cpi, mhz),
+               mismatched ? " [decide quantized to another state]" : "");
+        printf("  deepest stack of the lookups and decisions: %u B\n", stack_max);
+        if (max_decide > 0) {
+            const uint64_t w = d.max > worst_decide ? d.max : worst_decide;
+            printf("  bound flock_table_decide <= %llu: %s (worst %llu)\n", (unsigned long long)max_decide,
+                   w <= max_decide ? "met" : "EXCEEDED", (unsigned long long)w);
+            status |= w > max_decide;
+        }
+        if (max_action > 0) {
+            const uint64_t w = a.max > worst_action ? a.max : worst_action;
+            printf("  bound flock_table_action <= %llu: %s (worst %llu)\n", (unsigned long long)max_action,
+                   w <= max_action ? "met" : "EXCEEDED", (unsigned long long)w);
+            status |= w > max_action;
+        }
+    }
+    uc_close(m.uc);
+    free(vd);
+    free(va);
+    free(table);
+    free(im.file);
+    return status;
+}
