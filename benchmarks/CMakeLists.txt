@@ -1,6 +1,8 @@
 # Performance benchmarks (not tests; each has a script beside it that prints its figures).
 #   generator/  flockgen-bench: paper-preset solve, gather floor, speed-up over the plain backup
 #   table/      bench_table: policy table size and lookup latency
+#   cortex-m/   cortexm_count: Cortex-M4F instruction counts of the table lookups (Unicorn)
 # inspect/ and flight/ are scripts over the tools (flock-inspect, flock-bench).
 add_subdirectory(generator)
 add_subdirectory(table)
+add_subdirectory(cortex-m)

@@ -64,6 +64,9 @@ def setup_tables():
         subprocess.run([FLOCKGEN, "solve", "--preset", "tiny", "-q", "-o", h5] + extra, check=True,
                        timeout=600)
         subprocess.run([FLOCKGEN, "pack", h5, "-o", flkt, "-q"], check=True, timeout=600)
+    # The same policy in table codec 2 (edge model + range coder).
+    subprocess.run([FLOCKGEN, "pack", "--codec", "2", path("a.h5"), "-o", path("a2.flkt"), "-q"], check=True,
+                   timeout=600)
 
 
 class Policy:
@@ -642,6 +645,67 @@ class TestBadFiles(unittest.TestCase):
         # the right magic number followed by garbage
         data = self.good[:8] + bytes(rng.integers(0, 256, size=4000, dtype=np.uint8))
         self.all_subcommands(self.write("magic_garbage.flkt", data), None)
+
+
+class TestCodec2(unittest.TestCase):
+    """Every subcommand reads a codec-2 table as it reads the codec-1 table of the same policy."""
+
+    def test_info_names_the_codec_and_its_bound(self):
+        j = run_json("info", "--json", path("a2.flkt"))
+        self.assertEqual(j["codec"], 2)
+        self.assertGreaterEqual(j["checkpoint_rows"], 1)
+        self.assertEqual(j["file_size_bytes"], os.path.getsize(path("a2.flkt")))
+        j1 = run_json("info", "--json", path("a.flkt"))
+        for key in ("grid", "cost", "model", "solver"):
+            if key in j1:
+                self.assertEqual(j[key], j1[key], key)
+        rc, out, err = run("info", path("a2.flkt"), check_rc=0)
+        self.assertIn("codec 2 (edge model + range coder), at most %d decisions per lookup" % j["checkpoint_rows"], out)
+        self.assertLess(os.path.getsize(path("a2.flkt")), os.path.getsize(path("a.flkt")))
+
+    def test_verify_and_diff(self):
+        run("verify", "--against", path("a.h5"), path("a2.flkt"), check_rc=0)
+        run("verify", path("a2.flkt"), check_rc=0)
+        rc, out, err = run("diff", path("a.flkt"), path("a2.flkt"), check_rc=0)
+        self.assertIn("0 of", out)
+        run("diff", path("b.flkt"), path("a2.flkt"), check_rc=1)
+
+    def test_query_slice_export_equal_codec1(self):
+        args = ["--z1", "30", "--z2", "-20", "--z3", "90", "--z4", "0", "--z5", "10", "--z6", "0"]
+        q1 = run_json("query", "--json", *args, path("a.flkt"))
+        q2 = run_json("query", "--json", *args, path("a2.flkt"))
+        q1.pop("file", None)
+        q2.pop("file", None)
+        self.assertEqual(q1, q2)
+        sl = ["--z3", "90", "--z4", "0", "--z5", "10", "--z6", "0"]
+        o1 = run("slice", "--ascii", *sl, path("a.flkt"), check_rc=0)[1].splitlines()[1:]
+        o2 = run("slice", "--ascii", *sl, path("a2.flkt"), check_rc=0)[1].splitlines()[1:]
+        self.assertEqual(o1, o2)
+        for name, table in (("e1.csv", "a.flkt"), ("e2.csv", "a2.flkt")):
+            run("export", "--format", "csv", "-o", path(name), path(table), check_rc=0)
+        with open(path("e1.csv")) as f1, open(path("e2.csv")) as f2:
+            self.assertEqual(f1.read(), f2.read())
+
+    def test_stats_blocks_and_costliest_lookup(self):
+        j1 = run_json("stats", "--json", path("a.flkt"))
+        j2 = run_json("stats", "--json", path("a2.flkt"))
+        self.assertEqual(j1["actions"], j2["actions"])
+        self.assertEqual(j1["by_z4"], j2["by_z4"])
+        self.assertEqual(j1["blocks"]["records"], j2["blocks"]["records"])
+        self.assertEqual(sum(j2["bytes"][k] for k in ("header", "slice_index", "record_index", "payload", "crc")),
+                         j2["bytes"]["total"])
+        info = run_json("info", "--json", path("a2.flkt"))
+        lk = j2["lookup"]
+        self.assertEqual(lk["codec"], 2)
+        self.assertEqual(lk["symbols"], "binary decisions")
+        self.assertEqual(lk["bound"], info["checkpoint_rows"])
+        self.assertGreaterEqual(lk["costliest_symbols"], 1)
+        self.assertLessEqual(lk["costliest_symbols"], lk["bound"])
+        self.assertLess(lk["costliest_state"], j2["entries"])
+        self.assertEqual(j1["lookup"]["symbols"], "tokens")
+        rc, out, err = run("stats", path("a2.flkt"), check_rc=0)
+        self.assertIn("costliest: state %d decodes %d binary decisions" % (lk["costliest_state"],
+                                                                            lk["costliest_symbols"]), out)
 
 
 if __name__ == "__main__":

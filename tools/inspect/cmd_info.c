@@ -43,9 +43,8 @@ static void print_text(const flock_inspect_file_t *f)
 
     flock_table_layout(t, &hdr, &sidx, &ridx, &pay, &crc);
     printf("file          %s (%zu bytes)\n", f->path, f->size);
-    printf("format        flock policy table, format version %lu, codec %lu (row runs), "
-           "checkpoint every %lu rows\n",
-           (unsigned long)t->format_version, (unsigned long)t->codec, (unsigned long)t->checkpoint_rows);
+    flock_codec_describe(t, line, sizeof line);
+    printf("format        flock policy table, format version %lu, %s\n", (unsigned long)t->format_version, line);
     printf("checksum      CRC-32 0x%08lx, ok (table fully validated on open)\n", (unsigned long)t->crc32);
     if (f->size > t->file_bytes) {
         printf("warning       %zu bytes after the end of the table (ignored)\n", f->size - t->file_bytes);

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flock/table_format.h"
 #include "inspect.h"
 #include "json.h"
 
@@ -61,6 +62,7 @@ typedef struct stats {
     uint32_t max_uses, max_uses_record;
     double mean_bytes;
     uint32_t layout[5];
+    uint32_t worst_flat, worst_symbols; /* the costliest lookup (flock_table_worst_lookup) */
 } stats_t;
 
 static int compute(const flock_table_t *t, stats_t *s, uint32_t ntop)
@@ -139,7 +141,7 @@ static int compute(const flock_table_t *t, stats_t *s, uint32_t ntop)
     }
     s->ntop = k;
     flock_table_layout(t, &s->layout[0], &s->layout[1], &s->layout[2], &s->layout[3], &s->layout[4]);
-    return 0;
+    return flock_table_worst_lookup(t, &s->worst_flat, &s->worst_symbols) == FLOCK_OK ? 0 : -1;
 }
 
 static void free_stats(stats_t *s)
@@ -175,7 +177,7 @@ static void print_text(const flock_inspect_file_t *f, const stats_t *s)
     const uint32_t n4 = t->grid.axis[FLOCK_Z4].count, nr = t->record_count;
     static const char *const part[5] = {"header", "slice index", "record index", "payload", "CRC"};
     const double n = (double)t->n_states;
-    char desc[256], v[32];
+    char desc[256], v[32], v4[256];
     uint32_t i, k;
 
     printf("%s: %lu entries, %lu bytes\n", f->path, (unsigned long)t->n_states, (unsigned long)t->file_bytes);
@@ -218,6 +220,14 @@ static void print_text(const flock_inspect_file_t *f, const stats_t *s)
             putchar('\n');
         }
     }
+    flock_codec_describe(t, desc, sizeof desc);
+    printf("lookup        %s\n", desc);
+    slice_desc(t, s->worst_flat / t->slice_states, v4, sizeof v4);
+    printf("              costliest: state %lu decodes %lu %s (row %lu, column %lu of %s)\n",
+           (unsigned long)s->worst_flat, (unsigned long)s->worst_symbols,
+           t->codec == FLOCK_TBL_CODEC_EDGE ? "binary decisions" : "tokens",
+           (unsigned long)(s->worst_flat % t->slice_states / t->grid.axis[FLOCK_Z1].count),
+           (unsigned long)(s->worst_flat % t->grid.axis[FLOCK_Z1].count), v4);
     printf("largest records:\n");
     for (k = 0; k < s->ntop; k++) {
         const record_stat_t *r = &s->rec[s->top[k]];
@@ -303,6 +313,15 @@ static void print_json(const flock_inspect_file_t *f, const stats_t *s)
         flock_json_object_end(&j);
     }
     flock_json_array_end(&j);
+    flock_json_object_end(&j);
+    flock_json_object_begin(&j, "lookup");
+    flock_json_uint(&j, "codec", t->codec);
+    flock_json_uint(&j, "costliest_state", s->worst_flat);
+    flock_json_uint(&j, "costliest_symbols", s->worst_symbols);
+    flock_json_string(&j, "symbols", t->codec == FLOCK_TBL_CODEC_EDGE ? "binary decisions" : "tokens");
+    if (t->codec == FLOCK_TBL_CODEC_EDGE) {
+        flock_json_uint(&j, "bound", t->checkpoint_rows);
+    }
     flock_json_object_end(&j);
     flock_json_object_end(&j);
     flock_json_finish(&j);

@@ -124,6 +124,9 @@ int flock_action_command(const flock_grid_t *grid, uint32_t i4, int a, double *c
  */
 int flock_slice_decode(const flock_table_t *t, uint32_t s, int8_t *out);
 
+/* The table's codec in words, e.g. "codec 2 (edge model + range coder), at most 128 decisions per lookup". */
+void flock_codec_describe(const flock_table_t *t, char *buf, size_t size);
+
 /* Subcommands: argv[0] is the subcommand name. Return an exit code. */
 int flock_cmd_info(int argc, char **argv);
 int flock_cmd_verify(int argc, char **argv);
