@@ -16,6 +16,6 @@ cmake --build build/table -j2 --target cortexm_count
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); arm-none-eabi-gcc $(arm-none-eabi-gcc -dumpversion)"
 for t in "${tables[@]}"; do
   build/table/benchmarks/cortex-m/cortexm_count build/table/benchmarks/cortex-m/flock_target.elf "$t" \
-    --states 10000 --count-open "$@"
+    --states 10000 --count-open --all-groups --check "$@"
   echo
 done

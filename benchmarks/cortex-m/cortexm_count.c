@@ -13,9 +13,15 @@
  * (flock_table_worst_lookup) through both paths.
  *
  * Usage: cortexm_count TARGET_ELF TABLE [--states N] [--seed S] [--count-open]
- *                      [--max-decide N] [--max-action N] [--cpi X] [--mhz F]
- * --max-decide / --max-action: exit 1 if any counted call exceeds N instructions
- * (the bounds of docs/RESULTS.md; the ctest check). Exit 2 on a usage or setup error.
+ *                      [--all-groups] [--check] [--cpi X] [--mhz F]
+ * --all-groups: also looks up the last state of every group of rows of every record
+ * (codec 1: checkpoint groups), the costliest state of its group: their maximum is the
+ * table's worst-case lookup.
+ * --check: exit 1 unless every counted lookup stays within the documented bound
+ * (docs/table-format.md, "Lookup cost"): flock_table_action <= BOUND_BASE + S (BOUND_PER_SYMBOL
+ * + BOUND_PER_WORD ceil(n1 / 16)) instructions, S = the table's costliest lookup in symbols
+ * (codec 2: decisions, <= B; codec 1: tokens), and flock_table_decide <= that + BOUND_DECIDE.
+ * Exit 2 on a usage or setup error.
  */
 #include <math.h>
 #include <stdint.h>
@@ -26,6 +32,8 @@
 #include <unicorn/unicorn.h>
 
 #include "flock/table.h"
+#include "flock/table_format.h"
+#include "table_codec2.h" /* runtime/src: the groups of a codec-2 record (flock_c2_group_cost) */
 
 #define FLASH_BASE 0x08000000u
 #define FLASH_SIZE 0x00100000u
@@ -33,6 +41,12 @@
 #define RAM_SIZE 0x00020000u
 #define TABLE_BASE 0x60000000u
 #define STOP_ADDR (FLASH_BASE + FLASH_SIZE - 0x100u) /* return address of every call */
+
+/* The documented bound (docs/table-format.md, "Lookup cost"). */
+#define BOUND_BASE 400u
+#define BOUND_PER_SYMBOL 60u
+#define BOUND_PER_WORD 10u  /* per 16 values of a row (a packed row word of codec 2) */
+#define BOUND_DECIDE 2500u  /* relative state, quantization, cost, rate limit */
 
 typedef struct image {
     uint8_t *file;
@@ -252,160 +266,245 @@ static uint64_t decide_both(emu_t *m, const flock_table_t *host, const flock_air
     return m->count;
 }
 
-int main(int argc, char **argv)
+static uint32_t host_rd32(const uint8_t *p)
 {
-    image_t im;
-    size_t table_size, n = 10000, i;
-    uint8_t *table;
-    flock_table_t host;
-    emu_t m;
-    uint64_t max_decide = 0, max_action = 0;
-    uint64_t *vd, *va;
-    uint32_t worst_flat = 0, worst_symbols = 0, stack = 0, stack_max = 0, flat, mismatched = 0;
-    double cpi = 1.5, mhz = 168.0;
-    int count_open = 0, status = 0, st;
-    uint64_t worst_decide = 0, worst_action = 0;
-    if (argc < 3) {
-        die("usage: cortexm_count TARGET_ELF TABLE [--states N] [--seed S] [--count-open] [--max-decide N] "
-            "[--max-action N] [--cpi X] [--mhz F]");
+    return le32(p);
+}
+
+/* One emulated lookup of flat, checked against the host's; returns its instruction count. */
+static uint64_t action_both(emu_t *m, const flock_table_t *host, uint32_t flat, uint32_t *stack)
+{
+    int8_t a = 9, ah = 9;
+    const int32_t st = emu_call(m, m->fn_action, m->table, flat, m->action, 0, 0.0f);
+    uc_mem_read(m->uc, m->action, &a, 1);
+    if (st != FLOCK_OK || flock_table_action(host, flat, &ah) != FLOCK_OK || a != ah) {
+        fprintf(stderr, "cortexm_count: emulated lookup of flat %u disagrees with the host's\n", flat);
+        exit(1);
     }
-    for (i = 3; i < (size_t)argc; i++) {
+    *stack = RAM_BASE + RAM_SIZE - m->sp_min;
+    return m->count;
+}
+
+/*
+ * Looks up the last state of every group of rows of every record in use (the costliest state
+ * of its group: a lookup decodes a prefix of what that one decodes); returns the most
+ * instructions, its state in *flat, the number of groups in *groups.
+ */
+static uint64_t all_groups(emu_t *m, const flock_table_t *t, uint32_t *flat, uint32_t *groups, uint32_t *stack)
+{
+    const uint32_t n1 = t->grid.axis[FLOCK_Z1].count, n2 = t->grid.axis[FLOCK_Z2].count;
+    uint32_t *slice_of = malloc((size_t)t->record_count * sizeof *slice_of);
+    uint32_t s, u, rec, st;
+    uint64_t best = 0;
+    if (slice_of == NULL) {
+        die("out of memory");
+    }
+    for (u = 0; u < t->record_count; u++) {
+        slice_of[u] = UINT32_MAX;
+    }
+    for (s = t->slice_count; s-- > 0;) {
+        flock_table_block_record(t, s, &rec);
+        slice_of[rec] = s;
+    }
+    *groups = 0;
+    for (u = 0; u < t->record_count; u++) {
+        const uint32_t o = host_rd32(t->base + t->record_index_offset + 4u * u);
+        const uint32_t len = host_rd32(t->base + t->record_index_offset + 4u * (u + 1u)) - o;
+        uint32_t first = 0, end = 0, dec = 0;
+        while (end < n2 && slice_of[u] != UINT32_MAX) {
+            uint32_t f;
+            uint64_t c;
+            if (t->codec == FLOCK_TBL_CODEC_EDGE) {
+                flock_c2_group_cost(t, t->base + t->payload_offset + o, len, end, &first, &end, &dec);
+            } else {
+                end = (end / t->checkpoint_rows + 1u) * t->checkpoint_rows;
+                end = end < n2 ? end : n2;
+            }
+            f = slice_of[u] * t->slice_states + (end - 1u) * n1 + (n1 - 1u);
+            c = action_both(m, t, f, &st);
+            *stack = st > *stack ? st : *stack;
+            (*groups)++;
+            if (c > best) {
+                best = c;
+                *flat = f;
+            }
+        }
+    }
+    free(slice_of);
+    return best;
+}
+
+typedef struct options {
+    size_t states;
+    int count_open, all_groups, check;
+    double cpi, mhz;
+} options_t;
+
+static void parse(int argc, char **argv, options_t *o)
+{
+    int i;
+    o->states = 10000;
+    o->count_open = o->all_groups = o->check = 0;
+    o->cpi = 1.5;
+    o->mhz = 168.0;
+    if (argc < 3) {
+        die("usage: cortexm_count TARGET_ELF TABLE [--states N] [--seed S] [--count-open] [--all-groups] [--check] "
+            "[--cpi X] [--mhz F]");
+    }
+    for (i = 3; i < argc; i++) {
         const char *a = argv[i];
-        const char *v = i + 1 < (size_t)argc ? argv[i + 1] : NULL;
-        if (strcmp(a, "--count-open") == 0) {
-            count_open = 1;
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (strcmp(a, "--count-open") == 0 || strcmp(a, "--all-groups") == 0 || strcmp(a, "--check") == 0) {
+            *(a[2] == 'c' ? (a[3] == 'o' ? &o->count_open : &o->check) : &o->all_groups) = 1;
             continue;
         }
         if (v == NULL) {
             die("option without a value");
         }
         if (strcmp(a, "--states") == 0) {
-            n = strtoul(v, NULL, 10);
+            o->states = strtoul(v, NULL, 10);
         } else if (strcmp(a, "--seed") == 0) {
             rng_state ^= strtoull(v, NULL, 10) * 0x2545F4914F6CDD1Dull;
-        } else if (strcmp(a, "--max-decide") == 0) {
-            max_decide = strtoull(v, NULL, 10);
-        } else if (strcmp(a, "--max-action") == 0) {
-            max_action = strtoull(v, NULL, 10);
         } else if (strcmp(a, "--cpi") == 0) {
-            cpi = strtod(v, NULL);
+            o->cpi = strtod(v, NULL);
         } else if (strcmp(a, "--mhz") == 0) {
-            mhz = strtod(v, NULL);
+            o->mhz = strtod(v, NULL);
         } else {
             die("unknown option");
         }
         i++;
     }
-    if (n < 1) {
+    if (o->states < 1) {
         die("--states must be >= 1");
     }
+}
+
+/* A random leader/follower pair and previous command, as benchmarks/table/bench_table.cpp draws them. */
+static float random_pair(flock_aircraft_t ac[2])
+{
+    int k;
+    ac[0].x_m = (float)uniform(-2000, 2000);
+    ac[0].y_m = (float)uniform(-2000, 2000);
+    for (k = 0; k < 2; k++) {
+        if (k == 1) {
+            ac[1].x_m = ac[0].x_m + (float)uniform(-320, 320);
+            ac[1].y_m = ac[0].y_m + (float)uniform(-320, 320);
+        }
+        ac[k].heading_rad = (float)uniform(-3.14159, 3.14159);
+        ac[k].roll_rad = (float)uniform(-0.61, 0.61);
+        ac[k].airspeed_mps = 18.0f;
+        ac[k].roll_cmd_rad = (float)uniform(-0.61, 0.61);
+    }
+    return fmaxf(-0.61f, fminf(0.61f, ac[1].roll_rad + 0.15f * (float)uniform(-0.61, 0.61)));
+}
+
+static void print_summary(const char *what, size_t n, uint64_t *v, double cpi, double mhz)
+{
+    const summary_t d = summarize(v, n);
+    printf("  %s: median %llu, p90 %llu, p99 %llu, max %llu instructions (mean %.0f)\n"
+           "      = median %.1f us, p99 %.1f us, max %.1f us\n", what, (unsigned long long)d.median,
+           (unsigned long long)d.p90, (unsigned long long)d.p99, (unsigned long long)d.max, d.mean,
+           us_at(d.median, cpi, mhz), us_at(d.p99, cpi, mhz), us_at(d.max, cpi, mhz));
+}
+
+static uint64_t max_of(const uint64_t *v, size_t n)
+{
+    uint64_t m = 0;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        m = v[i] > m ? v[i] : m;
+    }
+    return m;
+}
+
+int main(int argc, char **argv)
+{
+    options_t o;
+    image_t im;
+    size_t table_size, i;
+    uint8_t *table;
+    flock_table_t host;
+    emu_t m;
+    uint64_t *vd, *va, worst_decide, worst_action, groups_max = 0, action_max, decide_max;
+    uint32_t worst_flat = 0, worst_symbols = 0, stack = 0, stack_max = 0, flat = 0, groups_flat = 0, groups = 0;
+    int status = 0, st;
+    const char *unit;
+    parse(argc, argv, &o);
     im.file = read_file(argv[1], &im.size);
     table = read_file(argv[2], &table_size);
     if (flock_table_open(&host, table, table_size) != FLOCK_OK) {
         die("the table does not open on the host");
     }
     flock_table_worst_lookup(&host, &worst_flat, &worst_symbols);
+    unit = host.codec == FLOCK_TBL_CODEC_EDGE ? "decisions" : "tokens";
     emu_setup(&m, &im, table, table_size);
-
     st = emu_call(&m, m.fn_open, m.table, TABLE_BASE, (uint32_t)table_size, 0, 0.0f);
     if (st != FLOCK_OK) {
         fprintf(stderr, "cortexm_count: flock_table_open in the emulator: %d\n", st);
         return 1;
     }
     printf("table %s: codec %u, %u bytes, %u states, %u records; costliest lookup %u %s (flat %u)\n", argv[2],
-           host.codec, host.file_bytes, host.n_states, host.record_count, worst_symbols,
-           host.codec == 2u ? "decisions" : "tokens", worst_flat);
-    printf("emulated Cortex-M4 (Unicorn %s, the runtime at -Os as scripts/arm-size.sh builds it); time at %.0f MHz "
-           "assuming %.2f cycles per instruction\n", UC_VERSION_MAJOR == 2 ? "2" : "?", mhz, cpi);
-    if (count_open) {
+           host.codec, host.file_bytes, host.n_states, host.record_count, worst_symbols, unit, worst_flat);
+    printf("emulated Cortex-M4 (Unicorn %d.%d, the runtime at -Os as scripts/arm-size.sh builds it); "
+           "time at %.0f MHz assuming %.2f cycles per instruction\n", UC_VERSION_MAJOR, UC_VERSION_MINOR, o.mhz, o.cpi);
+    if (o.count_open) {
         printf("  flock_table_open: %llu instructions (%.1f ms), stack %u B\n", (unsigned long long)m.count,
-               us_at(m.count, cpi, mhz) / 1000.0, RAM_BASE + RAM_SIZE - m.sp_min);
+               us_at(m.count, o.cpi, o.mhz) / 1000.0, RAM_BASE + RAM_SIZE - m.sp_min);
     }
-
-    vd = malloc(n * sizeof *vd);
-    va = malloc(n * sizeof *va);
+    vd = malloc(o.states * sizeof *vd);
+    va = malloc(o.states * sizeof *va);
     if (vd == NULL || va == NULL) {
         die("out of memory");
     }
-    for (i = 0; i < n; i++) {
+    for (i = 0; i < o.states; i++) {
         flock_aircraft_t ac[2];
-        float prev;
+        const float prev = random_pair(ac);
         uint32_t f = (uint32_t)uniform(0.0, (double)host.n_states);
-        int8_t a, ah;
-        ac[0].x_m = (float)uniform(-2000, 2000);
-        ac[0].y_m = (float)uniform(-2000, 2000);
-        ac[0].heading_rad = (float)uniform(-3.14159, 3.14159);
-        ac[0].roll_rad = (float)uniform(-0.61, 0.61);
-        ac[0].airspeed_mps = 18.0f;
-        ac[0].roll_cmd_rad = (float)uniform(-0.61, 0.61);
-        ac[1].x_m = ac[0].x_m + (float)uniform(-320, 320);
-        ac[1].y_m = ac[0].y_m + (float)uniform(-320, 320);
-        ac[1].heading_rad = (float)uniform(-3.14159, 3.14159);
-        ac[1].roll_rad = (float)uniform(-0.61, 0.61);
-        ac[1].airspeed_mps = 18.0f;
-        ac[1].roll_cmd_rad = (float)uniform(-0.61, 0.61);
-        prev = fmaxf(-0.61f, fminf(0.61f, ac[1].roll_rad + 0.15f * (float)uniform(-0.61, 0.61)));
         vd[i] = decide_both(&m, &host, ac, prev, &flat, &stack);
         stack_max = stack > stack_max ? stack : stack_max;
-        if (f >= host.n_states) {
-            f = host.n_states - 1u;
-        }
-        st = emu_call(&m, m.fn_action, m.table, f, m.action, 0, 0.0f);
-        uc_mem_read(m.uc, m.action, &a, 1);
-        if (st != FLOCK_OK || flock_table_action(&host, f, &ah) != FLOCK_OK || a != ah) {
-            fprintf(stderr, "cortexm_count: emulated lookup of flat %u disagrees with the host's\n", f);
-            return 1;
-        }
-        va[i] = m.count;
-        stack = RAM_BASE + RAM_SIZE - m.sp_min;
+        va[i] = action_both(&m, &host, f < host.n_states ? f : host.n_states - 1u, &stack);
         stack_max = stack > stack_max ? stack : stack_max;
     }
-
     /* The costliest lookup, alone and through the full path (a pair that quantizes to it, as benchmarks/table). */
     {
         uint32_t idx[FLOCK_DIMS];
         float z[FLOCK_DIMS];
         flock_aircraft_t ac[2];
-        int8_t a;
-        st = emu_call(&m, m.fn_action, m.table, worst_flat, m.action, 0, 0.0f);
-        uc_mem_read(m.uc, m.action, &a, 1);
-        worst_action = m.count;
+        worst_action = action_both(&m, &host, worst_flat, &stack);
         flock_grid_unflatten(&host.grid, worst_flat, idx);
         flock_grid_point(&host.grid, idx, z);
         ac[0] = (flock_aircraft_t){0.0f, 0.0f, 0.0f, z[4], 18.0f, z[5]};
         ac[1] = (flock_aircraft_t){z[0], z[1], z[2], z[3], 18.0f, 0.0f};
         worst_decide = decide_both(&m, &host, ac, z[3], &flat, &stack);
         stack_max = stack > stack_max ? stack : stack_max;
-        mismatched = flat != worst_flat;
     }
-    {
-        const summary_t d = summarize(vd, n), a = summarize(va, n);
-        printf("  flock_table_decide, %zu random leader/follower pairs: median %llu, p90 %llu, p99 %llu, max %llu "
-               "instructions (mean %.0f)\n", n, (unsigned long long)d.median, (unsigned long long)d.p90,
-               (unsigned long long)d.p99, (unsigned long long)d.max, d.mean);
-        printf("      = median %.1f us, max %.1f us\n", us_at(d.median, cpi, mhz), us_at(d.max, cpi, mhz));
-        printf("  flock_table_action, %zu random states: median %llu, p90 %llu, p99 %llu, max %llu instructions"
-               " (mean %.0f)\n", n, (unsigned long long)a.median, (unsigned long long)a.p90,
-               (unsigned long long)a.p99, (unsigned long long)a.max, a.mean);
-        printf("      = median %.1f us, max %.1f us\n", us_at(a.median, cpi, mhz), us_at(a.max, cpi, mhz));
-        printf("  costliest lookup (flat %u, %u %s): flock_table_action %llu instructions (%.1f us); "
-               "flock_table_decide %llu (%.1f us)%s\n", worst_flat, worst_symbols,
-               host.codec == 2u ? "decisions" : "tokens", (unsigned long long)worst_action,
-               us_at(worst_action, cpi, mhz), (unsigned long long)worst_decide, us_at(worst_decide, cpi, mhz),
-               mismatched ? " [decide quantized to another state]" : "");
-        printf("  deepest stack of the lookups and decisions: %u B\n", stack_max);
-        if (max_decide > 0) {
-            const uint64_t w = d.max > worst_decide ? d.max : worst_decide;
-            printf("  bound flock_table_decide <= %llu: %s (worst %llu)\n", (unsigned long long)max_decide,
-                   w <= max_decide ? "met" : "EXCEEDED", (unsigned long long)w);
-            status |= w > max_decide;
-        }
-        if (max_action > 0) {
-            const uint64_t w = a.max > worst_action ? a.max : worst_action;
-            printf("  bound flock_table_action <= %llu: %s (worst %llu)\n", (unsigned long long)max_action,
-                   w <= max_action ? "met" : "EXCEEDED", (unsigned long long)w);
-            status |= w > max_action;
-        }
+    if (o.all_groups) {
+        groups_max = all_groups(&m, &host, &groups_flat, &groups, &stack_max);
+    }
+    action_max = max_of(va, o.states);
+    action_max = worst_action > action_max ? worst_action : action_max;
+    action_max = groups_max > action_max ? groups_max : action_max;
+    decide_max = max_of(vd, o.states);
+    decide_max = worst_decide > decide_max ? worst_decide : decide_max;
+    print_summary("flock_table_decide, random leader/follower pairs", o.states, vd, o.cpi, o.mhz);
+    print_summary("flock_table_action, random states", o.states, va, o.cpi, o.mhz);
+    printf("  costliest lookup by %s (flat %u, %u %s): flock_table_action %llu instructions (%.1f us); "
+           "flock_table_decide %llu (%.1f us)%s\n", unit, worst_flat, worst_symbols, unit,
+           (unsigned long long)worst_action, us_at(worst_action, o.cpi, o.mhz), (unsigned long long)worst_decide,
+           us_at(worst_decide, o.cpi, o.mhz), flat != worst_flat ? " [decide quantized to another state]" : "");
+    if (o.all_groups) {
+        printf("  last state of every group (%u groups): most %llu instructions (%.1f us) at flat %u: the table's "
+               "worst lookup\n", groups, (unsigned long long)groups_max, us_at(groups_max, o.cpi, o.mhz), groups_flat);
+    }
+    printf("  deepest stack of the lookups and decisions: %u B\n", stack_max);
+    if (o.check) {
+        const uint64_t words = (host.grid.axis[FLOCK_Z1].count + 15u) / 16u;
+        const uint64_t bound = BOUND_BASE + (uint64_t)worst_symbols * (BOUND_PER_SYMBOL + BOUND_PER_WORD * words);
+        printf("  bound flock_table_action <= %llu (S = %u %s): %s (most %llu)\n", (unsigned long long)bound,
+               worst_symbols, unit, action_max <= bound ? "met" : "EXCEEDED", (unsigned long long)action_max);
+        printf("  bound flock_table_decide <= %llu: %s (most %llu)\n", (unsigned long long)(bound + BOUND_DECIDE),
+               decide_max <= bound + BOUND_DECIDE ? "met" : "EXCEEDED", (unsigned long long)decide_max);
+        status = action_max > bound || decide_max > bound + BOUND_DECIDE;
     }
     uc_close(m.uc);
     free(vd);

@@ -53,6 +53,20 @@ if(TARGET flock_table_writer)
     endforeach()
     set_tests_properties(runtime.table.roundtrip.tiny.codec2 PROPERTIES LABELS "unit;e2e")
     set_tests_properties(runtime.table.roundtrip.quick.codec2 PROPERTIES LABELS "e2e;slow")
+    set_tests_properties(runtime.table.roundtrip.tiny PROPERTIES FIXTURES_SETUP table_tiny)
+    set_tests_properties(runtime.table.roundtrip.tiny.codec2 PROPERTIES FIXTURES_SETUP table_tiny_codec2)
+    # Cortex-M4F instruction counts (benchmarks/cortex-m: the runtime cross-built, run in the Unicorn
+    # engine) of the tiny tables: every group's costliest state and 2000 random states stay within
+    # the bound of docs/table-format.md ("Lookup cost"); every emulated result equals the host's.
+    if(TARGET cortexm_count)
+      foreach(variant tiny tiny_codec2)
+        add_test(NAME runtime.table.cortexm.${variant}
+          COMMAND cortexm_count ${FLOCK_CORTEXM_ELF} ${CMAKE_CURRENT_BINARY_DIR}/table_${variant}/policy.flkt
+            --states 2000 --all-groups --check)
+        set_tests_properties(runtime.table.cortexm.${variant} PROPERTIES FIXTURES_REQUIRED table_${variant}
+          LABELS "unit;e2e" TIMEOUT 300)
+      endforeach()
+    endif()
     add_test(NAME runtime.table.pack_errors
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/table_pack_errors.sh $<TARGET_FILE:flockgen>
         ${CMAKE_CURRENT_BINARY_DIR}/table_pack_errors)
