@@ -12,7 +12,12 @@
 // The latency passes run under SCHED_FIFO priority 1 when allowed (they take about a second),
 // so that the maximum reflects the code rather than the time-sharing of a busy machine;
 // --no-rt keeps normal scheduling. The scheduling used is printed.
-// Usage: bench_table POLICY_H5 [--lookups N] [--no-xz] [--no-rt] [--write TABLE]
+// Codec 2 (docs/table-format.md, "Codec 2"), after the codec-1 figures: its size at several
+// decision budgets, the entropy of the other context models measured for it, open time, and
+// the same latency passes on the default codec-2 table (codec2_report()); --no-codec2 skips it,
+// --train-codec2 prints the counts and probabilities of its model (runtime/src/table_codec2.h).
+// Usage: bench_table POLICY_H5 [--lookups N] [--no-xz] [--no-rt] [--write TABLE] [--write-codec2 TABLE]
+//                   [--no-codec2] [--train-codec2]
 #include <lzma.h>
 #include <sched.h>
 #include <zlib.h>
@@ -32,6 +37,8 @@
 #include "flock/table_format.h"
 #include "flockgen/error.hpp"
 #include "flockgen/table_writer.hpp"
+#include "table_codec2.h"      // runtime/src: the model's contexts and probabilities
+#include "table_codec2.hpp"    // generator/src: the model's counts
 
 namespace {
 
@@ -171,6 +178,222 @@ uint32_t worst_state(const flock_table_t& t, uint32_t* group_bytes)
     return slice * n1 * n2 + row * n1 + (n1 - 1);
 }
 
+
+// The distinct slices of F0, in order of first appearance.
+std::vector<const int8_t*> distinct_slices(const flockgen::PolicyF0& p)
+{
+    const std::size_t ss = std::size_t{p.meta.grid.axis[0].count} * p.meta.grid.axis[1].count;
+    std::unordered_map<std::string, int> seen;
+    std::vector<const int8_t*> out;
+    for (std::size_t s = 0; s < p.f0.size() / ss; ++s) {
+        const int8_t* sl = p.f0.data() + s * ss;
+        if (seen.emplace(std::string(reinterpret_cast<const char*>(sl), ss), 1).second) {
+            out.push_back(sl);
+        }
+    }
+    return out;
+}
+
+// Entropy (static model, two binary decisions per value: "equals W", then which other) of the
+// per-value context models measured as alternatives for codec 2, over the distinct slices:
+// N/W/NW/NE, six neighbours (+ WW, NN), and N/W with the same state in the slice of the
+// previous heading z3 - 1 (whose decoding a lookup would need too).
+void context_alternatives(const flockgen::PolicyF0& p)
+{
+    const uint32_t n1 = p.meta.grid.axis[0].count, n2 = p.meta.grid.axis[1].count;
+    const uint32_t n3 = p.meta.grid.axis[2].count;
+    const std::size_t ss = std::size_t{n1} * n2;
+    const std::vector<const int8_t*> d = distinct_slices(p);
+    const char* names[3] = {"N, W, NW, NE", "N, W, NW, NE, WW, NN", "N, W, same state at z3 - 1"};
+    for (int model = 0; model < 3; ++model) {
+        std::unordered_map<uint32_t, std::pair<double, double>> c;  // (ctx, decision) -> (zeros, ones)
+        const auto bit = [&c](uint32_t ctx, bool b) { (b ? c[ctx].second : c[ctx].first) += 1.0; };
+        for (const int8_t* sl : d) {
+            const std::size_t s = static_cast<std::size_t>(sl - p.f0.data()) / ss;
+            const int8_t* other = p.f0.data() + (s - s % n3 + (s % n3 + n3 - 1) % n3) * ss;
+            for (uint32_t j = 0; j < n2; ++j) {
+                for (uint32_t i = 0; i < n1; ++i) {
+                    const auto at = [&](const int8_t* q, long jj, long ii) -> uint32_t {
+                        return jj < 0 || ii < 0 || ii >= static_cast<long>(n1) ? 3u : static_cast<uint32_t>(q[jj * n1 + ii] + 1);
+                    };
+                    const long jl = j, il = i;
+                    const uint32_t v = at(sl, jl, il), w = at(sl, jl, il - 1), nn = at(sl, jl - 1, il);
+                    uint32_t ctx = nn * 4 + w;
+                    if (model < 2) {
+                        ctx = (ctx * 4 + at(sl, jl - 1, il - 1)) * 4 + at(sl, jl - 1, il + 1);
+                    }
+                    if (model == 1) {
+                        ctx = (ctx * 4 + at(sl, jl, il - 2)) * 4 + at(sl, jl - 2, il);
+                    }
+                    if (model == 2) {
+                        ctx = ctx * 4 + at(other, jl, il);
+                    }
+                    bit(ctx * 2, v == w);
+                    if (v != w) {
+                        bit(ctx * 2 + 1, v == (w + 1) % 3);
+                    }
+                }
+            }
+        }
+        double bits = 0;
+        for (const auto& kv : c) {
+            const double z = kv.second.first, o = kv.second.second, n = z + o;
+            bits -= (z > 0 ? z * std::log2(z / n) : 0) + (o > 0 ? o * std::log2(o / n) : 0);
+        }
+        std::printf("  %-58s %10.0f bytes (entropy, no codec)\n", names[model], bits / 8.0);
+    }
+}
+
+// Counts of every context of codec 2's model over the distinct slices (default budget) and the
+// probabilities they give (runtime/src/table_codec2.h was filled from this on the paper policy).
+void train_codec2(const flockgen::PolicyF0& p)
+{
+    const uint32_t n1 = p.meta.grid.axis[0].count, n2 = p.meta.grid.axis[1].count;
+    std::vector<uint64_t> counts(2 * C2_CONTEXTS, 0);
+    for (const int8_t* sl : distinct_slices(p)) {
+        flockgen::codec2::count_contexts(sl, n1, n2, FLOCK_TBL_C2_DEFAULT_BUDGET, counts);
+    }
+    std::printf("\ncodec 2 model: context, zeros, ones, P(0) in 1/4096 (clamped to 16..4080), in the table\n");
+    for (uint32_t k = 0; k < C2_CONTEXTS; ++k) {
+        const double z = static_cast<double>(counts[2 * k]), o = static_cast<double>(counts[2 * k + 1]);
+        const long q = std::max(16L, std::min(4080L, z + o > 0 ? std::lround(4096.0 * (z + 0.5) / (z + o + 1.0)) : 2048L));
+        std::printf("  %2u %12.0f %12.0f %6ld %6u\n", k, z, o, q, static_cast<unsigned>(c2_prob[k]));
+    }
+}
+
+// Per-call latency of flock_table_decide over the pairs: first pass and best of 3 per state.
+void decide_latency(const flock_table_t& t, const std::vector<Pair>& pairs, const char* label)
+{
+    const std::size_t n = pairs.size();
+    std::vector<double> ns(n), best(n, 1e18);
+    for (int pass = 0; pass < 3; ++pass) {
+        for (std::size_t i = 0; i < n; ++i) {
+            flock_decision_t d;
+            const auto a = Clock::now();
+            flock_table_decide(&t, &pairs[i].leader, &pairs[i].follower, pairs[i].prev_cmd_rad, &d);
+            const auto b = Clock::now();
+            const double x = std::chrono::duration<double, std::nano>(b - a).count();
+            if (pass == 0) {
+                ns[i] = x;
+            }
+            best[i] = std::min(best[i], x);
+        }
+    }
+    const Stats s1 = stats_of(ns), s3 = stats_of(best);
+    std::printf("%s full path flock_table_decide, %zu random states, each call timed alone:\n"
+                "  first pass:             median %7.1f ns  p99 %7.1f ns  p99.9 %7.1f ns  max %9.1f ns\n"
+                "  best of 3 passes/state: median %7.1f ns  p99 %7.1f ns  p99.9 %7.1f ns  max %9.1f ns\n",
+                label, n, s1.median, s1.p99, s1.p999, s1.max, s3.median, s3.p99, s3.p999, s3.max);
+}
+
+// Per-call latency of flock_table_action over the flats, and of the costliest state (10^5 calls).
+void action_latency(const flock_table_t& t, const std::vector<uint32_t>& flats, const char* label)
+{
+    std::vector<double> lk(flats.size()), best(flats.size(), 1e18);
+    for (int pass = 0; pass < 3; ++pass) {
+        for (std::size_t i = 0; i < flats.size(); ++i) {
+            int8_t a;
+            const auto t1 = Clock::now();
+            flock_table_action(&t, flats[i], &a);
+            const auto t2 = Clock::now();
+            lk[i] = std::chrono::duration<double, std::nano>(t2 - t1).count();
+            best[i] = std::min(best[i], lk[i]);
+        }
+    }
+    const Stats sl = stats_of(best);
+    uint32_t wf = 0, symbols = 0;
+    flock_table_worst_lookup(&t, &wf, &symbols);
+    std::vector<double> wv(100000);
+    for (double& x : wv) {
+        int8_t a;
+        const auto t1 = Clock::now();
+        flock_table_action(&t, wf, &a);
+        const auto t2 = Clock::now();
+        x = std::chrono::duration<double, std::nano>(t2 - t1).count();
+    }
+    const Stats sw = stats_of(wv);
+    std::printf("%s lookup only flock_table_action, best of 3 per state: median %7.1f ns  p99 %7.1f ns  max %9.1f ns\n"
+                "%s costliest state (flat %u, %u %s): median %7.1f ns  p99 %7.1f ns  max %9.1f ns (100000 calls)\n",
+                label, sl.median, sl.p99, sl.max, label, wf, symbols, t.codec == FLOCK_TBL_CODEC_EDGE ? "decisions" : "tokens",
+                sw.median, sw.p99, sw.max);
+}
+
+// Codec 2: sizes at several budgets (each table opened, 10^5 random states checked against F0),
+// open time, and latency of the default table beside codec 1's (same states, same scheduling).
+void codec2_report(const flockgen::PolicyF0& p, std::size_t lookups, std::size_t defl_best, std::size_t two_bytes,
+                   const std::vector<uint8_t>& codec1_table, bool rt, const std::string& write_path)
+{
+    std::printf("\ncodec 2 (edge model + range coder): per-value context models measured as alternatives, "
+                "distinct slices\n");
+    context_alternatives(p);
+    std::printf("\n%-44s %10s %8s %9s %6s %9s %9s\n", "codec 2, decision budget", "bytes", "x 2-bit", "x deflate", "B",
+                "x codec 1", "open ms");
+    std::mt19937_64 rng(43);
+    std::vector<uint8_t> main_table;
+    for (uint32_t budget : {64u, 96u, FLOCK_TBL_C2_DEFAULT_BUDGET, 192u, 256u, 512u}) {
+        flockgen::TableCodecOptions o;
+        o.codec = FLOCK_TBL_CODEC_EDGE;
+        o.decision_budget = budget;
+        o.verify_all = false;
+        std::vector<uint8_t> b = flockgen::TableWriter(o).encode(p.meta, p.f0);
+        flock_table_t t;
+        double open_best = 1e9;
+        for (int i = 0; i < 3; ++i) {
+            const auto to = Clock::now();
+            if (flock_table_open(&t, b.data(), b.size()) != FLOCK_OK) {
+                throw flockgen::Error("codec-2 table does not open");
+            }
+            open_best = std::min(open_best, seconds_since(to));
+        }
+        for (int k = 0; k < 100000; ++k) {
+            const uint32_t f = static_cast<uint32_t>(rng() % p.f0.size());
+            int8_t a = 9;
+            if (flock_table_action(&t, f, &a) != FLOCK_OK || a != p.f0[f]) {
+                throw flockgen::Error("codec-2 table decodes a state wrongly");
+            }
+        }
+        std::printf("  %-42s %10zu %8.4f %9.3f %6u %9.3f %9.2f\n",
+                    budget == FLOCK_TBL_C2_DEFAULT_BUDGET ? "default" : std::to_string(budget).c_str(), b.size(),
+                    static_cast<double>(b.size()) / static_cast<double>(two_bytes),
+                    static_cast<double>(b.size()) / static_cast<double>(defl_best), t.checkpoint_rows,
+                    static_cast<double>(b.size()) / static_cast<double>(codec1_table.size()), 1e3 * open_best);
+        if (budget == FLOCK_TBL_C2_DEFAULT_BUDGET) {
+            main_table = std::move(b);
+        }
+    }
+    if (!write_path.empty()) {
+        flockgen::write_table_file(write_path, main_table);
+    }
+    flock_table_t t1, t2;
+    flock_table_open(&t1, codec1_table.data(), codec1_table.size());
+    flock_table_open(&t2, main_table.data(), main_table.size());
+    const std::vector<Pair> pairs = random_pairs(lookups, 7);
+    std::vector<uint32_t> flats(lookups);
+    std::mt19937_64 frng(42);
+    for (uint32_t& f : flats) {
+        f = static_cast<uint32_t>(frng() % p.f0.size());
+    }
+    bool fifo = false;
+    if (rt) {
+        sched_param sp{};
+        sp.sched_priority = 1;
+        fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+    }
+    std::printf("\ncodec 1 and codec 2 latency, the same states (scheduling: %s):\n",
+                fifo ? "SCHED_FIFO priority 1" : "normal (SCHED_OTHER)");
+    decide_latency(t1, pairs, "codec 1");
+    decide_latency(t2, pairs, "codec 2");
+    action_latency(t1, flats, "codec 1");
+    action_latency(t2, flats, "codec 2");
+    if (fifo) {
+        sched_param sp{};
+        sp.sched_priority = 0;
+        sched_setscheduler(0, SCHED_OTHER, &sp);
+    }
+    std::printf("codec 2 target: <= 500,000 bytes: %zu (%s)\n", main_table.size(),
+                main_table.size() <= 500000 ? "met" : "MISSED");
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
@@ -180,6 +403,8 @@ int main(int argc, char** argv)
     std::size_t lookups = 1000000;
     bool xz = true;
     bool rt = true;
+    bool codec2 = true, train2 = false;
+    std::string write2_path;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--lookups" && i + 1 < argc) {
@@ -190,6 +415,10 @@ int main(int argc, char** argv)
             xz = false;
         } else if (a == "--write" && i + 1 < argc) {
             write_path = argv[++i];
+        } else if (a == "--write-codec2" && i + 1 < argc) {
+            write2_path = argv[++i];
+        } else if (a == "--no-codec2" || a == "--train-codec2") {
+            (a == "--no-codec2" ? codec2 : train2) = a != "--no-codec2";
         } else if (h5.empty() && a[0] != '-') {
             h5 = a;
         } else {
@@ -504,6 +733,12 @@ int main(int argc, char** argv)
                     static_cast<double>(main_table.size()) <= 0.6 * static_cast<double>(defl_best) ? "met" : "MISSED", main_table.size(),
                     main_table.size() <= 1500000 ? "met" : "MISSED", s1.median, s1.median <= 300 ? "met" : "MISSED",
                     s1.max, sb3.max, sb3.max <= 5000 ? "met" : "MISSED");
+        if (codec2) {
+            codec2_report(p, lookups, defl_best, two.size(), main_table, rt, write2_path);
+        }
+        if (train2) {
+            train_codec2(p);
+        }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_table: %s\n", e.what());
         return 1;
