@@ -44,8 +44,8 @@
 
 /* The documented bound (docs/table-format.md, "Lookup cost"). */
 #define BOUND_BASE 400u
-#define BOUND_PER_SYMBOL 60u
-#define BOUND_PER_WORD 10u  /* per 16 values of a row (a packed row word of codec 2) */
+#define BOUND_PER_SYMBOL 64u
+#define BOUND_PER_WORD 4u   /* per 16 values of a row (a packed row word of codec 2) */
 #define BOUND_DECIDE 2500u  /* relative state, quantization, cost, rate limit */
 
 typedef struct image {

@@ -120,6 +120,18 @@ static uint32_t c2_ctz(uint32_t m) /* m != 0 */
 }
 
 /*
+ * Bit 2q of the result is set where value q of word k differs from value q - 1
+ * (value 16k - 1 is the top of word k - 1, given as prev_top) and, for c < 3,
+ * from c.
+ */
+static C2_INLINE uint32_t c2_changes(uint32_t cur, uint32_t prev_top, uint32_t cpat, uint32_t cmask)
+{
+    const uint32_t x = cur ^ ((cur << 2) | prev_top);
+    const uint32_t y = (cur ^ cpat) | ~cmask;
+    return (x | (x >> 1)) & (y | (y >> 1)) & 0x55555555u;
+}
+
+/*
  * The first p with from < p < n1 where the row changes (value[p] != value[p - 1])
  * to a value other than c (c = 3: to any value); n1 if there is none.
  */
@@ -127,36 +139,48 @@ static uint32_t c2_next_change(const uint32_t *w, uint32_t from, uint32_t n1, ui
 {
     const uint32_t cpat = c < 3u ? 0x55555555u * c : 0u;
     const uint32_t cmask = c < 3u ? 0xFFFFFFFFu : 0u;
-    uint32_t p = from + 1u;
-    while (p < n1) {
-        const uint32_t k = p >> 4;
-        const uint32_t cur = w[k];
-        const uint32_t prev = (cur << 2) | (k > 0u ? w[k - 1u] >> 30 : cur & 3u);
-        const uint32_t x = cur ^ prev;
-        const uint32_t y = (cur ^ cpat) | ~cmask;
-        uint32_t m = (x | (x >> 1)) & (y | (y >> 1)) & 0x55555555u;
-        m &= 0xFFFFFFFFu << (2u * (p & 15u));
-        if (m != 0u) {
-            const uint32_t q = (k << 4) + (c2_ctz(m) >> 1);
-            return q < n1 ? q : n1;
-        }
-        p = (k + 1u) << 4;
+    const uint32_t p = from + 1u;
+    const uint32_t last = (n1 - 1u) >> 4; /* the last word holding a value */
+    uint32_t k = p >> 4;
+    uint32_t cur, m;
+    if (p >= n1) {
+        return n1;
     }
-    return n1;
+    cur = w[k];
+    m = c2_changes(cur, k > 0u ? w[k - 1u] >> 30 : cur & 3u, cpat, cmask) & (0xFFFFFFFFu << (2u * (p & 15u)));
+    while (m == 0u) {
+        uint32_t prev_top;
+        if (k == last) {
+            return n1;
+        }
+        prev_top = cur >> 30;
+        cur = w[++k];
+        m = c2_changes(cur, prev_top, cpat, cmask);
+    }
+    {
+        const uint32_t q = (k << 4) + (c2_ctz(m) >> 1);
+        return q < n1 ? q : n1;
+    }
 }
 
-/* Writes value v into positions [a, b) of the row. */
+/* Writes value v into positions [a, b) of the row (a < b). */
 static void c2_fill(uint32_t *w, uint32_t a, uint32_t b, uint32_t v)
 {
     const uint32_t pat = 0x55555555u * v;
-    while (a < b) {
-        const uint32_t k = a >> 4;
-        const uint32_t e = ((k + 1u) << 4) < b ? (k + 1u) << 4 : b;
-        const uint32_t bits = 2u * (e - a);
-        const uint32_t mask = (bits >= 32u ? 0xFFFFFFFFu : (1u << bits) - 1u) << (2u * (a & 15u));
-        w[k] = (w[k] & ~mask) | (pat & mask);
-        a = e;
+    uint32_t k = a >> 4;
+    const uint32_t kb = (b - 1u) >> 4; /* the word of the last value */
+    uint32_t lo = 0xFFFFFFFFu << (2u * (a & 15u));
+    const uint32_t hi = 0xFFFFFFFFu >> (2u * (15u - ((b - 1u) & 15u)));
+    if (k == kb) {
+        lo &= hi;
+    } else {
+        w[k] = (w[k] & ~lo) | (pat & lo);
+        while (++k < kb) {
+            w[k] = pat;
+        }
+        lo = hi;
     }
+    w[k] = (w[k] & ~lo) | (pat & lo);
 }
 
 /* The first row of a group: runs with explicit lengths. Returns the value at column stop, C2_ROW_DONE, or -1. */
