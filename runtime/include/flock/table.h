@@ -29,12 +29,17 @@
  * Cost (measured figures in docs/RESULTS.md, "Policy table"; stack = deepest
  * call chain on the Cortex-M4F from scripts/arm-size.sh, libm calls excluded):
  *   open     one pass over the table (CRC-32 + structure of every record),
- *            O(file bytes): about 7 ms for the 1.0 MB paper table on a PC; stack 416 B.
+ *            O(file bytes): about 7 ms for the 1.0 MB paper table on a PC; stack 480 B.
  *   lookup   two index reads, at most one checkpoint, then the tokens of at most
  *            checkpoint_rows rows of one record (8 by default: tens of byte
  *            reads, 50-70 ns on a PC for the paper table); stack 48 B.
  *   decide   relative state (one sinf/cosf), quantize, cost (one sqrtf), lookup;
  *            about 225 ns median on a PC for the paper table; stack 224 B.
+ * Codec 2 (edge model + range coder, docs/table-format.md "Codec 2"; about 0.43x
+ * the size): a lookup decodes one group of rows, at most B = checkpoint_rows
+ * binary decisions (128 for the paper table: at most 10,024 Cortex-M4
+ * instructions, 60-90 us at 168 MHz: docs/RESULTS.md); its decoder keeps one
+ * 64-byte row and the coder (96 B) on the stack: decide 456 B, open 480 B.
  *
  * Example:
  *   flock_table_t table;
