@@ -4,7 +4,8 @@
 // every F0 value come from the fuzzer's bytes. The HDF5 library's own binary parser is not
 // the target (a third-party library); the reader's and the writer's checks are.
 // Every file must be rejected with flockgen::Error, or give a table that the runtime opens and
-// that decodes every state to exactly the F0 value read.
+// that decodes every state to exactly the F0 value read; then codec 2 (decision budget from the
+// input's last byte) must give such a table too.
 #include <hdf5.h>
 #include <unistd.h>
 
@@ -186,14 +187,25 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
     } catch (const flockgen::Error&) {
         return 0;
     }
-    flock_table_t t;
-    if (flock_table_open(&t, table.data(), table.size()) != FLOCK_OK || t.n_states != policy.f0.size()) {
+    flockgen::TableCodecOptions c2;
+    c2.codec = FLOCK_TBL_CODEC_EDGE;
+    c2.decision_budget = 1u + 4u * in.u8();
+    std::vector<uint8_t> table2;
+    try {
+        table2 = flockgen::TableWriter(c2).encode(policy.meta, policy.f0);  // the grid is small: n1 <= 12
+    } catch (const flockgen::Error&) {
         std::abort();
     }
-    for (uint32_t f = 0; f < t.n_states; ++f) {
-        int8_t a = 9;
-        if (flock_table_action(&t, f, &a) != FLOCK_OK || a != policy.f0[f]) {
+    for (const std::vector<uint8_t>* b : {&table, &table2}) {
+        flock_table_t t;
+        if (flock_table_open(&t, b->data(), b->size()) != FLOCK_OK || t.n_states != policy.f0.size()) {
             std::abort();
+        }
+        for (uint32_t f = 0; f < t.n_states; ++f) {
+            int8_t a = 9;
+            if (flock_table_action(&t, f, &a) != FLOCK_OK || a != policy.f0[f]) {
+                std::abort();
+            }
         }
     }
     return 0;
