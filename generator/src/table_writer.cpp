@@ -294,8 +294,10 @@ std::vector<uint8_t> TableWriter::encode(const TableMeta& meta, const int8_t* f0
     }
     for (uint32_t u = 0; u < record_count; ++u) {
         std::size_t at = static_cast<std::size_t>(po) + rec_off[u];
-        std::memcpy(out.data() + at, records[u].head.data(), records[u].head.size());
-        at += records[u].head.size();
+        if (!records[u].head.empty()) {  // codec 2
+            std::memcpy(out.data() + at, records[u].head.data(), records[u].head.size());
+            at += records[u].head.size();
+        }
         for (uint32_t c : records[u].checkpoints) {
             out[at] = static_cast<uint8_t>(c);
             out[at + 1] = static_cast<uint8_t>(c >> 8);
