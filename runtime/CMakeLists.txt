@@ -5,7 +5,7 @@ add_library(flock_runtime
   src/status.c
   src/table.c
   src/table_codec2.c
-  src/table_worst.c
+  src/table_walk.c
 )
 add_library(flock::runtime ALIAS flock_runtime)
 set_target_properties(flock_runtime PROPERTIES

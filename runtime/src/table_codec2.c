@@ -22,6 +22,7 @@ typedef struct c2_dec {
     uint32_t decisions; /* decisions decoded in this group */
     uint32_t n1;
     uint32_t seen;      /* values written (bit v) */
+    int8_t *out;        /* NULL, or where each whole row decoded goes as actions (a slice) */
     uint32_t row[C2_WORDS];
 } c2_dec_t;
 
@@ -50,6 +51,7 @@ static void c2_init(c2_dec_t *d, const uint8_t *code, uint32_t len, uint32_t n1)
     d->decisions = 0u;
     d->n1 = n1;
     d->seen = 0u;
+    d->out = NULL;
     for (k = 0; k < 4u; ++k) {
         d->val = (d->val << 8) | c2_byte(d);
     }
@@ -298,6 +300,12 @@ static int c2_group(c2_dec_t *d, uint32_t first, uint32_t end, uint32_t stop_row
         if (r != C2_ROW_DONE) {
             return r;
         }
+        if (d->out != NULL) {
+            uint32_t p;
+            for (p = 0u; p < d->n1; ++p) {
+                d->out[row * d->n1 + p] = (int8_t)((int)c2_get(d->row, p) - 1);
+            }
+        }
     }
     return C2_ROW_DONE;
 }
@@ -465,5 +473,22 @@ int flock_c2_group_cost(const flock_table_t *t, const uint8_t *rec, uint32_t rec
     c2_init(&d, g.code + off, off_end - off, t->grid.axis[FLOCK_Z1].count);
     (void)c2_group(&d, *first_row, *end_row, C2_NO_STOP, 0u);
     *decisions = d.decisions;
+    return FLOCK_OK;
+}
+
+int flock_c2_decode_slice(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, int8_t *out)
+{
+    const uint32_t n2 = t->grid.axis[FLOCK_Z2].count;
+    c2_groups_t g;
+    c2_dec_t d;
+    uint32_t k;
+    (void)c2_parse(n2, t->ckpt_bytes, rec, rec_bytes, &g);
+    for (k = 0u; k < g.count; ++k) {
+        uint32_t first, end, off, off_end;
+        c2_bounds(&g, n2, k, &first, &end, &off, &off_end);
+        c2_init(&d, g.code + off, off_end - off, t->grid.axis[FLOCK_Z1].count);
+        d.out = out;
+        (void)c2_group(&d, first, end, C2_NO_STOP, 0u);
+    }
     return FLOCK_OK;
 }

@@ -87,6 +87,9 @@ int8_t flock_c2_get(const flock_table_t *t, const uint8_t *rec, uint32_t rec_byt
 int flock_c2_group_cost(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j,
                         uint32_t *first_row, uint32_t *end_row, uint32_t *decisions);
 
+/* All n1 * n2 actions of a validated record into out (z1 fastest), each group decoded once. */
+int flock_c2_decode_slice(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, int8_t *out);
+
 #ifdef __cplusplus
 }
 #endif

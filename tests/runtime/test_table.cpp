@@ -102,6 +102,15 @@ void assert_round_trip(const Policy& p, const Bytes& table)
         assert_int_equal(flock_table_lookup(&t, idx, &a), FLOCK_OK);
         assert_int_equal(a, p.f0[f]);
     }
+    // Whole blocks at once (flock_table_block_decode) equal F0 too.
+    std::vector<int8_t> block(t.slice_states + 1, 7);
+    for (uint32_t s = 0; s < t.slice_count; ++s) {
+        assert_int_equal(flock_table_block_decode(&t, s, block.data()), FLOCK_OK);
+        assert_memory_equal(block.data(), p.f0.data() + std::size_t{s} * t.slice_states, t.slice_states);
+        assert_int_equal(block[t.slice_states], 7);  // nothing written past the block
+    }
+    assert_int_equal(flock_table_block_decode(&t, t.slice_count, block.data()), FLOCK_EINVAL);
+    assert_int_equal(flock_table_block_decode(&t, 0, nullptr), FLOCK_EINVAL);
 }
 
 // ------------------------------------------------------------------ CRC

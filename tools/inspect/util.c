@@ -352,18 +352,7 @@ int flock_action_command(const flock_grid_t *grid, uint32_t i4, int a, double *c
 
 int flock_slice_decode(const flock_table_t *t, uint32_t s, int8_t *out)
 {
-    uint32_t first, n, k;
-    int st = flock_table_block_info(t, s, &first, &n, NULL, NULL);
-    if (st != FLOCK_OK) {
-        return st;
-    }
-    for (k = 0; k < n; k++) {
-        st = flock_table_action(t, first + k, &out[k]);
-        if (st != FLOCK_OK) {
-            return st;
-        }
-    }
-    return FLOCK_OK;
+    return flock_table_block_decode(t, s, out);
 }
 
 int flock_inspect_bad_option(const char *subcommand, int c, char **argv)

@@ -189,6 +189,14 @@ int flock_table_block_record(const flock_table_t *table, uint32_t i, uint32_t *r
 int flock_table_worst_lookup(const flock_table_t *table, uint32_t *flat, uint32_t *symbols);
 
 /*
+ * All slice_states actions of block i into out[0 .. slice_states) (z1 fastest),
+ * as flock_table_action() gives them, but codec 2 decodes each group of rows
+ * once instead of once per state. Returns FLOCK_OK or FLOCK_EINVAL (NULL, not
+ * opened, i out of range).
+ */
+int flock_table_block_decode(const flock_table_t *table, uint32_t i, int8_t *out);
+
+/*
  * Where the table's bytes go: header, slice index (with padding), record
  * index, payload (records), CRC. They add up to file_bytes. Any pointer may
  * be NULL. Returns FLOCK_OK or FLOCK_EINVAL.

@@ -1,4 +1,8 @@
-/* table_worst.c - the costliest lookup of a table (flock_table_worst_lookup, flock/table.h). */
+/*
+ * table_walk.c - walks over a whole table or block, for tools (flock/table.h): the
+ * costliest lookup (flock_table_worst_lookup), a whole block at once
+ * (flock_table_block_decode).
+ */
 #include "flock/table.h"
 #include "flock/table_format.h"
 #include "table_codec2.h"
@@ -55,5 +59,25 @@ int flock_table_worst_lookup(const flock_table_t *table, uint32_t *flat, uint32_
     }
     *flat = s * table->slice_states + best_row * n1 + (n1 - 1u);
     *symbols = best;
+    return FLOCK_OK;
+}
+
+int flock_table_block_decode(const flock_table_t *table, uint32_t i, int8_t *out)
+{
+    uint32_t first, n, off, bytes, k;
+    int st;
+    if (out == NULL) {
+        return FLOCK_EINVAL;
+    }
+    st = flock_table_block_info(table, i, &first, &n, &off, &bytes);
+    if (st != FLOCK_OK) {
+        return st;
+    }
+    if (table->codec == FLOCK_TBL_CODEC_EDGE) {
+        return flock_c2_decode_slice(table, table->base + off, bytes, out);
+    }
+    for (k = 0u; k < n; ++k) {
+        (void)flock_table_action(table, first + k, &out[k]);
+    }
     return FLOCK_OK;
 }
