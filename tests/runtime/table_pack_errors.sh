@@ -29,6 +29,8 @@ expect 1 'roll.h5: attribute /format is not "flock-policy"' -- "$gen" pack "$dir
 
 expect 2 "" -- "$gen" pack "$dir/does-not-exist.h5"
 expect 2 "" -- "$gen" pack "$dir/text.h5" --checkpoint-rows 0
+expect 2 "" -- "$gen" pack "$dir/text.h5" --codec 3
+expect 2 "" -- "$gen" pack "$dir/text.h5" --codec 2 --decision-budget 0
 
 # A real policy into a folder that does not exist, then into a good path.
 "$gen" --preset tiny -q --no-table -o "$dir/policy.h5" || fail "solve failed"
@@ -36,4 +38,11 @@ expect 2 "" -- "$gen" pack "$dir/text.h5" --checkpoint-rows 0
 expect 1 "cannot create file" -- "$gen" pack "$dir/policy.h5" -o "$dir/no/such/dir/t.flkt"
 expect 0 "every state verified" -- "$gen" pack "$dir/policy.h5"
 [ -s "$dir/policy.flkt" ] || fail "pack did not write next to the input"
+expect 0 "every state verified" -- "$gen" pack --codec 2 "$dir/policy.h5" -o "$dir/c2.flkt"
+[ "$(wc -c <"$dir/c2.flkt")" -lt "$(wc -c <"$dir/policy.flkt")" ] || fail "codec 2 is not smaller"
+# Codec 2 holds at most 256 values along z1.
+"$gen" --preset tiny -q --no-table --set grid.z1.count=257 --samples 2 --horizon 1 -o "$dir/wide.h5" ||
+  fail "solve (wide grid) failed"
+expect 1 "codec 2 needs at most 256 values along z1" -- "$gen" pack --codec 2 "$dir/wide.h5" -o "$dir/keep.flkt"
+[ "$(cat "$dir/keep.flkt")" = "previous table" ] || fail "existing output was changed"
 echo "table_pack_errors: ok"
