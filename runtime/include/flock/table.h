@@ -37,9 +37,9 @@
  *            about 225 ns median on a PC for the paper table; stack 224 B.
  * Codec 2 (edge model + range coder, docs/table-format.md "Codec 2"; about 0.43x
  * the size): a lookup decodes one group of rows, at most B = checkpoint_rows
- * binary decisions (128 for the paper table: at most 10,024 Cortex-M4
- * instructions, 60-90 us at 168 MHz: docs/RESULTS.md); its decoder keeps one
- * 64-byte row and the coder (96 B) on the stack: decide 456 B, open 480 B.
+ * binary decisions (128 for the paper table: at most 10,174 Cortex-M4
+ * instructions, 61-91 us at 168 MHz: docs/RESULTS.md); its decoder keeps one
+ * 64-byte row and the coder (100 B) on the stack: decide 456 B, open 480 B.
  *
  * Example:
  *   flock_table_t table;
