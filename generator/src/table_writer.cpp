@@ -16,6 +16,7 @@
 #include "flock/policy_meta.h"
 #include "flock/table.h"
 #include "flockgen/error.hpp"
+#include "table_codec2.hpp"
 
 namespace flockgen {
 namespace {
@@ -52,7 +53,21 @@ void put_f64(std::vector<uint8_t>& out, std::size_t at, double d)
 struct RecordCode {
     std::vector<uint8_t> code;
     std::vector<uint32_t> checkpoints;
+    std::vector<uint8_t> head;   // codec 2: before the checkpoints (action set, groups)
+    uint32_t decisions = 0;      // codec 2: decisions of the costliest group
 };
+
+// Codec 2 (table_codec2.cpp): the record's head, its group offsets as the checkpoints, its code.
+RecordCode encode_slice_edge(const int8_t* s, uint32_t n1, uint32_t n2, const TableCodecOptions& opt)
+{
+    codec2::SliceCode c = codec2::encode_slice(s, n1, n2, opt.decision_budget);
+    RecordCode rc;
+    rc.code = std::move(c.code);
+    rc.checkpoints = std::move(c.offsets);
+    rc.head = std::move(c.head);
+    rc.decisions = c.max_decisions;
+    return rc;
+}
 
 uint8_t token(uint32_t kind, uint32_t len)
 {
@@ -166,6 +181,7 @@ struct Records {
     std::vector<RecordCode> records;
     std::vector<uint32_t> slice_ids;  // record of each slice
     bool wide_ckpt = false;           // a record's code exceeds 64 KiB: 4-byte checkpoints
+    uint32_t max_decisions = 1;       // codec 2: decisions of the costliest group of any record
 };
 
 Records build_records(const int8_t* f0, const flock_grid_t& grid, uint32_t slice_count, const TableCodecOptions& opt)
@@ -176,10 +192,16 @@ Records build_records(const int8_t* f0, const flock_grid_t& grid, uint32_t slice
     Records r;
     r.slice_ids.resize(slice_count);
     std::unordered_map<std::string, uint32_t> seen;
+    const bool edge = opt.codec == FLOCK_TBL_CODEC_EDGE;
     for (uint32_t s = 0; s < slice_count; ++s) {
-        RecordCode rc = encode_slice(f0 + s * slice_states, n1, n2, opt);
+        RecordCode rc = edge ? encode_slice_edge(f0 + s * slice_states, n1, n2, opt)
+                             : encode_slice(f0 + s * slice_states, n1, n2, opt);
         if (opt.dedup_slices) {
-            std::string key(rc.code.begin(), rc.code.end());
+            std::string key(rc.head.begin(), rc.head.end());  // codec 2: head (group rows) + code
+            key.append(rc.code.begin(), rc.code.end());
+            for (uint32_t c : edge ? rc.checkpoints : std::vector<uint32_t>{}) {
+                key.append(reinterpret_cast<const char*>(&c), sizeof c);
+            }
             auto it = seen.find(key);
             if (it != seen.end()) {
                 r.slice_ids[s] = it->second;
@@ -191,6 +213,7 @@ Records build_records(const int8_t* f0, const flock_grid_t& grid, uint32_t slice
         if (rc.code.size() > 0xFFFFu) {
             r.wide_ckpt = true;
         }
+        r.max_decisions = std::max(r.max_decisions, rc.decisions);
         r.records.push_back(std::move(rc));
     }
     return r;
@@ -199,6 +222,7 @@ Records build_records(const int8_t* f0, const flock_grid_t& grid, uint32_t slice
 // Where everything goes (docs/table-format.md, "Layout").
 struct Layout {
     uint32_t slice_count = 0, record_count = 0, id_bytes = 2, ckpt_bytes = 2;
+    uint32_t checkpoint_field = 0;  // header field: codec 1 its rows R, codec 2 the bound B
     uint64_t record_index_offset = 0, payload_offset = 0, payload_bytes = 0, file_bytes = 0;
     std::vector<uint32_t> record_offsets;  // record_count + 1, into the payload
 };
@@ -210,6 +234,8 @@ Layout plan_layout(const Records& r, uint32_t slice_count, const TableCodecOptio
     l.record_count = static_cast<uint32_t>(r.records.size());
     l.id_bytes = l.record_count <= 65536u && !opt.wide_fields ? 2u : 4u;
     l.ckpt_bytes = r.wide_ckpt || opt.wide_fields ? 4u : 2u;
+    // Codec 2: the field holds B, the most decisions any lookup decodes.
+    l.checkpoint_field = opt.codec == FLOCK_TBL_CODEC_EDGE ? r.max_decisions : opt.checkpoint_rows;
     const uint64_t sidx_bytes = (uint64_t{slice_count} * l.id_bytes + 3u) & ~uint64_t{3};
     l.record_index_offset = FLOCK_TBL_HEADER_BYTES + sidx_bytes;
     l.payload_offset = l.record_index_offset + 4u * (uint64_t{l.record_count} + 1u);
@@ -217,7 +243,8 @@ Layout plan_layout(const Records& r, uint32_t slice_count, const TableCodecOptio
     uint64_t payload = 0;
     for (uint32_t u = 0; u < l.record_count; ++u) {
         l.record_offsets[u] = static_cast<uint32_t>(payload);
-        payload += r.records[u].checkpoints.size() * l.ckpt_bytes + r.records[u].code.size();
+        payload += r.records[u].head.size() + r.records[u].checkpoints.size() * l.ckpt_bytes +
+                   r.records[u].code.size();
         if (payload > 0xFFFFFFFFu) {
             break;
         }
@@ -240,9 +267,9 @@ void put_header(std::vector<uint8_t>& out, const TableMeta& meta, const Layout& 
     put32(out, FLOCK_TBL_OFF_FORMAT_VERSION, FLOCK_TBL_FORMAT_VERSION);
     put32(out, FLOCK_TBL_OFF_HEADER_BYTES, FLOCK_TBL_HEADER_BYTES);
     put32(out, FLOCK_TBL_OFF_FILE_BYTES, static_cast<uint32_t>(l.file_bytes));
-    put32(out, FLOCK_TBL_OFF_CODEC, FLOCK_TBL_CODEC_ROWRUN);
+    put32(out, FLOCK_TBL_OFF_CODEC, opt.codec);
     put32(out, FLOCK_TBL_OFF_FLAGS, 0);
-    put32(out, FLOCK_TBL_OFF_CHECKPOINT_ROWS, opt.checkpoint_rows);
+    put32(out, FLOCK_TBL_OFF_CHECKPOINT_ROWS, l.checkpoint_field);
     put32(out, FLOCK_TBL_OFF_CKPT_BYTES, l.ckpt_bytes);
     put32(out, FLOCK_TBL_OFF_ID_BYTES, l.id_bytes);
     put32(out, FLOCK_TBL_OFF_SLICE_COUNT, l.slice_count);
@@ -281,6 +308,10 @@ void put_body(std::vector<uint8_t>& out, const Records& r, const Layout& l)
     }
     for (uint32_t u = 0; u < l.record_count; ++u) {
         std::size_t at = static_cast<std::size_t>(l.payload_offset) + l.record_offsets[u];
+        if (!r.records[u].head.empty()) {  // codec 2
+            std::memcpy(out.data() + at, r.records[u].head.data(), r.records[u].head.size());
+            at += r.records[u].head.size();
+        }
         for (uint32_t c : r.records[u].checkpoints) {
             out[at] = static_cast<uint8_t>(c);
             out[at + 1] = static_cast<uint8_t>(c >> 8);
@@ -341,6 +372,12 @@ TableWriter::TableWriter(TableCodecOptions options) : options_(options)
     if (options_.checkpoint_rows < 1 || options_.checkpoint_rows > FLOCK_TBL_MAX_CHECKPOINT_ROWS) {
         throw Error("table writer: checkpoint_rows must be in 1.." +
                                     std::to_string(FLOCK_TBL_MAX_CHECKPOINT_ROWS));
+    }
+    if (options_.codec != FLOCK_TBL_CODEC_ROWRUN && options_.codec != FLOCK_TBL_CODEC_EDGE) {
+        throw Error("table writer: codec must be 1 (row runs) or 2 (edge model + range coder)");
+    }
+    if (options_.decision_budget < 1 || options_.decision_budget > FLOCK_TBL_C2_MAX_BUDGET) {
+        throw Error("table writer: decision_budget must be in 1.." + std::to_string(FLOCK_TBL_C2_MAX_BUDGET));
     }
 }
 

@@ -6,6 +6,7 @@
 #include "flock/crc32.h"
 #include "flock/policy_meta.h"
 #include "flock/table_format.h"
+#include "table_codec2.h"
 
 #define TABLE_OPEN_TAG 0x464C4B54u /* "FLKT" */
 
@@ -209,7 +210,7 @@ static int header_decode(flock_table_t *t, const uint8_t *p)
     uint32_t i;
     int status;
     t->codec = rd32(p + FLOCK_TBL_OFF_CODEC);
-    if (t->codec != FLOCK_TBL_CODEC_ROWRUN || rd32(p + FLOCK_TBL_OFF_FLAGS) != 0u ||
+    if ((t->codec != FLOCK_TBL_CODEC_ROWRUN && t->codec != FLOCK_TBL_CODEC_EDGE) || rd32(p + FLOCK_TBL_OFF_FLAGS) != 0u ||
         rd32(p + FLOCK_TBL_OFF_RESERVED0) != 0u) {
         return FLOCK_EHEADER;
     }
@@ -243,7 +244,8 @@ static int header_decode(flock_table_t *t, const uint8_t *p)
     if (t->slice_count != t->n_states / t->slice_states || t->record_count < 1u ||
         t->record_count > t->slice_count || t->checkpoint_rows < 1u ||
         t->checkpoint_rows > FLOCK_TBL_MAX_CHECKPOINT_ROWS || (t->ckpt_bytes != 2u && t->ckpt_bytes != 4u) ||
-        (t->id_bytes != 2u && t->id_bytes != 4u) || (t->id_bytes == 2u && t->record_count > 65536u)) {
+        (t->id_bytes != 2u && t->id_bytes != 4u) || (t->id_bytes == 2u && t->record_count > 65536u) ||
+        (t->codec == FLOCK_TBL_CODEC_EDGE && t->grid.axis[FLOCK_Z1].count > FLOCK_TBL_C2_MAX_N1)) {
         return FLOCK_EHEADER;
     }
     t->slice_index_offset = rd32(p + FLOCK_TBL_OFF_SLICE_INDEX_OFFSET);
@@ -288,7 +290,7 @@ static int index_validate(const flock_table_t *t, const uint8_t *p)
         }
         prev = o;
     }
-    for (i = 0; i < t->record_count; ++i) {
+    for (i = 0; i < t->record_count && t->codec == FLOCK_TBL_CODEC_ROWRUN; ++i) {
         const uint32_t o = rd32(ridx + 4u * i);
         status = record_validate(t, payload + o, rd32(ridx + 4u * (i + 1u)) - o);
         if (status != FLOCK_OK) {
@@ -303,7 +305,7 @@ static int index_validate(const flock_table_t *t, const uint8_t *p)
         }
         /* An action may not leave the command axis: no -1 at its first value, no +1 at its last. */
         i4 = (i / n3) % n4;
-        if (i4 == 0u || i4 == n4 - 1u) {
+        if ((i4 == 0u || i4 == n4 - 1u) && t->codec == FLOCK_TBL_CODEC_ROWRUN) { /* codec 2: flock_c2_validate() */
             const uint32_t o = rd32(ridx + 4u * id);
             const uint32_t len = rd32(ridx + 4u * (id + 1u)) - o;
             if ((i4 == 0u && record_has_kind(t, payload + o, len, 0u)) ||
@@ -315,16 +317,23 @@ static int index_validate(const flock_table_t *t, const uint8_t *p)
     return FLOCK_OK;
 }
 
-int flock_table_open(flock_table_t *table, const void *data, size_t size)
+#if defined(__GNUC__) || defined(__clang__)
+#define TABLE_NOINLINE __attribute__((noinline))
+#else
+#define TABLE_NOINLINE
+#endif
+
+/*
+ * Everything flock_table_open() checks except codec 2's records: those run in
+ * flock_c2_validate() after this frame, which holds a whole flock_table_t, is
+ * gone (the deepest stack stays within the Cortex-M4F budget). *codec: the codec.
+ */
+static TABLE_NOINLINE int table_check(const uint8_t *p, size_t size, uint32_t *codec)
 {
-    const uint8_t *p = (const uint8_t *)data;
     flock_table_t t;
     uint32_t crc = 0u;
     size_t i;
     int status;
-    if (table == NULL || data == NULL) {
-        return FLOCK_EINVAL;
-    }
     for (i = 0; i < FLOCK_TBL_MAGIC_BYTES && i < size; ++i) {
         if (p[i] != table_magic[i]) {
             return FLOCK_EMAGIC;
@@ -364,9 +373,33 @@ int flock_table_open(flock_table_t *table, const void *data, size_t size)
     if (status != FLOCK_OK) {
         return status;
     }
-    t.base = p;
-    t.open_tag = TABLE_OPEN_TAG;
-    *table = t;
+    *codec = t.codec;
+    return FLOCK_OK;
+}
+
+int flock_table_open(flock_table_t *table, const void *data, size_t size)
+{
+    const uint8_t *p = (const uint8_t *)data;
+    uint32_t codec = 0u;
+    int status;
+    if (table == NULL || data == NULL) {
+        return FLOCK_EINVAL;
+    }
+    status = table_check(p, size, &codec);
+    if (status == FLOCK_OK && codec == FLOCK_TBL_CODEC_EDGE) {
+        status = flock_c2_validate(p);
+    }
+    if (status != FLOCK_OK) {
+        return status;
+    }
+    /* Valid: decode the header (again) into *table. */
+    memset(table, 0, sizeof *table);
+    table->format_version = FLOCK_TBL_FORMAT_VERSION;
+    table->file_bytes = rd32(p + FLOCK_TBL_OFF_FILE_BYTES);
+    table->crc32 = rd32(p + table->file_bytes - FLOCK_TBL_CRC_BYTES);
+    (void)header_decode(table, p);
+    table->base = p;
+    table->open_tag = TABLE_OPEN_TAG;
     return FLOCK_OK;
 }
 
@@ -382,6 +415,10 @@ static int8_t table_get(const flock_table_t *t, uint32_t flat)
     const uint32_t col = w - j * n1;
     const uint32_t id = rd_width(base + t->slice_index_offset, t->id_bytes, s);
     const uint8_t *rec = base + t->payload_offset + rd32(base + t->record_index_offset + 4u * id);
+    if (t->codec == FLOCK_TBL_CODEC_EDGE) {
+        const uint32_t end = rd32(base + t->record_index_offset + 4u * (id + 1u));
+        return flock_c2_get(t, rec, end - rd32(base + t->record_index_offset + 4u * id), j, col);
+    }
     const uint32_t nck = (t->grid.axis[FLOCK_Z2].count - 1u) / r;
     const uint8_t *code = rec + nck * t->ckpt_bytes;
     const uint32_t c = j / r;

@@ -352,18 +352,7 @@ int inspect_action_command(const flock_grid_t *grid, uint32_t i4, int a, double 
 
 int inspect_slice_decode(const flock_table_t *t, uint32_t s, int8_t *out)
 {
-    uint32_t first, n, k;
-    int st = flock_table_block_info(t, s, &first, &n, NULL, NULL);
-    if (st != FLOCK_OK) {
-        return st;
-    }
-    for (k = 0; k < n; k++) {
-        st = flock_table_action(t, first + k, &out[k]);
-        if (st != FLOCK_OK) {
-            return st;
-        }
-    }
-    return FLOCK_OK;
+    return flock_table_block_decode(t, s, out);
 }
 
 int inspect_bad_option(const char *subcommand, int c, char **argv)
@@ -376,4 +365,15 @@ int inspect_bad_option(const char *subcommand, int c, char **argv)
         inspect_error(subcommand, "unknown option '%s' (see 'flock-inspect %s --help')", opt, subcommand);
     }
     return FLOCK_EXIT_USAGE;
+}
+
+void flock_codec_describe(const flock_table_t *t, char *buf, size_t size)
+{
+    if (t->codec == FLOCK_TBL_CODEC_EDGE) {
+        snprintf(buf, size, "codec %lu (edge model + range coder), at most %lu decisions per lookup",
+                 (unsigned long)t->codec, (unsigned long)t->checkpoint_rows);
+    } else {
+        snprintf(buf, size, "codec %lu (row runs), checkpoint every %lu rows", (unsigned long)t->codec,
+                 (unsigned long)t->checkpoint_rows);
+    }
 }

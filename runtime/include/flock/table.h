@@ -30,12 +30,17 @@
  * x86-64 Xeon; stack = deepest call chain on the Cortex-M4F from
  * scripts/arm-size.sh, libm calls excluded):
  *   open     one pass over the table (CRC-32 + structure of every record),
- *            O(file bytes): about 7 ms for the 1.0 MB paper table on a PC; stack 416 B.
+ *            O(file bytes): about 7 ms for the 1.0 MB paper table on a PC; stack 480 B.
  *   lookup   two index reads, at most one checkpoint, then the tokens of at most
  *            checkpoint_rows rows of one record (8 by default: tens of byte
  *            reads, 50-70 ns on a PC for the paper table); stack 48 B.
  *   decide   relative state (one sinf/cosf), quantize, cost (one sqrtf), lookup;
  *            about 225 ns median on a PC for the paper table; stack 224 B.
+ * Codec 2 (edge model + range coder, docs/table-format.md "Codec 2"; about 0.43x
+ * the size): a lookup decodes one group of rows, at most B = checkpoint_rows
+ * binary decisions (128 for the paper table: at most 10,174 Cortex-M4
+ * instructions, 61-91 us at 168 MHz: docs/RESULTS.md); its decoder keeps one
+ * 64-byte row and the coder (100 B) on the stack: decide 456 B, open 480 B.
  *
  * Example:
  *   flock_table_t table;
@@ -173,6 +178,24 @@ int flock_table_block_count(const flock_table_t *table, uint32_t *count);
 int flock_table_block_info(const flock_table_t *table, uint32_t i, uint32_t *first_flat,
                            uint32_t *n_states, uint32_t *offset, uint32_t *bytes);
 int flock_table_block_record(const flock_table_t *table, uint32_t i, uint32_t *record);
+
+/*
+ * The state whose lookup decodes the most: *symbols gets the count and *flat the
+ * state (the last one of the costliest group, in the first slice that uses it).
+ * Codec 1: tokens, the longest checkpoint group of rows; codec 2: binary
+ * decisions, the group with the most (at most checkpoint_rows, the bound B that
+ * open checked). Decodes every group once: O(table), for tools, not for flight.
+ * Returns FLOCK_OK or FLOCK_EINVAL (NULL argument, table not opened).
+ */
+int flock_table_worst_lookup(const flock_table_t *table, uint32_t *flat, uint32_t *symbols);
+
+/*
+ * All slice_states actions of block i into out[0 .. slice_states) (z1 fastest),
+ * as flock_table_action() gives them, but codec 2 decodes each group of rows
+ * once instead of once per state. Returns FLOCK_OK or FLOCK_EINVAL (NULL, not
+ * opened, i out of range).
+ */
+int flock_table_block_decode(const flock_table_t *table, uint32_t i, int8_t *out);
 
 /*
  * Where the table's bytes go: header, slice index (with padding), record
