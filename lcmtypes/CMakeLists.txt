@@ -20,6 +20,8 @@ set(FLOCK_LCM_TYPES
   target_state_t
   bench_info_t
   bench_event_t
+  signed_state_t
+  security_status_t
 )
 set_property(GLOBAL PROPERTY FLOCK_LCM_TYPES ${FLOCK_LCM_TYPES})
 set(_gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)

@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git
   libhdf5-dev hdf5-tools zlib1g-dev liblzma-dev
-  liblcm-dev liblcm-bin
+  liblcm-dev liblcm-bin libsodium-dev
   libcmocka-dev libtomlplusplus-dev libcli11-dev libbenchmark-dev libpng-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi
   clang libclang-rt-14-dev libomp-14-dev afl++ valgrind

@@ -1,5 +1,6 @@
 # Tools: flock-follower (node), flock-bench (HIL bench, tools/hil), flock-inspect (table inspector).
 # LCM is found in lcmtypes/ (target flock_lcm; generated types flock::lcmtypes).
+add_subdirectory(signing)
 add_subdirectory(follower)
 add_subdirectory(hil)
 add_subdirectory(inspect)

@@ -14,6 +14,8 @@
 #include <time.h>
 
 #include "flock/flock_bench_tick_t.h"
+#include "flock/flock_security_status_t.h"
+#include "follower_auth.h"
 #include "follower_core.h"
 
 static volatile sig_atomic_t g_stop = 0;
@@ -28,6 +30,8 @@ typedef struct node {
     follower_t core;
     lcm_t *lcm;
     char cmd_channel[128];
+    char sec_channel[128];
+    follower_auth_t auth; /* the authentication gate (follower_auth.h) */
     int lockstep;
     int verbose;
     int64_t step_us;
@@ -50,6 +54,10 @@ typedef struct options {
     int lockstep;
     int verbose;
     double max_runtime_s;
+    const char *trust[2][SIGNING_MAX_KEYS]; /* --trust, --own-trust: key files */
+    int n_trust[2];
+    const char *replay_state;               /* --replay-state FILE */
+    double sig_window_s;                    /* --sig-window-s */
 } options_t;
 
 static int64_t wall_us(void)
@@ -76,7 +84,17 @@ static int64_t node_now_us(const node_t *n)
 
 static void on_state(node_t *n, int src, const lcm_recv_buf_t *rbuf, const char *channel)
 {
-    const int rc = follower_on_state(&n->core, src, rbuf->data, rbuf->data_size, node_now_us(n));
+    follower_auth_pass_t pass;
+    const int32_t want = src == FOLLOWER_SRC_LEADER ? n->core.cfg.leader_id : n->core.cfg.self_id;
+    int rc;
+    if (!follower_auth_check(&n->auth, src, rbuf->data, rbuf->data_size, want, node_now_us(n), channel,
+                             &pass)) {
+        return; /* refused: counted, never used */
+    }
+    rc = follower_on_state(&n->core, src, pass.data, pass.len, node_now_us(n));
+    if (rc == FOLLOWER_ACCEPTED && !pass.is_signed) {
+        n->auth.n_unsigned_ok++;
+    }
     if (rc > 0 && n->verbose) {
         fprintf(stderr, "flock-follower %d: rejected message on %s (reason %d)\n",
                 n->core.cfg.self_id, channel, FOLLOWER_REJECT_REASON(rc));
@@ -113,8 +131,11 @@ static void on_tick(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 static void publish_decision(node_t *n, int64_t t_us, int64_t step)
 {
     flock_roll_command_t cmd;
+    flock_security_status_t sec;
     follower_decide(&n->core, t_us, step, &cmd);
     flock_roll_command_t_publish(n->lcm, n->cmd_channel, &cmd);
+    follower_auth_status(&n->auth, t_us, step, &sec);
+    flock_security_status_t_publish(n->lcm, n->sec_channel, &sec);
     if (n->verbose) {
         fprintf(stderr,
                 "flock-follower %d: step %lld mode %d cmd %.0f deg g %.1f z=(%.1f, %.1f, %.0f deg) "
@@ -176,11 +197,17 @@ static void usage(FILE *out)
             "      --pursuit-lead-s S   baseline law: aim ahead of the leader, s (12)\n"
             "      --pursuit-blend-m D  baseline law: heading blend distance, m (60)\n"
             "      --max-runtime-s S    exit after this long (0 = run until signalled)\n"
+            "      --trust FILE.pub     act only on leader state signed by this key (repeatable);\n"
+            "                           without any, unsigned state is accepted (insecure)\n"
+            "      --own-trust FILE.pub the same for the own state channel (repeatable)\n"
+            "      --replay-state FILE  highest counter seen per key, kept across restarts\n"
+            "      --sig-window-s S     signed state must be this close to the node's clock (2)\n"
             "  -v, --verbose            one line per decision on stderr\n"
             "  -h, --help               this text\n"
             "\n"
             "Exit status: 0 normal end (signal, final tick or --max-runtime-s), 1 bad usage,\n"
-            "2 table cannot be read or is invalid, 3 LCM cannot be set up.\n");
+            "2 table cannot be read or is invalid, 3 LCM cannot be set up, 4 a key or the\n"
+            "replay state file cannot be used.\n");
 }
 
 enum {
@@ -197,7 +224,11 @@ enum {
     OPT_P_GAIN,
     OPT_P_LEAD,
     OPT_P_BLEND,
-    OPT_MAX_RUNTIME
+    OPT_MAX_RUNTIME,
+    OPT_SIG_WINDOW,
+    OPT_TRUST,
+    OPT_OWN_TRUST,
+    OPT_REPLAY_STATE
 };
 
 static int parse_double(const char *s, double *out)
@@ -249,6 +280,10 @@ static int set_number(options_t *o, int opt, double v)
         if (!(v >= 0.0)) return 1;
         o->max_runtime_s = v;
         return 0;
+    case OPT_SIG_WINDOW:
+        if (!(v > 0.0 && v <= 600.0)) return 1;
+        o->sig_window_s = v;
+        return 0;
     default: return -1;
     }
 }
@@ -287,6 +322,10 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"pursuit-lead-s", required_argument, NULL, OPT_P_LEAD},
         {"pursuit-blend-m", required_argument, NULL, OPT_P_BLEND},
         {"max-runtime-s", required_argument, NULL, OPT_MAX_RUNTIME},
+        {"sig-window-s", required_argument, NULL, OPT_SIG_WINDOW},
+        {"trust", required_argument, NULL, OPT_TRUST},
+        {"own-trust", required_argument, NULL, OPT_OWN_TRUST},
+        {"replay-state", required_argument, NULL, OPT_REPLAY_STATE},
         {"verbose", no_argument, NULL, 'v'},
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
@@ -324,6 +363,17 @@ static int parse_options(int argc, char **argv, options_t *o)
         case OPT_LEADER_CH: snprintf(o->leader_ch, sizeof o->leader_ch, "%s", optarg); break;
         case OPT_STATE_CH: snprintf(o->state_ch, sizeof o->state_ch, "%s", optarg); break;
         case OPT_CMD_CH: snprintf(o->cmd_ch, sizeof o->cmd_ch, "%s", optarg); break;
+        case OPT_TRUST:
+        case OPT_OWN_TRUST: {
+            const int src = opt == OPT_TRUST ? FOLLOWER_SRC_LEADER : FOLLOWER_SRC_OWN;
+            if (o->n_trust[src] >= SIGNING_MAX_KEYS) {
+                fprintf(stderr, "flock-follower: at most %d keys per channel\n", SIGNING_MAX_KEYS);
+                return 1;
+            }
+            o->trust[src][o->n_trust[src]++] = optarg;
+            break;
+        }
+        case OPT_REPLAY_STATE: o->replay_state = optarg; break;
         default: {
             int rc;
             if (opt == '?' || !numeric) {
@@ -371,6 +421,35 @@ static int parse_options(int argc, char **argv, options_t *o)
         snprintf(o->cmd_ch, sizeof o->cmd_ch, "FLOCK_CMD_%d", o->cfg.self_id);
     }
     return -1;
+}
+
+/* Sets up the authentication gate from the options. Returns 0, or exit status 4. */
+static int auth_open(follower_auth_t *a, const options_t *o)
+{
+    int src, i;
+    follower_auth_init(a, o->cfg.self_id);
+    if (o->sig_window_s > 0.0) {
+        a->window_us = (int64_t)(o->sig_window_s * 1e6);
+    }
+    if (signing_init() != 0) {
+        fprintf(stderr, "flock-follower: libsodium cannot be initialised\n");
+        return 4;
+    }
+    for (src = 0; src < 2; src++) {
+        for (i = 0; i < o->n_trust[src]; i++) {
+            if (follower_auth_trust(a, src, o->trust[src][i]) != 0) return 4;
+        }
+    }
+    if (o->replay_state != NULL && follower_auth_state_file(a, o->replay_state) != 0) {
+        return 4;
+    }
+    if (!follower_auth_signing(a)) {
+        fprintf(stderr,
+                "flock-follower %d: WARNING: no --trust key: UNSIGNED leader state is accepted; "
+                "anyone who can transmit on the link can steer this aircraft (docs/security.md)\n",
+                o->cfg.self_id);
+    }
+    return 0;
 }
 
 /* Reads and opens the policy table. Returns 0, or exit status 2 after the message. */
@@ -489,6 +568,11 @@ int main(int argc, char **argv)
     n.lockstep = o.lockstep;
     n.verbose = o.verbose;
     snprintf(n.cmd_channel, sizeof n.cmd_channel, "%s", o.cmd_ch);
+    snprintf(n.sec_channel, sizeof n.sec_channel, "FLOCK_SECURITY_%d", o.cfg.self_id);
+    if ((rc = auth_open(&n.auth, &o)) != 0) {
+        free(table_buf);
+        return rc;
+    }
     if (follower_init(&n.core, &o.cfg, o.table_path ? &table : NULL) != FLOCK_OK) {
         fprintf(stderr, "flock-follower: bad configuration\n");
         free(table_buf);

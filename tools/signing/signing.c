@@ -1,0 +1,450 @@
+/* signing.c - see signing.h and docs/security.md. */
+#define _POSIX_C_SOURCE 200809L
+
+#include "signing.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <sodium.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "flock/flock_signed_state_t.h"
+
+#define PUB_TAG "flock-ed25519-public"
+#define SEC_TAG "flock-ed25519-secret"
+#define KEY_FILE_MAX 512
+
+static void say(char *err, size_t n, const char *fmt, ...)
+{
+    va_list ap;
+    if (err == NULL || n == 0) return;
+    va_start(ap, fmt);
+    vsnprintf(err, n, fmt, ap);
+    va_end(ap);
+}
+
+const char *signing_reason_name(int reason)
+{
+    static const char *const names[SIGNING_N_REJECT] = {
+        "malformed envelope", "unknown key", "bad signature", "replay", "stale", "unsigned"};
+    return reason >= 0 && reason < SIGNING_N_REJECT ? names[reason] : "?";
+}
+
+int signing_init(void)
+{
+    return sodium_init() < 0 ? -1 : 0;
+}
+
+static uint64_t get_be(const uint8_t *p, int n)
+{
+    uint64_t v = 0;
+    int i;
+    for (i = 0; i < n; i++) v = (v << 8) | p[i];
+    return v;
+}
+
+static void put_be(uint8_t *p, uint64_t v, int n)
+{
+    int i;
+    for (i = n - 1; i >= 0; i--) {
+        p[i] = (uint8_t)(v & 0xffu);
+        v >>= 8;
+    }
+}
+
+int64_t signing_key_id(const uint8_t pk[SIGNING_PK_BYTES])
+{
+    uint8_t h[32];
+    crypto_generichash(h, sizeof h, pk, SIGNING_PK_BYTES, NULL, 0);
+    return (int64_t)get_be(h, 8);
+}
+
+void signing_key_id_hex(int64_t key_id, char out[17])
+{
+    snprintf(out, 17, "%016llx", (unsigned long long)(uint64_t)key_id);
+}
+
+int signing_generate(signing_keypair_t *kp)
+{
+    if (kp == NULL || crypto_sign_keypair(kp->pub.pk, kp->sk) != 0) return -1;
+    kp->pub.key_id = signing_key_id(kp->pub.pk);
+    return 0;
+}
+
+/* ---- key files ---- */
+
+static int write_line(const char *path, mode_t mode, int overwrite, const char *line)
+{
+    const int flags = O_WRONLY | O_CREAT | O_NOFOLLOW | (overwrite ? O_TRUNC : O_EXCL);
+    const size_t len = strlen(line);
+    int fd = open(path, flags, mode);
+    int rc = 0;
+    if (fd < 0) return -1;
+    if (fchmod(fd, mode) != 0 || write(fd, line, len) != (ssize_t)len || fsync(fd) != 0) rc = -1;
+    if (close(fd) != 0) rc = -1;
+    return rc;
+}
+
+static void to_hex(const uint8_t *b, size_t n, char *out)
+{
+    static const char digits[] = "0123456789abcdef";
+    size_t i;
+    for (i = 0; i < n; i++) {
+        out[2 * i] = digits[b[i] >> 4];
+        out[2 * i + 1] = digits[b[i] & 15u];
+    }
+    out[2 * n] = '\0';
+}
+
+int signing_write_keypair(const char *base, const signing_keypair_t *kp, int overwrite,
+                          char *err, size_t err_len)
+{
+    char path[PATH_MAX];
+    char line[KEY_FILE_MAX];
+    char hex[2 * SIGNING_SK_BYTES + 1];
+    if (base == NULL || kp == NULL) return -1;
+    if (snprintf(path, sizeof path, "%s.key", base) >= (int)sizeof path) {
+        say(err, err_len, "path too long");
+        return -1;
+    }
+    to_hex(kp->sk, SIGNING_SK_BYTES, hex);
+    snprintf(line, sizeof line, "%s %s\n", SEC_TAG, hex);
+    if (write_line(path, 0600, overwrite, line) != 0) {
+        say(err, err_len, "cannot write %s: %s", path, strerror(errno));
+        sodium_memzero(line, sizeof line);
+        sodium_memzero(hex, sizeof hex);
+        return -1;
+    }
+    sodium_memzero(line, sizeof line);
+    sodium_memzero(hex, sizeof hex);
+    snprintf(path, sizeof path, "%s.pub", base);
+    to_hex(kp->pub.pk, SIGNING_PK_BYTES, hex);
+    snprintf(line, sizeof line, "%s %s\n", PUB_TAG, hex);
+    if (write_line(path, 0644, overwrite, line) != 0) {
+        say(err, err_len, "cannot write %s: %s", path, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+/* Reads a key file of type tag into out (n bytes). secret: refuse open modes. */
+static int read_key(const char *path, const char *tag, const char *other_tag, uint8_t *out,
+                    size_t n, int secret, char *err, size_t err_len)
+{
+    char buf[KEY_FILE_MAX + 1];
+    struct stat st;
+    ssize_t got;
+    size_t len, tag_len = strlen(tag), hex_len;
+    const char *hex;
+    int fd = open(path, O_RDONLY | O_NOFOLLOW);
+    if (fd < 0) {
+        say(err, err_len, "cannot open %s: %s", path, strerror(errno));
+        return -1;
+    }
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        say(err, err_len, "%s is not a regular file", path);
+        close(fd);
+        return -1;
+    }
+    if (secret && (st.st_mode & 077) != 0) {
+        say(err, err_len, "%s has mode %04o: a private key must not be readable by group or others (chmod 600)",
+            path, (unsigned)(st.st_mode & 07777));
+        close(fd);
+        return -1;
+    }
+    got = read(fd, buf, KEY_FILE_MAX + 1);
+    close(fd);
+    if (got < 0 || got > KEY_FILE_MAX) {
+        say(err, err_len, "%s: %s", path, got < 0 ? strerror(errno) : "too long for a key file");
+        return -1;
+    }
+    len = (size_t)got;
+    buf[len] = '\0';
+    if (len > 0 && buf[len - 1] == '\n') buf[--len] = '\0';
+    if (strncmp(buf, other_tag, strlen(other_tag)) == 0) {
+        say(err, err_len, "%s is a %s key file, not a %s one", path, secret ? "public" : "secret",
+            secret ? "secret" : "public");
+        sodium_memzero(buf, sizeof buf);
+        return -1;
+    }
+    if (len < tag_len + 1 || strncmp(buf, tag, tag_len) != 0 || buf[tag_len] != ' ') {
+        say(err, err_len, "%s is not a flock %s key file (expected '%s <hex>')", path,
+            secret ? "secret" : "public", tag);
+        sodium_memzero(buf, sizeof buf);
+        return -1;
+    }
+    hex = buf + tag_len + 1;
+    hex_len = len - tag_len - 1;
+    if (hex_len != 2 * n || strspn(hex, "0123456789abcdefABCDEF") != hex_len ||
+        sodium_hex2bin(out, n, hex, hex_len, NULL, NULL, NULL) != 0) {
+        say(err, err_len, "%s: key must be %u hex digits, found %u characters", path,
+            (unsigned)(2 * n), (unsigned)hex_len);
+        sodium_memzero(buf, sizeof buf);
+        return -1;
+    }
+    sodium_memzero(buf, sizeof buf);
+    return 0;
+}
+
+int signing_read_public(const char *path, signing_public_t *pub, char *err, size_t err_len)
+{
+    if (path == NULL || pub == NULL) return -1;
+    if (read_key(path, PUB_TAG, SEC_TAG, pub->pk, SIGNING_PK_BYTES, 0, err, err_len) != 0) return -1;
+    pub->key_id = signing_key_id(pub->pk);
+    return 0;
+}
+
+int signing_read_secret(const char *path, signing_keypair_t *kp, char *err, size_t err_len)
+{
+    uint8_t pk[SIGNING_PK_BYTES], sk[SIGNING_SK_BYTES];
+    if (path == NULL || kp == NULL) return -1;
+    if (read_key(path, SEC_TAG, PUB_TAG, kp->sk, SIGNING_SK_BYTES, 1, err, err_len) != 0) return -1;
+    if (crypto_sign_seed_keypair(pk, sk, kp->sk) != 0 ||
+        memcmp(pk, kp->sk + 32, SIGNING_PK_BYTES) != 0) {
+        say(err, err_len, "%s: public half does not match the seed (corrupt key)", path);
+        sodium_memzero(sk, sizeof sk);
+        sodium_memzero(kp->sk, sizeof kp->sk);
+        return -1;
+    }
+    sodium_memzero(sk, sizeof sk);
+    memcpy(kp->pub.pk, pk, SIGNING_PK_BYTES);
+    kp->pub.key_id = signing_key_id(pk);
+    return 0;
+}
+
+/* ---- envelope ---- */
+
+static uint64_t fingerprint(void)
+{
+    return (uint64_t)__flock_signed_state_t_get_hash();
+}
+
+int signing_is_envelope(const void *data, size_t len)
+{
+    return data != NULL && len >= 8 && get_be((const uint8_t *)data, 8) == fingerprint();
+}
+
+int signing_parse(const void *data, size_t len, signing_envelope_t *out)
+{
+    const uint8_t *p = (const uint8_t *)data;
+    uint32_t n;
+    if (!signing_is_envelope(data, len) || out == NULL || len < SIGNING_HEADER_BYTES + SIGNING_SIG_BYTES) {
+        return -1;
+    }
+    n = (uint32_t)get_be(p + 36, 4);
+    if (n == 0 || n > SIGNING_MAX_STATE || len != SIGNING_HEADER_BYTES + (size_t)n + SIGNING_SIG_BYTES) {
+        return -1;
+    }
+    out->key_id = (int64_t)get_be(p + 8, 8);
+    out->sender_id = (int32_t)(uint32_t)get_be(p + 16, 4);
+    out->counter = (int64_t)get_be(p + 20, 8);
+    out->utime = (int64_t)get_be(p + 28, 8);
+    out->state = p + SIGNING_HEADER_BYTES;
+    out->state_len = n;
+    out->signed_len = SIGNING_HEADER_BYTES + (size_t)n;
+    out->signature = p + out->signed_len;
+    return 0;
+}
+
+size_t signing_seal(const signing_keypair_t *kp, int32_t sender_id, int64_t counter,
+                    int64_t utime, const void *state, size_t state_len, uint8_t *out, size_t cap)
+{
+    const size_t total = SIGNING_HEADER_BYTES + state_len + SIGNING_SIG_BYTES;
+    if (kp == NULL || state == NULL || out == NULL || state_len == 0 ||
+        state_len > SIGNING_MAX_STATE || cap < total) {
+        return 0;
+    }
+    put_be(out, fingerprint(), 8);
+    put_be(out + 8, (uint64_t)kp->pub.key_id, 8);
+    put_be(out + 16, (uint32_t)sender_id, 4);
+    put_be(out + 20, (uint64_t)counter, 8);
+    put_be(out + 28, (uint64_t)utime, 8);
+    put_be(out + 36, (uint32_t)state_len, 4);
+    memcpy(out + SIGNING_HEADER_BYTES, state, state_len);
+    if (crypto_sign_detached(out + SIGNING_HEADER_BYTES + state_len, NULL, out,
+                             SIGNING_HEADER_BYTES + state_len, kp->sk) != 0) {
+        return 0;
+    }
+    return total;
+}
+
+int signing_trust_add(signing_trust_t *t, const signing_public_t *pub)
+{
+    int i;
+    for (i = 0; i < t->n; i++) {
+        if (memcmp(t->keys[i].pk, pub->pk, SIGNING_PK_BYTES) == 0) return 0;
+    }
+    if (t->n >= SIGNING_MAX_KEYS) return -1;
+    t->keys[t->n++] = *pub;
+    return 0;
+}
+
+/* ---- replay state ---- */
+
+static int replay_slot(const signing_replay_t *r, int64_t key_id)
+{
+    int i;
+    for (i = 0; i < r->n; i++) {
+        if (r->key_id[i] == key_id) return i;
+    }
+    return -1;
+}
+
+int64_t signing_replay_last(const signing_replay_t *r, int64_t key_id)
+{
+    const int i = replay_slot(r, key_id);
+    return i < 0 ? 0 : r->counter[i];
+}
+
+static int replay_parse(signing_replay_t *r, FILE *fp, char *err, size_t err_len)
+{
+    char line[128];
+    int lineno = 1;
+    if (fgets(line, sizeof line, fp) == NULL || strcmp(line, "flock-replay 1\n") != 0) {
+        say(err, err_len, "%s: not a flock replay state file (first line 'flock-replay 1')", r->path);
+        return -1;
+    }
+    while (fgets(line, sizeof line, fp) != NULL) {
+        unsigned long long id;
+        long long counter;
+        int used = 0;
+        lineno++;
+        if (sscanf(line, "%16llx %lld%n", &id, &counter, &used) != 2 || line[used] != '\n' ||
+            strspn(line, "0123456789abcdef") != 16 || counter < 1) {
+            say(err, err_len, "%s:%d: expected '<16 hex digits> <counter >= 1>'", r->path, lineno);
+            return -1;
+        }
+        if (replay_slot(r, (int64_t)id) >= 0 || r->n >= SIGNING_MAX_COUNTERS) {
+            say(err, err_len, "%s:%d: key listed twice, or more than %d keys", r->path, lineno,
+                SIGNING_MAX_COUNTERS);
+            return -1;
+        }
+        r->key_id[r->n] = (int64_t)id;
+        r->counter[r->n++] = (int64_t)counter;
+    }
+    if (ferror(fp)) {
+        say(err, err_len, "%s: read error", r->path);
+        return -1;
+    }
+    return 0;
+}
+
+int signing_replay_open(signing_replay_t *r, const char *path, char *err, size_t err_len)
+{
+    FILE *fp;
+    int rc;
+    if (r == NULL) return -1;
+    memset(r, 0, sizeof *r);
+    if (path == NULL || path[0] == '\0') return 0;
+    if (strlen(path) + 5 >= sizeof r->path) {
+        say(err, err_len, "replay state path too long");
+        return -1;
+    }
+    snprintf(r->path, sizeof r->path, "%s", path);
+    fp = fopen(path, "r");
+    if (fp == NULL) {
+        if (errno == ENOENT) return 0; /* first start */
+        say(err, err_len, "cannot read %s: %s", path, strerror(errno));
+        return -1;
+    }
+    rc = replay_parse(r, fp, err, err_len);
+    fclose(fp);
+    return rc;
+}
+
+int signing_replay_save(const signing_replay_t *r)
+{
+    char tmp[sizeof r->path + 8];
+    char buf[64 + SIGNING_MAX_COUNTERS * 48];
+    size_t len = 0;
+    int fd, i, rc = 0;
+    char *slash;
+    if (r == NULL) return -1;
+    if (r->path[0] == '\0') return 0;
+    len += (size_t)snprintf(buf, sizeof buf, "flock-replay 1\n");
+    for (i = 0; i < r->n; i++) {
+        len += (size_t)snprintf(buf + len, sizeof buf - len, "%016llx %lld\n",
+                                (unsigned long long)(uint64_t)r->key_id[i], (long long)r->counter[i]);
+    }
+    snprintf(tmp, sizeof tmp, "%s.tmp", r->path);
+    fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW, 0600);
+    if (fd < 0) return -1;
+    if (write(fd, buf, len) != (ssize_t)len || fsync(fd) != 0) rc = -1;
+    if (close(fd) != 0) rc = -1;
+    if (rc != 0 || rename(tmp, r->path) != 0) {
+        unlink(tmp);
+        return -1;
+    }
+    /* the rename itself must reach the disk: fsync the folder */
+    snprintf(tmp, sizeof tmp, "%s", r->path);
+    slash = strrchr(tmp, '/');
+    if (slash == NULL) {
+        snprintf(tmp, sizeof tmp, ".");
+    } else if (slash == tmp) {
+        tmp[1] = '\0';
+    } else {
+        *slash = '\0';
+    }
+    fd = open(tmp, O_RDONLY | O_DIRECTORY);
+    if (fd >= 0) {
+        if (fsync(fd) != 0) rc = -1;
+        close(fd);
+    }
+    return rc;
+}
+
+/* ---- the receiver's checks ---- */
+
+static int64_t abs_diff(int64_t a, int64_t b)
+{
+    /* saturating |a - b|: timestamps come from the network */
+    if ((b > 0 && a < INT64_MIN + b) || (b < 0 && a > INT64_MAX + b)) return INT64_MAX;
+    return a - b < 0 ? (a - b == INT64_MIN ? INT64_MAX : b - a) : a - b;
+}
+
+int signing_verify(const signing_trust_t *trust, signing_replay_t *replay, const void *data,
+                   size_t len, int32_t want_sender, int64_t now_us, int64_t window_us,
+                   signing_envelope_t *out)
+{
+    signing_envelope_t e;
+    const signing_public_t *key = NULL;
+    int i, slot;
+    if (trust == NULL || replay == NULL || signing_parse(data, len, &e) != 0) {
+        return SIGNING_REJECTED(SIGNING_REJECT_MALFORMED);
+    }
+    for (i = 0; i < trust->n && key == NULL; i++) {
+        if (trust->keys[i].key_id == e.key_id) key = &trust->keys[i];
+    }
+    if (key == NULL) return SIGNING_REJECTED(SIGNING_REJECT_UNKNOWN_KEY);
+    if (crypto_sign_verify_detached(e.signature, (const uint8_t *)data, e.signed_len, key->pk) != 0) {
+        return SIGNING_REJECTED(SIGNING_REJECT_BAD_SIGNATURE);
+    }
+    if (e.sender_id != want_sender) return SIGNING_REJECTED(SIGNING_REJECT_MALFORMED);
+    if (e.counter < 1 || e.counter <= signing_replay_last(replay, e.key_id)) {
+        return SIGNING_REJECTED(SIGNING_REJECT_REPLAY);
+    }
+    if (now_us >= 0 && abs_diff(e.utime, now_us) > window_us) {
+        return SIGNING_REJECTED(SIGNING_REJECT_STALE);
+    }
+    slot = replay_slot(replay, e.key_id);
+    if (slot < 0) {
+        if (replay->n >= SIGNING_MAX_COUNTERS) {
+            /* cannot remember one more key: forget the lowest-counter foreign entry is
+             * unsafe; trusted keys are at most 2 * SIGNING_MAX_KEYS < SIGNING_MAX_COUNTERS
+             * only if the file held no others. Refuse rather than forget. */
+            return SIGNING_REJECTED(SIGNING_REJECT_REPLAY);
+        }
+        slot = replay->n++;
+        replay->key_id[slot] = e.key_id;
+    }
+    replay->counter[slot] = e.counter;
+    if (signing_replay_save(replay) != 0) replay->save_errors++;
+    if (out != NULL) *out = e;
+    return SIGNING_OK;
+}
