@@ -19,6 +19,7 @@ if(FLOCK_BUILD_GENERATOR)
 endif()
 if(FLOCK_BUILD_TOOLS)
   add_subdirectory(follower)       # LCM messages, the follower's decisions
+  add_subdirectory(signing)        # signed state: envelope, keys, replay state, the gate
   add_subdirectory(hil)            # flock-bench end to end, follower processes over LCM
   add_subdirectory(inspect)        # flock-inspect end to end
 endif()
