@@ -133,9 +133,10 @@ static void publish_decision(node_t *n, int64_t t_us, int64_t step)
     flock_roll_command_t cmd;
     flock_security_status_t sec;
     follower_decide(&n->core, t_us, step, &cmd);
-    flock_roll_command_t_publish(n->lcm, n->cmd_channel, &cmd);
+    /* the status first: whoever has the command has the status of the same instant */
     follower_auth_status(&n->auth, t_us, step, &sec);
     flock_security_status_t_publish(n->lcm, n->sec_channel, &sec);
+    flock_roll_command_t_publish(n->lcm, n->cmd_channel, &cmd);
     if (n->verbose) {
         fprintf(stderr,
                 "flock-follower %d: step %lld mode %d cmd %.0f deg g %.1f z=(%.1f, %.1f, %.0f deg) "

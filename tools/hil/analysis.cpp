@@ -16,8 +16,10 @@
 #include "flock/flock_bench_event_t.h"
 #include "flock/flock_bench_info_t.h"
 #include "flock/flock_roll_command_t.h"
+#include "flock/flock_security_status_t.h"
 #include "flock/flock_target_state_t.h"
 #include "follower_core.h"
+#include "signing.h"
 
 namespace flockbench {
 
@@ -189,7 +191,19 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
         flock_bench_info_t_decode_cleanup(&m);
     } else if (suffix_id(ch, "FLOCK_TRUTH_", &id) || suffix_id(ch, "FLOCK_STATE_", &id)) {
         flock_aircraft_state_t m;
-        if (flock_aircraft_state_t_decode(data, 0, n, &m) < 0) {
+        signing_envelope_t env;
+        const void* state = data;
+        int state_n = n;
+        if (signing_is_envelope(data, len)) {
+            // signed (--sign): the state inside; the signature is the followers' business
+            if (signing_parse(data, len, &env) != 0) {
+                undecodable_++;
+                return;
+            }
+            state = env.state;
+            state_n = static_cast<int>(env.state_len);
+        }
+        if (flock_aircraft_state_t_decode(state, 0, state_n, &m) < 0) {
             undecodable_++;
             return;
         }
@@ -224,6 +238,15 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
         Cmd c{m.utime, m.mode, m.roll_cmd_rad, m.cost_g, m.n_rejected,
               std::vector<int64_t>(m.rejected, m.rejected + FOLLOWER_N_REJECT), m.n_stale, m.leader_age_us};
         cmds_[id].push_back(c);
+    } else if (suffix_id(ch, "FLOCK_SECURITY_", &id)) {
+        flock_security_status_t m;
+        if (flock_security_status_t_decode(data, 0, n, &m) < 0) {
+            undecodable_++;
+            return;
+        }
+        if (m.aircraft_id != id) return;
+        auth_[id].push_back(Auth{m.signing, m.n_signed_ok, m.n_unsigned_ok, m.n_rejected,
+                                 std::vector<int64_t>(m.rejected, m.rejected + SIGNING_N_REJECT)});
     } else if (ch == "FLOCK_BENCH_EVENT") {
         flock_bench_event_t m;
         if (!wire_ok(data, len, kEventSchema) || flock_bench_event_t_decode(data, 0, n, &m) < 0) {
@@ -374,9 +397,34 @@ void count_commands(const std::vector<LogAnalyzer::Cmd>& cmds, FollowerMetrics* 
                               ? fm->modes[FLOCK_ROLL_COMMAND_T_MODE_LEADER_STALE] : 0;
 }
 
+/// The authentication status (FLOCK_SECURITY_<id>): its counters restart with the process;
+/// a restart shows as a total (accepted + refused) below the previous one, and the previous
+/// counters are banked then.
+void count_auth(const std::vector<LogAnalyzer::Auth>& status, FollowerMetrics* fm)
+{
+    if (status.empty()) return;
+    fm->have_auth = true;
+    fm->auth_rejected.assign(SIGNING_N_REJECT, 0);
+    const LogAnalyzer::Auth* prev = nullptr;
+    auto bank = [fm](const LogAnalyzer::Auth& a) {
+        fm->signed_ok += a.signed_ok;
+        fm->unsigned_ok += a.unsigned_ok;
+        for (size_t r = 0; r < a.by_reason.size(); ++r) fm->auth_rejected[r] += a.by_reason[r];
+    };
+    for (const LogAnalyzer::Auth& a : status) {
+        if (prev && a.signed_ok + a.unsigned_ok + a.rejected < prev->signed_ok + prev->unsigned_ok + prev->rejected) {
+            bank(*prev);
+        }
+        prev = &a;
+        fm->signing = a.signing;
+    }
+    bank(*prev);
+}
+
 void count_events(const std::vector<LogAnalyzer::Event>& events, RunMetrics* m)
 {
     for (const LogAnalyzer::Event& e : events) {
+        if (e.kind == FLOCK_BENCH_EVENT_T_KIND_ATTACK_SENT) m->attacks[e.text.substr(0, e.text.find(':'))]++;
         switch (e.kind) {
         case FLOCK_BENCH_EVENT_T_KIND_COMMAND_MISSED: m->events_missed++; break;
         case FLOCK_BENCH_EVENT_T_KIND_PROCESS_STARTED: m->events_restarts++; break;
@@ -502,6 +550,7 @@ FollowerMetrics LogAnalyzer::flocking(int id)
     fm.id = id;
     summarize_flocking(g, rho, times_, FlockingThresholds{a_, b_, rec_g_, rec_hold_}, &fm);
     count_commands(cmds_[id], &fm);
+    count_auth(auth_[id], &fm);
     return fm;
 }
 
@@ -573,7 +622,14 @@ void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const
             }
             o << "}, \"rejected\": " << f.rejected << ", \"rejected_by_reason\": [";
             for (size_t r = 0; r < f.rejected_by_reason.size(); ++r) o << (r ? ", " : "") << f.rejected_by_reason[r];
-            o << "], \"stale_decisions\": " << f.stale_decisions << "}" << (i + 1 < m.followers.size() ? "," : "") << "\n";
+            o << "], \"stale_decisions\": " << f.stale_decisions;
+            if (f.have_auth) {  // only in runs whose followers report it (docs/security.md)
+                o << ", \"auth\": {\"signing\": " << f.signing << ", \"signed_ok\": " << f.signed_ok
+                  << ", \"unsigned_ok\": " << f.unsigned_ok << ", \"rejected_by_reason\": [";
+                for (size_t r = 0; r < f.auth_rejected.size(); ++r) o << (r ? ", " : "") << f.auth_rejected[r];
+                o << "]}";
+            }
+            o << "}" << (i + 1 < m.followers.size() ? "," : "") << "\n";
         }
         o << "  ],\n  \"fused_trace_mean_m2\": " << num(m.fused_trace_mean) << ",\n  \"fused_trace_peak_m2\": "
           << num(m.fused_trace_peak) << ",\n  \"leader_trace_mean_m2\": " << num(m.leader_trace_mean)
@@ -583,7 +639,17 @@ void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const
           << ",\n  \"leader_max_cmd_step_deg\": " << num(m.leader_max_cmd_step_deg) << ",\n  \"events\": {\"command_missed\": "
           << m.events_missed << ", \"restarts\": " << m.events_restarts << ", \"garbage\": " << m.events_garbage
           << ", \"leader_dropped\": " << m.events_dropped << ", \"leader_delayed\": " << m.events_delayed
-          << ", \"silent_intervals\": " << m.silent_intervals << "},\n  \"undecodable\": " << m.undecodable
+          << ", \"silent_intervals\": " << m.silent_intervals << "}";
+        if (!m.attacks.empty()) {
+            o << ",\n  \"attacks\": {";
+            bool first_attack = true;
+            for (const auto& [kind, count] : m.attacks) {
+                o << (first_attack ? "" : ", ") << "\"" << json_escape(kind) << "\": " << count;
+                first_attack = false;
+            }
+            o << "}";
+        }
+        o << ",\n  \"undecodable\": " << m.undecodable
           << ",\n  \"log_events\": " << m.log_events << ",\n  \"log_bytes_skipped\": " << m.log_bytes_skipped
           << "\n}\n";
     }

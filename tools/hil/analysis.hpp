@@ -53,6 +53,12 @@ struct FollowerMetrics {
     int64_t rejected = 0;            ///< messages the follower rejected, summed over its restarts
     std::vector<int64_t> rejected_by_reason;
     int64_t stale_decisions = 0;     ///< decisions in MODE_LEADER_STALE
+    // authentication (FLOCK_SECURITY_<id>; docs/security.md), summed over restarts
+    bool have_auth = false;          ///< the follower reported it
+    int signing = -1;                ///< last reported: 1 keys trusted, 0 unsigned accepted
+    int64_t signed_ok = 0;
+    int64_t unsigned_ok = 0;
+    std::vector<int64_t> auth_rejected;  ///< by security_status_t REJECT_*
 };
 
 struct RunMetrics {
@@ -76,6 +82,7 @@ struct RunMetrics {
     int64_t events_dropped = 0;
     int64_t events_delayed = 0;
     int64_t silent_intervals = 0;
+    std::map<std::string, int64_t> attacks;  ///< attack messages sent, by fault kind
     int64_t undecodable = 0;         ///< log events on flock channels that did not decode
     int64_t log_bytes_skipped = 0;   ///< damaged or truncated bytes of the log file
     int64_t log_events = 0;
@@ -96,6 +103,7 @@ public:
     struct State { double x, y, alt, psi, phi, s, cmd; };
     struct Cmd { int64_t utime; int mode; double roll_cmd; double g; int64_t rejected; std::vector<int64_t> by_reason; int64_t stale; int64_t age_us; };
     struct Event { int64_t utime; int kind; int id; std::string text; };
+    struct Auth { int signing; int64_t signed_ok, unsigned_ok, rejected; std::vector<int64_t> by_reason; };
 
 private:
     void find_instants(RunMetrics* m);
@@ -114,6 +122,7 @@ private:
     std::map<int64_t, std::pair<double, double>> target_;
     std::map<int, std::vector<Cmd>> cmds_;
     std::vector<Event> events_;
+    std::map<int, std::vector<Auth>> auth_;
     int64_t undecodable_ = 0, n_events_ = 0, skipped_ = 0;
     // filled by finish()
     std::vector<int64_t> times_;

@@ -1,6 +1,8 @@
 // faults.cpp - see faults.hpp.
 #include "faults.hpp"
 
+#include "flock/model.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -68,9 +70,13 @@ Fault parse_fault(const std::string& spec)
     } else if (kind == "implausible") {
         f.kind = Fault::Kind::implausible;
         if (!value.empty()) throw std::invalid_argument("fault '" + spec + "': implausible takes no value");
+    } else if (kind == "spoof" || kind == "replay" || kind == "tamper" || kind == "unsigned") {
+        f.kind = kind == "spoof" ? Fault::Kind::spoof : kind == "replay" ? Fault::Kind::replay
+               : kind == "tamper" ? Fault::Kind::tamper : Fault::Kind::unsigned_state;
+        if (!value.empty()) throw std::invalid_argument("fault '" + spec + "': " + kind + " takes no value");
     } else {
         throw std::invalid_argument("fault '" + spec + "': unknown kind '" + kind +
-                                    "' (loss, delay, silent, kill, garbage, implausible)");
+                                    "' (loss, delay, silent, kill, garbage, implausible, spoof, replay, tamper, unsigned)");
     }
     return f;
 }
@@ -101,9 +107,39 @@ flock_aircraft_state_t implausible_message(const flock_aircraft_state_t& m, int 
     return bad;
 }
 
+flock_aircraft_state_t forged_message(const flock_aircraft_state_t& m, int64_t n)
+{
+    const double away = 20.0 * static_cast<double>(n + 1);
+    flock_aircraft_state_t f = m;
+    f.seq = -1;
+    // to the right of the heading (counter-clockwise from east): (sin psi, -cos psi)
+    f.x_m += away * std::sin(static_cast<double>(m.heading_rad));
+    f.y_m -= away * std::cos(static_cast<double>(m.heading_rad));
+    f.heading_rad = static_cast<float>(flock_wrap_angle_d(static_cast<double>(m.heading_rad) - 30.0 * 3.14159265358979323846 / 180.0));
+    f.utime = m.utime + 1;
+    return f;
+}
+
+bool is_attack(Fault::Kind k)
+{
+    return k == Fault::Kind::spoof || k == Fault::Kind::replay || k == Fault::Kind::tamper ||
+           k == Fault::Kind::unsigned_state;
+}
+
+const char* attack_name(Fault::Kind k)
+{
+    switch (k) {
+    case Fault::Kind::spoof: return "spoof";
+    case Fault::Kind::replay: return "replay";
+    case Fault::Kind::tamper: return "tamper";
+    case Fault::Kind::unsigned_state: return "unsigned";
+    default: return "?";
+    }
+}
+
 FaultSchedule::FaultSchedule(std::vector<Fault> faults, uint64_t seed, double step_s)
     : faults_(std::move(faults)), step_s_(step_s), rng_(seed * 0x9E3779B97F4A7C15ULL + 29),
-      kill_done_(faults_.size(), false)
+      kill_done_(faults_.size(), false), attack_n_(faults_.size(), 0)
 {
 }
 
@@ -161,8 +197,21 @@ std::vector<Injection> FaultSchedule::injections(double t_s, const flock_aircraf
                                                  const std::vector<std::string>& garbage_channels)
 {
     std::vector<Injection> out;
-    for (const Fault& f : faults_) {
+    for (size_t fi = 0; fi < faults_.size(); ++fi) {
+        const Fault& f = faults_[fi];
         if (!f.active(t_s)) continue;
+        if (is_attack(f.kind)) {
+            Injection inj;
+            inj.kind = Injection::Kind::attack;
+            inj.attack = f.kind;
+            inj.n = attack_n_[fi]++;
+            if (f.kind == Fault::Kind::tamper) inj.draw = rng_.index(1u << 30);
+            if (f.kind == Fault::Kind::spoof || f.kind == Fault::Kind::unsigned_state) {
+                inj.message = forged_message(leader_msg, inj.n);
+            }
+            out.push_back(std::move(inj));
+            continue;
+        }
         if (f.kind == Fault::Kind::garbage) {
             Injection inj;
             inj.kind = Injection::Kind::garbage;

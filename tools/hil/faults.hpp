@@ -10,6 +10,13 @@
 //   implausible@T0-T1   one well-formed but implausible leader message per step, cycling
 //                       through NaN, a position jump, a future and a past timestamp, a wrong
 //                       aircraft id and an out-of-range airspeed
+// Attacks on message authentication (docs/security.md), one message per step, sent after the
+// leader's own; spoof, replay and tamper need --sign:
+//   spoof@T0-T1         a forged leader state steering away (displaced 20 m more each step,
+//                       heading turned 30 deg), signed with a key nobody trusts
+//   replay@T0-T1        the leader's own signed messages re-sent, from the run's first on
+//   tamper@T0-T1        the leader's signed message of this step with one byte flipped
+//   unsigned@T0-T1      the forged leader state of spoof as a plain aircraft_state_t
 // Every fault is bounded by its window, so a run always ends by itself.
 //
 // FaultSchedule says what the faults do at each step, without any I/O: which follower to
@@ -30,7 +37,7 @@
 namespace flockbench {
 
 struct Fault {
-    enum class Kind { loss, delay, silent, kill, garbage, implausible };
+    enum class Kind { loss, delay, silent, kill, garbage, implausible, spoof, replay, tamper, unsigned_state };
     Kind kind = Kind::loss;
     double value = 0.0;  // rate, seconds, aircraft id or count
     double t0_s = 0.0;
@@ -54,12 +61,16 @@ struct LeaderFate {
     size_t delay_steps = 0;       ///< ... this many steps old
 };
 
-/// One injection into the bus: a burst of random bytes, or one implausible leader message.
+/// One injection into the bus: a burst of random bytes, one implausible leader message, or
+/// an attack on authentication (the step loop signs, copies or flips as the attack says).
 struct Injection {
-    enum class Kind { garbage, implausible };
+    enum class Kind { garbage, implausible, attack };
     Kind kind = Kind::garbage;
+    Fault::Kind attack = Fault::Kind::spoof;                       ///< attack: which
+    uint64_t draw = 0;                                             ///< tamper: which byte (a random number)
+    int64_t n = 0;                                                 ///< attack: this fault's message number
     std::vector<std::pair<std::string, std::vector<uint8_t>>> junk;  ///< garbage: (channel, bytes), in order
-    flock_aircraft_state_t message{};                              ///< implausible: the message
+    flock_aircraft_state_t message{};                              ///< implausible, spoof, unsigned: the message
     std::string what;                                              ///< implausible: what is wrong with it
 };
 
@@ -70,6 +81,16 @@ constexpr int kImplausibleKinds = 6;
 /// is wrong with it: NaN position, a 5 km jump, a timestamp 1 h in the future, 1 h in the
 /// past, a wrong aircraft id, 400 m/s airspeed. Its seq is -1.
 flock_aircraft_state_t implausible_message(const flock_aircraft_state_t& m, int n, std::string* what);
+
+/// The forged leader state of the spoof and unsigned attacks, n steps into the attack: the
+/// true state m moved 20 (n + 1) m to the leader's right and turned 30 deg, 1 us newer.
+/// Plausible on its own (it steers the followers away slowly); its seq is -1.
+flock_aircraft_state_t forged_message(const flock_aircraft_state_t& m, int64_t n);
+
+/// Whether a fault kind is an attack on authentication (spoof, replay, tamper, unsigned).
+bool is_attack(Fault::Kind k);
+/// The name of an attack kind as on the command line.
+const char* attack_name(Fault::Kind k);
 
 class FaultSchedule {
 public:
@@ -104,6 +125,7 @@ private:
     std::map<int, double> restart_at_;  // killed follower -> restart time
     bool silent_on_ = false;
     int implausible_n_ = 0;
+    std::vector<int64_t> attack_n_;  // per fault: attack messages so far
 };
 
 }  // namespace flockbench

@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "keys.hpp"
 #include "self_exe.hpp"
 
 namespace flockbench {
@@ -39,6 +40,7 @@ std::vector<std::string> follower_argv(const RunConfig& cfg, const std::string& 
                                   "--lcm-url", cfg.lcm_url,
                                   "--max-runtime-s", std::to_string(static_cast<int>(cfg.duration_s * 4 + 600))};
     if (cfg.lockstep) argv.push_back("--lockstep");
+    for (const auto& a : signing_args(cfg, id, leader_id)) argv.push_back(a);
     for (const auto& a : cfg.follower_args) argv.push_back(a);
     return argv;
 }

@@ -83,7 +83,9 @@ int main(int argc, char** argv)
     run->add_option("--no-spawn", cfg.no_spawn, "follower id run elsewhere, e.g. on a companion computer (repeatable)");
     run->add_option("--external", cfg.external, "aircraft id flown by real hardware that publishes its own FLOCK_STATE_<id> (--realtime; repeatable)");
     run->add_option("--follower-log-dir", cfg.follower_log_dir, "write each follower's stderr to DIR/followerN.txt");
-    run->add_option("--fault", fault_specs, "KIND[:VALUE]@T0-T1, repeatable: loss:RATE, delay:SEC, silent, kill:ID, garbage:N, implausible");
+    run->add_option("--fault", fault_specs, "KIND[:VALUE]@T0-T1, repeatable: loss:RATE, delay:SEC, silent, kill:ID, garbage:N, implausible, spoof, replay, tamper, unsigned");
+    run->add_flag("--sign", cfg.sign, "sign every aircraft state with keys made for this run; the followers trust them (docs/security.md)");
+    run->add_option("--key-dir", cfg.key_dir, "with --sign: where the run's keys and the followers' replay states go (default: LOG.keys)");
     run->add_option("--leader-altitude-m", cfg.leader_altitude_m)->capture_default_str();
     run->add_option("--follower-altitude-m", cfg.follower_altitude_m, "first follower; next ones +30 m")->capture_default_str();
     run->add_option("--standoff-m", cfg.standoff_m, "leader's orbit radius around the target")->capture_default_str();

@@ -43,6 +43,8 @@ struct RunConfig {
     double recover_hold_s = 30.0;          // analysis: ... held this long
     double sensor_sigma_deg = 1.9;         // analysis: geolocation angular error (see docs/bench.md)
     std::vector<Fault> faults;
+    bool sign = false;                     // sign every state the bench publishes (keys.hpp)
+    std::string key_dir;                   // --sign: the run's keys; empty: <log_path>.keys
     bool verbose = false;
 };
 

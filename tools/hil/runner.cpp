@@ -23,6 +23,7 @@
 #include "flock/flock_bench_info_t.h"
 #include "flock/flock_bench_tick_t.h"
 #include "flock/flock_target_state_t.h"
+#include "keys.hpp"
 #include "scenario.hpp"
 
 namespace flockbench {
@@ -70,6 +71,14 @@ void check_config(const RunConfig& cfg)
     }
     if (cfg.lcm_url.rfind("udpm://", 0) == 0 && !cfg.netns && cfg.lcm_url.find("ttl=0") == std::string::npos) {
         throw std::runtime_error("refusing udpm:// without ?ttl=0 outside a private namespace (see DEVELOPERS.md)");
+    }
+    for (const Fault& f : cfg.faults) {
+        if (is_attack(f.kind) && f.kind != Fault::Kind::unsigned_state && !cfg.sign) {
+            throw std::runtime_error("fault '" + f.text + "' attacks signed messages: it needs --sign");
+        }
+    }
+    if (cfg.sign && !cfg.external.empty()) {
+        throw std::runtime_error("--sign with --external: a real aircraft signs its state with its own key");
     }
     for (int id : cfg.external) {
         if (id < 0 || id > cfg.n_followers) throw std::runtime_error("--external id " + std::to_string(id) + " is not an aircraft of the run");
@@ -178,6 +187,7 @@ struct RunParts {
     Fleet& fleet;
     FaultSchedule& faults;
     RunSummary& sum;
+    BenchKeys& keys;
 };
 
 /// The step loop. At every decision instant t_k = k step: kills and restarts due, the
@@ -195,6 +205,8 @@ private:
     void publish_truth(int64_t t_us);
     void publish_leader(int64_t k, double t_s, int64_t t_us);
     void inject(int64_t k, int64_t t_us, const std::vector<Injection>& injections);
+    void publish_state(const std::string& channel, const flock_aircraft_state_t& m);
+    void attack(int64_t k, int64_t t_us, const Injection& inj);
     void publish_tick(int64_t k, int64_t t_us);
     void wait_commands(int64_t k);
     void fly(int64_t k, int64_t t_us);
@@ -210,6 +222,7 @@ private:
     const std::vector<double>& commands_;
     std::vector<std::string> garbage_channels_;
     std::vector<flock_aircraft_state_t> leader_history_;  // published copies, for the delay fault
+    std::vector<std::vector<uint8_t>> leader_sealed_;     // --sign: the same, as signed
     std::vector<int64_t> seq_;
     double leader_cmd_ = 0.0;
 };
@@ -316,7 +329,7 @@ void StepLoop::publish_truth(int64_t t_us)
     for (size_t i = 1; i < sc_.ids.size(); ++i) {
         if (sc_.is_external(sc_.ids[i])) continue;  // it reports itself
         const flock_aircraft_state_t m = to_msg(sc_.aircraft[i], sc_.ids[i], t_us, seq_[i]++);
-        flock_aircraft_state_t_publish(bus_.lcm(), chan("FLOCK_STATE_", sc_.ids[i]).c_str(), &m);
+        publish_state(chan("FLOCK_STATE_", sc_.ids[i]), m);
     }
 }
 
@@ -328,6 +341,7 @@ void StepLoop::publish_leader(int64_t k, double t_s, int64_t t_us)
     const std::string channel = chan("FLOCK_STATE_", leader);
     const flock_aircraft_state_t lm = to_msg(sc_.aircraft[0], leader, t_us, seq_[0]++);
     leader_history_.push_back(lm);
+    if (p_.keys.on()) leader_sealed_.push_back(p_.keys.seal(leader, lm));
     const LeaderFate fate = p_.faults.leader_fate(t_s);
     if (fate.silent_changed) {
         event(t_us, k, fate.silent ? FLOCK_BENCH_EVENT_T_KIND_SILENT_START : FLOCK_BENCH_EVENT_T_KIND_SILENT_END,
@@ -340,10 +354,18 @@ void StepLoop::publish_leader(int64_t k, double t_s, int64_t t_us)
     } else if (fate.delayed) {
         const size_t back = fate.delay_steps;
         if (leader_history_.size() > back) {
-            flock_aircraft_state_t_publish(bus_.lcm(), channel.c_str(), &leader_history_[leader_history_.size() - 1 - back]);
+            const size_t j = leader_history_.size() - 1 - back;
+            if (p_.keys.on()) {
+                // a delayed message is the one signed back then
+                lcm_publish(bus_.lcm(), channel.c_str(), leader_sealed_[j].data(), static_cast<unsigned>(leader_sealed_[j].size()));
+            } else {
+                flock_aircraft_state_t_publish(bus_.lcm(), channel.c_str(), &leader_history_[j]);
+            }
             event(t_us, k, FLOCK_BENCH_EVENT_T_KIND_LEADER_DELAYED, leader,
                   "leader message delayed " + std::to_string(back * step_s_) + " s");
         }
+    } else if (p_.keys.on()) {
+        lcm_publish(bus_.lcm(), channel.c_str(), leader_sealed_.back().data(), static_cast<unsigned>(leader_sealed_.back().size()));
     } else {
         flock_aircraft_state_t_publish(bus_.lcm(), channel.c_str(), &lm);
     }
@@ -360,11 +382,68 @@ void StepLoop::inject(int64_t k, int64_t t_us, const std::vector<Injection>& inj
             }
             event(t_us, k, FLOCK_BENCH_EVENT_T_KIND_GARBAGE_SENT, -1,
                   std::to_string(static_cast<int>(inj.junk.size())) + " garbage messages sent");
+        } else if (inj.kind == Injection::Kind::attack) {
+            attack(k, t_us, inj);
         } else {
             flock_aircraft_state_t_publish(bus_.lcm(), chan("FLOCK_STATE_", leader).c_str(), &inj.message);
             event(t_us, k, FLOCK_BENCH_EVENT_T_KIND_GARBAGE_SENT, leader, "implausible leader message: " + inj.what);
         }
     }
+}
+
+/// A state on its channel: signed with the aircraft's key under --sign, else plain.
+void StepLoop::publish_state(const std::string& channel, const flock_aircraft_state_t& m)
+{
+    if (p_.keys.on()) {
+        const std::vector<uint8_t> env = p_.keys.seal(m.aircraft_id, m);
+        lcm_publish(bus_.lcm(), channel.c_str(), env.data(), static_cast<unsigned>(env.size()));
+    } else {
+        flock_aircraft_state_t_publish(bus_.lcm(), channel.c_str(), &m);
+    }
+}
+
+/// One attack message on the leader's channel (faults.hpp), logged as KIND_ATTACK_SENT with
+/// the fault's name first.
+void StepLoop::attack(int64_t k, int64_t t_us, const Injection& inj)
+{
+    const int leader = sc_.leader_id;
+    const std::string channel = chan("FLOCK_STATE_", leader);
+    std::vector<uint8_t> bytes;
+    std::string what;
+    switch (inj.attack) {
+    case Fault::Kind::spoof:
+        // a counter far above the leader's: only the key can stop it
+        bytes = p_.keys.seal_forged(leader, inj.message, (int64_t{1} << 40) + inj.n);
+        what = "forged leader state signed with untrusted key " + p_.keys.attacker_id();
+        break;
+    case Fault::Kind::replay: {
+        const size_t j = static_cast<size_t>(inj.n) % leader_sealed_.size();
+        bytes = leader_sealed_[j];
+        what = "leader's signed message of step " + std::to_string(j) + " re-sent";
+        break;
+    }
+    case Fault::Kind::tamper: {
+        // one byte flipped among those the signature covers after the key id and the length
+        // (bytes 16..35 and 40..): a wrong signature for a trusted key, never a parse error
+        bytes = leader_sealed_.back();
+        const size_t span = bytes.size() - 20;
+        size_t at = 16 + static_cast<size_t>(inj.draw % span);
+        if (at >= 36) at += 4;
+        bytes[at] ^= 0x01;
+        what = "leader's signed message with byte " + std::to_string(at) + " flipped";
+        break;
+    }
+    default: {
+        flock_aircraft_state_t m = inj.message;
+        const int n = flock_aircraft_state_t_encoded_size(&m);
+        bytes.resize(static_cast<size_t>(n));
+        flock_aircraft_state_t_encode(bytes.data(), 0, n, &m);
+        what = "forged leader state, unsigned";
+        break;
+    }
+    }
+    lcm_publish(bus_.lcm(), channel.c_str(), bytes.data(), static_cast<unsigned>(bytes.size()));
+    event(t_us, k, FLOCK_BENCH_EVENT_T_KIND_ATTACK_SENT, leader, std::string(attack_name(inj.attack)) + ": " + what);
 }
 
 void StepLoop::publish_tick(int64_t k, int64_t t_us)
@@ -441,6 +520,7 @@ RunSummary run_bench(const RunConfig& cfg)
     Scenario sc(cfg, table.table.airspeed_mean_mps);
     FaultSchedule faults(cfg.faults, cfg.seed, step_s);
     Bus bus(cfg.lcm_url, cfg.log_path, std::vector<int>(sc.ids.begin() + 1, sc.ids.end()), cfg.external);
+    BenchKeys keys(cfg, sc.ids);
     Fleet fleet(cfg, sc.ids, find_follower(cfg.follower_exe));
     fleet.start(bus);
     const int64_t base_us = cfg.lockstep ? kLockstepEpochUs : wall_us() + 500000;
@@ -454,7 +534,7 @@ RunSummary run_bench(const RunConfig& cfg)
         }
     }
     RunInfo info(cfg, table, roll_desc, sc, base_us);
-    StepLoop loop(RunParts{cfg, model, guidance, sc, bus, fleet, faults, sum}, step_s, base_us);
+    StepLoop loop(RunParts{cfg, model, guidance, sc, bus, fleet, faults, sum, keys}, step_s, base_us);
     loop.run(info);
 
     bus.handle_for(150000);  // drain what is still in flight into the log
