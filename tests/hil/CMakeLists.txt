@@ -8,6 +8,9 @@
 #   hil.e2e_realtime    e2e: real-time mode, followers on their own timers (about 9 s)
 #   hil.e2e_hil         e2e: one follower started outside the bench (--no-spawn), in a
 #                       namespace the test makes itself
+#   hil.e2e_signing     e2e: --sign, each attack (spoof, replay, tamper, unsigned) refused and
+#                       counted exactly, the flight unchanged; a replay after a restart; the
+#                       unsigned control; flock-keygen and the follower's key checks
 #   hil.e2e_external    e2e: a stand-in real aircraft (fake_aircraft) reporting its own
 #                       state, bench --realtime --external 2 (about 7 s)
 # Not built without the generator (flock-bench needs it).
@@ -36,6 +39,12 @@ set_tests_properties(hil.fuzz_bench_log_replay PROPERTIES LABELS unit)
 add_test(NAME hil.e2e_faults
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_bench.sh $<TARGET_FILE:flock-bench> ${_table} ${_work}/e2e)
 set_tests_properties(hil.e2e_faults PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 120
+  ENVIRONMENT "${_python_env}")
+
+add_test(NAME hil.e2e_signing
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_signing.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:flock-follower>
+          $<TARGET_FILE:flock-keygen> ${_table} ${_work}/signing)
+set_tests_properties(hil.e2e_signing PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 120
   ENVIRONMENT "${_python_env}")
 
 add_test(NAME hil.e2e_realtime
