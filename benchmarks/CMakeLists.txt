@@ -1,6 +1,10 @@
 # Performance benchmarks (not tests; each has a script beside it that prints its figures).
 #   generator/  flockgen-bench: paper-preset solve, gather floor, speed-up over the plain backup
 #   table/      bench_table: policy table size and lookup latency
+#   signing/    bench_signing: sign and verify time per state message; follower-cpu.sh
 # inspect/ and flight/ are scripts over the tools (flock-inspect, flock-bench).
 add_subdirectory(generator)
 add_subdirectory(table)
+if(TARGET flock_signing)
+  add_subdirectory(signing)
+endif()
