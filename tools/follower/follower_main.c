@@ -300,6 +300,17 @@ static int set_id(int32_t *id, int numeric, double v, const char *name)
     return 0;
 }
 
+/* A --trust or --own-trust key file for channel src. Returns 0, or 1 after the message. */
+static int add_trust(options_t *o, int src, const char *path)
+{
+    if (o->n_trust[src] >= SIGNING_MAX_KEYS) {
+        fprintf(stderr, "flock-follower: at most %d keys per channel\n", SIGNING_MAX_KEYS);
+        return 1;
+    }
+    o->trust[src][o->n_trust[src]++] = path;
+    return 0;
+}
+
 /* Reads the command line into o. Returns -1 to go on, or the exit status (0 after --help). */
 static int parse_options(int argc, char **argv, options_t *o)
 {
@@ -365,15 +376,9 @@ static int parse_options(int argc, char **argv, options_t *o)
         case OPT_STATE_CH: snprintf(o->state_ch, sizeof o->state_ch, "%s", optarg); break;
         case OPT_CMD_CH: snprintf(o->cmd_ch, sizeof o->cmd_ch, "%s", optarg); break;
         case OPT_TRUST:
-        case OPT_OWN_TRUST: {
-            const int src = opt == OPT_TRUST ? FOLLOWER_SRC_LEADER : FOLLOWER_SRC_OWN;
-            if (o->n_trust[src] >= SIGNING_MAX_KEYS) {
-                fprintf(stderr, "flock-follower: at most %d keys per channel\n", SIGNING_MAX_KEYS);
-                return 1;
-            }
-            o->trust[src][o->n_trust[src]++] = optarg;
+        case OPT_OWN_TRUST:
+            if (add_trust(o, opt == OPT_TRUST ? FOLLOWER_SRC_LEADER : FOLLOWER_SRC_OWN, optarg) != 0) return 1;
             break;
-        }
         case OPT_REPLAY_STATE: o->replay_state = optarg; break;
         default: {
             int rc;
