@@ -60,10 +60,13 @@ int follower_auth_signing(const follower_auth_t *a)
 static int refuse(follower_auth_t *a, int reason, const char *channel, int64_t key_id)
 {
     if (a->rejected[reason]++ == 0) {
-        char hex[17];
-        signing_key_id_hex(key_id, hex);
+        char id[17], hex[32] = "";
+        if (reason != SIGNING_REJECT_UNSIGNED && reason != SIGNING_REJECT_MALFORMED) {
+            signing_key_id_hex(key_id, id);
+            snprintf(hex, sizeof hex, " (key %s)", id);
+        }
         fprintf(stderr,
-                "flock-follower %d: REFUSED state on %s: %s (key %s); the first of this kind, "
+                "flock-follower %d: REFUSED state on %s: %s%s; the first of this kind, "
                 "the rest are counted in FLOCK_SECURITY_%d\n",
                 a->self_id, channel, signing_reason_name(reason), hex, a->self_id);
     }

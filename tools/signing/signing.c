@@ -435,9 +435,8 @@ int signing_verify(const signing_trust_t *trust, signing_replay_t *replay, const
     slot = replay_slot(replay, e.key_id);
     if (slot < 0) {
         if (replay->n >= SIGNING_MAX_COUNTERS) {
-            /* cannot remember one more key: forget the lowest-counter foreign entry is
-             * unsafe; trusted keys are at most 2 * SIGNING_MAX_KEYS < SIGNING_MAX_COUNTERS
-             * only if the file held no others. Refuse rather than forget. */
+            /* No room to remember one more key (the state file holds many keys that are
+             * no longer trusted). Forgetting one would reopen its replays: refuse instead. */
             return SIGNING_REJECTED(SIGNING_REJECT_REPLAY);
         }
         slot = replay->n++;
