@@ -1,8 +1,10 @@
 // test_bench_parts.cpp - the parts of flock-bench on their own, without processes or
-// sockets: the fault schedule (leader message fates, kills and restarts, injections, and
+// sockets: the fault schedule (leader message fates, kills and restarts, injections, the
+// attacks on signed state, and
 // that every implausible message is one the follower rejects), the followers' command line,
 // the scenario set-up, and the analysis parts (sensing, fused covariance, recovery,
 // command and event counters).
+#include <algorithm>
 #include <cmath>
 #include <csetjmp>
 #include <cstdarg>
@@ -21,6 +23,7 @@ extern "C" {
 #include "analysis.hpp"
 #include "faults.hpp"
 #include "fleet.hpp"
+#include "runner.hpp"
 #include "flock/flock_bench_event_t.h"
 #include "flock/flock_bench_info_t.h"
 #include "flock/flock_roll_command_t.h"
@@ -73,6 +76,67 @@ void test_parse_fault(void**)
         assert_true(threw);
     }
     assert_string_equal(describe_faults(faults_of({"silent@1-2", "kill:1@3-4"})).c_str(), "silent@1-2;kill:1@3-4");
+}
+
+/// The attacks on signed state (faults.hpp): parsed without values, one injection per step
+/// and fault in order, numbered, the tamper fault's byte drawn; the forged state is plausible
+/// on its own and further off each step.
+void test_attacks(void**)
+{
+    for (const char* bad : {"spoof:1@1-2", "replay:3@1-2", "tamper:x@1-2", "unsigned:1@1-2"}) {
+        bool threw = false;
+        try {
+            parse_fault(bad);
+        } catch (const std::invalid_argument&) {
+            threw = true;
+        }
+        assert_true(threw);
+    }
+    FaultSchedule s(faults_of({"spoof@10-14", "tamper@10-12", "replay@12-14", "unsigned@20-22"}), 3, 2.0);
+    const flock_aircraft_state_t m = leader_msg(kT0, 100.0);
+    std::vector<std::string> kinds;
+    std::vector<int64_t> numbers;
+    for (double t = 0.0; t < 30.0; t += 2.0) {
+        for (const Injection& inj : s.injections(t, m, {})) {
+            assert_true(inj.kind == Injection::Kind::attack);
+            kinds.push_back(attack_name(inj.attack));
+            numbers.push_back(inj.n);
+        }
+    }
+    const std::vector<std::string> want{"spoof", "tamper", "spoof", "replay", "unsigned"};
+    assert_true(kinds == want);
+    assert_true((numbers == std::vector<int64_t>{0, 0, 1, 0, 0}));
+    follower_config_t cfg;
+    follower_config_default(&cfg);
+    double prev = 0.0;
+    for (int n = 0; n < 3; ++n) {
+        const flock_aircraft_state_t f = forged_message(m, n);
+        assert_int_equal(follower_check_state(&cfg, &f, 0, kT0), FOLLOWER_ACCEPTED);
+        const double off = std::hypot(f.x_m - m.x_m, f.y_m - m.y_m);
+        assert_true(std::fabs(off - 20.0 * (n + 1)) < 1e-6 && off > prev);
+        assert_true(f.utime == m.utime + 1 && f.seq == -1);
+        prev = off;
+    }
+    assert_true(is_attack(Fault::Kind::replay) && !is_attack(Fault::Kind::implausible));
+    // spoof, replay and tamper need --sign; unsigned does not (it is the control)
+    RunConfig c;
+    c.table_path = "t.flkt";
+    for (const char* spec : {"spoof@1-2", "replay@1-2", "tamper@1-2"}) {
+        c.sign = false;
+        c.faults = faults_of({spec});
+        bool threw = false;
+        try {
+            check_config(c);
+        } catch (const std::runtime_error&) {
+            threw = true;
+        }
+        assert_true(threw);
+        c.sign = true;
+        check_config(c);
+    }
+    c.sign = false;
+    c.faults = faults_of({"unsigned@1-2"});
+    check_config(c);
 }
 
 void test_leader_fate(void**)
@@ -207,6 +271,14 @@ void test_follower_argv(void**)
     cfg.lockstep = false;
     a = follower_argv(cfg, "/x/flock-follower", 2, 0);
     for (const auto& s : a) assert_true(s != "--lockstep");
+    // --sign: the leader's key on the leader's channel, its own on its own, a replay state
+    cfg.sign = true;
+    cfg.log_path = "/r/run.lcmlog";
+    a = follower_argv(cfg, "/x/flock-follower", 2, 0);
+    const std::vector<std::string> keys{"--trust", "/r/run.lcmlog.keys/aircraft0.pub", "--own-trust",
+                                        "/r/run.lcmlog.keys/aircraft2.pub", "--replay-state",
+                                        "/r/run.lcmlog.keys/follower2.replay"};
+    assert_true(std::search(a.begin(), a.end(), keys.begin(), keys.end()) != a.end());
 }
 
 void test_scenario(void**)
@@ -376,6 +448,7 @@ int main()
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_parse_fault),      cmocka_unit_test(test_leader_fate),
+        cmocka_unit_test(test_attacks),
         cmocka_unit_test(test_loss_is_seeded),   cmocka_unit_test(test_kills_and_restarts),
         cmocka_unit_test(test_injections),       cmocka_unit_test(test_follower_argv),
         cmocka_unit_test(test_scenario),         cmocka_unit_test(test_sight),
