@@ -1,9 +1,8 @@
 // test_bench_parts.cpp - the parts of flock-bench on their own, without processes or
 // sockets: the fault schedule (leader message fates, kills and restarts, injections, the
 // attacks on signed state, and that every implausible message is one the follower rejects),
-// the followers' command line,
-// the scenario set-up, and the analysis parts (sensing, fused covariance, recovery,
-// command and event counters).
+// the followers' command line, the scenario set-up, and the analysis parts (sensing, fused
+// covariance, recovery, command and event counters).
 #include <algorithm>
 #include <cmath>
 #include <csetjmp>
