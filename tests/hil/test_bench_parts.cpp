@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -439,6 +440,30 @@ void test_count_events(void**)
     assert_int_equal(m.silent_intervals, 1);
     assert_int_equal(m.events_restarts, 1);
     assert_int_equal(m.events_garbage, 1);
+    // attack messages, by the fault name that starts their text
+    ev.clear();
+    for (const char* t : {"spoof: a", "replay: b", "spoof: c", "tamper: d"}) {
+        ev.push_back(LogAnalyzer::Event{0, FLOCK_BENCH_EVENT_T_KIND_ATTACK_SENT, 0, t});
+    }
+    count_events(ev, &m);
+    assert_true((m.attacks == std::map<std::string, int64_t>{{"replay", 1}, {"spoof", 2}, {"tamper", 1}}));
+}
+
+void test_count_auth(void**)
+{
+    // two processes: counters 0, 3, 5 (refused 1, 2), then a restart: 1, 4 (refused 3)
+    using A = LogAnalyzer::Auth;
+    const std::vector<A> st{A{1, 0, 0, 0, {0, 0, 0, 0, 0, 0}}, A{1, 3, 0, 1, {0, 1, 0, 0, 0, 0}},
+                            A{1, 5, 0, 2, {0, 1, 0, 1, 0, 0}}, A{1, 1, 0, 0, {0, 0, 0, 0, 0, 0}},
+                            A{1, 4, 0, 3, {0, 0, 3, 0, 0, 0}}};
+    FollowerMetrics fm;
+    count_auth(st, &fm);
+    assert_true(fm.have_auth && fm.signing == 1);
+    assert_int_equal(fm.signed_ok, 9);
+    assert_true((fm.auth_rejected == std::vector<int64_t>{0, 1, 3, 1, 0, 0}));
+    FollowerMetrics none;
+    count_auth({}, &none);
+    assert_false(none.have_auth);
 }
 
 }  // namespace
@@ -447,7 +472,7 @@ int main()
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_parse_fault),      cmocka_unit_test(test_leader_fate),
-        cmocka_unit_test(test_attacks),
+        cmocka_unit_test(test_attacks),          cmocka_unit_test(test_count_auth),
         cmocka_unit_test(test_loss_is_seeded),   cmocka_unit_test(test_kills_and_restarts),
         cmocka_unit_test(test_injections),       cmocka_unit_test(test_follower_argv),
         cmocka_unit_test(test_scenario),         cmocka_unit_test(test_sight),

@@ -187,8 +187,11 @@ void summarize_flocking(const std::vector<double>& g, const std::vector<double>&
 /// counters start at 0), its stale decisions.
 void count_commands(const std::vector<LogAnalyzer::Cmd>& cmds, FollowerMetrics* fm);
 
-/// The bench's events by kind.
+/// The bench's events by kind (attack messages by the fault name that starts their text).
 void count_events(const std::vector<LogAnalyzer::Event>& events, RunMetrics* m);
+/// A follower's authentication status messages (FLOCK_SECURITY_<id>, in log order) into fm's
+/// auth fields, summed over restarts (a total below the previous one starts a new process).
+void count_auth(const std::vector<LogAnalyzer::Auth>& status, FollowerMetrics* fm);
 
 /// Walks the bytes of an LCM event log (the lcm_eventlog format: per event a 0xEDA1DA01
 /// magic, event number, timestamp, channel length, data length, channel, data; big endian)
