@@ -58,6 +58,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         crypto_sign_detached(msg + len - SIGNING_SIG_BYTES, NULL, msg, len - SIGNING_SIG_BYTES, kp.sk);
     }
     follower_auth_init(&a, 1);
+    a.quiet = 1;
     check(signing_trust_add(&a.trust[FOLLOWER_SRC_LEADER], &kp.pub) == 0, "trust");
     follower_config_default(&cfg);
     cfg.controller = FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT;
@@ -78,3 +79,55 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     check(a.n_signed_ok == passed, "accepted count");
     return 0;
 }
+
+#ifdef FLOCK_FUZZ_REPLAY
+/* Without libFuzzer (ctest signing.fuzz_replay): every file in the directories given, as it is
+ * and with each of its bytes flipped in turn (each bit 0 and 7), through the target. */
+#include <dirent.h>
+
+static void run_mutations(const uint8_t *buf, size_t n)
+{
+    static uint8_t m[SIGNING_MAX_ENVELOPE + 257];
+    size_t i;
+    int bit;
+    if (n > sizeof m) return;
+    LLVMFuzzerTestOneInput(buf, n);
+    for (i = 0; i < n; i++) {
+        for (bit = 0; bit < 8; bit += 7) {
+            memcpy(m, buf, n);
+            m[i] ^= (uint8_t)(1u << bit);
+            LLVMFuzzerTestOneInput(m, n);
+        }
+    }
+}
+
+int main(int argc, char **argv)
+{
+    int a, files = 0;
+    for (a = 1; a < argc; a++) {
+        DIR *d = opendir(argv[a]);
+        struct dirent *e;
+        if (d == NULL) {
+            fprintf(stderr, "fuzz_signing_replay: cannot open %s\n", argv[a]);
+            return 1;
+        }
+        while ((e = readdir(d)) != NULL) {
+            char path[1024];
+            uint8_t buf[SIGNING_MAX_ENVELOPE + 257];
+            size_t n;
+            FILE *fp;
+            if (e->d_name[0] == '.') continue;
+            snprintf(path, sizeof path, "%s/%s", argv[a], e->d_name);
+            fp = fopen(path, "rb");
+            if (fp == NULL) continue;
+            n = fread(buf, 1, sizeof buf, fp);
+            fclose(fp);
+            run_mutations(buf, n);
+            files++;
+        }
+        closedir(d);
+    }
+    printf("fuzz_signing_replay: %d inputs and their one-byte mutations, no invariant violated\n", files);
+    return files > 0 ? 0 : 1;
+}
+#endif

@@ -6,3 +6,12 @@ set_target_properties(test_signing PROPERTIES C_STANDARD 99)
 target_link_libraries(test_signing PRIVATE flock_follower_auth PkgConfig::CMOCKA)
 add_test(NAME signing.unit COMMAND test_signing)
 set_tests_properties(signing.unit PROPERTIES LABELS unit)
+
+#   signing.fuzz_replay  the fuzz_signing target (tests/fuzz) over its seeds and every
+#                        one-byte mutation of them, without libFuzzer
+add_executable(fuzz_signing_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_signing.c)
+set_target_properties(fuzz_signing_replay PROPERTIES C_STANDARD 99)
+target_compile_definitions(fuzz_signing_replay PRIVATE FLOCK_FUZZ_REPLAY)
+target_link_libraries(fuzz_signing_replay PRIVATE flock_follower_auth)
+add_test(NAME signing.fuzz_replay COMMAND fuzz_signing_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/fuzz_signing)
+set_tests_properties(signing.fuzz_replay PROPERTIES LABELS unit)

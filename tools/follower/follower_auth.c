@@ -59,7 +59,7 @@ int follower_auth_signing(const follower_auth_t *a)
 
 static int refuse(follower_auth_t *a, int reason, const char *channel, int64_t key_id)
 {
-    if (a->rejected[reason]++ == 0) {
+    if (a->rejected[reason]++ == 0 && !a->quiet) {
         char id[17], hex[32] = "";
         if (reason != SIGNING_REJECT_UNSIGNED && reason != SIGNING_REJECT_MALFORMED) {
             signing_key_id_hex(key_id, id);

@@ -26,6 +26,7 @@ typedef struct follower_auth {
     int64_t n_signed_ok;
     int64_t n_unsigned_ok;
     int warned_save;
+    int quiet;                 /* 1: write nothing to stderr (the fuzz target) */
 } follower_auth_t;
 
 /* What to hand to follower_on_state(): the bytes, or nothing (refused). */
