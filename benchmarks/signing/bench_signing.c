@@ -63,7 +63,7 @@ int main(int argc, char **argv)
     const int64_t t0 = 1700000000000000LL;
     double t;
     long i, ok = 0, nf;
-    int sn;
+    int sn = 0;
     if (n < 20 || signing_init() != 0 || signing_generate(&kp) != 0) return 1;
     env = malloc((size_t)n * sizeof *env);
     len = malloc((size_t)n * sizeof *len);
