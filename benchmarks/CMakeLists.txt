@@ -2,7 +2,11 @@
 #   generator/  flockgen-bench: paper-preset solve, gather floor, speed-up over the plain backup
 #   table/      bench_table: policy table size and lookup latency
 #   cortex-m/   cortexm_count: Cortex-M4F instruction counts of the table lookups (Unicorn)
+#   signing/    bench_signing: sign and verify time per state message; follower-cpu.sh
 # inspect/ and flight/ are scripts over the tools (flock-inspect, flock-bench).
 add_subdirectory(generator)
 add_subdirectory(table)
 add_subdirectory(cortex-m)
+if(TARGET flock_signing)
+  add_subdirectory(signing)
+endif()

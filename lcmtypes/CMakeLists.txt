@@ -22,6 +22,8 @@ set(FLOCK_LCM_TYPES
   bench_info_v1_t
   bench_event_t
   bridge_status_t
+  signed_state_t
+  security_status_t
 )
 set_property(GLOBAL PROPERTY FLOCK_LCM_TYPES ${FLOCK_LCM_TYPES})
 set(_gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)

@@ -12,9 +12,10 @@ find_package(CLI11 REQUIRED)
 # schedule, step loop; and the analysis of its log. The plausibility checks are the
 # follower's (flock_follower_core).
 add_library(flock_bench_lib STATIC scenario.cpp faults.cpp bus.cpp fleet.cpp runner.cpp analysis.cpp
-  self_exe.cpp plant.cpp)
+  self_exe.cpp plant.cpp keys.cpp)
 target_include_directories(flock_bench_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(flock_bench_lib PUBLIC flock::runtime flock::gen flock::lcmtypes flock_follower_core)
+target_link_libraries(flock_bench_lib PUBLIC flock::runtime flock::gen flock::lcmtypes flock_follower_core
+  flock_signing)
 # The JSBSim plant (plant.hpp): tools/jsbsim/flock_jsbsim.py run by the project's venv python
 # (scripts/setup.sh; FLOCK_PYTHON at run time overrides it), from the install tree or this source tree.
 set(FLOCK_PYTHON "${PROJECT_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "Python of the project's venv (scripts/setup.sh)")
