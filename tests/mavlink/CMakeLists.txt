@@ -5,6 +5,7 @@
 #   mavlink.launcher     flock-launch: the TOML file -> follower and bridge command lines (venv)
 #   mavlink.e2e_plain    bench -> follower -> bridge -> simulated ArduPlane, formation recovered (~70 s)
 #   mavlink.e2e_engage   --engage, the pilot's switch out of GUIDED and back (~45 s)
+#   mavlink.signed       --key: signed states verify with the aircraft's key only, across a restart (~5 s)
 if(NOT TARGET flock_bridge_core)
   return()
 endif()
@@ -39,4 +40,19 @@ if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-bench AND TARGET flockgen)
     set_tests_properties(mavlink.e2e_${kind} PROPERTIES LABELS "e2e;slow" TIMEOUT 150
       FIXTURES_REQUIRED tiny_table RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
   endforeach()
+endif()
+
+# mavlink.signed: flock-mavlink --key publishes signed_state_t that verifies with the aircraft's
+# public key only, with counters rising across a restart; bad key files stop it with one line
+if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-keygen)
+  add_executable(check_signed_state check_signed_state.c)
+  set_target_properties(check_signed_state PROPERTIES C_STANDARD 99)
+  target_compile_options(check_signed_state PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
+  target_link_libraries(check_signed_state PRIVATE flock_signing)
+  add_test(NAME mavlink.signed
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/signed_bridge.sh $<TARGET_FILE:flock-keygen> $<TARGET_FILE:flock-mavlink>
+            ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot $<TARGET_FILE:check_signed_state>
+            ${CMAKE_CURRENT_BINARY_DIR}/signed)
+  set_tests_properties(mavlink.signed PROPERTIES LABELS "e2e" TIMEOUT 120
+    RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
 endif()

@@ -35,6 +35,9 @@ lcm_url = "udpm://239.255.76.67:7667?ttl=1"
 rc, out, err = run(BASE + """
 [follower]
 controller = "table"
+trust = ["/etc/flock/keys/aircraft1.pub"]
+own_trust = ["/etc/flock/keys/aircraft3.pub"]
+replay_state = "/var/lib/flock/f.replay"
 extra_args = ["--leader-timeout-s", "6"]
 [mavlink]
 serial = "/dev/ttyAMA0"
@@ -44,21 +47,26 @@ ap_sysid = 3
 engage = true
 engage_from = ["LOITER", "CIRCLE"]
 cmd_timeout_s = 4
+key = "/etc/flock/keys/aircraft3.key"
 """)
 want = [
     ["/opt/flock/bin/flock-follower", "--id", "3", "--leader", "1", "--controller", "table", "--table",
-     "/etc/flock/p.flkt", "--lcm-url", "udpm://239.255.76.67:7667?ttl=1", "--leader-timeout-s", "6"],
+     "/etc/flock/p.flkt", "--lcm-url", "udpm://239.255.76.67:7667?ttl=1", "--trust", "/etc/flock/keys/aircraft1.pub",
+     "--own-trust", "/etc/flock/keys/aircraft3.pub", "--replay-state", "/var/lib/flock/f.replay",
+     "--leader-timeout-s", "6"],
     ["/opt/flock/bin/flock-mavlink", "--id", "3", "--origin", "46.5197,6.6323,380.0", "--lcm-url",
      "udpm://239.255.76.67:7667?ttl=1", "--serial", "/dev/ttyAMA0", "--baud", "921600", "--sysid", "3",
-     "--ap-sysid", "3", "--engage", "--engage-from", "LOITER,CIRCLE", "--cmd-timeout-s", "4.0"]]
+     "--ap-sysid", "3", "--engage", "--engage-from", "LOITER,CIRCLE", "--cmd-timeout-s", "4.0",
+     "--key", "/etc/flock/keys/aircraft3.key"]]
 got = [shlex.split(line) for line in out.splitlines()]
 if rc != 0 or got != want:
     bad.append("serial config: got rc %d %r, err %s" % (rc, got, err))
 
 rc, out, err = run(BASE + '[mavlink]\nudp_listen = "127.0.0.1:14550"\n')
 got = [shlex.split(line) for line in out.splitlines()]
-if rc != 0 or got[1][-2:] != ["--udp-listen", "127.0.0.1:14550"] or "--engage" in got[1] or "--baud" in got[1]:
-    bad.append("udp config, no engage by default: %r %s" % (got, err))
+if (rc != 0 or got[1][-2:] != ["--udp-listen", "127.0.0.1:14550"] or "--engage" in got[1] or "--baud" in got[1]
+        or "--key" in got[1] or "--trust" in got[0]):
+    bad.append("udp config, no engage and unsigned by default: %r %s" % (got, err))
 
 for text, reason in (
         (BASE, "[mavlink] section is required"),
@@ -69,6 +77,10 @@ for text, reason in (
         (BASE + '[mavlink]\nserial = "/dev/x"\nengage = true\nengage_from = ["GUIDED"]\n', "engage_from"),
         (BASE + '[mavlink]\nserial = "/dev/x"\nsysid = 0\n', "mavlink.sysid must be 1..255"),
         (BASE + '[follower]\ncontroller = "magic"\n[mavlink]\nserial = "/dev/x"\n', "table or pursuit"),
+        (BASE + '[follower]\ntrust = "/k.pub"\n[mavlink]\nserial = "/dev/x"\n', "follower.trust must be list"),
+        (BASE + '[follower]\nown_trust = [1]\n[mavlink]\nserial = "/dev/x"\n', "follower.own_trust must be a list"),
+        (BASE + '[mavlink]\nserial = "/dev/x"\nkey = 3\n', "mavlink.key must be str"),
+        (BASE + '[mavlink]\nserial = "/dev/x"\nkey = ""\n', "mavlink.key must name"),
         ("[aircraft\n", "flock-launch: ")):
     rc, out, err = run(text)
     if rc != 2 or reason not in err or out:

@@ -22,6 +22,7 @@
 #include <unistd.h>
 
 #include "bridge_core.h"
+#include "signing.h"
 
 static volatile sig_atomic_t g_stop = 0;
 
@@ -39,6 +40,7 @@ typedef struct options {
     const char *udp_listen;
     const char *udp_connect;
     double max_runtime_s;
+    const char *key_path;
     int verbose;
 } options_t;
 
@@ -51,6 +53,10 @@ typedef struct node {
     int have_peer;
     char state_ch[64], cmd_ch[64], status_ch[64];
     int64_t n_tx_errors;
+    int sign;                   /* --key: publish signed_state_t (docs/security.md) */
+    signing_keypair_t key;
+    int64_t last_counter;       /* the last counter sealed */
+    int64_t n_seal_errors;
 } node_t;
 
 static int64_t wall_us(void)
@@ -67,10 +73,32 @@ static int64_t mono_us(void)
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
-/* Every FLOCK_STATE_<id> this bridge publishes goes through here (one place to sign it). */
+/*
+ * Every FLOCK_STATE_<id> this bridge publishes goes through here. With --key it goes out as
+ * the signed envelope (docs/security.md): the counter is the state's utime (GPS-derived
+ * UNIX time, microseconds), never below the last counter + 1, so it does not repeat across
+ * restarts without any storage.
+ */
 static void publish_state(node_t *n, const flock_aircraft_state_t *s)
 {
-    flock_aircraft_state_t_publish(n->lcm, n->state_ch, s);
+    uint8_t state[SIGNING_MAX_STATE], env[SIGNING_MAX_ENVELOPE];
+    int len;
+    size_t elen;
+    int64_t counter;
+    if (!n->sign) {
+        flock_aircraft_state_t_publish(n->lcm, n->state_ch, s);
+        return;
+    }
+    len = flock_aircraft_state_t_encode(state, 0, (int)sizeof state, s);
+    counter = s->utime > n->last_counter ? s->utime : n->last_counter + 1;
+    elen = len > 0 ? signing_seal(&n->key, s->aircraft_id, counter, s->utime, state, (size_t)len, env, sizeof env)
+                   : 0;
+    if (elen == 0) {
+        n->n_seal_errors++;
+        return;
+    }
+    n->last_counter = counter;
+    lcm_publish(n->lcm, n->state_ch, env, (unsigned int)elen);
 }
 
 static void publish_status(node_t *n, const flock_bridge_status_t *s, int transition)
@@ -253,6 +281,8 @@ static void usage(FILE *f)
             "  --sysid S --compid C        our MAVLink ids (default 1, 191)\n"
             "  --ap-sysid S --ap-compid C  the autopilot's (default 1, 1)\n"
             "  --lcm-url URL               LCM provider (default: LCM's)\n"
+            "  --key FILE                  sign every FLOCK_STATE_<id> with this aircraft's secret key\n"
+            "                              (flock-keygen; see docs/mavlink.md, \"Signed state\")\n"
             "  --engage                    may ask the autopilot for GUIDED, once (see docs/mavlink.md)\n"
             "  --engage-from MODES         modes the pilot allows engaging from (default LOITER)\n"
             "  --cmd-timeout-s S           follower silence before roll is released (default 5)\n"
@@ -293,7 +323,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"udp-listen", 1, 0, 'l'}, {"udp-connect", 1, 0, 'c'}, {"sysid", 1, 0, 'S'}, {"compid", 1, 0, 'C'},
         {"ap-sysid", 1, 0, 'A'}, {"ap-compid", 1, 0, 'P'}, {"lcm-url", 1, 0, 'u'}, {"engage", 0, 0, 'e'},
         {"engage-from", 1, 0, 'f'}, {"cmd-timeout-s", 1, 0, 't'}, {"roll-limit-deg", 1, 0, 'r'},
-        {"max-runtime-s", 1, 0, 'm'}, {"verbose", 0, 0, 'v'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
+        {"max-runtime-s", 1, 0, 'm'}, {"key", 1, 0, 'k'}, {"verbose", 0, 0, 'v'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
     int c, have_origin = 0, links;
     long v;
     memset(o, 0, sizeof *o);
@@ -318,6 +348,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         case 't': o->cfg.cmd_timeout_us = (int64_t)(atof(optarg) * 1e6); bad = o->cfg.cmd_timeout_us <= 0; break;
         case 'r': o->cfg.roll_limit_rad = (float)(atof(optarg) * 3.14159265358979 / 180.0); break;
         case 'm': o->max_runtime_s = atof(optarg); break;
+        case 'k': o->key_path = optarg; break;
         case 'v': o->verbose = 1; break;
         case 'h': usage(stdout); exit(0);
         default: bad = 1; break;
@@ -349,6 +380,14 @@ int main(int argc, char **argv)
     if (bridge_init(&n.core, &o.cfg, wall_us()) != 0) {
         fprintf(stderr, "flock-mavlink: invalid configuration\n");
         return 2;
+    }
+    if (o.key_path) {
+        char err[600] = "";
+        if (signing_init() != 0 || signing_read_secret(o.key_path, &n.key, err, sizeof err) != 0) {
+            fprintf(stderr, "flock-mavlink: --key: %s\n", err[0] ? err : "libsodium cannot be initialised");
+            return 2;
+        }
+        n.sign = 1;
     }
     snprintf(n.state_ch, sizeof n.state_ch, "FLOCK_STATE_%d", o.cfg.aircraft_id);
     snprintf(n.cmd_ch, sizeof n.cmd_ch, "FLOCK_CMD_%d", o.cfg.aircraft_id);

@@ -1,0 +1,128 @@
+/*
+ * check_signed_state - listens on FLOCK_STATE_<id> and checks what flock-mavlink --key
+ * publishes (docs/security.md): every message is a signed_state_t envelope that verifies with
+ * the aircraft's public key (counter above all accepted before, kept in REPLAY across runs;
+ * timestamp within 2 s of this clock), is refused as REJECT_UNKNOWN_KEY with another key and
+ * as REJECT_BAD_SIGNATURE with another key under the aircraft's key id; the inner state is the
+ * aircraft's and its utime is the envelope's. Exits 0 after N good messages, 1 otherwise.
+ * usage: check_signed_state URL ID N TIMEOUT_S AIRCRAFT.pub OTHER.pub REPLAY
+ */
+#define _DEFAULT_SOURCE 1
+#include <lcm/lcm.h>
+#include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "flock/flock_aircraft_state_t.h"
+#include "signing.h"
+
+typedef struct check {
+    int id, good, bad;
+    signing_trust_t mine, other, forged;
+    signing_replay_t replay, scratch;
+    int64_t last_counter;
+} check_t;
+
+static int64_t wall_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+static void fail(check_t *c, const char *what, int rc)
+{
+    if (c->bad++ < 5) {
+        fprintf(stderr, "check_signed_state: %s (rc %d: %s)\n", what, rc,
+                rc > 0 ? signing_reason_name(SIGNING_REJECT_REASON(rc)) : "-");
+    }
+}
+
+static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    check_t *c = (check_t *)user;
+    signing_envelope_t env;
+    flock_aircraft_state_t s;
+    int rc;
+    (void)channel;
+    if (!signing_is_envelope(rbuf->data, rbuf->data_size)) {
+        fail(c, "a plain (unsigned) state was published", 0);
+        return;
+    }
+    rc = signing_verify(&c->other, &c->scratch, rbuf->data, rbuf->data_size, c->id, -1, 0, NULL);
+    if (rc != SIGNING_REJECTED(SIGNING_REJECT_UNKNOWN_KEY)) {
+        fail(c, "another key is not refused as unknown", rc);
+    }
+    rc = signing_verify(&c->forged, &c->scratch, rbuf->data, rbuf->data_size, c->id, -1, 0, NULL);
+    if (rc != SIGNING_REJECTED(SIGNING_REJECT_BAD_SIGNATURE)) {
+        fail(c, "another key under the aircraft's key id is not refused as a bad signature", rc);
+    }
+    rc = signing_verify(&c->mine, &c->replay, rbuf->data, rbuf->data_size, c->id, wall_us(), 2000000, &env);
+    if (rc != SIGNING_OK) {
+        fail(c, "the aircraft's key does not accept it", rc);
+        return;
+    }
+    if (flock_aircraft_state_t_decode(env.state, 0, (int)env.state_len, &s) != (int)env.state_len) {
+        fail(c, "inner state does not decode", 0);
+        return;
+    }
+    if (s.aircraft_id != c->id || s.utime != env.utime || env.counter < env.utime || env.counter <= c->last_counter) {
+        fail(c, "inner state: id, utime or counter wrong", 0);
+    } else {
+        c->good++;
+    }
+    c->last_counter = env.counter;
+    flock_aircraft_state_t_decode_cleanup(&s);
+}
+
+static int read_pub(const char *path, signing_public_t *pub)
+{
+    char err[600] = "";
+    if (signing_read_public(path, pub, err, sizeof err) != 0) {
+        fprintf(stderr, "check_signed_state: %s\n", err);
+        return -1;
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    static check_t c;
+    signing_public_t a, b, forged;
+    char err[600] = "", ch[64];
+    lcm_t *lcm;
+    int want;
+    int64_t t_end;
+    if (argc != 8) {
+        fprintf(stderr, "usage: check_signed_state URL ID N TIMEOUT_S AIRCRAFT.pub OTHER.pub REPLAY\n");
+        return 2;
+    }
+    c.id = atoi(argv[2]);
+    want = atoi(argv[3]);
+    t_end = wall_us() + (int64_t)(atof(argv[4]) * 1e6);
+    if (signing_init() != 0 || read_pub(argv[5], &a) || read_pub(argv[6], &b)) return 2;
+    forged = b;
+    forged.key_id = a.key_id;
+    signing_trust_add(&c.mine, &a);
+    signing_trust_add(&c.other, &b);
+    signing_trust_add(&c.forged, &forged);
+    if (signing_replay_open(&c.replay, argv[7], err, sizeof err) != 0 ||
+        signing_replay_open(&c.scratch, NULL, err, sizeof err) != 0) {
+        fprintf(stderr, "check_signed_state: %s\n", err);
+        return 2;
+    }
+    lcm = lcm_create(argv[1]);
+    if (!lcm) return 2;
+    snprintf(ch, sizeof ch, "FLOCK_STATE_%d", c.id);
+    lcm_subscribe(lcm, ch, on_state, &c);
+    while (c.good < want && c.bad == 0 && wall_us() < t_end) {
+        struct pollfd p = {lcm_get_fileno(lcm), POLLIN, 0};
+        if (poll(&p, 1, 100) > 0) lcm_handle(lcm);
+    }
+    lcm_destroy(lcm);
+    printf("check_signed_state: %d signed states verified, %d failures, last counter %lld\n", c.good, c.bad,
+           (long long)c.last_counter);
+    return c.good >= want && c.bad == 0 ? 0 : 1;
+}
