@@ -205,8 +205,9 @@ bool write_policy_file(const std::string& path, Bytes& in)
 }
 
 // A policy read from the file must be rejected by the writer with flockgen::Error, or give a
-// table that the runtime opens and that decodes every state to exactly the F0 value read.
-void check_pack(const flockgen::PolicyF0& policy)
+// table that the runtime opens and that decodes every state to exactly the F0 value read; the
+// same with codec 2, at a decision budget taken from the rest of the input.
+void check_pack(const flockgen::PolicyF0& policy, Bytes& in)
 {
     std::vector<uint8_t> table;
     try {
@@ -256,7 +257,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
     }
     std::remove(path.c_str());
     if (read_ok) {
-        check_pack(policy);
+        check_pack(policy, in);
     }
     return 0;
 }
