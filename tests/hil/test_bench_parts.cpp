@@ -266,7 +266,7 @@ void test_follower_argv(void**)
     std::vector<std::string> a = follower_argv(cfg, "/x/flock-follower", 2, 0);
     const std::vector<std::string> want{"/x/flock-follower", "--id", "2", "--leader", "0", "--table", "t.flkt",
                                         "--controller", "pursuit", "--lcm-url", cfg.lcm_url, "--max-runtime-s",
-                                        "1000", "--lockstep", "--pursuit-gain=1"};
+                                        "1000", "--lockstep", "--allow-unsigned", "--pursuit-gain=1"};
     assert_true(a == want);
     cfg.lockstep = false;
     a = follower_argv(cfg, "/x/flock-follower", 2, 0);
@@ -279,6 +279,7 @@ void test_follower_argv(void**)
                                         "/r/run.lcmlog.keys/aircraft2.pub", "--replay-state",
                                         "/r/run.lcmlog.keys/follower2.replay"};
     assert_true(std::search(a.begin(), a.end(), keys.begin(), keys.end()) != a.end());
+    assert_true(std::find(a.begin(), a.end(), "--allow-unsigned") == a.end());
 }
 
 void test_scenario(void**)

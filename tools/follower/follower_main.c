@@ -57,6 +57,7 @@ typedef struct options {
     const char *trust[2][SIGNING_MAX_KEYS]; /* --trust, --own-trust: key files */
     int n_trust[2];
     const char *replay_state;               /* --replay-state FILE */
+    int allow_unsigned;                     /* --allow-unsigned: no warning without keys */
     double sig_window_s;                    /* --sig-window-s */
 } options_t;
 
@@ -202,6 +203,8 @@ static void usage(FILE *out)
             "                           without any, unsigned state is accepted (insecure)\n"
             "      --own-trust FILE.pub the same for the own state channel (repeatable)\n"
             "      --replay-state FILE  highest counter seen per key, kept across restarts\n"
+            "      --allow-unsigned     no start-up warning when no key is given (a bench or a\n"
+            "                           deliberate unsigned set-up; the status still says so)\n"
             "      --sig-window-s S     signed state must be this close to the node's clock (2)\n"
             "  -v, --verbose            one line per decision on stderr\n"
             "  -h, --help               this text\n"
@@ -229,7 +232,8 @@ enum {
     OPT_SIG_WINDOW,
     OPT_TRUST,
     OPT_OWN_TRUST,
-    OPT_REPLAY_STATE
+    OPT_REPLAY_STATE,
+    OPT_ALLOW_UNSIGNED
 };
 
 static int parse_double(const char *s, double *out)
@@ -338,6 +342,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"trust", required_argument, NULL, OPT_TRUST},
         {"own-trust", required_argument, NULL, OPT_OWN_TRUST},
         {"replay-state", required_argument, NULL, OPT_REPLAY_STATE},
+        {"allow-unsigned", no_argument, NULL, OPT_ALLOW_UNSIGNED},
         {"verbose", no_argument, NULL, 'v'},
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
@@ -380,6 +385,7 @@ static int parse_options(int argc, char **argv, options_t *o)
             if (add_trust(o, opt == OPT_TRUST ? FOLLOWER_SRC_LEADER : FOLLOWER_SRC_OWN, optarg) != 0) return 1;
             break;
         case OPT_REPLAY_STATE: o->replay_state = optarg; break;
+        case OPT_ALLOW_UNSIGNED: o->allow_unsigned = 1; break;
         default: {
             int rc;
             if (opt == '?' || !numeric) {
@@ -449,7 +455,7 @@ static int auth_open(follower_auth_t *a, const options_t *o)
     if (o->replay_state != NULL && follower_auth_state_file(a, o->replay_state) != 0) {
         return 4;
     }
-    if (!follower_auth_signing(a)) {
+    if (!follower_auth_signing(a) && !o->allow_unsigned) {
         fprintf(stderr,
                 "flock-follower %d: WARNING: no --trust key: UNSIGNED leader state is accepted; "
                 "anyone who can transmit on the link can steer this aircraft (docs/security.md)\n",

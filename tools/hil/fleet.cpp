@@ -41,6 +41,7 @@ std::vector<std::string> follower_argv(const RunConfig& cfg, const std::string& 
                                   "--max-runtime-s", std::to_string(static_cast<int>(cfg.duration_s * 4 + 600))};
     if (cfg.lockstep) argv.push_back("--lockstep");
     for (const auto& a : signing_args(cfg, id, leader_id)) argv.push_back(a);
+    if (!cfg.sign) argv.push_back("--allow-unsigned");  // the bench's default: unsigned, on purpose
     for (const auto& a : cfg.follower_args) argv.push_back(a);
     return argv;
 }
