@@ -112,6 +112,28 @@ public:
         }
         out = v;
     }
+    // An array of rows, each an array of numbers; returns false if the key is absent.
+    bool rows(const char* key, std::vector<std::vector<double>>& out)
+    {
+        const toml::node* n = take(key);
+        if (!n) return false;
+        const toml::array* a = n->as_array();
+        if (!a) throw Error(where(key) + " must be an array of rows (arrays of numbers)");
+        std::vector<std::vector<double>> v;
+        for (const toml::node& row : *a) {
+            const toml::array* r = row.as_array();
+            if (!r) throw Error(where(key) + " must be an array of rows (arrays of numbers)");
+            v.emplace_back();
+            for (const toml::node& e : *r) {
+                auto d = e.value<double>();
+                if (!d) throw Error(where(key) + " must be an array of rows (arrays of numbers)");
+                v.back().push_back(*d);
+            }
+        }
+        out = v;
+        return true;
+    }
+    bool has(const char* key) const { return t_.get(key) != nullptr; }
     const toml::table* table(const char* key)
     {
         const toml::node* n = take(key);
@@ -203,7 +225,10 @@ void apply_table(Config& c, const toml::table& root, const std::string& origin)
     }
     if (const toml::table* t = top.table("leader")) {
         TableReader r(*t, "leader", origin);
+        if (r.has("command_weights")) c.leader_weights_given = true;
         r.numbers("command_weights", c.leader_weights);
+        if (r.rows("command_transitions", c.leader_transitions) && c.leader_transitions.empty())
+            throw Error(r.where("command_transitions") + " is empty: give one row per command");
         r.finish();
     }
     if (const toml::table* t = top.table("roll")) {
@@ -326,6 +351,7 @@ void Config::validate() const
         throw Error("leader.command_weights leave no available command at an end of the command set");
     if (commands.count == 1 && leader_weights[1] == 0)
         throw Error("leader.command_weights: with one command only 'hold' is available and its weight is 0");
+    validate_leader_rows();
     if (deflate_level < 0 || deflate_level > 9) throw Error("output.deflate_level must be in [0, 9]");
     if (mirror) {
         const double lastc = commands.first_deg + static_cast<double>(commands.count - 1) * commands.step_deg;
@@ -335,6 +361,33 @@ void Config::validate() const
     if (roll_file.empty()) roll_model.validate(step_s);
     const flock_grid_t g = grid();
     if (flock_grid_validate(&g) != FLOCK_OK) throw Error("grid rejected by the runtime (flock_grid_validate)");
+}
+
+// leader.command_transitions (docs/model.md "Leader command model"): one row of
+// (decrease, hold, increase) weights per command, each leaving an available command.
+void Config::validate_leader_rows() const
+{
+    if (leader_transitions.empty()) return;
+    if (leader_weights_given)
+        throw Error("leader: set command_weights or command_transitions, not both");
+    const int64_t n = commands.count;
+    if (static_cast<int64_t>(leader_transitions.size()) != n)
+        throw Error("leader.command_transitions needs one row per command: " + std::to_string(n) + " rows, got " +
+                    std::to_string(leader_transitions.size()));
+    for (int64_t c = 0; c < n; ++c) {
+        const std::vector<double>& w = leader_transitions[static_cast<std::size_t>(c)];
+        const std::string row = "leader.command_transitions row " + std::to_string(c) + " (command " +
+                                num(commands.first_deg + static_cast<double>(c) * commands.step_deg) + " deg)";
+        if (w.size() != 3) throw Error(row + " needs 3 values (decrease, hold, increase)");
+        double avail = 0;
+        for (int k = 0; k < 3; ++k) {
+            if (!finite(w[static_cast<std::size_t>(k)]) || w[static_cast<std::size_t>(k)] < 0)
+                throw Error(row + " must be finite and >= 0");
+            const int64_t t = c + k - 1;
+            if (t >= 0 && t < n) avail += w[static_cast<std::size_t>(k)];
+        }
+        if (avail <= 0) throw Error(row + " leaves no available command (its weights inside the set are all 0)");
+    }
 }
 
 flock_grid_t Config::grid() const
@@ -390,8 +443,18 @@ std::string Config::canonical_toml() const
       << "\ngravity_mps2 = " << num(gravity_mps2) << "\n";
     o << "\n[solver]\nhorizon_k = " << horizon_k << "\nsamples_np = " << samples_np << "\nseed = " << seed
       << "\nmirror = " << (mirror ? "true" : "false") << "\n";
-    o << "\n[leader]\ncommand_weights = [" << num(leader_weights.at(0)) << ", " << num(leader_weights.at(1)) << ", "
-      << num(leader_weights.at(2)) << "]\n";
+    if (leader_transitions.empty()) {
+        o << "\n[leader]\ncommand_weights = [" << num(leader_weights.at(0)) << ", " << num(leader_weights.at(1)) << ", "
+          << num(leader_weights.at(2)) << "]\n";
+    } else {
+        // Only when set, so that a config without it keeps its text and hash.
+        o << "\n[leader]\ncommand_transitions = [";
+        for (std::size_t c = 0; c < leader_transitions.size(); ++c) {
+            const std::vector<double>& w = leader_transitions[c];
+            o << (c ? ", " : "") << "[" << num(w.at(0)) << ", " << num(w.at(1)) << ", " << num(w.at(2)) << "]";
+        }
+        o << "]\n";
+    }
     o << "\n[roll]\nfile = " << quoted(roll_file) << "\nseed = " << roll_seed << "\n";
     o << "\n[roll.synthetic]\nnatural_frequency_rad_s = " << num(roll_model.natural_frequency_rad_s)
       << "\ndamping_ratio = " << num(roll_model.damping_ratio) << "\nrate_limit_deg_s = "

@@ -209,6 +209,14 @@ PolicyWriter::PolicyWriter(const std::string& path, const Config& config, const 
                                const_cast<double*>(samples.airspeed_mps.data()),
                                const_cast<uint32_t*>(samples.trajectory.data())};
     check(flock_pf_write_samples(w, &s, e.buf(), e.size()), e);
+    if (!config.leader_transitions.empty()) {
+        // Only with per-command rows, so that a policy.h5 without them stays as it was.
+        const std::vector<double> p = leader_probabilities(config);
+        const uint32_t dims[2] = {samples.commands(), 3u};
+        check(flock_pf_write_group(w, "leader", e.buf(), e.size()), e);
+        check(flock_pf_write_array(w, "leader/transitions", FLOCK_PF_FLOAT64, 2, dims, p.data(), e.buf(), e.size()),
+              e);
+    }
     const uint32_t counts[3] = {roll.count(Family::decrease), roll.count(Family::hold), roll.count(Family::increase)};
     const double* const values[3] = {roll.values(Family::decrease).data(), roll.values(Family::hold).data(),
                                      roll.values(Family::increase).data()};

@@ -45,6 +45,25 @@ int8_t leader_next_offset(const std::vector<double>& w, uint32_t c, uint32_t n, 
 
 }  // namespace
 
+std::vector<double> leader_probabilities(const Config& config)
+{
+    const uint32_t n = static_cast<uint32_t>(config.commands.count);
+    std::vector<double> p(static_cast<size_t>(n) * 3, 0.0);
+    for (uint32_t c = 0; c < n; ++c) {
+        const std::vector<double>& w = config.leader_row(c);
+        double total = 0;
+        for (int k = 0; k < 3; ++k) {
+            const int t = static_cast<int>(c) + k - 1;
+            if (t >= 0 && t < static_cast<int>(n)) total += w[static_cast<size_t>(k)];
+        }
+        for (int k = 0; k < 3; ++k) {
+            const int t = static_cast<int>(c) + k - 1;
+            if (t >= 0 && t < static_cast<int>(n)) p[c * 3 + static_cast<size_t>(k)] = w[static_cast<size_t>(k)] / total;
+        }
+    }
+    return p;
+}
+
 SampleSet build_samples(const Config& config, const RollData& roll)
 {
     const std::vector<double> cmd = config.command_values_rad();
@@ -81,7 +100,7 @@ SampleSet build_samples(const Config& config, const RollData& roll)
                 s.leader(i, c, fam) = integrate_step(s.airspeed_mps[i * 2 + 1], cmd[c], el, len, roll.dt_s(),
                                                      config.gravity_mps2);
             }
-            s.leader_next(i, c) = leader_next_offset(config.leader_weights, c, n, u_next[i]);
+            s.leader_next(i, c) = leader_next_offset(config.leader_row(c), c, n, u_next[i]);
         }
     }
     if (config.mirror) {

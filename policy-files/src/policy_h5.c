@@ -47,7 +47,7 @@ static hid_t native_type(flock_pf_type_t t)
 
 static hid_t elem_type(flock_pf_elem_t e)
 {
-    return e == FLOCK_PF_INT8 ? H5T_NATIVE_INT8 : H5T_NATIVE_FLOAT;
+    return e == FLOCK_PF_INT8 ? H5T_NATIVE_INT8 : e == FLOCK_PF_FLOAT64 ? H5T_NATIVE_DOUBLE : H5T_NATIVE_FLOAT;
 }
 
 /* [n6, n5, n4, n3, n2, n1]: the grid's counts, slowest first. */

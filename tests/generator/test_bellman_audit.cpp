@@ -4,7 +4,14 @@
 // implementation (reference.hpp, the runtime's q) and compares with the stored
 // V_0 and F_0.
 //
-//   test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES]
+//
+// With CONFIG (a TOML file given to flockgen with -c, e.g. a per-command leader
+// model, docs/model.md "Leader command model") it also checks the stored
+// leader_next against the model the policy records: every offset drawn has
+// probability > 0 in its command's row, and the offsets of one sample over all
+// commands come from one u by the inverse CDF of each row.
+//
+//   test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES] [CONFIG]
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,8 +25,43 @@
 #include "flockgen/policy_h5.hpp"
 #include "flockgen/reference.hpp"
 #include "flockgen/rng.hpp"
+#include "flockgen/samples.hpp"
 
 using namespace flockgen;
+
+namespace {
+
+// Checks samples.leader_next against the leader model of the policy's config.
+void audit_leader(const PolicyFile& p)
+{
+    Config c;
+    apply_toml_text(c, p.config, "policy.h5 /params/config");
+    c.validate();
+    const std::vector<double> prob = leader_probabilities(c);
+    const uint32_t n = p.samples.commands();
+    CHECK(!c.leader_transitions.empty(), "the policy records no per-command leader rows");
+    long bad = 0, empty_u = 0;
+    for (uint32_t i = 0; i < p.samples.count(); ++i) {
+        double lo = 0, hi = 1;  // the u that gives every offset of sample i
+        for (uint32_t cmd = 0; cmd < n; ++cmd) {
+            const int o = p.samples.leader_next(i, cmd);
+            if (o < -1 || o > 1 || prob[cmd * 3 + static_cast<uint32_t>(o + 1)] <= 0) {
+                if (bad++ < 5) std::fprintf(stderr, "sample %u command %u: offset %d has probability 0\n", i, cmd, o);
+                continue;
+            }
+            double below = 0;
+            for (int k = 0; k < o + 1; ++k) below += prob[cmd * 3 + static_cast<uint32_t>(k)];
+            lo = std::max(lo, below - 1e-12);
+            hi = std::min(hi, below + prob[cmd * 3 + static_cast<uint32_t>(o + 1)] + 1e-12);
+        }
+        if (lo >= hi && empty_u++ < 5) std::fprintf(stderr, "sample %u: no one u gives its offsets\n", i);
+    }
+    CHECK(bad == 0, "%ld leader offsets outside their row's support", bad);
+    CHECK(empty_u == 0, "%ld samples whose offsets no single u explains", empty_u);
+    std::printf("audit: leader_next of %u samples x %u commands matches the per-command rows\n", p.samples.count(), n);
+}
+
+}  // namespace
 
 int main(int argc, char** argv)
 {
@@ -30,14 +72,17 @@ int main(int argc, char** argv)
     const std::string flockgen = argv[1], dir = argv[2];
     const std::string preset = argc > 3 ? argv[3] : "tiny";
     const int states = argc > 4 ? std::atoi(argv[4]) : 3000;
+    const std::string config = argc > 5 ? argv[5] : "";
     const std::string out = dir + "/audit_" + preset + "_" + std::to_string(getpid()) + ".h5";
-    const std::string cmd = "'" + flockgen + "' --preset " + preset + " --seed 11 -q -o '" + out + "'";
+    const std::string cmd = "'" + flockgen + "' --preset " + preset + " --seed 11 -q -o '" + out + "'" +
+                            (config.empty() ? "" : " -c '" + config + "'");
     const int rc = std::system(cmd.c_str());
     CHECK(rc == 0, "'%s' exited with %d", cmd.c_str(), rc);
     if (rc != 0) return 1;
     try {
         const PolicyFile p = read_policy_h5(out);
         CHECK(p.v1.size() == p.v0.size() && !p.v1.empty(), "V1 missing");
+        if (!config.empty()) audit_leader(p);
         Rng rng(2024);
         long checked = 0, v_bad = 0, f_bad = 0, f_tie = 0, with_slack = 0;
         double worst = 0;

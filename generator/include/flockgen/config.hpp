@@ -63,6 +63,16 @@ struct Config {
     // Leader command model: weights of (decrease, hold, increase) of the
     // leader's next command within U(z6); renormalised over the available ones.
     std::vector<double> leader_weights{1.0, 1.0, 1.0};
+    bool leader_weights_given = false;  ///< command_weights named by a config or --set
+    // Or one such row per command (leader.command_transitions, docs/model.md
+    // "Leader command model"); empty: command_weights for every command.
+    std::vector<std::vector<double>> leader_transitions;
+    /// The weights (decrease, hold, increase) the leader's next command is drawn
+    /// with at command index c: its row of command_transitions, or command_weights.
+    const std::vector<double>& leader_row(uint32_t c) const
+    {
+        return leader_transitions.empty() ? leader_weights : leader_transitions.at(c);
+    }
 
     // Roll-response data: file (HDF5, docs/roll-data.md) or, if empty, the
     // synthetic model with its own seed.
@@ -82,6 +92,7 @@ struct Config {
 
     /// Throws Error with one line naming the first problem found.
     void validate() const;
+    void validate_leader_rows() const;
 
     /// The runtime grid (angles converted in float exactly as the runtime does:
     /// float(deg) * FLOCK_DEG_TO_RAD_F). Call validate() first.

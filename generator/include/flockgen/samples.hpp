@@ -65,6 +65,11 @@ private:
     std::vector<int8_t> next_;
 };
 
+/// The leader command model of `config` (validated): for every command index c
+/// the probabilities of the offsets -1, 0, +1 (row c of command_transitions, or
+/// command_weights), renormalised over the offsets inside the set; [n][3].
+std::vector<double> leader_probabilities(const Config& config);
+
 /// Draws the sample set of `config` (validated) from `roll` (validated against
 /// config.step_s). Deterministic for config.seed. Cost: 6 * Np * |C| step
 /// integrations (milliseconds for Np = 1000).

@@ -53,7 +53,8 @@ extern "C" {
 #define FLOCK_PF_FORMAT_VERSION 1u
 
 /* Element types of grid datasets (the value is the element size). */
-typedef enum flock_pf_elem { FLOCK_PF_INT8 = 1, FLOCK_PF_FLOAT32 = 4 } flock_pf_elem_t;
+/* FLOCK_PF_FLOAT64: small datasets only (flock_pf_write_array). */
+typedef enum flock_pf_elem { FLOCK_PF_INT8 = 1, FLOCK_PF_FLOAT32 = 4, FLOCK_PF_FLOAT64 = 8 } flock_pf_elem_t;
 
 typedef struct flock_pf_writer flock_pf_writer_t;
 typedef struct flock_pf_reader flock_pf_reader_t;

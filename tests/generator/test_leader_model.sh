@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# The per-command leader model (leader.command_transitions, docs/model.md "Leader command
+# model"): bad rows fail with one clear line; without the key nothing changes (canonical
+# config, no /leader in policy.h5); rows that equal command_weights give the same samples,
+# F0 and V0; the rows are recorded in policy.h5 and covered by the config hash.
+#   test_leader_model.sh FLOCKGEN WORKDIR
+set -u
+FLOCKGEN=$1
+WORK=$2/leader_$$
+PY=/usr/bin/python3
+mkdir -p "$WORK"
+trap 'rm -rf "$WORK"' EXIT
+fails=0
+fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
+
+expect_error() {
+  local name=$1 needle=$2; shift 2
+  rm -rf "$WORK/out"; mkdir -p "$WORK/out"
+  "$FLOCKGEN" "$@" -o "$WORK/out/policy.h5" >"$WORK/stdout" 2>"$WORK/stderr"
+  local rc=$?
+  local lines; lines=$(wc -l <"$WORK/stderr")
+  [ "$rc" -eq 1 ] || fail "$name: exit code $rc, expected 1"
+  [ "$lines" -eq 1 ] || fail "$name: $lines stderr lines, expected 1: $(cat "$WORK/stderr")"
+  grep -q -- "$needle" "$WORK/stderr" || fail "$name: message lacks '$needle': $(cat "$WORK/stderr")"
+  [ -z "$(ls -A "$WORK/out")" ] || fail "$name: left files behind: $(ls "$WORK/out")"
+  echo "ok   $name: $(cat "$WORK/stderr")"
+}
+
+U='[1.0,1.0,1.0]'
+rows7="[$U,$U,$U,$U,$U,$U,$U]"
+expect_error both-set "not both" --preset tiny --set 'leader.command_weights=[1.0,2.0,1.0]' \
+  --set "leader.command_transitions=$rows7"
+expect_error row-count "one row per command: 7 rows, got 6" --preset tiny --set "leader.command_transitions=[$U,$U,$U,$U,$U,$U]"
+expect_error row-width "row 3 (command 0.0 deg) needs 3 values" --preset tiny \
+  --set "leader.command_transitions=[$U,$U,$U,[1.0,1.0],$U,$U,$U]"
+expect_error row-negative "row 1 (command -20.0 deg) must be finite and >= 0" --preset tiny \
+  --set "leader.command_transitions=[$U,[1.0,-1.0,1.0],$U,$U,$U,$U,$U]"
+expect_error row-nan "row 5 (command 20.0 deg) must be finite" --preset tiny \
+  --set "leader.command_transitions=[$U,$U,$U,$U,$U,[1.0,nan,1.0],$U]"
+expect_error row-no-command-low "row 0 (command -30.0 deg) leaves no available command" --preset tiny \
+  --set "leader.command_transitions=[[5.0,0.0,0.0],$U,$U,$U,$U,$U,$U]"
+expect_error row-no-command-high "row 6 (command 30.0 deg) leaves no available command" --preset tiny \
+  --set "leader.command_transitions=[$U,$U,$U,$U,$U,$U,[0.0,0.0,2.0]]"
+expect_error row-all-zero "row 2 (command -10.0 deg) leaves no available command" --preset tiny \
+  --set "leader.command_transitions=[$U,$U,[0.0,0.0,0.0],$U,$U,$U,$U]"
+expect_error not-rows "must be an array of rows" --preset tiny --set 'leader.command_transitions=[1.0,1.0,1.0]'
+expect_error empty-rows "is empty" --preset tiny --set 'leader.command_transitions=[]'
+
+# Without the key: the canonical config names command_weights only, policy.h5 has no /leader.
+"$FLOCKGEN" --preset tiny --print-config >"$WORK/default.toml" || fail "print-config"
+grep -q '^command_weights = \[1.0, 1.0, 1.0\]$' "$WORK/default.toml" || fail "default canonical config lacks command_weights"
+grep -q command_transitions "$WORK/default.toml" && fail "default canonical config names command_transitions"
+# With it: only command_transitions, and the text round-trips.
+"$FLOCKGEN" --preset tiny --set "leader.command_transitions=$rows7" --print-config >"$WORK/rows.toml" || fail "print-config rows"
+grep -q command_weights "$WORK/rows.toml" && fail "canonical config with rows still names command_weights"
+"$FLOCKGEN" -c "$WORK/rows.toml" --print-config | cmp -s - "$WORK/rows.toml" && echo "ok   canonical config with rows round-trips" ||
+  fail "canonical config with rows changes when re-read"
+
+# The same weights as one row for every command or as 7 rows: same samples, F0, V0; other hash.
+W='[1.0,2.0,3.0]'
+"$FLOCKGEN" --preset tiny --seed 3 -q --no-table --set "leader.command_weights=$W" -o "$WORK/w.h5" >"$WORK/w.txt" || fail "solve weights"
+"$FLOCKGEN" --preset tiny --seed 3 -q --no-table --set "leader.command_transitions=[$W,$W,$W,$W,$W,$W,$W]" \
+  -o "$WORK/r.h5" >"$WORK/r.txt" || fail "solve rows"
+"$FLOCKGEN" --preset tiny --seed 3 -q --no-table -c "$(dirname "$0")/leader_rows.toml" -o "$WORK/n.h5" || fail "solve non-uniform rows"
+$PY - "$WORK" <<'PYEOF' || fail "policy.h5 leader model check"
+import sys, h5py, numpy as np
+w = sys.argv[1]
+a, b, n = (h5py.File(w + "/" + x, "r") for x in ("w.h5", "r.h5", "n.h5"))
+for d in ("F0", "V0", "stages/V1", "samples/leader_next", "samples/follower", "samples/leader"):
+    assert np.array_equal(a[d][:], b[d][:]), d
+assert "leader" not in a, "a policy without command_transitions has /leader"
+pw, pb = a["params"].attrs, b["params"].attrs
+assert pw["config_hash"] != pb["config_hash"], "the config hash ignores the rows"
+t = b["leader/transitions"]
+assert t.shape == (7, 3) and t.dtype == np.float64
+want = np.tile([1 / 6, 2 / 6, 3 / 6], (7, 1))
+want[0] = [0, 2 / 5, 3 / 5]
+want[6] = [1 / 3, 2 / 3, 0]
+assert np.allclose(t[:], want, rtol=0, atol=1e-15), t[:]
+nt = n["leader/transitions"][:]
+assert nt[2].tolist() == [0, 0, 1] and nt[4].tolist() == [1, 0, 0], nt
+nx = n["samples/leader_next"][:]
+assert (nx[:, 2] == 1).all() and (nx[:, 4] == -1).all() and (nx[:, 0] >= 0).all() and (nx[:, 6] <= 0).all()
+assert not np.array_equal(nx, a["samples/leader_next"][:])
+assert "command_transitions" in b["params"].attrs["config"].decode()
+print("ok   rows equal to command_weights: same data, other config hash; /leader/transitions as documented")
+PYEOF
+exit $fails
