@@ -33,7 +33,7 @@ python_env() {
   rm -f "$stamp"
   [ -x "$venv/bin/python" ] || /usr/bin/python3 -m venv --system-site-packages "$venv"
   "$venv/bin/python" -m pip install -q --no-deps -r "$req" &&
-    "$venv/bin/python" -c "import jsbsim, pymavlink.DFReader, atheris, pyproj, numpy, h5py, matplotlib" || {
+    "$venv/bin/python" -c "import jsbsim, pymavlink.DFReader, atheris, pyproj, lcm, numpy, h5py, matplotlib" || {
     echo "setup.sh: installing requirements.txt into .venv failed" >&2
     exit 1
   }

@@ -26,6 +26,7 @@ if(FLOCK_BUILD_TOOLS)
   add_subdirectory(hil)            # flock-bench end to end, follower processes over LCM
   add_subdirectory(inspect)        # flock-inspect end to end
   add_subdirectory(mavlink)        # flock-mavlink: rules, frames, geodetic, e2e with a simulated ArduPlane
+  add_subdirectory(fitleader)      # flock-fit-leader: the leader's command chain from logs (Python, .venv)
 endif()
 add_subdirectory(aircraft)         # JSBSim aircraft, autopilot and plant (Python, .venv)
 add_subdirectory(rollid)           # flock-rollid roll-response identification (Python, .venv)

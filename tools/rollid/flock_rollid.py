@@ -142,9 +142,11 @@ def write_h5(path, fams, dt_s, step_s, source):
 
 # ----------------------------------------------------------------------------- readers
 
-def read_csv_bytes(data, what="csv"):
+def read_csv_bytes(data, what="csv", need_roll=True):
     """Header 'time_s,roll_setpoint_deg,roll_deg' (or the _rad pair), then one row per sample;
-    lines starting with # are comments. Returns t, setpoint (deg), roll (deg)."""
+    lines starting with # are comments. Returns t, setpoint (deg), roll (deg). With need_roll
+    False (flock-fit-leader) the header may also be 'time_s,roll_setpoint_deg' (or _rad), and
+    roll is then None."""
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
@@ -156,17 +158,23 @@ def read_csv_bytes(data, what="csv"):
         if header is None:
             raise RollIdError("%s: empty (no header)" % what)
         header = [h.strip() for h in header]
-        if header == ["time_s", "roll_setpoint_deg", "roll_deg"]:
+        short = not need_roll and len(header) == 2
+        if header == ["time_s", "roll_setpoint_deg", "roll_deg"] or (short and header[1] == "roll_setpoint_deg"
+                                                                      and header[0] == "time_s"):
             scale = 1.0
-        elif header == ["time_s", "roll_setpoint_rad", "roll_rad"]:
+        elif header == ["time_s", "roll_setpoint_rad", "roll_rad"] or (short and header[1] == "roll_setpoint_rad"
+                                                                        and header[0] == "time_s"):
             scale = 180.0 / math.pi
-        else:
+        elif need_roll:
             raise RollIdError("%s: header must be time_s,roll_setpoint_deg,roll_deg (or the _rad pair), got '%s'"
+                              % (what, _show(",".join(header), 80)))
+        else:
+            raise RollIdError("%s: header must be time_s,roll_setpoint_deg[,roll_deg] (or _rad), got '%s'"
                               % (what, _show(",".join(header), 80)))
         out = []
         for n, row in enumerate(rows, 2):
-            if len(row) != 3:
-                raise RollIdError("%s: row %d has %d fields, expected 3" % (what, n, len(row)))
+            if len(row) != len(header):
+                raise RollIdError("%s: row %d has %d fields, expected %d" % (what, n, len(row), len(header)))
             try:
                 vals = [float(v) for v in row]
             except ValueError:
@@ -181,7 +189,7 @@ def read_csv_bytes(data, what="csv"):
     if not out:
         raise RollIdError("%s: no data rows" % what)
     a = np.asarray(out, dtype=float)
-    return a[:, 0], a[:, 1] * scale, a[:, 2] * scale
+    return a[:, 0], a[:, 1] * scale, (a[:, 2] * scale if a.shape[1] == 3 else None)
 
 
 @contextlib.contextmanager
