@@ -323,7 +323,9 @@ def estimate(counts, strength):
 def fragment(rows, counts, commands, args, jumps, sources):
     first, step, n = commands
     out = ["# flock-fit-leader: the leader's command chain, for flockgen (docs/model.md, \"Leader command model\")",
-           "# from %s %s" % (args.source, ", ".join(os.path.basename(s) for s in sources)),
+           "# from %s %s" % (args.source, ", ".join(os.path.basename(s) for s in sources) if len(sources) <= 3 else
+                             "%d files, %s .. %s" % (len(sources), os.path.basename(sources[0]),
+                                                     os.path.basename(sources[-1]))),
            "# decision step %g s, commands %g + %g * i deg (i < %d), Dirichlet prior strength %g centred on the"
            % (args.step_s, first, step, n, args.prior_strength),
            "# pooled per-offset frequencies; %d transitions, %d jumps of 2+ steps filed as one step"
