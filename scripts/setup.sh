@@ -26,14 +26,21 @@ python_env() {
   root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
   venv=$root/.venv req=$root/requirements.txt stamp=$root/.venv/flock-requirements.sha256
   sum=$(sha256sum "$req" | cut -d' ' -f1)
-  if [ -x "$venv/bin/python" ] && [ "$(cat "$stamp" 2>/dev/null)" = "$sum" ]; then
+  local imports="import jsbsim, pymavlink.DFReader, atheris, pyproj, lcm, numpy, h5py, matplotlib"
+  if [ -x "$venv/bin/python" ] && [ "$(cat "$stamp" 2>/dev/null)" = "$sum" ] &&
+    "$venv/bin/python" -c "$imports" 2>/dev/null; then
     echo "setup.sh: python environment .venv up to date"
     return 0
   fi
   rm -f "$stamp"
+  # A venv made from another interpreter (pyvenv.cfg's home) does not see Debian's numpy and h5py:
+  # make it anew from Debian's python3.
+  if [ -x "$venv/bin/python" ] && ! "$venv/bin/python" -c "import numpy, h5py, matplotlib" 2>/dev/null; then
+    echo "setup.sh: .venv does not see Debian's python3 packages; making it anew"
+    /usr/bin/python3 -m venv --clear --system-site-packages "$venv"
+  fi
   [ -x "$venv/bin/python" ] || /usr/bin/python3 -m venv --system-site-packages "$venv"
-  "$venv/bin/python" -m pip install -q --no-deps -r "$req" &&
-    "$venv/bin/python" -c "import jsbsim, pymavlink.DFReader, atheris, pyproj, lcm, numpy, h5py, matplotlib" || {
+  "$venv/bin/python" -m pip install -q --no-deps -r "$req" && "$venv/bin/python" -c "$imports" || {
     echo "setup.sh: installing requirements.txt into .venv failed" >&2
     exit 1
   }
