@@ -183,6 +183,8 @@ void apply_table(Config& c, const toml::table& root, const std::string& origin)
         r.number("a_m", c.a_m);
         r.number("b_m", c.b_m);
         r.number("beta_per_m", c.beta_per_m);
+        r.number("slot_bearing_deg", c.slot_bearing_deg);
+        r.number("slot_width_deg", c.slot_width_deg);
         r.finish();
     }
     if (const toml::table* t = top.table("dynamics")) {
@@ -304,6 +306,12 @@ void Config::validate() const
     if (points > 4294967295.0) throw Error("grid has " + num(points) + " points; at most 2^32 - 1 are supported");
     if (!finite(a_m) || !finite(b_m) || a_m < 0 || b_m < a_m) throw Error("cost: need 0 <= a_m <= b_m (finite)");
     if (!finite(beta_per_m) || beta_per_m < 0) throw Error("cost.beta_per_m must be >= 0");
+    if (!finite(slot_width_deg) || slot_width_deg < 0 || slot_width_deg > 360)
+        throw Error("cost.slot_width_deg must be in [0, 360] (0: no slot)");
+    if (!finite(slot_bearing_deg) || std::fabs(slot_bearing_deg) > 180)
+        throw Error("cost.slot_bearing_deg must be in [-180, 180]");
+    if (slot_width_deg == 0 && slot_bearing_deg != 0)
+        throw Error("cost.slot_bearing_deg needs cost.slot_width_deg > 0 (a slot's width)");
     if (!finite(airspeed_mean_mps) || airspeed_mean_mps <= 0 || airspeed_mean_mps > 200)
         throw Error("dynamics.airspeed_mean_mps must be in (0, 200]");
     if (!finite(airspeed_sigma_mps) || airspeed_sigma_mps < 0) throw Error("dynamics.airspeed_sigma_mps must be >= 0");
@@ -364,7 +372,10 @@ std::vector<double> Config::command_values_rad() const
 
 flock_cost_params_t Config::cost() const
 {
-    return {static_cast<float>(a_m), static_cast<float>(b_m), static_cast<float>(beta_per_m)};
+    // Degrees to radians in double, then one rounding: +-180 and 360 give exactly FLOCK_PI_F, FLOCK_TWO_PI_F.
+    const double rad = 3.14159265358979323846 / 180.0;
+    return {static_cast<float>(a_m), static_cast<float>(b_m), static_cast<float>(beta_per_m),
+            static_cast<float>(slot_bearing_deg * rad), static_cast<float>(slot_width_deg * rad)};
 }
 
 std::string Config::canonical_toml() const
@@ -385,6 +396,9 @@ std::string Config::canonical_toml() const
     ang("z3", z3);
     ang("commands", commands);
     o << "\n[cost]\na_m = " << num(a_m) << "\nb_m = " << num(b_m) << "\nbeta_per_m = " << num(beta_per_m) << "\n";
+    // Only a slot is written: without one the text, its hash and every file stay as before slots.
+    if (slot_width_deg != 0)
+        o << "slot_bearing_deg = " << num(slot_bearing_deg) << "\nslot_width_deg = " << num(slot_width_deg) << "\n";
     o << "\n[dynamics]\nairspeed_mean_mps = " << num(airspeed_mean_mps)
       << "\nairspeed_sigma_mps = " << num(airspeed_sigma_mps) << "\nstep_s = " << num(step_s)
       << "\ngravity_mps2 = " << num(gravity_mps2) << "\n";

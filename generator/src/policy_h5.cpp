@@ -124,7 +124,7 @@ TableMeta policy_meta(const Config& config)
 #define COUNT_FIELD_(...) +1
         FLOCK_POLICY_PARAMS(COUNT_FIELD_);
 #undef COUNT_FIELD_
-    static_assert(kFields == 12, "policy_meta(): set every field of FLOCK_POLICY_PARAMS");
+    static_assert(kFields == 14, "policy_meta(): set every field of FLOCK_POLICY_PARAMS");
     const std::string text = config.canonical_toml();
     TableMeta m;
     m.grid = config.grid();

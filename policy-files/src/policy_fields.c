@@ -14,10 +14,14 @@
 #define LIMIT_ANY FLOCK_PF_LIMIT_ANY
 #define IN_TABLE_T 1
 #define IN_TABLE_P 0
+#define IN_TABLE_Z 1
+#define ZERO_ABSENT_T 0
+#define ZERO_ABSENT_P 0
+#define ZERO_ABSENT_Z 1
 
 #define DESCRIBE_(scope, group, name, type, unit, table_offset, limit, max, meaning)                  \
     {#name, unit, meaning, FLOCK_PF_##type, LIMIT_##limit, max, IN_TABLE_##scope, table_offset,           \
-     offsetof(flock_policy_meta_t, FLOCK_PM_MEMBER(group, name))},
+     offsetof(flock_policy_meta_t, FLOCK_PM_MEMBER(group, name)), ZERO_ABSENT_##scope},
 
 const flock_pf_field_t flock_pf_fields[] = {FLOCK_POLICY_PARAMS(DESCRIBE_)};
 const size_t flock_pf_field_count = sizeof flock_pf_fields / sizeof flock_pf_fields[0];
@@ -125,7 +129,10 @@ void flock_pf_field_limit_text(const flock_pf_field_t *f, char *buf, size_t size
 {
     switch (f->limit) {
     case FLOCK_PF_LIMIT_COST:
-        snprintf(buf, size, "0 <= a_m <= b_m <= %g, beta_per_m >= 0 (finite)", (double)FLOCK_MAX_ABS_POSITION_M);
+        snprintf(buf, size,
+                 "0 <= a_m <= b_m <= %g, beta_per_m >= 0, 0 <= slot_width_rad <= 2 pi, |slot_bearing_rad| <= pi "
+                 "(finite)",
+                 (double)FLOCK_MAX_ABS_POSITION_M);
         break;
     case FLOCK_PF_LIMIT_POS: snprintf(buf, size, "in (0, %g]", f->max); break;
     case FLOCK_PF_LIMIT_NONNEG: snprintf(buf, size, "in [0, %g]", f->max); break;
@@ -150,7 +157,7 @@ static int field_ok(const flock_pf_field_t *f, const flock_policy_meta_t *m)
 
 int flock_pf_meta_validate(const flock_policy_meta_t *m, int policy_only_too, char *err, size_t err_size)
 {
-    char value[48], limit[96];
+    char value[48], limit[160];
     size_t i;
     if (flock_grid_validate(&m->grid) != FLOCK_OK) {
         snprintf(err, err_size, "the grid is not valid (flock_grid_validate())");
@@ -168,6 +175,18 @@ int flock_pf_meta_validate(const flock_policy_meta_t *m, int policy_only_too, ch
     }
     if (flock_cost_params_validate(&m->cost) != FLOCK_OK) {
         char a[32], b[32], beta[32];
+        flock_cost_params_t annulus = m->cost;
+        annulus.slot_bearing_rad = 0.0f;
+        annulus.slot_width_rad = 0.0f;
+        if (flock_cost_params_validate(&annulus) == FLOCK_OK) { /* the slot is what is wrong */
+            flock_pf_format_f32(m->cost.slot_bearing_rad, a, sizeof a);
+            flock_pf_format_f32(m->cost.slot_width_rad, b, sizeof b);
+            snprintf(err, err_size,
+                     "cost slot_bearing_rad = %s, slot_width_rad = %s: need 0 <= slot_width_rad <= 2 pi and "
+                     "|slot_bearing_rad| <= pi (finite)",
+                     a, b);
+            return -1;
+        }
         flock_pf_format_f32(m->cost.a_m, a, sizeof a);
         flock_pf_format_f32(m->cost.b_m, b, sizeof b);
         flock_pf_format_f32(m->cost.beta_per_m, beta, sizeof beta);

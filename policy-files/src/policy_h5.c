@@ -253,6 +253,9 @@ int flock_pf_write_params(flock_pf_writer_t *w, const flock_policy_meta_t *m, co
     }
     for (i = 0; i < flock_pf_field_count; i++) {
         const flock_pf_field_t *f = &flock_pf_fields[i];
+        if (f->zero_absent && flock_pf_field_real(f, m) == 0.0) {
+            continue; /* absent reads 0: files without the field stay as they were */
+        }
         if (f->in_table || config != NULL) {
             rc |= attr_scalar(g, f->name, native_type(f->type), (const unsigned char *)m + f->offset);
         }
@@ -628,7 +631,7 @@ static int read_params(flock_pf_reader_t *r, char *err, size_t err_size)
     }
     for (i = 0; i < flock_pf_field_count && rc == 0; i++) {
         const flock_pf_field_t *f = &flock_pf_fields[i];
-        if (f->in_table || H5Aexists(g, f->name) > 0) {
+        if ((f->in_table && !f->zero_absent) || H5Aexists(g, f->name) > 0) {
             rc = read_numeric(r, g, "/params", f->name, native_type(f->type), 1,
                               (unsigned char *)&r->meta + f->offset, err, err_size);
         }

@@ -332,13 +332,99 @@ int flock_cost_params_validate(const flock_cost_params_t *p)
     if (p == NULL) {
         return FLOCK_EINVAL;
     }
-    if (!is_finite_f(p->a_m) || !is_finite_f(p->b_m) || !is_finite_f(p->beta_per_m)) {
+    if (!is_finite_f(p->a_m) || !is_finite_f(p->b_m) || !is_finite_f(p->beta_per_m) ||
+        !is_finite_f(p->slot_bearing_rad) || !is_finite_f(p->slot_width_rad)) {
         return FLOCK_EPARAM;
     }
     if (!(p->a_m >= 0.0f) || !(p->b_m >= p->a_m) || !(p->beta_per_m >= 0.0f) ||
         p->b_m > FLOCK_MAX_ABS_POSITION_M) {
         return FLOCK_EPARAM;
     }
+    if (!(p->slot_width_rad >= 0.0f) || p->slot_width_rad > FLOCK_TWO_PI_F ||
+        fabsf(p->slot_bearing_rad) > FLOCK_PI_F) {
+        return FLOCK_EPARAM;
+    }
+    return FLOCK_OK;
+}
+
+/* The checks flock_cost() and flock_slot_distance() share on the position. */
+static int position_check(float z1, float z2)
+{
+    if (!is_finite_f(z1) || !is_finite_f(z2)) {
+        return FLOCK_ENONFINITE;
+    }
+    if (fabsf(z1) > FLOCK_MAX_ABS_POSITION_M || fabsf(z2) > FLOCK_MAX_ABS_POSITION_M) {
+        return FLOCK_ERANGE;
+    }
+    return FLOCK_OK;
+}
+
+/* Eq. (5): the distance from radius rho to the annulus [a, b]. */
+static float annulus_distance(const flock_cost_params_t *p, float rho)
+{
+    float d = 0.0f;
+    if (p->a_m - rho > d) {
+        d = p->a_m - rho;
+    }
+    if (rho - p->b_m > d) {
+        d = rho - p->b_m;
+    }
+    return d;
+}
+
+/*
+ * Distance to the annular sector (docs/model.md, "The cost"). In the frame of
+ * the slot's centre line (u along it, v to its left) the point's bearing off
+ * the centre is atan2(|v|, u) in [0, pi], so no angle wraps: a slot centred on
+ * +-pi treats both sides of the leader's tail alike. Inside the slot's bearings
+ * the nearest point lies on the point's own ray (radial distance); outside
+ * them on the radial edge on the point's side, since the distance to a point
+ * on a circle grows with the angle between them.
+ */
+static float sector_distance(const flock_cost_params_t *p, float z1, float z2, float rho)
+{
+    const float half = 0.5f * p->slot_width_rad;
+    const float cb = cosf(p->slot_bearing_rad);
+    const float sb = sinf(p->slot_bearing_rad);
+    const float u = cb * z1 + sb * z2;
+    const float v = -sb * z1 + cb * z2;
+    float edge;
+    float t;
+    float n;
+    if (atan2f(fabsf(v), u) <= half) {
+        return annulus_distance(p, rho);
+    }
+    edge = p->slot_bearing_rad + (v >= 0.0f ? half : -half);
+    /* Along the edge t, across it n; the edge is the segment t in [a, b], n = 0. */
+    t = cosf(edge) * z1 + sinf(edge) * z2;
+    n = -sinf(edge) * z1 + cosf(edge) * z2;
+    if (t < p->a_m) {
+        t -= p->a_m;
+    } else if (t > p->b_m) {
+        t -= p->b_m;
+    } else {
+        return fabsf(n);
+    }
+    return sqrtf(t * t + n * n);
+}
+
+int flock_slot_distance(const flock_cost_params_t *params, float z1, float z2, float *d_m)
+{
+    float rho;
+    int status;
+    if (params == NULL || d_m == NULL) {
+        return FLOCK_EINVAL;
+    }
+    status = flock_cost_params_validate(params);
+    if (status != FLOCK_OK) {
+        return status;
+    }
+    status = position_check(z1, z2);
+    if (status != FLOCK_OK) {
+        return status;
+    }
+    rho = sqrtf(z1 * z1 + z2 * z2);
+    *d_m = flock_cost_has_slot(params) ? sector_distance(params, z1, z2, rho) : annulus_distance(params, rho);
     return FLOCK_OK;
 }
 
@@ -364,12 +450,16 @@ int flock_cost(const flock_cost_params_t *params, const float z[FLOCK_DIMS], flo
         return FLOCK_ERANGE;
     }
     rho = sqrtf(z[FLOCK_Z1] * z[FLOCK_Z1] + z[FLOCK_Z2] * z[FLOCK_Z2]);
-    d = 0.0f;
-    if (params->a_m - rho > d) {
-        d = params->a_m - rho;
-    }
-    if (rho - params->b_m > d) {
-        d = rho - params->b_m;
+    if (flock_cost_has_slot(params)) {
+        d = sector_distance(params, z[FLOCK_Z1], z[FLOCK_Z2], rho);
+    } else { /* eq. (5) as it always was: the paper's tables stay bit for bit */
+        d = 0.0f;
+        if (params->a_m - rho > d) {
+            d = params->a_m - rho;
+        }
+        if (rho - params->b_m > d) {
+            d = rho - params->b_m;
+        }
     }
     heading_term = params->a_m * fabsf(z[FLOCK_Z3]) / (FLOCK_PI_F * (1.0f + params->beta_per_m * d));
     if (g != NULL) {

@@ -102,7 +102,7 @@ static flock_policy_meta_t small_meta(void)
 
 static void test_field_list(void **state)
 {
-    static const char *const names[] = {"a_m", "b_m", "beta_per_m", "airspeed_mean_mps", "airspeed_sigma_mps",
+    static const char *const names[] = {"a_m", "b_m", "beta_per_m", "slot_bearing_rad", "slot_width_rad", "airspeed_mean_mps", "airspeed_sigma_mps",
                                         "step_s", "gravity_mps2", "horizon_k", "samples_np", "mirror", "seed",
                                         "config_hash"};
     size_t i, j;
@@ -124,6 +124,11 @@ static void test_field_list(void **state)
         }
     }
     assert_false(flock_pf_field_find("mirror")->in_table);
+    /* the slot: in the table, and in policy.h5 only when set (scope Z) */
+    assert_true(flock_pf_field_find("slot_width_rad")->in_table);
+    assert_true(flock_pf_field_find("slot_width_rad")->zero_absent);
+    assert_true(flock_pf_field_find("slot_bearing_rad")->zero_absent);
+    assert_false(flock_pf_field_find("a_m")->zero_absent);
     assert_null(flock_pf_field_find("colour"));
 }
 
@@ -231,6 +236,14 @@ static void test_validate(void **state)
     b = m;
     b.cost.a_m = 70.0f;
     expect_invalid(&b, 0, "cost a_m = 70, b_m = 65, beta_per_m = 0.05: need 0 <= a_m <= b_m");
+    b = m;
+    b.cost.slot_width_rad = 7.0f; /* wider than 2 pi */
+    expect_invalid(&b, 0, "cost slot_bearing_rad = 0, slot_width_rad = 7: need 0 <= slot_width_rad <= 2 pi");
+    b.cost.slot_width_rad = 6.2831855f; /* 2 pi in float: the whole annulus, allowed */
+    assert_int_equal(flock_pf_meta_validate(&b, 1, err, sizeof err), 0);
+    b.cost.slot_width_rad = 0.5f;
+    b.cost.slot_bearing_rad = -3.2f;
+    expect_invalid(&b, 0, "cost slot_bearing_rad = -3.2, slot_width_rad = 0.5: need");
     b = m;
     b.mirror = 2; /* policy.h5 only: checked only when asked */
     assert_int_equal(flock_pf_meta_validate(&b, 0, err, sizeof err), 0);
@@ -557,6 +570,62 @@ static void test_policy_bytes_are_reproducible(void **state)
     free_contents(&c);
 }
 
+/* 1 if the n bytes at a hold the string needle. */
+static int holds(const char *a, size_t n, const char *needle)
+{
+    const size_t k = strlen(needle);
+    size_t i;
+    for (i = 0; i + k <= n; i++) {
+        if (memcmp(a + i, needle, k) == 0) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* The slot (scope Z): written and read back when set; without one the file has no trace of it. */
+static void test_policy_slot_round_trip(void **state)
+{
+    contents_t c;
+    flock_pf_reader_t *r;
+    size_t n, i;
+    char *bytes;
+    (void)state;
+    make_contents(&c);
+    write_policy(in_work("annulus.h5"), &c, FLOCK_PF_FORMAT_POLICY, "x = 1\n");
+    bytes = read_all(in_work("annulus.h5"), &n);
+    assert_false(holds(bytes, n, "slot_"));
+    assert_true(holds(bytes, n, "beta_per_m"));
+    free(bytes);
+    assert_int_equal(flock_pf_open(&r, in_work("annulus.h5"), 0, err, sizeof err), 0);
+    assert_true(flock_pf_meta(r)->cost.slot_width_rad == 0.0f && flock_pf_meta(r)->cost.slot_bearing_rad == 0.0f);
+    flock_pf_close(r);
+
+    c.meta.cost.slot_bearing_rad = -2.5f;
+    c.meta.cost.slot_width_rad = 0.75f;
+    write_policy(in_work("slot.h5"), &c, FLOCK_PF_FORMAT_POLICY, "x = 1\n");
+    bytes = read_all(in_work("slot.h5"), &n);
+    assert_true(holds(bytes, n, "slot_bearing_rad") && holds(bytes, n, "slot_width_rad"));
+    free(bytes);
+    assert_int_equal(flock_pf_open(&r, in_work("slot.h5"), 0, err, sizeof err), 0);
+    for (i = 0; i < flock_pf_field_count; i++) {
+        assert_true(flock_pf_field_equal(&flock_pf_fields[i], flock_pf_meta(r), &c.meta));
+    }
+    assert_true(flock_pf_meta(r)->cost.slot_bearing_rad == -2.5f);
+    flock_pf_close(r);
+    /* an export carries it too (the table has it) */
+    write_policy(in_work("slot-export.h5"), &c, FLOCK_PF_FORMAT_TABLE_EXPORT, NULL);
+    assert_int_equal(flock_pf_open(&r, in_work("slot-export.h5"), FLOCK_PF_ACCEPT_EXPORT, err, sizeof err), 0);
+    assert_true(flock_pf_meta(r)->cost.slot_width_rad == 0.75f);
+    flock_pf_close(r);
+    /* a slot out of its limits is refused on reading */
+    c.meta.cost.slot_width_rad = 7.0f;
+    write_policy(in_work("wide.h5"), &c, FLOCK_PF_FORMAT_POLICY, "x = 1\n");
+    assert_int_equal(flock_pf_open(&r, in_work("wide.h5"), 0, err, sizeof err), -1);
+    assert_non_null(strstr(err, "wide.h5: /params: cost slot_bearing_rad = -2.5, slot_width_rad = 7: need"));
+    free_contents(&c);
+}
+
 static void expect_open_fails(const char *path, unsigned flags, const char *message)
 {
     flock_pf_reader_t *r = NULL;
@@ -626,6 +695,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_atomic_abort_and_errors),
         cmocka_unit_test(test_policy_round_trip),
         cmocka_unit_test(test_policy_bytes_are_reproducible),
+        cmocka_unit_test(test_policy_slot_round_trip),
         cmocka_unit_test(test_policy_reader_rejects),
         cmocka_unit_test(test_policy_writer_leaves_nothing_on_failure),
     };

@@ -33,7 +33,7 @@ inline flockgen::TableMeta meta_for(const flock_grid_t& grid)
 {
     flockgen::TableMeta m;
     m.grid = grid;
-    m.cost = flock_cost_params_t{40.0f, 65.0f, 0.05f};
+    m.cost = flock_cost_params_t{40.0f, 65.0f, 0.05f, 0.0f, 0.0f};
     m.airspeed_mean_mps = 18.0;
     m.airspeed_sigma_mps = 0.8;
     m.step_s = 2.0;

@@ -3,6 +3,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <cmocka.h>
@@ -140,7 +141,7 @@ static void test_wrap_angle(void **state)
 
 /* ---- cost ----------------------------------------------------------- */
 
-static const flock_cost_params_t paper_cost = {40.0f, 65.0f, 0.05f};
+static const flock_cost_params_t paper_cost = {40.0f, 65.0f, 0.05f, 0.0f, 0.0f};
 
 static float cost_at(float z1, float z2, float z3, float *d, float *rho)
 {
@@ -200,7 +201,7 @@ static void test_cost_rejects_bad_input(void **state)
     (void)state;
     float z[FLOCK_DIMS] = {50.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
     float g = 7.0f;
-    flock_cost_params_t bad = {70.0f, 65.0f, 0.05f}; /* a > b */
+    flock_cost_params_t bad = {70.0f, 65.0f, 0.05f, 0.0f, 0.0f}; /* a > b */
     assert_int_equal(flock_cost(&bad, z, &g, NULL, NULL), FLOCK_EPARAM);
     bad.a_m = 40.0f;
     bad.beta_per_m = -0.1f;
@@ -215,6 +216,263 @@ static void test_cost_rejects_bad_input(void **state)
     z[FLOCK_Z3] = 4.0f; /* not wrapped */
     assert_int_equal(flock_cost(&paper_cost, z, &g, NULL, NULL), FLOCK_ERANGE);
     assert_true(g == 7.0f);
+}
+
+/* ---- slot (docs/model.md, "The cost") -------------------------------- */
+
+static flock_cost_params_t slot_cost(float bearing_deg, float width_deg)
+{
+    flock_cost_params_t p = paper_cost;
+    p.slot_bearing_rad = DEG(bearing_deg);
+    p.slot_width_rad = DEG(width_deg);
+    return p;
+}
+
+/* Slot distance of the point rho at bearing_deg, in polar form. */
+static float slot_d(const flock_cost_params_t *p, double rho, double bearing_deg)
+{
+    const double t = bearing_deg * 3.14159265358979323846 / 180.0;
+    float d = -1.0f;
+    assert_int_equal(flock_slot_distance(p, (float)(rho * cos(t)), (float)(rho * sin(t)), &d), FLOCK_OK);
+    return d;
+}
+
+/* Distance between the points (r1, t1 deg) and (r2, t2 deg), in double. */
+static double polar_dist(double r1, double t1_deg, double r2, double t2_deg)
+{
+    const double dt = (t1_deg - t2_deg) * 3.14159265358979323846 / 180.0;
+    return sqrt(r1 * r1 + r2 * r2 - 2.0 * r1 * r2 * cos(dt));
+}
+
+static void test_slot_inside_and_on_the_edges(void **state)
+{
+    /* Slot at 90 deg (the leader's left), 60 deg wide: bearings 60..120, radii 40..65. */
+    const flock_cost_params_t p = slot_cost(90.0f, 60.0f);
+    (void)state;
+    assert_float_equal(slot_d(&p, 50.0, 90.0), 0.0f, 0.0f);
+    assert_float_equal(slot_d(&p, 50.0, 70.0), 0.0f, 0.0f);
+    assert_float_equal(slot_d(&p, 40.0, 110.0), 0.0f, 1e-4f);
+    assert_float_equal(slot_d(&p, 65.0, 65.0), 0.0f, 1e-4f);
+    /* on the radial edges, and at their four corners */
+    assert_float_equal(slot_d(&p, 50.0, 60.0), 0.0f, 1e-4f);
+    assert_float_equal(slot_d(&p, 50.0, 120.0), 0.0f, 1e-4f);
+    assert_float_equal(slot_d(&p, 40.0, 60.0), 0.0f, 1e-4f);
+    assert_float_equal(slot_d(&p, 65.0, 60.0), 0.0f, 1e-4f);
+    assert_float_equal(slot_d(&p, 40.0, 120.0), 0.0f, 1e-4f);
+    assert_float_equal(slot_d(&p, 65.0, 120.0), 0.0f, 1e-4f);
+    /* inside the bearings, off the radii: the radial distance, as eq. (5) */
+    assert_float_equal(slot_d(&p, 10.0, 90.0), 30.0f, 1e-4f);
+    assert_float_equal(slot_d(&p, 0.0, 0.0), 40.0f, 1e-4f); /* the leader itself: a away from everything */
+    assert_float_equal(slot_d(&p, 100.0, 100.0), 35.0f, 1e-4f);
+}
+
+static void test_slot_beyond_each_edge(void **state)
+{
+    const flock_cost_params_t p = slot_cost(90.0f, 60.0f);
+    const double across = 50.0 * sin(10.0 * 3.14159265358979323846 / 180.0); /* 10 deg off an edge at 50 m */
+    (void)state;
+    /* beyond the edge at 60 deg and the one at 120 deg, within the radii: the distance across the edge */
+    assert_float_equal(slot_d(&p, 50.0, 50.0), (float)across, 1e-4f);
+    assert_float_equal(slot_d(&p, 50.0, 130.0), (float)across, 1e-4f);
+    /* 0.1 deg beyond: about 0.087 m, not 0 */
+    assert_float_equal(slot_d(&p, 50.0, 59.9), (float)(50.0 * sin(0.1 * 3.14159265358979323846 / 180.0)), 2e-4f);
+    /* near the corners, rho < a and rho > b: the distance to the corner */
+    assert_float_equal(slot_d(&p, 30.0, 50.0), (float)polar_dist(30.0, 50.0, 40.0, 60.0), 1e-4f);
+    assert_float_equal(slot_d(&p, 30.0, 130.0), (float)polar_dist(30.0, 130.0, 40.0, 120.0), 1e-4f);
+    assert_float_equal(slot_d(&p, 80.0, 50.0), (float)polar_dist(80.0, 50.0, 65.0, 60.0), 1e-4f);
+    assert_float_equal(slot_d(&p, 80.0, 130.0), (float)polar_dist(80.0, 130.0, 65.0, 120.0), 1e-4f);
+    /* straight behind the slot (bearing -90): both edges alike, the nearer corner (40 m at 60 or 120 deg) */
+    assert_float_equal(slot_d(&p, 50.0, -90.0), (float)polar_dist(50.0, -90.0, 40.0, 120.0), 1e-4f);
+    /* ahead of the leader, in the annulus but not in the slot: no longer 0 */
+    assert_true(slot_d(&p, 50.0, 0.0) > 40.0f);
+}
+
+static void test_slot_wraps_at_180(void **state)
+{
+    /* A slot centred on 180 deg (behind the leader), 40 wide: bearings 160..200 = -160. */
+    const flock_cost_params_t p = slot_cost(180.0f, 40.0f);
+    const flock_cost_params_t q = slot_cost(-180.0f, 40.0f);
+    const double across = 50.0 * sin(10.0 * 3.14159265358979323846 / 180.0);
+    (void)state;
+    assert_float_equal(slot_d(&p, 50.0, 179.0), 0.0f, 0.0f);
+    assert_float_equal(slot_d(&p, 50.0, -179.0), 0.0f, 0.0f);
+    assert_float_equal(slot_d(&p, 50.0, 180.0), 0.0f, 0.0f);
+    assert_float_equal(slot_d(&p, 50.0, 161.0), 0.0f, 0.0f);
+    assert_float_equal(slot_d(&p, 50.0, -161.0), 0.0f, 0.0f);
+    /* just beyond either edge, the same distance on both sides */
+    assert_float_equal(slot_d(&p, 50.0, 150.0), (float)across, 1e-4f);
+    assert_float_equal(slot_d(&p, 50.0, -150.0), (float)across, 1e-4f);
+    assert_float_equal(slot_d(&p, 30.0, -150.0), (float)polar_dist(30.0, -150.0, 40.0, -160.0), 1e-4f);
+    /* -180 is the same slot */
+    assert_float_equal(slot_d(&q, 50.0, 150.0), (float)across, 1e-4f);
+    assert_float_equal(slot_d(&q, 50.0, -179.0), 0.0f, 0.0f);
+    assert_float_equal(slot_d(&q, 50.0, 179.0), 0.0f, 0.0f);
+}
+
+/* Reference distance to the sector in double: 0 inside, else the nearest of many boundary points. */
+static double sector_reference(double a, double b, double theta, double w, double x, double y)
+{
+    const double rho = sqrt(x * x + y * y);
+    const double off = atan2(sin(atan2(y, x) - theta), cos(atan2(y, x) - theta));
+    const int n = 4000;
+    double best = 1e300;
+    int i;
+    if (rho >= a && rho <= b && fabs(off) <= 0.5 * w) {
+        return 0.0;
+    }
+    for (i = 0; i <= n; i++) {
+        const double u = (double)i / n;
+        const double t = theta - 0.5 * w + u * w;      /* along the arcs */
+        const double r = a + u * (b - a);              /* along the radial edges */
+        const double e1 = theta - 0.5 * w, e2 = theta + 0.5 * w;
+        const double c[4][2] = {{a * cos(t), a * sin(t)}, {b * cos(t), b * sin(t)},
+                                {r * cos(e1), r * sin(e1)}, {r * cos(e2), r * sin(e2)}};
+        int k;
+        for (k = 0; k < 4; k++) {
+            const double d = hypot(x - c[k][0], y - c[k][1]);
+            best = d < best ? d : best;
+        }
+    }
+    return best;
+}
+
+static void test_slot_matches_a_sampled_reference(void **state)
+{
+    unsigned seed = 12345u;
+    int i;
+    (void)state;
+    for (i = 0; i < 400; i++) {
+        flock_cost_params_t p = paper_cost;
+        float x, y, d = -1.0f;
+        double ref, spacing;
+        seed = seed * 1103515245u + 12345u;
+        p.slot_bearing_rad = ((float)(seed >> 8) / 16777216.0f * 2.0f - 1.0f) * FLOCK_PI_F;
+        seed = seed * 1103515245u + 12345u;
+        p.slot_width_rad = (float)(seed >> 8) / 16777216.0f * FLOCK_TWO_PI_F;
+        seed = seed * 1103515245u + 12345u;
+        x = (float)(seed >> 8) / 16777216.0f * 240.0f - 120.0f;
+        seed = seed * 1103515245u + 12345u;
+        y = (float)(seed >> 8) / 16777216.0f * 240.0f - 120.0f;
+        if (!(p.slot_width_rad > 0.0f)) {
+            continue;
+        }
+        assert_int_equal(flock_slot_distance(&p, x, y, &d), FLOCK_OK);
+        ref = sector_reference(p.a_m, p.b_m, p.slot_bearing_rad, p.slot_width_rad, x, y);
+        /* the samples lie at most `spacing` apart: the reference is high by less than that */
+        spacing = p.b_m * p.slot_width_rad / 4000.0 + (p.b_m - p.a_m) / 4000.0;
+        if (!(d <= ref + 1e-3 && d >= ref - spacing - 1e-3)) {
+            fail_msg("slot (%g rad, %g rad), point (%g, %g): d = %g, reference %g", (double)p.slot_bearing_rad,
+                     (double)p.slot_width_rad, (double)x, (double)y, (double)d, ref);
+        }
+    }
+}
+
+static void test_slot_cost_uses_the_slot_distance(void **state)
+{
+    const flock_cost_params_t p = slot_cost(-90.0f, 60.0f); /* the leader's right */
+    float z[FLOCK_DIMS] = {0};
+    float g, d, rho, ds;
+    (void)state;
+    /* on the left, in the annulus: d = distance to the slot's edge at -60 deg */
+    z[FLOCK_Z1] = 0.0f;
+    z[FLOCK_Z2] = 50.0f;
+    z[FLOCK_Z3] = DEG(90);
+    assert_int_equal(flock_cost(&p, z, &g, &d, &rho), FLOCK_OK);
+    assert_int_equal(flock_slot_distance(&p, z[FLOCK_Z1], z[FLOCK_Z2], &ds), FLOCK_OK);
+    assert_true(d == ds);
+    assert_float_equal(d, (float)polar_dist(50.0, 90.0, 40.0, -60.0), 1e-4f);
+    assert_float_equal(rho, 50.0f, 1e-5f);
+    /* heading term as today, with the slot's d: a |z3| / (pi (1 + beta d)) is below d here */
+    assert_true(g == d);
+    /* in the slot, heading off by 90 deg: d = 0, g = a / 2 */
+    z[FLOCK_Z2] = -50.0f;
+    assert_int_equal(flock_cost(&p, z, &g, &d, NULL), FLOCK_OK);
+    assert_float_equal(d, 0.0f, 0.0f);
+    assert_float_equal(g, 20.0f, 1e-4f);
+    /* 10 deg outside the slot, heading off by 180: the heading term, weighted by the slot's d */
+    z[FLOCK_Z1] = 50.0f * cosf(DEG(-50));
+    z[FLOCK_Z2] = 50.0f * sinf(DEG(-50));
+    z[FLOCK_Z3] = -FLOCK_PI_F;
+    assert_int_equal(flock_cost(&p, z, &g, &d, NULL), FLOCK_OK);
+    assert_float_equal(d, 50.0f * sinf(DEG(10)), 1e-4f);
+    assert_float_equal(g, 40.0f / (1.0f + 0.05f * d), 1e-4f);
+}
+
+static int same_bits(float x, float y)
+{
+    return memcmp(&x, &y, sizeof x) == 0;
+}
+
+static void test_no_slot_is_the_paper_cost_bit_for_bit(void **state)
+{
+    /* Width 0 (whatever the bearing) and width 2 pi: eq. (5)-(6) as written in docs/model.md, to the bit. */
+    flock_cost_params_t none = paper_cost, full = paper_cost;
+    unsigned seed = 99u;
+    int i;
+    (void)state;
+    none.slot_bearing_rad = 1.0f;
+    full.slot_width_rad = FLOCK_TWO_PI_F;
+    for (i = 0; i < 20000; i++) {
+        float z[FLOCK_DIMS] = {0};
+        float g0, g1, g2, d0, d1, d2, ds, rho, dref, href, gref;
+        seed = seed * 1103515245u + 12345u;
+        z[FLOCK_Z1] = (float)(seed >> 8) / 16777216.0f * 600.0f - 300.0f;
+        seed = seed * 1103515245u + 12345u;
+        z[FLOCK_Z2] = (float)(seed >> 8) / 16777216.0f * 600.0f - 300.0f;
+        seed = seed * 1103515245u + 12345u;
+        z[FLOCK_Z3] = (float)(seed >> 8) / 16777216.0f * 2.0f * FLOCK_PI_F - FLOCK_PI_F;
+        assert_int_equal(flock_cost(&paper_cost, z, &g0, &d0, &rho), FLOCK_OK);
+        assert_int_equal(flock_cost(&none, z, &g1, &d1, NULL), FLOCK_OK);
+        assert_int_equal(flock_cost(&full, z, &g2, &d2, NULL), FLOCK_OK);
+        assert_int_equal(flock_slot_distance(&none, z[FLOCK_Z1], z[FLOCK_Z2], &ds), FLOCK_OK);
+        dref = 0.0f;
+        if (40.0f - rho > dref) dref = 40.0f - rho;
+        if (rho - 65.0f > dref) dref = rho - 65.0f;
+        href = 40.0f * fabsf(z[FLOCK_Z3]) / (FLOCK_PI_F * (1.0f + 0.05f * dref));
+        gref = dref > href ? dref : href;
+        assert_true(same_bits(g0, gref) && same_bits(d0, dref));
+        assert_true(same_bits(g1, g0) && same_bits(d1, d0) && same_bits(g2, g0) && same_bits(d2, d0));
+        assert_true(same_bits(ds, d0));
+    }
+}
+
+static void test_slot_validation(void **state)
+{
+    flock_cost_params_t p = paper_cost;
+    float z[FLOCK_DIMS] = {50.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+    float d = 7.0f, g = 7.0f;
+    (void)state;
+    p.slot_width_rad = FLOCK_TWO_PI_F; /* the whole annulus: allowed */
+    p.slot_bearing_rad = FLOCK_PI_F;
+    assert_int_equal(flock_cost_params_validate(&p), FLOCK_OK);
+    p.slot_bearing_rad = -FLOCK_PI_F;
+    assert_int_equal(flock_cost_params_validate(&p), FLOCK_OK);
+    p.slot_width_rad = nextafterf(FLOCK_TWO_PI_F, 10.0f);
+    assert_int_equal(flock_cost_params_validate(&p), FLOCK_EPARAM);
+    p.slot_width_rad = -0.01f;
+    assert_int_equal(flock_cost_params_validate(&p), FLOCK_EPARAM);
+    p.slot_width_rad = NAN;
+    assert_int_equal(flock_cost_params_validate(&p), FLOCK_EPARAM);
+    p.slot_width_rad = INFINITY;
+    assert_int_equal(flock_cost_params_validate(&p), FLOCK_EPARAM);
+    p.slot_width_rad = 1.0f;
+    p.slot_bearing_rad = nextafterf(FLOCK_PI_F, 10.0f);
+    assert_int_equal(flock_cost_params_validate(&p), FLOCK_EPARAM);
+    p.slot_bearing_rad = -3.5f;
+    assert_int_equal(flock_cost_params_validate(&p), FLOCK_EPARAM);
+    p.slot_bearing_rad = NAN;
+    assert_int_equal(flock_cost_params_validate(&p), FLOCK_EPARAM);
+    assert_int_equal(flock_cost(&p, z, &g, NULL, NULL), FLOCK_EPARAM);
+    assert_int_equal(flock_slot_distance(&p, 50.0f, 0.0f, &d), FLOCK_EPARAM);
+    p.slot_bearing_rad = 0.0f;
+    assert_int_equal(flock_slot_distance(NULL, 50.0f, 0.0f, &d), FLOCK_EINVAL);
+    assert_int_equal(flock_slot_distance(&p, 50.0f, 0.0f, NULL), FLOCK_EINVAL);
+    assert_int_equal(flock_slot_distance(&p, NAN, 0.0f, &d), FLOCK_ENONFINITE);
+    assert_int_equal(flock_slot_distance(&p, 0.0f, -INFINITY, &d), FLOCK_ENONFINITE);
+    assert_int_equal(flock_slot_distance(&p, 0.0f, 2.0e6f, &d), FLOCK_ERANGE);
+    assert_true(d == 7.0f && g == 7.0f);
+    assert_int_equal(flock_slot_distance(&p, 50.0f, 0.0f, &d), FLOCK_OK);
+    assert_float_equal(d, 0.0f, 0.0f);
 }
 
 /* ---- grid ----------------------------------------------------------- */
@@ -683,6 +941,13 @@ int main(void)
         cmocka_unit_test(test_cost_outside_outer_radius),
         cmocka_unit_test(test_cost_heading_term_in_annulus),
         cmocka_unit_test(test_cost_rejects_bad_input),
+        cmocka_unit_test(test_slot_inside_and_on_the_edges),
+        cmocka_unit_test(test_slot_beyond_each_edge),
+        cmocka_unit_test(test_slot_wraps_at_180),
+        cmocka_unit_test(test_slot_matches_a_sampled_reference),
+        cmocka_unit_test(test_slot_cost_uses_the_slot_distance),
+        cmocka_unit_test(test_no_slot_is_the_paper_cost_bit_for_bit),
+        cmocka_unit_test(test_slot_validation),
         cmocka_unit_test(test_paper_grid_size),
         cmocka_unit_test(test_grid_validate_rejects),
         cmocka_unit_test(test_validate_documented_rules),

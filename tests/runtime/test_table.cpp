@@ -283,6 +283,43 @@ void test_header_carries_metadata(void**)
     Bytes bigger = b;
     bigger.resize(b.size() + 100, 0xFF);
     assert_int_equal(open_bytes(bigger, &t), FLOCK_OK);
+    // No slot: the slot's bytes are zero, as in tables written before slots, and read as no slot.
+    for (uint32_t i = FLOCK_TBL_OFF_SLOT_BEARING_RAD; i < FLOCK_TBL_OFF_RESERVED1; ++i) assert_int_equal(b[i], 0);
+    assert_true(t.cost.slot_bearing_rad == 0.0f && t.cost.slot_width_rad == 0.0f);
+    assert_false(flock_cost_has_slot(&t.cost));
+}
+
+// A slot travels in the header (docs/table-format.md) and changes nothing else.
+void test_header_carries_a_slot(void**)
+{
+    const Policy p = smooth();
+    flockgen::TableMeta m = fixture::meta_for(p.grid);
+    m.cost.slot_bearing_rad = -FLOCK_PI_F;
+    m.cost.slot_width_rad = 1.25f;
+    const Bytes b = flockgen::TableWriter().encode(m, p.f0);
+    const Bytes plain = encode(p);
+    flock_table_t t;
+    assert_int_equal(open_bytes(b, &t), FLOCK_OK);
+    assert_true(t.cost.slot_bearing_rad == -FLOCK_PI_F && t.cost.slot_width_rad == 1.25f);
+    assert_true(flock_cost_has_slot(&t.cost));
+    assert_round_trip(p, b);
+    float bearing = 0.0f, width = 0.0f;
+    std::memcpy(&bearing, b.data() + FLOCK_TBL_OFF_SLOT_BEARING_RAD, 4);
+    std::memcpy(&width, b.data() + FLOCK_TBL_OFF_SLOT_WIDTH_RAD, 4);
+    assert_true(bearing == -FLOCK_PI_F && width == 1.25f);
+    assert_int_equal(b.size(), plain.size());
+    for (std::size_t i = 0; i < b.size() - FLOCK_TBL_CRC_BYTES; ++i) {
+        if (i < FLOCK_TBL_OFF_SLOT_BEARING_RAD || i >= FLOCK_TBL_OFF_RESERVED1) assert_int_equal(b[i], plain[i]);
+    }
+    // The writer refuses a slot the reader would refuse.
+    m.cost.slot_width_rad = 7.0f;
+    bool threw = false;
+    try {
+        flockgen::TableWriter().encode(m, p.f0);
+    } catch (const std::exception&) {
+        threw = true;
+    }
+    assert_true(threw);
 }
 
 void test_writer_rejects_bad_input(void**)
@@ -692,6 +729,11 @@ void test_every_header_field_out_of_range(void**)
         {"a_m", FLOCK_TBL_OFF_A_M, 1, 70.0, FLOCK_EPARAM},
         {"b_m", FLOCK_TBL_OFF_B_M, 1, nan, FLOCK_EPARAM},
         {"beta_per_m", FLOCK_TBL_OFF_BETA_PER_M, 1, -0.5, FLOCK_EPARAM},
+        {"slot_width_rad", FLOCK_TBL_OFF_SLOT_WIDTH_RAD, 1, -0.5, FLOCK_EPARAM},
+        {"slot_width_rad", FLOCK_TBL_OFF_SLOT_WIDTH_RAD, 1, 6.3, FLOCK_EPARAM},
+        {"slot_width_rad", FLOCK_TBL_OFF_SLOT_WIDTH_RAD, 1, nan, FLOCK_EPARAM},
+        {"slot_bearing_rad", FLOCK_TBL_OFF_SLOT_BEARING_RAD, 1, 3.5, FLOCK_EPARAM},
+        {"slot_bearing_rad", FLOCK_TBL_OFF_SLOT_BEARING_RAD, 1, inf, FLOCK_EPARAM},
         {"horizon_k", FLOCK_TBL_OFF_HORIZON_K, 0, 0, FLOCK_EPARAM},
         {"samples_np", FLOCK_TBL_OFF_SAMPLES_NP, 0, 0, FLOCK_EPARAM},
         {"airspeed_mean_mps", FLOCK_TBL_OFF_AIRSPEED_MEAN_MPS, 2, 0.0, FLOCK_EPARAM},
@@ -1044,6 +1086,7 @@ int main(void)
         cmocka_unit_test(test_wide_fields),
         cmocka_unit_test(test_dedup_and_block_info),
         cmocka_unit_test(test_header_carries_metadata),
+        cmocka_unit_test(test_header_carries_a_slot),
         cmocka_unit_test(test_writer_rejects_bad_input),
         cmocka_unit_test(test_open_bad_arguments),
         cmocka_unit_test(test_truncation_at_every_length),

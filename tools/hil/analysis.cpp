@@ -545,7 +545,7 @@ void LogAnalyzer::sensing(RunMetrics* m)
 
 FollowerMetrics LogAnalyzer::flocking(int id)
 {
-    const flock_cost_params_t cost{static_cast<float>(a_), static_cast<float>(b_), static_cast<float>(beta_)};
+    const flock_cost_params_t cost{static_cast<float>(a_), static_cast<float>(b_), static_cast<float>(beta_), 0.0f, 0.0f};
     const auto& leader = states_of(leader_id_);
     const auto& st = states_of(id);
     auto& g = g_[id];

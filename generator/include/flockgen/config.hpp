@@ -49,6 +49,9 @@ struct Config {
 
     // Cost (paper eq. 5-6).
     double a_m = FLOCK_PAPER_COST_A_M, b_m = FLOCK_PAPER_COST_B_M, beta_per_m = FLOCK_PAPER_COST_BETA_PER_M;
+    // The follower's slot (docs/model.md, "The cost"): centre bearing from the leader's heading,
+    // counter-clockwise (+90: its left), and width; width 0: no slot, the whole annulus.
+    double slot_bearing_deg = 0.0, slot_width_deg = 0.0;
 
     // Dynamics.
     double airspeed_mean_mps = 18.0, airspeed_sigma_mps = 0.8;

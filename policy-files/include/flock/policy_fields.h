@@ -62,9 +62,10 @@ typedef struct flock_pf_field {
     flock_pf_type_t type;
     flock_pf_limit_t limit;
     double max;            /* for POS and NONNEG */
-    int in_table;          /* 1: the table header carries it (scope T); 0: policy.h5 only */
+    int in_table;          /* 1: the table header carries it (scope T, Z); 0: policy.h5 only */
     uint32_t table_offset; /* FLOCK_TBL_OFF_*, if in_table */
     size_t offset;         /* offsetof(flock_policy_meta_t, member) */
+    int zero_absent;       /* 1 (scope Z): policy.h5 holds it only when not 0; absent reads 0 */
 } flock_pf_field_t;
 
 /* Every field of FLOCK_POLICY_PARAMS, in its order. */

@@ -87,7 +87,8 @@ int flock_pf_write_grid(flock_pf_writer_t *w, const flock_grid_t *grid, char *er
 /*
  * /params: every field of FLOCK_POLICY_PARAMS in its order and, for a policy
  * (config not NULL), the canonical configuration as attribute config; for an
- * export (config NULL) only the fields the table carries.
+ * export (config NULL) only the fields the table carries. A field of scope Z
+ * (the slot) is left out where it is 0.
  */
 int flock_pf_write_params(flock_pf_writer_t *w, const flock_policy_meta_t *m, const char *config, char *err,
                           size_t err_size);

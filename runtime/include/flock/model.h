@@ -26,7 +26,8 @@
  *
  * Cost: no function allocates, recurses or touches global state. Stack use is
  * under 128 bytes per call; time is a few tens of floating-point operations
- * (relative state: one sinf/cosf pair; cost: one sqrtf).
+ * (relative state: one sinf/cosf pair; cost: one sqrtf; with a slot also
+ * two sinf/cosf pairs, one atan2f and one more sqrtf).
  *
  * Example:
  *   flock_grid_t grid;
@@ -120,11 +121,20 @@ typedef struct flock_grid {
 #define FLOCK_PAPER_COST_BETA_PER_M 0.05 /* 1/m */
 #define FLOCK_PAPER_GRAVITY_MPS2 9.81    /* m/s^2 */
 
-/* Cost parameters (paper Table I: FLOCK_PAPER_COST_*). */
+/*
+ * Cost parameters (paper Table I: FLOCK_PAPER_COST_*). The slot (docs/model.md,
+ * "The cost"): the sector of the annulus whose bearing from the leader,
+ * atan2(z2, z1) (counter-clockwise from the leader's heading, so +pi/2 is its
+ * left), lies within slot_width_rad / 2 of slot_bearing_rad. Width 0 means no
+ * slot (the paper's annulus); so does width 2 pi (the sector is the whole
+ * annulus). All zero: the paper's cost, bit for bit.
+ */
 typedef struct flock_cost_params {
-    float a_m;        /* inner radius of the annulus, m, 0 <= a <= b */
-    float b_m;        /* outer radius, m, b <= FLOCK_MAX_ABS_POSITION_M */
-    float beta_per_m; /* heading-term weight decay, 1/m, >= 0 */
+    float a_m;             /* inner radius of the annulus, m, 0 <= a <= b */
+    float b_m;             /* outer radius, m, b <= FLOCK_MAX_ABS_POSITION_M */
+    float beta_per_m;      /* heading-term weight decay, 1/m, >= 0 */
+    float slot_bearing_rad; /* slot centre, rad, in [-pi, pi]; ignored without a slot */
+    float slot_width_rad;   /* slot width, rad, in [0, 2 pi]; 0 or 2 pi: no slot */
 } flock_cost_params_t;
 
 /*
@@ -294,16 +304,36 @@ int flock_relative_state(const flock_aircraft_t *leader, const flock_aircraft_t 
 int flock_aircraft_validate(const flock_aircraft_t *aircraft);
 
 /*
- * Checks cost parameters: a, b and beta all finite, 0 <= a <= b,
- * b <= FLOCK_MAX_ABS_POSITION_M and beta >= 0.
+ * Checks cost parameters: all five finite, 0 <= a <= b,
+ * b <= FLOCK_MAX_ABS_POSITION_M, beta >= 0, 0 <= slot_width_rad <= 2 pi
+ * (FLOCK_TWO_PI_F) and -pi <= slot_bearing_rad <= pi (FLOCK_PI_F).
  * Returns FLOCK_OK, FLOCK_EINVAL (NULL) or FLOCK_EPARAM (any rule broken).
  */
 int flock_cost_params_validate(const flock_cost_params_t *params);
 
+/* 1 if params describe a slot (0 < width < 2 pi), else 0; params must be valid. */
+static inline int flock_cost_has_slot(const flock_cost_params_t *params)
+{
+    return params->slot_width_rad > 0.0f && params->slot_width_rad < FLOCK_TWO_PI_F;
+}
+
+/*
+ * Distance in metres from the point (z1, z2) to the slot region into *d_m:
+ * without a slot the distance to the annulus, eq. (5), max(a - rho, 0, rho - b);
+ * with one the Euclidean distance to the annular sector (docs/model.md,
+ * "The cost"): the radial distance when the point's bearing lies inside the
+ * slot, else the distance to the nearer radial edge, the segment from a to b
+ * along bearing slot_bearing_rad +- slot_width_rad / 2.
+ * Returns FLOCK_OK, FLOCK_EINVAL (NULL), FLOCK_EPARAM, FLOCK_ENONFINITE or
+ * FLOCK_ERANGE (|z1|, |z2| beyond the position limit). *d_m untouched on error.
+ */
+int flock_slot_distance(const flock_cost_params_t *params, float z1, float z2, float *d_m);
+
 /*
  * Flocking cost of z (paper eq. 5-6):
  *   rho = |(z1, z2)|, d = max(a - rho, 0, rho - b),
- *   g   = max(d, a |z3| / (pi (1 + beta d))).
+ *   g   = max(d, a |z3| / (pi (1 + beta d))),
+ * with a slot d = flock_slot_distance() instead (no slot: eq. (5) bit for bit).
  * z3 is used as given (callers pass a wrapped angle in [-pi, pi)). Any of
  * g, d_m, rho_m may be NULL when not wanted.
  * Returns FLOCK_OK, FLOCK_EINVAL (params or z NULL), FLOCK_EPARAM,

@@ -7,7 +7,10 @@
  *
  *   X(scope, group, name, type, unit, table_offset, limit, max, meaning)
  *
- *   scope         T: in policy.h5 and in the table header; P: policy.h5 only
+ *   scope         T: in policy.h5 and in the table header; P: policy.h5 only;
+ *                 Z: in the table header, and in policy.h5 only when not 0 (a file
+ *                 without it reads 0, so fields added later leave old files valid and
+ *                 new files without them byte-identical)
  *   group         COST: a member of flock_cost_params_t (`.cost.name`); TOP: `.name`
  *   name          the /params attribute, the struct member and the JSON key
  *   type          F32, F64 (IEEE 754), U32, U64, X64 (a uint64 shown in hex)
@@ -15,7 +18,8 @@
  *   table_offset  FLOCK_TBL_OFF_* of the field in the table header (0 for scope P)
  *   limit, max    what a valid value is:
  *                   COST    checked together by flock_cost_params_validate()
- *                           (0 <= a_m <= b_m <= FLOCK_MAX_ABS_POSITION_M, beta_per_m >= 0, finite)
+ *                           (0 <= a_m <= b_m <= FLOCK_MAX_ABS_POSITION_M, beta_per_m >= 0,
+ *                           0 <= slot_width_rad <= 2 pi, |slot_bearing_rad| <= pi, finite)
  *                   POS     (0, max]      NONNEG  [0, max]
  *                   MIN1    >= 1          BOOL    0 or 1          ANY  every value
  *   meaning       one line for people
@@ -42,6 +46,8 @@
     X(T, COST, a_m,                F32, "m",     FLOCK_TBL_OFF_A_M,                COST,   0, "cost: inner radius of the annulus") \
     X(T, COST, b_m,                F32, "m",     FLOCK_TBL_OFF_B_M,                COST,   0, "cost: outer radius of the annulus") \
     X(T, COST, beta_per_m,         F32, "1/m",   FLOCK_TBL_OFF_BETA_PER_M,         COST,   0, "cost: decay of the heading term") \
+    X(Z, COST, slot_bearing_rad,   F32, "rad",   FLOCK_TBL_OFF_SLOT_BEARING_RAD,   COST,   0, "cost: bearing of the slot's centre from the leader's heading") \
+    X(Z, COST, slot_width_rad,     F32, "rad",   FLOCK_TBL_OFF_SLOT_WIDTH_RAD,     COST,   0, "cost: width of the slot, 0 for none (the whole annulus)") \
     X(T, TOP,  airspeed_mean_mps,  F64, "m/s",   FLOCK_TBL_OFF_AIRSPEED_MEAN_MPS,  POS,    FLOCK_TBL_MAX_AIRSPEED_MPS, "mean airspeed s_bar") \
     X(T, TOP,  airspeed_sigma_mps, F64, "m/s",   FLOCK_TBL_OFF_AIRSPEED_SIGMA_MPS, NONNEG, FLOCK_TBL_MAX_AIRSPEED_MPS, "airspeed standard deviation sigma_s") \
     X(T, TOP,  step_s,             F64, "s",     FLOCK_TBL_OFF_STEP_S,             POS,    FLOCK_TBL_MAX_STEP_S, "decision step") \
@@ -68,6 +74,7 @@
 
 /* FLOCK_PM_IF_TABLE(scope, code): code for the fields the table header carries, else nothing. */
 #define FLOCK_PM_IF_TABLE_T(...) __VA_ARGS__
+#define FLOCK_PM_IF_TABLE_Z(...) __VA_ARGS__
 #define FLOCK_PM_IF_TABLE_P(...)
 #define FLOCK_PM_IF_TABLE(scope, ...) FLOCK_PM_IF_TABLE_##scope(__VA_ARGS__)
 

@@ -90,8 +90,10 @@
 #define FLOCK_TBL_OFF_RESERVED0 212u           /* uint32, must be 0 */
 #define FLOCK_TBL_OFF_SEED 216u                /* uint64 */
 #define FLOCK_TBL_OFF_CONFIG_HASH 224u         /* uint64, FNV-1a 64 of the canonical config */
-#define FLOCK_TBL_OFF_RESERVED1 232u           /* uint8[24], must be 0 */
-#define FLOCK_TBL_RESERVED1_BYTES 24u
+#define FLOCK_TBL_OFF_SLOT_BEARING_RAD 232u    /* float32, 0 in tables without a slot */
+#define FLOCK_TBL_OFF_SLOT_WIDTH_RAD 236u      /* float32, 0: no slot */
+#define FLOCK_TBL_OFF_RESERVED1 240u           /* uint8[16], must be 0 */
+#define FLOCK_TBL_RESERVED1_BYTES 16u
 
 /* Limits of the codec. */
 #define FLOCK_TBL_MAX_CHECKPOINT_ROWS 65535u
