@@ -372,32 +372,13 @@ static float annulus_distance(const flock_cost_params_t *p, float rho)
     return d;
 }
 
-/*
- * Distance to the annular sector (docs/model.md, "The cost"). In the frame of
- * the slot's centre line (u along it, v to its left) the point's bearing off
- * the centre is atan2(|v|, u) in [0, pi], so no angle wraps: a slot centred on
- * +-pi treats both sides of the leader's tail alike. Inside the slot's bearings
- * the nearest point lies on the point's own ray (radial distance); outside
- * them on the radial edge on the point's side, since the distance to a point
- * on a circle grows with the angle between them.
- */
-static float sector_distance(const flock_cost_params_t *p, float z1, float z2, float rho)
+/* Distance from (z1, z2) to the radial edge at bearing edge: the segment from a to b along it. */
+static float edge_distance(const flock_cost_params_t *p, float edge, float z1, float z2)
 {
-    const float half = 0.5f * p->slot_width_rad;
-    const float cb = cosf(p->slot_bearing_rad);
-    const float sb = sinf(p->slot_bearing_rad);
-    const float u = cb * z1 + sb * z2;
-    const float v = -sb * z1 + cb * z2;
-    float edge;
-    float t;
-    float n;
-    if (atan2f(fabsf(v), u) <= half) {
-        return annulus_distance(p, rho);
-    }
-    edge = p->slot_bearing_rad + (v >= 0.0f ? half : -half);
-    /* Along the edge t, across it n; the edge is the segment t in [a, b], n = 0. */
-    t = cosf(edge) * z1 + sinf(edge) * z2;
-    n = -sinf(edge) * z1 + cosf(edge) * z2;
+    const float ce = cosf(edge);
+    const float se = sinf(edge);
+    float t = ce * z1 + se * z2;   /* along the edge */
+    const float n = -se * z1 + ce * z2; /* across it */
     if (t < p->a_m) {
         t -= p->a_m;
     } else if (t > p->b_m) {
@@ -406,6 +387,34 @@ static float sector_distance(const flock_cost_params_t *p, float z1, float z2, f
         return fabsf(n);
     }
     return sqrtf(t * t + n * n);
+}
+
+/*
+ * Distance to the annular sector (docs/model.md, "The cost"). In the frame of
+ * the slot's centre line (u along it, v to its left) the point's bearing off
+ * the centre is atan2(|v|, u) in [0, pi], so no angle wraps: a slot centred on
+ * +-pi treats both sides of the leader's tail alike. Inside the slot's bearings
+ * the nearest point lies on the point's own ray (radial distance); outside
+ * them on the radial edge on the point's side, since the distance to a point
+ * on a circle grows with the angle between them. Every step is odd or even in
+ * (z2, bearing), so the slot at -bearing gives exactly the mirrored distances.
+ */
+static float sector_distance(const flock_cost_params_t *p, float z1, float z2, float rho)
+{
+    const float half = 0.5f * p->slot_width_rad;
+    const float cb = cosf(p->slot_bearing_rad);
+    const float sb = sinf(p->slot_bearing_rad);
+    const float u = cb * z1 + sb * z2;
+    const float v = -sb * z1 + cb * z2;
+    if (atan2f(fabsf(v), u) <= half) {
+        return annulus_distance(p, rho);
+    }
+    if (v == 0.0f) { /* straight behind the centre: both edges, so that mirrored slots stay exact mirrors */
+        const float d1 = edge_distance(p, p->slot_bearing_rad + half, z1, z2);
+        const float d2 = edge_distance(p, p->slot_bearing_rad - half, z1, z2);
+        return d1 < d2 ? d1 : d2;
+    }
+    return edge_distance(p, p->slot_bearing_rad + (v > 0.0f ? half : -half), z1, z2);
 }
 
 int flock_slot_distance(const flock_cost_params_t *params, float z1, float z2, float *d_m)

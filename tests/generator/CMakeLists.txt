@@ -9,6 +9,10 @@ add_executable(test_bellman_audit test_bellman_audit.cpp)
 target_link_libraries(test_bellman_audit PRIVATE flock::gen)
 add_test(NAME gen_bellman_audit COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} tiny 3000)
 set_tests_properties(gen_bellman_audit PROPERTIES LABELS unit TIMEOUT 300)
+# The same audit with a slot cost (docs/model.md, "The cost"): a slot at 120 deg, 80 wide.
+add_test(NAME gen_bellman_audit.slot
+         COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} tiny 3000 120 80)
+set_tests_properties(gen_bellman_audit.slot PROPERTIES LABELS unit TIMEOUT 300)
 
 add_test(NAME gen_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(gen_cli PROPERTIES LABELS e2e TIMEOUT 300)

@@ -136,6 +136,39 @@ void test_config()
     expect_error([] { Config x = Config::preset("tiny"); x.leader_weights = {0, 0, 0}; x.validate(); }, "empty");
     expect_error([] { Config x = Config::preset("tiny"); x.z3.count = 10; x.validate(); }, "360");
     expect_error([] { Config::preset("huge"); }, "unknown preset");
+    // The slot: in the canonical text (and so the hash) only when set; degrees to radians in one rounding.
+    {
+        Config plain = Config::preset("tiny"), slot = plain;
+        CHECK(plain.canonical_toml().find("slot_") == std::string::npos, "canonical text names an unset slot");
+        apply_override(slot, "cost.slot_bearing_deg=-90");
+        apply_override(slot, "cost.slot_width_deg=45");
+        slot.validate();
+        const std::string text = slot.canonical_toml();
+        CHECK(text.find("beta_per_m = 0.050000000000000003\nslot_bearing_deg = -90.0\nslot_width_deg = 45.0\n") !=
+                  std::string::npos,
+              "canonical slot: %s", text.c_str());
+        CHECK(slot.hash() != plain.hash(), "hash ignores the slot");
+        Config back;
+        apply_toml_text(back, text, "canonical");
+        CHECK(back.canonical_toml() == text && back.hash() == slot.hash(), "slot canonical round trip");
+        const flock_cost_params_t k = slot.cost();
+        CHECK(k.slot_bearing_rad == -FLOCK_PI_F / 2.0f && k.slot_width_rad == FLOCK_PI_F / 4.0f, "slot in rad");
+        CHECK(flock_cost_params_validate(&k) == FLOCK_OK, "slot rejected by the runtime");
+        slot.slot_bearing_deg = 180.0;
+        slot.slot_width_deg = 360.0;
+        slot.validate();
+        const flock_cost_params_t e = slot.cost();
+        CHECK(e.slot_bearing_rad == FLOCK_PI_F && e.slot_width_rad == FLOCK_TWO_PI_F, "edge values in rad");
+        CHECK(flock_cost_params_validate(&e) == FLOCK_OK, "180 / 360 deg rejected by the runtime");
+        const flock_cost_params_t none = plain.cost();
+        CHECK(none.slot_bearing_rad == 0.0f && none.slot_width_rad == 0.0f, "no slot is not zero");
+    }
+    expect_error([] { Config x = Config::preset("tiny"); x.slot_width_deg = 361; x.validate(); }, "slot_width_deg");
+    expect_error([] { Config x = Config::preset("tiny"); x.slot_width_deg = -1; x.validate(); }, "slot_width_deg");
+    expect_error([] { Config x = Config::preset("tiny"); x.slot_width_deg = 30; x.slot_bearing_deg = 190; x.validate(); },
+                 "slot_bearing_deg must be in [-180, 180]");
+    expect_error([] { Config x = Config::preset("tiny"); x.slot_bearing_deg = 90; x.validate(); }, "needs");
+    expect_error([] { Config x; apply_toml_text(x, "[cost]\nslot_width_deg = \"wide\"\n", "t"); }, "t:");
 }
 
 void test_roll_data()
@@ -248,10 +281,12 @@ struct Tiny {
     Config c;
     RollData roll;
     SampleSet samples;
-    explicit Tiny(bool mirror)
+    explicit Tiny(bool mirror, double slot_bearing_deg = 0.0, double slot_width_deg = 0.0)
     {
         c = Config::preset("tiny");
         c.mirror = mirror;
+        c.slot_bearing_deg = slot_bearing_deg;
+        c.slot_width_deg = slot_width_deg;
         c.validate();
         roll = SyntheticRollModel(c.roll_model).collect(c.command_values_rad(), c.step_s, c.roll_seed);
         samples = build_samples(c, roll);
@@ -358,6 +393,69 @@ void test_mirror_symmetry()
                 f_compared, v_off, worst);
 }
 
+// Slots at +theta and -theta with mirrored samples: each policy is the other's mirror image
+// (docs/generator.md, "One flock, several tables"). The cost is mirrored exactly (test_model);
+// the transitions are mirrored only to float rounding, as in test_mirror_symmetry.
+void test_mirrored_slot_pair()
+{
+    Tiny a(true, 60.0, 70.0), b(true, -60.0, 70.0);
+    CHECK(a.samples.count() == b.samples.count(), "sample sets differ");
+    const flock_grid_t g = a.c.grid();
+    Solver sa(g, a.c.cost(), a.samples), sb(g, b.c.cost(), b.samples);
+    Capture ca(1), cb(1);
+    ca.count = cb.count = sa.points();
+    const Solution A = sa.solve(3, &ca, nullptr), B = sb.solve(3, &cb, nullptr);
+    const uint32_t n1 = g.axis[0].count, n2 = g.axis[1].count, n3 = g.axis[2].count, nc = g.axis[3].count;
+    const uint32_t n12 = n1 * n2, slices = n3 * nc * nc * nc;
+    long f_off = 0, f_exact = 0, v_off = 0, q_off = 0, q_compared = 0, asym = 0;
+    float worst = 0;
+    std::vector<float> q(3ull * n12), qm(3ull * n12);
+    for (uint32_t s = 0; s < slices; ++s) {
+        const uint32_t i3 = s % n3, i4 = s / n3 % nc, i5 = s / n3 / nc % nc, i6 = s / n3 / nc / nc;
+        const uint32_t ms = (n3 - i3) % n3 + n3 * ((nc - 1 - i4) + nc * ((nc - 1 - i5) + nc * (nc - 1 - i6)));
+        for (uint32_t j2 = 0; j2 < n2; ++j2)
+            for (uint32_t j1 = 0; j1 < n1; ++j1) {
+                const size_t x = static_cast<size_t>(s) * n12 + j2 * n1 + j1;
+                const size_t y = static_cast<size_t>(ms) * n12 + (n2 - 1 - j2) * n1 + j1;
+                if (A.f0[x] != -B.f0[y]) ++f_off;
+                if (A.f0[x] == -B.f0[y] && A.v0[x] == B.v0[y]) ++f_exact;
+                const float rel = std::fabs(A.v0[x] - B.v0[y]) / (1.0f + std::fabs(A.v0[x]));
+                if (rel > 1e-3f) ++v_off;
+                worst = std::max(worst, rel);
+                // The slot does break the symmetry within one table: A against its own mirror image.
+                if (A.f0[x] != -A.f0[y]) ++asym;
+            }
+        if (s % 7 != 0) continue;  // Q on every seventh slice pair
+        int8_t oa[3], ob[3];
+        uint32_t na = 0, nb = 0;
+        sa.slice_q(s, ca.v.data(), q.data(), oa, &na);
+        sb.slice_q(ms, cb.v.data(), qm.data(), ob, &nb);
+        CHECK(na == nb, "action counts differ under mirroring");
+        for (uint32_t k = 0; k < na; ++k) {
+            uint32_t m = 0;
+            while (m < nb && ob[m] != -oa[k]) ++m;
+            CHECK(m < nb, "mirrored action missing");
+            for (uint32_t j2 = 0; j2 < n2; ++j2)
+                for (uint32_t j1 = 0; j1 < n1; ++j1) {
+                    const float x = q[k * n12 + j2 * n1 + j1], y = qm[m * n12 + (n2 - 1 - j2) * n1 + j1];
+                    ++q_compared;
+                    if (std::fabs(x - y) > 1e-4f * (1.0f + std::fabs(x))) ++q_off;
+                }
+        }
+    }
+    const long n = static_cast<long>(slices) * n12;
+    // Same bound as test_mirror_symmetry: float rounding moves well under 1%; a wrong sign or a slot
+    // drawn on the wrong side breaks most of them (the slot makes A itself far from symmetric).
+    CHECK(q_off <= q_compared / 100, "%ld of %ld Q-values of the pair not mirrored", q_off, q_compared);
+    CHECK(f_off <= n / 100, "%ld of %ld F0 entries of the pair not mirrored", f_off, n);
+    CHECK(v_off <= n / 100, "%ld of %ld V0 values of the pair not mirrored", v_off, n);
+    CHECK(worst < 0.02f, "worst relative V0 difference of the pair %g", worst);
+    CHECK(asym > n / 20, "a slot at 60 deg left the policy mirror-symmetric (%ld of %ld differ)", asym, n);
+    std::printf("  slot pair +-60 deg: %ld/%ld Q off, %ld/%ld F0 off, %ld V0 off, worst V0 %.2g, %ld/%ld (F0, V0) "
+                "exact; one table against its own mirror: %ld F0 differ\n",
+                q_off, q_compared, f_off, n, v_off, worst, f_exact, n, asym);
+}
+
 }  // namespace
 
 int main()
@@ -370,5 +468,6 @@ int main()
     RUN(test_round_identity);
     RUN(test_solver_determinism_and_fast_path);
     RUN(test_mirror_symmetry);
+    RUN(test_mirrored_slot_pair);
     return flockgen_test::failures() ? 1 : 0;
 }

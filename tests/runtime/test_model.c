@@ -436,6 +436,43 @@ static void test_no_slot_is_the_paper_cost_bit_for_bit(void **state)
     }
 }
 
+static void test_mirrored_slots_give_mirrored_costs_exactly(void **state)
+{
+    /* Slot at theta and at -theta: g(z1, z2, z3) = g(z1, -z2, -z3) to the bit (what the solver's mirror relies on). */
+    unsigned seed = 7u;
+    int i;
+    (void)state;
+    for (i = 0; i < 20000; i++) {
+        flock_cost_params_t p = paper_cost, m;
+        float z[FLOCK_DIMS] = {0}, zm[FLOCK_DIMS] = {0};
+        float g, gm, d, dm;
+        seed = seed * 1103515245u + 12345u;
+        p.slot_bearing_rad = i % 4 == 0 ? DEG(90) : ((float)(seed >> 8) / 16777216.0f * 2.0f - 1.0f) * FLOCK_PI_F;
+        seed = seed * 1103515245u + 12345u;
+        p.slot_width_rad = i % 4 == 0 ? DEG(60) : (float)(seed >> 8) / 16777216.0f * FLOCK_TWO_PI_F;
+        m = p;
+        m.slot_bearing_rad = -p.slot_bearing_rad;
+        seed = seed * 1103515245u + 12345u;
+        z[FLOCK_Z1] = (float)((int)(seed >> 8) % 121 - 60) * 5.0f; /* grid points and points between */
+        seed = seed * 1103515245u + 12345u;
+        z[FLOCK_Z2] = i % 2 ? (float)((int)(seed >> 8) % 121 - 60) * 5.0f : (float)(seed >> 8) / 16777216.0f * 600.0f - 300.0f;
+        seed = seed * 1103515245u + 12345u;
+        z[FLOCK_Z3] = (float)((int)(seed >> 8) % 24 - 12) * DEG(15);
+        if (i % 8 == 1) {
+            z[FLOCK_Z2] = 0.0f; /* on the axis of symmetry */
+        }
+        zm[FLOCK_Z1] = z[FLOCK_Z1];
+        zm[FLOCK_Z2] = -z[FLOCK_Z2];
+        zm[FLOCK_Z3] = -z[FLOCK_Z3];
+        assert_int_equal(flock_cost(&p, z, &g, &d, NULL), FLOCK_OK);
+        assert_int_equal(flock_cost(&m, zm, &gm, &dm, NULL), FLOCK_OK);
+        if (!same_bits(g, gm) || !same_bits(d, dm)) {
+            fail_msg("slot (%.9g, %.9g) at (%.9g, %.9g): d %.9g vs %.9g", (double)p.slot_bearing_rad,
+                     (double)p.slot_width_rad, (double)z[FLOCK_Z1], (double)z[FLOCK_Z2], (double)d, (double)dm);
+        }
+    }
+}
+
 static void test_slot_validation(void **state)
 {
     flock_cost_params_t p = paper_cost;
@@ -947,6 +984,7 @@ int main(void)
         cmocka_unit_test(test_slot_matches_a_sampled_reference),
         cmocka_unit_test(test_slot_cost_uses_the_slot_distance),
         cmocka_unit_test(test_no_slot_is_the_paper_cost_bit_for_bit),
+        cmocka_unit_test(test_mirrored_slots_give_mirrored_costs_exactly),
         cmocka_unit_test(test_slot_validation),
         cmocka_unit_test(test_paper_grid_size),
         cmocka_unit_test(test_grid_validate_rejects),
