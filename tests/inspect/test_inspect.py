@@ -34,6 +34,11 @@ DEG = 180.0 / math.pi
 TIMEOUT_S = 120
 
 
+# The slotted fixture "t" (docs/model.md, "The cost"): a slot behind-left of the leader.
+SLOT_BEARING_DEG = 135.0
+SLOT_WIDTH_DEG = 70.0
+
+
 def path(name):
     return os.path.join(WORK, name)
 
@@ -70,7 +75,9 @@ def setup_tables():
     float64 step above 0.8) and their tables."""
     os.makedirs(WORK, exist_ok=True)
     jobs = [("a", ["--seed", "1"]), ("b", ["--seed", "2"]), ("g", ["--seed", "1", "--set", "grid.z1.count=11"]),
-            ("s", ["--seed", "1", "--set", "dynamics.airspeed_sigma_mps=%r" % SIGMA_NEXT])]
+            ("s", ["--seed", "1", "--set", "dynamics.airspeed_sigma_mps=%r" % SIGMA_NEXT]),
+            ("t", ["--seed", "1", "--set", "cost.slot_bearing_deg=%g" % SLOT_BEARING_DEG,
+                   "--set", "cost.slot_width_deg=%g" % SLOT_WIDTH_DEG])]
     for name, extra in jobs:
         h5, flkt = path(name + ".h5"), path(name + ".flkt")
         subprocess.run([FLOCKGEN, "solve", "--preset", "tiny", "-q", "-o", h5] + extra, check=True,
@@ -205,6 +212,33 @@ class TestInfo(unittest.TestCase):
         # z3 in degrees: 0 .. 330 deg on the tiny grid
         last3 = (float(p.first[2]) + (p.count[2] - 1) * float(p.step[2])) * DEG
         self.assertIn("%g .. %g deg" % (round(float(p.first[2]) * DEG), round(last3)), out)
+
+
+class TestInfoSlot(unittest.TestCase):
+    def test_text_names_the_slot_in_degrees(self):
+        rc, out, err = run("info", path("t.flkt"), check_rc=0)
+        self.assertIn("slot          bearing 135 deg (+ is the leader's left), width 70 deg: 100 .. 170 deg, "
+                      "radii 40 .. 65 m", out)
+        rc, out, err = run("info", path("a.flkt"), check_rc=0)
+        self.assertNotIn("\nslot ", out)
+
+    def test_json_carries_the_slot(self):
+        p = policy("t")
+        prm = run_json("info", "--json", path("t.flkt"))["params"]
+        self.assertEqual(np.float32(prm["slot_bearing_rad"]), np.float32(p.params["slot_bearing_rad"]))
+        self.assertEqual(np.float32(prm["slot_width_rad"]), np.float32(p.params["slot_width_rad"]))
+        self.assertAlmostEqual(prm["slot_bearing_rad"] * DEG, SLOT_BEARING_DEG, places=4)
+        # without a slot: zero in the table, absent from policy.h5
+        prm = run_json("info", "--json", path("a.flkt"))["params"]
+        self.assertEqual((prm["slot_bearing_rad"], prm["slot_width_rad"]), (0, 0))
+        self.assertNotIn("slot_width_rad", policy("a").params)
+
+    def test_verify_and_diff_compare_the_slot(self):
+        rc, out, err = run("verify", "--against", path("t.h5"), path("t.flkt"), check_rc=0)
+        rc, out, err = run("verify", "--against", path("a.h5"), path("t.flkt"), check_rc=1)
+        self.assertIn("parameter slot_width_rad differs", out)
+        rc, out, err = run("diff", path("t.flkt"), path("a.flkt"))
+        self.assertIn("slot_bearing_rad", out)
 
 
 class TestVerify(unittest.TestCase):
@@ -449,6 +483,56 @@ class TestSlice(unittest.TestCase):
                 in_ring = float(p.params["a_m"]) <= rho <= float(p.params["b_m"])
                 self.assertEqual(ch in "=:#", in_ring, "cell (%d, %d)" % (i1, i2))
         self.assertEqual(leaders, 1)
+
+    def test_png_draws_the_slot(self):
+        png = path("slot_t.png")
+        j = run_json("slice", "--json", "-o", png, path("t.flkt"))
+        self.assertEqual(j["slot"]["bearing_deg"], SLOT_BEARING_DEG)
+        self.assertEqual(j["slot"]["width_deg"], SLOT_WIDTH_DEG)
+        green = tuple(int(j["slot"]["color"][i:i + 2], 16) for i in (1, 3, 5))
+        w, h, img = probe_png(png)
+        plot, ppm = j["plot"], j["plot"]["px_per_m"]
+        a_m, b_m = 40.0, 65.0
+
+        def has_green(r, deg):
+            z1, z2 = r * math.cos(deg / DEG), r * math.sin(deg / DEG)
+            px = int(plot["left_px"] + (z1 - plot["z1_min_m"]) * ppm)
+            py = int(plot["top_px"] + (plot["z2_max_m"] - z2) * ppm)
+            patch = img[py - 1:py + 2, px - 1:px + 2].reshape(-1, 3)
+            return any(tuple(int(c) for c in q) == green for q in patch)
+
+        lo, hi = SLOT_BEARING_DEG - SLOT_WIDTH_DEG / 2, SLOT_BEARING_DEG + SLOT_WIDTH_DEG / 2
+        mid = (a_m + b_m) / 2
+        # both radial edges, both arcs; not where the slot is not (its mirror image, the centre)
+        for r, deg in ((mid, lo), (mid, hi), (a_m, SLOT_BEARING_DEG), (b_m, SLOT_BEARING_DEG), (b_m, lo + 5)):
+            self.assertTrue(has_green(r, deg), "no slot pixel at %g m, %g deg" % (r, deg))
+        for r, deg in ((mid, -lo), (mid, -hi), (mid, SLOT_BEARING_DEG), (b_m, -SLOT_BEARING_DEG)):
+            self.assertFalse(has_green(r, deg), "slot pixel at %g m, %g deg" % (r, deg))
+        # a table without a slot: no slot in the JSON, no green in the picture
+        png = path("slot_a.png")
+        j = run_json("slice", "--json", "-o", png, path("a.flkt"))
+        self.assertNotIn("slot", j)
+        w, h, img = probe_png(png)
+        self.assertFalse((img.reshape(-1, 3) == np.array(green, dtype=img.dtype)).all(axis=1).any())
+
+    def test_ascii_marks_the_slot(self):
+        p = policy("t")
+        rc, out, err = run("slice", "--ascii", path("t.flkt"), check_rc=0)
+        self.assertIn("inside the slot, bearing 135 deg", out)
+        rows = [l for l in out.splitlines() if " |" in l]
+        marked = 0
+        for r, line in enumerate(rows):
+            i2 = p.n2 - 1 - r
+            for i1, ch in enumerate(line.split(" |", 1)[1]):
+                if ch == "L":
+                    continue
+                z1, z2 = p.human(0, i1), p.human(1, i2)
+                rho = math.hypot(z1, z2)
+                off = abs((math.atan2(z2, z1) * DEG - SLOT_BEARING_DEG + 180.0) % 360.0 - 180.0)
+                in_slot = 40.0 - 1e-3 <= rho <= 65.0 + 1e-3 and off <= SLOT_WIDTH_DEG / 2 + 1e-3
+                self.assertEqual(ch in "=:#", in_slot, "cell (%d, %d)" % (i1, i2))
+                marked += in_slot
+        self.assertGreater(marked, 0)
 
     def test_unwritable_output_exits_3(self):
         rc, out, err = run("slice", "-o", path("no/such/dir/x.png"), path("a.flkt"), check_rc=3)

@@ -13,8 +13,9 @@ static void usage(FILE *out)
     fputs("usage: flock-inspect info [--json] FILE\n"
           "\n"
           "Shows a policy table's format version, grid (every axis in metres or degrees),\n"
-          "cost and model parameters, horizon, samples, seed and config hash, sizes\n"
-          "(entries, bytes, bits per entry, ratio to 2-bit packing) and checksum state.\n"
+          "cost (and its slot, in degrees, where it has one) and model parameters, horizon,\n"
+          "samples, seed and config hash, sizes (entries, bytes, bits per entry, ratio to\n"
+          "2-bit packing) and checksum state.\n"
           "\n"
           "  --json      print one JSON object instead of text\n"
           "  -h, --help  show this help\n"
@@ -60,6 +61,10 @@ static void print_text(const inspect_file_t *f)
     }
     printf("cost          a = %g m, b = %g m, beta = %g 1/m\n", (double)t->cost.a_m, (double)t->cost.b_m,
            (double)t->cost.beta_per_m);
+    if (t->cost.slot_width_rad != 0.0f) { /* tables without a slot print as they always did */
+        inspect_slot_text(&t->cost, line, sizeof line);
+        printf("slot          %s\n", line);
+    }
     printf("model         airspeed %g m/s (sigma %g m/s), decision step %g s, gravity %g m/s^2\n",
            t->airspeed_mean_mps, t->airspeed_sigma_mps, t->step_s, t->gravity_mps2);
     printf("solver        horizon K = %lu, samples Np = %lu, seed %llu, config hash 0x%016llx\n",

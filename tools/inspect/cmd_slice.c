@@ -23,6 +23,7 @@ static const rgb_t action_rgb[3] = {FLOCK_RGB(0x44, 0x77, 0xAA), FLOCK_RGB(0xDD,
 #define RGB_WHITE FLOCK_RGB(255, 255, 255)
 #define RGB_FRAME FLOCK_RGB(0x44, 0x44, 0x44)
 #define RGB_TEXT FLOCK_RGB(0x11, 0x11, 0x11)
+#define RGB_SLOT FLOCK_RGB(0x22, 0x88, 0x33) /* Paul Tol's "bright" green, apart from the actions' colours */
 
 #define MARGIN_LEFT 80
 #define MARGIN_TOP 84
@@ -37,8 +38,9 @@ static void usage(FILE *out)
           "\n"
           "Draws the (z1, z2) plane of the table at the grid values nearest to the given\n"
           "z3..z6: one colour per action (-1: roll command one step left, blue; 0: hold,\n"
-          "grey; +1: one step right, red) with a legend, the annulus a..b, the leader at\n"
-          "the origin pointing along z1 (to the right; z2, the leader's left, is up) and\n"
+          "grey; +1: one step right, red) with a legend, the annulus a..b, the table's\n"
+          "slot where it has one (its radial edges and arcs, green), the leader at the\n"
+          "origin pointing along z1 (to the right; z2, the leader's left, is up) and\n"
           "axes in metres.\n"
           "\n"
           "  --z3 DEG         heading difference psi_f - psi_l, degrees (default 0)\n"
@@ -50,7 +52,8 @@ static void usage(FILE *out)
           "  --json           with -o: print the picture's layout and the action counts as JSON\n"
           "  --ascii          print the slice as text instead (one character per grid cell;\n"
           "                   '-' left, '.' hold, '+' right; '=' ':' '#' the same inside the\n"
-          "                   annulus; 'L' the leader's cell)\n"
+          "                   annulus, or in the slot where the table has one; 'L' the\n"
+          "                   leader's cell)\n"
           "  --stride N       with --ascii: show every N-th cell on each axis (default 1)\n"
           "  -h, --help       show this help\n"
           "\n"
@@ -171,6 +174,7 @@ static void plot_layout(const slice_view_t *v, int size_px, plot_geom_t *g, plot
     if (f->width < 16 + canvas_text_width(f->subtitle, 1)) f->width = 16 + canvas_text_width(f->subtitle, 1);
     f->height = MARGIN_TOP + g->h + MARGIN_BOTTOM;
     if (f->height < MARGIN_TOP + 300) f->height = MARGIN_TOP + 300; /* room for the legend */
+    if (flock_cost_has_slot(&t->cost) && f->height < MARGIN_TOP + 330) f->height = MARGIN_TOP + 330;
 }
 
 /* Cells: every pixel gets the action of the grid point its centre quantizes to. */
@@ -191,12 +195,39 @@ static void draw_cells(canvas_t *c, const slice_view_t *v, const plot_geom_t *g)
     }
 }
 
-/* The annulus a..b and the leader at the origin, clipped to the plot, and the plot's frame. */
+/*
+ * The slot (docs/model.md, "The cost"): its radial edges at bearing +- width / 2
+ * and its arcs at a and b, in the leader's frame (bearing counter-clockwise from
+ * +z1, so +90 deg is up). Arcs as short straight pieces, one per degree or less.
+ */
+static void draw_slot(canvas_t *c, const flock_table_t *t, const plot_geom_t *g)
+{
+    const double th = (double)t->cost.slot_bearing_rad, w = (double)t->cost.slot_width_rad;
+    const double a = (double)t->cost.a_m, b = (double)t->cost.b_m;
+    const int n = 8 + (int)ceil(w * (180.0 / 3.14159265358979323846));
+    int k, e;
+    if (!flock_cost_has_slot(&t->cost)) return;
+    for (e = -1; e <= 1; e += 2) {
+        const double phi = th + 0.5 * e * w;
+        canvas_line(c, px_of_z1(g, a * cos(phi)), py_of_z2(g, a * sin(phi)), px_of_z1(g, b * cos(phi)),
+                    py_of_z2(g, b * sin(phi)), 3.0, RGB_SLOT);
+    }
+    for (k = 0; k < n; k++) {
+        const double p0 = th - 0.5 * w + w * k / n, p1 = th - 0.5 * w + w * (k + 1) / n;
+        canvas_line(c, px_of_z1(g, a * cos(p0)), py_of_z2(g, a * sin(p0)), px_of_z1(g, a * cos(p1)),
+                    py_of_z2(g, a * sin(p1)), 3.0, RGB_SLOT);
+        canvas_line(c, px_of_z1(g, b * cos(p0)), py_of_z2(g, b * sin(p0)), px_of_z1(g, b * cos(p1)),
+                    py_of_z2(g, b * sin(p1)), 3.0, RGB_SLOT);
+    }
+}
+
+/* The annulus a..b, the slot and the leader at the origin, clipped to the plot, and the plot's frame. */
 static void draw_leader(canvas_t *c, const flock_table_t *t, const plot_geom_t *g, const plot_frame_t *f)
 {
     const double ox = px_of_z1(g, 0.0), oy = py_of_z2(g, 0.0);
     canvas_circle(c, ox, oy, (double)t->cost.a_m * g->ppm, 2.0, 0.0, RGB_BLACK);
     canvas_circle(c, ox, oy, (double)t->cost.b_m * g->ppm, 2.0, 6.0, RGB_BLACK);
+    draw_slot(c, t, g);
 
     /* Leader: a triangle at the origin pointing along +z1 (to the right). */
     canvas_triangle(c, ox + 15, oy, ox - 10, oy - 10, ox - 10, oy + 10, RGB_WHITE);
@@ -272,6 +303,15 @@ static void draw_legend(canvas_t *c, const slice_view_t *v, const plot_geom_t *g
     canvas_triangle(c, legend_x + 20, y + 7, legend_x + 2, y, legend_x + 2, y + 14, RGB_BLACK);
     canvas_text(c, legend_x + 30, y, "leader, heading +z1", 2, RGB_TEXT);
     y += 28;
+    if (flock_cost_has_slot(&t->cost)) {
+        char b[32], w[32];
+        canvas_line(c, legend_x, y + 7, legend_x + 22, y + 7, 3.0, RGB_SLOT);
+        inspect_format_value(b, sizeof b, (double)t->cost.slot_bearing_rad * (180.0 / 3.14159265358979323846));
+        inspect_format_value(w, sizeof w, (double)t->cost.slot_width_rad * (180.0 / 3.14159265358979323846));
+        snprintf(text, sizeof text, "slot %s deg, %s wide", b, w);
+        canvas_text(c, legend_x + 30, y, text, 2, RGB_TEXT);
+        y += 28;
+    }
     if (v->clamped_mask != 0) {
         canvas_text(c, legend_x, y, "note: requested values were", 1, RGB_TEXT);
         canvas_text(c, legend_x, y + 10, "outside the grid (clamped)", 1, RGB_TEXT);
@@ -314,7 +354,8 @@ static void print_ascii(const slice_view_t *v, uint32_t stride)
     const flock_axis_t *a1 = &t->grid.axis[FLOCK_Z1], *a2 = &t->grid.axis[FLOCK_Z2];
     const uint32_t n1 = a1->count, n2 = a2->count;
     static const char plain[3] = {'-', '.', '+'}, ring[3] = {'=', ':', '#'};
-    char v3[32], v4[32], v5[32], v6[32], lab[3][64], buf[32];
+    char v3[32], v4[32], v5[32], v6[32], lab[3][64], buf[32], buf_slot[160];
+    const int slot = flock_cost_has_slot(&t->cost);
     uint32_t i1, i2, o1 = UINT32_MAX, o2 = UINT32_MAX, cl = 0;
     uint32_t ncols = (n1 + stride - 1) / stride, col;
     char *line = malloc(ncols + 1), *labels = malloc(ncols + 16);
@@ -345,15 +386,24 @@ static void print_ascii(const slice_view_t *v, uint32_t stride)
     printf("z1 (m, ahead of the leader) to the right, z2 (m, left of the leader) up; every %lu. cell\n",
            (unsigned long)stride);
     printf("'-' %s   '.' %s   '+' %s\n", lab[0], lab[1], lab[2]);
-    printf("'=' ':' '#' the same inside the annulus a = %g m .. b = %g m;  'L' the leader (heading +z1)\n",
-           (double)t->cost.a_m, (double)t->cost.b_m);
+    if (slot) {
+        inspect_slot_text(&t->cost, buf_slot, sizeof buf_slot);
+        printf("'=' ':' '#' the same inside the slot, %s;  'L' the leader (heading +z1)\n", buf_slot);
+    } else {
+        printf("'=' ':' '#' the same inside the annulus a = %g m .. b = %g m;  'L' the leader (heading +z1)\n",
+               (double)t->cost.a_m, (double)t->cost.b_m);
+    }
     for (r = (long)((n2 - 1) / stride) * (long)stride; r >= 0; r -= (long)stride) {
         i2 = (uint32_t)r;
         for (i1 = 0, col = 0; i1 < n1; i1 += stride, col++) {
             const double z1 = inspect_axis_value(&t->grid, 0, i1), z2 = inspect_axis_value(&t->grid, 1, i2);
             const double rho = sqrt(z1 * z1 + z2 * z2);
             const int act = v->actions[i1 + n1 * i2];
-            const int in_ring = rho >= (double)t->cost.a_m && rho <= (double)t->cost.b_m;
+            int in_ring = rho >= (double)t->cost.a_m && rho <= (double)t->cost.b_m;
+            if (slot) { /* in the slot: its distance 0, to float rounding on the edges */
+                float d = 1.0f;
+                in_ring = flock_slot_distance(&t->cost, (float)z1, (float)z2, &d) == FLOCK_OK && d <= 1e-3f;
+            }
             if (o1 != UINT32_MAX && i1 <= o1 && o1 < i1 + stride && i2 <= o2 && o2 < i2 + stride) {
                 line[col] = 'L';
             } else {
@@ -448,6 +498,14 @@ static void print_json(const slice_view_t *v, const char *out_path, int w, int h
     json_array_end(&j);
     json_bool(&j, "clamped", v->clamped_mask != 0);
     json_object_end(&j);
+    if (flock_cost_has_slot(&v->t->cost)) { /* only where there is one: other tables print as before */
+        json_object_begin(&j, "slot");
+        json_number(&j, "bearing_deg", inspect_axis_to_human(FLOCK_Z3, (double)v->t->cost.slot_bearing_rad));
+        json_number(&j, "width_deg", inspect_axis_to_human(FLOCK_Z3, (double)v->t->cost.slot_width_rad));
+        snprintf(hex, sizeof hex, "#%06lx", (unsigned long)RGB_SLOT);
+        json_string(&j, "color", hex);
+        json_object_end(&j);
+    }
     json_object_begin(&j, "counts");
     json_uint(&j, "-1", v->counts[0]);
     json_uint(&j, "0", v->counts[1]);

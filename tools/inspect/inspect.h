@@ -98,6 +98,14 @@ double inspect_axis_from_human(int axis, double human);
 /* Formats a human value compactly ("-300", "15", "2.5"). */
 void inspect_format_value(char *buf, size_t size, double human);
 
+/*
+ * The slot of a cost (docs/model.md, "The cost") for people, in degrees:
+ * "bearing 90 deg (+ is the leader's left), width 60 deg: 60 .. 120 deg,
+ * radii 40 .. 65 m"; "none" without a slot, "the whole annulus (width 360 deg)"
+ * for width 2 pi. Returns 1 if the cost has a slot (flock_cost_has_slot()).
+ */
+int inspect_slot_text(const flock_cost_params_t *cost, char *buf, size_t size);
+
 /* Value of grid index i on axis (first + i * step), SI. */
 double inspect_axis_value(const flock_grid_t *grid, int axis, uint32_t i);
 

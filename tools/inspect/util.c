@@ -282,6 +282,26 @@ double inspect_axis_from_human(int axis, double human)
     return inspect_axis_is_angle(axis) ? human * (3.14159265358979323846 / 180.0) : human;
 }
 
+int inspect_slot_text(const flock_cost_params_t *cost, char *buf, size_t size)
+{
+    const double deg = 180.0 / 3.14159265358979323846;
+    const double b = (double)cost->slot_bearing_rad * deg, w = (double)cost->slot_width_rad * deg;
+    char bs[32], ws[32], lo[32], hi[32], a[32], bb[32];
+    if (!flock_cost_has_slot(cost)) {
+        snprintf(buf, size, cost->slot_width_rad > 0.0f ? "the whole annulus (width 360 deg)" : "none");
+        return 0;
+    }
+    inspect_format_value(bs, sizeof bs, b);
+    inspect_format_value(ws, sizeof ws, w);
+    inspect_format_value(lo, sizeof lo, b - 0.5 * w);
+    inspect_format_value(hi, sizeof hi, b + 0.5 * w);
+    inspect_format_value(a, sizeof a, (double)cost->a_m);
+    inspect_format_value(bb, sizeof bb, (double)cost->b_m);
+    snprintf(buf, size, "bearing %s deg (+ is the leader's left), width %s deg: %s .. %s deg, radii %s .. %s m", bs,
+             ws, lo, hi, a, bb);
+    return 1;
+}
+
 void inspect_format_value(char *buf, size_t size, double human)
 {
     double r = floor(human * 1000.0 + 0.5) / 1000.0; /* table values are float: show 3 decimals at most */
