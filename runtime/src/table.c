@@ -79,7 +79,7 @@ static int field_F32_COST(const uint8_t *p, float *out, double max)
 {
     (void)max;
     *out = rdf32(p);
-    return 1; /* the three together: flock_cost_params_validate() */
+    return 1; /* the five together: flock_cost_params_validate() */
 }
 
 static int field_F64_POS(const uint8_t *p, double *out, double max)

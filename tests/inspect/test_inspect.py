@@ -233,6 +233,16 @@ class TestInfoSlot(unittest.TestCase):
         self.assertEqual((prm["slot_bearing_rad"], prm["slot_width_rad"]), (0, 0))
         self.assertNotIn("slot_width_rad", policy("a").params)
 
+    def test_query_measures_the_slot(self):
+        # 50 m right of the leader: the slot's nearer corner is 40 m at 170 deg, 100 deg away
+        want = math.sqrt(50.0 ** 2 + 40.0 ** 2 - 2 * 50.0 * 40.0 * math.cos(100.0 / DEG))
+        j = run_json("query", "--json", "--z2", "-50", path("t.flkt"))
+        self.assertAlmostEqual(j["d_m"], want, places=3)
+        rc, out, err = run("query", "--z2", "-50", path("t.flkt"), check_rc=0)
+        self.assertIn("outside the slot by", out)
+        j = run_json("query", "--json", "--z2", "-50", path("a.flkt"))
+        self.assertEqual(j["d_m"], 0.0)
+
     def test_verify_and_diff_compare_the_slot(self):
         rc, out, err = run("verify", "--against", path("t.h5"), path("t.flkt"), check_rc=0)
         rc, out, err = run("verify", "--against", path("a.h5"), path("t.flkt"), check_rc=1)

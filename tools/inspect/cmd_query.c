@@ -82,8 +82,9 @@ static void print_text(const flock_table_t *t, const float z_in[FLOCK_DIMS], con
     inspect_format_value(v[1], sizeof v[1], inspect_axis_to_human(FLOCK_Z4, prev_cmd));
     printf("roll command  %s deg%s (previous command %s deg)\n", v[0],
            d->rate_limited ? ", rate limited" : "", v[1]);
-    printf("cost g(z)     %.4g m (distance rho = %.4g m, outside the annulus by %.4g m; a = %g m, b = %g m)\n",
-           (double)d->cost_g, (double)rho, (double)dist, (double)t->cost.a_m, (double)t->cost.b_m);
+    printf("cost g(z)     %.4g m (distance rho = %.4g m, outside the %s by %.4g m; a = %g m, b = %g m)\n",
+           (double)d->cost_g, (double)rho, flock_cost_has_slot(&t->cost) ? "slot" : "annulus", (double)dist,
+           (double)t->cost.a_m, (double)t->cost.b_m);
 }
 
 static void print_json(const flock_table_t *t, const float z_in[FLOCK_DIMS], const flock_decision_t *d,
