@@ -377,7 +377,7 @@ static float edge_distance(const flock_cost_params_t *p, float edge, float z1, f
 {
     const float ce = cosf(edge);
     const float se = sinf(edge);
-    float t = ce * z1 + se * z2;   /* along the edge */
+    float t = ce * z1 + se * z2;        /* along the edge */
     const float n = -se * z1 + ce * z2; /* across it */
     if (t < p->a_m) {
         t -= p->a_m;

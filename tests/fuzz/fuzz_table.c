@@ -5,13 +5,16 @@
  * Each input is tried twice: as given (exercising magic, sizes and the CRC),
  * and with its CRC recomputed, so that mutations reach the header, index and
  * payload checks behind the CRC. The last 52 bytes of the input, read as 13
- * floats, are the two aircraft states and the previous command for decide().
+ * floats, are the two aircraft states and the previous command for decide();
+ * where decide() succeeds, the cost of the header's slot is checked too.
  */
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "flock/crc32.h"
+#include "flock/model.h"
 #include "flock/table.h"
 #include "flock/table_format.h"
 
@@ -20,6 +23,26 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 static uint32_t le32(const uint8_t *p)
 {
     return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+}
+
+/*
+ * The cost with the header's slot (docs/model.md, "The cost"): g finite and >= 0; the distance to
+ * the slot at least that to the whole annulus (the slot lies in it), at most rho + b, to float
+ * rounding of values up to 1e6 m.
+ */
+static void slot_check(const flock_cost_params_t *cost, float z1, float z2, float g)
+{
+    flock_cost_params_t annulus = *cost;
+    float d = -1.0f, d_annulus = -1.0f;
+    const float rho = sqrtf(z1 * z1 + z2 * z2), tol = 1e-5f * (rho + cost->b_m) + 1e-3f;
+    annulus.slot_width_rad = 0.0f;
+    if (!(g >= 0.0f && g <= 1e7f) || flock_slot_distance(cost, z1, z2, &d) != FLOCK_OK ||
+        flock_slot_distance(&annulus, z1, z2, &d_annulus) != FLOCK_OK) {
+        abort();
+    }
+    if (!(d >= 0.0f && d >= d_annulus - tol && d <= rho + cost->b_m + tol)) {
+        abort();
+    }
 }
 
 static void exercise(const uint8_t *buf, size_t size, const uint8_t *tail)
@@ -78,6 +101,9 @@ static void exercise(const uint8_t *buf, size_t size, const uint8_t *tail)
         st = flock_table_decide(&t, &leader, &follower, v[12], &d);
         if (st >= 0 && (d.action < -1 || d.action > 1 || d.flat >= t.n_states)) {
             abort();
+        }
+        if (st >= 0) {
+            slot_check(&t.cost, d.z[FLOCK_Z1], d.z[FLOCK_Z2], d.cost_g);
         }
     }
 }

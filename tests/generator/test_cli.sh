@@ -43,6 +43,10 @@ printf '[solver\nhorizon_k = 2\n' >"$WORK/bad.toml"
 expect_error toml-syntax "bad.toml:" --preset tiny -c "$WORK/bad.toml"
 printf '[cost]\na_m = 70.0\nb_m = 65.0\n' >"$WORK/cost.toml"
 expect_error cost-order "a_m <= b_m" --preset tiny -c "$WORK/cost.toml"
+expect_error slot-width "slot_width_deg must be in \[0, 360\]" --preset tiny --set cost.slot_width_deg=400
+expect_error slot-bearing "slot_bearing_deg must be in" --preset tiny --set cost.slot_width_deg=40 \
+  --set cost.slot_bearing_deg=-200
+expect_error slot-no-width "needs cost.slot_width_deg" --preset tiny --set cost.slot_bearing_deg=90
 expect_error memory "needs .* of memory" --preset tiny -q --memory-limit-gib 0.001
 OUTPATH="$WORK/out/no/such/dir/policy.h5" expect_error no-directory "cannot create" --preset tiny
 

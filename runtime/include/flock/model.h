@@ -130,9 +130,9 @@ typedef struct flock_grid {
  * annulus). All zero: the paper's cost, bit for bit.
  */
 typedef struct flock_cost_params {
-    float a_m;             /* inner radius of the annulus, m, 0 <= a <= b */
-    float b_m;             /* outer radius, m, b <= FLOCK_MAX_ABS_POSITION_M */
-    float beta_per_m;      /* heading-term weight decay, 1/m, >= 0 */
+    float a_m;              /* inner radius of the annulus, m, 0 <= a <= b */
+    float b_m;              /* outer radius, m, b <= FLOCK_MAX_ABS_POSITION_M */
+    float beta_per_m;       /* heading-term weight decay, 1/m, >= 0 */
     float slot_bearing_rad; /* slot centre, rad, in [-pi, pi]; ignored without a slot */
     float slot_width_rad;   /* slot width, rad, in [0, 2 pi]; 0 or 2 pi: no slot */
 } flock_cost_params_t;
