@@ -28,6 +28,7 @@ add_library(flock_gen STATIC
   src/solver.cpp
   src/reference.cpp
   src/policy_h5.cpp
+  src/horizons.cpp
   src/h5util.cpp
   src/progress.cpp
   src/resources.cpp

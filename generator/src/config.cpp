@@ -199,6 +199,9 @@ void apply_table(Config& c, const toml::table& root, const std::string& origin)
         r.integer("samples_np", c.samples_np);
         r.uinteger("seed", c.seed);
         r.boolean("mirror", c.mirror);
+        r.string("mode", c.solver_mode);
+        r.number("tolerance_m", c.tolerance_m);
+        r.integer("max_iterations", c.max_iterations);
         r.finish();
     }
     if (const toml::table* t = top.table("leader")) {
@@ -311,6 +314,13 @@ void Config::validate() const
     if (!finite(gravity_mps2) || gravity_mps2 <= 0) throw Error("dynamics.gravity_mps2 must be > 0");
     if (horizon_k < 1 || horizon_k > 1000)
         throw Error("solver.horizon_k must be in [1, 1000] (got " + std::to_string(horizon_k) + ")");
+    if (solver_mode != "finite" && solver_mode != "average")
+        throw Error("solver.mode must be \"finite\" or \"average\" (got \"" + solver_mode + "\")");
+    if (!finite(tolerance_m) || tolerance_m <= 0) throw Error("solver.tolerance_m must be > 0");
+    if (max_iterations < 1 || max_iterations > 100000)
+        throw Error("solver.max_iterations must be in [1, 100000] (got " + std::to_string(max_iterations) + ")");
+    if (solver_mode == "average" && keep_stages)
+        throw Error("output.keep_stages needs solver.mode = \"finite\" (the average mode keeps its last two iterates)");
     if (samples_np < 1 || samples_np > 1000000)
         throw Error("solver.samples_np must be in [1, 1000000] (got " + std::to_string(samples_np) + ")");
     if (leader_weights.size() != 3)
@@ -390,6 +400,9 @@ std::string Config::canonical_toml() const
       << "\ngravity_mps2 = " << num(gravity_mps2) << "\n";
     o << "\n[solver]\nhorizon_k = " << horizon_k << "\nsamples_np = " << samples_np << "\nseed = " << seed
       << "\nmirror = " << (mirror ? "true" : "false") << "\n";
+    if (solver_mode != "finite")  // absent in the finite mode: its configs hash as before
+        o << "mode = " << quoted(solver_mode) << "\ntolerance_m = " << num(tolerance_m)
+          << "\nmax_iterations = " << max_iterations << "\n";
     o << "\n[leader]\ncommand_weights = [" << num(leader_weights.at(0)) << ", " << num(leader_weights.at(1)) << ", "
       << num(leader_weights.at(2)) << "]\n";
     o << "\n[roll]\nfile = " << quoted(roll_file) << "\nseed = " << roll_seed << "\n";

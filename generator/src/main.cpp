@@ -23,6 +23,7 @@
 #include "flock/atomic_file.h"
 #include "flockgen/config.hpp"
 #include "flockgen/error.hpp"
+#include "flockgen/horizons.hpp"
 #include "flockgen/policy_h5.hpp"
 #include "flockgen/progress.hpp"
 #include "flockgen/resources.hpp"
@@ -67,6 +68,8 @@ struct SolveOptions {
     TableCodecOptions table_codec;  // --table-codec, --table-budget
     static constexpr int64_t kUnset = INT64_MIN;
     int64_t samples = kUnset, horizon = kUnset, deflate = kUnset;
+    std::vector<int64_t> horizons;  // --horizons: one file per K from one solve of the largest
+    std::string solver_mode;        // --solver: solver.mode
     int threads = 0;
     bool mirror = false, keep_stages = false, quiet = false, print_config = false, dry_run = false;
     double memory_limit_gib = 0;
@@ -81,6 +84,54 @@ void check_writable(const std::string& path)
         throw Error("cannot create '" + path + "': directory '" + dir + "': " + std::strerror(errno));
 }
 
+// --horizons: solver.horizon_k becomes the largest; each target's config is the
+// one a separate `--horizon K` run would use (its hash, its policy.h5 metadata).
+std::vector<HorizonFanout::Target> horizon_targets(const SolveOptions& o, Config& c)
+{
+    if (o.horizon != SolveOptions::kUnset) throw Error("--horizon and --horizons exclude each other");
+    if (!o.table.empty()) throw Error("--table cannot name one table for several --horizons (tables go next to each output)");
+    std::vector<HorizonFanout::Target> targets;
+    int64_t largest = 0;
+    for (int64_t k : o.horizons) {
+        HorizonFanout::Target t;
+        t.config = c;
+        t.config.horizon_k = k;
+        t.config.validate();
+        t.k = static_cast<uint32_t>(k);
+        t.output = horizon_path(o.output, t.k);
+        if (!o.no_table) t.table = table_path_for(t.output);
+        targets.push_back(std::move(t));
+        largest = std::max(largest, k);
+    }
+    c.horizon_k = largest;
+    return targets;
+}
+
+void print_written(const HorizonFanout::Written& w)
+{
+    const double n = static_cast<double>(w.turns[0] + w.turns[1] + w.turns[2]);
+    std::fprintf(stderr,
+                 "flockgen: K = %u: wrote %s%s%s at %.1f s; F0: %.1f%% decrease, %.1f%% hold, %.1f%% increase; "
+                 "config hash %016llx\n",
+                 w.k, w.output.c_str(), w.table.empty() ? "" : " and ", w.table.c_str(), w.seconds, 100.0 * static_cast<double>(w.turns[0]) / n,
+                 100.0 * static_cast<double>(w.turns[1]) / n, 100.0 * static_cast<double>(w.turns[2]) / n,
+                 static_cast<unsigned long long>(w.config_hash));
+}
+
+// --solver average: the stationary policy, one line per iteration (docs/model.md).
+Solution solve_average(const Config& c, const Solver& solver, PolicyWriter& writer, bool quiet)
+{
+    StationaryOptions so;
+    so.tolerance_m = c.tolerance_m;
+    so.max_iterations = static_cast<uint32_t>(c.max_iterations);
+    so.log = quiet ? nullptr : stderr;
+    const Solution sol = solver.solve_stationary(so, &writer);
+    if (!quiet)
+        std::fprintf(stderr, "flockgen: stationary policy after %u iterations in %.1f s: span %.3g m < %.3g m, average g per step in [%.6g, %.6g] m\n",
+                     sol.horizon_k, sol.seconds, sol.gain_hi - sol.gain_lo, c.tolerance_m, sol.gain_lo, sol.gain_hi);
+    return sol;
+}
+
 int run_solve(const SolveOptions& o)
 {
     Config c = o.config.build();
@@ -90,14 +141,18 @@ int run_solve(const SolveOptions& o)
     if (o.deflate != SolveOptions::kUnset) c.deflate_level = o.deflate;
     if (!o.roll_file.empty()) c.roll_file = o.roll_file;
     if (o.mirror) c.mirror = true;
+    if (!o.solver_mode.empty()) c.solver_mode = o.solver_mode;
     if (o.keep_stages) c.keep_stages = true;
     c.validate();
+    std::vector<HorizonFanout::Target> targets;
+    if (!o.horizons.empty() && c.solver_mode != "finite") throw Error("--horizons needs solver.mode = \"finite\"");
+    if (!o.horizons.empty()) targets = horizon_targets(o, c);
     if (o.print_config) {
         std::fputs(c.canonical_toml().c_str(), stdout);
         return 0;
     }
     if (o.threads > 0) omp_set_num_threads(o.threads);
-    check_writable(o.output);
+    check_writable(o.output);  // the same directory as every --horizons file
 
     // Roll-response data.
     RollData roll;
@@ -132,10 +187,24 @@ int run_solve(const SolveOptions& o)
                     " is available; use a coarser grid (see --preset quick)");
     if (o.dry_run) return 0;
 
+    if (!targets.empty()) {
+        HorizonFanout fan(k, std::move(targets), samples, roll, o.table_codec);
+        Progress progress(work, "flockgen", o.quiet);
+        const Solution sol = solver.solve(k, &fan, &progress);
+        progress.finish();
+        if (!o.quiet) {
+            for (const auto& w : fan.written()) print_written(w);
+            std::fprintf(stderr, "flockgen: %zu horizons from one K = %u solve in %s, peak memory %s\n",
+                         fan.written().size(), k, format_duration(sol.seconds).c_str(),
+                         format_bytes(peak_rss_bytes()).c_str());
+        }
+        return 0;
+    }
     // Written under a temporary name, removed on an error or on SIGINT/SIGTERM.
     PolicyWriter writer(o.output, c, samples, roll);
     Progress progress(work, "flockgen", o.quiet);
-    const Solution sol = solver.solve(k, &writer, &progress);
+    const Solution sol = c.solver_mode == "average" ? solve_average(c, solver, writer, o.quiet)
+                                                    : solver.solve(k, &writer, &progress);
     progress.finish();
     writer.finish(sol);
     if (!o.no_table) {
@@ -221,6 +290,12 @@ int main(int argc, char** argv)
     s->add_option("--roll-data", solve.roll_file, "Roll-response data (HDF5, docs/roll-data.md) instead of the synthetic model");
     s->add_option("--samples", solve.samples, "Samples Np (solver.samples_np)");
     s->add_option("--horizon", solve.horizon, "Stages K (solver.horizon_k)");
+    s->add_option("--horizons", solve.horizons,
+                  "Comma-separated K list: one solve of the largest writes OUTPUT-k<K>.h5 (and table) per K")
+        ->delimiter(',')
+        ->check(CLI::Range(int64_t{1}, int64_t{1000}));
+    s->add_option("--solver", solve.solver_mode,
+                  "finite (default: K stages) or average (the average-cost stationary policy, solver.mode)");
     s->add_option("--deflate", solve.deflate, "Deflate level 0-9 for the grid datasets");
     s->add_option("-j,--threads", solve.threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
     s->add_flag("--mirror", solve.mirror, "Also use every sample mirrored (symmetric policy)");

@@ -228,10 +228,12 @@ void PolicyWriter::stage(uint32_t k, const float* v, const int8_t* f)
     if (keep && f) impl_->grid_dataset("stages/F" + std::to_string(k), FLOCK_PF_INT8, f);
 }
 
-void PolicyWriter::finish(const Solution& s)
+void PolicyWriter::finish(const Solution& s) { finish(s.f0.data(), s.v0.data()); }
+
+void PolicyWriter::finish(const int8_t* f0, const float* v0)
 {
-    impl_->grid_dataset("F0", FLOCK_PF_INT8, s.f0.data());
-    impl_->grid_dataset("V0", FLOCK_PF_FLOAT32, s.v0.data());
+    impl_->grid_dataset("F0", FLOCK_PF_INT8, f0);
+    impl_->grid_dataset("V0", FLOCK_PF_FLOAT32, v0);
     Err e;
     flock_pf_writer_t* w = impl_->w;
     impl_->w = nullptr;  // commit frees it, also on failure

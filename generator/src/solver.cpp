@@ -519,7 +519,7 @@ void Solver::slice_q(uint32_t slice, const float* v_next, float* q, int8_t offse
     }
 }
 
-Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress) const
+Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress, StageControl* control) const
 {
     Solution sol;
     sol.grid = grid_;
@@ -587,15 +587,95 @@ Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress) co
             }
         }
         to_sink(k, v_cur, f_cur);
+        const bool stop = control && control->after_stage(k, v_cur, v_next, f_cur);
         std::swap(v_next, v_cur);
         std::swap(v_next_store, v_cur_store);
+        if (stop) {
+            sol.horizon_k = horizon - k;
+            break;
+        }
     }
     // After the last swap V_0 is in v_next_store and F_0 in f_store.
     v_cur_store = std::vector<float>();
     sol.v0 = std::move(v_next_store);
     sol.f0 = std::move(f_store);
     sol.seconds = omp_get_wtime() - t0;
-    sol.work = work(horizon);
+    sol.work = work(sol.horizon_k);
+    return sol;
+}
+
+namespace {
+
+// Relative value iteration (docs/model.md, "The stationary policy"): after each
+// backup V_n = g + min E V_{n-1}, the span of V_n - V_{n-1}; below the tolerance
+// the last two iterates go to the sink as stages 1 and 0 and the loop stops;
+// otherwise V_n is shifted by its value at state 0 (the average-cost solution is
+// defined up to a constant) so that the numbers stay small in float.
+class RelativeIteration : public StageControl {
+public:
+    RelativeIteration(const StationaryOptions& o, StageSink* sink, uint32_t points)
+        : o_(o), sink_(sink), points_(points), f_prev_(points, 0) {}
+    bool after_stage(uint32_t, float* v, const float* v_next, const int8_t* f) override
+    {
+        ++n_;
+        double lo = INFINITY, hi = -INFINITY;
+        uint64_t changed = 0;
+#pragma omp parallel for schedule(static) reduction(min : lo) reduction(max : hi) reduction(+ : changed)
+        for (int64_t i = 0; i < static_cast<int64_t>(points_); ++i) {
+            const double d = static_cast<double>(v[i]) - static_cast<double>(v_next[i]);
+            lo = std::min(lo, d);
+            hi = std::max(hi, d);
+            changed += f[i] != f_prev_[static_cast<size_t>(i)];
+        }
+        std::memcpy(f_prev_.data(), f, points_);
+        lo_ = lo;
+        hi_ = hi;
+        if (o_.log)
+            std::fprintf(o_.log, "flockgen: iteration %u: span(V_n - V_n-1) %.3g m, gain in [%.6g, %.6g] m, F changed at %llu states\n",
+                         n_, hi - lo, lo, hi, static_cast<unsigned long long>(n_ > 1 ? changed : points_));
+        if (hi - lo < o_.tolerance_m) {
+            if (sink_) {
+                sink_->stage(1, v_next, nullptr);
+                sink_->stage(0, v, f);
+            }
+            converged_ = true;
+            return true;
+        }
+        const float c = v[0];
+#pragma omp parallel for schedule(static)
+        for (int64_t i = 0; i < static_cast<int64_t>(points_); ++i) v[i] -= c;
+        return false;
+    }
+    bool converged() const { return converged_; }
+    double lo() const { return lo_; }
+    double hi() const { return hi_; }
+
+private:
+    const StationaryOptions& o_;
+    StageSink* sink_;
+    uint32_t points_;
+    std::vector<int8_t> f_prev_;
+    uint32_t n_ = 0;
+    double lo_ = 0, hi_ = 0;
+    bool converged_ = false;
+};
+
+}  // namespace
+
+Solution Solver::solve_stationary(const StationaryOptions& options, StageSink* sink) const
+{
+    if (options.max_iterations < 1) throw Error("stationary solve: max_iterations must be >= 1");
+    if (!(options.tolerance_m > 0)) throw Error("stationary solve: the tolerance must be > 0");
+    RelativeIteration control(options, sink, points_);
+    Solution sol = solve(options.max_iterations, nullptr, nullptr, &control);
+    if (!control.converged()) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "stationary solve: span of V_n - V_n-1 still %.3g m after %u iterations (tolerance %.3g m)",
+                      control.hi() - control.lo(), options.max_iterations, options.tolerance_m);
+        throw Error(buf);
+    }
+    sol.gain_lo = control.lo();
+    sol.gain_hi = control.hi();
     return sol;
 }
 

@@ -9,9 +9,21 @@ add_executable(test_bellman_audit test_bellman_audit.cpp)
 target_link_libraries(test_bellman_audit PRIVATE flock::gen)
 add_test(NAME gen_bellman_audit COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} tiny 3000)
 set_tests_properties(gen_bellman_audit PROPERTIES LABELS unit TIMEOUT 300)
+# The same audit of the average-cost stationary policy (its last two iterates) under a
+# non-uniform leader model, and of a finite solve under that model.
+add_test(NAME gen_bellman_audit_average COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} tiny 3000
+  "--solver average --samples 20 --set leader.command_weights=[0.2,0.6,0.2]")
+set_tests_properties(gen_bellman_audit_average PROPERTIES LABELS unit TIMEOUT 300)
+add_test(NAME gen_bellman_audit_leader COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} tiny 3000
+  "--set leader.command_weights=[0.2,0.6,0.2]")
+set_tests_properties(gen_bellman_audit_leader PROPERTIES LABELS unit TIMEOUT 300)
 
 add_test(NAME gen_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(gen_cli PROPERTIES LABELS e2e TIMEOUT 300)
+
+# --horizons: one solve, one policy.h5 and table per K, equal to separate solves.
+add_test(NAME gen_horizons COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_horizons.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(gen_horizons PROPERTIES LABELS e2e TIMEOUT 300)
 
 # flockgen-bench --floor-only, where the benchmarks are built (benchmarks/generator).
 if(TARGET flockgen-bench)

@@ -2,9 +2,10 @@
 // few thousand random states recomputes the backup from the V_1 and the sample
 // set stored in policy.h5 with the plain per-state double-precision
 // implementation (reference.hpp, the runtime's q) and compares with the stored
-// V_0 and F_0.
+// V_0 and F_0. EXTRA: more flockgen arguments (e.g. the stationary mode, whose
+// V_0 = g + min E V_1 holds for its last two iterates, or a leader model).
 //
-//   test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES]
+//   test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES] [EXTRA]
 #include <unistd.h>
 
 #include <algorithm>
@@ -24,14 +25,15 @@ using namespace flockgen;
 int main(int argc, char** argv)
 {
     if (argc < 3) {
-        std::fprintf(stderr, "usage: test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES]\n");
+        std::fprintf(stderr, "usage: test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES] [EXTRA]\n");
         return 2;
     }
     const std::string flockgen = argv[1], dir = argv[2];
     const std::string preset = argc > 3 ? argv[3] : "tiny";
     const int states = argc > 4 ? std::atoi(argv[4]) : 3000;
     const std::string out = dir + "/audit_" + preset + "_" + std::to_string(getpid()) + ".h5";
-    const std::string cmd = "'" + flockgen + "' --preset " + preset + " --seed 11 -q -o '" + out + "'";
+    const std::string extra = argc > 5 ? std::string(" ") + argv[5] : std::string();
+    const std::string cmd = "'" + flockgen + "' --preset " + preset + " --seed 11 -q" + extra + " -o '" + out + "'";
     const int rc = std::system(cmd.c_str());
     CHECK(rc == 0, "'%s' exited with %d", cmd.c_str(), rc);
     if (rc != 0) return 1;
@@ -72,6 +74,16 @@ int main(int argc, char** argv)
                                  r.q[0], r.q[1], r.q[2]);
                 }
             }
+        }
+        if (p.config.find("mode = \"average\"") != std::string::npos) {
+            // The stationary mode's claim: V_0 - V_1 is constant within its tolerance (0.05 m).
+            double lo = INFINITY, hi = -INFINITY;
+            for (size_t i = 0; i < p.v0.size(); ++i) {
+                lo = std::min(lo, static_cast<double>(p.v0[i]) - p.v1[i]);
+                hi = std::max(hi, static_cast<double>(p.v0[i]) - p.v1[i]);
+            }
+            CHECK(hi - lo < 0.05, "stationary policy: span of V0 - V1 is %.3g m", hi - lo);
+            std::printf("audit: stationary, span of V0 - V1 %.3g m, average g per step %.4g m\n", hi - lo, 0.5 * (lo + hi));
         }
         CHECK(v_bad == 0, "%ld of %ld states: V0 differs from the audit", v_bad, checked);
         CHECK(f_bad == 0, "%ld of %ld states: F0 differs from the audit (not a tie)", f_bad, checked);

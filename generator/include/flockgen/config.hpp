@@ -59,6 +59,12 @@ struct Config {
     int64_t samples_np = 1000;
     uint64_t seed = 1;
     bool mirror = false;  ///< also use every sample mirrored (z2, z3, rolls negated)
+    /// "finite" (K stages from V_K = g) or "average": the average-cost stationary policy by
+    /// relative value iteration to tolerance_m, at most max_iterations (docs/model.md).
+    /// The two keys below appear in canonical_toml() only with "average".
+    std::string solver_mode = "finite";
+    double tolerance_m = 0.05;
+    int64_t max_iterations = 1000;
 
     // Leader command model: weights of (decrease, hold, increase) of the
     // leader's next command within U(z6); renormalised over the available ones.

@@ -43,6 +43,8 @@ public:
     void stage(uint32_t k, const float* v, const int8_t* f) override;
     /// Writes /F0 and /V0, closes and renames. Throws Error on failure.
     void finish(const Solution& solution);
+    /// The same from F_0 and V_0 of grid size (HorizonFanout: stage 0 of a shorter horizon).
+    void finish(const int8_t* f0, const float* v0);
     /// The temporary file being written (renamed onto the target by finish()).
     const std::string& temp_path() const;
 

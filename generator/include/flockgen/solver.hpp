@@ -22,6 +22,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <vector>
 
 #include "flock/model.h"
@@ -38,6 +39,23 @@ public:
     virtual void stage(uint32_t k, const float* v, const int8_t* f) = 0;
 };
 
+/// Steers solve()'s stage loop (the stationary mode, docs/model.md "The stationary
+/// policy"): after each stage k it sees V_k (v, which it may change: the next stage
+/// reads it as V_{k+1}), V_{k+1} (v_next) and F_k, and returns true to stop there.
+class StageControl {
+public:
+    virtual ~StageControl() = default;
+    virtual bool after_stage(uint32_t k, float* v, const float* v_next, const int8_t* f) = 0;
+};
+
+/// The stationary mode's settings: relative value iteration until the span of
+/// V_n - V_{n-1} is below tolerance_m (g is in metres), at most max_iterations.
+struct StationaryOptions {
+    double tolerance_m = 0.05;
+    uint32_t max_iterations = 1000;
+    std::FILE* log = nullptr;  ///< one line per iteration (null: none)
+};
+
 /// The result kept in memory: F_0 (offsets -1/0/+1) and V_0, flat runtime order.
 struct Solution {
     flock_grid_t grid{};
@@ -47,6 +65,8 @@ struct Solution {
     double seconds = 0.0;       ///< wall time of solve(), including the sink's
     double sink_seconds = 0.0;  ///< of which spent in StageSink::stage() (writing stages)
     uint64_t work = 0;      ///< gather-accumulates done
+    // The stationary mode only:
+    double gain_lo = 0, gain_hi = 0;  ///< min and max of V_n - V_{n-1}: bounds on the average cost per step
 };
 
 struct SampleMap;  // one sample's affine map of a slice for one action (solver.cpp)
@@ -71,7 +91,15 @@ public:
     /// Bytes solve() allocates.
     uint64_t memory_bytes() const;
 
-    Solution solve(uint32_t horizon, StageSink* sink, Progress* progress) const;
+    /// K = horizon stages from V_K = g; with a control, at most that many (it may stop earlier;
+    /// sol.horizon_k: the stages done).
+    Solution solve(uint32_t horizon, StageSink* sink, Progress* progress, StageControl* control = nullptr) const;
+
+    /// The average-cost stationary policy (docs/model.md, "The stationary policy"): relative
+    /// value iteration from V = g. The sink sees only the last two iterates, as stages 1 and
+    /// 0 (V_0 = g + min E V_1 exactly, so the Bellman audit applies). sol.horizon_k: the
+    /// iterations. Throws Error if the span is not below the tolerance after max_iterations.
+    Solution solve_stationary(const StationaryOptions& options, StageSink* sink) const;
 
     /// V_K = g on every grid point, flat order (size points()).
     void terminal(float* v) const;

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# flockgen solve --horizons: one solve of the largest K writes, per K, a policy.h5
+# and table byte for byte equal to a separate `--horizon K` solve (same config, seed;
+# docs/generator.md "Many horizons"), with and without --keep-stages; bad lists and bad
+# stationary-mode settings fail with one line and leave nothing behind.
+#   test_horizons.sh FLOCKGEN WORKDIR
+set -u
+FLOCKGEN=$1
+WORK=$2/horizons_$$
+mkdir -p "$WORK"
+trap 'rm -rf "$WORK"' EXIT
+fails=0
+fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
+
+# same_as_separate NAME KLIST ARGS...: the fan-out's files equal separate solves.
+same_as_separate() {
+  local name=$1 list=$2; shift 2
+  rm -rf "$WORK/fan" "$WORK/sep"; mkdir -p "$WORK/fan" "$WORK/sep"
+  "$FLOCKGEN" solve "$@" -q --horizons "$list" -o "$WORK/fan/policy.h5" || { fail "$name: --horizons $list failed"; return; }
+  for k in ${list//,/ }; do
+    "$FLOCKGEN" solve "$@" -q --horizon "$k" -o "$WORK/sep/policy.h5" || { fail "$name: --horizon $k failed"; continue; }
+    cmp -s "$WORK/sep/policy.h5" "$WORK/fan/policy-k$k.h5" || fail "$name: policy-k$k.h5 differs from a K = $k solve"
+    cmp -s "$WORK/sep/policy.flkt" "$WORK/fan/policy-k$k.flkt" || fail "$name: policy-k$k.flkt differs from a K = $k solve"
+  done
+  local n; n=$(ls "$WORK/fan" | wc -l)
+  [ "$n" -eq $((2 * $(echo "${list//,/ }" | wc -w))) ] || fail "$name: $n files in the output directory: $(ls "$WORK/fan")"
+  echo "ok   $name: --horizons $list equal to separate solves"
+}
+same_as_separate tiny 4,1,2 --preset tiny --samples 20
+same_as_separate tiny-stages 3,2 --preset tiny --samples 20 --keep-stages --set 'leader.command_weights=[0.2,0.6,0.2]'
+
+# Errors: exit 1, one line, nothing written.
+expect_error() {
+  local name=$1 needle=$2; shift 2
+  rm -rf "$WORK/out"; mkdir -p "$WORK/out"
+  "$FLOCKGEN" solve --preset tiny -q "$@" -o "$WORK/out/policy.h5" >"$WORK/stdout" 2>"$WORK/stderr"
+  local rc=$?
+  [ "$rc" -eq 1 ] || fail "$name: exit code $rc, expected 1"
+  [ "$(wc -l <"$WORK/stderr")" -eq 1 ] || fail "$name: stderr not one line: $(cat "$WORK/stderr")"
+  grep -q -- "$needle" "$WORK/stderr" || fail "$name: message lacks '$needle': $(cat "$WORK/stderr")"
+  [ -z "$(ls -A "$WORK/out")" ] || fail "$name: left files behind: $(ls "$WORK/out")"
+  echo "ok   $name: $(cat "$WORK/stderr")"
+}
+expect_error repeated "given twice" --horizons 2,3,2
+expect_error with-horizon "exclude each other" --horizons 2,3 --horizon 3
+expect_error with-table "--table" --horizons 2,3 --table "$WORK/out/t.flkt"
+# The stationary mode (--solver average): its errors, and it must converge.
+expect_error average-horizons "needs solver.mode" --solver average --horizons 2,3
+expect_error average-stages "keep_stages" --solver average --keep-stages
+expect_error bad-mode "solver.mode must be" --solver discounted
+expect_error average-cap "after 3 iterations" --solver average --set solver.max_iterations=3
+expect_error bad-tolerance "tolerance_m" --solver average --set solver.tolerance_m=0.0
+exit $fails
