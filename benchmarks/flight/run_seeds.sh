@@ -27,7 +27,7 @@ out=${3:-build/lcm/bench-seeds}
 roll=${4:-}
 bench=${FLOCK_BENCH:-build/lcm/tools/hil/flock-bench}
 [ -x "$bench" ] || { echo "run_seeds.sh: $bench not built (cmake --build build/lcm)" >&2; exit 1; }
-[ -f "$table" ] || { echo "run_seeds.sh: no table '$table' (the paper preset: flockgen solve -o build/paper/policy.h5, which writes policy.flkt next to it)" >&2; exit 1; }
+[ -f "$table" ] || { echo "run_seeds.sh: no table '$table' (the paper preset: flockgen solve --preset paper -o build/paper/policy.h5, which writes policy.flkt next to it)" >&2; exit 1; }
 mkdir -p "$out"
 # Per-seed lines on fd 3: stdout, or OUTDIR/runs.txt with --summary.
 if [ -n "$summary" ]; then exec 3>"$out/runs.txt"; else exec 3>&1; fi

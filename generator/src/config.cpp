@@ -280,6 +280,14 @@ Config Config::preset(const std::string& name)
     Config c;
     c.preset_name = name;
     if (name == "paper") return c;
+    if (name == "flock") {
+        // The default (docs/generator.md, "Defaults"): Table I's grid, cost and dynamics, with
+        // 16 s of look-ahead and the bench leader's pooled command frequencies (bench seeds
+        // 101..120, benchmarks/flight/fit_leader.sh): docs/RESULTS.md, "Horizon and leader model".
+        c.horizon_k = 8;
+        c.leader_weights = {0.2011, 0.6094, 0.1894};
+        return c;
+    }
     if (name == "quick") {
         c.z1 = {-300.0, 10.0, 61};
         c.z2 = {-300.0, 10.0, 61};
@@ -297,10 +305,10 @@ Config Config::preset(const std::string& name)
         c.roll_model.windows = 600;
         return c;
     }
-    throw Error("unknown preset '" + name + "' (known: paper, quick, tiny)");
+    throw Error("unknown preset '" + name + "' (known: flock, paper, quick, tiny)");
 }
 
-std::vector<std::string> Config::preset_names() { return {"paper", "quick", "tiny"}; }
+std::vector<std::string> Config::preset_names() { return {"flock", "paper", "quick", "tiny"}; }
 
 void Config::validate() const
 {

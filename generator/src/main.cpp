@@ -1,6 +1,6 @@
 // flockgen - computes the follower policy (docs/model.md).
 //
-//   flockgen [solve] [options]         solve the DP, write policy.h5 (default: the paper)
+//   flockgen [solve] [options]         solve the DP, write policy.h5 (default preset: flock)
 //   flockgen roll-model -o roll.h5     write synthetic roll-response data
 //   flockgen pack policy.h5 -o policy.flkt   write the runtime's policy table
 //
@@ -38,14 +38,14 @@ using namespace flockgen;
 
 // Options shared by the subcommands that build a Config.
 struct ConfigOptions {
-    std::string preset = "paper";
+    std::string preset = "flock";  // the default (docs/generator.md, "Defaults"); paper: Table I
     std::string file;
     std::vector<std::string> sets;
     int64_t seed = -1;
 
     void add_to(CLI::App& app)
     {
-        app.add_option("--preset", preset, "Parameter preset: paper (default), quick, tiny");
+        app.add_option("--preset", preset, "Parameter preset: flock (default: paper grid, K = 8, fitted leader), paper (Table I), quick, tiny");
         app.add_option("-c,--config", file, "TOML config file (docs/generator.md)")->check(CLI::ExistingFile);
         app.add_option("--set", sets, "Override one key, e.g. --set solver.samples_np=200 (repeatable)");
         app.add_option("--seed", seed, "Random seed (solver.seed; roll.seed for roll-model)")->check(CLI::NonNegativeNumber);

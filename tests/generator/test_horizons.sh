@@ -50,4 +50,20 @@ expect_error average-stages "keep_stages" --solver average --keep-stages
 expect_error bad-mode "solver.mode must be" --solver discounted
 expect_error average-cap "after 3 iterations" --solver average --set solver.max_iterations=3
 expect_error bad-tolerance "tolerance_m" --solver average --set solver.tolerance_m=0.0
+# The default preset (docs/generator.md, "Defaults"): flock = paper (Table I) but for K and the
+# leader's command weights; the paper preset itself keeps K = 4 and the uniform leader.
+"$FLOCKGEN" --print-config >"$WORK/default.toml" && "$FLOCKGEN" --preset flock --print-config >"$WORK/flock.toml" &&
+  "$FLOCKGEN" --preset paper --print-config >"$WORK/paper.toml" || fail "print-config of the presets"
+cmp -s "$WORK/default.toml" "$WORK/flock.toml" || fail "the default preset is not flock"
+diff "$WORK/paper.toml" "$WORK/flock.toml" | grep '^[<>]' | sed 's/ *$//' >"$WORK/presets.diff"
+cat >"$WORK/presets.want" <<'TXT'
+< preset = "paper"
+> preset = "flock"
+< horizon_k = 4
+> horizon_k = 8
+< command_weights = [1.0, 1.0, 1.0]
+> command_weights = [0.2011, 0.60940000000000005, 0.18940000000000001]
+TXT
+cmp -s "$WORK/presets.diff" "$WORK/presets.want" && echo "ok   default preset flock: paper with K = 8 and the fitted leader weights" ||
+  fail "flock vs paper presets differ otherwise: $(cat "$WORK/presets.diff")"
 exit $fails

@@ -1,6 +1,6 @@
 // config.hpp - every parameter of a flockgen run, presets, TOML in and out.
 //
-// Precedence: preset (default "paper") < config file < `--set key=value`
+// Precedence: preset (flockgen's default "flock"; a Config{} is "paper") < config file < `--set key=value`
 // < dedicated command-line flags. The canonical TOML (canonical_toml()) lists
 // every parameter with full precision in a fixed order; its FNV-1a 64 hash
 // identifies the configuration in policy.h5 and in policy tables.
@@ -90,7 +90,8 @@ struct Config {
     bool keep_stages = false;
     int64_t deflate_level = 4;
 
-    /// Named preset: "paper" (Table I, full grid), "quick" (10 m, 30 deg,
+    /// Named preset: "flock" (the paper grid and Table I with K = 8 and the bench
+    /// leader's fitted command weights: flockgen's default), "paper" (Table I, full grid), "quick" (10 m, 30 deg,
     /// Np = 100: seconds), "tiny" (20 m over +-200 m, 30 deg, Np = 40, K = 3:
     /// well under a second; tests). Throws Error for an unknown name.
     static Config preset(const std::string& name);
