@@ -26,7 +26,8 @@ add_test(NAME gen_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TAR
 set_tests_properties(gen_cli PROPERTIES LABELS e2e TIMEOUT 300)
 
 # --horizons: one solve, one policy.h5 and table per K, equal to separate solves.
-add_test(NAME gen_horizons COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_horizons.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME gen_horizons COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_horizons.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
+         $<$<TARGET_EXISTS:flock-inspect>:$<TARGET_FILE:flock-inspect>>)
 set_tests_properties(gen_horizons PROPERTIES LABELS e2e TIMEOUT 300)
 
 # flockgen-bench --floor-only, where the benchmarks are built (benchmarks/generator).

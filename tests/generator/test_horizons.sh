@@ -3,10 +3,13 @@
 # and table byte for byte equal to a separate `--horizon K` solve (same config, seed;
 # docs/generator.md "Many horizons"), with and without --keep-stages; bad lists and bad
 # stationary-mode settings fail with one line and leave nothing behind.
-#   test_horizons.sh FLOCKGEN WORKDIR
+# With FLOCK_INSPECT: `flock-inspect verify --against` passes for every horizon's table and the
+# stationary mode's, and fails for a table against another horizon's policy.h5.
+#   test_horizons.sh FLOCKGEN WORKDIR [FLOCK_INSPECT]
 set -u
 FLOCKGEN=$1
 WORK=$2/horizons_$$
+INSPECT=${3:-}
 mkdir -p "$WORK"
 trap 'rm -rf "$WORK"' EXIT
 fails=0
@@ -27,6 +30,15 @@ same_as_separate() {
   echo "ok   $name: --horizons $list equal to separate solves"
 }
 same_as_separate tiny 4,1,2 --preset tiny --samples 20
+if [ -n "$INSPECT" ]; then
+  for k in 1 2 4; do
+    "$INSPECT" verify "$WORK/fan/policy-k$k.flkt" --against "$WORK/fan/policy-k$k.h5" >/dev/null ||
+      fail "flock-inspect verify: policy-k$k.flkt against its policy.h5"
+  done
+  "$INSPECT" verify "$WORK/fan/policy-k2.flkt" --against "$WORK/fan/policy-k4.h5" >/dev/null 2>&1
+  [ $? -eq 1 ] && echo "ok   flock-inspect verify: each horizon's table against its own policy.h5 only" ||
+    fail "flock-inspect verify accepts the K = 2 table against the K = 4 policy.h5"
+fi
 same_as_separate tiny-stages 3,2 --preset tiny --samples 20 --keep-stages --set 'leader.command_weights=[0.2,0.6,0.2]'
 
 # Errors: exit 1, one line, nothing written.
@@ -50,6 +62,13 @@ expect_error average-stages "keep_stages" --solver average --keep-stages
 expect_error bad-mode "solver.mode must be" --solver discounted
 expect_error average-cap "after 3 iterations" --solver average --set solver.max_iterations=3
 expect_error bad-tolerance "tolerance_m" --solver average --set solver.tolerance_m=0.0
+if [ -n "$INSPECT" ]; then
+  rm -rf "$WORK/avg"; mkdir -p "$WORK/avg"
+  "$FLOCKGEN" solve --preset tiny --samples 20 -q --solver average --set solver.tolerance_m=0.5 -o "$WORK/avg/policy.h5" &&
+    "$INSPECT" verify "$WORK/avg/policy.flkt" --against "$WORK/avg/policy.h5" >/dev/null &&
+    echo "ok   flock-inspect verify: the stationary policy's table" || fail "stationary mode: solve or verify failed"
+fi
+
 # The default preset (docs/generator.md, "Defaults"): flock = paper (Table I) but for K and the
 # leader's command weights; the paper preset itself keeps K = 4 and the uniform leader.
 "$FLOCKGEN" --print-config >"$WORK/default.toml" && "$FLOCKGEN" --preset flock --print-config >"$WORK/flock.toml" &&
