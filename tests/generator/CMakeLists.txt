@@ -18,11 +18,21 @@ add_test(NAME gen_leader_model COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lea
 set_tests_properties(gen_leader_model PROPERTIES LABELS unit TIMEOUT 120)
 # The same audit with a slot cost (docs/model.md, "The cost"): a slot at 120 deg, 80 wide.
 add_test(NAME gen_bellman_audit.slot
-         COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} tiny 3000 - 120 80)
+         COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} tiny 3000 - - 120 80)
 set_tests_properties(gen_bellman_audit.slot PROPERTIES LABELS unit TIMEOUT 300)
+# The audit of the average-cost stationary policy (its last two iterates, docs/model.md
+# "The stationary policy") under the same per-command leader model.
+add_test(NAME gen_bellman_audit_average COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
+         tiny 3000 ${CMAKE_CURRENT_SOURCE_DIR}/leader_rows.toml "--solver average --samples 20 --set solver.tolerance_m=0.5")
+set_tests_properties(gen_bellman_audit_average PROPERTIES LABELS unit TIMEOUT 300)
 
 add_test(NAME gen_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(gen_cli PROPERTIES LABELS e2e TIMEOUT 300)
+
+# --horizons: one solve, one policy.h5 and table per K, equal to separate solves.
+add_test(NAME gen_horizons COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_horizons.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
+         $<$<TARGET_EXISTS:flock-inspect>:$<TARGET_FILE:flock-inspect>>)
+set_tests_properties(gen_horizons PROPERTIES LABELS e2e TIMEOUT 300)
 
 # flockgen-bench --floor-only, where the benchmarks are built (benchmarks/generator).
 if(TARGET flockgen-bench)

@@ -4,17 +4,19 @@
 // implementation (reference.hpp, the runtime's q) and compares with the stored
 // V_0 and F_0.
 //
-//
 // With CONFIG (a TOML file given to flockgen with -c, e.g. a per-command leader
 // model, docs/model.md "Leader command model"; "-" for none) it also checks the
 // stored leader_next against the model the policy records: every offset drawn has
 // probability > 0 in its command's row, and the offsets of one sample over all
-// commands come from one u by the inverse CDF of each row.
+// commands come from one u by the inverse CDF of each row. EXTRA: more flockgen
+// arguments (the stationary mode, whose V_0 = g + min E V_1 holds for its last two
+// iterates; the audit then also checks that V_0 - V_1 is constant within its tolerance).
 //
-//   test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES] [CONFIG|-] [SLOT_BEARING_DEG SLOT_WIDTH_DEG]
+//   test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES] [CONFIG|-] [EXTRA|-] [SLOT_BEARING_DEG SLOT_WIDTH_DEG]
 //
-// With a slot the cost is the slot's (docs/model.md, "The cost"): the audit also checks that
-// policy.h5 carries it and that V_0 >= g(z) holds with the slot's g.
+// EXTRA: more flockgen options in one argument (e.g. "--solver average ..."). With a slot the
+// cost is the slot's (docs/model.md, "The cost"): the audit also checks that policy.h5 carries
+// it and that V_0 >= g(z) holds with the slot's g.
 #include <unistd.h>
 
 #include <algorithm>
@@ -69,20 +71,22 @@ void audit_leader(const PolicyFile& p)
 int main(int argc, char** argv)
 {
     if (argc < 3) {
-        std::fprintf(stderr, "usage: test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES]\n");
+        std::fprintf(stderr, "usage: test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES] [CONFIG] [EXTRA]\n");
         return 2;
     }
     const std::string flockgen = argv[1], dir = argv[2];
     const std::string preset = argc > 3 ? argv[3] : "tiny";
     const int states = argc > 4 ? std::atoi(argv[4]) : 3000;
-    const std::string config = argc > 5 && std::string(argv[5]) != "-" ? argv[5] : "";
-    const bool slot = argc > 7;
-    const double slot_bearing_deg = slot ? std::atof(argv[6]) : 0.0, slot_width_deg = slot ? std::atof(argv[7]) : 0.0;
+    auto arg = [&](int i) { return argc > i && std::string(argv[i]) != "-" ? std::string(argv[i]) : std::string(); };
+    const std::string config = arg(5);
+    const std::string extra = arg(6).empty() ? std::string() : " " + arg(6);
+    const bool slot = argc > 8;
+    const double slot_bearing_deg = slot ? std::atof(argv[7]) : 0.0, slot_width_deg = slot ? std::atof(argv[8]) : 0.0;
     const std::string out = dir + "/audit_" + preset + (slot ? "_slot_" : "_") + std::to_string(getpid()) + ".h5";
-    std::string cmd = "'" + flockgen + "' --preset " + preset + " --seed 11 -q -o '" + out + "'" +
+    std::string cmd = "'" + flockgen + "' --preset " + preset + " --seed 11 -q" + extra + " -o '" + out + "'" +
                       (config.empty() ? "" : " -c '" + config + "'");
     if (slot)
-        cmd += std::string(" --set cost.slot_bearing_deg=") + argv[6] + " --set cost.slot_width_deg=" + argv[7];
+        cmd += std::string(" --set cost.slot_bearing_deg=") + argv[7] + " --set cost.slot_width_deg=" + argv[8];
     const int rc = std::system(cmd.c_str());
     CHECK(rc == 0, "'%s' exited with %d", cmd.c_str(), rc);
     if (rc != 0) return 1;
@@ -135,6 +139,19 @@ int main(int argc, char** argv)
                                  r.q[0], r.q[1], r.q[2]);
                 }
             }
+        }
+        Config recorded;
+        apply_toml_text(recorded, p.config, "policy.h5 /params/config");
+        if (recorded.solver_mode == "average") {
+            // The stationary mode's claim: V_0 - V_1 is constant within its tolerance.
+            double lo = INFINITY, hi = -INFINITY;
+            for (size_t i = 0; i < p.v0.size(); ++i) {
+                lo = std::min(lo, static_cast<double>(p.v0[i]) - p.v1[i]);
+                hi = std::max(hi, static_cast<double>(p.v0[i]) - p.v1[i]);
+            }
+            CHECK(hi - lo < recorded.tolerance_m, "stationary policy: span of V0 - V1 is %.3g m (tolerance %.3g m)",
+                  hi - lo, recorded.tolerance_m);
+            std::printf("audit: stationary, span of V0 - V1 %.3g m, average g per step %.4g m\n", hi - lo, 0.5 * (lo + hi));
         }
         CHECK(v_bad == 0, "%ld of %ld states: V0 differs from the audit", v_bad, checked);
         CHECK(below_g == 0, "%ld of %ld states: V0 below the cost g", below_g, checked);
