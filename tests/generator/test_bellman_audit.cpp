@@ -154,7 +154,10 @@ int main(int argc, char** argv)
             std::printf("audit: stationary, span of V0 - V1 %.3g m, average g per step %.4g m\n", hi - lo, 0.5 * (lo + hi));
         }
         CHECK(v_bad == 0, "%ld of %ld states: V0 differs from the audit", v_bad, checked);
-        CHECK(below_g == 0, "%ld of %ld states: V0 below the cost g", below_g, checked);
+        // V_0 >= g holds for the finite horizon (V_1 >= 0); the stationary mode's values are
+        // relative (docs/model.md "The stationary policy") and may lie below g.
+        if (recorded.solver_mode != "average")
+            CHECK(below_g == 0, "%ld of %ld states: V0 below the cost g", below_g, checked);
         CHECK(f_bad == 0, "%ld of %ld states: F0 differs from the audit (not a tie)", f_bad, checked);
         std::printf("audit: %ld states, worst relative V0 error %.3g, %ld with boundary slack, %ld F0 ties\n", checked,
                     worst, with_slack, f_tie);
