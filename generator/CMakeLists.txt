@@ -31,6 +31,7 @@ add_library(flock_gen STATIC
   src/h5util.cpp
   src/progress.cpp
   src/resources.cpp
+  src/sweep.cpp
 )
 add_library(flock::gen ALIAS flock_gen)
 set_target_properties(flock_gen PROPERTIES EXPORT_NAME gen POSITION_INDEPENDENT_CODE ON)
@@ -53,6 +54,26 @@ target_compile_options(flock_gen PRIVATE
 set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
 if(FLOCK_GEN_NATIVE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS "-march=native;-mprefer-vector-width=512;-O3;-fno-trapping-math")
+endif()
+
+# flockgen on MPI (docs/generator.md "On a cluster"): AUTO builds it when MPI is found.
+# Without it, or run without an MPI launcher, flockgen is the single process it always was.
+set(FLOCK_WITH_MPI AUTO CACHE STRING "Build flockgen on MPI: AUTO (when MPI is found), ON, OFF")
+set_property(CACHE FLOCK_WITH_MPI PROPERTY STRINGS AUTO ON OFF)
+set(FLOCKGEN_MPI OFF)
+if(FLOCK_WITH_MPI STREQUAL "ON")
+  find_package(MPI REQUIRED COMPONENTS C)
+  set(FLOCKGEN_MPI ON)
+elseif(NOT FLOCK_WITH_MPI STREQUAL "OFF")
+  find_package(MPI QUIET COMPONENTS C)
+  set(FLOCKGEN_MPI ${MPI_C_FOUND})
+endif()
+set(FLOCKGEN_MPI ${FLOCKGEN_MPI} PARENT_SCOPE)
+if(FLOCKGEN_MPI)
+  target_sources(flock_gen PRIVATE src/distributed.cpp)
+  target_link_libraries(flock_gen PRIVATE MPI::MPI_C)
+  target_compile_definitions(flock_gen PUBLIC FLOCKGEN_MPI=1)
+  message(STATUS "flockgen: MPI ${MPI_C_VERSION} (mpiexec: ${MPIEXEC_EXECUTABLE})")
 endif()
 
 add_executable(flockgen src/main.cpp)

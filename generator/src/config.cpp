@@ -269,10 +269,17 @@ Config Config::preset(const std::string& name)
         c.roll_model.windows = 600;
         return c;
     }
-    throw Error("unknown preset '" + name + "' (known: paper, quick, tiny)");
+    if (name == "fine") {
+        // The paper's grid at half the spacing in (z1, z2, z3): 2.5 m, 7.5 deg, 956 M states.
+        c.z1 = {-300.0, 2.5, 241};
+        c.z2 = {-300.0, 2.5, 241};
+        c.z3 = {0.0, 7.5, 48};
+        return c;
+    }
+    throw Error("unknown preset '" + name + "' (known: paper, quick, tiny, fine)");
 }
 
-std::vector<std::string> Config::preset_names() { return {"paper", "quick", "tiny"}; }
+std::vector<std::string> Config::preset_names() { return {"paper", "quick", "tiny", "fine"}; }
 
 void Config::validate() const
 {

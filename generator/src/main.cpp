@@ -3,6 +3,8 @@
 //   flockgen [solve] [options]         solve the DP, write policy.h5 (default: the paper)
 //   flockgen roll-model -o roll.h5     write synthetic roll-response data
 //   flockgen pack policy.h5 -o policy.flkt   write the runtime's policy table
+//   flockgen sweep LIST -o DIR         solve every config of a list (docs/generator.md)
+//   mpirun -np N flockgen ...          solve and sweep on N MPI ranks (FLOCK_WITH_MPI)
 //
 // Pipeline of `solve`: config -> roll-response data -> transition samples ->
 // value iteration -> policy.h5. Exit codes: 0 ok, 1 error (one line on
@@ -18,6 +20,8 @@
 #include <vector>
 
 #include <algorithm>
+#include <fstream>
+#include <sstream>
 #include <CLI/CLI.hpp>
 
 #include "flock/atomic_file.h"
@@ -29,7 +33,27 @@
 #include "flockgen/roll_data.hpp"
 #include "flockgen/samples.hpp"
 #include "flockgen/solver.hpp"
+#include "flockgen/sweep.hpp"
 #include "flockgen/table_writer.hpp"
+#if FLOCKGEN_MPI
+#include "flockgen/distributed.hpp"
+#else
+namespace flockgen {
+// The build without MPI: always a job of one process.
+class ReportedError : public Error {
+public:
+    ReportedError() : Error("error reported") {}
+};
+class MpiJob {
+public:
+    MpiJob(int*, char***) {}
+    bool active() const { return false; }
+    bool root() const { return true; }
+    int size() const { return 1; }
+    bool agree(const std::string& error) { return error.empty(); }
+};
+}  // namespace flockgen
+#endif
 
 namespace {
 
@@ -44,7 +68,7 @@ struct ConfigOptions {
 
     void add_to(CLI::App& app)
     {
-        app.add_option("--preset", preset, "Parameter preset: paper (default), quick, tiny");
+        app.add_option("--preset", preset, "Parameter preset: paper (default), quick, tiny, fine");
         app.add_option("-c,--config", file, "TOML config file (docs/generator.md)")->check(CLI::ExistingFile);
         app.add_option("--set", sets, "Override one key, e.g. --set solver.samples_np=200 (repeatable)");
         app.add_option("--seed", seed, "Random seed (solver.seed; roll.seed for roll-model)")->check(CLI::NonNegativeNumber);
@@ -70,6 +94,15 @@ struct SolveOptions {
     int threads = 0;
     bool mirror = false, keep_stages = false, quiet = false, print_config = false, dry_run = false;
     double memory_limit_gib = 0;
+    bool mpi_private = false;  // every rank holds all arrays (as one rank per node would)
+};
+
+// What one solve did, for the sweep's summary table.
+struct SolveReport {
+    std::string preset;
+    uint64_t states = 0, hash = 0, table_bytes = 0, peak_bytes = 0;
+    uint32_t samples = 0, horizon = 0;
+    double seconds = 0, hold = 0;
 };
 
 // Fails early (before any work) when the output's directory cannot take it.
@@ -81,7 +114,14 @@ void check_writable(const std::string& path)
         throw Error("cannot create '" + path + "': directory '" + dir + "': " + std::strerror(errno));
 }
 
-int run_solve(const SolveOptions& o)
+// Every rank runs the same set-up; job.agree() is the collective point at
+// which a rank's error stops all of them (distributed.hpp).
+void agreed(MpiJob& job)
+{
+    if (!job.agree("")) throw ReportedError();
+}
+
+Config solve_config(const SolveOptions& o)
 {
     Config c = o.config.build();
     if (o.config.seed >= 0) c.seed = static_cast<uint64_t>(o.config.seed);
@@ -92,12 +132,53 @@ int run_solve(const SolveOptions& o)
     if (o.mirror) c.mirror = true;
     if (o.keep_stages) c.keep_stages = true;
     c.validate();
+    return c;
+}
+
+void print_summary(const SolveOptions& o, const Config& c, const Solution& sol, SolveReport* report)
+{
+    uint64_t turns[3] = {0, 0, 0};
+    for (int8_t f : sol.f0) ++turns[f + 1];
+    const double n = static_cast<double>(sol.f0.size());
+    if (report) {
+        report->seconds = sol.seconds;
+        report->hold = 100.0 * static_cast<double>(turns[1]) / n;
+        report->peak_bytes = peak_rss_bytes();
+    }
+    if (o.quiet) return;
+    std::fprintf(stderr,
+                 "flockgen: wrote %s in %s (%.3g gather-accumulates/s), peak memory %s\n"
+                 "flockgen: F0: %.1f%% decrease, %.1f%% hold, %.1f%% increase; config hash %016llx\n",
+                 o.output.c_str(), format_duration(sol.seconds).c_str(), static_cast<double>(sol.work) / sol.seconds,
+                 format_bytes(peak_rss_bytes()).c_str(), 100.0 * static_cast<double>(turns[0]) / n,
+                 100.0 * static_cast<double>(turns[1]) / n, 100.0 * static_cast<double>(turns[2]) / n,
+                 static_cast<unsigned long long>(c.hash()));
+}
+
+#if FLOCKGEN_MPI
+void print_mpi_summary(const MpiStats& st)
+{
+    std::string peaks;
+    for (uint64_t b : st.peak_rss) peaks += (peaks.empty() ? "" : ", ") + format_bytes(b);
+    std::fprintf(stderr,
+                 "flockgen: MPI: %d ranks on %d node(s), %s of arrays per node, %s exchanged per stage and node, "
+                 "imbalance %.2f; rank 0: %.1f s computing, %.1f s in collectives; peak RSS per rank %s\n",
+                 st.ranks, st.nodes, format_bytes(st.node_bytes).c_str(), format_bytes(st.exchange_bytes).c_str(),
+                 st.imbalance, st.compute_s, st.wait_s, peaks.c_str());
+}
+#endif
+
+int run_solve(const SolveOptions& o, MpiJob& job, SolveReport* report = nullptr)
+{
+    const Config c = solve_config(o);
+    agreed(job);
     if (o.print_config) {
-        std::fputs(c.canonical_toml().c_str(), stdout);
+        if (job.root()) std::fputs(c.canonical_toml().c_str(), stdout);
         return 0;
     }
     if (o.threads > 0) omp_set_num_threads(o.threads);
-    check_writable(o.output);
+    const bool quiet = o.quiet || !job.root();  // progress and summaries from rank 0 only
+    if (job.root()) check_writable(o.output);
 
     // Roll-response data.
     RollData roll;
@@ -117,49 +198,60 @@ int run_solve(const SolveOptions& o)
     const uint64_t need = solver.memory_bytes() + (64ull << 20);
     const uint64_t avail = o.memory_limit_gib > 0 ? static_cast<uint64_t>(o.memory_limit_gib * 1073741824.0)
                                                   : available_memory_bytes();
-    if (!o.quiet) {
+    if (!quiet) {
         std::fprintf(stderr,
-                     "flockgen: preset %s, %u states (%u x %u x %u x %u^3), %u samples%s, K = %u, %d threads\n"
+                     "flockgen: preset %s, %u states (%u x %u x %u x %u^3), %u samples%s, K = %u, %d threads%s\n"
                      "flockgen: work %.3g gather-accumulates (%.3g without the z5 symmetry), memory %s (available %s)\n",
                      c.preset_name.c_str(), solver.points(), grid.axis[0].count, grid.axis[1].count,
                      grid.axis[2].count, grid.axis[3].count, samples.count(), samples.mirrored() ? " (mirrored)" : "",
-                     k, omp_get_max_threads(), static_cast<double>(work),
-                     static_cast<double>(solver.work_naive(k)), format_bytes(need).c_str(),
+                     k, omp_get_max_threads(),
+                     job.active() ? (", " + std::to_string(job.size()) + " MPI ranks").c_str() : "",
+                     static_cast<double>(work), static_cast<double>(solver.work_naive(k)), format_bytes(need).c_str(),
                      avail ? format_bytes(avail).c_str() : "unknown");
     }
     if (avail && need > avail)
         throw Error("needs " + format_bytes(need) + " of memory but only " + format_bytes(avail) +
                     " is available; use a coarser grid (see --preset quick)");
+    agreed(job);
     if (o.dry_run) return 0;
 
-    // Written under a temporary name, removed on an error or on SIGINT/SIGTERM.
-    PolicyWriter writer(o.output, c, samples, roll);
-    Progress progress(work, "flockgen", o.quiet);
-    const Solution sol = solver.solve(k, &writer, &progress);
+    StageExchange* exchange = nullptr;
+#if FLOCKGEN_MPI
+    MpiStages* stages = job.active() ? &job.stages(solver, !o.mpi_private) : nullptr;
+    exchange = stages;
+#endif
+    // Rank 0 writes, under a temporary name removed on an error or on SIGINT/SIGTERM.
+    std::unique_ptr<PolicyWriter> writer;
+    if (job.root()) writer = std::make_unique<PolicyWriter>(o.output, c, samples, roll);
+    agreed(job);
+    Progress progress(work, "flockgen", quiet);
+    const Solution sol = solver.solve(k, writer.get(), job.root() ? &progress : nullptr, exchange);
     progress.finish();
-    writer.finish(sol);
-    if (!o.no_table) {
-        const std::string table_path = o.table.empty() ? table_path_for(o.output) : o.table;
-        const std::vector<uint8_t> table = TableWriter(o.table_codec).encode(read_policy_meta(o.output), sol.f0);
-        write_table_file(table_path, table);
-        if (!o.quiet) {
-            std::fprintf(stderr, "flockgen: wrote %s (%s, policy table)\n", table_path.c_str(),
-                         format_bytes(table.size()).c_str());
+    if (job.root()) {
+        writer->finish(sol);
+        if (!o.no_table) {
+            const std::string table_path = o.table.empty() ? table_path_for(o.output) : o.table;
+            const std::vector<uint8_t> table = TableWriter(o.table_codec).encode(read_policy_meta(o.output), sol.f0);
+            write_table_file(table_path, table);
+            if (report) report->table_bytes = table.size();
+            if (!o.quiet) {
+                std::fprintf(stderr, "flockgen: wrote %s (%s, policy table)\n", table_path.c_str(),
+                             format_bytes(table.size()).c_str());
+            }
         }
+        print_summary(o, c, sol, report);
+#if FLOCKGEN_MPI
+        if (stages && !o.quiet) print_mpi_summary(stages->stats());
+#endif
     }
-    if (!o.quiet) {
-        uint64_t turns[3] = {0, 0, 0};
-        for (int8_t f : sol.f0) ++turns[f + 1];
-        std::fprintf(stderr,
-                     "flockgen: wrote %s in %s (%.3g gather-accumulates/s), peak memory %s\n"
-                     "flockgen: F0: %.1f%% decrease, %.1f%% hold, %.1f%% increase; config hash %016llx\n",
-                     o.output.c_str(), format_duration(sol.seconds).c_str(),
-                     static_cast<double>(sol.work) / sol.seconds, format_bytes(peak_rss_bytes()).c_str(),
-                     100.0 * static_cast<double>(turns[0]) / static_cast<double>(sol.f0.size()),
-                     100.0 * static_cast<double>(turns[1]) / static_cast<double>(sol.f0.size()),
-                     100.0 * static_cast<double>(turns[2]) / static_cast<double>(sol.f0.size()),
-                     static_cast<unsigned long long>(c.hash()));
+    if (report) {
+        report->preset = c.preset_name;
+        report->states = solver.points();
+        report->hash = c.hash();
+        report->samples = samples.count();
+        report->horizon = k;
     }
+    agreed(job);  // rank 0 has written the outputs (or failed)
     return 0;
 }
 
@@ -206,7 +298,93 @@ int run_roll_model(const RollModelOptions& o)
     return 0;
 }
 
+struct SweepOptions {
+    std::string list;
+    std::string dir = ".";
+    int64_t task = -1;  // only this entry (0-based), e.g. $SLURM_ARRAY_TASK_ID
+    bool summary_only = false, quiet = false, mpi_private = false;
+    int threads = 0;
+};
+
+std::string read_text(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error("cannot read '" + path + "'");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+std::string sweep_row(const std::string& name, const SolveReport& r)
+{
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "%s\t%s\t%llu\t%u\t%u\t%016llx\t%.1f\t%llu\t%.1f\t%s\n", name.c_str(),
+                  r.preset.c_str(), static_cast<unsigned long long>(r.states), r.samples, r.horizon,
+                  static_cast<unsigned long long>(r.hash), r.seconds, static_cast<unsigned long long>(r.table_bytes),
+                  r.hold, format_bytes(r.peak_bytes).c_str());
+    return buf;
+}
+
+// Solves the list's configs one after another, each on every rank of the job
+// (or only entry --task, one Slurm array task each), writes DIR/NAME.{h5,flkt,tsv};
+// rank 0 prints the summary table of every entry solved so far.
+int run_sweep(const SweepOptions& o, MpiJob& job)
+{
+    const auto slash = o.list.rfind('/');
+    const std::string list_dir = slash == std::string::npos ? "" : o.list.substr(0, slash);
+    const std::vector<SweepEntry> entries = parse_sweep_list(read_text(o.list), o.list, list_dir);
+    if (o.task >= static_cast<int64_t>(entries.size()))
+        throw Error("--task " + std::to_string(o.task) + " but the list has " + std::to_string(entries.size()) + " configs");
+    for (const SweepEntry& e : entries) (void)e.build(o.list);  // every config checked before any solve
+    agreed(job);
+    for (size_t i = 0; i < entries.size() && !o.summary_only; ++i) {
+        if (o.task >= 0 && static_cast<size_t>(o.task) != i) continue;
+        const SweepEntry& e = entries[i];
+        SolveOptions so;
+        so.config.preset = e.preset;
+        so.config.file = e.config;
+        so.config.sets = e.overrides;
+        so.output = o.dir + "/" + e.name + ".h5";
+        so.quiet = o.quiet;
+        so.threads = o.threads;
+        so.mpi_private = o.mpi_private;
+        SolveReport report;
+        run_solve(so, job, &report);
+        if (job.root()) {
+            const std::string row = sweep_row(e.name, report);
+            write_table_file(o.dir + "/" + e.name + ".tsv", std::vector<uint8_t>(row.begin(), row.end()));
+        }
+    }
+    if (!job.root()) return 0;
+    std::printf("%s\n", kSweepHeader);
+    for (const SweepEntry& e : entries) {
+        std::ifstream in(o.dir + "/" + e.name + ".tsv");
+        std::string row;
+        if (in && std::getline(in, row))
+            std::printf("%s\n", row.c_str());
+        else
+            std::printf("%s\t(not solved)\n", e.name.c_str());
+    }
+    return 0;
+}
+
 }  // namespace
+
+CLI::App* add_sweep(CLI::App& app, SweepOptions& o)
+{
+    CLI::App* w = app.add_subcommand("sweep", "Solve every config of a list (docs/generator.md), with a summary table");
+    w->add_option("list", o.list, "Sweep list: one 'NAME [preset=P] [config=FILE] [KEY=VALUE ...]' per line")
+        ->required()->check(CLI::ExistingFile);
+    w->add_option("-o,--output-dir", o.dir, "Directory of the outputs NAME.h5, NAME.flkt, NAME.tsv (default .)")
+        ->check(CLI::ExistingDirectory);
+    w->add_option("--task", o.task, "Solve only entry N (0-based; a Slurm array's $SLURM_ARRAY_TASK_ID)")
+        ->check(CLI::NonNegativeNumber);
+    w->add_flag("--summary", o.summary_only, "Only print the summary table of the entries solved so far");
+    w->add_option("-j,--threads", o.threads, "OpenMP threads per rank (default: all cores)")->check(CLI::PositiveNumber);
+    w->add_flag("-q,--quiet", o.quiet, "No progress or per-config summary");
+    w->add_flag("--mpi-private", o.mpi_private, "MPI: every rank holds all arrays (no shared memory)");
+    return w;
+}
 
 int main(int argc, char** argv)
 {
@@ -229,6 +407,10 @@ int main(int argc, char** argv)
     s->add_flag("--print-config", solve.print_config, "Print the canonical TOML config and exit");
     s->add_flag("--dry-run", solve.dry_run, "Print work size and memory, then exit");
     s->add_option("--memory-limit-gib", solve.memory_limit_gib, "Refuse above this much memory (default: MemAvailable)");
+    s->add_flag("--mpi-private", solve.mpi_private, "MPI: every rank holds all arrays (no shared memory; as one rank per node)");
+
+    SweepOptions sweep;
+    CLI::App* w = add_sweep(app, sweep);
 
     RollModelOptions roll;
     CLI::App* r = app.add_subcommand("roll-model", "Write synthetic roll-response data (the paper's procedure)");
@@ -259,11 +441,14 @@ int main(int argc, char** argv)
     // `solve` is the default: insert it unless a subcommand or top-level flag comes first.
     std::vector<std::string> args(argv + 1, argv + argc);
     const bool top_flag = !args.empty() && (args[0] == "-h" || args[0] == "--help" || args[0] == "--version");
-    if (args.empty() || (!top_flag && args[0] != "solve" && args[0] != "roll-model" && args[0] != "pack")) args.insert(args.begin(), "solve");
+    if (args.empty() || (!top_flag && args[0] != "solve" && args[0] != "roll-model" && args[0] != "pack" && args[0] != "sweep"))
+        args.insert(args.begin(), "solve");
     std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
+    MpiJob job(&argc, &argv);  // MPI only under an MPI launcher (FLOCK_WITH_MPI)
     try {
         app.parse(args);
     } catch (const CLI::ParseError& e) {
+        if (!job.root()) return e.get_exit_code() == 0 ? 0 : 2;  // every rank parsed the same: one message
         if (e.get_exit_code() == 0) return app.exit(e);
         app.exit(e);
         return 2;
@@ -271,16 +456,28 @@ int main(int argc, char** argv)
     // Ctrl-C / SIGTERM stop a run (also one started in the background, where SIGINT
     // comes ignored) and remove its temporary output (flock/atomic_file.h).
     flock_atomic_catch_signals();
+    // Under MPI a rank's error joins the collective agreement that the other
+    // ranks reach next (distributed.hpp): one line, from the lowest failing rank.
+    auto fail = [&job](const std::string& what) {
+        if (job.active()) {
+            job.agree(what);
+        } else {
+            std::fprintf(stderr, "flockgen: error: %s\n", what.c_str());
+        }
+        return 1;
+    };
     try {
-        if (s->parsed()) return run_solve(solve);
+        if (s->parsed()) return run_solve(solve, job);
+        if (w->parsed()) return run_sweep(sweep, job);
+        if (!job.root()) return 0;  // roll-model and pack: rank 0 alone
         if (r->parsed()) return run_roll_model(roll);
         if (p->parsed()) return run_pack(pack);
+    } catch (const ReportedError&) {
+        return 1;
     } catch (const Error& e) {
-        std::fprintf(stderr, "flockgen: error: %s\n", e.what());
-        return 1;
+        return fail(e.what());
     } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "flockgen: error: out of memory\n");
-        return 1;
+        return fail("out of memory");
     }
     return 2;
 }

@@ -519,18 +519,88 @@ void Solver::slice_q(uint32_t slice, const float* v_next, float* q, int8_t offse
     }
 }
 
-Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress) const
+uint64_t Solver::slice_work(uint32_t slice) const
+{
+    if (representative(slice) != slice) return 0;
+    int8_t off[3];
+    uint32_t n = 0;
+    flock_actions(&grid_, unflatten_slice(grid_, slice).i4, off, &n);
+    return static_cast<uint64_t>(n) * n12_ * samples_.count();
+}
+
+void Solver::backup_slices(const std::vector<uint32_t>& reps, const float* v_next, float* v_cur, int8_t* f_cur,
+                           Progress* progress, double progress_scale, double* seconds) const
+{
+    const uint32_t n3 = grid_.axis[FLOCK_Z3].count;
+#pragma omp parallel
+    {
+        std::vector<Map> maps(samples_.count());
+        std::vector<float> q(3ull * n12_padded_);
+        std::vector<float> acc(7ull * samples_.count() + 1);
+#pragma omp for schedule(dynamic, 1)
+        for (int64_t ss = 0; ss < static_cast<int64_t>(reps.size()); ++ss) {
+            const uint32_t s = reps[static_cast<size_t>(ss)];
+            const double ts = seconds ? omp_get_wtime() : 0.0;
+            const SliceIndex si = unflatten_slice(grid_, s);
+            int8_t off[3];
+            uint32_t na = 0;
+            flock_actions(&grid_, si.i4, off, &na);
+            for (uint32_t a = 0; a < na; ++a) {
+                build_maps(s, off[a], maps.data());
+                accumulate(maps.data(), v_next, q.data() + static_cast<size_t>(a) * n12_padded_, acc.data());
+            }
+            const float* g = cost_slice_.data() + static_cast<size_t>(s % n3) * n12_;
+            float* v = v_cur + static_cast<size_t>(s) * n12_;
+            int8_t* f = f_cur + static_cast<size_t>(s) * n12_;
+            for (uint32_t p = 0; p < n12_; ++p) {
+                float best = q[p];
+                int8_t arg = off[0];
+                for (uint32_t a = 1; a < na; ++a) {
+                    const float qa = q[static_cast<size_t>(a) * n12_padded_ + p];
+                    if (qa < best) {
+                        best = qa;
+                        arg = off[a];
+                    }
+                }
+                v[p] = g[p] + best;
+                f[p] = arg;
+            }
+            if (seconds) seconds[s] = omp_get_wtime() - ts;
+            if (progress) {
+                const uint64_t units = static_cast<uint64_t>(na) * n12_ * samples_.count();
+                progress->add(progress_scale == 1.0 ? units
+                                                    : static_cast<uint64_t>(static_cast<double>(units) * progress_scale));
+            }
+        }
+    }
+}
+
+void Solver::copy_slices(const std::vector<uint32_t>& copies, float* v_cur, int8_t* f_cur) const
+{
+    // Slices that differ from their representative only in z5 within the
+    // same leader family: the same numbers.
+#pragma omp parallel for schedule(static)
+    for (int64_t cc = 0; cc < static_cast<int64_t>(copies.size()); ++cc) {
+        const uint32_t s = copies[static_cast<size_t>(cc)];
+        const size_t from = static_cast<size_t>(representative(s)) * n12_, to = static_cast<size_t>(s) * n12_;
+        std::memcpy(v_cur + to, v_cur + from, n12_ * sizeof(float));
+        std::memcpy(f_cur + to, f_cur + from, n12_);
+    }
+}
+
+Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress, StageExchange* exchange) const
 {
     Solution sol;
     sol.grid = grid_;
     sol.horizon_k = horizon;
     const double t0 = omp_get_wtime();
-    std::vector<float> v_next_store(points_), v_cur_store(points_);
-    std::vector<int8_t> f_store(points_);
-    float* v_next = v_next_store.data();
-    float* v_cur = v_cur_store.data();
-    int8_t* f_cur = f_store.data();
-    terminal(v_next);
+    // With an exchange (several processes) the arrays are its own.
+    std::vector<float> v_next_store(exchange ? 0 : points_), v_cur_store(exchange ? 0 : points_);
+    std::vector<int8_t> f_store(exchange ? 0 : points_);
+    float* v_next = exchange ? exchange->values(0) : v_next_store.data();
+    float* v_cur = exchange ? exchange->values(1) : v_cur_store.data();
+    int8_t* f_cur = exchange ? exchange->policy() : f_store.data();
+    if (!exchange) terminal(v_next);
     auto to_sink = [&](uint32_t k, const float* v, const int8_t* f) {
         if (!sink) return;
         const double ts = omp_get_wtime();
@@ -538,62 +608,28 @@ Solution Solver::solve(uint32_t horizon, StageSink* sink, Progress* progress) co
         sol.sink_seconds += omp_get_wtime() - ts;
     };
     to_sink(horizon, v_next, nullptr);
-    const uint32_t n3 = grid_.axis[FLOCK_Z3].count;
     std::vector<uint32_t> reps, copies;
     for (uint32_t sl = 0; sl < slices_; ++sl) (representative(sl) == sl ? reps : copies).push_back(sl);
     for (uint32_t k = horizon; k-- > 0;) {
-#pragma omp parallel
-        {
-            std::vector<Map> maps(samples_.count());
-            std::vector<float> q(3ull * n12_padded_);
-            std::vector<float> acc(7ull * samples_.count() + 1);
-#pragma omp for schedule(dynamic, 1)
-            for (int64_t ss = 0; ss < static_cast<int64_t>(reps.size()); ++ss) {
-                const uint32_t s = reps[static_cast<size_t>(ss)];
-                const SliceIndex si = unflatten_slice(grid_, s);
-                int8_t off[3];
-                uint32_t na = 0;
-                flock_actions(&grid_, si.i4, off, &na);
-                for (uint32_t a = 0; a < na; ++a) {
-                    build_maps(s, off[a], maps.data());
-                    accumulate(maps.data(), v_next, q.data() + static_cast<size_t>(a) * n12_padded_, acc.data());
-                }
-                const float* g = cost_slice_.data() + static_cast<size_t>(s % n3) * n12_;
-                float* v = v_cur + static_cast<size_t>(s) * n12_;
-                int8_t* f = f_cur + static_cast<size_t>(s) * n12_;
-                for (uint32_t p = 0; p < n12_; ++p) {
-                    float best = q[p];
-                    int8_t arg = off[0];
-                    for (uint32_t a = 1; a < na; ++a) {
-                        const float qa = q[static_cast<size_t>(a) * n12_padded_ + p];
-                        if (qa < best) {
-                            best = qa;
-                            arg = off[a];
-                        }
-                    }
-                    v[p] = g[p] + best;
-                    f[p] = arg;
-                }
-                if (progress) progress->add(static_cast<uint64_t>(na) * n12_ * samples_.count());
-            }
-            // Slices that differ from their representative only in z5 within the
-            // same leader family: the same numbers (implicit barrier above).
-#pragma omp for schedule(static)
-            for (int64_t cc = 0; cc < static_cast<int64_t>(copies.size()); ++cc) {
-                const uint32_t s = copies[static_cast<size_t>(cc)];
-                const size_t from = static_cast<size_t>(representative(s)) * n12_, to = static_cast<size_t>(s) * n12_;
-                std::memcpy(v_cur + to, v_cur + from, n12_ * sizeof(float));
-                std::memcpy(f_cur + to, f_cur + from, n12_);
-            }
+        if (exchange) {
+            exchange->stage(*this, k, reps, copies, v_next, v_cur, f_cur, progress);
+        } else {
+            backup_slices(reps, v_next, v_cur, f_cur, progress, 1.0, nullptr);
+            copy_slices(copies, v_cur, f_cur);
         }
         to_sink(k, v_cur, f_cur);
+        if (exchange) exchange->staged(k);
         std::swap(v_next, v_cur);
         std::swap(v_next_store, v_cur_store);
     }
-    // After the last swap V_0 is in v_next_store and F_0 in f_store.
-    v_cur_store = std::vector<float>();
-    sol.v0 = std::move(v_next_store);
-    sol.f0 = std::move(f_store);
+    if (exchange) {
+        exchange->finish(v_next, f_cur, sol);
+    } else {
+        // After the last swap V_0 is in v_next_store and F_0 in f_store.
+        v_cur_store = std::vector<float>();
+        sol.v0 = std::move(v_next_store);
+        sol.f0 = std::move(f_store);
+    }
     sol.seconds = omp_get_wtime() - t0;
     sol.work = work(horizon);
     return sol;

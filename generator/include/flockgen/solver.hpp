@@ -50,6 +50,27 @@ struct Solution {
 };
 
 struct SampleMap;  // one sample's affine map of a slice for one action (solver.cpp)
+class Solver;
+
+/// Who computes which slices of a stage, where V_{k+1}, V_k and F_k live, and how
+/// a computed stage reaches every process (distributed.hpp: MPI ranks). Without
+/// one, solve() computes every slice itself in its own arrays.
+class StageExchange {
+public:
+    virtual ~StageExchange() = default;
+    /// The two value arrays (V_{k+1}, V_k, swapped every stage) and F_k, each of
+    /// solver.points() elements, set up with V_K = g in values(0).
+    virtual float* values(int which) = 0;
+    virtual int8_t* policy() = 0;
+    /// Stage k into v_cur and f_cur, complete on return (on this process, for the sink).
+    virtual void stage(const Solver& solver, uint32_t k, const std::vector<uint32_t>& reps,
+                       const std::vector<uint32_t>& copies, const float* v_next, float* v_cur, int8_t* f_cur,
+                       Progress* progress) = 0;
+    /// After the sink has read stage k: v_cur and f_cur may be overwritten next.
+    virtual void staged(uint32_t k) = 0;
+    /// V_0 and F_0 into the solution (on the process that writes the outputs).
+    virtual void finish(const float* v0, const int8_t* f0, Solution& sol) = 0;
+};
 
 class Solver {
 public:
@@ -71,7 +92,18 @@ public:
     /// Bytes solve() allocates.
     uint64_t memory_bytes() const;
 
-    Solution solve(uint32_t horizon, StageSink* sink, Progress* progress) const;
+    /// exchange: null for a single process (this one computes every slice).
+    Solution solve(uint32_t horizon, StageSink* sink, Progress* progress, StageExchange* exchange = nullptr) const;
+
+    /// The backups of the slices `reps` (representatives) of one stage into v_cur and
+    /// f_cur, each by one thread in sample order. progress gets each slice's work
+    /// times progress_scale; seconds (if not null, indexed by slice) each slice's time.
+    void backup_slices(const std::vector<uint32_t>& reps, const float* v_next, float* v_cur, int8_t* f_cur,
+                       Progress* progress, double progress_scale, double* seconds) const;
+    /// The slices `copies` from their representatives (complete in v_cur and f_cur).
+    void copy_slices(const std::vector<uint32_t>& copies, float* v_cur, int8_t* f_cur) const;
+    /// Gather-accumulates of one slice's backup (0 for a copy): the cost model.
+    uint64_t slice_work(uint32_t slice) const;
 
     /// V_K = g on every grid point, flat order (size points()).
     void terminal(float* v) const;
