@@ -26,3 +26,15 @@ add_test(NAME gen_pack_concurrent
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_pack_concurrent.sh $<TARGET_FILE:flockgen>
     ${CMAKE_CURRENT_BINARY_DIR}/pack_concurrent)
 set_tests_properties(gen_pack_concurrent PROPERTIES LABELS "unit;e2e" TIMEOUT 300)
+
+# flockgen on MPI, 2 and 3 ranks on this machine (--oversubscribe): bit identity with the single
+# process, a failing rank, config errors once, a sweep. Not under the sanitizers (scripts/test.sh):
+# Open MPI's own start-up allocations are reported as leaks there, and the MPI code is a thin
+# layer over Solver::backup_slices, which the sanitizer run covers in every single-process test.
+if(FLOCKGEN_MPI AND MPIEXEC_EXECUTABLE AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize=address")
+  foreach(np 2 3)
+    add_test(NAME gen_mpi_np${np} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi.sh $<TARGET_FILE:flockgen>
+      ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/mpi_np${np} ${np})
+    set_tests_properties(gen_mpi_np${np} PROPERTIES LABELS "e2e;mpi" TIMEOUT 300 RUN_SERIAL ON)
+  endforeach()
+endif()

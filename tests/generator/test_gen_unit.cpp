@@ -20,6 +20,10 @@
 #include "flockgen/roll_data.hpp"
 #include "flockgen/samples.hpp"
 #include "flockgen/solver.hpp"
+#include "flockgen/sweep.hpp"
+#if FLOCKGEN_MPI
+#include "flockgen/distributed.hpp"
+#endif
 
 using namespace flockgen;
 
@@ -358,6 +362,105 @@ void test_mirror_symmetry()
                 f_compared, v_off, worst);
 }
 
+
+// A StageExchange that computes each stage's representatives in two halves in
+// a changing order (as two ranks would) in its own arrays: solve() must give
+// the single-process result bit for bit.
+class SplitStages : public StageExchange {
+public:
+    SplitStages(const Solver& s) : v_{std::vector<float>(s.points()), std::vector<float>(s.points())}, f_(s.points())
+    {
+        s.terminal(v_[0].data());
+    }
+    float* values(int which) override { return v_[which].data(); }
+    int8_t* policy() override { return f_.data(); }
+    void stage(const Solver& solver, uint32_t k, const std::vector<uint32_t>& reps, const std::vector<uint32_t>& copies,
+               const float* v_next, float* v_cur, int8_t* f_cur, Progress* progress) override
+    {
+        std::vector<uint32_t> part[2];
+        for (size_t i = 0; i < reps.size(); ++i) part[(i * 7 + k) % 3 == 0 ? 0 : 1].push_back(reps[i]);
+        std::vector<double> seconds(solver.slices(), -1.0);
+        solver.backup_slices(part[1], v_next, v_cur, f_cur, progress, 1.0, seconds.data());
+        solver.backup_slices(part[0], v_next, v_cur, f_cur, progress, 1.0, seconds.data());
+        for (uint32_t s : reps) CHECK(seconds[s] >= 0.0, "slice %u has no measured time", s);
+        solver.copy_slices(copies, v_cur, f_cur);
+        ++stages;
+    }
+    void staged(uint32_t) override {}
+    void finish(const float* v0, const int8_t* f0, Solution& sol) override
+    {
+        sol.v0.assign(v0, v0 + f_.size());
+        sol.f0.assign(f0, f0 + f_.size());
+    }
+    int stages = 0;
+
+private:
+    std::vector<float> v_[2];
+    std::vector<int8_t> f_;
+};
+
+void test_stage_exchange()
+{
+    Tiny t(false);
+    const flock_grid_t g = t.c.grid();
+    Solver solver(g, t.c.cost(), t.samples);
+    const Solution one = solver.solve(3, nullptr, nullptr);
+    SplitStages split(solver);
+    const Solution two = solver.solve(3, nullptr, nullptr, &split);
+    CHECK(split.stages == 3, "exchange saw %d stages, expected 3", split.stages);
+    CHECK(two.v0.size() == one.v0.size() && std::memcmp(one.v0.data(), two.v0.data(), one.v0.size() * 4) == 0,
+          "V0 depends on how the slices are split");
+    CHECK(one.f0 == two.f0, "F0 depends on how the slices are split");
+    uint64_t work = 0;
+    for (uint32_t s = 0; s < solver.slices(); ++s) work += solver.slice_work(s);
+    CHECK(work * 3 == solver.work(3), "slice_work sums to %llu per stage, work() says %llu",
+          static_cast<unsigned long long>(work), static_cast<unsigned long long>(solver.work(3) / 3));
+}
+
+void test_sweep_list()
+{
+    const auto e = parse_sweep_list("# comment\n\n  a preset=tiny solver.seed=7  # why\nb config=x.toml\n", "l.txt", "dir");
+    CHECK(e.size() == 2, "%zu entries, expected 2", e.size());
+    CHECK(e[0].name == "a" && e[0].preset == "tiny" && e[0].overrides.size() == 1 && e[0].line == 3, "entry a");
+    CHECK(e[1].name == "b" && e[1].preset == "paper" && e[1].config == "dir/x.toml" && e[1].line == 4, "entry b");
+    CHECK(parse_sweep_list("c config=/abs.toml\n", "l", "dir")[0].config == "/abs.toml", "absolute config path");
+    const Config c = e[0].build("l.txt");
+    CHECK(c.seed == 7 && c.preset_name == "tiny", "built config");
+    expect_error([] { parse_sweep_list("# nothing\n", "l.txt", ""); }, "no configs");
+    expect_error([] { parse_sweep_list("a/b preset=tiny\n", "l.txt", ""); }, "config name 'a/b'");
+    expect_error([] { parse_sweep_list(".x\n", "l.txt", ""); }, "config name");
+    expect_error([] { parse_sweep_list("a\na\n", "l.txt", ""); }, "l.txt line 2: config name 'a' also on line 1");
+    expect_error([] { parse_sweep_list("a seed\n", "l.txt", ""); }, "'seed' is not KEY=VALUE");
+    expect_error([] { parse_sweep_list("a preset=tiny preset=quick\n", "l.txt", ""); }, "preset given twice");
+    expect_error([] { parse_sweep_list("a grid.z1.count=0\n", "l.txt", "")[0].build("l.txt"); },
+                 "l.txt line 1 (a): grid.z1.count must be >= 1");
+    expect_error([] { parse_sweep_list("a preset=nope\n", "l.txt", "")[0].build("l.txt"); }, "unknown preset 'nope'");
+}
+
+#if FLOCKGEN_MPI
+void test_partition()
+{
+    // Contiguous, ordered, covering; each part within one slice's weight of the even share.
+    const std::vector<double> w = {5, 0, 0, 1, 1, 1, 1, 0, 3, 3, 0, 0, 2, 2, 0, 4};
+    double total = 0, biggest = 0;
+    for (double x : w) total += x, biggest = std::max(biggest, x);
+    for (int parts = 1; parts <= 5; ++parts) {
+        const std::vector<uint32_t> cut = MpiStages::partition(w, parts);
+        CHECK(cut.size() == static_cast<size_t>(parts) + 1 && cut.front() == 0 && cut.back() == w.size(), "cut ends");
+        for (int p = 0; p < parts; ++p) {
+            CHECK(cut[p] <= cut[p + 1], "cut not ordered");
+            double sum = 0;
+            for (uint32_t s = cut[p]; s < cut[p + 1]; ++s) sum += w[s];
+            CHECK(std::fabs(sum - total / parts) <= biggest, "%d parts: part %d has %g of %g", parts, p, sum, total);
+        }
+    }
+    // By cost, not by count: one heavy slice in front gets a part of its own.
+    const std::vector<uint32_t> cut = MpiStages::partition({9, 1, 1, 1, 1, 1, 1, 1, 1, 1}, 2);
+    CHECK(cut[1] == 1, "heavy first slice: cut at %u, expected 1", cut[1]);
+    CHECK(MpiStages::partition(std::vector<double>(3, 0.0), 4).back() == 3, "all zero weights");
+}
+#endif
+
 }  // namespace
 
 int main()
@@ -370,5 +473,10 @@ int main()
     RUN(test_round_identity);
     RUN(test_solver_determinism_and_fast_path);
     RUN(test_mirror_symmetry);
+    RUN(test_stage_exchange);
+    RUN(test_sweep_list);
+#if FLOCKGEN_MPI
+    RUN(test_partition);
+#endif
     return flockgen_test::failures() ? 1 : 0;
 }
