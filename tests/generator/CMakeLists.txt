@@ -28,13 +28,18 @@ add_test(NAME gen_pack_concurrent
 set_tests_properties(gen_pack_concurrent PROPERTIES LABELS "unit;e2e" TIMEOUT 300)
 
 # flockgen on MPI, 2 and 3 ranks on this machine (--oversubscribe): bit identity with the single
-# process, a failing rank, config errors once, a sweep. Not under the sanitizers (scripts/test.sh):
-# Open MPI's own start-up allocations are reported as leaks there, and the MPI code is a thin
-# layer over Solver::backup_slices, which the sanitizer run covers in every single-process test.
-if(FLOCKGEN_MPI AND MPIEXEC_EXECUTABLE AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize=address")
+# process, a failing rank, config errors once, a sweep. Under the sanitizers (scripts/test.sh) they
+# run without LeakSanitizer: Open MPI's plugins, dlopen()ed and unloaded again by MPI_Finalize,
+# leave allocations of their own that LeakSanitizer reports from an "<unknown module>", which no
+# suppression by library can name. ASan and UBSan still check every access; flockgen's own leaks
+# are checked by the single-process tests, which run the same Solver::backup_slices.
+if(FLOCKGEN_MPI AND MPIEXEC_EXECUTABLE)
   foreach(np 2 3)
     add_test(NAME gen_mpi_np${np} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi.sh $<TARGET_FILE:flockgen>
       ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/mpi_np${np} ${np})
     set_tests_properties(gen_mpi_np${np} PROPERTIES LABELS "e2e;mpi" TIMEOUT 300 RUN_SERIAL ON)
+    if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=address")
+      set_tests_properties(gen_mpi_np${np} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    endif()
   endforeach()
 endif()
