@@ -6,6 +6,7 @@
 #define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <csignal>
@@ -326,6 +327,12 @@ void MpiStages::finish(const float* v0, const int8_t* f0, Solution& sol)
     uint64_t peak = peak_rss_bytes();
     stats_.peak_rss.assign(static_cast<size_t>(job_.size()), 0);
     MPI_Gather(&peak, 1, MPI_UINT64_T, stats_.peak_rss.data(), 1, MPI_UINT64_T, 0, m.world);
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    double cpu = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                 1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    stats_.cpu_s.assign(static_cast<size_t>(job_.size()), 0.0);
+    MPI_Gather(&cpu, 1, MPI_DOUBLE, stats_.cpu_s.data(), 1, MPI_DOUBLE, 0, m.world);
     m.free_window(1 - dead);
     m.free_window(2);
     v_[1 - dead] = nullptr;

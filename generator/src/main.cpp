@@ -156,15 +156,17 @@ void print_summary(const SolveOptions& o, const Config& c, const Solution& sol, 
 }
 
 #if FLOCKGEN_MPI
-void print_mpi_summary(const MpiStats& st)
+void print_mpi_summary(const MpiStats& st, double sink_s)
 {
-    std::string peaks;
+    std::string peaks, cpu;
     for (uint64_t b : st.peak_rss) peaks += (peaks.empty() ? "" : ", ") + format_bytes(b);
+    for (double t : st.cpu_s) cpu += (cpu.empty() ? "" : ", ") + format_duration(t);
     std::fprintf(stderr,
                  "flockgen: MPI: %d ranks on %d node(s), %s of arrays per node, %s exchanged per stage and node, "
-                 "imbalance %.2f; rank 0: %.1f s computing, %.1f s in collectives; peak RSS per rank %s\n",
+                 "imbalance %.2f; rank 0: %.1f s computing, %.1f s in collectives, %.1f s writing stages; "
+                 "peak RSS per rank %s; CPU per rank %s\n",
                  st.ranks, st.nodes, format_bytes(st.node_bytes).c_str(), format_bytes(st.exchange_bytes).c_str(),
-                 st.imbalance, st.compute_s, st.wait_s, peaks.c_str());
+                 st.imbalance, st.compute_s, st.wait_s, sink_s, peaks.c_str(), cpu.c_str());
 }
 #endif
 
@@ -241,7 +243,7 @@ int run_solve(const SolveOptions& o, MpiJob& job, SolveReport* report = nullptr)
         }
         print_summary(o, c, sol, report);
 #if FLOCKGEN_MPI
-        if (stages && !o.quiet) print_mpi_summary(stages->stats());
+        if (stages && !o.quiet) print_mpi_summary(stages->stats(), sol.sink_seconds);
 #endif
     }
     if (report) {

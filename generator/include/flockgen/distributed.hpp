@@ -79,6 +79,7 @@ struct MpiStats {
     double compute_s = 0, wait_s = 0;    ///< this rank: in its slices, in the collectives
     double imbalance = 1.0;              ///< last stage: slowest rank's slice time / mean
     std::vector<uint64_t> peak_rss;      ///< rank 0: every rank's peak RSS at the end of the solve
+    std::vector<double> cpu_s;           ///< rank 0: every rank's CPU time (user + sys) by then
 };
 
 /// StageExchange over MPI ranks (see the file comment).
