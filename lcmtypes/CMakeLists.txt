@@ -21,6 +21,7 @@ set(FLOCK_LCM_TYPES
   bench_info_t
   bench_info_v1_t
   bench_event_t
+  bench_flock_t
   bridge_status_t
   signed_state_t
   security_status_t

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
 """Aggregates run_seeds.sh results. usage: aggregate.py [--summary] [--json FILE] OUTDIR N TABLE
+       or: aggregate.py --flock [--json FILE] OUTDIR N NAME[=BASE]...   (slot_study.sh)
 
 Figures (over all followers of all seeds; a follower that never recovers counts as
 not recovered, with recovery time = +inf in the median):
@@ -14,6 +15,13 @@ Exit status 3 when a target is missed.
 (median recovery, mean g after recovery, time in the annulus, fused covariance trace),
 no targets; exit status 0 (scripts/demo.sh shows it).
 --json FILE: also write the figures of both controllers to FILE (benchmarks/flight/jsbsim_study.sh).
+Both print the flock's pairwise horizontal separation too (every pair of followers, docs/bench.md).
+
+--flock: one column per NAME, the runs OUTDIR/NAME-1 .. NAME-N (metrics.json of flock-bench
+analyze): recovery, mean g after recovery, time in the own slot after recovery, the pairwise
+separation figures, the fused covariance trace. NAME=BASE also checks NAME's targets against
+BASE (docs/RESULTS.md, slots): separation >= 30 m for >= 95% of the time after recovery, and a
+fused trace no worse than BASE's; exit status 3 when one is missed.
 """
 import csv
 import json
@@ -26,12 +34,108 @@ args = sys.argv[1:]
 summary = bool(args) and args[0] == "--summary"
 if summary:
     args = args[1:]
+flock_mode = bool(args) and args[0] == "--flock"
+if flock_mode:
+    args = args[1:]
 json_out = None
 if len(args) >= 2 and args[0] == "--json":
     json_out, args = args[1], args[2:]
-if len(args) != 3:
+if flock_mode and len(args) < 3:
+    sys.exit("usage: aggregate.py --flock [--json FILE] OUTDIR N NAME[=BASE]...")
+if not flock_mode and len(args) != 3:
     sys.exit("usage: aggregate.py [--summary] [--json FILE] OUTDIR N TABLE")
 out, n, table = args[0], int(args[1]), args[2]
+
+
+def separation(runs):
+    """The pairwise figures over runs (lists of metrics.json dicts)."""
+    pairs = [p for m in runs for p in m.get("pairs", [])]
+    share = [p["share_30m_after_recovery"] for p in pairs if p["share_30m_after_recovery"] is not None]
+    mins = [p["min_separation_m"] for p in pairs if p["min_separation_m"] is not None]
+    return dict(
+        pairs=len(pairs),
+        sep_min=min(mins) if mins else math.nan,
+        sep_min_median=statistics.median(mins) if mins else math.nan,
+        below20=statistics.fmean(p["below_20m_s"] for p in pairs) if pairs else math.nan,
+        below40=statistics.fmean(p["below_40m_s"] for p in pairs) if pairs else math.nan,
+        share30=statistics.fmean(share) if share else math.nan,
+        share30_worst=min(share) if share else math.nan,
+        share30_pairs=len(share),
+    )
+
+
+def flock_study():
+    cols, res = [], {}
+    for spec in args[2:]:
+        name, _, base = spec.partition("=")
+        cols.append((name, base))
+        runs = []
+        for s in range(1, n + 1):
+            with open(os.path.join(out, "%s-%d" % (name, s), "metrics.json")) as f:
+                runs.append(json.load(f))
+        fl = [f for m in runs for f in m["followers"]]
+        rec = [f["recovery_s"] if f["recovery_s"] is not None else math.inf for f in fl]
+        after = [f["mean_g_after_recovery_m"] for f in fl if f["mean_g_after_recovery_m"] is not None]
+        slot = [f["slot_share_after_recovery"] for f in fl
+                if "slot" in f and f["slot_share_after_recovery"] is not None]
+        r = dict(followers=len(fl), median_recovery=statistics.median(rec),
+                 never=sum(1 for v in rec if math.isinf(v)),
+                 mean_after=statistics.fmean(after) if after else math.nan,
+                 slot=statistics.fmean(slot) if slot else math.nan,
+                 fused=statistics.fmean(m["fused_trace_mean_m2"] for m in runs),
+                 leader=statistics.fmean(m["leader_trace_mean_m2"] for m in runs))
+        r.update(separation(runs))
+        res[name] = r
+
+    def pct(v):
+        return "-" if math.isnan(v) else "%.1f %%" % (100 * v)
+
+    def fmt(v, f):
+        return "-" if isinstance(v, float) and math.isnan(v) else f % v
+
+    def recovery(r):
+        t = "%.0f s" % r["median_recovery"] if math.isfinite(r["median_recovery"]) else "never"
+        return t + (" (%d never)" % r["never"] if r["never"] else "")
+
+    rows = [
+        ("followers (all seeds)", lambda r: "%d" % r["followers"]),
+        ("median recovery", recovery),
+        ("mean g(z) after recovery", lambda r: fmt(r["mean_after"], "%.2f m")),
+        ("time in own slot after recovery", lambda r: pct(r["slot"])),
+        ("min pairwise separation (all runs)", lambda r: fmt(r["sep_min"], "%.1f m")),
+        ("  median of the runs' minima", lambda r: fmt(r["sep_min_median"], "%.1f m")),
+        ("time below 20 m (per pair, run)", lambda r: fmt(r["below20"], "%.1f s")),
+        ("time below 40 m (per pair, run)", lambda r: fmt(r["below40"], "%.1f s")),
+        ("separation >= 30 m after recovery", lambda r: pct(r["share30"])),
+        ("  worst pair-run", lambda r: pct(r["share30_worst"])),
+        ("mean fused covariance trace", lambda r: "%.1f m^2" % r["fused"]),
+        ("  (the leader alone)", lambda r: "%.1f m^2" % r["leader"]),
+    ]
+    print("%d seeds, the same seeds for every column" % n)
+    print("%-36s" % "" + "".join("%16s" % c for c, _ in cols))
+    for label, f in rows:
+        print("%-36s" % label + "".join("%16s" % f(res[c]) for c, _ in cols))
+    ok = True
+    for name, base in cols:
+        if not base:
+            continue
+        r, b = res[name], res[base]
+        t1 = r["share30"] >= 0.95
+        t2 = r["fused"] <= b["fused"]
+        ok = ok and t1 and t2
+        print("target %s: separation >= 30 m %.1f %% of the time after recovery (>= 95 %%): %s"
+              % (name, 100 * r["share30"], "PASS" if t1 else "FAIL"))
+        print("target %s: fused trace %.1f m^2 vs %.1f m^2 with %s (no worse): %s"
+              % (name, r["fused"], b["fused"], base, "PASS" if t2 else "FAIL"))
+    if json_out:
+        with open(json_out, "w") as f:
+            json.dump({c: {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                           for k, v in r.items()} for c, r in res.items()}, f, indent=1)
+    sys.exit(0 if ok else 3)
+
+
+if flock_mode:
+    flock_study()
 
 
 def load(c, s):
@@ -52,10 +156,11 @@ def load(c, s):
 
 res = {}
 for c in ("table", "pursuit"):
-    rec, after, late, fused, leader, annulus, never = [], [], [], [], [], [], 0
+    rec, after, late, fused, leader, annulus, never, runs = [], [], [], [], [], [], 0, []
     for s in range(1, n + 1):
         m, lt = load(c, s)
         meta = m
+        runs.append(m)
         fused.append(m["fused_trace_mean_m2"])
         leader.append(m["leader_trace_mean_m2"])
         for f in m["followers"]:
@@ -79,6 +184,7 @@ for c in ("table", "pursuit"):
         rec_p90=sorted(rec)[int(0.9 * (len(rec) - 1))],
         meta=meta,
     )
+    res[c].update(separation(runs))
 
 t, p = res["table"], res["pursuit"]
 if json_out:
@@ -107,6 +213,8 @@ def print_summary():
     for name, a, b in rows:
         print("%-42s %14s %14s" % (name, a, b))
     print("%-42s %14s" % ("  (the leader alone)", "%.1f m^2" % t["leader"]))
+    if t["pairs"]:
+        print("%-42s %14s %14s" % ("min pairwise horizontal separation", "%.1f m" % t["sep_min"], "%.1f m" % p["sep_min"]))
 
 
 if summary:
@@ -126,6 +234,11 @@ gain_late = 1 - t["mean_late"] / p["mean_late"]
 ok1 = t["median_recovery"] <= 45.0
 ok2 = red >= 0.60
 ok3 = gain >= 0.25
+for c, r in (("table", t), ("pursuit", p)):
+    if r["pairs"]:
+        print("%-8s pairwise separation: min %.1f m (median of runs %.1f m), below 20 m %.1f s and below 40 m %.1f s "
+              "per pair and run, >= 30 m %.1f%% of the time after recovery"
+              % (c, r["sep_min"], r["sep_min_median"], r["below20"], r["below40"], 100 * r["share30"]))
 print("target 1: median recovery (table) %.0f s <= 45 s: %s" % (t["median_recovery"], "PASS" if ok1 else "FAIL"))
 print("target 2: fused trace %.0f%% below the leader's >= 60%%: %s" % (100 * red, "PASS" if ok2 else "FAIL"))
 print("target 3: table mean g after recovery %.0f%% below the baseline's >= 25%%: %s" % (100 * gain, "PASS" if ok3 else "FAIL"))

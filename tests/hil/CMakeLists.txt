@@ -1,6 +1,8 @@
 # Tests of flock-bench, the hardware-in-the-loop bench (tools/hil), with real follower processes.
 #   hil.parts           unit: the fault schedule, the followers' command line, the scenario
 #                       set-up and the analysis parts, without processes or sockets
+#   hil.slots           unit: --slots and the tables' slots (slots.hpp), the time in slot and
+#                       the pairwise separation metrics on vectors and on a synthetic log
 #   hil.plant           unit: the plants (plant.hpp): --wind, the kinematic plant against its
 #                       model, the JSBSim plant's pipe protocol and refusals with stand-in programs
 #   hil.fuzz_bench_log_replay  unit: the analysis fuzz target (tests/fuzz) over its seeds and mutations
@@ -34,6 +36,11 @@ add_executable(test_bench_parts test_bench_parts.cpp)
 target_link_libraries(test_bench_parts PRIVATE flock_bench_lib PkgConfig::CMOCKA)
 add_test(NAME hil.parts COMMAND test_bench_parts)
 set_tests_properties(hil.parts PROPERTIES LABELS unit)
+
+add_executable(test_bench_slots test_bench_slots.cpp)
+target_link_libraries(test_bench_slots PRIVATE flock_bench_lib PkgConfig::CMOCKA)
+add_test(NAME hil.slots COMMAND test_bench_slots)
+set_tests_properties(hil.slots PROPERTIES LABELS unit)
 
 add_executable(test_plant test_plant.cpp)
 target_link_libraries(test_plant PRIVATE flock_bench_lib PkgConfig::CMOCKA)

@@ -14,6 +14,7 @@
 #include "flock/model.h"
 #include "flock/flock_aircraft_state_t.h"
 #include "flock/flock_bench_event_t.h"
+#include "flock/flock_bench_flock_t.h"
 #include "flock/flock_bench_info_t.h"
 #include "flock/flock_bench_info_v1_t.h"
 #include "flock/flock_roll_command_t.h"
@@ -108,6 +109,7 @@ bool wire_ok(const void* data, size_t len, const char* schema)
 // bench_info_t and bench_event_t, field by field (see lcmtypes/flock/*.lcm).
 constexpr const char* kInfoSchema = "88441sss8s44444444" "4n" "afb" "s44s";
 constexpr const char* kInfoV1Schema = "88441sss8s44444444" "4n" "afb";
+constexpr const char* kFlockSchema = "8s" "n" "affb";  // bench_flock_t
 constexpr const char* kEventSchema = "8814s";
 
 std::string json_escape(const std::string& s)
@@ -135,12 +137,42 @@ std::string fixed1(double v, const char* unit)
     return b;
 }
 
+/// The decision period of a run's instants.
+double instant_s(const std::vector<int64_t>& times_us)
+{
+    return times_us.size() > 1 ? static_cast<double>(times_us[1] - times_us[0]) * 1e-6 : 2.0;
+}
+
 std::string num(double v)
 {
     if (!std::isfinite(v)) return "null";
     char b[64];
     std::snprintf(b, sizeof b, "%.6g", v);
     return b;
+}
+
+/// A follower's slot in metrics.json (nothing without one).
+std::string slot_json(const FollowerMetrics& f)
+{
+    if (!(f.slot.width_rad > 0.0)) return "";
+    return ", \"slot\": {\"bearing_deg\": " + num(f.slot.bearing_rad / kDeg) + ", \"width_deg\": " +
+           num(f.slot.width_rad / kDeg) + ", \"in_cost\": " + (f.slot.in_cost ? "true" : "false") +
+           "}, \"slot_share\": " + num(f.slot_share) + ", \"slot_share_after_recovery\": " +
+           (f.slot_share_after_recovery >= 0 ? num(f.slot_share_after_recovery) : "null");
+}
+
+/// Every pair's separation in metrics.json.
+std::string pairs_json(const RunMetrics& m)
+{
+    std::string o = ",\n  \"pairs\": [";
+    for (size_t i = 0; i < m.pairs.size(); ++i) {
+        const PairMetrics& p = m.pairs[i];
+        o += std::string(i ? ",\n" : "\n") + "    {\"a\": " + std::to_string(p.id_a) + ", \"b\": " +
+             std::to_string(p.id_b) + ", \"min_separation_m\": " + num(p.min_m) + ", \"below_20m_s\": " +
+             num(p.below_20_s) + ", \"below_40m_s\": " + num(p.below_40_s) + ", \"share_30m_after_recovery\": " +
+             (p.share_30_after_recovery >= 0 ? num(p.share_30_after_recovery) : "null") + "}";
+    }
+    return o + (m.pairs.empty() ? "]" : "\n  ]");
 }
 
 }  // namespace
@@ -174,6 +206,24 @@ void LogAnalyzer::take_info(const Info& m)
     }
 }
 
+template <class Flock>
+void LogAnalyzer::take_flock(const Flock& m)
+{
+    if (have_flock_) return;
+    std::map<int, Slot> slots;
+    for (int32_t i = 0; i < m.n_followers; ++i) {
+        const double b = m.slot_bearing_rad[i], w = m.slot_width_rad[i];
+        // a slot the runtime could not measure (flock_slot_distance's rules) makes the message void
+        if (m.follower_id[i] < 0 || slots.count(m.follower_id[i]) || !(std::fabs(b) <= kPi + 1e-6) ||
+            !(w >= 0.0 && w < 2.0 * kPi)) {
+            return;
+        }
+        slots[m.follower_id[i]] = Slot{b, w, w > 0.0 && m.slot_in_cost[i] != 0};
+    }
+    have_flock_ = true;
+    slots_ = slots;
+}
+
 void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
 {
     static const follower_config_t plausible = [] {
@@ -203,6 +253,14 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
             undecodable_++;
             return;
         }
+    } else if (ch == "FLOCK_BENCH_FLOCK") {
+        flock_bench_flock_t m;
+        if (!wire_ok(data, len, kFlockSchema) || flock_bench_flock_t_decode(data, 0, n, &m) < 0) {
+            undecodable_++;
+            return;
+        }
+        take_flock(m);
+        flock_bench_flock_t_decode_cleanup(&m);
     } else if (suffix_id(ch, "FLOCK_TRUTH_", &id) || suffix_id(ch, "FLOCK_STATE_", &id)) {
         flock_aircraft_state_t m;
         signing_envelope_t env;
@@ -334,7 +392,7 @@ FlockingSample flocking_sample(const LogAnalyzer::State& l, const LogAnalyzer::S
     float z[FLOCK_DIMS];
     float gv = NAN, dv = NAN, rv = NAN;
     if (flock_relative_state(&la, &fa, z) == FLOCK_OK && flock_cost(&cost, z, &gv, &dv, &rv) == FLOCK_OK) {
-        return FlockingSample{gv, dv, z[FLOCK_Z3], rv};
+        return FlockingSample{gv, dv, z[FLOCK_Z3], rv, z[FLOCK_Z1], z[FLOCK_Z2]};
     }
     return FlockingSample{};
 }
@@ -342,7 +400,7 @@ FlockingSample flocking_sample(const LogAnalyzer::State& l, const LogAnalyzer::S
 void summarize_flocking(const std::vector<double>& g, const std::vector<double>& rho, const std::vector<int64_t>& times_us,
                         const FlockingThresholds& th, FollowerMetrics* fm)
 {
-    const double dt_s = times_us.size() > 1 ? static_cast<double>(times_us[1] - times_us[0]) * 1e-6 : 2.0;
+    const double dt_s = instant_s(times_us);
     const size_t n = g.size();
     size_t in_annulus = 0, valid = 0;
     double gsum = 0.0;
@@ -377,6 +435,72 @@ void summarize_flocking(const std::vector<double>& g, const std::vector<double>&
             }
             fm->mean_g_after_recovery = c ? s / static_cast<double>(c) : NAN;
             break;
+        }
+    }
+}
+
+void summarize_slot(const std::vector<double>& slot_d, const std::vector<int64_t>& times_us, FollowerMetrics* fm)
+{
+    size_t in = 0, valid = 0, in_after = 0, valid_after = 0;
+    for (size_t k = 0; k < slot_d.size() && k < times_us.size(); ++k) {
+        if (!std::isfinite(slot_d[k])) continue;
+        const bool inside = slot_d[k] == 0.0;
+        valid++;
+        in += inside;
+        if (fm->recovery_s >= 0 && static_cast<double>(times_us[k] - times_us[0]) * 1e-6 >= fm->recovery_s - 1e-9) {
+            valid_after++;
+            in_after += inside;
+        }
+    }
+    fm->slot_share = valid ? static_cast<double>(in) / static_cast<double>(valid) : 0.0;
+    fm->slot_share_after_recovery =
+        fm->recovery_s >= 0 && valid_after ? static_cast<double>(in_after) / static_cast<double>(valid_after) : -1.0;
+}
+
+void summarize_pair(const std::vector<double>& sep_m, const std::vector<int64_t>& times_us, double from_s,
+                    PairMetrics* pm)
+{
+    const double dt_s = instant_s(times_us);
+    size_t b20 = 0, b40 = 0, far = 0, after = 0;
+    for (size_t k = 0; k < sep_m.size() && k < times_us.size(); ++k) {
+        const double v = sep_m[k];
+        if (!std::isfinite(v)) continue;
+        if (!(pm->min_m <= v)) pm->min_m = v;  // NaN at first
+        b20 += v < 20.0;
+        b40 += v < 40.0;
+        if (from_s >= 0 && static_cast<double>(times_us[k] - times_us[0]) * 1e-6 >= from_s - 1e-9) {
+            after++;
+            far += v >= 30.0;
+        }
+    }
+    pm->below_20_s = static_cast<double>(b20) * dt_s;
+    pm->below_40_s = static_cast<double>(b40) * dt_s;
+    pm->share_30_after_recovery = from_s >= 0 && after ? static_cast<double>(far) / static_cast<double>(after) : -1.0;
+}
+
+void LogAnalyzer::separation(RunMetrics* m)
+{
+    m->pairs.clear();
+    sep_.clear();
+    for (size_t i = 0; i < m->followers.size(); ++i) {
+        for (size_t j = i + 1; j < m->followers.size(); ++j) {
+            const FollowerMetrics& fa = m->followers[i];
+            const FollowerMetrics& fb = m->followers[j];
+            const auto& sa = states_of(fa.id);
+            const auto& sb = states_of(fb.id);
+            std::vector<double> sep;
+            for (int64_t t : times_) {
+                auto ia = sa.find(t), ib = sb.find(t);
+                sep.push_back(ia == sa.end() || ib == sb.end() ? NAN
+                                                                : std::hypot(ia->second.x - ib->second.x, ia->second.y - ib->second.y));
+            }
+            PairMetrics pm;
+            pm.id_a = fa.id;
+            pm.id_b = fb.id;
+            const double from = fa.recovery_s >= 0 && fb.recovery_s >= 0 ? std::max(fa.recovery_s, fb.recovery_s) : -1.0;
+            summarize_pair(sep, times_, from, &pm);
+            m->pairs.push_back(pm);
+            sep_.push_back(std::move(sep));
         }
     }
 }
@@ -467,6 +591,7 @@ RunMetrics LogAnalyzer::finish()
     for (int id : ids_) {
         if (id != leader_id_) m.followers.push_back(flocking(id));
     }
+    separation(&m);
     count_events(events_, &m);
     return m;
 }
@@ -545,7 +670,12 @@ void LogAnalyzer::sensing(RunMetrics* m)
 
 FollowerMetrics LogAnalyzer::flocking(int id)
 {
-    const flock_cost_params_t cost{static_cast<float>(a_), static_cast<float>(b_), static_cast<float>(beta_)};
+    const Slot slot = slots_.count(id) ? slots_.at(id) : Slot{};
+    const flock_cost_params_t cost = follower_cost(a_, b_, beta_, slot);
+    Slot measured = slot;  // its slot, for the time in it, whether or not its table targets it
+    measured.in_cost = slot.width_rad > 0.0;
+    const flock_cost_params_t slot_cost = follower_cost(a_, b_, beta_, measured);
+    auto& slot_d = slot_d_[id];
     const auto& leader = states_of(leader_id_);
     const auto& st = states_of(id);
     auto& g = g_[id];
@@ -559,10 +689,18 @@ FollowerMetrics LogAnalyzer::flocking(int id)
         d.push_back(s.d);
         z3.push_back(s.z3);
         rho.push_back(s.rho);
+        float sd = NAN;
+        if (!(std::isfinite(s.z1) && std::isfinite(s.z2) &&
+              flock_slot_distance(&slot_cost, static_cast<float>(s.z1), static_cast<float>(s.z2), &sd) == FLOCK_OK)) {
+            sd = NAN;
+        }
+        slot_d.push_back(sd);
     }
     FollowerMetrics fm;
     fm.id = id;
+    fm.slot = slot;
     summarize_flocking(g, rho, times_, FlockingThresholds{a_, b_, rec_g_, rec_hold_}, &fm);
+    summarize_slot(slot_d, times_, &fm);
     count_commands(cmds_[id], &fm);
     count_auth(auth_[id], &fm);
     return fm;
@@ -581,7 +719,12 @@ void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const
         for (const auto& f : m.followers) {
             o << ",g_m_" << f.id << ",d_m_" << f.id << ",z3_deg_" << f.id << ",rho_m_" << f.id;
         }
-        o << ",fused_trace_m2,leader_trace_m2\n";
+        o << ",fused_trace_m2,leader_trace_m2";
+        for (const auto& p : m.pairs) o << ",sep_m_" << p.id_a << "_" << p.id_b;
+        for (const auto& f : m.followers) {
+            if (f.slot.width_rad > 0.0) o << ",slot_d_m_" << f.id;
+        }
+        o << "\n";
         for (size_t k = 0; k < times_.size(); ++k) {
             const int64_t t = times_[k];
             const auto& tg = target_.at(t);
@@ -602,7 +745,12 @@ void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const
                 o << "," << num(g_.at(f.id)[k]) << "," << num(d_.at(f.id)[k]) << "," << num(z3_.at(f.id)[k] / kDeg) << ","
                   << num(rho_.at(f.id)[k]);
             }
-            o << "," << num(fused_[k]) << "," << num(leader_[k]) << "\n";
+            o << "," << num(fused_[k]) << "," << num(leader_[k]);
+            for (const auto& sep : sep_) o << "," << num(sep[k]);
+            for (const auto& f : m.followers) {
+                if (f.slot.width_rad > 0.0) o << "," << num(slot_d_.at(f.id)[k]);
+            }
+            o << "\n";
         }
     }
     {
@@ -636,7 +784,7 @@ void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const
             }
             o << "}, \"rejected\": " << f.rejected << ", \"rejected_by_reason\": [";
             for (size_t r = 0; r < f.rejected_by_reason.size(); ++r) o << (r ? ", " : "") << f.rejected_by_reason[r];
-            o << "], \"stale_decisions\": " << f.stale_decisions;
+            o << "], \"stale_decisions\": " << f.stale_decisions << slot_json(f);
             if (f.have_auth) {  // only in runs whose followers report it (docs/security.md)
                 o << ", \"auth\": {\"signing\": " << f.signing << ", \"signed_ok\": " << f.signed_ok
                   << ", \"unsigned_ok\": " << f.unsigned_ok << ", \"rejected_by_reason\": [";
@@ -649,7 +797,7 @@ void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const
           << num(m.fused_trace_peak) << ",\n  \"leader_trace_mean_m2\": " << num(m.leader_trace_mean)
           << ",\n  \"leader_trace_peak_m2\": " << num(m.leader_trace_peak) << ",\n  \"trace_reduction\": "
           << num(m.trace_reduction) << ",\n  \"leader_coverage\": " << num(m.leader_coverage)
-          << ",\n  \"flock_coverage\": " << num(m.flock_coverage)
+          << ",\n  \"flock_coverage\": " << num(m.flock_coverage) << pairs_json(m)
           << ",\n  \"leader_max_cmd_step_deg\": " << num(m.leader_max_cmd_step_deg) << ",\n  \"events\": {\"command_missed\": "
           << m.events_missed << ", \"restarts\": " << m.events_restarts << ", \"garbage\": " << m.events_garbage
           << ", \"leader_dropped\": " << m.events_dropped << ", \"leader_delayed\": " << m.events_delayed
@@ -702,6 +850,22 @@ std::string format_metrics(const RunMetrics& m)
                       f.id, f.recovery_s >= 0 ? (num(f.recovery_s) + " s").c_str() : "never", 100.0 * f.annulus_share, f.mean_g,
                       f.mean_g_after_recovery >= 0 ? fixed1(f.mean_g_after_recovery, " m").c_str() : "-", f.final_g,
                       f.max_cmd_step_deg, static_cast<long long>(f.rejected), static_cast<long long>(f.stale_decisions));
+        o << b;
+    }
+    for (const auto& f : m.followers) {
+        if (!(f.slot.width_rad > 0.0)) continue;
+        std::snprintf(b, sizeof b, "follower %d slot: %.0f deg, width %.0f deg%s; in it %.0f%% of the time, %s after recovery\n",
+                      f.id, f.slot.bearing_rad / kDeg, f.slot.width_rad / kDeg, f.slot.in_cost ? "" : " (analysis only)",
+                      100.0 * f.slot_share,
+                      f.slot_share_after_recovery >= 0 ? fixed1(100.0 * f.slot_share_after_recovery, "%").c_str() : "-");
+        o << b;
+    }
+    for (const auto& p : m.pairs) {
+        std::snprintf(b, sizeof b,
+                      "separation %d-%d: min %.1f m, below 20 m %.0f s, below 40 m %.0f s, >= 30 m %s of the time after "
+                      "recovery\n",
+                      p.id_a, p.id_b, p.min_m, p.below_20_s, p.below_40_s,
+                      p.share_30_after_recovery >= 0 ? fixed1(100.0 * p.share_30_after_recovery, "%").c_str() : "-");
         o << b;
     }
     std::snprintf(b, sizeof b,

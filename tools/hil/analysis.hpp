@@ -9,6 +9,12 @@
 //                    none if that never happens;
 //   annulus share    fraction of instants with a <= rho <= b;
 //   mean g after recovery (all instants from the recovery time on).
+// Flock geometry (docs/bench.md, "Slots"): each follower's slot from FLOCK_BENCH_FLOCK (none
+// in a log without it); a follower's g is measured with its table's cost (the slot's where its
+// table targets it). Time in its own slot: the share of instants, after its recovery, at which
+// flock_slot_distance() (the runtime's, the one definition) is 0. Every pair of followers:
+// horizontal separation at each instant, its minimum, the time below 20 m and below 40 m, and
+// the share of instants with separation >= 30 m from the later of the two recoveries on.
 // Commands, per follower: share of decisions per mode, the largest step
 // between consecutive commands, the followers' reject and stale counters.
 //
@@ -37,6 +43,7 @@
 #include <vector>
 
 #include "flock/model.h"
+#include "slots.hpp"
 
 namespace flockbench {
 
@@ -59,6 +66,19 @@ struct FollowerMetrics {
     int64_t signed_ok = 0;
     int64_t unsigned_ok = 0;
     std::vector<int64_t> auth_rejected;  ///< by security_status_t REJECT_*
+    // its slot (FLOCK_BENCH_FLOCK; width 0: none, and the slot figures are not reported)
+    Slot slot;
+    double slot_share = 0.0;                  ///< instants in its slot, whole run
+    double slot_share_after_recovery = -1.0;  ///< < 0 if never recovered
+};
+
+/// Horizontal separation of two followers over a run.
+struct PairMetrics {
+    int id_a = 0, id_b = 0;
+    double min_m = NAN;             ///< NaN: never both present
+    double below_20_s = 0.0;        ///< time with separation < 20 m
+    double below_40_s = 0.0;        ///< ... < 40 m
+    double share_30_after_recovery = -1.0;  ///< instants >= 30 m from the later recovery on; < 0: not both recovered
 };
 
 struct RunMetrics {
@@ -76,6 +96,7 @@ struct RunMetrics {
     double leader_coverage = 0.0;    ///< share of instants the leader sees the target
     double leader_max_cmd_step_deg = 0.0;  ///< largest change of the leader's command between instants
     double flock_coverage = 0.0;     ///< share of instants some aircraft sees it
+    std::vector<PairMetrics> pairs;  ///< every pair of followers (a < b)
     int64_t events_missed = 0;
     int64_t events_restarts = 0;
     int64_t events_garbage = 0;
@@ -107,7 +128,9 @@ public:
 
 private:
     template <class Info> void take_info(const Info& m);  ///< FLOCK_BENCH_INFO, either version
+    template <class Flock> void take_flock(const Flock& m);  ///< FLOCK_BENCH_FLOCK (bench_flock_t)
     void find_instants(RunMetrics* m);
+    void separation(RunMetrics* m);
     void sensing(RunMetrics* m);
     FollowerMetrics flocking(int id);
 
@@ -117,6 +140,8 @@ private:
     std::string controller_, faults_;
     double duration_s_ = 0.0, a_ = 0.0, b_ = 0.0, beta_ = 0.0, rec_g_ = 0.0, rec_hold_ = 0.0;  // from FLOCK_BENCH_INFO
     double for_min_ = 0.0, for_max_ = 0.0, sigma_ = 0.0;
+    bool have_flock_ = false;
+    std::map<int, Slot> slots_;  // FLOCK_BENCH_FLOCK
     int leader_id_ = 0;
     std::vector<int> ids_;
     std::map<int, std::map<int64_t, State>> truth_, seen_;
@@ -127,7 +152,8 @@ private:
     int64_t undecodable_ = 0, n_events_ = 0, skipped_ = 0;
     // filled by finish()
     std::vector<int64_t> times_;
-    std::map<int, std::vector<double>> g_, d_, z3_, rho_, az_, range_, trace_;
+    std::map<int, std::vector<double>> g_, d_, z3_, rho_, az_, range_, trace_, slot_d_;
+    std::vector<std::vector<double>> sep_;  // per pair of m.pairs, per instant
     std::map<int, std::vector<int>> sees_;
     std::vector<double> fused_, leader_;
     const std::map<int64_t, State>& states_of(int id) const;
@@ -169,6 +195,7 @@ private:
 /// z3, g(z), d and rho of one follower against the leader at one instant (NaN: not formed).
 struct FlockingSample {
     double g = NAN, d = NAN, z3 = NAN, rho = NAN;
+    double z1 = NAN, z2 = NAN;  ///< the follower's position in the leader's frame
 };
 FlockingSample flocking_sample(const LogAnalyzer::State& leader, const LogAnalyzer::State& follower,
                                const flock_cost_params_t& cost);
@@ -182,6 +209,17 @@ struct FlockingThresholds {
 /// g and rho at the instants times_us.
 void summarize_flocking(const std::vector<double>& g, const std::vector<double>& rho, const std::vector<int64_t>& times_us,
                         const FlockingThresholds& th, FollowerMetrics* fm);
+
+/// A follower's slot figures from slot_d (its distance to its slot at each instant, NaN: no
+/// sample) and its recovery time (fm->recovery_s): the share of instants with distance 0, over
+/// the run and from the recovery on (< 0 if it never recovered).
+void summarize_slot(const std::vector<double>& slot_d, const std::vector<int64_t>& times_us, FollowerMetrics* fm);
+
+/// A pair's separation figures from sep_m (horizontal separation at each instant, NaN: not
+/// both present) and from_s, the time after the run's first instant from which the share
+/// >= 30 m is counted (< 0: not both recovered, no share).
+void summarize_pair(const std::vector<double>& sep_m, const std::vector<int64_t>& times_us, double from_s,
+                    PairMetrics* pm);
 
 /// A follower's command stream: decisions per mode, the largest step between instructions,
 /// its reject counters summed over its restarts (each MODE_STARTING is a new process whose

@@ -33,10 +33,19 @@ std::string find_follower(const std::string& given)
     throw std::runtime_error("cannot find flock-follower next to flock-bench; give --follower PATH");
 }
 
+std::string follower_table(const RunConfig& cfg, int id)
+{
+    if (cfg.follower_tables.empty()) return cfg.table_path;
+    if (id < 1 || static_cast<size_t>(id) > cfg.follower_tables.size()) {
+        throw std::runtime_error("no --table for follower " + std::to_string(id));
+    }
+    return cfg.follower_tables[static_cast<size_t>(id) - 1];
+}
+
 std::vector<std::string> follower_argv(const RunConfig& cfg, const std::string& exe, int id, int leader_id)
 {
     std::vector<std::string> argv{exe, "--id", std::to_string(id), "--leader", std::to_string(leader_id),
-                                  "--table", cfg.table_path, "--controller", cfg.controller,
+                                  "--table", follower_table(cfg, id), "--controller", cfg.controller,
                                   "--lcm-url", cfg.lcm_url,
                                   "--max-runtime-s", std::to_string(static_cast<int>(cfg.duration_s * 4 + 600))};
     if (cfg.lockstep) argv.push_back("--lockstep");

@@ -19,6 +19,9 @@ namespace flockbench {
 /// else ../follower/ from it (the build tree). Throws std::runtime_error.
 std::string find_follower(const std::string& given);
 
+/// Follower id's table (ids 1..n): its own --table, or the one for all. Throws std::runtime_error.
+std::string follower_table(const RunConfig& cfg, int id);
+
 /// The command line of follower id's process (leader leader_id) for this run.
 std::vector<std::string> follower_argv(const RunConfig& cfg, const std::string& exe, int id, int leader_id);
 

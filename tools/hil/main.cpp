@@ -68,7 +68,14 @@ int main(int argc, char** argv)
     bool realtime = false;
     bool no_netns = false;
     CLI::App* run = app.add_subcommand("run", "fly a scenario and record it as an LCM event log");
-    run->add_option("-t,--table", cfg.table_path, "policy table (.flkt): command set, cost, model")->required();
+    std::vector<std::string> tables;
+    run->add_option("-t,--table", tables,
+                    "policy table (.flkt): command set, cost, model; once for every follower, or once per follower "
+                    "in id order (repeatable)")
+        ->required()
+        ->allow_extra_args(false);
+    run->add_option("--slots", cfg.slots, "each follower's slot: bearings from the leader's heading, deg, one per follower (e.g. 90,-90); default: the tables'");
+    run->add_option("--slot-width-deg", cfg.slot_width_deg, "width of the --slots slots, deg (default: the tables', else 60)");
     run->add_option("-r,--roll", cfg.roll_path, "roll-response HDF5 the aircraft fly (default: the synthetic roll model)");
     run->add_option("--plant", cfg.plant, "what flies the aircraft: kinematic (the policy's model) | jsbsim (6-DoF Zagi, docs/bench.md)")->capture_default_str();
     run->add_option("--wind", cfg.wind, "jsbsim: steady wind SPEED@FROM_DEG, m/s and deg clockwise from north (e.g. 5@270)");
@@ -121,6 +128,8 @@ int main(int argc, char** argv)
     }
     try {
         if (run->parsed()) {
+            cfg.table_path = tables.front();
+            if (tables.size() > 1) cfg.follower_tables = tables;
             cfg.lockstep = !realtime;
             cfg.netns = !no_netns;
             for (const auto& s : fault_specs) cfg.faults.push_back(flockbench::parse_fault(s));

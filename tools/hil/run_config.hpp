@@ -15,6 +15,9 @@ struct RunConfig {
     bool lockstep = true;
     std::string controller = "table";      // table | pursuit
     std::string table_path;                // required: command set, cost and model parameters
+    std::vector<std::string> follower_tables;  // one per follower (ids 1..n) or empty: table_path for all
+    std::string slots;                     // --slots: bearings in deg, one per follower; empty: the tables'
+    double slot_width_deg = -1.0;          // --slot-width-deg; < 0: the tables' (or slots.hpp's default)
     std::string roll_path;                 // roll-response HDF5; empty: the synthetic roll model
     std::string plant = "kinematic";       // kinematic | jsbsim (plant.hpp, docs/bench.md)
     std::string jsbsim_plant;              // the JSBSim plant program; empty: found (plant.hpp)

@@ -20,12 +20,14 @@
 #include "flock/model.h"
 #include "flock/flock_aircraft_state_t.h"
 #include "flock/flock_bench_event_t.h"
+#include "flock/flock_bench_flock_t.h"
 #include "flock/flock_bench_info_t.h"
 #include "flock/flock_bench_tick_t.h"
 #include "flock/flock_target_state_t.h"
 #include "plant.hpp"
 #include "keys.hpp"
 #include "scenario.hpp"
+#include "slots.hpp"
 
 namespace flockbench {
 
@@ -65,6 +67,11 @@ void enter_private_netns()
 void check_config(const RunConfig& cfg)
 {
     if (cfg.table_path.empty()) throw std::runtime_error("--table FILE is required");
+    if (!cfg.follower_tables.empty() && static_cast<int>(cfg.follower_tables.size()) != cfg.n_followers) {
+        throw std::runtime_error("--table given " + std::to_string(cfg.follower_tables.size()) + " times for " +
+                                 std::to_string(cfg.n_followers) + " follower(s): give one table, or one per follower");
+    }
+    parse_slot_bearings(cfg.slots, cfg.n_followers);
     if (cfg.n_followers < 1 || cfg.n_followers > 16) throw std::runtime_error("--followers must be 1..16");
     if (!(cfg.duration_s > 0.0 && cfg.duration_s <= 24 * 3600.0)) throw std::runtime_error("--duration-s out of range");
     if (cfg.controller != "table" && cfg.controller != "pursuit") {
@@ -142,10 +149,11 @@ void sample_external(AircraftState& a, const flock_aircraft_state_t& m)
 class RunInfo {
 public:
     RunInfo(const RunConfig& cfg, const PolicyTable& t, const std::string& roll_desc, const Scenario& sc,
-            int64_t base_us)
+            int64_t base_us, const std::vector<Slot>& slots)
         : faults_(describe_faults(cfg.faults)), ids_(sc.ids.begin(), sc.ids.end()), plant_(plant_name(cfg)),
           turbulence_(cfg.turbulence.empty() ? "off" : cfg.turbulence)
     {
+        set_flock(cfg, sc, slots);
         for (size_t i = 0; i < sc.ids.size(); ++i) {
             alt_.push_back(static_cast<float>(sc.aircraft[i].altitude_m));
             sim_.push_back(sc.is_external(sc.ids[i]) ? 0 : 1);
@@ -185,10 +193,42 @@ public:
     {
         msg_.utime = utime;
         flock_bench_info_t_publish(lcm, "FLOCK_BENCH_INFO", &msg_);
+        if (flock_on_) {
+            flock_.utime = utime;
+            flock_bench_flock_t_publish(lcm, "FLOCK_BENCH_FLOCK", &flock_);
+        }
     }
 
 private:
+    /// FLOCK_BENCH_FLOCK: only with a slot or more than one table (a log without it is
+    /// a run of one shared table, the annulus).
+    void set_flock(const RunConfig& cfg, const Scenario& sc, const std::vector<Slot>& slots)
+    {
+        for (const Slot& s : slots) flock_on_ = flock_on_ || s.width_rad > 0.0;
+        flock_on_ = flock_on_ || !cfg.follower_tables.empty();
+        for (size_t i = 1; i < sc.ids.size(); ++i) {
+            const Slot& s = slots.at(i - 1);
+            tables_ += (i > 1 ? "\n" : "") + (cfg.follower_tables.empty() ? cfg.table_path : cfg.follower_tables[i - 1]);
+            fid_.push_back(sc.ids[i]);
+            bearing_.push_back(static_cast<float>(s.bearing_rad));
+            width_.push_back(static_cast<float>(s.width_rad));
+            in_cost_.push_back(s.in_cost ? 1 : 0);
+        }
+        flock_.tables = const_cast<char*>(tables_.c_str());
+        flock_.n_followers = static_cast<int32_t>(fid_.size());
+        flock_.follower_id = fid_.data();
+        flock_.slot_bearing_rad = bearing_.data();
+        flock_.slot_width_rad = width_.data();
+        flock_.slot_in_cost = in_cost_.data();
+    }
+
     flock_bench_info_t msg_{};
+    flock_bench_flock_t flock_{};
+    bool flock_on_ = false;
+    std::string tables_;
+    std::vector<int32_t> fid_;
+    std::vector<float> bearing_, width_;
+    std::vector<int8_t> in_cost_;
     std::string faults_;
     std::vector<int32_t> ids_;
     std::vector<float> alt_;
@@ -525,6 +565,33 @@ void StepLoop::fly(int64_t k, int64_t t_us)
     sc_.target.advance(step_s_);
 }
 
+/// Each follower's table must fly the run's model and cost (they differ in the slot only):
+/// the bench simulates one model, and its analysis measures one annulus.
+void check_same_model(const PolicyTable& run, const PolicyTable& f, const std::string& path)
+{
+    const flock_table_t& a = run.table;
+    const flock_table_t& b = f.table;
+    if (run.commands != f.commands || a.step_s != b.step_s || a.airspeed_mean_mps != b.airspeed_mean_mps ||
+        a.airspeed_sigma_mps != b.airspeed_sigma_mps || a.gravity_mps2 != b.gravity_mps2 || a.cost.a_m != b.cost.a_m ||
+        a.cost.b_m != b.cost.b_m || a.cost.beta_per_m != b.cost.beta_per_m) {
+        throw std::runtime_error("table '" + path +
+                                 "' has another model or annulus than the first --table (command set, step, airspeed, "
+                                 "gravity, a, b and beta must agree; only the slot may differ)");
+    }
+}
+
+/// Each follower's slot (slots.hpp), from --slots and the cost of its table.
+std::vector<Slot> flock_slots(const RunConfig& cfg, const PolicyTable& table)
+{
+    std::vector<flock_cost_params_t> costs(static_cast<size_t>(cfg.n_followers), table.table.cost);
+    for (size_t i = 0; i < cfg.follower_tables.size(); ++i) {
+        const PolicyTable ft = load_table(cfg.follower_tables[i]);
+        check_same_model(table, ft, cfg.follower_tables[i]);
+        costs[i] = ft.table.cost;
+    }
+    return resolve_slots(parse_slot_bearings(cfg.slots, cfg.n_followers), cfg.slot_width_deg, costs);
+}
+
 }  // namespace
 
 RunSummary run_bench(const RunConfig& cfg)
@@ -533,6 +600,7 @@ RunSummary run_bench(const RunConfig& cfg)
     const int64_t wall_start = mono_us();
     check_config(cfg);
     const PolicyTable table = load_table(cfg.table_path);
+    const std::vector<Slot> slots = flock_slots(cfg, table);
     const double step_s = table.table.step_s;
     std::string roll_desc;
     const bool kinematic = cfg.plant == "kinematic";
@@ -561,7 +629,7 @@ RunSummary run_bench(const RunConfig& cfg)
             if (sc.is_external(sc.ids[i])) sample_external(sc.aircraft[i], bus.external_state(sc.ids[i]));
         }
     }
-    RunInfo info(cfg, table, roll_desc, sc, base_us);
+    RunInfo info(cfg, table, roll_desc, sc, base_us, slots);
     StepLoop loop(RunParts{cfg, table.commands, *plant, guidance, sc, bus, fleet, faults, sum, keys}, step_s, base_us);
     loop.run(info);
 
