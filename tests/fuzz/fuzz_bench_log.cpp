@@ -4,7 +4,8 @@
 // its one-line std::runtime_error; anything else (a crash, a sanitizer report,
 // another exception) is a bug.
 //
-// Input: the bytes of a log file; the seeds are real bench logs.
+// Input: the bytes of a log file; the seeds are real bench logs (run-20s-slots.lcmlog: two
+// followers with their own slot tables, so FLOCK_BENCH_FLOCK and the slot metrics are reached).
 // Built as a libFuzzer target by scripts/fuzz.sh (tests/fuzz/CMakeLists.txt)
 // and, without libFuzzer, as fuzz_bench_log_replay: it runs the files and
 // directories on its command line, each plus 500 deterministic mutations.

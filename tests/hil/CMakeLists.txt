@@ -9,7 +9,7 @@
 #   hil.e2e_faults      e2e: lock-step run, two follower processes over udpm in a private
 #                       namespace, every fault, log read back, metrics checked, run repeated
 #                       for determinism, baseline controller, lcm-logplayer/lcm-logger replay
-#   hil.e2e_slots       e2e: two followers with their own tiny slot tables (+90, -90 deg): the
+#   hil.e2e_slots       e2e: two followers with their own tiny slot tables (+90, 180 deg): the
 #                       slots recorded, the followers end in different slots, apart; bad --slots
 #   hil.e2e_realtime    e2e: real-time mode, followers on their own timers (about 9 s)
 #   hil.e2e_hil         e2e: one follower started outside the bench (--no-spawn), in a
@@ -85,13 +85,13 @@ add_test(NAME hil.e2e_external
           ${_table} ${_work}/ext)
 set_tests_properties(hil.e2e_external PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60)
 
-# Two tiny tables with slots at +90 and -90 deg (fixture slot_tables), flown by two followers.
+# Two tiny tables with slots at +90 and 180 deg (fixture slot_tables), flown by two followers.
 add_test(NAME fixture.slot_tables
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_slot_tables.sh $<TARGET_FILE:flockgen> ${_work}/slot-tables)
 set_tests_properties(fixture.slot_tables PROPERTIES FIXTURES_SETUP slot_tables LABELS unit)
 add_test(NAME hil.e2e_slots
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_slots.sh $<TARGET_FILE:flock-bench> ${_work}/slot-tables/left.flkt
-          ${_work}/slot-tables/right.flkt ${_table} ${_work}/slots)
+          ${_work}/slot-tables/behind.flkt ${_table} ${_work}/slots)
 set_tests_properties(hil.e2e_slots PROPERTIES FIXTURES_REQUIRED "tiny_table;slot_tables" LABELS e2e TIMEOUT 60
   ENVIRONMENT "${_python_env}")
 

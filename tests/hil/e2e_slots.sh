@@ -1,29 +1,30 @@
 #!/bin/sh
-# End-to-end: two slotted followers (tiny tables with slots at +90 and -90 deg, fixture
-# slot_tables), each follower process loading its own table, in lock-step over udpm:// in
+# End-to-end: two slotted followers (tiny tables with slots at +90 deg, the leader's left, the
+# inside of its counter-clockwise orbit, and 180 deg, behind it; fixture slot_tables), each
+# follower process loading its own table, in lock-step over udpm:// in
 # flock-bench's private namespace. The bench records each follower's slot; the followers end
 # in different slots, horizontally separated. A --slots that contradicts the tables is one
 # line and exit status 2; one that agrees changes nothing; bad --slots too.
-# usage: e2e_slots.sh FLOCK_BENCH LEFT_TABLE RIGHT_TABLE SHARED_TABLE WORKDIR
+# usage: e2e_slots.sh FLOCK_BENCH LEFT_TABLE BEHIND_TABLE SHARED_TABLE WORKDIR
 set -eu
 bench=$1
 left=$2
-right=$3
+right=$3  # behind
 shared=$4
 work=$5
 here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$work"
 mkdir -p "$work"
-run="$bench run -s 2 -d 160 -n 2 --no-plot"
+run="$bench run -s 3 -d 200 -n 2 --no-plot"
 # shellcheck disable=SC2086
 $run -t "$left" -t "$right" -o "$work/a.lcmlog" --analyze "$work/a" >"$work/a.txt"
 cat "$work/a.txt"
 # the same slots named on the command line: the same flight
 # shellcheck disable=SC2086
-$run -t "$left" -t "$right" --slots 90,-90 -o "$work/b.lcmlog" --analyze "$work/b" >"$work/b.txt"
+$run -t "$left" -t "$right" --slots 90,180 -o "$work/b.lcmlog" --analyze "$work/b" >"$work/b.txt"
 # the shared annulus on the same seed (slots for the analysis only), the control
 # shellcheck disable=SC2086
-$run -t "$shared" --slots 90,-90 --slot-width-deg 90 -o "$work/c.lcmlog" --analyze "$work/c" >"$work/c.txt"
+$run -t "$shared" --slots 90,180 --slot-width-deg 90 -o "$work/c.lcmlog" --analyze "$work/c" >"$work/c.txt"
 bad() {  # bad EXPECTED-TEXT ARGS...: exit status 2 and exactly one line naming the problem
   want=$1
   shift
@@ -36,8 +37,8 @@ bad() {  # bad EXPECTED-TEXT ARGS...: exit status 2 and exactly one line naming 
   grep -qF -- "$want" "$work/bad.err" || { echo "e2e_slots: '$*' did not say '$want':" >&2; cat "$work/bad.err" >&2; exit 1; }
 }
 bad "follower 1's slot (-90 deg, width 90 deg) disagrees with its table's (90 deg, width 90 deg)" \
-  -t "$left" -t "$right" --slots -90,90
-bad "follower 2's slot (-90 deg, width 60 deg) disagrees" -t "$left" -t "$right" --slots 90,-90 --slot-width-deg 60
+  -t "$left" -t "$right" --slots -90,180
+bad "follower 1's slot (90 deg, width 60 deg) disagrees with its table's (90 deg, width 90 deg)" -t "$left" -t "$right" --slots 90,180 --slot-width-deg 60
 bad "--slots: 3 bearing(s) for 2 follower(s)" -t "$left" -t "$right" --slots 0,120,-120
 bad "--slots: 'nan' is not a bearing" -t "$shared" --slots nan,90
 bad "--slots: '270' is not a bearing in -180..180 deg" -t "$shared" --slots 270,90
