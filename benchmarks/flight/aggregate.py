@@ -21,7 +21,9 @@ Both print the flock's pairwise horizontal separation too (every pair of followe
 analyze): recovery, mean g after recovery, time in the own slot after recovery, the pairwise
 separation figures, the fused covariance trace. NAME=BASE also checks NAME's targets against
 BASE (docs/RESULTS.md, slots): separation >= 30 m for >= 95% of the time after recovery, and a
-fused trace no worse than BASE's; exit status 3 when one is missed.
+fused trace no worse than BASE's; exit status 3 when one is missed. The separation share counts
+the pair-runs in which both followers recovered; fewer than half of them recovered fails the
+first target (the share would describe too few runs).
 """
 import csv
 import json
@@ -108,23 +110,24 @@ def flock_study():
         ("time below 40 m (per pair, run)", lambda r: fmt(r["below40"], "%.1f s")),
         ("separation >= 30 m after recovery", lambda r: pct(r["share30"])),
         ("  worst pair-run", lambda r: pct(r["share30_worst"])),
+        ("  pair-runs with both recovered", lambda r: "%d of %d" % (r["share30_pairs"], r["pairs"])),
         ("mean fused covariance trace", lambda r: "%.1f m^2" % r["fused"]),
         ("  (the leader alone)", lambda r: "%.1f m^2" % r["leader"]),
     ]
     print("%d seeds, the same seeds for every column" % n)
-    print("%-36s" % "" + "".join("%16s" % c for c, _ in cols))
+    print("%-36s" % "" + "".join("%18s" % c for c, _ in cols))
     for label, f in rows:
-        print("%-36s" % label + "".join("%16s" % f(res[c]) for c, _ in cols))
+        print("%-36s" % label + "".join("%18s" % f(res[c]) for c, _ in cols))
     ok = True
     for name, base in cols:
         if not base:
             continue
         r, b = res[name], res[base]
-        t1 = r["share30"] >= 0.95
+        t1 = r["share30"] >= 0.95 and 2 * r["share30_pairs"] >= r["pairs"]
         t2 = r["fused"] <= b["fused"]
         ok = ok and t1 and t2
-        print("target %s: separation >= 30 m %.1f %% of the time after recovery (>= 95 %%): %s"
-              % (name, 100 * r["share30"], "PASS" if t1 else "FAIL"))
+        print("target %s: separation >= 30 m %.1f %% of the time after recovery (>= 95 %%, %d of %d pair-runs "
+              "recovered): %s" % (name, 100 * r["share30"], r["share30_pairs"], r["pairs"], "PASS" if t1 else "FAIL"))
         print("target %s: fused trace %.1f m^2 vs %.1f m^2 with %s (no worse): %s"
               % (name, r["fused"], b["fused"], base, "PASS" if t2 else "FAIL"))
     if json_out:
