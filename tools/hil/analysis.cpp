@@ -137,6 +137,10 @@ std::string fixed1(double v, const char* unit)
     return b;
 }
 
+/// A follower's 64-bit counters (FLOCK_SECURITY_<id>) are counts, 0 .. 2^32: their sums over
+/// restarts (count_auth()) then stay inside int64 for any log; a damaged status is dropped.
+bool count_ok(int64_t n) { return n >= 0 && n <= (int64_t{1} << 32); }
+
 /// The decision period of a run's instants.
 double instant_s(const std::vector<int64_t>& times_us)
 {
@@ -316,7 +320,7 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
             undecodable_++;
             return;
         }
-        if (m.aircraft_id != id) return;
+        if (m.aircraft_id != id || !count_ok(m.n_signed_ok) || !count_ok(m.n_unsigned_ok)) return;
         auth_[id].push_back(Auth{m.signing, m.n_signed_ok, m.n_unsigned_ok, m.n_rejected,
                                  std::vector<int64_t>(m.rejected, m.rejected + SIGNING_N_REJECT)});
     } else if (ch == "FLOCK_BENCH_EVENT") {
