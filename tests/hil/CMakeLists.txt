@@ -1,12 +1,16 @@
 # Tests of flock-bench, the hardware-in-the-loop bench (tools/hil), with real follower processes.
 #   hil.parts           unit: the fault schedule, the followers' command line, the scenario
 #                       set-up and the analysis parts, without processes or sockets
+#   hil.slots           unit: --slots and the tables' slots (slots.hpp), the time in slot and
+#                       the pairwise separation metrics on vectors and on a synthetic log
 #   hil.plant           unit: the plants (plant.hpp): --wind, the kinematic plant against its
 #                       model, the JSBSim plant's pipe protocol and refusals with stand-in programs
 #   hil.fuzz_bench_log_replay  unit: the analysis fuzz target (tests/fuzz) over its seeds and mutations
 #   hil.e2e_faults      e2e: lock-step run, two follower processes over udpm in a private
 #                       namespace, every fault, log read back, metrics checked, run repeated
 #                       for determinism, baseline controller, lcm-logplayer/lcm-logger replay
+#   hil.e2e_slots       e2e: two followers with their own tiny slot tables (+90, 180 deg): the
+#                       slots recorded, the followers end in different slots, apart; bad --slots
 #   hil.e2e_realtime    e2e: real-time mode, followers on their own timers (about 9 s)
 #   hil.e2e_hil         e2e: one follower started outside the bench (--no-spawn), in a
 #                       namespace the test makes itself
@@ -34,6 +38,11 @@ add_executable(test_bench_parts test_bench_parts.cpp)
 target_link_libraries(test_bench_parts PRIVATE flock_bench_lib PkgConfig::CMOCKA)
 add_test(NAME hil.parts COMMAND test_bench_parts)
 set_tests_properties(hil.parts PROPERTIES LABELS unit)
+
+add_executable(test_bench_slots test_bench_slots.cpp)
+target_link_libraries(test_bench_slots PRIVATE flock_bench_lib PkgConfig::CMOCKA)
+add_test(NAME hil.slots COMMAND test_bench_slots)
+set_tests_properties(hil.slots PROPERTIES LABELS unit)
 
 add_executable(test_plant test_plant.cpp)
 target_link_libraries(test_plant PRIVATE flock_bench_lib PkgConfig::CMOCKA)
@@ -75,6 +84,16 @@ add_test(NAME hil.e2e_external
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_external.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:fake_aircraft>
           ${_table} ${_work}/ext)
 set_tests_properties(hil.e2e_external PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60)
+
+# Two tiny tables with slots at +90 and 180 deg (fixture slot_tables), flown by two followers.
+add_test(NAME fixture.slot_tables
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_slot_tables.sh $<TARGET_FILE:flockgen> ${_work}/slot-tables)
+set_tests_properties(fixture.slot_tables PROPERTIES FIXTURES_SETUP slot_tables LABELS unit)
+add_test(NAME hil.e2e_slots
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_slots.sh $<TARGET_FILE:flock-bench> ${_work}/slot-tables/left.flkt
+          ${_work}/slot-tables/behind.flkt ${_table} ${_work}/slots)
+set_tests_properties(hil.e2e_slots PROPERTIES FIXTURES_REQUIRED "tiny_table;slot_tables" LABELS e2e TIMEOUT 60
+  ENVIRONMENT "${_python_env}")
 
 # The JSBSim plant runs in the project's venv (scripts/setup.sh; FLOCK_PYTHON, tools/hil).
 if(EXISTS "${FLOCK_PYTHON}")
