@@ -1,20 +1,21 @@
 #!/usr/bin/env bash
-# The main job on its default: set up, build, solve the follower policy on the paper's grid
-# (policy.h5 and its table), fly the paper's 3-minute scenario on the HIL bench on several
+# The main job on its default: set up, build, solve the follower policy with flockgen's
+# default preset (flock: the paper's grid, K = 8, the bench leader's fitted command chain;
+# policy.h5 and its table), fly the paper's 3-minute scenario on the HIL bench on several
 # seeds, each with the table and with the baseline pursuit law (each follower its own process,
 # LCM inside a private network namespace), print one side-by-side summary and say where the
 # figures are.
-# Environment: FLOCK_PRESET  paper (default: the paper's 120.5 M-state grid) or quick (a
-#                             coarser grid, for a fast look)
-#              FLOCK_SAMPLES transition samples Np (default 200 with paper, the preset's own
-#                             otherwise; the paper itself used 1000)
+# Environment: FLOCK_PRESET  flock (default, docs/generator.md "Defaults"), paper (Table I:
+#                             K = 4, uniform leader) or quick (a coarser grid, for a fast look)
+#              FLOCK_SAMPLES transition samples Np (default 200 with flock and paper, the
+#                             preset's own otherwise; the paper itself used 1000)
 #              FLOCK_SEEDS   seeds flown (5), FLOCK_OUT (out/demo)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-preset=${FLOCK_PRESET:-paper}
+preset=${FLOCK_PRESET:-flock}
 samples=${FLOCK_SAMPLES:-}
-if [ -z "$samples" ] && [ "$preset" = paper ]; then samples=200; fi
+if [ -z "$samples" ] && { [ "$preset" = flock ] || [ "$preset" = paper ]; }; then samples=200; fi
 seeds=${FLOCK_SEEDS:-5}
 out=${FLOCK_OUT:-out/demo}
 build=build/release

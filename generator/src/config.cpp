@@ -230,10 +230,15 @@ void apply_table(Config& c, const toml::table& root, const std::string& origin)
     }
     if (const toml::table* t = top.table("leader")) {
         TableReader r(*t, "leader", origin);
-        if (r.has("command_weights")) c.leader_weights_given = true;
+        // One leader model per layer: a layer (preset < file < --set) that names one key
+        // replaces the model of the layers before it; naming both in one is an error.
+        const bool weights = r.has("command_weights"), rows = r.has("command_transitions");
+        if (weights && rows) throw Error(r.where("command_weights") + ": set command_weights or command_transitions, not both");
         r.numbers("command_weights", c.leader_weights);
+        if (weights) c.leader_transitions.clear();
         if (r.rows("command_transitions", c.leader_transitions) && c.leader_transitions.empty())
             throw Error(r.where("command_transitions") + " is empty: give one row per command");
+        if (rows) c.leader_weights = {1.0, 1.0, 1.0};  // unused with rows; the canonical text names only the rows
         r.finish();
     }
     if (const toml::table* t = top.table("roll")) {
@@ -284,10 +289,17 @@ Config Config::preset(const std::string& name)
     if (name == "paper") return c;
     if (name == "flock") {
         // The default (docs/generator.md, "Defaults"): Table I's grid, cost and dynamics, with
-        // 16 s of look-ahead and the bench leader's pooled command frequencies (bench seeds
-        // 101..120, benchmarks/flight/fit_leader.sh): docs/RESULTS.md, "Horizon and leader model".
+        // 16 s of look-ahead and the bench leader's per-command chain fitted by flock-fit-leader
+        // on bench seeds 101..120 (benchmarks/flight/fit_leader.sh, its leader-fit.toml):
+        // docs/RESULTS.md, "Horizon and leader model".
         c.horizon_k = 8;
-        c.leader_weights = {0.2011, 0.6094, 0.1894};
+        c.leader_transitions = {{0.0, 0.28063668675629727, 0.7193633132437027},
+                                {0.0392774369461486, 0.31422631220177233, 0.6464962508520791},
+                                {0.08403929751347591, 0.7364780038254216, 0.17948269866110242},
+                                {0.6971654040404041, 0.298917297979798, 0.00391729797979798},
+                                {0.5502777777777779, 0.40236111111111117, 0.04736111111111112},
+                                {0.2011111111111111, 0.6094444444444445, 0.18944444444444444},
+                                {0.2481151473612063, 0.7518848526387937, 0.0}};
         return c;
     }
     if (name == "quick") {
@@ -401,8 +413,6 @@ void Config::validate() const
 void Config::validate_leader_rows() const
 {
     if (leader_transitions.empty()) return;
-    if (leader_weights_given)
-        throw Error("leader: set command_weights or command_transitions, not both");
     const int64_t n = commands.count;
     if (static_cast<int64_t>(leader_transitions.size()) != n)
         throw Error("leader.command_transitions needs one row per command: " + std::to_string(n) + " rows, got " +

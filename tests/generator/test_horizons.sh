@@ -70,7 +70,8 @@ if [ -n "$INSPECT" ]; then
 fi
 
 # The default preset (docs/generator.md, "Defaults"): flock = paper (Table I) but for K and the
-# leader's command weights; the paper preset itself keeps K = 4 and the uniform leader.
+# leader model (the bench leader's fitted per-command rows); the paper preset itself keeps K = 4
+# and the uniform leader.
 "$FLOCKGEN" --print-config >"$WORK/default.toml" && "$FLOCKGEN" --preset flock --print-config >"$WORK/flock.toml" &&
   "$FLOCKGEN" --preset paper --print-config >"$WORK/paper.toml" || fail "print-config of the presets"
 cmp -s "$WORK/default.toml" "$WORK/flock.toml" || fail "the default preset is not flock"
@@ -81,8 +82,8 @@ cat >"$WORK/presets.want" <<'TXT'
 < horizon_k = 4
 > horizon_k = 8
 < command_weights = [1.0, 1.0, 1.0]
-> command_weights = [0.2011, 0.60940000000000005, 0.18940000000000001]
+> command_transitions = [[0.0, 0.28063668675629727, 0.71936331324370273], [0.039277436946148603, 0.31422631220177233, 0.64649625085207907], [0.084039297513475913, 0.73647800382542161, 0.17948269866110242], [0.69716540404040406, 0.29891729797979799, 0.0039172979797979799], [0.55027777777777787, 0.40236111111111117, 0.047361111111111118], [0.2011111111111111, 0.60944444444444446, 0.18944444444444444], [0.2481151473612063, 0.75188485263879368, 0.0]]
 TXT
-cmp -s "$WORK/presets.diff" "$WORK/presets.want" && echo "ok   default preset flock: paper with K = 8 and the fitted leader weights" ||
+cmp -s "$WORK/presets.diff" "$WORK/presets.want" && echo "ok   default preset flock: paper with K = 8 and the fitted leader rows" ||
   fail "flock vs paper presets differ otherwise: $(cat "$WORK/presets.diff")"
 exit $fails

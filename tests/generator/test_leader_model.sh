@@ -28,8 +28,8 @@ expect_error() {
 
 U='[1.0,1.0,1.0]'
 rows7="[$U,$U,$U,$U,$U,$U,$U]"
-expect_error both-set "not both" --preset tiny --set 'leader.command_weights=[1.0,2.0,1.0]' \
-  --set "leader.command_transitions=$rows7"
+printf '[leader]\ncommand_weights = [1.0, 2.0, 1.0]\ncommand_transitions = %s\n' "$rows7" >"$WORK/both.toml"
+expect_error both-set "not both" --preset tiny -c "$WORK/both.toml"
 expect_error row-count "one row per command: 7 rows, got 6" --preset tiny --set "leader.command_transitions=[$U,$U,$U,$U,$U,$U]"
 expect_error row-width "row 3 (command 0.0 deg) needs 3 values" --preset tiny \
   --set "leader.command_transitions=[$U,$U,$U,[1.0,1.0],$U,$U,$U]"
@@ -55,6 +55,17 @@ grep -q command_transitions "$WORK/default.toml" && fail "default canonical conf
 grep -q command_weights "$WORK/rows.toml" && fail "canonical config with rows still names command_weights"
 "$FLOCKGEN" -c "$WORK/rows.toml" --print-config | cmp -s - "$WORK/rows.toml" && echo "ok   canonical config with rows round-trips" ||
   fail "canonical config with rows changes when re-read"
+
+# One leader model per layer: a later layer's key replaces the model of the layers before it
+# (the default preset flock has rows; a file or --set with command_weights replaces them).
+"$FLOCKGEN" --preset flock --set 'leader.command_weights=[1.0,2.0,1.0]' --print-config >"$WORK/replaced.toml" ||
+  fail "print-config: command_weights over the flock preset's rows"
+grep -q '^command_weights = \[1.0, 2.0, 1.0\]$' "$WORK/replaced.toml" && ! grep -q command_transitions "$WORK/replaced.toml" &&
+  echo "ok   command_weights over a preset with rows replaces them" || fail "command_weights did not replace the preset's rows"
+"$FLOCKGEN" -c "$WORK/rows.toml" --set 'leader.command_weights=[1.0,2.0,1.0]' --print-config | grep -q command_transitions &&
+  fail "--set command_weights left the file's rows" || true
+"$FLOCKGEN" --preset tiny --set 'leader.command_weights=[1.0,2.0,1.0]' --set "leader.command_transitions=$rows7" --print-config |
+  grep -q '^command_transitions' || fail "rows in a later --set did not replace command_weights"
 
 # The same weights as one row for every command or as 7 rows: same samples, F0, V0; other hash.
 W='[1.0,2.0,3.0]'

@@ -72,7 +72,6 @@ struct Config {
     // Leader command model: weights of (decrease, hold, increase) of the
     // leader's next command within U(z6); renormalised over the available ones.
     std::vector<double> leader_weights{1.0, 1.0, 1.0};
-    bool leader_weights_given = false;  ///< command_weights named by a config or --set
     // Or one such row per command (leader.command_transitions, docs/model.md
     // "Leader command model"); empty: command_weights for every command.
     std::vector<std::vector<double>> leader_transitions;
@@ -94,7 +93,7 @@ struct Config {
     int64_t deflate_level = 4;
 
     /// Named preset: "flock" (the paper grid and Table I with K = 8 and the bench
-    /// leader's fitted command weights: flockgen's default), "paper" (Table I, full grid), "quick" (10 m, 30 deg,
+    /// leader's fitted per-command rows: flockgen's default), "paper" (Table I, full grid), "quick" (10 m, 30 deg,
     /// Np = 100: seconds), "tiny" (20 m over +-200 m, 30 deg, Np = 40, K = 3:
     /// well under a second; tests). Throws Error for an unknown name.
     static Config preset(const std::string& name);
