@@ -124,7 +124,7 @@ TableMeta policy_meta(const Config& config)
 #define COUNT_FIELD_(...) +1
         FLOCK_POLICY_PARAMS(COUNT_FIELD_);
 #undef COUNT_FIELD_
-    static_assert(kFields == 14, "policy_meta(): set every field of FLOCK_POLICY_PARAMS");
+    static_assert(kFields == 16, "policy_meta(): set every field of FLOCK_POLICY_PARAMS");
     const std::string text = config.canonical_toml();
     TableMeta m;
     m.grid = config.grid();
@@ -138,6 +138,8 @@ TableMeta policy_meta(const Config& config)
     m.mirror = config.mirror ? 1u : 0u;
     m.seed = config.seed;
     m.config_hash = fnv1a64(text.data(), text.size());
+    m.leader_model = leader_model_kind(config);
+    m.leader_model_hash = leader_model_hash(config);
     return m;
 }
 

@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include "flock/table_format.h"
 
 #include "flockgen/error.hpp"
 #include "flockgen/rng.hpp"
@@ -62,6 +65,27 @@ std::vector<double> leader_probabilities(const Config& config)
         }
     }
     return p;
+}
+
+uint32_t leader_model_kind(const Config& config)
+{
+    if (!config.leader_transitions.empty()) return FLOCK_TBL_LEADER_ROWS;
+    const std::vector<double>& w = config.leader_weights;
+    return w.at(0) == w.at(1) && w.at(1) == w.at(2) ? FLOCK_TBL_LEADER_UNIFORM : FLOCK_TBL_LEADER_ONE_ROW;
+}
+
+uint64_t leader_model_hash(const Config& config)
+{
+    if (leader_model_kind(config) == FLOCK_TBL_LEADER_UNIFORM) return 0;
+    const std::vector<double> p = leader_probabilities(config);
+    std::vector<unsigned char> bytes;
+    bytes.reserve(p.size() * 8);
+    for (double v : p) {
+        uint64_t u = 0;
+        std::memcpy(&u, &v, sizeof u);
+        for (int b = 0; b < 8; ++b) bytes.push_back(static_cast<unsigned char>(u >> (8 * b)));  // little-endian
+    }
+    return fnv1a64(bytes.data(), bytes.size());
 }
 
 SampleSet build_samples(const Config& config, const RollData& roll)

@@ -11,6 +11,7 @@
 #define LIMIT_NONNEG FLOCK_PF_LIMIT_NONNEG
 #define LIMIT_MIN1 FLOCK_PF_LIMIT_MIN1
 #define LIMIT_BOOL FLOCK_PF_LIMIT_BOOL
+#define LIMIT_UPTO FLOCK_PF_LIMIT_UPTO
 #define LIMIT_ANY FLOCK_PF_LIMIT_ANY
 #define IN_TABLE_T 1
 #define IN_TABLE_P 0
@@ -138,6 +139,7 @@ void flock_pf_field_limit_text(const flock_pf_field_t *f, char *buf, size_t size
     case FLOCK_PF_LIMIT_NONNEG: snprintf(buf, size, "in [0, %g]", f->max); break;
     case FLOCK_PF_LIMIT_MIN1: snprintf(buf, size, ">= 1"); break;
     case FLOCK_PF_LIMIT_BOOL: snprintf(buf, size, "0 or 1"); break;
+    case FLOCK_PF_LIMIT_UPTO: snprintf(buf, size, "an integer in [0, %g]", f->max); break;
     default: snprintf(buf, size, "any value"); break;
     }
 }
@@ -151,6 +153,7 @@ static int field_ok(const flock_pf_field_t *f, const flock_policy_meta_t *m)
     case FLOCK_PF_LIMIT_NONNEG: return v >= 0.0 && v <= f->max;
     case FLOCK_PF_LIMIT_MIN1: return flock_pf_field_uint(f, m) >= 1u;
     case FLOCK_PF_LIMIT_BOOL: return flock_pf_field_uint(f, m) <= 1u;
+    case FLOCK_PF_LIMIT_UPTO: return (double)flock_pf_field_uint(f, m) <= f->max;
     default: return 1;
     }
 }

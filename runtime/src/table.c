@@ -99,6 +99,12 @@ static int field_U32_MIN1(const uint8_t *p, uint32_t *out, double max)
     return *out >= 1u;
 }
 
+static int field_U32_UPTO(const uint8_t *p, uint32_t *out, double max)
+{
+    *out = rd32(p);
+    return *out <= (uint32_t)max;
+}
+
 static int field_U64_ANY(const uint8_t *p, uint64_t *out, double max)
 {
     (void)max;
@@ -210,8 +216,7 @@ static int header_decode(flock_table_t *t, const uint8_t *p)
     uint32_t i;
     int status;
     t->codec = rd32(p + FLOCK_TBL_OFF_CODEC);
-    if ((t->codec != FLOCK_TBL_CODEC_ROWRUN && t->codec != FLOCK_TBL_CODEC_EDGE) || rd32(p + FLOCK_TBL_OFF_FLAGS) != 0u ||
-        rd32(p + FLOCK_TBL_OFF_RESERVED0) != 0u) {
+    if ((t->codec != FLOCK_TBL_CODEC_ROWRUN && t->codec != FLOCK_TBL_CODEC_EDGE) || rd32(p + FLOCK_TBL_OFF_FLAGS) != 0u) {
         return FLOCK_EHEADER;
     }
     for (i = 0; i < FLOCK_TBL_RESERVED1_BYTES; ++i) {

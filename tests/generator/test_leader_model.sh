@@ -2,7 +2,9 @@
 # The per-command leader model (leader.command_transitions, docs/model.md "Leader command
 # model"): bad rows fail with one clear line; without the key nothing changes (canonical
 # config, no /leader in policy.h5); rows that equal command_weights give the same samples,
-# F0 and V0; the rows are recorded in policy.h5 and covered by the config hash.
+# F0 and V0; the rows are recorded in policy.h5 and covered by the config hash; policy.h5's
+# /params and the table header name the model (leader_model, leader_model_hash), and pack
+# from policy.h5 makes the same table as the solve.
 #   test_leader_model.sh FLOCKGEN WORKDIR
 set -u
 FLOCKGEN=$1
@@ -84,5 +86,39 @@ assert (nx[:, 2] == 1).all() and (nx[:, 4] == -1).all() and (nx[:, 0] >= 0).all(
 assert not np.array_equal(nx, a["samples/leader_next"][:])
 assert "command_transitions" in b["params"].attrs["config"].decode()
 print("ok   rows equal to command_weights: same data, other config hash; /leader/transitions as documented")
+PYEOF
+
+# The model in /params (scope Z) and in the table header (docs/table-format.md, offsets 212, 240).
+"$FLOCKGEN" --preset tiny --seed 5 -q -c "$(dirname "$0")/leader_rows.toml" -o "$WORK/t.h5" || fail "solve rows with table"
+"$FLOCKGEN" --preset tiny --seed 5 -q -o "$WORK/u.h5" || fail "solve uniform with table"
+"$FLOCKGEN" pack -q "$WORK/t.h5" -o "$WORK/t-packed.flkt" || fail "pack rows"
+cmp -s "$WORK/t.flkt" "$WORK/t-packed.flkt" && echo "ok   pack from policy.h5 makes the solve's table" ||
+  fail "pack from policy.h5 differs from the solve's table"
+$PY - "$WORK" <<'PYEOF' || fail "leader model fields check"
+import sys, struct, h5py, numpy as np
+w = sys.argv[1]
+def fnv(b):
+    h = 14695981039346656037
+    for x in b:
+        h = ((h ^ x) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+    return h
+prm = {x: h5py.File(w + "/" + x + ".h5", "r")["params"].attrs for x in ("w", "r", "n", "t", "u")}
+for x in ("w", "r", "n", "t"):
+    assert prm[x]["leader_model_hash"].dtype == np.uint64 and prm[x]["leader_model"].dtype == np.uint32, x
+assert int(prm["w"]["leader_model"]) == 1 and int(prm["r"]["leader_model"]) == 2 and int(prm["n"]["leader_model"]) == 2
+# the same probabilities, given as one row or as 7 rows: the same hash; the documented bytes
+rows = h5py.File(w + "/r.h5", "r")["leader/transitions"][:]
+assert int(prm["r"]["leader_model_hash"]) == fnv(np.asarray(rows, "<f8").tobytes()) != 0
+assert int(prm["w"]["leader_model_hash"]) == int(prm["r"]["leader_model_hash"])
+assert int(prm["n"]["leader_model_hash"]) != int(prm["r"]["leader_model_hash"])
+# the same rows, other seeds (3 and 5): the same hash
+assert int(prm["t"]["leader_model_hash"]) == int(prm["n"]["leader_model_hash"])
+assert "leader_model" not in prm["u"] and "leader_model_hash" not in prm["u"]
+for name, kind, h in (("t", 2, int(prm["t"]["leader_model_hash"])), ("u", 0, 0)):
+    b = open(w + "/" + name + ".flkt", "rb").read()
+    assert struct.unpack_from("<I", b, 212)[0] == kind, name
+    assert struct.unpack_from("<Q", b, 240)[0] == h, name
+    assert b[248:256] == bytes(8), name
+print("ok   leader_model and leader_model_hash in /params and the table header")
 PYEOF
 exit $fails

@@ -30,7 +30,7 @@ add_test(NAME inspect.setup COMMAND ${FLOCK_SYSTEM_PYTHON3} ${script} --setup)
 set_tests_properties(inspect.setup PROPERTIES ENVIRONMENT "${env}" FIXTURES_SETUP inspect_tables
   LABELS e2e TIMEOUT 600)
 
-foreach(group Usage Info InfoSlot Verify Query Slice Stats Diff Export BadFiles Codec2)
+foreach(group Usage Info InfoSlot InfoLeader Verify Query Slice Stats Diff Export BadFiles Codec2)
   string(TOLOWER ${group} name)
   add_test(NAME inspect.${name} COMMAND ${FLOCK_SYSTEM_PYTHON3} ${script} Test${group})
   set_tests_properties(inspect.${name} PROPERTIES ENVIRONMENT "${env}" FIXTURES_REQUIRED inspect_tables

@@ -39,6 +39,32 @@ SLOT_BEARING_DEG = 135.0
 SLOT_WIDTH_DEG = 70.0
 
 
+# The per-command leader rows of the generator's tests (docs/model.md, "Leader command model").
+LEADER_ROWS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "generator", "leader_rows.toml")
+LEADER_WEIGHTS = [1.0, 2.0, 3.0]
+
+
+def fnv1a64(data):
+    h = 14695981039346656037
+    for b in data:
+        h = ((h ^ b) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+def leader_hash(rows):
+    """leader_model_hash as docs/table-format.md defines it: FNV-1a 64 of the renormalised
+    probabilities, [n][3] row-major, little-endian float64."""
+    n = len(rows)
+    p = np.zeros((n, 3))
+    for c, w in enumerate(rows):
+        inside = [0 <= c + k - 1 < n for k in range(3)]
+        total = sum(w[k] for k in range(3) if inside[k])
+        for k in range(3):
+            if inside[k]:
+                p[c, k] = w[k] / total
+    return fnv1a64(p.astype("<f8").tobytes())
+
+
 def path(name):
     return os.path.join(WORK, name)
 
@@ -77,7 +103,9 @@ def setup_tables():
     jobs = [("a", ["--seed", "1"]), ("b", ["--seed", "2"]), ("g", ["--seed", "1", "--set", "grid.z1.count=11"]),
             ("s", ["--seed", "1", "--set", "dynamics.airspeed_sigma_mps=%r" % SIGMA_NEXT]),
             ("t", ["--seed", "1", "--set", "cost.slot_bearing_deg=%g" % SLOT_BEARING_DEG,
-                   "--set", "cost.slot_width_deg=%g" % SLOT_WIDTH_DEG])]
+                   "--set", "cost.slot_width_deg=%g" % SLOT_WIDTH_DEG]),
+            ("l", ["--seed", "1", "-c", LEADER_ROWS]), ("l2", ["--seed", "2", "-c", LEADER_ROWS]),
+            ("w", ["--seed", "1", "--set", "leader.command_weights=%s" % LEADER_WEIGHTS])]
     for name, extra in jobs:
         h5, flkt = path(name + ".h5"), path(name + ".flkt")
         subprocess.run([FLOCKGEN, "solve", "--preset", "tiny", "-q", "-o", h5] + extra, check=True,
@@ -249,6 +277,48 @@ class TestInfoSlot(unittest.TestCase):
         self.assertIn("parameter slot_width_rad differs", out)
         rc, out, err = run("diff", path("t.flkt"), path("a.flkt"))
         self.assertIn("slot_bearing_rad", out)
+
+
+class TestInfoLeader(unittest.TestCase):
+    """The leader command model in the header (docs/table-format.md, offsets 212 and 240)."""
+
+    def test_json_kind_and_hash(self):
+        with h5py.File(path("l.h5"), "r") as f:
+            rows_hash = fnv1a64(np.asarray(f["leader/transitions"][:], dtype="<f8").tobytes())
+        got = {n: run_json("info", "--json", path(n + ".flkt"))["params"] for n in ("a", "l", "l2", "w")}
+        self.assertEqual(got["l"]["leader_model"], 2)
+        self.assertEqual(got["l"]["leader_model_hash"], "0x%016x" % rows_hash)
+        self.assertNotEqual(rows_hash, 0)
+        # the same rows, another seed: the same hash (and another config hash)
+        self.assertEqual(got["l2"]["leader_model_hash"], got["l"]["leader_model_hash"])
+        self.assertNotEqual(got["l2"]["config_hash"], got["l"]["config_hash"])
+        # one row of command_weights for every command: kind 1, the hash of its probabilities
+        self.assertEqual(got["w"]["leader_model"], 1)
+        self.assertEqual(got["w"]["leader_model_hash"], "0x%016x" % leader_hash([LEADER_WEIGHTS] * 7))
+        self.assertNotEqual(got["w"]["leader_model_hash"], got["l"]["leader_model_hash"])
+        # the uniform leader: 0 and 0 in the table, nothing in policy.h5
+        self.assertEqual((got["a"]["leader_model"], got["a"]["leader_model_hash"]), (0, "0x%016x" % 0))
+        self.assertNotIn("leader_model", policy("a").params)
+        self.assertNotIn("leader_model_hash", policy("a").params)
+        # policy.h5 carries them in /params, as the table
+        self.assertEqual(int(policy("l").params["leader_model"]), 2)
+        self.assertEqual(int(policy("l").params["leader_model_hash"]), rows_hash)
+
+    def test_text_names_the_kind(self):
+        want = {"a": "uniform, leader model hash 0x0000000000000000",
+                "l": "per-command rows, leader model hash 0x%016x" % int(policy("l").params["leader_model_hash"]),
+                "w": "one row for every command, leader model hash 0x%016x" % leader_hash([LEADER_WEIGHTS] * 7)}
+        for name, line in want.items():
+            rc, out, err = run("info", path(name + ".flkt"), check_rc=0)
+            self.assertIn("\nleader        %s\n" % line, out)
+
+    def test_verify_and_diff_compare_the_leader_model(self):
+        run("verify", "--against", path("l.h5"), path("l.flkt"), check_rc=0)
+        rc, out, err = run("verify", "--against", path("a.h5"), path("l.flkt"), check_rc=1)
+        self.assertIn("parameter leader_model differs", out)
+        self.assertIn("parameter leader_model_hash differs", out)
+        rc, out, err = run("diff", path("l.flkt"), path("w.flkt"))
+        self.assertIn("leader_model", out)
 
 
 class TestVerify(unittest.TestCase):

@@ -104,7 +104,7 @@ static void test_field_list(void **state)
 {
     static const char *const names[] = {"a_m", "b_m", "beta_per_m", "slot_bearing_rad", "slot_width_rad", "airspeed_mean_mps", "airspeed_sigma_mps",
                                         "step_s", "gravity_mps2", "horizon_k", "samples_np", "mirror", "seed",
-                                        "config_hash"};
+                                        "config_hash", "leader_model", "leader_model_hash"};
     size_t i, j;
     (void)state;
     assert_int_equal(flock_pf_field_count, sizeof names / sizeof names[0]);
@@ -129,6 +129,12 @@ static void test_field_list(void **state)
     assert_true(flock_pf_field_find("slot_width_rad")->zero_absent);
     assert_true(flock_pf_field_find("slot_bearing_rad")->zero_absent);
     assert_false(flock_pf_field_find("a_m")->zero_absent);
+    /* the leader command model: in the table, and in policy.h5 only when not uniform (scope Z) */
+    assert_true(flock_pf_field_find("leader_model")->in_table && flock_pf_field_find("leader_model")->zero_absent);
+    assert_int_equal(flock_pf_field_find("leader_model")->table_offset, FLOCK_TBL_OFF_LEADER_MODEL);
+    assert_true(flock_pf_field_find("leader_model_hash")->in_table &&
+                flock_pf_field_find("leader_model_hash")->zero_absent);
+    assert_int_equal(flock_pf_field_find("leader_model_hash")->table_offset, FLOCK_TBL_OFF_LEADER_MODEL_HASH);
     assert_null(flock_pf_field_find("colour"));
 }
 
@@ -245,6 +251,11 @@ static void test_validate(void **state)
     b.cost.slot_bearing_rad = -3.2f;
     expect_invalid(&b, 0, "cost slot_bearing_rad = -3.2, slot_width_rad = 0.5: need");
     b = m;
+    b.leader_model = 3; /* 0 uniform, 1 one row, 2 per-command rows */
+    expect_invalid(&b, 0, "leader_model = 3 must be an integer in [0, 2]");
+    b.leader_model = 2;
+    assert_int_equal(flock_pf_meta_validate(&b, 1, err, sizeof err), 0);
+    b = m;
     b.mirror = 2; /* policy.h5 only: checked only when asked */
     assert_int_equal(flock_pf_meta_validate(&b, 0, err, sizeof err), 0);
     expect_invalid(&b, 1, "mirror = 2 must be 0 or 1");
@@ -270,6 +281,10 @@ static void test_meta_from_table(void **state)
     t.samples_np = want.samples_np;
     t.seed = want.seed;
     t.config_hash = want.config_hash;
+    want.leader_model = 2;
+    want.leader_model_hash = 0x0123456789abcdefull;
+    t.leader_model = want.leader_model;
+    t.leader_model_hash = want.leader_model_hash;
     flock_pf_meta_from_table(&got, &t);
     want.mirror = 0; /* not in a table */
     for (i = 0; i < flock_pf_field_count; i++) {
@@ -595,6 +610,7 @@ static void test_policy_slot_round_trip(void **state)
     write_policy(in_work("annulus.h5"), &c, FLOCK_PF_FORMAT_POLICY, "x = 1\n");
     bytes = read_all(in_work("annulus.h5"), &n);
     assert_false(holds(bytes, n, "slot_"));
+    assert_false(holds(bytes, n, "leader_model"));
     assert_true(holds(bytes, n, "beta_per_m"));
     free(bytes);
     assert_int_equal(flock_pf_open(&r, in_work("annulus.h5"), 0, err, sizeof err), 0);
@@ -623,6 +639,23 @@ static void test_policy_slot_round_trip(void **state)
     write_policy(in_work("wide.h5"), &c, FLOCK_PF_FORMAT_POLICY, "x = 1\n");
     assert_int_equal(flock_pf_open(&r, in_work("wide.h5"), 0, err, sizeof err), -1);
     assert_non_null(strstr(err, "wide.h5: /params: cost slot_bearing_rad = -2.5, slot_width_rad = 7: need"));
+    /* the leader command model (scope Z too): written and read back when not uniform */
+    c.meta.cost.slot_width_rad = 0.75f;
+    c.meta.leader_model = 1;
+    c.meta.leader_model_hash = 0xfedcba9876543210ull;
+    write_policy(in_work("leader.h5"), &c, FLOCK_PF_FORMAT_POLICY, "x = 1\n");
+    bytes = read_all(in_work("leader.h5"), &n);
+    assert_true(holds(bytes, n, "leader_model") && holds(bytes, n, "leader_model_hash"));
+    free(bytes);
+    assert_int_equal(flock_pf_open(&r, in_work("leader.h5"), 0, err, sizeof err), 0);
+    for (i = 0; i < flock_pf_field_count; i++) {
+        assert_true(flock_pf_field_equal(&flock_pf_fields[i], flock_pf_meta(r), &c.meta));
+    }
+    flock_pf_close(r);
+    c.meta.leader_model = 3;
+    write_policy(in_work("leader3.h5"), &c, FLOCK_PF_FORMAT_POLICY, "x = 1\n");
+    assert_int_equal(flock_pf_open(&r, in_work("leader3.h5"), 0, err, sizeof err), -1);
+    assert_non_null(strstr(err, "leader_model = 3 must be an integer in [0, 2]"));
     free_contents(&c);
 }
 

@@ -322,6 +322,51 @@ void test_header_carries_a_slot(void**)
     assert_true(threw);
 }
 
+// The leader command model travels in the header (docs/table-format.md, offsets 212 and 240) and
+// changes nothing else; a kind the format does not know is refused like any bad parameter.
+void test_header_carries_the_leader_model(void**)
+{
+    const Policy p = smooth();
+    flockgen::TableMeta m = fixture::meta_for(p.grid);
+    m.leader_model = FLOCK_TBL_LEADER_ROWS;
+    m.leader_model_hash = 0x8877665544332211ull;
+    const Bytes b = flockgen::TableWriter().encode(m, p.f0);
+    const Bytes plain = encode(p);
+    flock_table_t t;
+    assert_int_equal(open_bytes(b, &t), FLOCK_OK);
+    assert_int_equal(t.leader_model, FLOCK_TBL_LEADER_ROWS);
+    assert_true(t.leader_model_hash == 0x8877665544332211ull);
+    assert_round_trip(p, b);
+    assert_int_equal(get32(b, FLOCK_TBL_OFF_LEADER_MODEL), 2u);
+    assert_int_equal(get32(b, FLOCK_TBL_OFF_LEADER_MODEL_HASH), 0x44332211u);
+    assert_int_equal(get32(b, FLOCK_TBL_OFF_LEADER_MODEL_HASH + 4), 0x88776655u);
+    assert_int_equal(b.size(), plain.size());
+    for (std::size_t i = 0; i < b.size() - FLOCK_TBL_CRC_BYTES; ++i) {
+        const bool kind = i >= FLOCK_TBL_OFF_LEADER_MODEL && i < FLOCK_TBL_OFF_LEADER_MODEL + 4;
+        const bool hash = i >= FLOCK_TBL_OFF_LEADER_MODEL_HASH && i < FLOCK_TBL_OFF_RESERVED1;
+        if (!kind && !hash) assert_int_equal(b[i], plain[i]);
+    }
+    // The uniform leader (the default) leaves both zero, as in tables written before them.
+    assert_int_equal(open_bytes(plain, &t), FLOCK_OK);
+    assert_int_equal(t.leader_model, 0u);
+    assert_true(t.leader_model_hash == 0u);
+    for (uint32_t kind : {3u, 0xFFFFFFFFu}) {
+        Bytes bad = b;
+        put32(bad, FLOCK_TBL_OFF_LEADER_MODEL, kind);
+        fix_crc(bad);
+        assert_int_equal(open_bytes(bad, &t), FLOCK_EPARAM);
+    }
+    // The writer refuses a kind the reader would refuse.
+    m.leader_model = 3u;
+    bool threw = false;
+    try {
+        flockgen::TableWriter().encode(m, p.f0);
+    } catch (const std::exception&) {
+        threw = true;
+    }
+    assert_true(threw);
+}
+
 void test_writer_rejects_bad_input(void**)
 {
     Policy p = smooth();
@@ -746,7 +791,7 @@ void test_every_header_field_out_of_range(void**)
         {"step_s", FLOCK_TBL_OFF_STEP_S, 2, 4000.0, FLOCK_EPARAM},
         {"gravity_mps2", FLOCK_TBL_OFF_GRAVITY_MPS2, 2, -9.81, FLOCK_EPARAM},
         {"gravity_mps2", FLOCK_TBL_OFF_GRAVITY_MPS2, 2, 1000.0, FLOCK_EPARAM},
-        {"reserved0", FLOCK_TBL_OFF_RESERVED0, 0, 1, FLOCK_EHEADER},
+        {"leader_model", FLOCK_TBL_OFF_LEADER_MODEL, 0, 3, FLOCK_EPARAM},
         {"reserved1", FLOCK_TBL_OFF_RESERVED1, 0, 1, FLOCK_EHEADER},
         {"reserved1 end", FLOCK_TBL_OFF_RESERVED1 + FLOCK_TBL_RESERVED1_BYTES - 4, 0, 0x01000000u,
          FLOCK_EHEADER},
@@ -1087,6 +1132,7 @@ int main(void)
         cmocka_unit_test(test_dedup_and_block_info),
         cmocka_unit_test(test_header_carries_metadata),
         cmocka_unit_test(test_header_carries_a_slot),
+        cmocka_unit_test(test_header_carries_the_leader_model),
         cmocka_unit_test(test_writer_rejects_bad_input),
         cmocka_unit_test(test_open_bad_arguments),
         cmocka_unit_test(test_truncation_at_every_length),

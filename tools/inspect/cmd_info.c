@@ -14,8 +14,8 @@ static void usage(FILE *out)
           "\n"
           "Shows a policy table's format version, grid (every axis in metres or degrees),\n"
           "cost (and its slot, in degrees, where it has one) and model parameters, horizon,\n"
-          "samples, seed and config hash, sizes (entries, bytes, bits per entry, ratio to\n"
-          "2-bit packing) and checksum state.\n"
+          "samples, seed, config hash, leader command model and its hash, sizes (entries,\n"
+          "bytes, bits per entry, ratio to 2-bit packing) and checksum state.\n"
           "\n"
           "  --json      print one JSON object instead of text\n"
           "  -h, --help  show this help\n"
@@ -33,6 +33,16 @@ static void axis_line(const flock_grid_t *g, int i, char *buf, size_t size)
     inspect_format_value(st, sizeof st, inspect_axis_to_human(i, a->step));
     snprintf(buf, size, "%s .. %s %s, step %s %s, %lu values, %s", lo, hi, inspect_axis_unit(i), st,
              inspect_axis_unit(i), (unsigned long)a->count, a->wraps ? "wraps" : "clamps at the ends");
+}
+
+/* The header's leader_model by name (docs/model.md "Leader command model"); open() checked it. */
+static const char *leader_model_name(uint32_t kind)
+{
+    switch (kind) {
+    case FLOCK_TBL_LEADER_UNIFORM: return "uniform";
+    case FLOCK_TBL_LEADER_ONE_ROW: return "one row for every command";
+    default: return "per-command rows";
+    }
 }
 
 static void print_text(const inspect_file_t *f)
@@ -70,6 +80,8 @@ static void print_text(const inspect_file_t *f)
     printf("solver        horizon K = %lu, samples Np = %lu, seed %llu, config hash 0x%016llx\n",
            (unsigned long)t->horizon_k, (unsigned long)t->samples_np, (unsigned long long)t->seed,
            (unsigned long long)t->config_hash);
+    printf("leader        %s, leader model hash 0x%016llx\n", leader_model_name(t->leader_model),
+           (unsigned long long)t->leader_model_hash);
     printf("size          %lu entries in %lu slices of %lu (%lu distinct records), %lu bytes\n",
            (unsigned long)t->n_states, (unsigned long)t->slice_count, (unsigned long)t->slice_states,
            (unsigned long)t->record_count, (unsigned long)t->file_bytes);

@@ -70,6 +70,17 @@ private:
 /// command_weights), renormalised over the offsets inside the set; [n][3].
 std::vector<double> leader_probabilities(const Config& config);
 
+/// The kind of `config`'s leader command model (the table header's leader_model,
+/// docs/model.md "Leader command model"): FLOCK_TBL_LEADER_UNIFORM (command_weights
+/// all equal), FLOCK_TBL_LEADER_ONE_ROW (other command_weights) or FLOCK_TBL_LEADER_ROWS
+/// (command_transitions).
+uint32_t leader_model_kind(const Config& config);
+
+/// The header's leader_model_hash: 0 for the uniform leader, otherwise FNV-1a 64 of
+/// leader_probabilities(config), [n][3] row-major, each an IEEE 754 double in
+/// little-endian byte order (docs/table-format.md).
+uint64_t leader_model_hash(const Config& config);
+
 /// Draws the sample set of `config` (validated) from `roll` (validated against
 /// config.step_s). Deterministic for config.seed. Cost: 6 * Np * |C| step
 /// integrations (milliseconds for Np = 1000).

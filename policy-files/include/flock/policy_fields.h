@@ -52,7 +52,8 @@ typedef enum flock_pf_limit {
     FLOCK_PF_LIMIT_POS,  /* (0, max] */
     FLOCK_PF_LIMIT_NONNEG, /* [0, max] */
     FLOCK_PF_LIMIT_MIN1, /* >= 1 */
-    FLOCK_PF_LIMIT_BOOL  /* 0 or 1 */
+    FLOCK_PF_LIMIT_BOOL, /* 0 or 1 */
+    FLOCK_PF_LIMIT_UPTO  /* an integer in [0, max] */
 } flock_pf_limit_t;
 
 typedef struct flock_pf_field {
@@ -61,7 +62,7 @@ typedef struct flock_pf_field {
     const char *meaning;
     flock_pf_type_t type;
     flock_pf_limit_t limit;
-    double max;            /* for POS and NONNEG */
+    double max;            /* for POS, NONNEG and UPTO */
     int in_table;          /* 1: the table header carries it (scope T, Z); 0: policy.h5 only */
     uint32_t table_offset; /* FLOCK_TBL_OFF_*, if in_table */
     size_t offset;         /* offsetof(flock_policy_meta_t, member) */

@@ -22,6 +22,7 @@
  *                           0 <= slot_width_rad <= 2 pi, |slot_bearing_rad| <= pi, finite)
  *                   POS     (0, max]      NONNEG  [0, max]
  *                   MIN1    >= 1          BOOL    0 or 1          ANY  every value
+ *                   UPTO    an integer in [0, max]
  *   meaning       one line for people
  *
  * Everything that names these fields is expanded from this list: the struct
@@ -56,7 +57,9 @@
     X(T, TOP,  samples_np,         U32, "",      FLOCK_TBL_OFF_SAMPLES_NP,         MIN1,   0, "samples Np as configured") \
     X(P, TOP,  mirror,             U32, "",      0,                                BOOL,   0, "1 if every sample was also used mirrored") \
     X(T, TOP,  seed,               U64, "",      FLOCK_TBL_OFF_SEED,               ANY,    0, "the solver seed") \
-    X(T, TOP,  config_hash,        X64, "",      FLOCK_TBL_OFF_CONFIG_HASH,        ANY,    0, "FNV-1a 64 of the canonical configuration")
+    X(T, TOP,  config_hash,        X64, "",      FLOCK_TBL_OFF_CONFIG_HASH,        ANY,    0, "FNV-1a 64 of the canonical configuration") \
+    X(Z, TOP,  leader_model,       U32, "",      FLOCK_TBL_OFF_LEADER_MODEL,       UPTO,   FLOCK_TBL_MAX_LEADER_MODEL, "leader command model: 0 uniform, 1 one row for every command, 2 per-command rows") \
+    X(Z, TOP,  leader_model_hash,  X64, "",      FLOCK_TBL_OFF_LEADER_MODEL_HASH,  ANY,    0, "FNV-1a 64 of the leader's probabilities (docs/model.md), 0 for uniform")
 /* clang-format on */
 
 /* Helpers for expanding the list. */

@@ -12,8 +12,8 @@
  * Memory: the table's bytes stay where the caller keeps them (flash, a mapped
  * file, a buffer); flock_table_t holds the decoded header and pointers into
  * them, so the buffer must outlive the table object and not change. Nothing
- * is allocated (no heap, no static state). sizeof(flock_table_t) is 232
- * bytes on the Cortex-M4F (240 on x86-64), sizeof(flock_decision_t) 72; both
+ * is allocated (no heap, no static state). sizeof(flock_table_t) is 256
+ * bytes on the Cortex-M4F (256 on x86-64), sizeof(flock_decision_t) 72; both
  * can live on the stack or in .bss.
  *
  * Threads: flock_table_open() fills the object; afterwards every function
@@ -80,10 +80,12 @@ typedef struct flock_table {
     uint32_t samples_np;            /* samples per transition Np, >= 1 */
     uint64_t seed;                  /* generator seed */
     uint64_t config_hash;           /* FNV-1a 64 of the generating config */
+    uint64_t leader_model_hash;     /* FNV-1a 64 of the leader's probabilities, 0: uniform */
     double airspeed_mean_mps;       /* model: mean airspeed, m/s */
     double airspeed_sigma_mps;      /* model: airspeed standard deviation, m/s */
     double step_s;                  /* model: decision period, s */
     double gravity_mps2;            /* model: gravity, m/s^2 */
+    uint32_t leader_model;          /* FLOCK_TBL_LEADER_*: 0 uniform, 1 one row, 2 per-command rows */
     uint32_t n_states;              /* number of grid points = flat index bound */
     uint32_t slice_states;          /* n1 * n2, states per (z1, z2) slice */
     uint32_t slice_count;           /* n3 * n4 * n5 * n6 */

@@ -87,13 +87,14 @@
 #define FLOCK_TBL_OFF_STEP_S 192u              /* float64 */
 #define FLOCK_TBL_OFF_GRAVITY_MPS2 200u        /* float64 */
 #define FLOCK_TBL_OFF_SAMPLES_NP 208u          /* uint32 */
-#define FLOCK_TBL_OFF_RESERVED0 212u           /* uint32, must be 0 */
+#define FLOCK_TBL_OFF_LEADER_MODEL 212u        /* uint32, 0..FLOCK_TBL_MAX_LEADER_MODEL (docs/model.md) */
 #define FLOCK_TBL_OFF_SEED 216u                /* uint64 */
 #define FLOCK_TBL_OFF_CONFIG_HASH 224u         /* uint64, FNV-1a 64 of the canonical config */
 #define FLOCK_TBL_OFF_SLOT_BEARING_RAD 232u    /* float32, 0 in tables without a slot */
 #define FLOCK_TBL_OFF_SLOT_WIDTH_RAD 236u      /* float32, 0: no slot */
-#define FLOCK_TBL_OFF_RESERVED1 240u           /* uint8[16], must be 0 */
-#define FLOCK_TBL_RESERVED1_BYTES 16u
+#define FLOCK_TBL_OFF_LEADER_MODEL_HASH 240u   /* uint64, FNV-1a 64 of the leader probabilities, 0: uniform */
+#define FLOCK_TBL_OFF_RESERVED1 248u           /* uint8[8], must be 0 */
+#define FLOCK_TBL_RESERVED1_BYTES 8u
 
 /* Limits of the codec. */
 #define FLOCK_TBL_MAX_CHECKPOINT_ROWS 65535u
@@ -126,5 +127,11 @@
 #define FLOCK_TBL_MAX_AIRSPEED_MPS 200.0
 #define FLOCK_TBL_MAX_STEP_S 3600.0
 #define FLOCK_TBL_MAX_GRAVITY_MPS2 100.0
+
+/* leader_model: 0 uniform, 1 one row of command_weights for every command, 2 per-command rows. */
+#define FLOCK_TBL_LEADER_UNIFORM 0u
+#define FLOCK_TBL_LEADER_ONE_ROW 1u
+#define FLOCK_TBL_LEADER_ROWS 2u
+#define FLOCK_TBL_MAX_LEADER_MODEL 2u
 
 #endif /* FLOCK_TABLE_FORMAT_H */
