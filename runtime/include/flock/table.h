@@ -126,7 +126,8 @@ typedef struct flock_decision {
  *   FLOCK_EHEADER   header size, codec, flags, reserved bytes, counts, widths
  *                   or checkpoint spacing out of range or inconsistent.
  *   FLOCK_EGRID     the grid in the header is invalid (flock_grid_validate()).
- *   FLOCK_EPARAM    cost or model parameters invalid (non-finite, a > b, ...).
+ *   FLOCK_EPARAM    cost or model parameters invalid (non-finite, a > b,
+ *                   leader_model > 2, ...).
  *   FLOCK_EOFFSET   an index offset or id points outside its area.
  *   FLOCK_EPAYLOAD  a record does not decode to exactly n1 * n2 valid actions,
  *                   a checkpoint is wrong, or an action leaves the command axis.
