@@ -305,7 +305,7 @@ class TestInfoLeader(unittest.TestCase):
         self.assertEqual(int(policy("l").params["leader_model_hash"]), rows_hash)
 
     def test_text_names_the_kind(self):
-        want = {"a": "uniform, leader model hash 0x0000000000000000",
+        want = {"a": "uniform (or a table from before the leader model was recorded), leader model hash 0x0000000000000000",
                 "l": "per-command rows, leader model hash 0x%016x" % int(policy("l").params["leader_model_hash"]),
                 "w": "one row for every command, leader model hash 0x%016x" % leader_hash([LEADER_WEIGHTS] * 7)}
         for name, line in want.items():

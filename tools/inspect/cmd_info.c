@@ -39,7 +39,7 @@ static void axis_line(const flock_grid_t *g, int i, char *buf, size_t size)
 static const char *leader_model_name(uint32_t kind)
 {
     switch (kind) {
-    case FLOCK_TBL_LEADER_UNIFORM: return "uniform";
+    case FLOCK_TBL_LEADER_UNIFORM: return "uniform (or a table from before the leader model was recorded)";
     case FLOCK_TBL_LEADER_ONE_ROW: return "one row for every command";
     default: return "per-command rows";
     }
