@@ -2,7 +2,7 @@
 # Debian's liblcm-dev ships no CMake package (nor lcm_wrap_types), and its
 # pkg-config file needs glib's, so LCM is found by path here and the C code
 # is generated with an add_custom_command. Generated files live in the build
-# tree only. flock_lcm_python() below generates the same types for Python.
+# tree only. python/CMakeLists.txt generates the same types for Python (flock.lcmtypes).
 find_program(LCM_GEN_EXECUTABLE lcm-gen REQUIRED)
 find_path(LCM_INCLUDE_DIR lcm/lcm.h REQUIRED)
 find_library(LCM_LIBRARY lcm REQUIRED)
@@ -51,25 +51,3 @@ add_library(flock::lcmtypes ALIAS flock_lcmtypes)
 set_target_properties(flock_lcmtypes PROPERTIES C_STANDARD 99 POSITION_INDEPENDENT_CODE ON)
 target_include_directories(flock_lcmtypes PUBLIC $<BUILD_INTERFACE:${_gen_dir}>)
 target_link_libraries(flock_lcmtypes PUBLIC flock_lcm)
-
-# flock_lcm_python(<target> <dir>): the message classes for Python, package flock in
-# <dir>/flock (lcm-gen --python; plain Python, no LCM bindings needed), built by <target>.
-# Python scripts take the types' constants (event kinds, modes, reject reasons, the field
-# of regard) from there instead of copying them: a script placed in <dir> finds the
-# package next to itself.
-function(flock_lcm_python target dir)
-  get_property(_types GLOBAL PROPERTY FLOCK_LCM_TYPES)
-  set(_lcm "")
-  set(_py ${dir}/flock/__init__.py)
-  foreach(_t IN LISTS _types)
-    list(APPEND _lcm ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/flock/${_t}.lcm)
-    list(APPEND _py ${dir}/flock/${_t}.py)
-  endforeach()
-  add_custom_command(
-    OUTPUT ${_py}
-    COMMAND ${LCM_GEN_EXECUTABLE} --python --ppath ${dir} ${_lcm}
-    DEPENDS ${_lcm}
-    COMMENT "lcm-gen --python: flock message types in ${dir}"
-    VERBATIM)
-  add_custom_target(${target} ALL DEPENDS ${_py})
-endfunction()

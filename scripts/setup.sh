@@ -22,6 +22,8 @@ fi
 # The project's Python environment: .venv/ at the repository root, from Debian's python3 (with its
 # numpy, h5py, matplotlib, lxml), plus the pinned packages of requirements.txt. pip runs only when
 # requirements.txt changed since the last install (its hash is kept in .venv/flock-requirements.sha256).
+# The project's own package, python/flock, is put on the venv's path by a .pth file (no copy: the
+# venv always runs the tree's code).
 python_env() {
   local root venv req stamp sum
   root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -31,6 +33,7 @@ python_env() {
   if [ -x "$venv/bin/python" ] && [ "$(cat "$stamp" 2>/dev/null)" = "$sum" ] &&
     "$venv/bin/python" -c "$imports" 2>/dev/null; then
     echo "setup.sh: python environment .venv up to date"
+    flock_package "$venv" "$root"
     return 0
   fi
   rm -f "$stamp"
@@ -47,6 +50,18 @@ python_env() {
   }
   echo "$sum" >"$stamp"
   echo "setup.sh: python environment .venv installed from requirements.txt"
+  flock_package "$venv" "$root"
+}
+
+# flock_package VENV ROOT: ROOT/python (the package flock) on VENV's module path.
+flock_package() {
+  local venv=$1 root=$2 site
+  site=$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_path("purelib"))')
+  echo "$root/python" >"$site/flock.pth"
+  "$venv/bin/python" -c "import flock, sys; sys.exit(flock.__file__ != '$root/python/flock/__init__.py')" || {
+    echo "setup.sh: the package python/flock is not importable from .venv" >&2
+    exit 1
+  }
 }
 
 missing=()

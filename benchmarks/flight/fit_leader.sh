@@ -12,7 +12,7 @@
 #           target path, not on the followers or their table.
 # Relative paths are taken from the repository root.
 # Environment: FLOCK_BENCH (default build/lcm/tools/hil/flock-bench), FLOCK_FIT_LEADER (default
-# build/lcm/tools/fitleader/flock-fit-leader), FLOCKGEN (default build/lcm/generator/flockgen);
+# build/lcm/python/flock-fit-leader), FLOCKGEN (default build/lcm/generator/flockgen);
 # FLOCK_FIT_ARGS, more options for flock-fit-leader (e.g. "--prior-strength 5").
 set -eu
 cd "$(dirname "$0")/../.."
@@ -21,7 +21,7 @@ first=${2:-101}
 last=${3:-120}
 table=${4:-}
 bench=${FLOCK_BENCH:-build/lcm/tools/hil/flock-bench}
-fit=${FLOCK_FIT_LEADER:-build/lcm/tools/fitleader/flock-fit-leader}
+fit=${FLOCK_FIT_LEADER:-build/lcm/python/flock-fit-leader}
 flockgen=${FLOCKGEN:-build/lcm/generator/flockgen}
 for x in "$bench" "$fit"; do
   [ -x "$x" ] || { echo "fit_leader.sh: $x not built (cmake --build build/lcm)" >&2; exit 1; }

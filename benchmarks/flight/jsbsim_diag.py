@@ -16,7 +16,7 @@ Per row (the table runs of seeds 1..N, every aircraft, every 2 s step, from FLOC
               a steady wind cancels in it, turbulence does not), and its correlation with the
               next step's (lag-1 corr: 0 for independent draws);
 and the roll families (mean e(tau) at tau = 0.5, 1, 2 s, deg) of the synthetic roll model and of
-the JSBSim-identified data. Message classes: lcm-gen's package flock (PYTHONPATH)."""
+the JSBSim-identified data. Message classes: flock.lcmtypes (PYTHONPATH: python and the build's python)."""
 import math
 import os
 import statistics
@@ -25,7 +25,7 @@ import sys
 
 import h5py
 
-from flock import aircraft_state_t
+from flock.lcmtypes import aircraft_state_t
 
 out, n, synth_h5, jsb_h5 = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
 

@@ -41,7 +41,7 @@ if [ ! -s "$out/synth/policy.flkt" ]; then
   "$flockgen" solve --preset paper -q -o "$out/synth/policy.h5"
 fi
 if [ ! -s "$out/roll-jsbsim.h5" ]; then
-  tools/rollid/flock-rollid jsbsim -o "$out/roll-jsbsim.h5"
+  "$build/python/flock-rollid" jsbsim -o "$out/roll-jsbsim.h5"
 fi
 if [ ! -s "$out/jsbsim/policy.flkt" ]; then
   echo "solving the paper preset from the JSBSim roll data (Np 200) ..."
@@ -115,7 +115,7 @@ rc=$?
 set -e
 if [ "$diag" != 0 ]; then
   [ -s "$out/roll-synth.h5" ] || "$flockgen" roll-model -o "$out/roll-synth.h5" >/dev/null
-  PYTHONPATH=$build/tools/hil /usr/bin/python3 benchmarks/flight/jsbsim_diag.py "$out" "$n" \
+  PYTHONPATH=python:$build/python .venv/bin/python benchmarks/flight/jsbsim_diag.py "$out" "$n" \
     "$out/roll-synth.h5" "$out/roll-jsbsim.h5" 1 1a 2 3 3k 4 4w 4t 4s
 fi
 exit $rc

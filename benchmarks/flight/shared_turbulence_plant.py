@@ -1,16 +1,13 @@
 #!/usr/bin/env python3
-"""An experiment of the JSBSim study (docs/RESULTS.md): the plant of tools/jsbsim/flock_jsbsim.py
+"""An experiment of the JSBSim study (docs/RESULTS.md): the plant of python/flock/jsbsim_plant.py
 with one turbulence stream for all aircraft instead of one per aircraft (each aircraft's JSBSim
 gets the seed the first one gets), as if the aircraft, tens of metres apart, flew through the same
 gusts of a field whose scale length (about 300 m at 200 m altitude, MIL-F-8785C) is much longer
 than their separation. Everything else is the plant's. Run by flock-jsbsim-shared-turbulence
 (flock-bench run --plant jsbsim --jsbsim-plant benchmarks/flight/flock-jsbsim-shared-turbulence)."""
-import os
 import sys
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(REPO, "tools", "jsbsim"))
-import flock_jsbsim as fj  # noqa: E402
+from flock import jsbsim_plant as fj
 
 _M = 2**31 - 1
 _init = fj.Aircraft.__init__

@@ -1,4 +1,4 @@
-"""The JSBSim Zagi and its autopilot (aircraft/zagi) and the plant (tools/jsbsim/flock_jsbsim.py):
+"""The JSBSim Zagi and its autopilot (aircraft/zagi) and the plant (python/flock/jsbsim_plant.py):
 step responses within the bounds docs/jsbsim.md states, wind and turbulence doing what they
 should, determinism for a seed, and the stdin/stdout protocol including its refusals.
 Run by ctest (tests/aircraft/CMakeLists.txt) with the project's venv python."""
@@ -12,13 +12,9 @@ import subprocess
 import sys
 import unittest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(os.path.dirname(HERE))
-sys.path.insert(0, os.path.join(REPO, "tools", "jsbsim"))
-import autopilot_steps  # noqa: E402
-import flock_jsbsim as fj  # noqa: E402
+from flock import autopilot_steps  # noqa: E402
+from flock import jsbsim_plant as fj  # noqa: E402
 
-PLANT = os.path.join(REPO, "tools", "jsbsim", "flock_jsbsim.py")
 
 
 class StepResponses(unittest.TestCase):
@@ -113,7 +109,7 @@ class Plant(unittest.TestCase):
 
 
 def serve(lines):
-    r = subprocess.run([sys.executable, PLANT], input="".join(json.dumps(x) + "\n" if not isinstance(x, str) else x
+    r = subprocess.run([sys.executable, "-P", "-m", "flock.jsbsim_plant"], input="".join(json.dumps(x) + "\n" if not isinstance(x, str) else x
                                                            for x in lines),
                        capture_output=True, text=True, timeout=120)
     return r.returncode, [json.loads(x) for x in r.stdout.splitlines()], r.stderr

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The plant as a bench spawns it: tools/jsbsim/flock-jsbsim (the wrapper, with the venv python),
+# The plant as a bench spawns it: the build tree's python/flock-jsbsim (the wrapper, with the venv python),
 # JSON lines in and out through a pipe; a bad request ends it with status 2 and one stderr line.
 set -euo pipefail
 plant=${1:?usage: test_plant_cli.sh PATH/TO/flock-jsbsim}

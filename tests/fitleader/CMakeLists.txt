@@ -1,9 +1,9 @@
-# flock-fit-leader (tools/fitleader): a known chain recovered from LCM, DataFlash and CSV logs,
+# flock-fit-leader (python/flock/fit_leader.py): a known chain recovered from LCM, DataFlash and CSV logs,
 # bad logs refused, a flock-bench log fitted, flockgen reading the fragment. The fuzz target of
 # its readers (tests/fuzz/fuzz_fit_leader.py, atheris) runs here too, bounded (8 s, fixed seed,
 # from a copy of its seed corpus); scripts/fuzz.sh runs it longer.
 include(${CMAKE_CURRENT_SOURCE_DIR}/../python.cmake)
-set(fit_env "FIT_LEADER=${PROJECT_BINARY_DIR}/tools/fitleader/flock-fit-leader")
+set(fit_env "FIT_LEADER=${FLOCK_PYTHON_BUILD_DIR}/flock-fit-leader")
 if(TARGET flockgen)
   list(APPEND fit_env "FLOCKGEN=$<TARGET_FILE:flockgen>")
 endif()
@@ -16,6 +16,5 @@ file(MAKE_DIRECTORY ${corpus})
 file(GLOB seeds ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/fuzz_fit_leader/*)
 file(COPY ${seeds} DESTINATION ${corpus})
 flock_python_test(fitleader.fuzz ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_fit_leader.py LABELS "unit;python;slow"
-  ENV "FLOCK_LCM_PYTHON=${PROJECT_BINARY_DIR}/tools/fitleader"
   ARGS -max_total_time=8 -seed=1 -timeout=5 -rss_limit_mb=2048 -max_len=65536
        -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/fuzz- ${corpus})

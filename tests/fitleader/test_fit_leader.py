@@ -1,4 +1,4 @@
-"""flock-fit-leader (tools/fitleader/flock_fit_leader.py): a known command chain is recovered from
+"""flock-fit-leader (python/flock/fit_leader.py): a known command chain is recovered from
 an LCM log written with LCM's own Python EventLog (plain and signed state messages, another
 aircraft beside the leader, noisy setpoints sampled faster than the step), from a real-format
 DataFlash log (tests/rollid/dflog.py) and from a CSV; the counts equal the chain's own tally and
@@ -25,11 +25,10 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 TOOL = os.environ["FIT_LEADER"]
-sys.path.insert(0, os.path.dirname(TOOL))  # the lcm-gen --python message classes
 sys.path.insert(0, os.path.join(REPO, "tests", "rollid"))
 import dflog  # noqa: E402
 import lcm  # noqa: E402
-from flock import aircraft_state_t, signed_state_t, target_state_t  # noqa: E402
+from flock.lcmtypes import aircraft_state_t, signed_state_t, target_state_t  # noqa: E402
 
 C = np.arange(-30.0, 31.0, 10.0)  # the paper's command set, deg
 TRUE = np.array([[0.0, 0.6, 0.4], [0.2, 0.5, 0.3], [0.25, 0.6, 0.15], [0.2, 0.6, 0.2],

@@ -1,11 +1,11 @@
 """Fuzz target (atheris, libFuzzer's engine): flock-fit-leader's readers
-(tools/fitleader/flock_fit_leader.py) and the counting behind them, on arbitrary bytes. The first
+(python/flock/fit_leader.py) and the counting behind them, on arbitrary bytes. The first
 byte picks the reader: 0 the CSV (flock-rollid's reader with need_roll False), 1 an LCM log (the
 framing check, then LCM's own EventLog on a file of the bytes and the message decoding), 2 one
 FLOCK_STATE payload (aircraft_state_t or signed_state_t by fingerprint), 3 a policy table header
 (the command set). Only a one-line FitError or RollIdError may come out; anything else is a
-finding. The message classes come from FLOCK_LCM_PYTHON (the build's tools/fitleader) or, without
-it, from lcm-gen --python run here. Seeds in tests/fuzz/corpus/fuzz_fit_leader/."""
+finding. The message classes are the build's flock.lcmtypes (the build tree's python/ on PYTHONPATH) or,
+without a build, made here by lcm-gen --python. Seeds in tests/fuzz/corpus/fuzz_fit_leader/."""
 import glob
 import os
 import subprocess
@@ -14,20 +14,22 @@ import tempfile
 
 import atheris
 
+import flock
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.join(HERE, "..", "..")
-types = os.environ.get("FLOCK_LCM_PYTHON")
-if not types:
+try:
+    import flock.lcmtypes  # noqa: F401
+except ImportError:  # no build tree on PYTHONPATH: the classes from lcm-gen, as the build makes them
     types = tempfile.mkdtemp(prefix="fuzz_fit_leader_types_")
     subprocess.run(["lcm-gen", "--python", "--ppath", types] + sorted(glob.glob(os.path.join(REPO, "lcmtypes", "flock",
                                                                                          "*.lcm"))), check=True,
                    stdout=subprocess.DEVNULL)
-sys.path.insert(0, types)
-sys.path.insert(0, os.path.join(REPO, "tools", "rollid"))
-sys.path.insert(0, os.path.join(REPO, "tools", "fitleader"))
-with atheris.instrument_imports(include=["flock_fit_leader", "flock_rollid"]):
-    import flock_fit_leader as fl
-    import flock_rollid as fr
+    os.rename(os.path.join(types, "flock"), os.path.join(types, "lcmtypes"))
+    flock.__path__.append(types)
+with atheris.instrument_imports(include=["flock.fit_leader", "flock.rollid"]):
+    from flock import fit_leader as fl
+    from flock import rollid as fr
 
 LOG = os.path.join(tempfile.mkdtemp(prefix="fuzz_fit_leader_"), "in.lcmlog")
 

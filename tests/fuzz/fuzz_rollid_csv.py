@@ -1,5 +1,5 @@
 """Fuzz target (atheris, libFuzzer's engine): flock-rollid's csv reader
-(tools/rollid/flock_rollid.py) and the window cutting behind it, on arbitrary bytes. Only a
+(python/flock/rollid.py) and the window cutting behind it, on arbitrary bytes. Only a
 one-line RollIdError may come out; anything else is a finding. Run by scripts/fuzz.sh with the
 project's venv python; seeds in tests/fuzz/corpus/fuzz_rollid_csv/."""
 import os
@@ -8,9 +8,8 @@ import tempfile
 
 import atheris
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "rollid"))
-with atheris.instrument_imports(include=["flock_rollid"]):
-    import flock_rollid as fr
+with atheris.instrument_imports(include=["flock.rollid"]):
+    from flock import rollid as fr
 
 
 def one_input(data):

@@ -31,8 +31,8 @@ set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
 set(_table ${FLOCK_TEST_TINY_TABLE})
 
 # The Python checks take the LCM constants from the message classes generated next to
-# flock-bench (lcm-gen --python, tools/hil).
-set(_python_env "PYTHONPATH=$<TARGET_FILE_DIR:flock-bench>")
+# flock-bench (lcm-gen --python, python/CMakeLists.txt).
+set(_python_env "PYTHONPATH=${FLOCK_PYTHONPATH}")
 
 add_executable(test_bench_parts test_bench_parts.cpp)
 target_link_libraries(test_bench_parts PRIVATE flock_bench_lib PkgConfig::CMOCKA)

@@ -7,7 +7,7 @@ import json
 import os
 import sys
 
-from flock import roll_command_t
+from flock.lcmtypes import roll_command_t
 
 MODE_FLOCK = str(roll_command_t.MODE_FLOCK)
 MODE_LEADER_STALE = str(roll_command_t.MODE_LEADER_STALE)

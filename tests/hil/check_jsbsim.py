@@ -11,7 +11,7 @@ import struct
 import subprocess
 import sys
 
-from flock import bench_info_t, bench_info_v1_t
+from flock.lcmtypes import bench_info_t, bench_info_v1_t
 
 bench, work = sys.argv[1], sys.argv[2]
 failures = []

@@ -8,7 +8,7 @@ import json
 import os
 import sys
 
-from flock import security_status_t as S
+from flock.lcmtypes import security_status_t as S
 
 work = sys.argv[1]
 failures = []

@@ -10,7 +10,7 @@ import os
 import struct
 import sys
 
-from flock import bench_flock_t
+from flock.lcmtypes import bench_flock_t
 
 work = sys.argv[1]
 failures = []

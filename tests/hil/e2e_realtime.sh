@@ -13,7 +13,7 @@ mkdir -p "$work"
 "$bench" run --realtime -t "$table" -s 2 -d 8 -o "$work/rt.lcmlog" --analyze "$work/rt" --no-plot
 /usr/bin/python3 - "$work/rt/metrics.json" <<'PY'
 import json, sys
-from flock import roll_command_t  # the LCM constants (lcm-gen --python; ctest sets PYTHONPATH)
+from flock.lcmtypes import roll_command_t  # the LCM constants (lcm-gen --python; ctest sets PYTHONPATH)
 m = json.load(open(sys.argv[1]))
 bad = []
 if m["instants"] != 5:

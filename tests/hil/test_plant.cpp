@@ -169,11 +169,10 @@ void test_plant_lookup(void**)
     cfg.jsbsim_plant.clear();
     setenv("FLOCK_PYTHON", (g_dir + "/no-venv/bin/python").c_str(), 1);
     assert_true(has(thrown([&] { jsbsim_plant_argv(cfg); }), "no Python environment for the JSBSim plant"));
-    setenv("FLOCK_PYTHON", "/bin/sh", 1);  // any executable: the script is the source tree's
+    setenv("FLOCK_PYTHON", "/bin/sh", 1);  // any executable: the plant is the build tree's wrapper
     const std::vector<std::string> argv = jsbsim_plant_argv(cfg);
-    assert_int_equal(argv.size(), 2);
-    assert_string_equal(argv[0].c_str(), "/bin/sh");
-    assert_true(has(argv[1], "tools/jsbsim/flock_jsbsim.py"));
+    assert_int_equal(argv.size(), 1);
+    assert_true(has(argv[0], "python/flock-jsbsim"));
     unsetenv("FLOCK_PYTHON");
 }
 

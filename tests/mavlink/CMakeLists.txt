@@ -1,4 +1,4 @@
-# flock-mavlink (tools/mavlink) and flock-sim-autopilot (tools/sim-autopilot).
+# flock-mavlink (tools/mavlink) and flock-sim-autopilot (python/flock/sim_autopilot.py).
 #   mavlink.core         the bridge's rules one by one, frames, conversions, bad link input (CMocka)
 #   mavlink.fuzz_replay  the fuzz target tests/fuzz/fuzz_mavlink.c over its seeds and 4000 mutations
 #   mavlink.geodetic     WGS-84 -> ENU and heading against pyproj within 10 km (venv)
@@ -35,7 +35,7 @@ if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-bench AND TARGET flockgen)
   foreach(kind plain engage)
     add_test(NAME mavlink.e2e_${kind}
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/e2e_mavlink.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:flock-mavlink>
-              ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot ${FLOCK_TEST_TINY_TABLE}
+              ${FLOCK_PYTHON_BUILD_DIR}/flock-sim-autopilot ${FLOCK_TEST_TINY_TABLE}
               ${CMAKE_CURRENT_BINARY_DIR}/e2e_${kind} ${kind})
     set_tests_properties(mavlink.e2e_${kind} PROPERTIES LABELS "e2e;slow" TIMEOUT 150
       FIXTURES_REQUIRED tiny_table RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
@@ -51,7 +51,7 @@ if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-keygen)
   target_link_libraries(check_signed_state PRIVATE flock_signing)
   add_test(NAME mavlink.signed
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/signed_bridge.sh $<TARGET_FILE:flock-keygen> $<TARGET_FILE:flock-mavlink>
-            ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot $<TARGET_FILE:check_signed_state>
+            ${FLOCK_PYTHON_BUILD_DIR}/flock-sim-autopilot $<TARGET_FILE:check_signed_state>
             ${CMAKE_CURRENT_BINARY_DIR}/signed)
   set_tests_properties(mavlink.signed PROPERTIES LABELS "e2e" TIMEOUT 120
     RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")

@@ -1,4 +1,4 @@
-# flock-rollid (tools/rollid): families from synthetic CSV and DataFlash logs, bad inputs, the
+# flock-rollid (python/flock/rollid.py): families from synthetic CSV and DataFlash logs, bad inputs, the
 # JSBSim Monte Carlo source, and flockgen solving with its output (FLOCKGEN). The fuzz targets
 # of its two parsers (tests/fuzz/fuzz_rollid_*.py, atheris) run here too, bounded (8 s each,
 # fixed seed, from a copy of their seed corpus); scripts/fuzz.sh runs them longer.

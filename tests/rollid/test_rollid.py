@@ -1,4 +1,4 @@
-"""flock-rollid (tools/rollid/flock_rollid.py): families recovered from synthetic series with a
+"""flock-rollid (python/flock/rollid.py): families recovered from synthetic series with a
 known roll loop, the same from a CSV and a real-format DataFlash log, the JSBSim Monte Carlo
 source deterministic for a seed and readable by flockgen, and every bad input refused with one
 line and exit status 2.
@@ -16,14 +16,9 @@ import unittest
 import h5py
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(os.path.dirname(HERE))
-sys.path.insert(0, HERE)
-sys.path.insert(0, os.path.join(REPO, "tools", "rollid"))
-import dflog  # noqa: E402
-import flock_rollid as fr  # noqa: E402
+import dflog  # noqa: E402  (next to this file)
+from flock import rollid as fr  # noqa: E402
 
-TOOL = os.path.join(REPO, "tools", "rollid", "flock_rollid.py")
 T_LOOP = 0.3            # the synthetic loop: first order, time constant 0.3 s
 
 
@@ -57,7 +52,7 @@ def write_csv(path, t, sp, roll, header="time_s,roll_setpoint_deg,roll_deg"):
 
 
 def tool(*args):
-    return subprocess.run([sys.executable, TOOL] + list(args), capture_output=True, text=True, timeout=300)
+    return subprocess.run([sys.executable, "-P", "-m", "flock.rollid"] + list(args), capture_output=True, text=True, timeout=300)
 
 
 def read_h5(path):

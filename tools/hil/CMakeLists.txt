@@ -16,11 +16,11 @@ add_library(flock_bench_lib STATIC scenario.cpp faults.cpp bus.cpp fleet.cpp run
 target_include_directories(flock_bench_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flock_bench_lib PUBLIC flock::runtime flock::gen flock::lcmtypes flock_follower_core
   flock_signing)
-# The JSBSim plant (plant.hpp): tools/jsbsim/flock_jsbsim.py run by the project's venv python
-# (scripts/setup.sh; FLOCK_PYTHON at run time overrides it), from the install tree or this source tree.
-set(FLOCK_PYTHON "${PROJECT_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "Python of the project's venv (scripts/setup.sh)")
-set_source_files_properties(plant.cpp PROPERTIES COMPILE_DEFINITIONS
-  "FLOCK_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";FLOCK_VENV_PYTHON=\"${FLOCK_PYTHON}\"")
+# The JSBSim plant (plant.hpp) and the figures (main.cpp): the Python programs flock-jsbsim and
+# flock-bench-plot (python/), next to flock-bench when installed, else the build tree's; the
+# project's venv python (scripts/setup.sh; FLOCK_PYTHON at run time overrides it).
+set_source_files_properties(plant.cpp main.cpp PROPERTIES COMPILE_DEFINITIONS
+  "FLOCK_PYTHON_BUILD_DIR=\"${FLOCK_PYTHON_BUILD_DIR}\";FLOCK_VENV_PYTHON=\"${FLOCK_PYTHON}\"")
 target_compile_options(flock_bench_lib PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow>)
 
 add_executable(flock-bench main.cpp)
@@ -28,20 +28,9 @@ target_link_libraries(flock-bench PRIVATE flock_bench_lib CLI11::CLI11)
 target_compile_options(flock-bench PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
 add_dependencies(flock-bench flock-follower)
 
-# The figure script sits next to the executable (build tree) and in share/flock (install),
-# each time with the Python message classes (package flock, for the LCM constants) beside it.
-configure_file(plot_run.py ${CMAKE_CURRENT_BINARY_DIR}/flock-bench-plot.py COPYONLY)
-flock_lcm_python(flock_bench_python ${CMAKE_CURRENT_BINARY_DIR})
-add_dependencies(flock-bench flock_bench_python)
+add_dependencies(flock-bench flock_python)
 
 if(FLOCK_INSTALL)
   install(TARGETS flock-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(FILES plot_run.py RENAME flock-bench-plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flock)
-  # The JSBSim plant and its aircraft, laid out as in the source tree (flock_jsbsim.py finds
-  # aircraft/ two levels above itself).
-  install(FILES ${PROJECT_SOURCE_DIR}/tools/jsbsim/flock_jsbsim.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/tools/jsbsim)
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/aircraft/zagi DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/aircraft)
-  install(DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/flock DESTINATION ${CMAKE_INSTALL_DATADIR}/flock
-          FILES_MATCHING PATTERN "*.py")
   install(FILES ${PROJECT_SOURCE_DIR}/docs/man/flock-bench.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 endif()

@@ -23,8 +23,8 @@ std::string plot_script()
 {
     if (const char* env = std::getenv("FLOCK_PLOT_SCRIPT")) return env;
     const std::string dir = flockbench::executable_dir();
-    for (const std::string& c : {dir + "/flock-bench-plot.py", dir + "/../share/flock/flock-bench-plot.py"}) {
-        if (access(c.c_str(), R_OK) == 0) return c;
+    for (const std::string& c : {dir + "/flock-bench-plot", std::string(FLOCK_PYTHON_BUILD_DIR) + "/flock-bench-plot"}) {
+        if (access(c.c_str(), X_OK) == 0) return c;
     }
     return "";
 }
@@ -43,7 +43,7 @@ int do_analyze(const std::string& log, const std::string& out, bool plot, bool q
             std::fprintf(stderr, "flock-bench: plotting script not found (set FLOCK_PLOT_SCRIPT)\n");
             return 4;
         }
-        const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out + "'";
+        const std::string cmd = "'" + script + "' '" + out + "'";
         if (std::system(cmd.c_str()) != 0) {
             std::fprintf(stderr, "flock-bench: plotting failed (%s)\n", cmd.c_str());
             return 4;
@@ -80,7 +80,7 @@ int main(int argc, char** argv)
     run->add_option("--plant", cfg.plant, "what flies the aircraft: kinematic (the policy's model) | jsbsim (6-DoF Zagi, docs/bench.md)")->capture_default_str();
     run->add_option("--wind", cfg.wind, "jsbsim: steady wind SPEED@FROM_DEG, m/s and deg clockwise from north (e.g. 5@270)");
     run->add_option("--turbulence", cfg.turbulence, "jsbsim: off | light | moderate | severe (MIL-F-8785C; default off)");
-    run->add_option("--jsbsim-plant", cfg.jsbsim_plant, "jsbsim: the plant program (default: flock_jsbsim.py with the project's venv python)");
+    run->add_option("--jsbsim-plant", cfg.jsbsim_plant, "jsbsim: the plant program (default: flock-jsbsim, the Python program of python/flock, with the project's venv python)");
     run->add_option("-o,--log", cfg.log_path, "LCM event log to write")->capture_default_str();
     run->add_option("-s,--seed", cfg.seed, "scenario seed (target path, start, noise, faults)")->capture_default_str();
     run->add_option("-d,--duration-s", cfg.duration_s, "scenario length, s")->capture_default_str();

@@ -66,23 +66,23 @@ std::vector<std::string> jsbsim_plant_argv(const RunConfig& cfg)
         }
         return {cfg.jsbsim_plant};
     }
-    const std::string installed = executable_dir() + "/../share/flock/tools/jsbsim/flock_jsbsim.py";
-    const std::string source = std::string(FLOCK_SOURCE_DIR) + "/tools/jsbsim/flock_jsbsim.py";
-    std::string script;
-    for (const std::string& c : {installed, source}) {
-        if (access(c.c_str(), R_OK) == 0) {
-            script = c;
+    const std::string installed = executable_dir() + "/flock-jsbsim";
+    const std::string built = std::string(FLOCK_PYTHON_BUILD_DIR) + "/flock-jsbsim";
+    std::string program;
+    for (const std::string& c : {installed, built}) {
+        if (access(c.c_str(), X_OK) == 0) {
+            program = c;
             break;
         }
     }
-    if (script.empty()) throw std::runtime_error("JSBSim plant flock_jsbsim.py not found (give --jsbsim-plant PATH)");
+    if (program.empty()) throw std::runtime_error("JSBSim plant flock-jsbsim not found (give --jsbsim-plant PATH)");
     const char* env = std::getenv("FLOCK_PYTHON");
     const std::string py = env && *env ? env : FLOCK_VENV_PYTHON;
     if (py.empty() || access(py.c_str(), X_OK) != 0) {
         throw std::runtime_error("no Python environment for the JSBSim plant at '" + py +
                                  "' (run scripts/setup.sh, set FLOCK_PYTHON, or give --jsbsim-plant PATH)");
     }
-    return {py, script};
+    return {program};  // the wrapper runs FLOCK_PYTHON too (python/flock-tool.in)
 }
 
 namespace {

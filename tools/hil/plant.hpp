@@ -1,7 +1,7 @@
 // plant.hpp - what flies the simulated aircraft of a bench run, behind one interface:
 // the kinematic plant (the generator's stochastic model, AircraftModel in scenario.hpp; the
 // default) and the JSBSim plant (every aircraft a 6-DoF Zagi under its autopilot, flown by
-// the lock-step plant process tools/jsbsim/flock-jsbsim, protocol in docs/jsbsim.md).
+// the lock-step plant process flock-jsbsim, python/flock/jsbsim_plant.py, protocol in docs/jsbsim.md).
 // See docs/bench.md, "The plant".
 #pragma once
 
@@ -51,9 +51,9 @@ struct Wind {
 Wind parse_wind(const std::string& text);
 
 /// The plant process's command line: cfg.jsbsim_plant if given (run as it is), else the
-/// project venv's python (FLOCK_PYTHON, else the one the build was configured with) running
-/// flock_jsbsim.py from the install tree (../share/flock/tools/jsbsim/ from flock-bench) or
-/// the source tree. Throws std::runtime_error (one line) if the program or the venv is missing.
+/// program flock-jsbsim (python/) next to flock-bench (install tree) or in the build tree,
+/// which runs the project venv's python (FLOCK_PYTHON, else the one the build was configured
+/// with). Throws std::runtime_error (one line) if the program or the venv is missing.
 std::vector<std::string> jsbsim_plant_argv(const RunConfig& cfg);
 
 /// The JSBSim plant: one plant process for all simulated aircraft, fed JSON lines over a

@@ -2,7 +2,7 @@
 # The MAVLink C library is generated here at build time by mavgen from the message definitions
 # of the pinned pymavlink in the project's venv (requirements.txt); nothing generated is
 # committed. Without the venv the bridge is not built (scripts/setup.sh makes it).
-include(${PROJECT_SOURCE_DIR}/tests/python.cmake)
+include(${PROJECT_SOURCE_DIR}/cmake/FlockPython.cmake)
 set(FLOCK_MAVLINK_XML "" CACHE FILEPATH "ardupilotmega.xml to generate the MAVLink C code from (default: pymavlink's in the venv)")
 if(NOT FLOCK_MAVLINK_XML AND EXISTS "${FLOCK_PYTHON}")
   execute_process(COMMAND ${FLOCK_PYTHON} -c

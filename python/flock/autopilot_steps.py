@@ -12,8 +12,7 @@ import math
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import flock_jsbsim as fj  # noqa: E402
+from flock import jsbsim_plant as fj
 
 SAMPLE_S = 0.05
 SETTLE_S = 10.0      # hold the first setpoint this long before the step

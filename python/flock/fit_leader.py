@@ -29,11 +29,9 @@ import os
 import struct
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.environ.get("FLOCK_ROLLID_DIR") or os.path.join(HERE, "..", "rollid"))
-import flock_rollid as fr  # noqa: E402  (the DataFlash and CSV readers)
+import numpy as np
 
-import numpy as np  # noqa: E402
+from flock import rollid as fr  # the DataFlash and CSV readers
 
 PAPER_COMMANDS = (-30.0, 10.0, 7)  # first_deg, step_deg, count (docs/model.md, Table I)
 OFFSETS = (-1, 0, 1)
@@ -118,11 +116,10 @@ def check_lcm_framing(data, what):
 
 def load_types():
     try:
-        from flock import aircraft_state_t, signed_state_t
+        from flock.lcmtypes import aircraft_state_t, signed_state_t
     except ImportError:
-        raise FitError("the Python message classes (package flock, made by lcm-gen --python at build time) are "
-                       "neither next to this script nor on PYTHONPATH: run the build tree's "
-                       "tools/fitleader/flock-fit-leader") from None
+        raise FitError("the Python message classes (flock.lcmtypes, made by lcm-gen --python at build time) are "
+                       "missing: run the build tree's python/flock-fit-leader") from None
     return aircraft_state_t, signed_state_t
 
 

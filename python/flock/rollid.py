@@ -28,8 +28,6 @@ import tempfile
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(os.path.dirname(HERE))
 FAMILIES = ("decrease", "hold", "increase")
 GRID_TOL_DEG = 0.5        # a setpoint within this of the command grid is on it
 MAX_ROWS = 20_000_000
@@ -305,8 +303,7 @@ def read_dataflash(path, what=None):
 def jsbsim_runs(windows, runs, seed, turbulence, wind, dt_s, step_s, command_step_deg=10.0, max_deg=30.0,
                 altitude_m=200.0, airspeed_mps=18.0, burn_in=5):
     """The paper's Monte Carlo procedure on the JSBSim Zagi."""
-    sys.path.insert(0, os.path.join(REPO, "tools", "jsbsim"))
-    import flock_jsbsim as fj
+    from flock import jsbsim_plant as fj
     per = dt_s / fj.DT_S
     if abs(per - round(per)) > 1e-9 or round(per) < 1:
         raise RollIdError("dt %.6f s must be a whole number of JSBSim steps of 1/120 s" % dt_s)
@@ -394,8 +391,7 @@ def run(argv):
         raise RollIdError("--min-per-family must be >= 1")
     skipped = None
     if args.source == "jsbsim":
-        sys.path.insert(0, os.path.join(REPO, "tools", "jsbsim"))
-        import flock_jsbsim as fj
+        from flock import jsbsim_plant as fj
         try:
             wind = fj.parse_wind(args.wind)
         except fj.PlantError as e:

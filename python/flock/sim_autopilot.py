@@ -34,9 +34,7 @@ import sys
 import time
 
 os.environ.setdefault("MAVLINK20", "1")
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "jsbsim"))
-import flock_jsbsim  # noqa: E402
+from flock import jsbsim_plant as flock_jsbsim  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mav  # noqa: E402
 
 MODES = {"MANUAL": 0, "CIRCLE": 1, "STABILIZE": 2, "FBWA": 5, "FBWB": 6, "CRUISE": 7, "AUTO": 10,

@@ -1,0 +1,60 @@
+# The Python package flock (python/flock, docs/architecture.md "Python"): every Python program
+# of the project. The build adds the modules that are generated, never written by hand, in
+# ${FLOCK_PYTHON_BUILD_DIR}/flock (they join the package through its __path__):
+#   flock.lcmtypes   the LCM message classes, lcm-gen --python from lcmtypes/flock/*.lcm
+# and makes each program's wrapper from the one template flock-tool.in: here for the build
+# tree (${FLOCK_PYTHON_BUILD_DIR}/<program>), and for the install tree (bin/<program>, the
+# package in share/flock/python).
+include(${PROJECT_SOURCE_DIR}/cmake/FlockPython.cmake)
+
+# The message classes: lcm-gen writes package "flock" (the .lcm files' package); it is copied
+# to flock/lcmtypes so that it is a part of this package, not a second package named flock.
+get_property(_types GLOBAL PROPERTY FLOCK_LCM_TYPES)
+set(_gen ${FLOCK_PYTHON_BUILD_DIR}/flock)
+set(_lcm "")
+set(_py ${_gen}/lcmtypes/__init__.py)
+foreach(_t IN LISTS _types)
+  list(APPEND _lcm ${PROJECT_SOURCE_DIR}/lcmtypes/flock/${_t}.lcm)
+  list(APPEND _py ${_gen}/lcmtypes/${_t}.py)
+endforeach()
+set(_tmp ${CMAKE_CURRENT_BINARY_DIR}/lcm-gen)
+add_custom_command(
+  OUTPUT ${_py}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${_tmp} ${_gen}/lcmtypes
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_tmp}
+  COMMAND ${LCM_GEN_EXECUTABLE} --python --ppath ${_tmp} ${_lcm}
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${_tmp}/flock ${_gen}/lcmtypes
+  DEPENDS ${_lcm}
+  COMMENT "lcm-gen --python: flock.lcmtypes"
+  VERBATIM)
+add_custom_target(flock_python ALL DEPENDS ${_py})
+
+# name:module of each program.
+set(FLOCK_PYTHON_PROGRAMS
+  flock-rollid:rollid
+  flock-fit-leader:fit_leader
+  flock-jsbsim:jsbsim_plant
+  flock-sim-autopilot:sim_autopilot
+  flock-bench-plot:plot_run)
+set(_exec FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+foreach(_p IN LISTS FLOCK_PYTHON_PROGRAMS)
+  string(REPLACE ":" ";" _p "${_p}")
+  list(GET _p 0 FLOCK_PROGRAM)
+  list(GET _p 1 FLOCK_MODULE)
+  set(FLOCK_WRAPPER_PYTHONPATH "${FLOCK_PYTHONPATH}")
+  configure_file(flock-tool.in ${FLOCK_PYTHON_BUILD_DIR}/${FLOCK_PROGRAM} @ONLY ${_exec})
+  set(FLOCK_WRAPPER_PYTHONPATH "${CMAKE_INSTALL_FULL_DATADIR}/flock/python")
+  configure_file(flock-tool.in ${CMAKE_CURRENT_BINARY_DIR}/install/${FLOCK_PROGRAM} @ONLY ${_exec})
+  if(FLOCK_INSTALL)
+    install(PROGRAMS ${CMAKE_CURRENT_BINARY_DIR}/install/${FLOCK_PROGRAM} DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endforeach()
+
+if(FLOCK_INSTALL)
+  # The package and its generated modules in one folder; the JSBSim aircraft two levels above
+  # it, as in the source tree (flock.jsbsim_plant finds aircraft/ there).
+  install(DIRECTORY flock DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/python FILES_MATCHING PATTERN "*.py"
+          PATTERN "__pycache__" EXCLUDE)
+  install(DIRECTORY ${_gen} DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/python FILES_MATCHING PATTERN "*.py")
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/aircraft/zagi DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/aircraft)
+endif()

@@ -1,0 +1,21 @@
+"""flock's Python tools and their shared code (docs/architecture.md, "Python").
+
+Programs (each module has main(); the build tree's python/<program> and the installed
+bin/<program> run them with the project's Python):
+
+  flock.rollid          flock-rollid          roll-response identification, writes roll.h5
+  flock.fit_leader      flock-fit-leader      the leader's command chain from logs
+  flock.jsbsim_plant    flock-jsbsim          the JSBSim 6-DoF plant process of flock-bench
+  flock.sim_autopilot   flock-sim-autopilot   a simulated ArduPlane for flock-mavlink
+  flock.plot_run        flock-bench-plot      figures of one flock-bench run
+  flock.autopilot_steps (no program)          step responses of the Zagi's autopilot
+
+Modules generated at build time (CMake, python/CMakeLists.txt) live in the build tree's
+python/flock/ and join this package through its __path__: flock.lcmtypes, the LCM message
+classes (lcm-gen --python from lcmtypes/flock/*.lcm).
+"""
+import pkgutil
+
+# The build tree's python/flock/ (on PYTHONPATH, set by the program wrappers and the tests)
+# holds the generated modules: it becomes part of this package.
+__path__ = pkgutil.extend_path(__path__, __name__)
