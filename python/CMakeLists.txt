@@ -1,7 +1,8 @@
 # The Python package flock (python/flock, docs/architecture.md "Python"): every Python program
 # of the project. The build adds the modules that are generated, never written by hand, in
 # ${FLOCK_PYTHON_BUILD_DIR}/flock (they join the package through its __path__):
-#   flock.lcmtypes   the LCM message classes, lcm-gen --python from lcmtypes/flock/*.lcm
+#   flock.lcmtypes       the LCM message classes, lcm-gen --python from lcmtypes/flock/*.lcm
+#   flock.table_format   the table format's constants, from runtime/include/flock/table_format.h
 # and makes each program's wrapper from the one template flock-tool.in: here for the build
 # tree (${FLOCK_PYTHON_BUILD_DIR}/<program>), and for the install tree (bin/<program>, the
 # package in share/flock/python).
@@ -27,7 +28,15 @@ add_custom_command(
   DEPENDS ${_lcm}
   COMMENT "lcm-gen --python: flock.lcmtypes"
   VERBATIM)
-add_custom_target(flock_python ALL DEPENDS ${_py})
+
+set(_header ${PROJECT_SOURCE_DIR}/runtime/include/flock/table_format.h)
+add_custom_command(
+  OUTPUT ${_gen}/table_format.py
+  COMMAND ${CMAKE_COMMAND} -DHEADER=${_header} -DOUT=${_gen}/table_format.py -P ${CMAKE_CURRENT_SOURCE_DIR}/table_format.cmake
+  DEPENDS ${_header} ${CMAKE_CURRENT_SOURCE_DIR}/table_format.cmake
+  COMMENT "flock.table_format from table_format.h"
+  VERBATIM)
+add_custom_target(flock_python ALL DEPENDS ${_py} ${_gen}/table_format.py)
 
 # name:module of each program.
 set(FLOCK_PYTHON_PROGRAMS

@@ -9,7 +9,8 @@
 # Seeds: random by default; with CI set (or FLOCK_FUZZ_SEED=N) a fixed seed, so that CI repeats
 # the mutation sequence that was checked before a change landed.
 # The Python targets tests/fuzz/fuzz_*.py (atheris, the same libFuzzer options) run with the
-# project's venv python (.venv, scripts/setup.sh).
+# project's venv python (.venv, scripts/setup.sh) and the package flock with the modules this
+# build generates (python/, build/fuzz/python).
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,11 +37,12 @@ else
   for f in tests/fuzz/fuzz_*.py; do targets+=("$(basename "$f" .py)"); done
 fi
 [ ${#targets[@]} -gt 0 ] || { echo "fuzz.sh: no fuzz targets built" >&2; exit 1; }
+if [ "${FLOCK_FUZZ_TOOLS:-ON}" = ON ]; then cmake --build "$dir" --target flock_python >/dev/null; fi
 
 # One target: prepare its corpus, fuzz, write its verdict to $dir/$t.result.
 run_one() {
   local t=$1 corpus="$dir/corpus/$1" artifacts="$dir/artifacts/$1" dict=() cmd=("$dir/fuzz/$1")
-  [ -f "tests/fuzz/$t.py" ] && cmd=(.venv/bin/python "tests/fuzz/$t.py")
+  [ -f "tests/fuzz/$t.py" ] && cmd=(env PYTHONPATH="python:$dir/python" .venv/bin/python "tests/fuzz/$t.py")
   mkdir -p "$corpus" "$artifacts"
   if [ -d "tests/fuzz/corpus/$t" ]; then
     cp -n tests/fuzz/corpus/"$t"/* "$corpus"/ 2>/dev/null || true

@@ -1,6 +1,7 @@
 # The Python tests: run with the project's Python environment (cmake/FlockPython.cmake) and the
 # package flock from this tree (its source and the modules the build generated). Where the
 # environment is missing the tests are registered as skipped (exit 77) with a message saying so.
+# A unittest script that found no test fails ("Ran 0 tests" exits 0 on Python 3.11).
 include_guard(GLOBAL)
 include(${PROJECT_SOURCE_DIR}/cmake/FlockPython.cmake)
 # flock_python_test(NAME script.py [LABELS labels] [ENV var=value...] [ARGS args...])
@@ -12,6 +13,6 @@ function(flock_python_test name script)
     add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: no Python environment at ${FLOCK_PYTHON} (run scripts/setup.sh)")
     set_tests_properties(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: no Python")
   endif()
-  set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT 300
+  set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT 300 FAIL_REGULAR_EXPRESSION "Ran 0 tests"
     ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${FLOCK_PYTHONPATH};${T_ENV}")
 endfunction()

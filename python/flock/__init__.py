@@ -12,7 +12,8 @@ bin/<program> run them with the project's Python):
 
 Modules generated at build time (CMake, python/CMakeLists.txt) live in the build tree's
 python/flock/ and join this package through its __path__: flock.lcmtypes, the LCM message
-classes (lcm-gen --python from lcmtypes/flock/*.lcm).
+classes (lcm-gen --python from lcmtypes/flock/*.lcm), and flock.table_format, the table
+format's constants (from runtime/include/flock/table_format.h).
 """
 import pkgutil
 

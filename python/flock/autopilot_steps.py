@@ -12,6 +12,7 @@ import math
 import os
 import sys
 
+from flock import cli
 from flock import jsbsim_plant as fj
 
 SAMPLE_S = 0.05
@@ -114,16 +115,21 @@ def plot(res, path):
     fig.savefig(path, dpi=110)
 
 
+def parse_gain(text):
+    name, _, value = text.partition("=")
+    if not name:
+        raise argparse.ArgumentTypeError("'%s' is not NAME=VALUE" % text)
+    return name, cli.number()(value)
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = cli.Parser(prog="autopilot_steps", description=__doc__.split("\n\n")[0])
     ap.add_argument("--json", help="write the figures (without the series) here")
     ap.add_argument("--png", help="plot the responses here")
-    ap.add_argument("--gain", action="append", default=[], metavar="NAME=VALUE",
+    ap.add_argument("--gain", action="append", default=[], metavar="NAME=VALUE", type=parse_gain,
                     help="override ap/gain/NAME of aircraft/zagi/systems/zagi-autopilot.xml (tuning)")
     args = ap.parse_args(argv)
-    for g in args.gain:
-        k, v = g.split("=")
-        GAINS[k] = float(v)
+    GAINS.update(args.gain)
     res = run()
     summary = {"steps": [{k: v for k, v in s.items() if k != "series"} for s in res["steps"]],
                "bank": {k: v for k, v in res["bank"].items() if k != "series"}}

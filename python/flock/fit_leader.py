@@ -23,7 +23,6 @@ marginals of the posterior). A log without leader messages, of another aircraft,
 longer than a step, time going backwards, a non-finite value or fewer than --min-transitions
 transitions is refused with one line on stderr and exit status 2.
 """
-import argparse
 import math
 import os
 import struct
@@ -31,6 +30,7 @@ import sys
 
 import numpy as np
 
+from flock import cli, table
 from flock import rollid as fr  # the DataFlash and CSV readers
 
 PAPER_COMMANDS = (-30.0, 10.0, 7)  # first_deg, step_deg, count (docs/model.md, Table I)
@@ -39,11 +39,11 @@ LCM_SYNC = 0xEDA1DA01
 MAX_LOG_BYTES = 2**31
 
 
-class FitError(Exception):
+class FitError(cli.Refusal):
     """Refused input; the message is one line."""
 
 
-show = fr._show
+show = cli.one_line
 
 
 # ----------------------------------------------------------------------------- command set
@@ -67,13 +67,18 @@ def commands_from_toml(path):
 
 
 def commands_from_table(data, what):
-    """The z6 axis of a policy table's header (docs/table-format.md: magic, grid at byte 64)."""
-    if len(data) < 256 or data[:8] != b"\x89FLK\r\n\x1a\n":
-        raise FitError("%s: not a flock policy table (no magic number or shorter than its header)" % what)
-    first, step, count, wraps = struct.unpack_from("<ffII", data, 64 + 5 * 16)
-    if wraps != 0:
+    """The command axis z6 of a policy table (the whole file: its header and CRC are checked),
+    as the table's integers times its step: command i is (i - zero index) * step, so that wings
+    level is exactly 0."""
+    if len(data) > table.MAX_TABLE_BYTES:
+        raise FitError("%s: larger than %d bytes" % (what, table.MAX_TABLE_BYTES))
+    z = table.read_header(data, what).axes[-1]
+    if z.wraps != 0:
         raise FitError("%s: the command axis z6 wraps" % what)
-    return check_commands(math.degrees(first), math.degrees(step), count, "%s: axis z6" % what)
+    if not (math.isfinite(z.first) and math.isfinite(z.step) and z.step > 0):
+        raise FitError("%s: axis z6: first and step must be finite, step > 0" % what)
+    step = math.degrees(z.step)
+    return check_commands(-z.zero_index() * step, step, z.count, "%s: axis z6" % what)
 
 
 def check_commands(first, step, count, what):
@@ -356,28 +361,21 @@ def report(rows, lo, hi, counts, commands, jumps, outside, no_cmd, out):
 
 
 def parse(argv):
-    ap = argparse.ArgumentParser(prog="flock-fit-leader", description=__doc__.split("\n\n")[0],
+    ap = cli.Parser(prog="flock-fit-leader", description=__doc__.split("\n\n")[0],
                                  epilog="docs/model.md (\"Leader command model\") and docs/man/flock-fit-leader.1")
     ap.add_argument("source", choices=("lcm", "dataflash", "csv"), help="kind of the input files")
     ap.add_argument("files", nargs="+", help="input files, all of that kind")
     ap.add_argument("-o", "--output", required=True, help="TOML fragment ([leader]) to write")
-    ap.add_argument("--id", type=int, default=0, help="the leader's aircraft id (lcm; 0)")
-    ap.add_argument("--step-s", type=float, default=2.0, help="decision step, s (2)")
+    ap.add_argument("--id", type=cli.integer(0, 2**31 - 1), default=0, help="the leader's aircraft id (lcm; 0)")
+    ap.add_argument("--step-s", type=cli.number(0.1, 60), default=2.0, help="decision step, s (2)")
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--config", help="flockgen config (TOML) whose grid.commands is the command set")
     g.add_argument("--table", help="policy table (.flkt) whose command axis is the command set")
-    ap.add_argument("--prior-strength", type=float, default=2.0, help="Dirichlet prior strength, transitions (2)")
-    ap.add_argument("--min-transitions", type=int, default=20, help="refuse fewer transitions in all (20)")
-    args = ap.parse_args(argv)
-    if not (math.isfinite(args.step_s) and 0.1 <= args.step_s <= 60):
-        raise FitError("--step-s must be in [0.1, 60] s")
-    if not (math.isfinite(args.prior_strength) and 0 <= args.prior_strength <= 1e6):
-        raise FitError("--prior-strength must be in [0, 1e6]")
-    if args.min_transitions < 1:
-        raise FitError("--min-transitions must be >= 1")
-    if args.id < 0:
-        raise FitError("--id must be >= 0")
-    return args
+    ap.add_argument("--prior-strength", type=cli.number(0, 1e6), default=2.0,
+                    help="Dirichlet prior strength, transitions (2)")
+    ap.add_argument("--min-transitions", type=cli.integer(1, 10**9), default=20,
+                    help="refuse fewer transitions in all (20)")
+    return ap.parse_args(argv)
 
 
 def read_series(args, path):
@@ -410,7 +408,7 @@ def run(argv):
     elif args.table:
         try:
             with open(args.table, "rb") as f:
-                commands = commands_from_table(f.read(256), "table '%s'" % args.table)
+                commands = commands_from_table(f.read(table.MAX_TABLE_BYTES + 1), "table '%s'" % args.table)
         except OSError as e:
             raise FitError("table '%s': %s" % (args.table, e.strerror)) from None
     series, no_cmd = [], 0
@@ -429,17 +427,13 @@ def run(argv):
         with open(args.output, "w") as f:
             f.write(text)
     except OSError as e:
-        raise FitError("cannot write '%s': %s" % (args.output, e.strerror)) from None
+        raise FitError("cannot write '%s': %s" % (args.output, e.strerror), cli.EXIT_IO) from None
     report(rows, lo, hi, counts, commands, jumps, outside, no_cmd, args.output)
     return 0
 
 
 def main(argv=None):
-    try:
-        return run(sys.argv[1:] if argv is None else argv)
-    except FitError as e:
-        sys.stderr.write("flock-fit-leader: error: %s\n" % show(e, 400))
-        return 2
+    return cli.run_main("flock-fit-leader", run, argv)
 
 
 if __name__ == "__main__":

@@ -19,6 +19,9 @@ import sys
 os.environ["JSBSIM_DEBUG"] = "0"  # before JSBSim is loaded: no banner on stdout
 import jsbsim  # noqa: E402
 
+from flock import cli  # noqa: E402
+from flock.angles import wrap_pi  # noqa: E402
+
 FT = 0.3048                      # m per ft
 KT = 0.514444                    # m/s per knot
 DT_S = 1.0 / 120.0               # JSBSim step; the autopilot runs at this rate
@@ -51,11 +54,6 @@ def _is_number(v):
         return math.isfinite(v)
     except OverflowError:
         return False
-
-
-def wrap_pi(a):
-    """Angle wrapped to [-pi, pi)."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _new_fdm():
@@ -352,13 +350,12 @@ def serve(inp, out):
         except PlantError as e:
             _reply(out, {"ok": False, "error": str(e)})
             sys.stderr.write("flock-jsbsim: error: %s\n" % e)
-            return 2
+            return cli.EXIT_BAD_INPUT
     return 0
 
 
 def main(argv=None):
-    import argparse
-    ap = argparse.ArgumentParser(prog="flock-jsbsim", description=(
+    ap = cli.Parser(prog="flock-jsbsim", description=(
         "The JSBSim plant: N Zagi flying wings under their autopilots, lock-step. Reads one JSON "
         "request per line on stdin, writes one JSON reply per line on stdout (docs/jsbsim.md)."))
     ap.parse_args(argv)

@@ -16,7 +16,6 @@ e(tau) = roll(t0 + tau) - setpoint, sampled every dt_s. Data with non-finite val
 backwards, gaps, a sample rate below 1/dt_s or too few trajectories per family are refused with
 one line on stderr and exit status 2.
 """
-import argparse
 import contextlib
 import csv
 import io
@@ -28,12 +27,14 @@ import tempfile
 
 import numpy as np
 
+from flock import cli
+
 FAMILIES = ("decrease", "hold", "increase")
 GRID_TOL_DEG = 0.5        # a setpoint within this of the command grid is on it
 MAX_ROWS = 20_000_000
 
 
-class RollIdError(Exception):
+class RollIdError(cli.Refusal):
     """Refused input or a failed run; the message is one line."""
 
 
@@ -135,7 +136,7 @@ def write_h5(path, fams, dt_s, step_s, source):
     except OSError as e:
         with contextlib.suppress(OSError):
             os.remove(tmp)
-        raise RollIdError("cannot write '%s': %s" % (path, e)) from None
+        raise RollIdError("cannot write '%s': %s" % (path, e), cli.EXIT_IO) from None
 
 
 # ----------------------------------------------------------------------------- readers
@@ -306,11 +307,11 @@ def jsbsim_runs(windows, runs, seed, turbulence, wind, dt_s, step_s, command_ste
     from flock import jsbsim_plant as fj
     per = dt_s / fj.DT_S
     if abs(per - round(per)) > 1e-9 or round(per) < 1:
-        raise RollIdError("dt %.6f s must be a whole number of JSBSim steps of 1/120 s" % dt_s)
+        raise RollIdError("dt %.6f s must be a whole number of JSBSim steps of 1/120 s" % dt_s, cli.EXIT_USAGE)
     per = int(round(per))
     n = step_s / dt_s
     if abs(n - round(n)) > 1e-9:
-        raise RollIdError("step %.6f s must be a whole number of dt %.6f s" % (step_s, dt_s))
+        raise RollIdError("step %.6f s must be a whole number of dt %.6f s" % (step_s, dt_s), cli.EXIT_USAGE)
     n = int(round(n))
     kmax = int(round(max_deg / command_step_deg))
     rng = random.Random(seed)
@@ -321,7 +322,7 @@ def jsbsim_runs(windows, runs, seed, turbulence, wind, dt_s, step_s, command_ste
             ac = fj.Aircraft(altitude_m=altitude_m, airspeed_mps=airspeed_mps, heading_rad=0.0, wind=wind,
                              turbulence=turbulence, seed=(seed * 7919 + run + 1) % (2**31 - 1))
         except fj.PlantError as e:
-            raise RollIdError(str(e)) from None
+            raise RollIdError(str(e), cli.EXIT_FAILURE) from None
         c = 0
         for w in range(count + burn_in):
             lo, hi = (-1 if c > -kmax else 0), (1 if c < kmax else 0)
@@ -358,46 +359,48 @@ def _from_series(t, sp, roll, args, what):
 
 
 def run(argv):
-    ap = argparse.ArgumentParser(prog="flock-rollid", description=__doc__.split("\n\n")[0],
+    ap = cli.Parser(prog="flock-rollid", description=__doc__.split("\n\n")[0],
                                  epilog="docs/jsbsim.md and docs/roll-data.md describe the output.")
     sub = ap.add_subparsers(dest="source", required=True)
-    common = argparse.ArgumentParser(add_help=False)
+    common = cli.Parser(add_help=False)
     common.add_argument("-o", "--output", required=True, help="roll-data HDF5 to write")
-    common.add_argument("--dt", type=float, default=0.05, help="sample interval of the trajectories, s (0.05)")
-    common.add_argument("--step", type=float, default=2.0, help="decision step, s (2)")
-    common.add_argument("--command-step-deg", type=float, default=10.0, help="command grid step, deg (10)")
-    common.add_argument("--min-per-family", type=int, default=10, help="refuse fewer trajectories per family (10)")
+    common.add_argument("--dt", type=cli.number(0.001, 30), default=0.05,
+                        help="sample interval of the trajectories, s (0.05; at most step/2)")
+    common.add_argument("--step", type=cli.number(0.1, 60), default=2.0, help="decision step, s (2)")
+    common.add_argument("--command-step-deg", type=cli.number(0.001, 90), default=10.0,
+                        help="command grid step, deg (10)")
+    common.add_argument("--min-per-family", type=cli.integer(1, 10**9), default=10,
+                        help="refuse fewer trajectories per family (10)")
     j = sub.add_parser("jsbsim", parents=[common], help="Monte Carlo runs of aircraft/zagi in JSBSim")
-    j.add_argument("--windows", type=int, default=3000, help="decision windows in all (3000)")
-    j.add_argument("--runs", type=int, default=10, help="independent runs, each with 5 burn-in windows (10)")
-    j.add_argument("--seed", type=int, default=1, help="setpoint and turbulence seed (1)")
+    j.add_argument("--windows", type=cli.integer(1, 10_000_000), default=3000,
+                   help="decision windows in all (3000; at least --runs)")
+    j.add_argument("--runs", type=cli.integer(1, 1000), default=10,
+                   help="independent runs, each with 5 burn-in windows (10)")
+    j.add_argument("--seed", type=cli.integer(0, 2**63 - 1), default=1, help="setpoint and turbulence seed (1)")
     j.add_argument("--turbulence", default="light", help="none, light, moderate or severe (light)")
     j.add_argument("--wind", default="0@0", help="steady wind SPEED@FROM_DEG, m/s and deg (0@0)")
-    j.add_argument("--max-deg", type=float, default=30.0, help="largest setpoint, deg (30)")
+    j.add_argument("--max-deg", type=cli.number(0.001, 90), default=30.0, help="largest setpoint, deg (30)")
     d = sub.add_parser("dataflash", parents=[common], help="ArduPilot DataFlash log (.bin), ATT DesRoll vs Roll")
     d.add_argument("log")
     c = sub.add_parser("csv", parents=[common], help="CSV: time_s,roll_setpoint_deg,roll_deg")
     c.add_argument("csv")
     args = ap.parse_args(argv)
-    for name in ("dt", "step", "command_step_deg"):
-        v = getattr(args, name)
-        if not (math.isfinite(v) and v > 0):
-            raise RollIdError("--%s must be > 0" % name.replace("_", "-"))
-    if not (0.1 <= args.step <= 60 and 0.001 <= args.dt <= args.step / 2):
-        raise RollIdError("--step must be in [0.1, 60] s and --dt in [0.001, step/2] s")
+    if args.dt > args.step / 2:
+        raise RollIdError("--dt must be at most half of --step", cli.EXIT_USAGE)
     if abs(args.step / args.dt - round(args.step / args.dt)) > 1e-6:
-        raise RollIdError("--step must be a whole number of --dt")
-    if args.min_per_family < 1:
-        raise RollIdError("--min-per-family must be >= 1")
+        raise RollIdError("--step must be a whole number of --dt", cli.EXIT_USAGE)
     skipped = None
     if args.source == "jsbsim":
         from flock import jsbsim_plant as fj
         try:
             wind = fj.parse_wind(args.wind)
         except fj.PlantError as e:
-            raise RollIdError(str(e)) from None
-        if not (1 <= args.runs <= 1000 and args.runs <= args.windows <= 10_000_000):
-            raise RollIdError("--runs must be in [1, 1000] and --windows in [runs, 1e7]")
+            raise RollIdError(str(e), cli.EXIT_USAGE) from None
+        if args.turbulence not in fj.TURBULENCE:
+            raise RollIdError("--turbulence must be one of %s, got '%s'" % ("/".join(fj.TURBULENCE),
+                                                                          _show(args.turbulence, 40)), cli.EXIT_USAGE)
+        if args.runs > args.windows:
+            raise RollIdError("--windows must be at least --runs", cli.EXIT_USAGE)
         fams = jsbsim_runs(args.windows, args.runs, args.seed, args.turbulence, wind, args.dt, args.step,
                            args.command_step_deg, args.max_deg)
         what = "jsbsim"
@@ -428,11 +431,7 @@ def run(argv):
 
 
 def main(argv=None):
-    try:
-        return run(sys.argv[1:] if argv is None else argv)
-    except RollIdError as e:
-        sys.stderr.write("flock-rollid: error: %s\n" % _show(e, 400))
-        return 2
+    return cli.run_main("flock-rollid", run, argv)
 
 
 if __name__ == "__main__":

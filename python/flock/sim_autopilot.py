@@ -34,7 +34,9 @@ import sys
 import time
 
 os.environ.setdefault("MAVLINK20", "1")
+from flock import cli  # noqa: E402
 from flock import jsbsim_plant as flock_jsbsim  # noqa: E402
+from flock.angles import wrap_pi  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mav  # noqa: E402
 
 MODES = {"MANUAL": 0, "CIRCLE": 1, "STABILIZE": 2, "FBWA": 5, "FBWB": 6, "CRUISE": 7, "AUTO": 10,
@@ -158,7 +160,7 @@ class SimPlane:
         r = math.hypot(dx, dy)
         tangent = math.atan2(dy, dx) - math.pi / 2.0          # clockwise direction at this point
         tangent += 0.6 * math.atan((r - self.args.loiter_radius) / 40.0)
-        err = flock_jsbsim.wrap_pi(tangent - s["heading_rad"])
+        err = wrap_pi(tangent - s["heading_rad"])
         base = math.atan(s["airspeed_mps"] ** 2 / (9.81 * self.args.loiter_radius))
         return max(-self.limit(), min(self.limit(), base - 1.2 * err))
 
@@ -245,7 +247,7 @@ class SimPlane:
                                     mav.MAV_STATE_ACTIVE)
             self.next_hb += 1.0
         s = self.ac.state()
-        yaw = flock_jsbsim.wrap_pi(math.pi / 2.0 - s["heading_rad"])   # clockwise from north
+        yaw = wrap_pi(math.pi / 2.0 - s["heading_rad"])   # clockwise from north
         for msgid, slot in self.intervals.items():
             if now < slot[1]:
                 continue
@@ -298,29 +300,38 @@ class SimPlane:
 def parse_pilot(text):
     out = []
     for item in filter(None, (text or "").split(",")):
-        t, m = item.split(":")
-        out.append((float(t), MODES[m]))
+        t, _, m = item.partition(":")
+        if m not in MODES:
+            raise argparse.ArgumentTypeError("'%s': a mode switch is T:MODE, MODE one of %s" % (item, ", ".join(MODES)))
+        out.append((cli.number(0)(t), MODES[m]))
     return out
 
 
+def parse_origin(text):
+    parts = text.split(",")
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError("'%s' is not LAT,LON,ALT" % text)
+    return tuple(cli.number(lo, hi)(v) for v, (lo, hi) in zip(parts, ((-90, 90), (-180, 180), (-1000, 10000))))
+
+
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="flock-sim-autopilot", description=__doc__.split("\n")[0])
+    p = cli.Parser(prog="flock-sim-autopilot", description=__doc__.split("\n")[0])
     p.add_argument("--out", required=True, help="HOST:PORT of the companion computer (flock-mavlink --udp-listen)")
-    p.add_argument("--origin", required=True, type=lambda s: tuple(float(v) for v in s.split(",")),
+    p.add_argument("--origin", required=True, type=parse_origin,
                    help="LAT,LON,ALT of the flock's frame (as flock-mavlink --origin)")
-    p.add_argument("--sysid", type=int, default=1)
-    p.add_argument("--x", type=float, default=0.0)
-    p.add_argument("--y", type=float, default=0.0)
-    p.add_argument("--altitude", type=float, default=200.0)
-    p.add_argument("--heading-deg", type=float, default=0.0, help="counter-clockwise from east")
-    p.add_argument("--airspeed", type=float, default=18.0)
+    p.add_argument("--sysid", type=cli.integer(1, 255), default=1)
+    p.add_argument("--x", type=cli.number(), default=0.0)
+    p.add_argument("--y", type=cli.number(), default=0.0)
+    p.add_argument("--altitude", type=cli.number(), default=200.0)
+    p.add_argument("--heading-deg", type=cli.number(), default=0.0, help="counter-clockwise from east")
+    p.add_argument("--airspeed", type=cli.number(0), default=18.0)
     p.add_argument("--mode", default="GUIDED", choices=sorted(MODES))
     p.add_argument("--disarmed", action="store_true")
     p.add_argument("--pilot", type=parse_pilot, default=[], help="T:MODE,... mode switches by the pilot")
-    p.add_argument("--guided-timeout-s", type=float, default=3.0, help="GUIDED_TIMEOUT")
-    p.add_argument("--roll-limit-deg", type=float, default=45.0, help="ROLL_LIMIT_DEG")
-    p.add_argument("--loiter-radius", type=float, default=60.0)
-    p.add_argument("--duration-s", type=float, default=0.0)
+    p.add_argument("--guided-timeout-s", type=cli.number(0), default=3.0, help="GUIDED_TIMEOUT")
+    p.add_argument("--roll-limit-deg", type=cli.number(0, 90), default=45.0, help="ROLL_LIMIT_DEG")
+    p.add_argument("--loiter-radius", type=cli.number(0), default=60.0)
+    p.add_argument("--duration-s", type=cli.number(0), default=0.0)
     p.add_argument("--log", help="JSON record written at exit")
     args = p.parse_args(argv)
     plane = SimPlane(args)

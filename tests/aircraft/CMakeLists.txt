@@ -3,7 +3,7 @@
 # so labelled slow: the sanitizer pass skips it.
 include(${CMAKE_CURRENT_SOURCE_DIR}/../python.cmake)
 flock_python_test(aircraft.jsbsim ${CMAKE_CURRENT_SOURCE_DIR}/test_aircraft.py LABELS "unit;python;slow")
-if(EXISTS "${FLOCK_PYTHON}")
+if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock_python)
   add_test(NAME aircraft.plant_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plant_cli.sh ${FLOCK_PYTHON_BUILD_DIR}/flock-jsbsim)
 else()
   add_test(NAME aircraft.plant_cli COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: no Python environment at ${FLOCK_PYTHON} (run scripts/setup.sh)")

@@ -152,7 +152,7 @@ class Protocol(unittest.TestCase):
         ]
         for lines, pattern in cases:
             rc, out, err = serve(lines)
-            self.assertEqual(rc, 2, (lines, err))
+            self.assertEqual(rc, 3, (lines, err))  # a bad input (docs/architecture.md)
             self.assertFalse(out[-1]["ok"])
             self.assertRegex(out[-1]["error"], pattern)
             self.assertEqual(len(err.strip().splitlines()), 1, err)
@@ -190,10 +190,10 @@ class Protocol(unittest.TestCase):
             out, err = io.StringIO(), io.StringIO()
             with contextlib.redirect_stderr(err):
                 rc = fj.serve(io.StringIO(lines), out)
-            self.assertIn(rc, (0, 2))
+            self.assertIn(rc, (0, 3))
             replies = [json.loads(x) for x in out.getvalue().splitlines()]
             self.assertTrue(replies)
-            if rc == 2:
+            if rc == 3:
                 refused += 1
                 self.assertFalse(replies[-1]["ok"])
                 self.assertEqual(len(err.getvalue().splitlines()), 1)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The plant as a bench spawns it: the build tree's python/flock-jsbsim (the wrapper, with the venv python),
-# JSON lines in and out through a pipe; a bad request ends it with status 2 and one stderr line.
+# JSON lines in and out through a pipe; a bad request ends it with status 3 (a bad input) and one stderr line.
 set -euo pipefail
 plant=${1:?usage: test_plant_cli.sh PATH/TO/flock-jsbsim}
 out=$(printf '%s\n' \
@@ -13,6 +13,6 @@ set +e
 err=$(printf '{"op":"step","roll_setpoints_rad":[0]}\n' | "$plant" 2>&1 >/dev/null)
 rc=$?
 set -e
-[ $rc -eq 2 ] || { echo "step before init: exit $rc, expected 2"; exit 1; }
+[ $rc -eq 3 ] || { echo "step before init: exit $rc, expected 3"; exit 1; }
 [ "$err" = "flock-jsbsim: error: step before init" ] || { echo "unexpected stderr: $err"; exit 1; }
 echo "plant cli: ok"

@@ -217,15 +217,38 @@ class FitLeader(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("pooled: 30 transitions", r.stdout)
         self.assertEqual(read_fragment(self.p("fit.toml")).shape, (7, 3))
+        # The command set of the table: its integers times its step, wings level exactly 0
+        # (rebuilt as float32 first + i steps it read -1.70755e-06) in the report and the TOML.
+        table = self.p("p.flkt")
+        r = run_tool("lcm", log, "--id", 0, "-o", self.p("t.toml"), "--min-transitions", 10, "--table", table)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        labels = [line.split()[0] for line in r.stdout.splitlines()[1:8]]
+        self.assertEqual(labels, ["-30", "-20", "-10", "+0", "+10", "+20", "+30"], r.stdout)
+        with open(self.p("t.toml")) as f:
+            toml = f.read()
+        self.assertIn("commands -30 + 10 * i deg", toml)
+        self.assertIn("# 0 deg", toml)
+        self.assertNotIn("e-0", toml)
+        # A damaged or cut table is refused (its CRC and size are checked), not read.
+        with open(table, "rb") as f:
+            data = bytearray(f.read())
+        data[len(data) // 2] ^= 0x40
+        with open(self.p("bad.flkt"), "wb") as f:
+            f.write(data)
+        self.refused("CRC-32 mismatch", "lcm", log, "--table", self.p("bad.flkt"))
+        with open(self.p("cut.flkt"), "wb") as f:
+            f.write(data[:-100])
+        self.refused("but the header says", "lcm", log, "--table", self.p("cut.flkt"))
 
-    def refused(self, needle, *args):
+    def refused(self, needle, *args, code=3, prefix="flock-fit-leader: error: "):
+        """One line on stderr, the exit code of docs/architecture.md (3: bad input, 2: usage)."""
         out = self.p("refused.toml")
         r = run_tool(*args, "-o", out)
-        self.assertEqual(r.returncode, 2, "%s: exit %d, stdout %s" % (needle, r.returncode, r.stdout))
+        self.assertEqual(r.returncode, code, "%s: exit %d, stdout %s" % (needle, r.returncode, r.stdout))
         lines = r.stderr.strip().splitlines()
         self.assertEqual(len(lines), 1, r.stderr)
         self.assertIn(needle, lines[0])
-        self.assertTrue(lines[0].startswith("flock-fit-leader: error: "), lines[0])
+        self.assertTrue(lines[0].startswith(prefix), lines[0])
         self.assertFalse(os.path.exists(out), "%s: wrote a fragment" % needle)
 
     def test_bad_logs(self):
@@ -280,7 +303,16 @@ class FitLeader(unittest.TestCase):
         self.refused("time does not increase at sample 2", "csv", p("back.csv"))
         dflog.write_log(p("empty.bin"), [], [], [])
         self.refused("no ATT messages", "dataflash", p("empty.bin"))
-        self.refused("--step-s must be in [0.1, 60] s", "csv", p("nan.csv"), "--step-s", 0)
+        usage = {"code": 2, "prefix": "flock-fit-leader: "}
+        self.refused("flock-fit-leader: --step-s: '0' is out of range (0.1 .. 60)", "csv", p("nan.csv"),
+                     "--step-s", 0, **usage)
+        self.refused("flock-fit-leader: --step-s: 'two' is not a number", "csv", p("nan.csv"), "--step-s", "two",
+                     **usage)
+        self.refused("flock-fit-leader: --id: '1.5' is not a number", "csv", p("nan.csv"), "--id", "1.5", **usage)
+        self.refused("flock-fit-leader: --prior-strength: 'nan' is out of range (0 .. 1e+06)", "csv", p("nan.csv"),
+                     "--prior-strength", "nan", **usage)
+        self.refused("flock-fit-leader: --min-transitions: '0' is out of range (1 .. 1000000000)", "csv",
+                     p("nan.csv"), "--min-transitions", 0, **usage)
         with open(p("bad.toml"), "w") as f:
             f.write("[grid]\ncommands = { first_deg = -30.0, step_deg = 10.0, count = 0 }\n")
         self.refused("grid.commands: count must be an integer in [1, 255]", "lcm", p("good.lcmlog"), "--id", 3,

@@ -3,7 +3,8 @@
 byte picks the reader: 0 the CSV (flock-rollid's reader with need_roll False), 1 an LCM log (the
 framing check, then LCM's own EventLog on a file of the bytes and the message decoding), 2 one
 FLOCK_STATE payload (aircraft_state_t or signed_state_t by fingerprint), 3 a policy table header
-(the command set). Only a one-line FitError or RollIdError may come out; anything else is a
+(the command set, through the table-header reader). Only a one-line refusal (flock.cli.Refusal:
+FitError, RollIdError, TableError) may come out; anything else is a
 finding. The message classes are the build's flock.lcmtypes (the build tree's python/ on PYTHONPATH) or,
 without a build, made here by lcm-gen --python. Seeds in tests/fuzz/corpus/fuzz_fit_leader/."""
 import glob
@@ -30,6 +31,7 @@ except ImportError:  # no build tree on PYTHONPATH: the classes from lcm-gen, as
 with atheris.instrument_imports(include=["flock.fit_leader", "flock.rollid"]):
     from flock import fit_leader as fl
     from flock import rollid as fr
+from flock import cli  # noqa: E402
 
 LOG = os.path.join(tempfile.mkdtemp(prefix="fuzz_fit_leader_"), "in.lcmlog")
 
@@ -53,7 +55,7 @@ def one_input(data):
             fl.decode_state(body, 3, "fuzz")
         else:
             fl.commands_from_table(body, "fuzz")
-    except (fl.FitError, fr.RollIdError) as e:
+    except cli.Refusal as e:
         if "\n" in str(e):
             raise AssertionError("error message of more than one line: %r" % str(e))
 

@@ -1,12 +1,13 @@
 """flock-rollid (python/flock/rollid.py): families recovered from synthetic series with a
 known roll loop, the same from a CSV and a real-format DataFlash log, the JSBSim Monte Carlo
 source deterministic for a seed and readable by flockgen, and every bad input refused with one
-line and exit status 2.
+line and the exit code of docs/architecture.md (2 a bad command line, 3 a bad input).
 
 Run by ctest (tests/rollid/CMakeLists.txt) with the project's venv python; FLOCKGEN names the
 flockgen binary for the check that flockgen solves with the output."""
 import math
 import os
+import re
 import random
 import subprocess
 import sys
@@ -116,14 +117,31 @@ class Families(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.check_known(read_h5(self.p("r.h5"))[0], changes)
 
-    def refused(self, args, pattern):
+    def refused(self, args, pattern, code=3, prefix="flock-rollid: error: "):
+        """One line on stderr, the exit code of docs/architecture.md (3: bad input, 2: usage)."""
         r = tool(*args)
-        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertEqual(r.returncode, code, r.stdout + r.stderr)
         lines = r.stderr.strip().splitlines()
         self.assertEqual(len(lines), 1, r.stderr)
-        self.assertTrue(lines[0].startswith("flock-rollid: error: "), lines[0])
+        self.assertTrue(lines[0].startswith(prefix), lines[0])
         self.assertRegex(lines[0], pattern)
         self.assertFalse(os.path.exists(args[args.index("-o") + 1]))
+
+    def test_bad_numbers(self):
+        # The line and the code of every program's bad number (docs/architecture.md).
+        usage = {"code": 2, "prefix": "flock-rollid: --"}
+        for args, line in [
+                (["--dt", "abc"], "flock-rollid: --dt: 'abc' is not a number"),
+                (["--dt", "0"], "flock-rollid: --dt: '0' is out of range (0.001 .. 30)"),
+                (["--step", "inf"], "flock-rollid: --step: 'inf' is out of range (0.1 .. 60)"),
+                (["--command-step-deg", "nan"], "flock-rollid: --command-step-deg: 'nan' is out of range (0.001 .. 90)"),
+                (["--min-per-family", "2.5"], "flock-rollid: --min-per-family: '2.5' is not a number"),
+                (["--windows", "1e3"], "flock-rollid: --windows: '1e3' is not a number"),
+                (["--runs", "0"], "flock-rollid: --runs: '0' is out of range (1 .. 1000)"),
+                (["--max-deg", "-5"], "flock-rollid: --max-deg: '-5' is out of range (0.001 .. 90)")]:
+            self.refused(["jsbsim"] + args + ["-o", self.p("o.h5")], "^%s$" % re.escape(line), **usage)
+        self.refused(["csv", self.p("x.csv"), "--dt", "1", "--step", "1", "-o", self.p("o.h5")],
+                     r"--dt must be at most half of --step", code=2)
 
     def test_bad_csv(self):
         t, sp, roll, _ = first_order_series()
@@ -187,10 +205,11 @@ class Families(unittest.TestCase):
 
     def test_bad_options(self):
         self.refused(["jsbsim", "--turbulence", "hurricane", "--windows", "30", "--runs", "1", "-o", self.p("o.h5")],
-                     r"turbulence must be one of")
-        self.refused(["jsbsim", "--wind", "5", "--windows", "30", "-o", self.p("o.h5")], r"SPEED@FROM_DEG")
+                     r"turbulence must be one of", code=2)
+        self.refused(["jsbsim", "--wind", "5", "--windows", "30", "-o", self.p("o.h5")], r"SPEED@FROM_DEG", code=2)
         self.refused(["jsbsim", "--dt", "0.03", "--windows", "30", "--runs", "1", "-o", self.p("o.h5")],
-                     r"whole number")
+                     r"whole number", code=2)
+        self.refused(["jsbsim", "--windows", "3", "--runs", "5", "-o", self.p("o.h5")], r"at least --runs", code=2)
         self.refused(["jsbsim", "--windows", "30", "--runs", "1", "--min-per-family", "100", "-o", self.p("o.h5")],
                      r"too few trajectories")
 
