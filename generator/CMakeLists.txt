@@ -83,4 +83,5 @@ target_compile_options(flockgen PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -We
 
 if(FLOCK_INSTALL)
   install(TARGETS flockgen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(FILES ${PROJECT_SOURCE_DIR}/docs/man/flockgen.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 endif()

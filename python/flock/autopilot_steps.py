@@ -4,7 +4,7 @@
 and the altitude and airspeed deviation when the aircraft rolls into a 30 deg bank and holds it.
 Still air, no turbulence, 18 m/s at 200 m.
 
-    .venv/bin/python tools/jsbsim/autopilot_steps.py [--json out.json] [--png docs/jsbsim-steps.png]
+    .venv/bin/python -m flock.autopilot_steps [--json out.json] [--png docs/jsbsim-steps.png]
 """
 import argparse
 import json

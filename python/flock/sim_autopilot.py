@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """flock-sim-autopilot: a simulated ArduPlane for the MAVLink bridge's tests (docs/mavlink.md).
 
-One JSBSim Zagi (tools/jsbsim/flock_jsbsim.py, Aircraft: its autopilot holds altitude and
+One JSBSim Zagi (flock.jsbsim_plant.Aircraft: its autopilot holds altitude and
 airspeed as TECS would and tracks a roll setpoint), flown in real time, speaking MAVLink 2 over
 UDP (pymavlink, ardupilotmega dialect) like ArduPlane where flock-mavlink depends on it:
 

@@ -44,4 +44,5 @@ target_compile_options(flock-mavlink PRIVATE ${_warn})
 
 if(FLOCK_INSTALL)
   install(TARGETS flock-mavlink RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(FILES ${PROJECT_SOURCE_DIR}/docs/man/flock-mavlink.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 endif()
