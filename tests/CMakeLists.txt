@@ -14,6 +14,9 @@ if(TARGET flockgen)
 endif()
 
 add_subdirectory(runtime)          # model core and table reader (CMocka, C99 and C11)
+if(TARGET flock_host)
+  add_subdirectory(host)           # host layer: clocks, signals, parsing, table files, channels
+endif()
 if(TARGET flock_policy_files)
   add_subdirectory(policy-files)   # policy.h5 reader/writer, metadata fields, atomic writes
 endif()

@@ -61,8 +61,10 @@ extern "C" {
 #define FLOCK_Z5 4
 #define FLOCK_Z6 5
 
-#define FLOCK_PI_F 3.14159265358979323846f
-#define FLOCK_TWO_PI_F 6.28318530717958647692f
+/* pi: the one definition of the project (host code uses it in double, the runtime in float). */
+#define FLOCK_PI 3.14159265358979323846
+#define FLOCK_PI_F ((float)FLOCK_PI)
+#define FLOCK_TWO_PI_F ((float)(2.0 * FLOCK_PI))
 #define FLOCK_DEG_TO_RAD_F (FLOCK_PI_F / 180.0f)
 
 /*
@@ -276,7 +278,7 @@ int flock_wrap_angle(float angle_rad, float *wrapped_rad);
  */
 static inline double flock_wrap_angle_d(double angle_rad)
 {
-    const double pi = 3.14159265358979323846;
+    const double pi = FLOCK_PI;
     double a = fmod(angle_rad + pi, 2.0 * pi);
     if (a < 0.0) {
         a += 2.0 * pi;

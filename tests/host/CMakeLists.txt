@@ -1,0 +1,12 @@
+# host tests (CMocka, C99): checked parsing and its refusal line, seconds -> microseconds
+# overflow, clocks, the stop flag on SIGTERM, channel names and ids, contained LCM URLs, the
+# angle helpers and the table loader (the tiny table, a missing, a damaged, an empty file).
+add_executable(test_host test_host.c)
+set_target_properties(test_host PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_definitions(test_host PRIVATE _POSIX_C_SOURCE=200809L)
+target_link_libraries(test_host PRIVATE flock::host PkgConfig::CMOCKA m)
+set(work ${CMAKE_CURRENT_BINARY_DIR}/work)
+add_test(NAME host.unit
+  COMMAND sh -c "rm -rf '${work}' && mkdir -p '${work}' && '$<TARGET_FILE:test_host>' '${work}' '${FLOCK_TEST_TINY_TABLE}'")
+set_tests_properties(host.unit PROPERTIES LABELS unit FIXTURES_REQUIRED tiny_table)
+
