@@ -1,8 +1,10 @@
-# The Python package flock (python/flock, docs/architecture.md "Python"): every Python program
+# The Python package flock (python/flock; docs/architecture.md, the layers): every Python program
 # of the project. The build adds the modules that are generated, never written by hand, in
 # ${FLOCK_PYTHON_BUILD_DIR}/flock (they join the package through its __path__):
 #   flock.lcmtypes       the LCM message classes, lcm-gen --python from lcmtypes/flock/*.lcm
 #   flock.table_format   the table format's constants, from runtime/include/flock/table_format.h
+#   flock.host           the exit codes and LCM channel names of every program, from host/'s
+#                        flock/host/exit.h and flock/host/channels.h
 # and makes each program's wrapper from the one template flock-tool.in: here for the build
 # tree (${FLOCK_PYTHON_BUILD_DIR}/<program>), and for the install tree (bin/<program>, the
 # package in share/flock/python).
@@ -29,14 +31,21 @@ add_custom_command(
   COMMENT "lcm-gen --python: flock.lcmtypes"
   VERBATIM)
 
-set(_header ${PROJECT_SOURCE_DIR}/runtime/include/flock/table_format.h)
-add_custom_command(
-  OUTPUT ${_gen}/table_format.py
-  COMMAND ${CMAKE_COMMAND} -DHEADER=${_header} -DOUT=${_gen}/table_format.py -P ${CMAKE_CURRENT_SOURCE_DIR}/table_format.cmake
-  DEPENDS ${_header} ${CMAKE_CURRENT_SOURCE_DIR}/table_format.cmake
-  COMMENT "flock.table_format from table_format.h"
-  VERBATIM)
-add_custom_target(flock_python ALL DEPENDS ${_py} ${_gen}/table_format.py)
+# flock_c_constants(<module> <prefix> <header>...): flock.<module> from the headers' #defines.
+function(flock_c_constants module prefix)
+  string(REPLACE ";" "|" _headers "${ARGN}")
+  add_custom_command(
+    OUTPUT ${_gen}/${module}.py
+    COMMAND ${CMAKE_COMMAND} "-DHEADERS=${_headers}" -DBASE=${PROJECT_SOURCE_DIR} -DPREFIX=${prefix} -DOUT=${_gen}/${module}.py
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/c_constants.cmake
+    DEPENDS ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/c_constants.cmake
+    COMMENT "flock.${module} from C headers"
+    VERBATIM)
+endfunction()
+flock_c_constants(table_format FLOCK_TBL_ ${PROJECT_SOURCE_DIR}/runtime/include/flock/table_format.h)
+flock_c_constants(host HOST_ ${PROJECT_SOURCE_DIR}/host/include/flock/host/exit.h
+                  ${PROJECT_SOURCE_DIR}/host/include/flock/host/channels.h)
+add_custom_target(flock_python ALL DEPENDS ${_py} ${_gen}/table_format.py ${_gen}/host.py)
 
 # name:module of each program.
 set(FLOCK_PYTHON_PROGRAMS

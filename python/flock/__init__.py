@@ -1,4 +1,4 @@
-"""flock's Python tools and their shared code (docs/architecture.md, "Python").
+"""flock's Python tools and their shared code (docs/architecture.md: the layers; README: the layout).
 
 Programs (each module has main(); the build tree's python/<program> and the installed
 bin/<program> run them with the project's Python):
@@ -12,8 +12,9 @@ bin/<program> run them with the project's Python):
 
 Modules generated at build time (CMake, python/CMakeLists.txt) live in the build tree's
 python/flock/ and join this package through its __path__: flock.lcmtypes, the LCM message
-classes (lcm-gen --python from lcmtypes/flock/*.lcm), and flock.table_format, the table
-format's constants (from runtime/include/flock/table_format.h).
+classes (lcm-gen --python from lcmtypes/flock/*.lcm); flock.table_format, the table
+format's constants (from runtime/include/flock/table_format.h); flock.host, the exit codes and
+LCM channel names every program shares (from host/include/flock/host/exit.h and channels.h).
 """
 import pkgutil
 

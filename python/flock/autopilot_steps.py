@@ -9,7 +9,6 @@ Still air, no turbulence, 18 m/s at 200 m.
 import argparse
 import json
 import math
-import os
 import sys
 
 from flock import cli

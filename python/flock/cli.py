@@ -1,5 +1,6 @@
 """The command line every Python program of flock shares: the exit codes of every program
-(docs/architecture.md, "Exit status"), checked numeric options, and the one refusal line.
+(docs/architecture.md, "Exit status"; flock.host, generated from host/'s flock/host/exit.h),
+checked numeric options, and the one refusal line.
 
     flock-rollid: --dt: 'abc' is not a number
     flock-rollid: --dt: '9' is out of range (0.001 .. 30)
@@ -12,11 +13,7 @@ import math
 import re
 import sys
 
-EXIT_OK = 0          # done: a normal end, a check passed
-EXIT_FAILURE = 1     # the program ran and the answer is "no" or the run failed
-EXIT_USAGE = 2       # the command line is wrong (an unknown option, a bad number, ...)
-EXIT_BAD_INPUT = 3   # an input file is missing, unreadable or invalid
-EXIT_IO = 4          # the environment failed: an output cannot be written, a link cannot be opened
+from flock.host import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_IO, EXIT_OK, EXIT_USAGE  # noqa: F401
 
 
 class Refusal(Exception):

@@ -31,6 +31,7 @@ import sys
 import numpy as np
 
 from flock import cli, table
+from flock.host import CH_STATE
 from flock import rollid as fr  # the DataFlash and CSV readers
 
 PAPER_COMMANDS = (-30.0, 10.0, 7)  # first_deg, step_deg, count (docs/model.md, Table I)
@@ -163,7 +164,7 @@ def read_lcm(path, leader_id):
     except OSError as e:
         raise FitError("%s: %s" % (what, e.strerror)) from None
     import lcm
-    channel = "FLOCK_STATE_%d" % leader_id
+    channel = "%s%d" % (CH_STATE, leader_id)
     seen, t, sp, no_cmd = set(), [], [], 0
     try:
         log = lcm.EventLog(path, "r")
@@ -171,8 +172,8 @@ def read_lcm(path, leader_id):
         raise FitError("%s: %s" % (what, show(e, 80))) from None
     try:
         for ev in log:
-            if ev.channel.startswith("FLOCK_STATE_"):
-                seen.add(ev.channel[len("FLOCK_STATE_"):])
+            if ev.channel.startswith(CH_STATE):
+                seen.add(ev.channel[len(CH_STATE):])
             if ev.channel != channel:
                 continue
             utime, cmd = decode_state(ev.data, leader_id, "%s: message %d on %s" % (what, len(t) + no_cmd, channel))

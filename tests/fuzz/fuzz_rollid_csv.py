@@ -2,7 +2,6 @@
 (python/flock/rollid.py) and the window cutting behind it, on arbitrary bytes. Only a
 one-line RollIdError may come out; anything else is a finding. Run by scripts/fuzz.sh with the
 project's venv python; seeds in tests/fuzz/corpus/fuzz_rollid_csv/."""
-import os
 import sys
 import tempfile
 

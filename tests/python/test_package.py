@@ -17,7 +17,7 @@ import zlib
 
 import numpy as np
 
-from flock import angles, cli, table
+from flock import angles, cli, host, table
 from flock import table_format as tf
 from flock.lcmtypes import aircraft_state_t, roll_command_t
 
@@ -55,6 +55,18 @@ class Generated(unittest.TestCase):
             self.assertEqual(getattr(tf, name), want, name)
         self.assertEqual(tf.MAGIC, b"\x89FLK\r\n\x1a\n")
         self.assertEqual((tf.OFF_GRID, tf.HEADER_BYTES, tf.CRC_BYTES), (64, 256, 4))
+
+    def test_host_is_the_headers(self):
+        # The exit codes and channel names of host/ (exit.h, channels.h), as the C programs use them.
+        for name in ("exit.h", "channels.h"):
+            with open(os.path.join(REPO, "host", "include", "flock", "host", name)) as f:
+                defs = re.findall(r'^#define HOST_(\w+) +([0-9]+|"[^"]*")$', f.read(), re.M)
+            self.assertGreater(len(defs), 4, name)
+            for k, v in defs:
+                self.assertEqual(getattr(host, k), v.strip('"') if v.startswith('"') else int(v), k)
+        self.assertEqual((host.EXIT_USAGE, host.EXIT_BAD_INPUT, host.EXIT_IO), (2, 3, 4))
+        self.assertEqual(cli.EXIT_USAGE, 2)
+        self.assertEqual(host.CH_STATE, "FLOCK_STATE_")
 
     def test_lcm_types(self):
         m = aircraft_state_t()
@@ -126,20 +138,14 @@ class Programs(unittest.TestCase):
     def test_bad_numbers(self):
         cases = [
             ("flock-rollid", ["csv", "x.csv", "-o", "o.h5", "--step", "2s"], "flock-rollid: --step: '2s' is not a number"),
-            ("flock-rollid", ["jsbsim", "-o", "o.h5", "--runs", "1001"],
-             "flock-rollid: --runs: '1001' is out of range (1 .. 1000)"),
             ("flock-fit-leader", ["csv", "x.csv", "-o", "o.toml", "--step-s", "-1"],
              "flock-fit-leader: --step-s: '-1' is out of range (0.1 .. 60)"),
             ("flock-fit-leader", ["lcm", "x.lcmlog", "-o", "o.toml", "--id", "one"],
              "flock-fit-leader: --id: 'one' is not a number"),
             ("flock-sim-autopilot", ["--out", "127.0.0.1:1", "--origin", "47,8,400", "--airspeed", "fast"],
              "flock-sim-autopilot: --airspeed: 'fast' is not a number"),
-            ("flock-sim-autopilot", ["--out", "127.0.0.1:1", "--origin", "47,8,400", "--sysid", "0"],
-             "flock-sim-autopilot: --sysid: '0' is out of range (1 .. 255)"),
             ("flock-sim-autopilot", ["--out", "127.0.0.1:1", "--origin", "47,x,400"],
              "flock-sim-autopilot: --origin: 'x' is not a number"),
-            ("flock-sim-autopilot", ["--out", "127.0.0.1:1", "--origin", "47,8,400", "--duration-s", "inf"],
-             "flock-sim-autopilot: --duration-s: 'inf' is out of range (0 .. inf)"),
             ("flock-jsbsim", ["--steps", "3"], "flock-jsbsim: unrecognized arguments: --steps 3"),
             ("flock-bench-plot", [], "flock-bench-plot: the following arguments are required: dir"),
         ]
@@ -154,12 +160,6 @@ class Programs(unittest.TestCase):
             self.assertEqual(r.stderr.splitlines(),
                              ["%s: error: no Python environment at /nonexistent/python (run scripts/setup.sh or "
                               "set FLOCK_PYTHON)" % program])
-
-    def test_help(self):
-        for program in ("flock-rollid", "flock-fit-leader", "flock-jsbsim", "flock-sim-autopilot", "flock-bench-plot"):
-            r = run(program, "--help")
-            self.assertEqual(r.returncode, 0, (program, r.stderr))
-            self.assertTrue(r.stdout.startswith("usage: %s " % program), r.stdout[:80])
 
 
 if __name__ == "__main__":

@@ -1,0 +1,32 @@
+# cmake -DHEADERS="a.h|b.h" -DBASE=<source dir> -DPREFIX=FLOCK_TBL_ -DOUT=.../flock/table_format.py -P c_constants.cmake
+# Writes a Python module of the constants of C headers: every "#define <PREFIX><NAME> <value>"
+# whose value is a number (0x.., integer, decimal; a trailing u dropped) or a string literal, as
+# NAME = value; for a header with FLOCK_TBL_MAGIC_<i> also MAGIC, the magic number's bytes. The
+# headers are the one definition of these facts; the module is made from them at build time.
+string(REPLACE "|" ";" _headers "${HEADERS}")
+set(_names "")
+foreach(_h IN LISTS _headers)
+  file(RELATIVE_PATH _r "${BASE}" "${_h}")
+  list(APPEND _names "${_r}")
+endforeach()
+string(REPLACE ";" ", " _names "${_names}")
+set(_py "\"\"\"Constants made at build time by python/c_constants.cmake from ${_names}: do not edit.\"\"\"\n")
+set(_n 0)
+foreach(_h IN LISTS _headers)
+  file(STRINGS "${_h}" _lines REGEX "^#define ${PREFIX}[A-Z0-9_]+ +[0-9\"]")
+  foreach(_l IN LISTS _lines)
+    if(NOT _l MATCHES "^#define ${PREFIX}([A-Z0-9_]+) +(0x[0-9A-Fa-f]+|[0-9]+\\.[0-9]+|[0-9]+|\"[^\"\\\\]*\")u?( |$)")
+      message(FATAL_ERROR "c_constants.cmake: cannot read '${_l}' in ${_h}")
+    endif()
+    string(APPEND _py "${CMAKE_MATCH_1} = ${CMAKE_MATCH_2}\n")
+    math(EXPR _n "${_n} + 1")
+  endforeach()
+endforeach()
+if(_n LESS 3)
+  message(FATAL_ERROR "c_constants.cmake: no ${PREFIX} constants in ${HEADERS}")
+endif()
+if(_py MATCHES "\nMAGIC_BYTES = ")
+  string(APPEND _py "MAGIC = bytes(globals()[\"MAGIC_%d\" % i] for i in range(MAGIC_BYTES))\n")
+endif()
+file(WRITE "${OUT}.tmp" "${_py}")
+file(RENAME "${OUT}.tmp" "${OUT}")
