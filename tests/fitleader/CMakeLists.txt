@@ -3,7 +3,8 @@
 # its readers (tests/fuzz/fuzz_fit_leader.py, atheris) runs here too, bounded (8 s, fixed seed,
 # from a copy of its seed corpus); scripts/fuzz.sh runs it longer.
 include(${CMAKE_CURRENT_SOURCE_DIR}/../python.cmake)
-set(fit_env "FIT_LEADER=${FLOCK_PYTHON_BUILD_DIR}/flock-fit-leader")
+set(fit_env "FIT_LEADER=${FLOCK_PYTHON_BUILD_DIR}/flock-fit-leader"
+  "PYTHONPATH=${FLOCK_PYTHONPATH}:${PROJECT_SOURCE_DIR}/tests/rollid")  # dflog.py, the DataFlash writer
 if(TARGET flockgen)
   list(APPEND fit_env "FLOCKGEN=$<TARGET_FILE:flockgen>")
 endif()

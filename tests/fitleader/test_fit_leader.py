@@ -15,20 +15,17 @@ import math
 import os
 import struct
 import subprocess
-import sys
 import tempfile
 import tomllib
 import unittest
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(os.path.dirname(HERE))
+import dflog  # tests/rollid, on PYTHONPATH (tests/fitleader/CMakeLists.txt)
+import lcm
+from flock.lcmtypes import aircraft_state_t, signed_state_t, target_state_t
+
 TOOL = os.environ["FIT_LEADER"]
-sys.path.insert(0, os.path.join(REPO, "tests", "rollid"))
-import dflog  # noqa: E402
-import lcm  # noqa: E402
-from flock.lcmtypes import aircraft_state_t, signed_state_t, target_state_t  # noqa: E402
 
 C = np.arange(-30.0, 31.0, 10.0)  # the paper's command set, deg
 TRUE = np.array([[0.0, 0.6, 0.4], [0.2, 0.5, 0.3], [0.25, 0.6, 0.15], [0.2, 0.6, 0.2],
