@@ -45,9 +45,20 @@ def load_columns(path):
 
 
 def main(argv=None):
+    return cli.run_main("flock-bench-plot", plot_dir, argv)
+
+
+def plot_dir(argv):
     ap = cli.Parser(prog="flock-bench-plot", description=__doc__.split("\n\n")[0])
     ap.add_argument("dir", help="the analysis directory of flock-bench (timeseries.csv, events.csv, metrics.json)")
     d = ap.parse_args(argv).dir
+    try:
+        return draw(d)
+    except (OSError, ValueError, KeyError) as e:  # a file of the directory missing or not flock-bench's
+        raise cli.Refusal("cannot plot '%s': %s: %s" % (d, type(e).__name__, e), cli.EXIT_FAILURE) from None
+
+
+def draw(d):
     c = load_columns(os.path.join(d, "timeseries.csv"))
     with open(os.path.join(d, "metrics.json")) as f:
         m = json.load(f)

@@ -152,6 +152,12 @@ class Programs(unittest.TestCase):
         for program, args, line in cases:
             self.refused(program, args, line)
 
+    def test_plot_failure(self):
+        r = run("flock-bench-plot", BUILD)  # a directory without an analysis in it
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertEqual(len(r.stderr.splitlines()), 1, r.stderr)
+        self.assertTrue(r.stderr.startswith("flock-bench-plot: error: cannot plot '%s': " % BUILD), r.stderr)
+
     def test_no_environment(self):
         env = dict(os.environ, FLOCK_PYTHON="/nonexistent/python")
         for program in ("flock-rollid", "flock-fit-leader", "flock-jsbsim", "flock-sim-autopilot", "flock-bench-plot"):
