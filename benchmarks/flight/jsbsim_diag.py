@@ -25,6 +25,7 @@ import sys
 
 import h5py
 
+from flock.angles import wrap_pi as wrap
 from flock.lcmtypes import aircraft_state_t
 
 out, n, synth_h5, jsb_h5 = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
@@ -43,10 +44,6 @@ def truth(path):
             res.setdefault(m.aircraft_id, []).append(m)
         pos += 28 + cl + dl
     return res
-
-
-def wrap(a):
-    return math.atan2(math.sin(a), math.cos(a))
 
 
 def rms(v):
