@@ -26,6 +26,7 @@ if(FLOCK_BUILD_TOOLS)
   add_subdirectory(hil)            # flock-bench end to end, follower processes over LCM
   add_subdirectory(inspect)        # flock-inspect end to end
   add_subdirectory(mavlink)        # flock-mavlink: rules, frames, geodetic, e2e with a simulated ArduPlane
+  add_subdirectory(systemd)        # the service: units verified and scored, flock-launch's start checks
   add_subdirectory(fitleader)      # flock-fit-leader: the leader's command chain from logs (Python, .venv)
 endif()
 add_subdirectory(aircraft)         # JSBSim aircraft, autopilot and plant (Python, .venv)
@@ -39,6 +40,15 @@ if(FLOCK_INSTALL)
             "-DCONSUMER_C_FLAGS=${CMAKE_C_FLAGS}" "-DCONSUMER_LINK_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run.cmake)
   set_tests_properties(install.find_package PROPERTIES LABELS unit)
+  # the service's files: flock-launch, the units (paths of the prefix) and the example, verified
+  find_program(FLOCK_SYSTEMD_ANALYZE systemd-analyze)
+  if(FLOCK_SYSTEMD_ANALYZE AND FLOCK_BUILD_TOOLS AND NOT IS_ABSOLUTE "${FLOCK_SYSTEMD_UNITDIR}")
+    add_test(NAME install.systemd
+      COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-systemd
+              -DUNITDIR=${FLOCK_SYSTEMD_UNITDIR} -DSYSTEMD_ANALYZE=${FLOCK_SYSTEMD_ANALYZE}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/install/systemd.cmake)
+    set_tests_properties(install.systemd PROPERTIES LABELS unit)
+  endif()
 endif()
 
 # Every fuzz target lives in fuzz/, its seeds in fuzz/corpus/<target>/.

@@ -6,4 +6,5 @@ add_subdirectory(follower)
 add_subdirectory(hil)
 add_subdirectory(inspect)
 add_subdirectory(mavlink)
+add_subdirectory(mavlink/systemd)   # flock-launch, the systemd units, the example configuration
 add_subdirectory(fitleader)

@@ -91,9 +91,9 @@ rc, out, err = subprocess.run([sys.executable, launch, "print", "--config", os.p
                               capture_output=True, text=True, env=env).returncode, None, None
 if rc != 0:
     bad.append("flock.example.toml is accepted")
-unit = open(os.path.join(here, "systemd", "flock@.service")).read()
+unit = open(os.path.join(here, "systemd", "flock@.service.in")).read()
 target = open(os.path.join(here, "systemd", "flock.target")).read()
-for line in ("ExecStart=/usr/local/bin/flock-launch %i --config /etc/flock/flock.toml", "Restart=on-failure",
+for line in ("ExecStart=@FLOCK_BINDIR@/flock-launch %i --config /etc/flock/flock.toml", "Restart=on-failure",
              "StandardError=journal", "WantedBy=flock.target"):
     if line not in unit.splitlines():
         bad.append("flock@.service has %r" % line)

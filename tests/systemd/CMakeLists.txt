@@ -1,0 +1,21 @@
+# The companion computer's service (tools/mavlink/systemd, tools/mavlink/flock-launch).
+#   systemd.verify       systemd-analyze verify: both instances (with flock-launch's drop-in) and the target
+#   systemd.security     systemd-analyze security --offline=yes: each instance's exposure at most 2.5
+#   systemd.launch_paths flock-launch refuses keys, tables and replay states the service cannot use
+#   systemd.e2e          both instances under a real systemd in private namespaces (own command:
+#                        ctest -L systemd_e2e; root and a kernel that lets systemd run as PID 1)
+include(${CMAKE_CURRENT_SOURCE_DIR}/../python.cmake)
+set(_launch ${PROJECT_SOURCE_DIR}/tools/mavlink/flock-launch)
+set(_units ${PROJECT_SOURCE_DIR}/tools/mavlink/systemd)
+flock_python_test(systemd.launch_paths ${CMAKE_CURRENT_SOURCE_DIR}/test_launch_paths.py
+  ARGS ${_launch} ${CMAKE_CURRENT_BINARY_DIR}/launch_paths LABELS "unit;python")
+find_program(FLOCK_SYSTEMD_ANALYZE systemd-analyze)
+if(NOT FLOCK_SYSTEMD_ANALYZE)
+  message(STATUS "flock: no systemd-analyze: systemd.verify and systemd.security are not registered")
+  return()
+endif()
+foreach(mode verify security)
+  flock_python_test(systemd.${mode} ${CMAKE_CURRENT_SOURCE_DIR}/check_units.py
+    ARGS ${mode} ${_launch} ${_units} ${PROJECT_SOURCE_DIR}/tools/mavlink/flock.example.toml
+         ${CMAKE_CURRENT_BINARY_DIR}/${mode} LABELS "unit;python")
+endforeach()
