@@ -2,8 +2,8 @@
 #   systemd.verify       systemd-analyze verify: both instances (with flock-launch's drop-in) and the target
 #   systemd.security     systemd-analyze security --offline=yes: each instance's exposure at most 2.5
 #   systemd.launch_paths flock-launch refuses keys, tables and replay states the service cannot use
-#   systemd.e2e          both instances under a real systemd in private namespaces (own command:
-#                        ctest -L systemd_e2e; root and a kernel that lets systemd run as PID 1)
+# Own command, not in the default run: scripts/systemd-e2e.sh (e2e_systemd.sh), both instances
+# under a real systemd booted in private namespaces (~45 s, root).
 include(${CMAKE_CURRENT_SOURCE_DIR}/../python.cmake)
 set(_launch ${PROJECT_SOURCE_DIR}/tools/mavlink/flock-launch)
 set(_units ${PROJECT_SOURCE_DIR}/tools/mavlink/systemd)
