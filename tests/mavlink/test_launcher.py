@@ -1,5 +1,5 @@
 """flock-launch (tools/mavlink): the one TOML file -> the follower's and the bridge's command lines,
-exactly; bad files refused with the reason (exit 2); the committed example and the systemd units
+exactly; bad files refused with the reason (exit 3, docs/architecture.md); the committed example and the systemd units
 agree with it. usage: test_launcher.py FLOCK_LAUNCH"""
 import os
 import shlex
@@ -83,7 +83,7 @@ for text, reason in (
         (BASE + '[mavlink]\nserial = "/dev/x"\nkey = ""\n', "mavlink.key must name"),
         ("[aircraft\n", "flock-launch: ")):
     rc, out, err = run(text)
-    if rc != 2 or reason not in err or out:
+    if rc != 3 or reason not in err or out:
         bad.append("refused with %r: rc %d, err %r" % (reason, rc, err))
 
 # the committed example is valid, and the systemd unit runs the launcher for both processes

@@ -6,7 +6,7 @@
 # aircraft's (aircraft 2: flock@mavlink). Checks: both units start and log as documented; the
 # follower's replay state is written in /var/lib/flock and kept, counters not falling, across
 # `systemctl restart`; a SIGKILL of the bridge is answered by Restart=on-failure; a replay state
-# outside the StateDirectory stops the follower at start (exit 4, one line, no restart).
+# outside the StateDirectory stops the follower at start (exit 3, one line, no restart).
 # Needs root and a kernel that lets systemd run there. LCM stays on loopback in the namespace.
 # usage: e2e_systemd.sh BUILD_DIR SOURCE_DIR TABLE WORKDIR   (scripts/systemd-e2e.sh)
 # FLOCK_E2E_KEEP=SECONDS keeps the booted system that long after a failure, to look inside it.
@@ -144,12 +144,12 @@ done
 [ "$(inside systemctl show -P NRestarts flock@mavlink)" = 1 ] && [ "$now" != "$main" ] || fail "SIGKILL answered by a restart"
 echo "SIGKILL: restarted, MainPID $main -> $now"
 
-# a replay state the service cannot write: refused at start, exit 4, not restarted
+# a replay state the service cannot write: refused at start, exit 3, not restarted
 inside sed -i 's|^replay_state = .*|replay_state = "/etc/flock/follower.replay"|' /etc/flock/flock.toml
 inside systemctl restart flock@follower || true
 sleep 4
-[ "$(inside systemctl show -P ExecMainStatus flock@follower)" = 4 ] || fail "exit 4 for an unwritable replay state"
-[ "$(inside systemctl is-active flock@follower)" = failed ] || fail "not restarted after exit 4"
+[ "$(inside systemctl show -P ExecMainStatus flock@follower)" = 3 ] || fail "exit 3 for an unwritable replay state"
+[ "$(inside systemctl is-active flock@follower)" = failed ] || fail "not restarted after exit 3"
 inside journalctl -u flock@follower --no-pager -o cat | grep -q "^flock-launch: follower.replay_state /etc/flock/follower.replay cannot be written" ||
   fail "one line says why"
 echo "systemd e2e: all checks passed"

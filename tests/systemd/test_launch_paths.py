@@ -1,6 +1,6 @@
 """flock-launch at service start (docs/mavlink.md, "Running as a service"): a key, table or
 replay-state path that the service's user cannot read or write is refused before anything runs,
-with one line and exit 4; the bridge's key comes from systemd's credentials; a drop-in that no
+with one line and exit 3 (a bad input, docs/architecture.md); the bridge's key comes from systemd's credentials; a drop-in that no
 longer matches the configuration is refused; `flock-launch drop-in` writes the serial port and
 the key as flock@mavlink.service must hold them. Run as root, flock-launch runs as nobody, as a
 service user would. usage: test_launch_paths.py FLOCK_LAUNCH WORKDIR"""
@@ -76,8 +76,8 @@ def run(cfg_text, what, env_extra=None, args=()):
 
 def refused(name, rc, err, ran, reason):
     lines = err.strip().splitlines()
-    if rc != 4 or ran is not None or len(lines) != 1 or reason not in lines[0]:
-        bad.append("%s: want exit 4 with one line naming %r and nothing started; got rc %d, started %r, stderr %r"
+    if rc != 3 or ran is not None or len(lines) != 1 or reason not in lines[0]:
+        bad.append("%s: want exit 3 with one line naming %r and nothing started; got rc %d, started %r, stderr %r"
                    % (name, reason, rc, ran, err))
 
 
@@ -183,8 +183,13 @@ with open(os.path.join(work, "space.toml"), "w") as f:
     f.write(BASE + '[mavlink]\nserial = "/dev/tty S0"\n')
 p = subprocess.run([sys.executable, launch, "drop-in", "--config", os.path.join(work, "space.toml"), "--dir", units],
                    capture_output=True, text=True, timeout=30)
-if p.returncode != 2 or "cannot be named in a unit file" not in p.stderr:
-    bad.append("a port name a unit file cannot hold is refused (exit 2): rc %d %s" % (p.returncode, p.stderr))
+if p.returncode != 3 or "cannot be named in a unit file" not in p.stderr:
+    bad.append("a port name a unit file cannot hold is refused (exit 3): rc %d %s" % (p.returncode, p.stderr))
+
+for args in ([], ["fly"], ["follower", "--dir", units], ["print", "--config"]):
+    p = subprocess.run([sys.executable, launch] + args, capture_output=True, text=True, timeout=30)
+    if p.returncode != 2 or not p.stderr:
+        bad.append("bad usage %r: exit 2 with a message; got rc %d" % (args, p.returncode))
 
 if bad:
     print("\n".join("FAILED: " + b for b in bad))
