@@ -3,7 +3,8 @@
 # namespaces, on an overlay of this machine's root: nothing it writes reaches the host), installed
 # by `cmake --install`, configured with signed state as docs/mavlink.md says, against two
 # simulated ArduPlanes: the leader's (aircraft 1: a plain flock-mavlink --key) and this
-# aircraft's (aircraft 2: flock@mavlink). Checks: both units start and log as documented; the
+# aircraft's (aircraft 2: flock@mavlink, on a serial port: a pseudo-terminal relayed to the
+# simulator, handed over by flock-launch's drop-in). Checks: both units start and log as documented; the
 # follower's replay state is written in /var/lib/flock and kept, counters not falling, across
 # `systemctl restart`; a SIGKILL of the bridge is answered by Restart=on-failure; a replay state
 # outside the StateDirectory stops the follower at start (exit 3, one line, no restart).
@@ -22,7 +23,7 @@ if [ "${1:-}" = --boot ]; then   # inside the namespaces: the root, then exec sy
   mount -t tmpfs -o mode=755 tmpfs "$R/dev"
   for d in null zero full random urandom tty; do touch "$R/dev/$d"; mount --bind "/dev/$d" "$R/dev/$d"; done
   mkdir -p "$R/dev/pts" "$R/dev/shm"
-  mount -t devpts -o newinstance,ptmxmode=0666 devpts "$R/dev/pts"
+  mount -t devpts -o newinstance,ptmxmode=0666,mode=620,gid=5 devpts "$R/dev/pts"
   ln -s pts/ptmx "$R/dev/ptmx"
   mount -t tmpfs tmpfs "$R/dev/shm"
   for d in run tmp var/tmp; do mount -t tmpfs -o mode=1777 tmpfs "$R/$d"; done
@@ -41,7 +42,7 @@ if [ "${1:-}" = --boot ]; then   # inside the namespaces: the root, then exec sy
   "$build/tools/signing/flock-keygen" "$R/etc/flock/keys/aircraft2" >"$work/key2.id"
   chmod 644 "$R"/etc/flock/keys/*.pub
   sed -e 's,^# \(trust\|own_trust\|replay_state\|key\) = ,\1 = ,' \
-      -e 's|^serial = .*|udp_listen = "127.0.0.1:14552"|' -e '/^baud = /d' \
+      -e 's|^serial = .*|udp_listen = "127.0.0.1:14552"|' -e 's|^baud = .*|baud = 115200|' \
       -e 's|^lcm_url = .*|lcm_url = "udpm://239.255.76.67:7667?ttl=0"|' \
       "$src/tools/mavlink/flock.example.toml" >"$R/etc/flock/flock.toml"
   chroot "$R" /usr/local/bin/flock-launch drop-in >/dev/null
@@ -98,6 +99,16 @@ inside sh -c "'$src/tools/sim-autopilot/flock-sim-autopilot' --out 127.0.0.1:145
   --duration-s 200 >/tmp/sim2.log 2>&1 &
   /usr/local/bin/flock-mavlink --id 1 --origin $origin --udp-listen 127.0.0.1:14551 \
   --lcm-url 'udpm://239.255.76.67:7667?ttl=0' --key /etc/flock/keys/aircraft1.key >/tmp/leader.log 2>&1 &"
+# aircraft 2's autopilot on a serial port (a pseudo-terminal relayed to its simulator's UDP):
+# the drop-in made for it, as docs/mavlink.md says
+inside sh -c "python3 '$src/tests/systemd/pty_relay.py' /tmp/pty.path 14552 >/tmp/relay.log 2>&1 &"
+for _ in $(seq 20); do inside test -s /tmp/pty.path && break; sleep 0.5; done
+pts=$(inside cat /tmp/pty.path) || fail "the serial port's relay did not start"
+inside sed -i "s|^udp_listen = .*|serial = \"$pts\"|" /etc/flock/flock.toml
+inside /usr/local/bin/flock-launch drop-in >/dev/null || fail "flock-launch drop-in"
+inside grep -q "^DeviceAllow=$pts rw" /etc/systemd/system/flock@mavlink.service.d/50-flock-launch.conf ||
+  fail "the drop-in allows the port"
+inside systemctl daemon-reload
 inside systemctl start flock.target flock@follower flock@mavlink || fail "systemctl start"
 
 state=/var/lib/flock/follower.replay
@@ -118,6 +129,9 @@ done
 inside journalctl -u flock@mavlink --no-pager -o cat | grep -q -- "--key /run/credentials/flock@mavlink.service/mavlink.key" ||
   fail "the bridge signs with the key handed over as a credential"
 inside journalctl -u flock@mavlink --no-pager -o cat | grep -q "^flock-mavlink\[2\]: up" || fail "the bridge logs 'up'"
+inside journalctl -u flock@mavlink --no-pager -o cat | grep -q -- "--serial $pts " || fail "the bridge uses the serial port"
+inside journalctl -u flock@mavlink --no-pager -o cat | grep -q "^flock-mavlink\[2\]: NO_LINK -> " ||
+  fail "the bridge hears its autopilot over the serial port (NO_LINK -> ...)"
 inside journalctl -t flock-follower --no-pager -o cat | grep -q "trusting key $key1" || fail "journal identifier flock-follower"
 owner=$(inside stat -c '%U %a' /var/lib/private/flock)
 echo "state folder: $owner; $(inside stat -c '%U %a' $state)"
