@@ -186,6 +186,12 @@ p = subprocess.run([sys.executable, launch, "drop-in", "--config", os.path.join(
 if p.returncode != 3 or "cannot be named in a unit file" not in p.stderr:
     bad.append("a port name a unit file cannot hold is refused (exit 3): rc %d %s" % (p.returncode, p.stderr))
 
+rofile = readable_file("drop-in-blocked")  # a file where the drop-in's folder would go
+p = subprocess.run([sys.executable, launch, "drop-in", "--config", os.path.join(work, "serial.toml"), "--dir", rofile],
+                   capture_output=True, text=True, timeout=30)
+if p.returncode != 4 or len(p.stderr.strip().splitlines()) != 1 or "cannot write" not in p.stderr:
+    bad.append("a drop-in that cannot be written: exit 4, one line: rc %d %r" % (p.returncode, p.stderr))
+
 for args in ([], ["fly"], ["follower", "--dir", units], ["print", "--config"]):
     p = subprocess.run([sys.executable, launch] + args, capture_output=True, text=True, timeout=30)
     if p.returncode != 2 or not p.stderr:
