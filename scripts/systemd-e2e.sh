@@ -10,4 +10,7 @@ cd "$(dirname "$0")/.."
 build=${1:-build/dev}
 table=$build/tests/work/tiny.flkt
 [ -f "$table" ] || ctest --test-dir "$build" -R '^fixture\.tiny_table$' --output-on-failure >/dev/null
-exec bash tests/systemd/e2e_systemd.sh "$build" . "$table" "$build/tests/systemd/e2e"
+# the simulated ArduPlane: the build's wrapper where the build makes one, else the source tree's
+sim=$build/python/flock-sim-autopilot
+[ -x "$sim" ] || sim=tools/sim-autopilot/flock-sim-autopilot
+exec bash tests/systemd/e2e_systemd.sh "$build" . "$table" "$sim" "$build/tests/systemd/e2e"

@@ -9,7 +9,7 @@
 # `systemctl restart`; a SIGKILL of the bridge is answered by Restart=on-failure; a replay state
 # outside the StateDirectory stops the follower at start (exit 3, one line, no restart).
 # Needs root and a kernel that lets systemd run there. LCM stays on loopback in the namespace.
-# usage: e2e_systemd.sh BUILD_DIR SOURCE_DIR TABLE WORKDIR   (scripts/systemd-e2e.sh)
+# usage: e2e_systemd.sh BUILD_DIR SOURCE_DIR TABLE SIM_AUTOPILOT WORKDIR   (scripts/systemd-e2e.sh)
 # FLOCK_E2E_KEEP=SECONDS keeps the booted system that long after a failure, to look inside it.
 set -euo pipefail
 if [ "${1:-}" = --boot ]; then   # inside the namespaces: the root, then exec systemd
@@ -59,7 +59,7 @@ if [ "${1:-}" = --boot ]; then   # inside the namespaces: the root, then exec sy
   exec /usr/bin/env -i container=flock-e2e /usr/lib/systemd/systemd --system --unit=flock-e2e.target
 fi
 
-build=$(realpath "$1") src=$(realpath "$2") table=$(realpath "$3") work=$4
+build=$(realpath "$1") src=$(realpath "$2") table=$(realpath "$3") sim=$(realpath "$4") work=$5
 [ "$(id -u)" = 0 ] || { echo "SKIPPED: needs root (systemd as PID 1 of its own namespaces)"; exit 77; }
 rm -rf "$work"
 mkdir -p "$work/boot"
@@ -93,9 +93,9 @@ inside systemctl --version | head -1
 
 # aircraft 1, the leader: its simulated autopilot and bridge, signing with aircraft1.key
 origin="46.5197,6.6323,380"
-inside sh -c "'$src/tools/sim-autopilot/flock-sim-autopilot' --out 127.0.0.1:14551 --origin $origin --altitude 200 \
+inside sh -c "'$sim' --out 127.0.0.1:14551 --origin $origin --altitude 200 \
   --duration-s 200 >/tmp/sim1.log 2>&1 &
-  '$src/tools/sim-autopilot/flock-sim-autopilot' --out 127.0.0.1:14552 --origin $origin --altitude 200 --sysid 2 \
+  '$sim' --out 127.0.0.1:14552 --origin $origin --altitude 200 --sysid 2 \
   --duration-s 200 >/tmp/sim2.log 2>&1 &
   /usr/local/bin/flock-mavlink --id 1 --origin $origin --udp-listen 127.0.0.1:14551 \
   --lcm-url 'udpm://239.255.76.67:7667?ttl=0' --key /etc/flock/keys/aircraft1.key >/tmp/leader.log 2>&1 &"
