@@ -19,10 +19,12 @@
 #define PI_F 3.14159265f
 
 typedef struct outmsgs {
-    int n_att, n_hb, n_text, n_nvf, n_set_mode, n_interval, n_other;
+    int n_att, n_hb, n_text, n_nvf, n_set_mode, n_interval, n_other, n_param_req, n_version_req;
     mavlink_set_attitude_target_t att;
     mavlink_heartbeat_t hb;
     char last_text[51];
+    char texts[512];      /* every STATUSTEXT, ';'-separated */
+    char param_names[512]; /* every PARAM_REQUEST_READ's name, ' '-separated */
     int interval_ids[8];
 } outmsgs_t;
 
@@ -54,6 +56,20 @@ static outmsgs_t drain(bridge_t *b)
             memcpy(o.last_text, t.text, 50);
             o.last_text[50] = '\0';
             o.n_text++;
+            strncat(o.texts, o.last_text, sizeof o.texts - strlen(o.texts) - 2);
+            strcat(o.texts, ";");
+            break;
+        }
+        case MAVLINK_MSG_ID_PARAM_REQUEST_READ: {
+            mavlink_param_request_read_t r;
+            char name[17];
+            mavlink_msg_param_request_read_decode(&msg, &r);
+            memcpy(name, r.param_id, 16);
+            name[16] = '\0';
+            assert_int_equal(r.param_index, -1);
+            strncat(o.param_names, name, sizeof o.param_names - strlen(o.param_names) - 2);
+            strcat(o.param_names, " ");
+            o.n_param_req++;
             break;
         }
         case MAVLINK_MSG_ID_NAMED_VALUE_FLOAT: o.n_nvf++; break;
@@ -65,6 +81,9 @@ static outmsgs_t drain(bridge_t *b)
                 assert_int_equal((int)c.param2, BRIDGE_PLANE_GUIDED);
             } else if (c.command == MAV_CMD_SET_MESSAGE_INTERVAL && o.n_interval < 8) {
                 o.interval_ids[o.n_interval++] = (int)c.param1;
+            } else if (c.command == MAV_CMD_REQUEST_MESSAGE) {
+                assert_int_equal((int)c.param1, MAVLINK_MSG_ID_AUTOPILOT_VERSION);
+                o.n_version_req++;
             }
             break;
         }
@@ -84,13 +103,76 @@ static int feed_msg(bridge_t *b, const mavlink_message_t *m, int64_t now)
     return bridge_feed(b, buf, n, now, 1);
 }
 
-static void hb(bridge_t *b, int mode, int armed, int64_t now)
+static void hb_only(bridge_t *b, int mode, int armed, int64_t now)
 {
     mavlink_message_t m;
     mavlink_msg_heartbeat_pack_status(1, 1, &g_ap_tx, &m, MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_ARDUPILOTMEGA,
                                       MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (armed ? MAV_MODE_FLAG_SAFETY_ARMED : 0),
                                       (uint32_t)mode, MAV_STATE_ACTIVE);
     feed_msg(b, &m, now);
+}
+
+/* SYS_STATUS with a fence (enabled unless breached is given) and an airspeed sensor. */
+static void sys_status(bridge_t *b, int breached, int pitot_healthy, int64_t now)
+{
+    mavlink_message_t m;
+    const uint32_t present = MAV_SYS_STATUS_GEOFENCE | MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE;
+    const uint32_t health = (breached ? 0u : MAV_SYS_STATUS_GEOFENCE) |
+                            (pitot_healthy ? MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE : 0u);
+    mavlink_msg_sys_status_pack_status(1, 1, &g_ap_tx, &m, present, present, health, 500, 12000, -1, -1, 0, 0, 0, 0, 0,
+                                       0, 0, 0, 0);
+    feed_msg(b, &m, now);
+}
+
+static void nav_roll(bridge_t *b, float roll_rad, int64_t now)
+{
+    mavlink_message_t m;
+    mavlink_msg_nav_controller_output_pack_status(1, 1, &g_ap_tx, &m, roll_rad * 180.0f / PI_F, 0, 0, 0, 0, 0, 0, 0);
+    feed_msg(b, &m, now);
+}
+
+/* The autopilot's streams as ArduPlane sends them: HEARTBEAT, SYS_STATUS (fence not breached)
+ * and NAV_CONTROLLER_OUTPUT with nav_roll = the roll last forced (ArduPlane follows it). */
+static void hb(bridge_t *b, int mode, int armed, int64_t now)
+{
+    hb_only(b, mode, armed, now);
+    sys_status(b, 0, 1, now);
+    if (mode == BRIDGE_PLANE_GUIDED && b->sent_n > 0) {
+        nav_roll(b, b->st.roll_cmd_rad, now);
+    }
+}
+
+static void param(bridge_t *b, const char *name, float value, int64_t now)
+{
+    mavlink_message_t m;
+    mavlink_msg_param_value_pack_status(1, 1, &g_ap_tx, &m, name, value, MAV_PARAM_TYPE_REAL32, 300, 0);
+    feed_msg(b, &m, now);
+}
+
+static void version(bridge_t *b, int major, int minor, int patch, int64_t now)
+{
+    mavlink_message_t m;
+    static const uint8_t z8[8] = {0};
+    static const uint8_t z18[18] = {0};
+    const uint32_t v = ((uint32_t)major << 24) | ((uint32_t)minor << 16) | ((uint32_t)patch << 8) | 255u;
+    mavlink_msg_autopilot_version_pack_status(1, 1, &g_ap_tx, &m, 0, v, 0, 0, 0, z8, z8, z8, 0, 0, 0, z18);
+    feed_msg(b, &m, now);
+}
+
+/* Parameters of ArduPlane 4.6 set as docs/mavlink.md's checklist asks. */
+static void safe_params(bridge_t *b, int64_t now)
+{
+    param(b, "FENCE_ACTION", 1, now);
+    param(b, "STALL_PREVENTION", 1, now);
+    param(b, "STICK_MIXING", 0, now);
+    param(b, "THROTTLE_NUDGE", 0, now);
+    param(b, "ROLL_LIMIT_DEG", 45, now);
+    param(b, "AIRSPEED_MIN", 12, now);
+    param(b, "AIRSPEED_CRUISE", 18, now);
+    param(b, "FLTMODE_GCSBLOCK", 0, now);
+    param(b, "AVD_ENABLE", 0, now);
+    param(b, "AVD_F_RCVRY", 1, now);
+    param(b, "SYSID_THISMAV", 1, now);
 }
 
 static void attitude(bridge_t *b, float roll, float yaw, int64_t now)
@@ -130,6 +212,20 @@ static void setup_bridge(bridge_t *b, int engage)
     cfg.aircraft_id = 3;
     cfg.engage = engage;
     geo_origin_init(&cfg.origin, 46.5, 6.6, 400.0);
+    memset(&g_ap_tx, 0, sizeof g_ap_tx);
+    assert_int_equal(bridge_init(b, &cfg, T0), 0);
+    /* the pre-flight check's answers, before the link: it passes at the first heartbeat */
+    version(b, 4, 6, 2, T0);
+    safe_params(b, T0);
+}
+
+/* A bridge whose pre-flight check has not run: it asks and is answered by the test. */
+static void setup_unchecked(bridge_t *b, int engage, int32_t accept)
+{
+    bridge_config_t cfg;
+    bridge_config_default(&cfg);
+    cfg.engage = engage;
+    cfg.accept_risk = accept;
     memset(&g_ap_tx, 0, sizeof g_ap_tx);
     assert_int_equal(bridge_init(b, &cfg, T0), 0);
 }
@@ -373,6 +469,7 @@ static void test_link_lost(void **state)
     setup_bridge(&b, 0);
     to_commanding(&b, &now, 0.3f);
     command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now + 2 * S);
+    nav_roll(&b, 0.3f, now + 2 * S); /* telemetry without heartbeats */
     bridge_tick(&b, now + 3 * S);
     assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_COMMANDING);
     drain(&b);
@@ -381,7 +478,7 @@ static void test_link_lost(void **state)
     assert_int_equal(drain(&b).n_att, 0);
 }
 
-static void test_heartbeat_rates_and_ground_station(void **state)
+static void test_heartbeat_rates_and_requests(void **state)
 {
     bridge_t b;
     int i, nhb = 0, nnvf = 0, nint = 0;
@@ -401,11 +498,13 @@ static void test_heartbeat_rates_and_ground_station(void **state)
             assert_int_equal(o.hb.type, MAV_TYPE_ONBOARD_CONTROLLER);
             assert_int_equal(o.hb.autopilot, MAV_AUTOPILOT_INVALID);
         }
-        if (o.n_interval == 4) {
+        if (o.n_interval == 6) {
             assert_int_equal(o.interval_ids[0], MAVLINK_MSG_ID_ATTITUDE);
             assert_int_equal(o.interval_ids[1], MAVLINK_MSG_ID_GLOBAL_POSITION_INT);
             assert_int_equal(o.interval_ids[2], MAVLINK_MSG_ID_VFR_HUD);
             assert_int_equal(o.interval_ids[3], MAVLINK_MSG_ID_NAV_CONTROLLER_OUTPUT);
+            assert_int_equal(o.interval_ids[4], MAVLINK_MSG_ID_SYS_STATUS);
+            assert_int_equal(o.interval_ids[5], MAVLINK_MSG_ID_FENCE_STATUS);
             nint++;
         }
     }
@@ -495,13 +594,14 @@ static void test_bad_link_input(void **state)
     assert_int_equal(bridge_feed(&b, buf, n, T0, 1), 1); /* the parser recovered */
     assert_int_equal(b.tm.pos_us, T0);
     b.tm.pos_us = -1;
-    /* wrong system id, wrong component */
+    /* wrong system id, wrong component (a heartbeat of another component is not a refusal:
+     * test_foreign_heartbeats) */
     mavlink_msg_global_position_int_pack_status(2, 1, &other, &m, 10, 465000000, 66000000, 1000, 0, 0, 0, 0, 0);
     assert_int_equal(feed_msg(&b, &m, T0), 0);
-    mavlink_msg_heartbeat_pack_status(1, 190, &other, &m, MAV_TYPE_GCS, MAV_AUTOPILOT_ARDUPILOTMEGA, 0x80, 15, 0);
+    mavlink_msg_attitude_pack_status(1, 190, &other, &m, 10, 0.1f, 0, 0, 0, 0, 0);
     assert_int_equal(feed_msg(&b, &m, T0), 0);
     assert_int_equal(b.st.bad[FLOCK_BRIDGE_STATUS_T_BAD_SYSID], 2);
-    assert_int_equal(b.tm.mode, -1);
+    assert_int_equal(b.tm.att_us, -1);
     /* absurd values */
     assert_int_equal(position(&b, 910000000, 66000000, 1000, 10, T0), 0);
     assert_int_equal(position(&b, 465000000, -1810000000, 1000, 10, T0), 0);
@@ -563,6 +663,466 @@ static void test_modes_and_config(void **state)
     assert_int_equal(bridge_init(&b, &cfg, T0), -1);
 }
 
+/* Replies go where the autopilot's HEARTBEATs come from: the core says which datagram held one. */
+static void test_reply_address_from_autopilot_heartbeat(void **state)
+{
+    bridge_t b;
+    mavlink_message_t m;
+    mavlink_status_t gcs;
+    (void)state;
+    setup_bridge(&b, 0);
+    memset(&gcs, 0, sizeof gcs);
+    mavlink_msg_heartbeat_pack_status(255, 190, &gcs, &m, MAV_TYPE_GCS, MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE);
+    feed_msg(&b, &m, T0); /* a ground station speaks first */
+    assert_int_equal(bridge_feed_from_autopilot(&b), 0);
+    attitude(&b, 0.1f, 0.0f, T0); /* the autopilot's telemetry alone does not set the address */
+    assert_int_equal(bridge_feed_from_autopilot(&b), 0);
+    hb_only(&b, BRIDGE_PLANE_LOITER, 1, T0);
+    assert_int_equal(bridge_feed_from_autopilot(&b), 1);
+    mavlink_msg_heartbeat_pack_status(1, 1, &g_ap_tx, &m, MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_INVALID, 0, 12, 0);
+    feed_msg(&b, &m, T0); /* refused (autopilot INVALID): not an address either */
+    assert_int_equal(bridge_feed_from_autopilot(&b), 0);
+    bridge_note_peer_change(&b);
+    assert_int_equal(b.st.n_peer_changes, 1);
+}
+
+/* Heartbeats of ground stations and other aircraft: counted apart, never refusals, never used. */
+static void test_foreign_heartbeats(void **state)
+{
+    bridge_t b;
+    mavlink_message_t m;
+    mavlink_status_t other;
+    int i;
+    (void)state;
+    setup_bridge(&b, 0);
+    memset(&other, 0, sizeof other);
+    for (i = 0; i < 5; i++) {
+        mavlink_msg_heartbeat_pack_status(255, 190, &other, &m, MAV_TYPE_GCS, MAV_AUTOPILOT_INVALID, 0, 0, 0);
+        assert_int_equal(feed_msg(&b, &m, T0 + i * S), 0);
+        mavlink_msg_heartbeat_pack_status(2, 1, &other, &m, MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_ARDUPILOTMEGA, 0x81,
+                                          BRIDGE_PLANE_GUIDED, 0);
+        assert_int_equal(feed_msg(&b, &m, T0 + i * S), 0);
+    }
+    assert_int_equal(b.st.n_gcs_heartbeats, 5);
+    assert_int_equal(b.st.n_other_heartbeats, 5);
+    assert_int_equal(b.st.n_rx_bad, 0);
+    assert_int_equal(b.tm.mode, -1); /* another aircraft's GUIDED is not ours */
+    assert_int_equal(b.tm.hb_us, -1);
+}
+
+/* VFR_HUD airspeed 0 (no sensor, no estimate) or an unhealthy airspeed sensor: no AIRSPEED. */
+static void test_airspeed_zero_or_unhealthy_missing(void **state)
+{
+    bridge_t b;
+    flock_aircraft_state_t s;
+    mavlink_message_t m;
+    (void)state;
+    setup_bridge(&b, 0);
+    attitude(&b, 0.0f, 0.0f, T0);
+    mavlink_msg_vfr_hud_pack_status(1, 1, &g_ap_tx, &m, 0.0f, 18, 0, 50, 450, 0);
+    assert_int_equal(feed_msg(&b, &m, T0), 1); /* not bad input, */
+    position(&b, 465000000, 66000000, 450000, 10, T0);
+    assert_int_equal(bridge_take_state(&b, &s), 1); /* the state is published, */
+    assert_int_equal(s.valid & FLOCK_AIRCRAFT_STATE_T_VALID_AIRSPEED, 0); /* without airspeed */
+    mavlink_msg_vfr_hud_pack_status(1, 1, &g_ap_tx, &m, 17.0f, 18, 0, 50, 450, 0);
+    feed_msg(&b, &m, T0 + 10000);
+    position(&b, 465000000, 66000000, 450000, 20, T0 + 20000);
+    bridge_take_state(&b, &s);
+    assert_int_equal(s.valid & FLOCK_AIRCRAFT_STATE_T_VALID_AIRSPEED, FLOCK_AIRCRAFT_STATE_T_VALID_AIRSPEED);
+    sys_status(&b, 0, 0, T0 + 30000); /* the sensor turns unhealthy: the estimate is not trusted */
+    feed_msg(&b, &m, T0 + 40000);
+    position(&b, 465000000, 66000000, 450000, 30, T0 + 50000);
+    bridge_take_state(&b, &s);
+    assert_int_equal(s.valid & FLOCK_AIRCRAFT_STATE_T_VALID_AIRSPEED, 0);
+}
+
+static int count_interval_rounds(bridge_t *b, int mode, int with_nav)
+{
+    int i, rounds = 0;
+    mavlink_message_t m;
+    for (i = 0; i < 200; i++) { /* 20 s, every stream but NAV_CONTROLLER_OUTPUT fresh */
+        const int64_t now = T0 + i * 100000;
+        if (i % 10 == 0) {
+            hb(b, mode, 1, now);
+        }
+        attitude(b, 0.0f, 0.0f, now);
+        position(b, 465000000, 66000000, 450000, (uint32_t)(i * 100), now);
+        mavlink_msg_vfr_hud_pack_status(1, 1, &g_ap_tx, &m, 18.0f, 18, 0, 50, 450, 0);
+        feed_msg(b, &m, now);
+        if (with_nav) {
+            nav_roll(b, 0.0f, now);
+        }
+        bridge_tick(b, now);
+        rounds += drain(b).n_interval > 0;
+    }
+    return rounds;
+}
+
+/* MANUAL has no NAV_CONTROLLER_OUTPUT (ArduPlane): not asked for again and again. */
+static void test_manual_nav_not_rerequested(void **state)
+{
+    bridge_t b;
+    (void)state;
+    setup_bridge(&b, 0);
+    assert_int_equal(count_interval_rounds(&b, BRIDGE_PLANE_MANUAL, 0), 0); /* all that ArduPlane sends came */
+    setup_bridge(&b, 0);
+    assert_int_equal(count_interval_rounds(&b, BRIDGE_PLANE_FBWA, 0), 4); /* missing in FBWA: every 5 s */
+    setup_bridge(&b, 0);
+    assert_int_equal(count_interval_rounds(&b, BRIDGE_PLANE_FBWA, 1), 0);
+}
+
+static void fence_status(bridge_t *b, int breach, int64_t now)
+{
+    mavlink_message_t m;
+    mavlink_msg_fence_status_pack_status(1, 1, &g_ap_tx, &m, (uint8_t)breach, 1, breach ? FENCE_BREACH_BOUNDARY : 0,
+                                         0, 0);
+    feed_msg(b, &m, now);
+}
+
+/* A breach in GUIDED (ArduPlane stays in GUIDED and keeps the forced roll): stop at once, send
+ * nothing, not resume by itself; the pilot leaving GUIDED after the breach cleared, then
+ * selecting it again, resumes. */
+static void test_fence_breach_in_guided(void **state)
+{
+    bridge_t b;
+    int64_t now = T0;
+    outmsgs_t o;
+    int i;
+    (void)state;
+    setup_bridge(&b, 0);
+    to_commanding(&b, &now, 0.3f);
+    drain(&b);
+    now += 100000;
+    fence_status(&b, 1, now);
+    bridge_tick(&b, now);
+    o = drain(&b);
+    assert_int_equal(o.n_att, 0); /* not even wings level: the fence's return flies */
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_HELD);
+    assert_int_equal(b.st.hold, FLOCK_BRIDGE_STATUS_T_HOLD_FENCE);
+    assert_string_equal(o.last_text, "flock: HELD (fence breach)");
+    fence_status(&b, 0, now + S); /* back inside: still held, still GUIDED */
+    for (i = 1; i <= 50; i++) {
+        now += 100000;
+        if (i % 10 == 0) {
+            hb(&b, BRIDGE_PLANE_GUIDED, 1, now);
+        }
+        command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+        bridge_tick(&b, now);
+        assert_int_equal(drain(&b).n_att, 0);
+    }
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_HELD);
+    now += 100000;
+    hb(&b, BRIDGE_PLANE_LOITER, 1, now); /* the pilot's documented action: out of GUIDED ... */
+    bridge_tick(&b, now);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_STANDBY);
+    assert_int_equal(b.st.reason, FLOCK_BRIDGE_STATUS_T_REASON_HOLD_CLEARED);
+    assert_int_equal(b.st.hold, FLOCK_BRIDGE_STATUS_T_HOLD_NONE);
+    now += S;
+    hb(&b, BRIDGE_PLANE_GUIDED, 1, now); /* ... and into it again */
+    command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+    bridge_tick(&b, now);
+    assert_int_equal(drain(&b).n_att, 1);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_COMMANDING);
+}
+
+/* FENCE_ACTION Guided from another mode: the breach itself selects GUIDED. GUIDED is not taken as
+ * the pilot's until a fence report after it says no breach; the SYS_STATUS geofence bit holds. */
+static void test_fence_breach_into_guided(void **state)
+{
+    bridge_t b;
+    int64_t now = T0;
+    (void)state;
+    setup_bridge(&b, 0);
+    hb(&b, BRIDGE_PLANE_LOITER, 1, now);
+    command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+    bridge_tick(&b, now);
+    drain(&b);
+    now += 200000;
+    hb_only(&b, BRIDGE_PLANE_GUIDED, 1, now); /* the breach's GUIDED, its SYS_STATUS not here yet */
+    command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+    bridge_tick(&b, now);
+    assert_int_equal(drain(&b).n_att, 0);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_RELEASED);
+    assert_int_equal(b.st.reason, FLOCK_BRIDGE_STATUS_T_REASON_FENCE_UNKNOWN);
+    now += 100000;
+    sys_status(&b, 1, 1, now);
+    bridge_tick(&b, now);
+    assert_int_equal(drain(&b).n_att, 0);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_HELD);
+    assert_int_equal(b.st.fence_breach, 1);
+    now += 100000;
+    sys_status(&b, 0, 1, now); /* cleared, but GUIDED was the fence's: still held */
+    bridge_tick(&b, now);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_HELD);
+}
+
+/* ADS-B avoidance (AVOID_ADSB), then AVD_F_RCVRY = 1 resuming GUIDED: held, not resumed. */
+static void test_avoidance_holds(void **state)
+{
+    bridge_t b;
+    int64_t now = T0;
+    outmsgs_t o;
+    (void)state;
+    setup_bridge(&b, 0);
+    to_commanding(&b, &now, 0.3f);
+    drain(&b);
+    now += 100000;
+    hb(&b, BRIDGE_PLANE_AVOID_ADSB, 1, now);
+    bridge_tick(&b, now);
+    o = drain(&b);
+    assert_int_equal(o.n_att, 0);
+    assert_string_equal(o.last_text, "flock: HELD (avoidance)");
+    now += 3 * S;
+    hb(&b, BRIDGE_PLANE_GUIDED, 1, now); /* avoidance over: the previous mode resumed */
+    command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+    bridge_tick(&b, now);
+    assert_int_equal(drain(&b).n_att, 0);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_HELD);
+    now += S;
+    hb(&b, BRIDGE_PLANE_FBWA, 1, now);
+    bridge_tick(&b, now);
+    assert_int_equal(b.st.reason, FLOCK_BRIDGE_STATUS_T_REASON_HOLD_CLEARED);
+    now += S;
+    hb(&b, BRIDGE_PLANE_GUIDED, 1, now);
+    command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+    bridge_tick(&b, now);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_COMMANDING);
+}
+
+/* Link-up against an autopilot of release major.minor: the names asked for. */
+static outmsgs_t preflight_requests(bridge_t *b, int major, int minor)
+{
+    outmsgs_t o;
+    hb_only(b, BRIDGE_PLANE_LOITER, 1, T0);
+    bridge_tick(b, T0);
+    o = drain(b);
+    assert_int_equal(o.n_version_req, 1);
+    assert_int_equal(o.n_param_req, 0);
+    assert_int_equal(b->st.preflight, FLOCK_BRIDGE_STATUS_T_PREFLIGHT_PENDING);
+    version(b, major, minor, 1, T0 + 10000);
+    bridge_tick(b, T0 + 20000);
+    return drain(b);
+}
+
+static void test_preflight_names_by_release(void **state)
+{
+    bridge_t b;
+    outmsgs_t o;
+    (void)state;
+    setup_unchecked(&b, 0, 0);
+    o = preflight_requests(&b, 4, 4);
+    assert_non_null(strstr(o.param_names, "LIM_ROLL_CD "));
+    assert_non_null(strstr(o.param_names, "ARSPD_FBW_MIN "));
+    assert_non_null(strstr(o.param_names, "TRIM_ARSPD_CM "));
+    assert_non_null(strstr(o.param_names, "SYSID_THISMAV "));
+    assert_null(strstr(o.param_names, "ROLL_LIMIT_DEG"));
+    assert_null(strstr(o.param_names, "GUIDED_TIMEOUT"));
+    setup_unchecked(&b, 0, 0);
+    o = preflight_requests(&b, 4, 5);
+    assert_non_null(strstr(o.param_names, "ROLL_LIMIT_DEG "));
+    assert_non_null(strstr(o.param_names, "AIRSPEED_MIN "));
+    assert_non_null(strstr(o.param_names, "AIRSPEED_CRUISE "));
+    assert_non_null(strstr(o.param_names, "SYSID_THISMAV "));
+    assert_null(strstr(o.param_names, "LIM_ROLL_CD"));
+    assert_null(strstr(o.param_names, "GUIDED_TIMEOUT"));
+    assert_null(strstr(o.param_names, "MAV_SYSID"));
+    assert_non_null(strstr(o.param_names, "STICK_MIXING "));
+    assert_non_null(strstr(o.param_names, "FENCE_ACTION "));
+    assert_int_equal(o.n_param_req, 11);
+    setup_unchecked(&b, 0, 0);
+    o = preflight_requests(&b, 4, 7);
+    assert_non_null(strstr(o.param_names, "GUIDED_TIMEOUT "));
+    assert_non_null(strstr(o.param_names, "MAV_SYSID "));
+    assert_null(strstr(o.param_names, "SYSID_THISMAV"));
+}
+
+/* Answers to a 4.6 (or 4.7 with its names) link-up; returns the verdict's STATUSTEXTs. */
+static outmsgs_t answer_preflight(bridge_t *b, int minor, const char *name, float value)
+{
+    int i;
+    outmsgs_t o;
+    preflight_requests(b, 4, minor);
+    safe_params(b, T0 + 30000);
+    if (minor >= 7) {
+        param(b, "MAV_SYSID", 1, T0 + 30000);
+        param(b, "GUIDED_TIMEOUT", 3, T0 + 30000);
+    }
+    if (name) {
+        param(b, name, value, T0 + 30000);
+    }
+    memset(&o, 0, sizeof o);
+    for (i = 1; i <= 5; i++) { /* the unanswered (MAV_SYSID on 4.6 is not asked) do not block */
+        outmsgs_t d;
+        hb(b, BRIDGE_PLANE_GUIDED, 1, T0 + i * S);
+        bridge_tick(b, T0 + i * S);
+        d = drain(b);
+        o.n_text += d.n_text;
+        strncat(o.texts, d.texts, sizeof o.texts - strlen(o.texts) - 1);
+    }
+    return o;
+}
+
+static void expect_finding(int minor, const char *name, float value, int32_t check, const char *text)
+{
+    bridge_t b;
+    outmsgs_t o;
+    setup_unchecked(&b, 1, 0);
+    o = answer_preflight(&b, minor, name, value);
+    assert_int_equal(b.st.findings, check);
+    assert_int_equal(b.st.preflight, check ? FLOCK_BRIDGE_STATUS_T_PREFLIGHT_REFUSED : FLOCK_BRIDGE_STATUS_T_PREFLIGHT_PASSED);
+    if (text) {
+        assert_non_null(strstr(o.texts, text));
+    }
+}
+
+static void test_preflight_findings(void **state)
+{
+    (void)state;
+    expect_finding(6, NULL, 0, 0, NULL);
+    expect_finding(6, "FENCE_ACTION", 6, FLOCK_BRIDGE_STATUS_T_CHECK_FENCE, "flock: FENCE_ACTION=6: a breach flies GUIDED");
+    expect_finding(6, "FENCE_ACTION", 7, FLOCK_BRIDGE_STATUS_T_CHECK_FENCE, NULL);
+    /* AIRSPEED_MIN 17 at cruise 18: acos((17/18)^2) = 26.9 deg < 30 */
+    expect_finding(6, "AIRSPEED_MIN", 17, FLOCK_BRIDGE_STATUS_T_CHECK_STALL, "flock: STALL_PREVENTION bank 26.9 < 30 deg");
+    expect_finding(6, "AIRSPEED_MIN", 16, 0, NULL); /* 37.8 deg */
+    expect_finding(6, "AIRSPEED_MIN", 17.9f, FLOCK_BRIDGE_STATUS_T_CHECK_STALL, "bank 25.0 < 30"); /* the floor */
+    expect_finding(6, "STICK_MIXING", 1, FLOCK_BRIDGE_STATUS_T_CHECK_STICK_MIXING, "flock: STICK_MIXING=1");
+    expect_finding(6, "THROTTLE_NUDGE", 1, FLOCK_BRIDGE_STATUS_T_CHECK_THROTTLE_NUDGE, "THROTTLE_NUDGE=1");
+    expect_finding(6, "ROLL_LIMIT_DEG", 25, FLOCK_BRIDGE_STATUS_T_CHECK_ROLL_LIMIT, "flock: roll limit 25.0 < 30 deg");
+    expect_finding(6, "FLTMODE_GCSBLOCK", 8192, FLOCK_BRIDGE_STATUS_T_CHECK_GCSBLOCK, "FLTMODE_GCSBLOCK=8192");
+    expect_finding(6, "FLTMODE_GCSBLOCK", 4096, 0, NULL); /* AVOID_ADSB blocked, GUIDED not */
+    expect_finding(6, "AVD_ENABLE", 1, FLOCK_BRIDGE_STATUS_T_CHECK_AVOID_RECOVERY, "AVD_F_RCVRY=1");
+    expect_finding(6, "SYSID_THISMAV", 2, FLOCK_BRIDGE_STATUS_T_CHECK_SYSID, "sysid param 2 != --ap-sysid 1");
+    expect_finding(7, NULL, 0, 0, NULL);
+    expect_finding(7, "GUIDED_TIMEOUT", 0, FLOCK_BRIDGE_STATUS_T_CHECK_GUIDED_TIMEOUT, "GUIDED_TIMEOUT=0.0");
+    expect_finding(7, "MAV_SYSID", 3, FLOCK_BRIDGE_STATUS_T_CHECK_SYSID, NULL);
+}
+
+/* Refused: no roll is sent in GUIDED until the value is fixed (PARAM_VALUE after a set) or its
+ * risk accepted by name. */
+static void test_preflight_refuses_until_fixed_or_accepted(void **state)
+{
+    bridge_t b;
+    int64_t now = T0 + 6 * S;
+    outmsgs_t o;
+    char report[2048];
+    (void)state;
+    setup_unchecked(&b, 0, 0);
+    answer_preflight(&b, 6, "STICK_MIXING", 1);
+    command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+    hb(&b, BRIDGE_PLANE_GUIDED, 1, now);
+    bridge_tick(&b, now);
+    o = drain(&b);
+    assert_int_equal(o.n_att, 0);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_CHECKING);
+    assert_int_equal(b.st.reason, FLOCK_BRIDGE_STATUS_T_REASON_PREFLIGHT_FAILED);
+    bridge_preflight_report(&b, report, sizeof report);
+    assert_non_null(strstr(report, "pre-flight check: REFUSED; firmware 4.6.1"));
+    assert_non_null(strstr(report, "UNSAFE: STICK_MIXING=1 adds stick roll (--accept-risk stick-mixing)"));
+    param(&b, "STICK_MIXING", 0, now + 100000); /* the pilot sets it from the ground station */
+    command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now + 100000);
+    bridge_tick(&b, now + 100000);
+    o = drain(&b);
+    assert_non_null(strstr(o.texts, "flock: pre-flight stick-mixing fixed"));
+    assert_int_equal(o.n_att, 1);
+    assert_int_equal(b.st.preflight, FLOCK_BRIDGE_STATUS_T_PREFLIGHT_PASSED);
+    /* accepted by name: commands, the finding still reported */
+    setup_unchecked(&b, 0, FLOCK_BRIDGE_STATUS_T_CHECK_STICK_MIXING);
+    answer_preflight(&b, 6, "STICK_MIXING", 1);
+    command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+    bridge_tick(&b, now);
+    assert_int_equal(drain(&b).n_att, 1);
+    assert_int_equal(b.st.preflight, FLOCK_BRIDGE_STATUS_T_PREFLIGHT_ACCEPTED);
+    assert_int_equal(b.st.findings, FLOCK_BRIDGE_STATUS_T_CHECK_STICK_MIXING);
+    /* another risk accepted does not cover this one */
+    setup_unchecked(&b, 0, FLOCK_BRIDGE_STATUS_T_CHECK_STALL);
+    answer_preflight(&b, 6, "STICK_MIXING", 1);
+    assert_int_equal(b.st.preflight, FLOCK_BRIDGE_STATUS_T_PREFLIGHT_REFUSED);
+}
+
+/* No AUTOPILOT_VERSION and no parameters: refused, each missing required parameter named. */
+static void test_preflight_no_answers(void **state)
+{
+    bridge_t b;
+    int i, nver = 0;
+    (void)state;
+    setup_unchecked(&b, 0, 0);
+    for (i = 0; i <= 80; i++) {
+        const int64_t now = T0 + i * 100000;
+        if (i % 10 == 0) {
+            hb_only(&b, BRIDGE_PLANE_LOITER, 1, now);
+        }
+        bridge_tick(&b, now);
+        nver += drain(&b).n_version_req;
+    }
+    assert_int_equal(nver, 3);
+    assert_int_equal(b.st.preflight, FLOCK_BRIDGE_STATUS_T_PREFLIGHT_REFUSED);
+    assert_true(b.st.findings & FLOCK_BRIDGE_STATUS_T_CHECK_VERSION);
+    assert_true(b.st.findings & FLOCK_BRIDGE_STATUS_T_CHECK_STICK_MIXING);
+    assert_string_equal(b.finding[3], "flock: STICK_MIXING not read");
+}
+
+static void test_parse_risks(void **state)
+{
+    int32_t m = 0;
+    (void)state;
+    assert_int_equal(bridge_parse_risks("stall,stick-mixing", &m), 0);
+    assert_int_equal(m, FLOCK_BRIDGE_STATUS_T_CHECK_STALL | FLOCK_BRIDGE_STATUS_T_CHECK_STICK_MIXING);
+    assert_int_equal(bridge_parse_risks("stall,all", &m), -1);
+    assert_int_equal(bridge_parse_risks("stal", &m), -1);
+    assert_int_equal(bridge_parse_risks("version,fence,stall,stick-mixing,throttle-nudge,guided-timeout,roll-limit,"
+                                        "gcsblock,avoid-recovery,sysid", &m), 0);
+    assert_int_equal(m, (1 << BRIDGE_N_CHECKS) - 1);
+}
+
+/* COMMANDING only while nav_roll follows: a clipped roll (stall prevention, stick mixing) is
+ * MISMATCH with its reason, the roll still sent; matching again is COMMANDING again. */
+static void test_nav_roll_tracking(void **state)
+{
+    bridge_t b;
+    int64_t now = T0;
+    int i, n_att = 0;
+    outmsgs_t o;
+    (void)state;
+    setup_bridge(&b, 0);
+    to_commanding(&b, &now, 0.5236f); /* 30 deg */
+    drain(&b);
+    for (i = 1; i <= 20; i++) { /* 2 s of nav_roll 26.9 deg */
+        now = T0 + i * 100000;
+        command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.5236f, now);
+        nav_roll(&b, 26.9f * PI_F / 180.0f, now);
+        if (i % 10 == 0) {
+            hb_only(&b, BRIDGE_PLANE_GUIDED, 1, now);
+            sys_status(&b, 0, 1, now);
+        }
+        bridge_tick(&b, now);
+        o = drain(&b);
+        n_att += o.n_att;
+        if (i <= 15) {
+            assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_COMMANDING); /* within 1.5 s */
+        }
+    }
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_MISMATCH);
+    assert_int_equal(b.st.reason, FLOCK_BRIDGE_STATUS_T_REASON_NAV_ROLL_MISMATCH);
+    assert_int_equal(b.st.commanding, 1);
+    assert_true(n_att >= 6); /* still forcing, every 300 ms on this 100 ms tick */
+    now += 100000;
+    nav_roll(&b, 0.5236f + 0.03f, now); /* within the 2 deg tolerance */
+    bridge_tick(&b, now);
+    o = drain(&b);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_COMMANDING);
+    assert_string_equal(o.last_text, "flock: COMMANDING (follower ok)");
+    for (i = 1; i <= 20; i++) { /* no NAV_CONTROLLER_OUTPUT at all */
+        now += 100000;
+        command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.5236f, now);
+        if (i % 10 == 0) {
+            hb_only(&b, BRIDGE_PLANE_GUIDED, 1, now);
+        }
+        bridge_tick(&b, now);
+    }
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_MISMATCH);
+    assert_int_equal(b.st.reason, FLOCK_BRIDGE_STATUS_T_REASON_NO_NAV_ROLL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -576,12 +1136,25 @@ int main(void)
         cmocka_unit_test(test_leader_stale),
         cmocka_unit_test(test_no_own_state),
         cmocka_unit_test(test_link_lost),
-        cmocka_unit_test(test_heartbeat_rates_and_ground_station),
+        cmocka_unit_test(test_heartbeat_rates_and_requests),
         cmocka_unit_test(test_heading_every_quadrant),
         cmocka_unit_test(test_state_frames_valid_and_time),
         cmocka_unit_test(test_bad_link_input),
         cmocka_unit_test(test_bad_commands),
         cmocka_unit_test(test_modes_and_config),
+        cmocka_unit_test(test_reply_address_from_autopilot_heartbeat),
+        cmocka_unit_test(test_foreign_heartbeats),
+        cmocka_unit_test(test_airspeed_zero_or_unhealthy_missing),
+        cmocka_unit_test(test_manual_nav_not_rerequested),
+        cmocka_unit_test(test_fence_breach_in_guided),
+        cmocka_unit_test(test_fence_breach_into_guided),
+        cmocka_unit_test(test_avoidance_holds),
+        cmocka_unit_test(test_preflight_names_by_release),
+        cmocka_unit_test(test_preflight_findings),
+        cmocka_unit_test(test_preflight_refuses_until_fixed_or_accepted),
+        cmocka_unit_test(test_preflight_no_answers),
+        cmocka_unit_test(test_parse_risks),
+        cmocka_unit_test(test_nav_roll_tracking),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -29,6 +29,7 @@ extern "C" {
 #define BRIDGE_PLANE_AUTO 10
 #define BRIDGE_PLANE_RTL 11
 #define BRIDGE_PLANE_LOITER 12
+#define BRIDGE_PLANE_AVOID_ADSB 14
 #define BRIDGE_PLANE_GUIDED 15
 
 /* SET_ATTITUDE_TARGET type_mask forcing roll only (docs/mavlink.md, "What ArduPlane does"):
@@ -37,7 +38,12 @@ extern "C" {
  * would force pitch and yaw from q as well, taking pitch away from TECS. */
 #define BRIDGE_ROLL_ONLY_MASK 198u
 
-#define BRIDGE_OUT_MAX 2048 /* bytes of MAVLink one call can produce */
+#define BRIDGE_OUT_MAX 4096 /* bytes of MAVLink one call can produce */
+#define BRIDGE_N_CHECKS 10  /* CHECK_* bits of bridge_status_t */
+#define BRIDGE_N_PARAMS 16  /* parameters the pre-flight check reads (bridge_core.c, params[]) */
+#define BRIDGE_NAV_ROLL_TOL_DEG 2.0 /* COMMANDING: nav_roll within this of a roll sent */
+/* ArduPlane firmware version as AUTOPILOT_VERSION's flight_sw_version has it (major, minor) */
+#define BRIDGE_FW(major, minor) (((uint32_t)(major) << 24) | ((uint32_t)(minor) << 16))
 
 typedef struct bridge_config {
     int aircraft_id;          /* flock id: FLOCK_STATE_<id>, FLOCK_CMD_<id> */
@@ -50,13 +56,18 @@ typedef struct bridge_config {
     int64_t link_timeout_us;  /* autopilot HEARTBEAT older than this: no link */
     int64_t attitude_period_us; /* SET_ATTITUDE_TARGET period while commanding (<= 500 ms) */
     float roll_limit_rad;     /* commands clamped to this (the autopilot clamps too) */
+    float max_roll_cmd_rad;   /* the table's largest roll command: the pre-flight check's bar */
+    int32_t accept_risk;      /* CHECK_* bits the operator accepted (--accept-risk) */
 } bridge_config_t;
 
 /* The latest accepted telemetry. */
 typedef struct bridge_telemetry {
-    int64_t hb_us, att_us, pos_us, hud_us, nav_us; /* receive times, -1 never */
+    int64_t hb_us, att_us, pos_us, hud_us, nav_us; /* receive times, -1 never (hud: usable airspeed) */
+    int64_t hud_seen_us, sys_us;  /* any VFR_HUD (airspeed 0 too), SYS_STATUS */
     int32_t mode;   /* custom_mode, -1 unknown */
     int armed;      /* -1 unknown */
+    int autopilot;  /* HEARTBEAT autopilot field, -1 unknown */
+    int airspeed_unhealthy; /* SYS_STATUS: the airspeed sensor is enabled and not healthy */
     double x_m, y_m;
     float altitude_m, heading_rad, roll_rad, airspeed_mps, nav_roll_rad;
     uint32_t att_boot_ms, pos_boot_ms;
@@ -79,6 +90,21 @@ typedef struct bridge {
     int engage_spent;          /* the engage request was made (or the pilot left GUIDED) */
     int64_t engage_us;         /* when GUIDED was asked for */
     int was_commanding;
+    /* pre-flight check (docs/mavlink.md, "Pre-flight check") */
+    int pf_phase;              /* 0 waiting for the link, 1 version asked, 2 parameters asked, 3 done */
+    int pf_tries;
+    int64_t pf_last_us;
+    float param_val[BRIDGE_N_PARAMS];
+    uint8_t param_have[BRIDGE_N_PARAMS];
+    char finding[BRIDGE_N_CHECKS][51]; /* why, per CHECK_* bit (STATUSTEXT-sized) */
+    /* fence and avoidance: stops flock did not ask for */
+    uint64_t rx_seq, guided_seq, fence_seq; /* arrival order: GUIDED first seen, last fence report */
+    /* nav_roll tracking: the rolls sent in the last second and when nav_roll last matched one */
+    float sent_roll[8];
+    int64_t sent_us[8];
+    unsigned sent_n;
+    int64_t forcing_since_us, nav_match_us;
+    int ap_heartbeat_in_feed;  /* the last bridge_feed() held an accepted autopilot HEARTBEAT */
     /* timers */
     int64_t last_hb_tx_us, last_att_tx_us, last_nv_tx_us, last_rate_req_us, last_status_us;
     /* time mapping: utime = boot_ms * 1000 + offset */
@@ -120,6 +146,19 @@ int bridge_take_state(bridge_t *b, flock_aircraft_state_t *out);
 /* A status to publish (transition or the 1 Hz report): copies it and returns 1, once. The
  * text is valid until the next call into the core. */
 int bridge_take_status(bridge_t *b, flock_bridge_status_t *out);
+
+/* UDP: 1 if the bytes of the last bridge_feed() held an accepted HEARTBEAT of the autopilot:
+ * the datagram's source is then the autopilot's address, where replies go. */
+static inline int bridge_feed_from_autopilot(const bridge_t *b) { return b->ap_heartbeat_in_feed; }
+/* The link's I/O saw the autopilot's address change (counted in n_peer_changes). */
+void bridge_note_peer_change(bridge_t *b);
+
+/* The pre-flight check's report, one line per finding ("\n"-separated) into buf. */
+void bridge_preflight_report(const bridge_t *b, char *buf, size_t n);
+/* "stall,stick-mixing" -> CHECK_* bits; -1 on an unknown name. */
+int bridge_parse_risks(const char *list, int32_t *mask);
+/* The --accept-risk name of CHECK_* bit i (0..BRIDGE_N_CHECKS-1). */
+const char *bridge_risk_name(int i);
 
 /* Conversions (docs/mavlink.md, "Frames"), exposed for the tests. */
 float bridge_heading_from_yaw(float yaw_rad, double gamma_rad);

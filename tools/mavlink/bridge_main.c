@@ -10,6 +10,7 @@
 #include <fcntl.h>
 #include <getopt.h>
 #include <lcm/lcm.h>
+#include <math.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
@@ -42,7 +43,14 @@ typedef struct options {
     double max_runtime_s;
     const char *key_path;
     int verbose;
+    int check;                  /* --check: print the pre-flight report and exit */
+    double check_timeout_s;
 } options_t;
+
+/* Exit status (docs/man/flock-mavlink.1): 0 done (--check: passed or every finding accepted),
+ * 1 a runtime failure (LCM, the link; --check: no autopilot answered in time), 2 bad options
+ * or key, 3 --check: unsafe values not accepted. */
+enum { EXIT_OK = 0, EXIT_RUNTIME = 1, EXIT_USAGE = 2, EXIT_UNSAFE = 3 };
 
 typedef struct node {
     bridge_t core;
@@ -51,6 +59,7 @@ typedef struct node {
     int is_udp;
     struct sockaddr_in peer;
     int have_peer;
+    int fixed_peer;             /* --udp-connect: the address given, never changed */
     char state_ch[64], cmd_ch[64], status_ch[64];
     int64_t n_tx_errors;
     int sign;                   /* --key: publish signed_state_t (docs/security.md) */
@@ -110,6 +119,26 @@ static void publish_status(node_t *n, const flock_bridge_status_t *s, int transi
         fprintf(stderr, "flock-mavlink[%d]: %s -> %s: %s (mode %d, armed %d, follower mode %d)\n",
                 s->aircraft_id, bridge_state_name(s->prev_state), bridge_state_name(s->state), s->text,
                 s->ap_mode, s->ap_armed, s->follower_mode);
+    }
+}
+
+/* The pre-flight verdict, each time it changes: the report on stderr, one line a finding. */
+static void log_preflight(node_t *n)
+{
+    static int last = -1;
+    static int32_t last_findings = -1;
+    const flock_bridge_status_t *st = &n->core.st;
+    char report[2048], *line, *save = NULL;
+    if (n->core.pf_phase != 3 || (st->preflight == last && st->findings == last_findings)) {
+        return;
+    }
+    last = st->preflight;
+    last_findings = st->findings;
+    bridge_preflight_report(&n->core, report, sizeof report);
+    for (line = strtok_r(report, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
+        if (line[0] != ' ') { /* the parameter values go to --check's report only */
+            fprintf(stderr, "flock-mavlink[%d]: %s\n", st->aircraft_id, line);
+        }
     }
 }
 
@@ -188,6 +217,7 @@ static int open_link(node_t *n, const options_t *o)
         return -1;
     }
     n->have_peer = 1;
+    n->fixed_peer = 1;
     return 0;
 }
 
@@ -202,13 +232,34 @@ static void flush_link(node_t *n)
         } else if (n->have_peer) {
             w = sendto(n->fd, p, len, 0, (const struct sockaddr *)&n->peer, sizeof n->peer);
         } else {
-            w = (ssize_t)len; /* listening, no autopilot heard yet: nobody to send to */
+            w = (ssize_t)len; /* listening, no autopilot HEARTBEAT yet: nobody to send to */
         }
         if (w != (ssize_t)len) {
             n->n_tx_errors++;
         }
     }
     bridge_out_clear(&n->core);
+}
+
+/* UDP: replies go where the autopilot's own HEARTBEATs come from (not to a ground station or
+ * router endpoint that spoke first), and follow it when it moves (a restart on a new port). */
+static void follow_autopilot(node_t *n, const struct sockaddr_in *from)
+{
+    if (!bridge_feed_from_autopilot(&n->core) || n->fixed_peer) {
+        return;
+    }
+    if (n->have_peer && n->peer.sin_addr.s_addr == from->sin_addr.s_addr && n->peer.sin_port == from->sin_port) {
+        return;
+    }
+    if (n->have_peer) {
+        char a[INET_ADDRSTRLEN];
+        inet_ntop(AF_INET, &from->sin_addr, a, sizeof a);
+        fprintf(stderr, "flock-mavlink[%d]: the autopilot moved to %s:%u: replies follow it\n", n->core.cfg.aircraft_id,
+                a, (unsigned)ntohs(from->sin_port));
+        bridge_note_peer_change(&n->core);
+    }
+    n->peer = *from;
+    n->have_peer = 1;
 }
 
 static void read_link(node_t *n)
@@ -219,15 +270,15 @@ static void read_link(node_t *n)
         struct sockaddr_in from;
         socklen_t fl = sizeof from;
         r = recvfrom(n->fd, buf, sizeof buf, MSG_DONTWAIT, (struct sockaddr *)&from, &fl);
-        if (r > 0 && !n->have_peer) { /* listening: answer whoever speaks first */
-            n->peer = from;
-            n->have_peer = 1;
+        if (r > 0) {
+            bridge_feed(&n->core, buf, (size_t)r, wall_us(), 1);
+            follow_autopilot(n, &from);
         }
-    } else {
-        r = read(n->fd, buf, sizeof buf);
+        return;
     }
+    r = read(n->fd, buf, sizeof buf);
     if (r > 0) {
-        bridge_feed(&n->core, buf, (size_t)r, wall_us(), n->is_udp);
+        bridge_feed(&n->core, buf, (size_t)r, wall_us(), 0);
     }
 }
 
@@ -236,13 +287,14 @@ static void publish_pending(node_t *n)
     flock_aircraft_state_t s;
     flock_bridge_status_t st;
     static int64_t last_transitions = -1;
-    if (bridge_take_state(&n->core, &s)) {
+    if (bridge_take_state(&n->core, &s) && n->lcm) {
         publish_state(n, &s);
     }
-    if (bridge_take_status(&n->core, &st)) {
+    if (bridge_take_status(&n->core, &st) && n->lcm) {
         publish_status(n, &st, st.n_transitions != last_transitions);
         last_transitions = st.n_transitions;
     }
+    log_preflight(n);
 }
 
 static int run(node_t *n, const options_t *o)
@@ -250,27 +302,44 @@ static int run(node_t *n, const options_t *o)
     const int64_t t0 = mono_us();
     while (!g_stop) {
         struct pollfd p[2];
+        const double elapsed_s = (double)(mono_us() - t0) * 1e-6;
         p[0].fd = n->fd;
         p[0].events = POLLIN;
-        p[1].fd = lcm_get_fileno(n->lcm);
+        p[1].fd = n->lcm ? lcm_get_fileno(n->lcm) : -1;
         p[1].events = POLLIN;
+        p[1].revents = 0;
         if (poll(p, 2, 20) < 0 && errno != EINTR) {
-            return 1;
+            return EXIT_RUNTIME;
         }
         if (p[0].revents & POLLIN) {
             read_link(n);
         }
-        if (p[1].revents & POLLIN) {
+        if (n->lcm && (p[1].revents & POLLIN)) {
             lcm_handle(n->lcm);
         }
         bridge_tick(&n->core, wall_us());
         flush_link(n);
         publish_pending(n);
-        if (o->max_runtime_s > 0 && (double)(mono_us() - t0) > o->max_runtime_s * 1e6) {
+        if ((o->check && n->core.pf_phase == 3) || (o->check && elapsed_s > o->check_timeout_s) ||
+            (o->max_runtime_s > 0 && elapsed_s > o->max_runtime_s)) {
             break;
         }
     }
-    return 0;
+    return EXIT_OK;
+}
+
+/* --check: the report on stdout; the exit status says the verdict. */
+static int check_report(node_t *n)
+{
+    char report[2048];
+    if (n->core.pf_phase != 3) {
+        printf("pre-flight check: no answer from autopilot %d/%d (no HEARTBEAT, AUTOPILOT_VERSION or "
+               "parameters in time)\n", n->core.cfg.ap_sysid, n->core.cfg.ap_compid);
+        return EXIT_RUNTIME;
+    }
+    bridge_preflight_report(&n->core, report, sizeof report);
+    fputs(report, stdout);
+    return n->core.st.preflight == FLOCK_BRIDGE_STATUS_T_PREFLIGHT_REFUSED ? EXIT_UNSAFE : EXIT_OK;
 }
 
 static void usage(FILE *f)
@@ -287,6 +356,14 @@ static void usage(FILE *f)
             "  --engage-from MODES         modes the pilot allows engaging from (default LOITER)\n"
             "  --cmd-timeout-s S           follower silence before roll is released (default 5)\n"
             "  --roll-limit-deg D          clamp on the roll sent (default 50)\n"
+            "  --max-roll-cmd-deg D        the table's largest roll command, checked against the\n"
+            "                              autopilot's roll and stall-prevention limits (default 30)\n"
+            "  --accept-risk LIST          command despite these pre-flight findings: version, fence,\n"
+            "                              stall, stick-mixing, throttle-nudge, guided-timeout,\n"
+            "                              roll-limit, gcsblock, avoid-recovery, sysid\n"
+            "  --check                     read the autopilot, print the pre-flight report, exit\n"
+            "                              (0 passed, 3 unsafe values, 1 no answer)\n"
+            "  --check-timeout-s S         --check: wait this long for the autopilot (default 15)\n"
             "  --max-runtime-s S  --verbose  --help\n");
 }
 
@@ -309,11 +386,21 @@ static int parse_engage_from(const char *text, uint32_t *mask)
     return *mask ? 0 : -1;
 }
 
+/* Checked number parsing: the whole text a number within [lo, hi], else -1 (never a silent 0). */
 static int int_arg(const char *s, long lo, long hi, long *v)
 {
     char *end = NULL;
+    errno = 0;
     *v = strtol(s, &end, 10);
-    return (end != s && *end == '\0' && *v >= lo && *v <= hi) ? 0 : -1;
+    return (end != s && *end == '\0' && errno == 0 && *v >= lo && *v <= hi) ? 0 : -1;
+}
+
+static int double_arg(const char *s, double lo, double hi, double *v)
+{
+    char *end = NULL;
+    errno = 0;
+    *v = strtod(s, &end);
+    return (end != s && *end == '\0' && errno == 0 && isfinite(*v) && *v >= lo && *v <= hi) ? 0 : -1;
 }
 
 static int parse_options(int argc, char **argv, options_t *o)
@@ -323,12 +410,16 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"udp-listen", 1, 0, 'l'}, {"udp-connect", 1, 0, 'c'}, {"sysid", 1, 0, 'S'}, {"compid", 1, 0, 'C'},
         {"ap-sysid", 1, 0, 'A'}, {"ap-compid", 1, 0, 'P'}, {"lcm-url", 1, 0, 'u'}, {"engage", 0, 0, 'e'},
         {"engage-from", 1, 0, 'f'}, {"cmd-timeout-s", 1, 0, 't'}, {"roll-limit-deg", 1, 0, 'r'},
-        {"max-runtime-s", 1, 0, 'm'}, {"key", 1, 0, 'k'}, {"verbose", 0, 0, 'v'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
+        {"max-runtime-s", 1, 0, 'm'}, {"key", 1, 0, 'k'}, {"verbose", 0, 0, 'v'}, {"help", 0, 0, 'h'},
+        {"max-roll-cmd-deg", 1, 0, 'M'}, {"accept-risk", 1, 0, 'a'}, {"check", 0, 0, 'K'},
+        {"check-timeout-s", 1, 0, 'T'}, {0, 0, 0, 0}};
     int c, have_origin = 0, links;
     long v;
+    double d;
     memset(o, 0, sizeof *o);
     bridge_config_default(&o->cfg);
     o->baud = 57600;
+    o->check_timeout_s = 15.0;
     while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
         int bad = 0;
         switch (c) {
@@ -345,9 +436,13 @@ static int parse_options(int argc, char **argv, options_t *o)
         case 'u': o->url = optarg; break;
         case 'e': o->cfg.engage = 1; break;
         case 'f': bad = parse_engage_from(optarg, &o->cfg.engage_from); break;
-        case 't': o->cfg.cmd_timeout_us = (int64_t)(atof(optarg) * 1e6); bad = o->cfg.cmd_timeout_us <= 0; break;
-        case 'r': o->cfg.roll_limit_rad = (float)(atof(optarg) * 3.14159265358979 / 180.0); break;
-        case 'm': o->max_runtime_s = atof(optarg); break;
+        case 't': bad = double_arg(optarg, 0.1, 3600.0, &d); o->cfg.cmd_timeout_us = (int64_t)(d * 1e6); break;
+        case 'r': bad = double_arg(optarg, 1.0, 89.0, &d); o->cfg.roll_limit_rad = (float)(d * M_PI / 180.0); break;
+        case 'M': bad = double_arg(optarg, 1.0, 89.0, &d); o->cfg.max_roll_cmd_rad = (float)(d * M_PI / 180.0); break;
+        case 'm': bad = double_arg(optarg, 0.0, 1e7, &o->max_runtime_s); break;
+        case 'T': bad = double_arg(optarg, 0.1, 3600.0, &o->check_timeout_s); break;
+        case 'a': bad = bridge_parse_risks(optarg, &o->cfg.accept_risk); break;
+        case 'K': o->check = 1; break;
         case 'k': o->key_path = optarg; break;
         case 'v': o->verbose = 1; break;
         case 'h': usage(stdout); exit(0);
@@ -359,11 +454,42 @@ static int parse_options(int argc, char **argv, options_t *o)
         }
     }
     links = (o->serial != NULL) + (o->udp_listen != NULL) + (o->udp_connect != NULL);
-    if (!have_origin || links != 1 || optind != argc) {
-        fprintf(stderr, "flock-mavlink: need --origin and exactly one of --serial, --udp-listen, --udp-connect\n");
+    if ((!have_origin && !o->check) || links != 1 || optind != argc) {
+        fprintf(stderr, "flock-mavlink: need --origin (except with --check) and exactly one of --serial, --udp-listen, "
+                "--udp-connect\n");
         usage(stderr);
         return -1;
     }
+    return 0;
+}
+
+static void print_exit_summary(const node_t *n)
+{
+    const flock_bridge_status_t *st = &n->core.st;
+    fprintf(stderr, "flock-mavlink[%d]: exit: %lld attitude targets sent, %lld messages in, %lld rejected "
+            "(garbage %lld, crc %lld, truncated %lld, sysid %lld, nonfinite %lld, range %lld, command %lld); "
+            "heartbeats of ground stations %lld, of other systems %lld; autopilot moved %lld times\n",
+            st->aircraft_id, (long long)st->n_attitude_sent, (long long)st->n_rx_ok, (long long)st->n_rx_bad,
+            (long long)st->bad[0], (long long)st->bad[1], (long long)st->bad[2], (long long)st->bad[3],
+            (long long)st->bad[4], (long long)st->bad[5], (long long)st->bad[6], (long long)st->n_gcs_heartbeats,
+            (long long)st->n_other_heartbeats, (long long)st->n_peer_changes);
+}
+
+/* LCM and the channels of this aircraft; --check uses no LCM. */
+static int open_lcm(node_t *n, const options_t *o)
+{
+    snprintf(n->state_ch, sizeof n->state_ch, "FLOCK_STATE_%d", o->cfg.aircraft_id);
+    snprintf(n->cmd_ch, sizeof n->cmd_ch, "FLOCK_CMD_%d", o->cfg.aircraft_id);
+    snprintf(n->status_ch, sizeof n->status_ch, "FLOCK_BRIDGE_%d", o->cfg.aircraft_id);
+    if (o->check) {
+        return 0;
+    }
+    n->lcm = lcm_create(o->url);
+    if (!n->lcm) {
+        fprintf(stderr, "flock-mavlink: cannot open LCM %s\n", o->url ? o->url : "(default)");
+        return -1;
+    }
+    lcm_subscribe(n->lcm, n->cmd_ch, on_cmd, n);
     return 0;
 }
 
@@ -373,52 +499,45 @@ int main(int argc, char **argv)
     options_t o;
     int rc;
     if (parse_options(argc, argv, &o) != 0) {
-        return 2;
+        return EXIT_USAGE;
     }
     memset(&n, 0, sizeof n);
     n.fd = -1;
     if (bridge_init(&n.core, &o.cfg, wall_us()) != 0) {
         fprintf(stderr, "flock-mavlink: invalid configuration\n");
-        return 2;
+        return EXIT_USAGE;
     }
     if (o.key_path) {
         char err[600] = "";
         if (signing_init() != 0 || signing_read_secret(o.key_path, &n.key, err, sizeof err) != 0) {
             fprintf(stderr, "flock-mavlink: --key: %s\n", err[0] ? err : "libsodium cannot be initialised");
-            return 2;
+            return EXIT_USAGE;
         }
         n.sign = 1;
     }
-    snprintf(n.state_ch, sizeof n.state_ch, "FLOCK_STATE_%d", o.cfg.aircraft_id);
-    snprintf(n.cmd_ch, sizeof n.cmd_ch, "FLOCK_CMD_%d", o.cfg.aircraft_id);
-    snprintf(n.status_ch, sizeof n.status_ch, "FLOCK_BRIDGE_%d", o.cfg.aircraft_id);
-    n.lcm = lcm_create(o.url);
-    if (!n.lcm) {
-        fprintf(stderr, "flock-mavlink: cannot open LCM %s\n", o.url ? o.url : "(default)");
-        return 1;
+    if (open_lcm(&n, &o) != 0) {
+        return EXIT_RUNTIME;
     }
     if (open_link(&n, &o) != 0) {
-        lcm_destroy(n.lcm);
-        return 1;
+        if (n.lcm) {
+            lcm_destroy(n.lcm);
+        }
+        return EXIT_RUNTIME;
     }
-    lcm_subscribe(n.lcm, n.cmd_ch, on_cmd, &n);
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-    fprintf(stderr, "flock-mavlink[%d]: up, autopilot %d/%d, origin %.7f,%.7f,%.1f%s\n", o.cfg.aircraft_id,
+    fprintf(stderr, "flock-mavlink[%d]: up, autopilot %d/%d, origin %.7f,%.7f,%.1f%s%s\n", o.cfg.aircraft_id,
             o.cfg.ap_sysid, o.cfg.ap_compid, o.cfg.origin.lat_deg, o.cfg.origin.lon_deg, o.cfg.origin.alt_m,
-            o.cfg.engage ? ", --engage" : "");
+            o.cfg.engage ? ", --engage" : "", o.check ? ", --check" : "");
     rc = run(&n, &o);
-    {
-        flock_bridge_status_t st;
-        bridge_take_status(&n.core, &st);
-        st = n.core.st;
-        fprintf(stderr, "flock-mavlink[%d]: exit: %lld attitude targets sent, %lld messages in, %lld rejected "
-                "(garbage %lld, crc %lld, truncated %lld, sysid %lld, nonfinite %lld, range %lld, command %lld)\n",
-                o.cfg.aircraft_id, (long long)st.n_attitude_sent, (long long)st.n_rx_ok, (long long)st.n_rx_bad,
-                (long long)st.bad[0], (long long)st.bad[1], (long long)st.bad[2], (long long)st.bad[3],
-                (long long)st.bad[4], (long long)st.bad[5], (long long)st.bad[6]);
+    if (o.check && rc == EXIT_OK) {
+        rc = check_report(&n);
+    } else {
+        print_exit_summary(&n);
     }
     close(n.fd);
-    lcm_destroy(n.lcm);
+    if (n.lcm) {
+        lcm_destroy(n.lcm);
+    }
     return rc;
 }
