@@ -6,8 +6,8 @@
  * autopilot, 1 serial bytes (a stream), 2 FLOCK_CMD bytes, 3 a tick only. time advances the
  * clock in 1 ms units. Invariants after every record: a published state has finite fields and
  * a position; every SET_ATTITUDE_TARGET leaves while the autopilot last reported GUIDED and
- * armed, with the roll-only mask and a finite roll within the limit; no mode request without
- * --engage.
+ * armed, the pre-flight check passed, no fence or avoidance hold, with the roll-only mask and a
+ * finite roll within the limit; no mode request without --engage.
  *
  * Built by scripts/fuzz.sh; without libFuzzer as fuzz_mavlink_replay (tests/mavlink), which
  * runs the files and folders on its command line, then mutations of a built-in flight.
@@ -46,6 +46,8 @@ static void check_output(bridge_t *b)
             mavlink_set_attitude_target_t a;
             mavlink_msg_set_attitude_target_decode(&msg, &a);
             check(b->tm.mode == BRIDGE_PLANE_GUIDED && b->tm.armed == 1, "roll target only in GUIDED, armed");
+            check(b->st.preflight == FLOCK_BRIDGE_STATUS_T_PREFLIGHT_PASSED, "roll target only after the pre-flight check");
+            check(b->st.hold == FLOCK_BRIDGE_STATUS_T_HOLD_NONE && b->st.fence_breach != 1, "no roll target while held");
             check(a.type_mask == BRIDGE_ROLL_ONLY_MASK, "roll-only mask");
             check(isfinite(b->st.roll_cmd_rad) && fabsf(b->st.roll_cmd_rad) <= b->cfg.roll_limit_rad, "roll in limit");
         }
@@ -127,13 +129,40 @@ static size_t put(uint8_t *out, uint8_t kind, uint16_t dt, const void *bytes, si
     return 5u + len;
 }
 
-/* A plausible flight: heartbeats in GUIDED, attitude and position at 10 Hz, commands at 0.5 Hz. */
+/* The pre-flight check's answers (ArduPlane 4.6, safe values) and a fence report. */
+static size_t seed_preflight(uint8_t *out, mavlink_status_t *tx)
+{
+    static const struct { const char *name; float v; } p[] = {
+        {"FENCE_ACTION", 1}, {"STALL_PREVENTION", 1}, {"STICK_MIXING", 0}, {"THROTTLE_NUDGE", 0},
+        {"ROLL_LIMIT_DEG", 45}, {"AIRSPEED_MIN", 12}, {"AIRSPEED_CRUISE", 18}, {"SYSID_THISMAV", 1}};
+    static const uint8_t z8[8] = {0}, z18[18] = {0};
+    mavlink_message_t m;
+    uint8_t f[MAVLINK_MAX_PACKET_LEN];
+    size_t n = 0, i;
+    uint16_t l;
+    mavlink_msg_heartbeat_pack_status(1, 1, tx, &m, MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_ARDUPILOTMEGA, 0x81, 12, 0);
+    l = mavlink_msg_to_send_buffer(f, &m);
+    n += put(out + n, 0, 10, f, l);
+    mavlink_msg_autopilot_version_pack_status(1, 1, tx, &m, 0, (4u << 24) | (6u << 16), 0, 0, 0, z8, z8, z8, 0, 0, 0, z18);
+    l = mavlink_msg_to_send_buffer(f, &m);
+    n += put(out + n, 0, 10, f, l);
+    for (i = 0; i < sizeof p / sizeof p[0]; i++) {
+        mavlink_msg_param_value_pack_status(1, 1, tx, &m, p[i].name, p[i].v, MAV_PARAM_TYPE_REAL32, 300, 0);
+        l = mavlink_msg_to_send_buffer(f, &m);
+        n += put(out + n, 0, 1, f, l);
+    }
+    return n;
+}
+
+/* A plausible flight: the pre-flight answers, heartbeats in GUIDED with SYS_STATUS, attitude and
+ * position at 10 Hz, commands at 0.5 Hz. */
 static size_t seed_input(uint8_t *out, size_t cap)
 {
     mavlink_status_t tx;
     size_t n = 0;
     int k;
     memset(&tx, 0, sizeof tx);
+    n += seed_preflight(out, &tx);
     for (k = 0; k < 60 && n + 600 < cap; k++) {
         mavlink_message_t m;
         uint8_t f[MAVLINK_MAX_PACKET_LEN];
@@ -141,6 +170,11 @@ static size_t seed_input(uint8_t *out, size_t cap)
         if (k % 10 == 0) {
             mavlink_msg_heartbeat_pack_status(1, 1, &tx, &m, MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_ARDUPILOTMEGA, 0x81,
                                               k < 30 ? 15 : 12, MAV_STATE_ACTIVE);
+            l = mavlink_msg_to_send_buffer(f, &m);
+            n += put(out + n, 0, 0, f, l);
+            mavlink_msg_sys_status_pack_status(1, 1, &tx, &m, MAV_SYS_STATUS_GEOFENCE, MAV_SYS_STATUS_GEOFENCE,
+                                               k == 20 ? 0 : MAV_SYS_STATUS_GEOFENCE, 0, 0, -1, -1, 0, 0, 0, 0, 0, 0,
+                                               0, 0, 0);
             l = mavlink_msg_to_send_buffer(f, &m);
             n += put(out + n, 0, 0, f, l);
         }
