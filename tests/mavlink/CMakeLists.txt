@@ -5,6 +5,8 @@
 #   mavlink.launcher     flock-launch: the TOML file -> follower and bridge command lines (venv)
 #   mavlink.e2e_plain    bench -> follower -> bridge -> simulated ArduPlane, formation recovered (~70 s)
 #   mavlink.e2e_engage   --engage, the pilot's switch out of GUIDED and back (~45 s)
+#   mavlink.rule_*       one rule each against the simulated autopilot, run by events (5..20 s each)
+#   mavlink.check_releases  flock-mavlink --check against 4.4, 4.5, 4.6, 4.7 parameter sets (~10 s)
 #   mavlink.signed       --key: signed states verify with the aircraft's key only, across a restart (~5 s)
 if(NOT TARGET flock_bridge_core)
   return()
@@ -40,6 +42,28 @@ if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-bench AND TARGET flockgen)
     set_tests_properties(mavlink.e2e_${kind} PROPERTIES LABELS "e2e;slow" TIMEOUT 150
       FIXTURES_REQUIRED tiny_table RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
   endforeach()
+endif()
+
+# mavlink.rule_<scenario>: each rule of the bridge against the simulated autopilot, a steady
+# follower stand-in (cmd_source) instead of the bench; each scenario runs by events, 5..20 s
+if(EXISTS "${FLOCK_PYTHON}")
+  add_executable(cmd_source cmd_source.c)
+  set_target_properties(cmd_source PROPERTIES C_STANDARD 99)
+  target_link_libraries(cmd_source PRIVATE flock::lcmtypes)
+  foreach(scenario fence_guided fence_into_guided avoidance preflight_refuse stick_mismatch stall_mismatch
+                   gcs_and_move manual)
+    add_test(NAME mavlink.rule_${scenario}
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/e2e_rules.sh $<TARGET_FILE:flock-mavlink>
+              ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot $<TARGET_FILE:cmd_source>
+              ${CMAKE_CURRENT_BINARY_DIR}/rule_${scenario} ${scenario})
+    set_tests_properties(mavlink.rule_${scenario} PROPERTIES LABELS "e2e" TIMEOUT 60
+      RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
+  endforeach()
+  add_test(NAME mavlink.check_releases
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_releases.sh $<TARGET_FILE:flock-mavlink>
+            ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot ${CMAKE_CURRENT_BINARY_DIR}/check_releases)
+  set_tests_properties(mavlink.check_releases PROPERTIES LABELS "e2e" TIMEOUT 60
+    RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
 endif()
 
 # mavlink.signed: flock-mavlink --key publishes signed_state_t that verifies with the aircraft's

@@ -258,8 +258,8 @@ static void test_roll_only_mask_and_quaternion(void **state)
               1.0 - 2.0 * (o.att.q[1] * o.att.q[1] + o.att.q[2] * o.att.q[2]));
     assert_true(fabs(r - 0.35) < 1e-5);
     assert_true(fabs(asin(2.0 * (o.att.q[0] * o.att.q[2] - o.att.q[3] * o.att.q[1]))) < 1e-6); /* pitch 0 */
-    assert_int_equal(o.n_text, 1);
-    assert_string_equal(o.last_text, "flock: COMMANDING (follower ok)");
+    assert_int_equal(o.n_text, 2); /* the pre-flight verdict, then the transition */
+    assert_string_equal(o.texts, "flock: pre-flight check passed;flock: COMMANDING (follower ok);");
     /* a roll beyond the limit is clamped */
     command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 1.5f, now + 300000);
     bridge_tick(&b, now + 300000);

@@ -459,6 +459,10 @@ static void preflight_verdict(bridge_t *b, int32_t found)
             send_statustext(b, MAV_SEVERITY_NOTICE, text);
         }
     }
+    if ((found & ~b->cfg.accept_risk) == 0 && (b->pf_phase != 3 || (before & ~b->cfg.accept_risk) != 0)) {
+        send_statustext(b, MAV_SEVERITY_NOTICE, found ? "flock: pre-flight check passed, risks accepted"
+                                                       : "flock: pre-flight check passed");
+    }
     b->st.findings = found;
     b->st.preflight = found == 0 ? FLOCK_BRIDGE_STATUS_T_PREFLIGHT_PASSED
                       : (found & ~b->cfg.accept_risk) ? FLOCK_BRIDGE_STATUS_T_PREFLIGHT_REFUSED
@@ -482,6 +486,13 @@ static void preflight_step(bridge_t *b, int64_t now_us)
         }
         return;
     }
+    for (i = 0; i < BRIDGE_N_PARAMS; i++) {
+        missing += param_applies(b, i) && !b->param_have[i];
+    }
+    if (b->pf_phase == 2 && b->pf_tries > 0 && missing == 0) { /* all answered: judge at once */
+        preflight_verdict(b, evaluate_params(b));
+        return;
+    }
     if (b->pf_phase == 3 || (b->pf_phase != 0 && now_us - b->pf_last_us < PF_RETRY_US)) {
         return;
     }
@@ -498,9 +509,6 @@ static void preflight_step(bridge_t *b, int64_t now_us)
     if (b->pf_phase == 1) { /* no AUTOPILOT_VERSION: ask every name, a finding of its own */
         b->pf_phase = 2;
         b->pf_tries = 0;
-    }
-    for (i = 0; i < BRIDGE_N_PARAMS; i++) {
-        missing += param_applies(b, i) && !b->param_have[i];
     }
     if (missing == 0 || b->pf_tries >= PF_TRIES) {
         preflight_verdict(b, evaluate_params(b));

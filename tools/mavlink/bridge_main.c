@@ -66,6 +66,7 @@ typedef struct node {
     signing_keypair_t key;
     int64_t last_counter;       /* the last counter sealed */
     int64_t n_seal_errors;
+    int64_t n_states, n_states_no_airspeed; /* FLOCK_STATE published, of them without AIRSPEED */
 } node_t;
 
 static int64_t wall_us(void)
@@ -289,6 +290,8 @@ static void publish_pending(node_t *n)
     static int64_t last_transitions = -1;
     if (bridge_take_state(&n->core, &s) && n->lcm) {
         publish_state(n, &s);
+        n->n_states++;
+        n->n_states_no_airspeed += !(s.valid & FLOCK_AIRCRAFT_STATE_T_VALID_AIRSPEED);
     }
     if (bridge_take_status(&n->core, &st) && n->lcm) {
         publish_status(n, &st, st.n_transitions != last_transitions);
@@ -468,11 +471,13 @@ static void print_exit_summary(const node_t *n)
     const flock_bridge_status_t *st = &n->core.st;
     fprintf(stderr, "flock-mavlink[%d]: exit: %lld attitude targets sent, %lld messages in, %lld rejected "
             "(garbage %lld, crc %lld, truncated %lld, sysid %lld, nonfinite %lld, range %lld, command %lld); "
-            "heartbeats of ground stations %lld, of other systems %lld; autopilot moved %lld times\n",
+            "heartbeats of ground stations %lld, of other systems %lld; autopilot moved %lld times; "
+            "%lld states published, %lld without airspeed\n",
             st->aircraft_id, (long long)st->n_attitude_sent, (long long)st->n_rx_ok, (long long)st->n_rx_bad,
             (long long)st->bad[0], (long long)st->bad[1], (long long)st->bad[2], (long long)st->bad[3],
             (long long)st->bad[4], (long long)st->bad[5], (long long)st->bad[6], (long long)st->n_gcs_heartbeats,
-            (long long)st->n_other_heartbeats, (long long)st->n_peer_changes);
+            (long long)st->n_other_heartbeats, (long long)st->n_peer_changes, (long long)n->n_states,
+            (long long)n->n_states_no_airspeed);
 }
 
 /* LCM and the channels of this aircraft; --check uses no LCM. */

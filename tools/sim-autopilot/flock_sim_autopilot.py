@@ -18,6 +18,27 @@ UDP (pymavlink, ardupilotmega dialect) like ArduPlane where flock-mavlink depend
   loiter), GUIDED; MAV_CMD_DO_SET_MODE and SET_MODE change the mode (counted by sender).
 - The pilot: --pilot "T:MODE,T:MODE" switches the mode at T seconds after start, as a pilot's
   mode switch would.
+- Parameters by release (--release 4.4 .. 4.7; names as in docs/mavlink.md's table), answered to
+  PARAM_REQUEST_READ by name (an unknown name gets no answer, as ArduPilot), set by PARAM_SET and
+  broadcast as PARAM_VALUE; AUTOPILOT_VERSION on MAV_CMD_REQUEST_MESSAGE. The defaults are
+  ArduPlane's, changed where docs/mavlink.md's checklist asks (STICK_MIXING 0, THROTTLE_NUDGE 0);
+  --param NAME=VALUE,... sets others.
+- STALL_PREVENTION: the bank limited to acos((AIRSPEED_MIN / airspeed)^2), never below 25 deg, in
+  every mode, and nav_roll reports the limited roll (ArduPlane's update_load_factor());
+  STICK_MIXING: the pilot's roll stick (event stick=DEG) is added to the forced roll in GUIDED.
+- Geofence: event "fence" breaches (SYS_STATUS geofence unhealthy, FENCE_STATUS breach); with
+  FENCE_ACTION 6/7 (Guided) the aircraft is put into GUIDED with the return point as its loiter
+  centre -- and when already in GUIDED, as Plane::set_mode() returns early, the forced roll is
+  kept; FENCE_ACTION 1 puts it into RTL. "fence_clear" ends the breach.
+- ADS-B avoidance: event "avoid" enters AVOID_ADSB; "avoid_end" resumes the previous mode when
+  AVD_F_RCVRY = 1 (else stays).
+- --gcs-heartbeats: from a second socket, a ground station's HEARTBEATs (255/190, MAV_TYPE_GCS)
+  and another aircraft's (2/1) at 1 Hz, the first before the autopilot's; what the bridge sends to
+  that socket is counted (it must be nothing). Event "move" moves the autopilot to a new port.
+- Events (--events "TRIGGER/ACTION;..."), each armed when the one before it fired: triggers
+  targets+N (N more accepted roll targets), text~SUB (a STATUSTEXT containing SUB), wait=S
+  (seconds); actions fence, fence_clear, avoid, avoid_end, stick=DEG, mode=MODE, param=NAME:V,
+  move, mark (nothing: a time in the log), end (stop and write the log). Scenarios so run by what the bridge does, not by the clock.
 
 At exit (--duration-s or SIGTERM) it writes --log JSON: every mode change, every accepted or
 ignored SET_ATTITUDE_TARGET (time, mode, roll), the bridge's STATUSTEXTs and NAMED_VALUE_FLOATs,
@@ -40,10 +61,26 @@ import flock_jsbsim  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mav  # noqa: E402
 
 MODES = {"MANUAL": 0, "CIRCLE": 1, "STABILIZE": 2, "FBWA": 5, "FBWB": 6, "CRUISE": 7, "AUTO": 10,
-         "RTL": 11, "LOITER": 12, "GUIDED": 15}
+         "RTL": 11, "LOITER": 12, "AVOID_ADSB": 14, "GUIDED": 15}
 NAMES = {v: k for k, v in MODES.items()}
-LOITER_MODES = (1, 10, 11, 12, 15)
-GUIDED = 15
+LOITER_MODES = (1, 10, 11, 12, 14, 15)
+GUIDED, AVOID_ADSB, RTL = 15, 14, 11
+MANUAL = 0
+
+# ArduPlane's parameters the bridge reads, by release (docs/mavlink.md, "Parameters by release"):
+# the defaults, with STICK_MIXING and THROTTLE_NUDGE off as the checklist asks.
+COMMON_PARAMS = {"FENCE_ACTION": 1, "FENCE_ENABLE": 0, "STALL_PREVENTION": 1, "STICK_MIXING": 0,
+                 "THROTTLE_NUDGE": 0, "AVD_ENABLE": 0, "AVD_F_RCVRY": 1}
+RELEASES = {
+    "4.4": ((4, 4, 4), {"LIM_ROLL_CD": 4500, "ARSPD_FBW_MIN": 9, "TRIM_ARSPD_CM": 1800, "SYSID_THISMAV": 1}),
+    "4.5": ((4, 5, 7), {"ROLL_LIMIT_DEG": 45, "AIRSPEED_MIN": 9, "AIRSPEED_CRUISE": 18, "SYSID_THISMAV": 1,
+                        "FLTMODE_GCSBLOCK": 0}),
+    "4.6": ((4, 6, 2), {"ROLL_LIMIT_DEG": 45, "AIRSPEED_MIN": 9, "AIRSPEED_CRUISE": 18, "SYSID_THISMAV": 1,
+                        "FLTMODE_GCSBLOCK": 0}),
+    "4.7": ((4, 7, 0), {"ROLL_LIMIT_DEG": 45, "AIRSPEED_MIN": 9, "AIRSPEED_CRUISE": 18, "MAV_SYSID": 1,
+                        "FLTMODE_GCSBLOCK": 0, "GUIDED_TIMEOUT": 3}),
+}
+GEOFENCE, PITOT = 1 << 20, 1 << 5   # MAV_SYS_STATUS_GEOFENCE, MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE
 A, F = 6378137.0, 1.0 / 298.257223563
 E2 = F * (2.0 - F)
 
@@ -100,6 +137,15 @@ class Link:
         except OSError:
             pass
 
+    def move(self):
+        """A restart on a new source port (what an autopilot behind a router may do)."""
+        old = self.sock
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.setblocking(False)
+        old.close()
+        return self.sock.getsockname()[1]
+
     def read(self):
         out = []
         while True:
@@ -133,6 +179,23 @@ class SimPlane:
                     "rate_requests": [], "mode_requests": [], "forced_pitch": 0, "forced_yaw": 0, "forced_throttle": 0,
                     "companion_heartbeats": 0, "companion_types": [], "track": [], "bad": 0}
         self.next_track = 0.0
+        self.release, self.params = release_params(args)
+        self.fence_breached = False
+        self.stick_deg = 0.0
+        self.mode_before_avoid = self.mode
+        self.events = list(args.events)
+        self.event_t = 0.0
+        self.event_targets = 0
+        self.event_texts = []
+        self.log.update({"events": [], "param_requests": [], "version_requests": 0, "gcs_received": 0,
+                         "release": args.release, "nav_roll": []})
+        self.gcs = None
+        if args.gcs_heartbeats:
+            self.gcs = Link(args.out)
+            self.gcs_mav = mav.MAVLink(self.gcs, srcSystem=255, srcComponent=190)
+            self.other_mav = mav.MAVLink(self.gcs, srcSystem=2, srcComponent=1)
+        self.next_gcs_hb = 0.0
+        self.next_hb = 0.5 if args.gcs_heartbeats else 0.0   # the ground station speaks first
 
     def now(self):
         return time.monotonic() - self.t0
@@ -165,12 +228,25 @@ class SimPlane:
         return max(-self.limit(), min(self.limit(), base - 1.2 * err))
 
     def limit(self):
-        return math.radians(self.args.roll_limit_deg)
+        """The roll limit, and STALL_PREVENTION's bank limit (ArduPlane's update_load_factor())."""
+        p = self.params
+        lim = p["ROLL_LIMIT_DEG"] if "ROLL_LIMIT_DEG" in p else p["LIM_ROLL_CD"] * 0.01
+        if p["STALL_PREVENTION"]:
+            vmin = p.get("AIRSPEED_MIN", p.get("ARSPD_FBW_MIN"))
+            ratio = (vmin / max(self.ac.state()["airspeed_mps"], 1.0)) ** 2
+            lim = min(lim, max(25.0, math.degrees(math.acos(ratio)) if ratio < 1.0 else 0.0))
+        return math.radians(lim)
+
+    def guided_timeout_s(self):
+        return self.params.get("GUIDED_TIMEOUT", self.args.guided_timeout_s)
 
     def roll_setpoint(self):
         t_ms = self.now() * 1000.0
-        if self.mode == GUIDED and t_ms - self.forced_ms < self.args.guided_timeout_s * 1000.0:
-            return max(-self.limit(), min(self.limit(), self.forced_roll))
+        if self.mode == GUIDED and t_ms - self.forced_ms < self.guided_timeout_s() * 1000.0:
+            roll = self.forced_roll
+            if self.params["STICK_MIXING"]:
+                roll += math.radians(self.stick_deg)
+            return max(-self.limit(), min(self.limit(), roll))
         if self.mode in LOITER_MODES:
             return self.loiter_roll()
         return 0.0
@@ -186,7 +262,7 @@ class SimPlane:
         att = inv & 0b10000111
         q0, q1, q2, q3 = m.q
         roll = math.atan2(2.0 * (q0 * q1 + q2 * q3), 1.0 - 2.0 * (q1 * q1 + q2 * q2))
-        if (att & 0b10000001) or att == 0b10000000:
+        if ((att & 0b10000001) or att == 0b10000000) and self.guided_timeout_s() > 0:
             self.forced_roll = roll
             self.forced_ms = self.now() * 1000.0
             entry["roll"] = roll
@@ -197,6 +273,8 @@ class SimPlane:
         if inv & 0b01000000:
             self.log["forced_throttle"] += 1
         self.log["attitude_targets"].append(entry)
+        if "roll" in entry:
+            self.event_targets += 1
 
     def on_command(self, m):
         result = mav.MAV_RESULT_ACCEPTED
@@ -213,9 +291,25 @@ class SimPlane:
                 self.set_mode(int(m.param2), "command")
             else:
                 result = mav.MAV_RESULT_DENIED
+        elif m.command == mav.MAV_CMD_REQUEST_MESSAGE and int(m.param1) == mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
+            self.log["version_requests"] += 1
+            (ma, mi, pa) = self.release
+            self.mav.autopilot_version_send(0, (ma << 24) | (mi << 16) | (pa << 8) | 255, 0, 0, 0, [0] * 8, [0] * 8,
+                                            [0] * 8, 0, 0, 0, [0] * 18)
         else:
             result = mav.MAV_RESULT_UNSUPPORTED
         self.mav.command_ack_send(m.command, result)
+
+    def on_param_request(self, m):
+        name = m.param_id if isinstance(m.param_id, str) else m.param_id.decode()
+        self.log["param_requests"].append({"t": self.now(), "name": name})
+        if name in self.params:   # ArduPilot answers nothing for a name it does not have
+            self.send_param(name)
+
+    def send_param(self, name):
+        names = sorted(self.params)
+        self.mav.param_value_send(name.encode(), float(self.params[name]), mav.MAV_PARAM_TYPE_REAL32, len(names),
+                                  names.index(name))
 
     def on_message(self, m):
         t = m.get_type()
@@ -225,6 +319,8 @@ class SimPlane:
             self.on_set_attitude_target(m)
         elif t == "COMMAND_LONG":
             self.on_command(m)
+        elif t == "PARAM_REQUEST_READ":
+            self.on_param_request(m)
         elif t == "SET_MODE":
             self.log["mode_requests"].append({"t": self.now(), "mode": m.custom_mode, "src": m.get_srcSystem()})
             self.set_mode(m.custom_mode, "set_mode")
@@ -234,6 +330,7 @@ class SimPlane:
                 self.log["companion_types"].append(m.type)
         elif t == "STATUSTEXT":
             self.log["statustext"].append({"t": self.now(), "severity": m.severity, "text": m.text})
+            self.event_texts.append(m.text)
         elif t == "NAMED_VALUE_FLOAT":
             self.log["named_values"].append({"t": self.now(), "name": m.name, "value": m.value})
 
@@ -265,10 +362,88 @@ class SimPlane:
                                                   int(vn * 100), int(ve * 100), 0,
                                                   int(math.degrees(yaw) % 360.0 * 100))
             elif msgid == mav.MAVLINK_MSG_ID_VFR_HUD:
-                self.mav.vfr_hud_send(s["airspeed_mps"], s["groundspeed_mps"], int(math.degrees(yaw) % 360.0),
-                                      50, s["altitude_m"] + self.origin[2], 0.0)
-            elif msgid == mav.MAVLINK_MSG_ID_NAV_CONTROLLER_OUTPUT:
+                # no sensor and no estimate: ArduPlane reports 0 (vfr_hud_airspeed())
+                self.mav.vfr_hud_send(0.0 if self.args.no_airspeed else s["airspeed_mps"], s["groundspeed_mps"],
+                                      int(math.degrees(yaw) % 360.0), 50, s["altitude_m"] + self.origin[2], 0.0)
+            elif msgid == mav.MAVLINK_MSG_ID_NAV_CONTROLLER_OUTPUT and self.mode != MANUAL:
                 self.mav.nav_controller_output_send(math.degrees(self.ac.roll_setpoint_rad), 0.0, 0, 0, 0, 0.0, 0.0, 0.0)
+                self.log["nav_roll"].append([round(now, 2), round(math.degrees(self.ac.roll_setpoint_rad), 2)])
+            elif msgid == mav.MAVLINK_MSG_ID_SYS_STATUS:
+                self.send_sys_status()
+            elif msgid == mav.MAVLINK_MSG_ID_FENCE_STATUS and self.params["FENCE_ENABLE"]:
+                self.mav.fence_status_send(int(self.fence_breached), 1, 1 if self.fence_breached else 0, 0)
+        self.send_gcs_heartbeats(now)
+
+    def send_sys_status(self):
+        """The geofence bit present and enabled with a fence, unhealthy while breached (as
+        ArduPilot's AC_Fence reports it); an airspeed sensor unless --no-airspeed."""
+        present = (GEOFENCE if self.params["FENCE_ENABLE"] else 0) | (0 if self.args.no_airspeed else PITOT)
+        health = present & ~(GEOFENCE if self.fence_breached else 0)
+        self.mav.sys_status_send(present, present, health, 300, 12000, -1, -1, 0, 0, 0, 0, 0, 0)
+
+    def send_gcs_heartbeats(self, now):
+        if self.gcs is None or now < self.next_gcs_hb:
+            return
+        self.gcs_mav.heartbeat_send(mav.MAV_TYPE_GCS, mav.MAV_AUTOPILOT_INVALID, 0, 0, mav.MAV_STATE_ACTIVE)
+        self.other_mav.heartbeat_send(mav.MAV_TYPE_FIXED_WING, mav.MAV_AUTOPILOT_ARDUPILOTMEGA,
+                                      mav.MAV_MODE_FLAG_SAFETY_ARMED | 1, GUIDED, mav.MAV_STATE_ACTIVE)
+        self.next_gcs_hb = now + 1.0
+        self.log["gcs_received"] += len(self.gcs.read())
+
+    # ---- the scenario's events ---------------------------------------------------------------
+    def event_due(self, trigger):
+        kind, _, arg = trigger.partition("+") if trigger.startswith("targets") else trigger.partition(
+            "~" if trigger.startswith("text") else "=")
+        if kind == "targets":
+            return self.event_targets >= int(arg)
+        if kind == "text":
+            return any(arg in t for t in self.event_texts)
+        if kind == "wait":
+            return self.now() - self.event_t >= float(arg)
+        raise ValueError("unknown trigger %r" % trigger)
+
+    def run_event(self, action, stop):
+        name, _, arg = action.partition("=")
+        if name == "fence":
+            self.fence_breached = True
+            self.params["FENCE_ENABLE"] = 1
+            if self.params["FENCE_ACTION"] in (6, 7):
+                if self.mode != GUIDED:
+                    self.set_mode(GUIDED, "fence")
+                self.loiter_centre = (0.0, 0.0)   # the return point; a forced roll in GUIDED stays
+            elif self.params["FENCE_ACTION"] == 1:
+                self.set_mode(RTL, "fence")
+        elif name == "fence_clear":
+            self.fence_breached = False
+        elif name == "avoid":
+            self.mode_before_avoid = self.mode
+            self.set_mode(AVOID_ADSB, "avoidance")
+        elif name == "avoid_end":
+            if self.params["AVD_F_RCVRY"] == 1:
+                self.set_mode(self.mode_before_avoid, "avoidance recovery")
+        elif name == "stick":
+            self.stick_deg = float(arg)
+        elif name == "mode":
+            self.set_mode(MODES[arg], "pilot")
+        elif name == "param":
+            pname, _, v = arg.partition(":")
+            self.params[pname] = float(v)
+            self.send_param(pname)    # ArduPilot broadcasts a parameter set
+        elif name == "move":
+            self.log["moved_to_port"] = self.link.move()
+        elif name == "end":
+            stop[0] = True
+        elif name == "mark":
+            pass                      # only marks the moment in the log
+        else:
+            raise ValueError("unknown action %r" % action)
+
+    def run_events(self, stop):
+        while self.events and self.event_due(self.events[0][0]):
+            trigger, action = self.events.pop(0)
+            self.log["events"].append({"t": self.now(), "trigger": trigger, "action": action})
+            self.run_event(action, stop)
+            self.event_t, self.event_targets, self.event_texts = self.now(), 0, []
 
     # ---- the loop --------------------------------------------------------------------------
     def run(self, stop):
@@ -279,6 +454,7 @@ class SimPlane:
                 break
             while self.pilot and self.pilot[0][0] <= now:
                 self.set_mode(self.pilot.pop(0)[1], "pilot")
+            self.run_events(stop)
             for data in self.link.read():
                 for m in self.mav.parse_buffer(data) or []:
                     self.on_message(m)
@@ -305,6 +481,35 @@ def parse_pilot(text):
     return out
 
 
+def parse_events(text):
+    out = []
+    for item in filter(None, (text or "").split(";")):
+        trigger, action = item.split("/", 1)
+        out.append((trigger.strip(), action.strip()))
+    return out
+
+
+def parse_params(text):
+    out = {}
+    for item in filter(None, (text or "").split(",")):
+        name, value = item.split("=")
+        out[name] = float(value)
+    return out
+
+
+def release_params(args):
+    version, own = RELEASES[args.release]
+    params = dict(COMMON_PARAMS, **own)
+    if "ROLL_LIMIT_DEG" in params:
+        params["ROLL_LIMIT_DEG"] = args.roll_limit_deg
+    else:
+        params["LIM_ROLL_CD"] = args.roll_limit_deg * 100.0
+    if "GUIDED_TIMEOUT" in params:
+        params["GUIDED_TIMEOUT"] = args.guided_timeout_s
+    params.update(args.param)
+    return version, params
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="flock-sim-autopilot", description=__doc__.split("\n")[0])
     p.add_argument("--out", required=True, help="HOST:PORT of the companion computer (flock-mavlink --udp-listen)")
@@ -322,6 +527,11 @@ def main(argv=None):
     p.add_argument("--guided-timeout-s", type=float, default=3.0, help="GUIDED_TIMEOUT")
     p.add_argument("--roll-limit-deg", type=float, default=45.0, help="ROLL_LIMIT_DEG")
     p.add_argument("--loiter-radius", type=float, default=60.0)
+    p.add_argument("--release", default="4.6", choices=sorted(RELEASES), help="ArduPlane release: parameter names")
+    p.add_argument("--param", type=parse_params, default={}, help="NAME=VALUE,... parameters set")
+    p.add_argument("--events", type=parse_events, default=[], help="TRIGGER/ACTION;... the scenario")
+    p.add_argument("--gcs-heartbeats", action="store_true", help="a ground station and another aircraft on the link")
+    p.add_argument("--no-airspeed", action="store_true", help="no airspeed sensor nor estimate (VFR_HUD airspeed 0)")
     p.add_argument("--duration-s", type=float, default=0.0)
     p.add_argument("--log", help="JSON record written at exit")
     args = p.parse_args(argv)

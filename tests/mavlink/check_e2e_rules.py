@@ -1,0 +1,150 @@
+"""Checks of tests/mavlink/e2e_rules.sh: the simulated autopilot's record (what it received from
+flock-mavlink and when its scenario's events fired, on its own clock) and the bridge's log.
+usage: check_e2e_rules.py WORKDIR SCENARIO CAP_S
+
+Real-time margin: where a check bounds how soon the bridge reacts, the bound is the autopilot's
+report period (SYS_STATUS / FENCE_STATUS at 2 Hz, HEARTBEAT at 1 Hz) plus 0.5 s for two processes'
+scheduling on a loaded machine; a miss says "timing miss" so it is not taken for a wrong rule."""
+import json
+import re
+import sys
+
+work, kind, cap = sys.argv[1], sys.argv[2], float(sys.argv[3])
+sim = json.load(open(work + "/sim.json"))
+log = open(work + "/bridge.txt").read()
+bad = []
+forced = [a["t"] for a in sim["attitude_targets"] if "roll" in a]
+texts = [(s["t"], s["text"]) for s in sim["statustext"]]
+events = {}
+for e in sim["events"]:   # the first time of each action (mode=, param=, stick= by their name)
+    events.setdefault(e["action"].split("=")[0], e["t"])
+ev_list = [(e["t"], e["action"]) for e in sim["events"]]
+print("events: " + "; ".join("%.2f %s" % e for e in ev_list))
+print("statustext: " + "; ".join("%.2f %s" % t for t in texts))
+print("roll targets accepted: %d (%s)" % (len(forced), ", ".join("%.2f" % t for t in forced[:3] + forced[-3:])))
+if not ev_list or ev_list[-1][1] != "end":
+    bad.append("the scenario reached its end event before the %.0f s cap (events fired: %s): the bridge did not "
+               "do what the next event waits for, or a timing miss on a loaded machine" % (cap, ev_list))
+
+
+def between(t0, t1):
+    return [t for t in forced if t0 < t <= t1]
+
+
+def said(sub, t0=-1.0, t1=1e9):
+    return [t for t, s in texts if sub in s and t0 <= t <= t1]
+
+
+def pilot_mode_times(mode):
+    return [e["t"] for e in sim["events"] if e["action"] == "mode=" + mode]
+
+
+def check_hold(start_action, clear_action, reason):
+    t_stop = events.get(start_action)
+    t_clear = events.get(clear_action)
+    t_back = (pilot_mode_times("GUIDED") or [None])[-1]
+    if t_stop is None or t_clear is None or t_back is None:
+        return
+    late = between(t_stop + 1.0, t_back)
+    if between(t_stop, t_stop + 1.0) and late:
+        bad.append("no roll target later than 1.0 s after the %s (%d, first %.2f s after): a wrong rule, or a timing "
+                   "miss if only one" % (start_action, len(late), late[0] - t_stop))
+    elif late:
+        bad.append("no roll target after the %s (%d)" % (start_action, len(late)))
+    stop_texts = said("HELD (%s)" % reason, t_stop, t_stop + 1.5)
+    if not stop_texts:
+        bad.append("STATUSTEXT 'HELD (%s)' within 1.5 s of the %s (timing miss if it came later: %s)"
+                   % (reason, start_action, said("HELD")))
+    if between(t_clear, t_back):
+        bad.append("no resume by itself between the %s and the pilot's GUIDED" % clear_action)
+    t_out = pilot_mode_times("LOITER")[-1]
+    if not said("hold cleared", t_out, t_back):
+        bad.append("STATUSTEXT 'hold cleared' after the pilot left GUIDED")
+    if len(between(t_back, 1e9)) < 4:
+        bad.append("commanding again after the pilot re-selected GUIDED")
+    print("%s at %.2f s: last roll target %.2f s; cleared %.2f s; pilot GUIDED %.2f s, first target after %.2f s"
+          % (start_action, t_stop, max([t for t in forced if t <= t_back and t < t_stop + 1.0] or [-1]), t_clear,
+             t_back, min(between(t_back, 1e9) or [-1])))
+
+
+def summary(name):
+    m = re.search(r"%s (\d+)" % name, log)
+    return int(m.group(1)) if m else None
+
+
+if kind == "fence_guided":
+    check_hold("fence", "fence_clear", "fence breach")
+elif kind == "avoidance":
+    check_hold("avoid", "avoid_end", "avoidance")
+    modes = [c["to"] for c in sim["mode_changes"]]
+    if 14 not in modes or modes[modes.index(14) + 1] != 15:
+        bad.append("the autopilot resumed GUIDED after avoidance (AVD_F_RCVRY = 1): %s" % modes)
+elif kind == "fence_into_guided":
+    to_guided = [c for c in sim["mode_changes"] if c["to"] == 15]
+    if not to_guided or to_guided[0]["why"] != "fence":
+        bad.append("the breach put the aircraft into GUIDED (FENCE_ACTION = 6)")
+    if forced:
+        bad.append("no roll target in the fence's GUIDED (%d, first at %.2f s)" % (len(forced), forced[0]))
+    if not said("HELD (fence breach)"):
+        bad.append("STATUSTEXT 'HELD (fence breach)'")
+elif kind == "preflight_refuse":
+    t_fix = events.get("param")
+    if not said("STICK_MIXING=1") or t_fix is None:
+        bad.append("STATUSTEXT naming STICK_MIXING=1")
+    else:
+        if [t for t in forced if t < t_fix]:
+            bad.append("no roll target before the parameter was fixed (%d)" % len([t for t in forced if t < t_fix]))
+        if not said("CHECKING (pre-flight check failed)", 0, t_fix):
+            bad.append("STATUSTEXT 'CHECKING (pre-flight check failed)' while refused")
+        if not said("stick-mixing fixed", t_fix):
+            bad.append("STATUSTEXT 'pre-flight stick-mixing fixed' after the set")
+    names = {r["name"] for r in sim["param_requests"]}
+    print("parameters asked: %s" % sorted(names))
+    if not {"STICK_MIXING", "ROLL_LIMIT_DEG", "AIRSPEED_MIN", "SYSID_THISMAV"} <= names or "MAV_SYSID" in names:
+        bad.append("4.6 parameter names asked")
+    if "UNSAFE: STICK_MIXING=1" not in log:
+        bad.append("one stderr line for the finding")
+elif kind in ("stick_mismatch", "stall_mismatch"):
+    want = "MISMATCH (nav_roll differs)"
+    t_mis = said(want)
+    if not t_mis:
+        bad.append("STATUSTEXT '%s'" % want)
+    if kind == "stick_mismatch":
+        t_stick, t_end = events.get("stick"), events.get("end")
+        if t_mis and t_stick is not None and not t_stick < t_mis[0] <= t_stick + 1.5 + 1.0:
+            bad.append("MISMATCH within 1.5 s (+1 s margin) of the stick (%.2f s after): timing miss?"
+                       % (t_mis[0] - t_stick))
+        if not said("COMMANDING (follower ok)", t_mis[0] if t_mis else 0):
+            bad.append("COMMANDING again once nav_roll follows")
+    else:
+        navs = [n[1] for n in sim["nav_roll"] if n[0] > 3.0]
+        if not navs or max(navs) > 27.5:
+            bad.append("stall prevention clipped the 30 deg command to 26.9 deg (nav_roll max %s)" % max(navs or [0]))
+    if len(forced) < 4:
+        bad.append("the roll still sent while MISMATCH")
+elif kind == "gcs_and_move":
+    if sim["gcs_received"]:
+        bad.append("nothing sent to the ground station's address (%d datagrams)" % sim["gcs_received"])
+    t_move = events.get("move")
+    if t_move is None or len(between(t_move, 1e9)) < 6:
+        bad.append("roll targets follow the autopilot to its new port")
+    for name, want in (("sysid", 0), ("autopilot moved", 1)):
+        if summary(name) != want:
+            bad.append("bridge exit line: %s %s (want %d)" % (name, summary(name), want))
+    if not (summary("heartbeats of ground stations") or 0) >= 2 or not (summary("of other systems") or 0) >= 2:
+        bad.append("ground station and other aircraft heartbeats counted apart")
+elif kind == "manual":
+    nav = [r for r in sim["rate_requests"] if r["msgid"] == 62]
+    if len(nav) != 1:
+        bad.append("NAV_CONTROLLER_OUTPUT asked for once in MANUAL, not every 5 s (%d)" % len(nav))
+    n, n0 = summary("states published,"), None
+    m = re.search(r"(\d+) states published, (\d+) without airspeed", log)
+    if not m or int(m.group(1)) < 20 or m.group(1) != m.group(2):
+        bad.append("states published, none with the airspeed of VFR_HUD 0 (%s)" % (m.group(0) if m else None))
+else:
+    bad.append("unknown scenario " + kind)
+print([l for l in log.splitlines() if "exit:" in l])
+if bad:
+    print("\n".join("FAILED: " + b for b in bad))
+    sys.exit(1)
+print("e2e rules %s: all checks passed" % kind)

@@ -1,0 +1,38 @@
+#!/bin/sh
+# flock-mavlink --check against the simulated autopilot of each release: the report names the
+# parameters of that release, the exit status says the verdict (0 passed, 3 unsafe values).
+# usage: check_releases.sh FLOCK_MAVLINK SIM_AUTOPILOT WORKDIR
+set -eu
+bridge=$1 sim=$2 work=$3
+rm -rf "$work"
+mkdir -p "$work"
+ns="unshare -n"
+[ "$(id -u)" = 0 ] || ns="unshare -rn"
+fail=0
+# release | the autopilot's parameters | --check's options | exit status | lines the report must have
+while IFS='|' read -r rel params opts want lines; do
+  out="$work/check_$rel.txt"
+  rc=0
+  $ns sh -c '
+    ip link set lo up
+    "$2" --out 127.0.0.1:14550 --origin 46.5,6.6,380 --mode LOITER --release "$3" ${4:+--param "$4"} --duration-s 20 \
+      2>"$6.sim" &
+    spid=$!
+    rc=0
+    "$1" --check --udp-listen 127.0.0.1:14550 --check-timeout-s 15 $5 >"$6" 2>"$6.err" || rc=$?
+    kill $spid; wait $spid 2>/dev/null || true
+    exit $rc' sh "$bridge" "$sim" "$rel" "$params" "$opts" "$out" || rc=$?
+  echo "--- $rel ($params): exit $rc"
+  cat "$out"
+  [ "$rc" = "$want" ] || { echo "FAILED: $rel: exit $rc, want $want"; fail=1; }
+  for l in $(printf "%s" "$lines" | tr ';' ' '); do
+    grep -q "$(printf "%s" "$l" | tr '^' ' ')" "$out" || { echo "FAILED: $rel: report lacks '$l'"; fail=1; }
+  done
+done <<'TABLE'
+4.4|STICK_MIXING=1|--accept-risk stick-mixing|0|firmware^4.4.4;LIM_ROLL_CD^^^^^^=^4500;TRIM_ARSPD_CM;ACCEPTED:^STICK_MIXING=1
+4.5|ROLL_LIMIT_DEG=25,THROTTLE_NUDGE=1||3|firmware^4.5.7;UNSAFE:^roll^limit^25.0^<^30^deg;UNSAFE:^THROTTLE_NUDGE=1;SYSID_THISMAV
+4.6|FENCE_ACTION=6,FLTMODE_GCSBLOCK=8192|--engage|3|UNSAFE:^FENCE_ACTION=6;UNSAFE:^FLTMODE_GCSBLOCK=8192
+4.7|GUIDED_TIMEOUT=0,MAV_SYSID=4||3|firmware^4.7.0;UNSAFE:^GUIDED_TIMEOUT=0.0;UNSAFE:^sysid^param^4
+4.7|||0|passed;GUIDED_TIMEOUT^^^=^3;MAV_SYSID
+TABLE
+exit $fail

@@ -1,0 +1,60 @@
+#!/bin/sh
+# The bridge's rules end to end, one scenario each (tests/mavlink/check_e2e_rules.py names them):
+# cmd_source (a steady follower) -> LCM -> flock-mavlink -> MAVLink/UDP on 127.0.0.1 ->
+# flock-sim-autopilot, whose scenario runs by events (what the bridge sends and says), not by
+# the clock, and ends itself ("end"); --duration-s is only the cap. In a private network namespace.
+# usage: e2e_rules.sh FLOCK_MAVLINK SIM_AUTOPILOT CMD_SOURCE WORKDIR SCENARIO
+set -eu
+bridge=$1 sim=$2 src=$3 work=$4 kind=$5
+rm -rf "$work"
+mkdir -p "$work"
+roll=0.2 cap=25 bargs="" simargs="--mode GUIDED"
+case $kind in
+  fence_guided)
+    bargs="--accept-risk fence"
+    simargs="--mode GUIDED --param FENCE_ENABLE=1,FENCE_ACTION=6 --events targets+6/fence;text~HELD/fence_clear;wait=2/mode=LOITER;text~hold^cleared/mode=GUIDED;targets+4/end" ;;
+  fence_into_guided)
+    bargs="--accept-risk fence"
+    simargs="--mode LOITER --param FENCE_ENABLE=1,FENCE_ACTION=6 --events text~pre-flight^check^passed/fence;wait=3/fence_clear;wait=1.5/end" ;;
+  avoidance)
+    bargs="--accept-risk avoid-recovery"
+    simargs="--mode GUIDED --param AVD_ENABLE=1,AVD_F_RCVRY=1 --events targets+6/avoid;text~HELD/avoid_end;wait=2/mode=LOITER;text~hold^cleared/mode=GUIDED;targets+4/end" ;;
+  preflight_refuse)
+    simargs="--mode GUIDED --param STICK_MIXING=1 --events text~STICK_MIXING=1/mark;wait=2/param=STICK_MIXING:0;targets+4/end" ;;
+  stick_mismatch)
+    bargs="--accept-risk stick-mixing"
+    simargs="--mode GUIDED --param STICK_MIXING=1 --events targets+4/stick=10;text~MISMATCH/stick=0;text~COMMANDING/end" ;;
+  stall_mismatch)
+    roll=0.5236 bargs="--accept-risk stall"
+    simargs="--mode GUIDED --param AIRSPEED_MIN=17 --events text~MISMATCH/mark;wait=1/end" ;;
+  gcs_and_move)
+    simargs="--mode GUIDED --gcs-heartbeats --events targets+6/move;targets+6/end" ;;
+  manual)
+    simargs="--mode MANUAL --no-airspeed --events wait=11/end" ;;
+  *) echo "e2e_rules.sh: unknown scenario $kind" >&2; exit 2 ;;
+esac
+ns="unshare -n"
+[ "$(id -u)" = 0 ] || ns="unshare -rn"
+# the spaces inside the events are written as "^" above (one shell word); put them back
+$ns sh -c '
+  set -eu
+  ip link set lo up && ip route add 224.0.0.0/4 dev lo
+  url="udpm://239.255.76.67:7667?ttl=0"
+  w=$4
+  "$3" "$url" 1 $7 $((${8} + 5)) &
+  cpid=$!
+  "$1" --id 1 --origin 46.5197,6.6323,380 --udp-listen 127.0.0.1:14550 --lcm-url "$url" $5 \
+    --max-runtime-s $((${8} + 5)) 2>"$w/bridge.txt" &
+  bpid=$!
+  trap "kill \$bpid \$cpid 2>/dev/null || true" EXIT
+  set -- "$2" "$6" "$8" "$w"
+  sim=$1 simargs=$2 cap=$3
+  events=$(printf "%s" "$simargs" | sed -n "s/.*--events \([^ ]*\).*/\1/p" | tr "^" " ")
+  rest=$(printf "%s" "$simargs" | sed "s/--events [^ ]*//")
+  "$sim" --out 127.0.0.1:14550 --origin 46.5197,6.6323,380 $rest ${events:+--events "$events"} \
+    --duration-s "$cap" --log "$w/sim.json" 2>"$w/sim.txt"
+  kill -INT $bpid 2>/dev/null || true
+  wait $bpid || true
+  kill $cpid 2>/dev/null || true
+  wait $cpid || true' sh "$bridge" "$sim" "$src" "$work" "$bargs" "$simargs" "$roll" "$cap"
+/usr/bin/python3 "$(dirname "$0")/check_e2e_rules.py" "$work" "$kind" "$cap"
