@@ -117,8 +117,9 @@ elif kind in ("stick_mismatch", "stall_mismatch"):
         if not said("COMMANDING (follower ok)", t_mis[0] if t_mis else 0):
             bad.append("COMMANDING again once nav_roll follows")
     else:
-        navs = [n[1] for n in sim["nav_roll"] if n[0] > 3.0]
-        if not navs or max(navs) > 27.5:
+        navs = [n[1] for n in sim["nav_roll"] if forced and n[0] > forced[0] + 0.3]
+        print("nav_roll while commanding 30 deg: %s" % ["%.1f" % v for v in navs[:8]])
+        if not navs or max(navs) > 27.5 or min(navs) < 20.0:
             bad.append("stall prevention clipped the 30 deg command to 26.9 deg (nav_roll max %s)" % max(navs or [0]))
     if len(forced) < 4:
         bad.append("the roll still sent while MISMATCH")
