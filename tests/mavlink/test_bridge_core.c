@@ -856,6 +856,25 @@ static void test_fence_breach_into_guided(void **state)
     assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_HELD);
 }
 
+/* A report-only fence (FENCE_ACTION 0): ArduPilot's geofence bit is present, not enabled, and
+ * unhealthy while breached (AC_Fence::sys_status_failed()). A breach holds flock as well. */
+static void test_fence_report_only_breach(void **state)
+{
+    bridge_t b;
+    int64_t now = T0;
+    mavlink_message_t m;
+    (void)state;
+    setup_bridge(&b, 0);
+    to_commanding(&b, &now, 0.3f);
+    drain(&b);
+    mavlink_msg_sys_status_pack_status(1, 1, &g_ap_tx, &m, MAV_SYS_STATUS_GEOFENCE, 0, 0, 500, 12000, -1, -1, 0, 0, 0,
+                                       0, 0, 0, 0, 0, 0);
+    feed_msg(&b, &m, now + 100000);
+    bridge_tick(&b, now + 100000);
+    assert_int_equal(drain(&b).n_att, 0);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_HELD);
+}
+
 /* ADS-B avoidance (AVOID_ADSB), then AVD_F_RCVRY = 1 resuming GUIDED: held, not resumed. */
 static void test_avoidance_holds(void **state)
 {
@@ -1148,6 +1167,7 @@ int main(void)
         cmocka_unit_test(test_manual_nav_not_rerequested),
         cmocka_unit_test(test_fence_breach_in_guided),
         cmocka_unit_test(test_fence_breach_into_guided),
+        cmocka_unit_test(test_fence_report_only_breach),
         cmocka_unit_test(test_avoidance_holds),
         cmocka_unit_test(test_preflight_names_by_release),
         cmocka_unit_test(test_preflight_findings),

@@ -603,9 +603,10 @@ static void on_sys_status(bridge_t *b, const mavlink_message_t *msg, int64_t now
     mavlink_sys_status_t s;
     const uint32_t fence = MAV_SYS_STATUS_GEOFENCE, pitot = MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE;
     mavlink_msg_sys_status_decode(msg, &s);
-    /* ArduPilot: the geofence bit is present with a fence, enabled while it is on, unhealthy while
-     * breached; the airspeed sensor's likewise */
-    if ((s.onboard_control_sensors_present & fence) && (s.onboard_control_sensors_enabled & fence)) {
+    /* ArduPilot (AC_Fence::sys_status_*()): the geofence bit is present with a fence, enabled
+     * unless the action is report-only, and unhealthy while breached -- enabled or not; a breach
+     * of a report-only fence stops flock too. The airspeed sensor: enabled and unhealthy. */
+    if (s.onboard_control_sensors_present & fence) {
         b->st.fence_breach = (s.onboard_control_sensors_health & fence) ? 0 : 1;
     } else {
         b->st.fence_breach = 0;

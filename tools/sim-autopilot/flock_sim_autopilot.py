@@ -375,11 +375,12 @@ class SimPlane:
         self.send_gcs_heartbeats(now)
 
     def send_sys_status(self):
-        """The geofence bit present and enabled with a fence, unhealthy while breached (as
-        ArduPilot's AC_Fence reports it); an airspeed sensor unless --no-airspeed."""
+        """The geofence bit present with a fence, enabled unless report-only, unhealthy while
+        breached (AC_Fence::sys_status_*()); an airspeed sensor unless --no-airspeed."""
         present = (GEOFENCE if self.params["FENCE_ENABLE"] else 0) | (0 if self.args.no_airspeed else PITOT)
+        enabled = present & ~(GEOFENCE if self.params["FENCE_ACTION"] == 0 else 0)   # report-only: not enabled
         health = present & ~(GEOFENCE if self.fence_breached else 0)
-        self.mav.sys_status_send(present, present, health, 300, 12000, -1, -1, 0, 0, 0, 0, 0, 0)
+        self.mav.sys_status_send(present, enabled, health, 300, 12000, -1, -1, 0, 0, 0, 0, 0, 0)
 
     def send_gcs_heartbeats(self, now):
         if self.gcs is None or now < self.next_gcs_hb:
