@@ -1,6 +1,7 @@
 #!/bin/sh
 # flock-mavlink --check against the simulated autopilot of each release: the report names the
-# parameters of that release, the exit status says the verdict (0 passed, 3 unsafe values).
+# parameters of that release, the exit status says the verdict (0 passed, 1 unsafe values, 4 no
+# answer); numeric options are checked (exit 2, one line).
 # usage: check_releases.sh FLOCK_MAVLINK SIM_AUTOPILOT WORKDIR
 set -eu
 bridge=$1 sim=$2 work=$3
@@ -30,9 +31,22 @@ while IFS='|' read -r rel params opts want lines; do
   done
 done <<'TABLE'
 4.4|STICK_MIXING=1|--accept-risk stick-mixing|0|firmware^4.4.4;LIM_ROLL_CD^^^^^^=^4500;TRIM_ARSPD_CM;ACCEPTED:^STICK_MIXING=1
-4.5|ROLL_LIMIT_DEG=25,THROTTLE_NUDGE=1||3|firmware^4.5.7;UNSAFE:^roll^limit^25.0^<^30^deg;UNSAFE:^THROTTLE_NUDGE=1;SYSID_THISMAV
-4.6|FENCE_ACTION=6,FLTMODE_GCSBLOCK=8192|--engage|3|UNSAFE:^FENCE_ACTION=6;UNSAFE:^FLTMODE_GCSBLOCK=8192
-4.7|GUIDED_TIMEOUT=0,MAV_SYSID=4||3|firmware^4.7.0;UNSAFE:^GUIDED_TIMEOUT=0.0;UNSAFE:^sysid^param^4
+4.5|ROLL_LIMIT_DEG=25,THROTTLE_NUDGE=1||1|firmware^4.5.7;UNSAFE:^roll^limit^25.0^<^30^deg;UNSAFE:^THROTTLE_NUDGE=1;SYSID_THISMAV
+4.6|FENCE_ACTION=6,FLTMODE_GCSBLOCK=8192|--engage|1|UNSAFE:^FENCE_ACTION=6;UNSAFE:^FLTMODE_GCSBLOCK=8192
+4.7|GUIDED_TIMEOUT=0,MAV_SYSID=4||1|firmware^4.7.0;UNSAFE:^GUIDED_TIMEOUT=0.0;UNSAFE:^sysid^param^4
 4.7|||0|passed;GUIDED_TIMEOUT^^^=^3;MAV_SYSID
 TABLE
+# no autopilot: exit 4 after --check-timeout-s; a bad number: exit 2, one line naming the option
+rc=0
+$ns "$bridge" --check --udp-listen 127.0.0.1:14550 --check-timeout-s 1 >"$work/none.txt" 2>&1 || rc=$?
+[ "$rc" = 4 ] && grep -q "no answer from autopilot" "$work/none.txt" || { echo "FAILED: no autopilot: exit $rc"; fail=1; }
+for bad in "--cmd-timeout-s abc" "--roll-limit-deg 1e9" "--ap-sysid 256" "--accept-risk stall,everything"; do
+  rc=0
+  "$bridge" --check --udp-listen 127.0.0.1:14550 $bad >"$work/bad.txt" 2>&1 || rc=$?
+  if [ "$rc" != 2 ] || [ "$(wc -l <"$work/bad.txt")" != 1 ]; then
+    echo "FAILED: $bad: exit $rc, want 2 with one line:"; cat "$work/bad.txt"; fail=1
+  else
+    echo "$bad: $(cat "$work/bad.txt")"
+  fi
+done
 exit $fail

@@ -23,6 +23,8 @@
 #include <unistd.h>
 
 #include "bridge_core.h"
+#include "flock/host/exit.h"
+#include "flock/host/parse.h"
 #include "signing.h"
 
 static volatile sig_atomic_t g_stop = 0;
@@ -47,10 +49,9 @@ typedef struct options {
     double check_timeout_s;
 } options_t;
 
-/* Exit status (docs/man/flock-mavlink.1): 0 done (--check: passed or every finding accepted),
- * 1 a runtime failure (LCM, the link; --check: no autopilot answered in time), 2 bad options
- * or key, 3 --check: unsafe values not accepted. */
-enum { EXIT_OK = 0, EXIT_RUNTIME = 1, EXIT_USAGE = 2, EXIT_UNSAFE = 3 };
+/* Exit status, the project's convention (host/exit.h; docs/man/flock-mavlink.1): 0 done or
+ * --check passed (every finding accepted), 1 --check found unsafe values, 2 bad options, 3 a key
+ * file refused, 4 LCM or the link cannot be used (--check: no autopilot answered in time). */
 
 typedef struct node {
     bridge_t core;
@@ -312,7 +313,7 @@ static int run(node_t *n, const options_t *o)
         p[1].events = POLLIN;
         p[1].revents = 0;
         if (poll(p, 2, 20) < 0 && errno != EINTR) {
-            return EXIT_RUNTIME;
+            return HOST_EXIT_IO;
         }
         if (p[0].revents & POLLIN) {
             read_link(n);
@@ -328,7 +329,7 @@ static int run(node_t *n, const options_t *o)
             break;
         }
     }
-    return EXIT_OK;
+    return HOST_EXIT_OK;
 }
 
 /* --check: the report on stdout; the exit status says the verdict. */
@@ -338,11 +339,11 @@ static int check_report(node_t *n)
     if (n->core.pf_phase != 3) {
         printf("pre-flight check: no answer from autopilot %d/%d (no HEARTBEAT, AUTOPILOT_VERSION or "
                "parameters in time)\n", n->core.cfg.ap_sysid, n->core.cfg.ap_compid);
-        return EXIT_RUNTIME;
+        return HOST_EXIT_IO;
     }
     bridge_preflight_report(&n->core, report, sizeof report);
     fputs(report, stdout);
-    return n->core.st.preflight == FLOCK_BRIDGE_STATUS_T_PREFLIGHT_REFUSED ? EXIT_UNSAFE : EXIT_OK;
+    return n->core.st.preflight == FLOCK_BRIDGE_STATUS_T_PREFLIGHT_REFUSED ? HOST_EXIT_FAILURE : HOST_EXIT_OK;
 }
 
 static void usage(FILE *f)
@@ -365,7 +366,7 @@ static void usage(FILE *f)
             "                              stall, stick-mixing, throttle-nudge, guided-timeout,\n"
             "                              roll-limit, gcsblock, avoid-recovery, sysid\n"
             "  --check                     read the autopilot, print the pre-flight report, exit\n"
-            "                              (0 passed, 3 unsafe values, 1 no answer)\n"
+            "                              (0 passed, 1 unsafe values, 4 no answer)\n"
             "  --check-timeout-s S         --check: wait this long for the autopilot (default 15)\n"
             "  --max-runtime-s S  --verbose  --help\n");
 }
@@ -389,21 +390,28 @@ static int parse_engage_from(const char *text, uint32_t *mask)
     return *mask ? 0 : -1;
 }
 
-/* Checked number parsing: the whole text a number within [lo, hi], else -1 (never a silent 0). */
-static int int_arg(const char *s, long lo, long hi, long *v)
+/* Checked numbers (host/parse.h): the whole text a number in [lo, hi], else one line naming the
+ * option and -1 (never a silent 0, as atof gave). */
+static int num_opt(const char *opt, const char *text, double lo, double hi, double *v)
 {
-    char *end = NULL;
-    errno = 0;
-    *v = strtol(s, &end, 10);
-    return (end != s && *end == '\0' && errno == 0 && *v >= lo && *v <= hi) ? 0 : -1;
+    const host_parse_status_t st = host_parse_double(text, lo, hi, v);
+    if (st != HOST_PARSE_OK) {
+        host_option_error("flock-mavlink", opt, text, st, lo, hi);
+        return -1;
+    }
+    return 0;
 }
 
-static int double_arg(const char *s, double lo, double hi, double *v)
+static int int_opt(const char *opt, const char *text, long lo, long hi, long *v)
 {
-    char *end = NULL;
-    errno = 0;
-    *v = strtod(s, &end);
-    return (end != s && *end == '\0' && errno == 0 && isfinite(*v) && *v >= lo && *v <= hi) ? 0 : -1;
+    int64_t x = 0;
+    const host_parse_status_t st = host_parse_int64(text, lo, hi, &x);
+    if (st != HOST_PARSE_OK) {
+        host_option_error("flock-mavlink", opt, text, st, (double)lo, (double)hi);
+        return -1;
+    }
+    *v = (long)x;
+    return 0;
 }
 
 static int parse_options(int argc, char **argv, options_t *o)
@@ -424,35 +432,38 @@ static int parse_options(int argc, char **argv, options_t *o)
     o->baud = 57600;
     o->check_timeout_s = 15.0;
     while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
-        int bad = 0;
+        int bad = 0; /* -1: refused with its own line; 1: the generic line below */
+        const char *opt = argv[optind - 1];
         switch (c) {
-        case 'i': bad = int_arg(optarg, 0, 1000000, &v); o->cfg.aircraft_id = (int)v; break;
-        case 'o': bad = geo_origin_parse(&o->cfg.origin, optarg); have_origin = !bad; break;
+        case 'i': bad = int_opt(opt, optarg, 0, 1000000, &v); o->cfg.aircraft_id = (int)v; break;
+        case 'o': bad = geo_origin_parse(&o->cfg.origin, optarg) != 0; have_origin = !bad; break;
         case 's': o->serial = optarg; break;
-        case 'b': bad = int_arg(optarg, 1, 4000000, &v); o->baud = (int)v; break;
+        case 'b': bad = int_opt(opt, optarg, 1, 4000000, &v); o->baud = (int)v; break;
         case 'l': o->udp_listen = optarg; break;
         case 'c': o->udp_connect = optarg; break;
-        case 'S': bad = int_arg(optarg, 1, 255, &v); o->cfg.sysid = (uint8_t)v; break;
-        case 'C': bad = int_arg(optarg, 1, 255, &v); o->cfg.compid = (uint8_t)v; break;
-        case 'A': bad = int_arg(optarg, 1, 255, &v); o->cfg.ap_sysid = (uint8_t)v; break;
-        case 'P': bad = int_arg(optarg, 1, 255, &v); o->cfg.ap_compid = (uint8_t)v; break;
+        case 'S': bad = int_opt(opt, optarg, 1, 255, &v); o->cfg.sysid = (uint8_t)v; break;
+        case 'C': bad = int_opt(opt, optarg, 1, 255, &v); o->cfg.compid = (uint8_t)v; break;
+        case 'A': bad = int_opt(opt, optarg, 1, 255, &v); o->cfg.ap_sysid = (uint8_t)v; break;
+        case 'P': bad = int_opt(opt, optarg, 1, 255, &v); o->cfg.ap_compid = (uint8_t)v; break;
         case 'u': o->url = optarg; break;
         case 'e': o->cfg.engage = 1; break;
-        case 'f': bad = parse_engage_from(optarg, &o->cfg.engage_from); break;
-        case 't': bad = double_arg(optarg, 0.1, 3600.0, &d); o->cfg.cmd_timeout_us = (int64_t)(d * 1e6); break;
-        case 'r': bad = double_arg(optarg, 1.0, 89.0, &d); o->cfg.roll_limit_rad = (float)(d * M_PI / 180.0); break;
-        case 'M': bad = double_arg(optarg, 1.0, 89.0, &d); o->cfg.max_roll_cmd_rad = (float)(d * M_PI / 180.0); break;
-        case 'm': bad = double_arg(optarg, 0.0, 1e7, &o->max_runtime_s); break;
-        case 'T': bad = double_arg(optarg, 0.1, 3600.0, &o->check_timeout_s); break;
-        case 'a': bad = bridge_parse_risks(optarg, &o->cfg.accept_risk); break;
+        case 'f': bad = parse_engage_from(optarg, &o->cfg.engage_from) != 0; break;
+        case 't': bad = num_opt(opt, optarg, 0.1, 3600.0, &d); o->cfg.cmd_timeout_us = (int64_t)(d * 1e6); break;
+        case 'r': bad = num_opt(opt, optarg, 1.0, 89.0, &d); o->cfg.roll_limit_rad = (float)(d * M_PI / 180.0); break;
+        case 'M': bad = num_opt(opt, optarg, 1.0, 89.0, &d); o->cfg.max_roll_cmd_rad = (float)(d * M_PI / 180.0); break;
+        case 'm': bad = num_opt(opt, optarg, 0.0, 1e7, &o->max_runtime_s); break;
+        case 'T': bad = num_opt(opt, optarg, 0.1, 3600.0, &o->check_timeout_s); break;
+        case 'a': bad = bridge_parse_risks(optarg, &o->cfg.accept_risk) != 0; break;
         case 'K': o->check = 1; break;
         case 'k': o->key_path = optarg; break;
         case 'v': o->verbose = 1; break;
-        case 'h': usage(stdout); exit(0);
-        default: bad = 1; break;
+        case 'h': usage(stdout); exit(HOST_EXIT_OK);
+        default: return -1; /* getopt said why */
+        }
+        if (bad > 0) {
+            fprintf(stderr, "flock-mavlink: %s: bad value '%s'\n", opt, optarg);
         }
         if (bad) {
-            fprintf(stderr, "flock-mavlink: bad option or value: %s\n", argv[optind - 1]);
             return -1;
         }
     }
@@ -504,30 +515,30 @@ int main(int argc, char **argv)
     options_t o;
     int rc;
     if (parse_options(argc, argv, &o) != 0) {
-        return EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     memset(&n, 0, sizeof n);
     n.fd = -1;
     if (bridge_init(&n.core, &o.cfg, wall_us()) != 0) {
         fprintf(stderr, "flock-mavlink: invalid configuration\n");
-        return EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     if (o.key_path) {
         char err[600] = "";
         if (signing_init() != 0 || signing_read_secret(o.key_path, &n.key, err, sizeof err) != 0) {
             fprintf(stderr, "flock-mavlink: --key: %s\n", err[0] ? err : "libsodium cannot be initialised");
-            return EXIT_USAGE;
+            return HOST_EXIT_BAD_INPUT;
         }
         n.sign = 1;
     }
     if (open_lcm(&n, &o) != 0) {
-        return EXIT_RUNTIME;
+        return HOST_EXIT_IO;
     }
     if (open_link(&n, &o) != 0) {
         if (n.lcm) {
             lcm_destroy(n.lcm);
         }
-        return EXIT_RUNTIME;
+        return HOST_EXIT_IO;
     }
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
@@ -535,7 +546,7 @@ int main(int argc, char **argv)
             o.cfg.ap_sysid, o.cfg.ap_compid, o.cfg.origin.lat_deg, o.cfg.origin.lon_deg, o.cfg.origin.alt_m,
             o.cfg.engage ? ", --engage" : "", o.check ? ", --check" : "");
     rc = run(&n, &o);
-    if (o.check && rc == EXIT_OK) {
+    if (o.check && rc == HOST_EXIT_OK) {
         rc = check_report(&n);
     } else {
         print_exit_summary(&n);
