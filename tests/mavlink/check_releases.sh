@@ -43,7 +43,7 @@ $ns "$bridge" --check --udp-listen 127.0.0.1:14550 --check-timeout-s 1 >"$work/n
 for bad in "--cmd-timeout-s abc" "--roll-limit-deg 1e9" "--ap-sysid 256" "--accept-risk stall,everything"; do
   rc=0
   "$bridge" --check --udp-listen 127.0.0.1:14550 $bad >"$work/bad.txt" 2>&1 || rc=$?
-  if [ "$rc" != 2 ] || [ "$(wc -l <"$work/bad.txt")" != 1 ]; then
+  if [ "$rc" != 2 ] || [ "$(wc -l <"$work/bad.txt")" != 1 ] || ! grep -q "^flock-mavlink: ${bad%% *}: " "$work/bad.txt"; then
     echo "FAILED: $bad: exit $rc, want 2 with one line:"; cat "$work/bad.txt"; fail=1
   else
     echo "$bad: $(cat "$work/bad.txt")"

@@ -424,16 +424,17 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"max-runtime-s", 1, 0, 'm'}, {"key", 1, 0, 'k'}, {"verbose", 0, 0, 'v'}, {"help", 0, 0, 'h'},
         {"max-roll-cmd-deg", 1, 0, 'M'}, {"accept-risk", 1, 0, 'a'}, {"check", 0, 0, 'K'},
         {"check-timeout-s", 1, 0, 'T'}, {0, 0, 0, 0}};
-    int c, have_origin = 0, links;
+    int c, have_origin = 0, links, li = -1;
     long v;
     double d;
     memset(o, 0, sizeof *o);
     bridge_config_default(&o->cfg);
     o->baud = 57600;
     o->check_timeout_s = 15.0;
-    while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, "", lo, &li)) != -1) {
         int bad = 0; /* -1: refused with its own line; 1: the generic line below */
-        const char *opt = argv[optind - 1];
+        char opt[40];
+        snprintf(opt, sizeof opt, "--%s", li >= 0 ? lo[li].name : "?");
         switch (c) {
         case 'i': bad = int_opt(opt, optarg, 0, 1000000, &v); o->cfg.aircraft_id = (int)v; break;
         case 'o': bad = geo_origin_parse(&o->cfg.origin, optarg) != 0; have_origin = !bad; break;
