@@ -476,6 +476,12 @@ static void test_link_lost(void **state)
     bridge_tick(&b, now + 3 * S + 100000);
     assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_NO_LINK);
     assert_int_equal(drain(&b).n_att, 0);
+    /* back in GUIDED: what happened meanwhile (a breach?) is not known until a fence report */
+    hb_only(&b, BRIDGE_PLANE_GUIDED, 1, now + 4 * S);
+    command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now + 4 * S);
+    bridge_tick(&b, now + 4 * S);
+    assert_int_equal(drain(&b).n_att, 0);
+    assert_int_equal(b.st.reason, FLOCK_BRIDGE_STATUS_T_REASON_FENCE_UNKNOWN);
 }
 
 static void test_heartbeat_rates_and_requests(void **state)

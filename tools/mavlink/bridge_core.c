@@ -588,8 +588,10 @@ void bridge_note_peer_change(bridge_t *b)
 static void on_heartbeat(bridge_t *b, const mavlink_heartbeat_t *h, int64_t now_us)
 {
     const int mode = (int)h->custom_mode;
-    if (mode == BRIDGE_PLANE_GUIDED && b->tm.mode != BRIDGE_PLANE_GUIDED) {
-        b->guided_seq = b->rx_seq; /* GUIDED entered: a fence report after this one rules out a breach */
+    const int relinked = b->tm.hb_us < 0 || now_us - b->tm.hb_us > b->cfg.link_timeout_us;
+    if (mode == BRIDGE_PLANE_GUIDED && (b->tm.mode != BRIDGE_PLANE_GUIDED || relinked)) {
+        b->guided_seq = b->rx_seq; /* GUIDED entered (or seen anew): a fence report after this one
+                                    * rules out a breach */
     }
     b->tm.mode = (int32_t)mode;
     b->tm.armed = (h->base_mode & MAV_MODE_FLAG_SAFETY_ARMED) ? 1 : 0;
