@@ -49,7 +49,7 @@ endif()
 if(EXISTS "${FLOCK_PYTHON}")
   add_executable(cmd_source cmd_source.c)
   set_target_properties(cmd_source PROPERTIES C_STANDARD 99)
-  target_link_libraries(cmd_source PRIVATE flock::lcmtypes)
+  target_link_libraries(cmd_source PRIVATE flock::lcmtypes flock::host)
   foreach(scenario fence_guided fence_into_guided avoidance preflight_refuse stick_mismatch stall_mismatch
                    gcs_and_move manual)
     add_test(NAME mavlink.rule_${scenario}
