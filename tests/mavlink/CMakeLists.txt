@@ -6,7 +6,7 @@
 #   mavlink.e2e_plain    bench -> follower -> bridge -> simulated ArduPlane, formation recovered (~70 s)
 #   mavlink.e2e_engage   --engage, the pilot's switch out of GUIDED and back (~45 s)
 #   mavlink.rule_*       one rule each against the simulated autopilot, run by events (5..20 s each)
-#   mavlink.check_releases  flock-mavlink --check against 4.4, 4.5, 4.6, 4.7 parameter sets (~10 s)
+#   mavlink.check_releases  flock-mavlink --check against 4.4 .. 4.7 parameter sets, --table (~15 s)
 #   mavlink.signed       --key: signed states verify with the aircraft's key only, across a restart (~5 s)
 if(NOT TARGET flock_bridge_core)
   return()
@@ -59,11 +59,14 @@ if(EXISTS "${FLOCK_PYTHON}")
     set_tests_properties(mavlink.rule_${scenario} PROPERTIES LABELS "e2e" TIMEOUT 60
       RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
   endforeach()
-  add_test(NAME mavlink.check_releases
-    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_releases.sh $<TARGET_FILE:flock-mavlink>
-            ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot ${CMAKE_CURRENT_BINARY_DIR}/check_releases)
-  set_tests_properties(mavlink.check_releases PROPERTIES LABELS "e2e" TIMEOUT 60
-    RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
+  if(TARGET flockgen) # the tiny table's fixture
+    add_test(NAME mavlink.check_releases
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_releases.sh $<TARGET_FILE:flock-mavlink>
+              ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot ${CMAKE_CURRENT_BINARY_DIR}/check_releases
+              ${FLOCK_TEST_TINY_TABLE})
+    set_tests_properties(mavlink.check_releases PROPERTIES LABELS "e2e" TIMEOUT 90 FIXTURES_REQUIRED tiny_table
+      RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
+  endif()
 endif()
 
 # mavlink.signed: flock-mavlink --key publishes signed_state_t that verifies with the aircraft's

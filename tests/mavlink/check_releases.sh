@@ -2,17 +2,21 @@
 # flock-mavlink --check against the simulated autopilot of each release: the report names the
 # parameters of that release, the exit status says the verdict (0 passed, 1 unsafe values, 4 no
 # answer); numeric options are checked (exit 2, one line).
-# usage: check_releases.sh FLOCK_MAVLINK SIM_AUTOPILOT WORKDIR
+# usage: check_releases.sh FLOCK_MAVLINK SIM_AUTOPILOT WORKDIR TABLE
 set -eu
-bridge=$1 sim=$2 work=$3
+bridge=$1 sim=$2 work=$3 table=$4
 rm -rf "$work"
 mkdir -p "$work"
 ns="unshare -n"
 [ "$(id -u)" = 0 ] || ns="unshare -rn"
 fail=0
 # release | the autopilot's parameters | --check's options | exit status | lines the report must have
+# ('^' stands for a space, TABLE for the table's path)
+n=0
 while IFS='|' read -r rel params opts want lines; do
-  out="$work/check_$rel.txt"
+  n=$((n + 1))
+  out="$work/check_$n.txt"
+  opts=$(printf "%s" "$opts" | tr '^' ' ' | sed "s|TABLE|$table|")
   rc=0
   $ns sh -c '
     ip link set lo up
@@ -32,9 +36,9 @@ while IFS='|' read -r rel params opts want lines; do
 done <<'TABLE'
 4.4|STICK_MIXING=1|--accept-risk stick-mixing|0|firmware^4.4.4;LIM_ROLL_CD^^^^^^=^4500;TRIM_ARSPD_CM;ACCEPTED:^STICK_MIXING=1
 4.5|ROLL_LIMIT_DEG=25,THROTTLE_NUDGE=1||1|firmware^4.5.7;UNSAFE:^roll^limit^25.0^<^30^deg;UNSAFE:^THROTTLE_NUDGE=1;SYSID_THISMAV
-4.6|FENCE_ACTION=6,FLTMODE_GCSBLOCK=8192|--engage|1|UNSAFE:^FENCE_ACTION=6;UNSAFE:^FLTMODE_GCSBLOCK=8192
+4.6|FENCE_ACTION=6,FLTMODE_GCSBLOCK=8192,ROLL_LIMIT_DEG=29|--engage^--table^TABLE|1|UNSAFE:^FENCE_ACTION=6;UNSAFE:^FLTMODE_GCSBLOCK=8192;UNSAFE:^roll^limit^29.0^<^30^deg
 4.7|GUIDED_TIMEOUT=0,MAV_SYSID=4||1|firmware^4.7.0;UNSAFE:^GUIDED_TIMEOUT=0.0;UNSAFE:^sysid^param^4
-4.7|||0|passed;GUIDED_TIMEOUT^^^=^3;MAV_SYSID
+4.7|ROLL_LIMIT_DEG=29|--max-roll-cmd-deg^20|0|passed;GUIDED_TIMEOUT^^^=^3;MAV_SYSID
 TABLE
 # no autopilot: exit 4 after --check-timeout-s; a bad number: exit 2, one line naming the option
 rc=0

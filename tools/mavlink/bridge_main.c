@@ -25,6 +25,7 @@
 #include "bridge_core.h"
 #include "flock/host/exit.h"
 #include "flock/host/parse.h"
+#include "flock/host/table_file.h"
 #include "signing.h"
 
 static volatile sig_atomic_t g_stop = 0;
@@ -46,6 +47,8 @@ typedef struct options {
     const char *key_path;
     int verbose;
     int check;                  /* --check: print the pre-flight report and exit */
+    const char *table_path;     /* --table: the largest roll command from the table's command set */
+    int have_max_roll;          /* --max-roll-cmd-deg given */
     double check_timeout_s;
 } options_t;
 
@@ -360,8 +363,9 @@ static void usage(FILE *f)
             "  --engage-from MODES         modes the pilot allows engaging from (default LOITER)\n"
             "  --cmd-timeout-s S           follower silence before roll is released (default 5)\n"
             "  --roll-limit-deg D          clamp on the roll sent (default 50)\n"
-            "  --max-roll-cmd-deg D        the table's largest roll command, checked against the\n"
-            "                              autopilot's roll and stall-prevention limits (default 30)\n"
+            "  --table FILE                the policy table: its largest roll command is checked\n"
+            "                              against the autopilot's roll and stall-prevention limits\n"
+            "  --max-roll-cmd-deg D        that command without a table (default 30)\n"
             "  --accept-risk LIST          command despite these pre-flight findings: version, fence,\n"
             "                              stall, stick-mixing, throttle-nudge, guided-timeout,\n"
             "                              roll-limit, gcsblock, avoid-recovery, sysid\n"
@@ -423,7 +427,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"engage-from", 1, 0, 'f'}, {"cmd-timeout-s", 1, 0, 't'}, {"roll-limit-deg", 1, 0, 'r'},
         {"max-runtime-s", 1, 0, 'm'}, {"key", 1, 0, 'k'}, {"verbose", 0, 0, 'v'}, {"help", 0, 0, 'h'},
         {"max-roll-cmd-deg", 1, 0, 'M'}, {"accept-risk", 1, 0, 'a'}, {"check", 0, 0, 'K'},
-        {"check-timeout-s", 1, 0, 'T'}, {0, 0, 0, 0}};
+        {"check-timeout-s", 1, 0, 'T'}, {"table", 1, 0, 'L'}, {0, 0, 0, 0}};
     int c, have_origin = 0, links, li = -1;
     long v;
     double d;
@@ -451,7 +455,12 @@ static int parse_options(int argc, char **argv, options_t *o)
         case 'f': bad = parse_engage_from(optarg, &o->cfg.engage_from) != 0; break;
         case 't': bad = num_opt(opt, optarg, 0.1, 3600.0, &d); o->cfg.cmd_timeout_us = (int64_t)(d * 1e6); break;
         case 'r': bad = num_opt(opt, optarg, 1.0, 89.0, &d); o->cfg.roll_limit_rad = (float)(d * M_PI / 180.0); break;
-        case 'M': bad = num_opt(opt, optarg, 1.0, 89.0, &d); o->cfg.max_roll_cmd_rad = (float)(d * M_PI / 180.0); break;
+        case 'M':
+            bad = num_opt(opt, optarg, 1.0, 89.0, &d);
+            o->cfg.max_roll_cmd_rad = (float)(d * M_PI / 180.0);
+            o->have_max_roll = 1;
+            break;
+        case 'L': o->table_path = optarg; break;
         case 'm': bad = num_opt(opt, optarg, 0.0, 1e7, &o->max_runtime_s); break;
         case 'T': bad = num_opt(opt, optarg, 0.1, 3600.0, &o->check_timeout_s); break;
         case 'a': bad = bridge_parse_risks(optarg, &o->cfg.accept_risk) != 0; break;
@@ -469,6 +478,10 @@ static int parse_options(int argc, char **argv, options_t *o)
         }
     }
     links = (o->serial != NULL) + (o->udp_listen != NULL) + (o->udp_connect != NULL);
+    if (o->table_path && o->have_max_roll) {
+        fprintf(stderr, "flock-mavlink: --table and --max-roll-cmd-deg: give one (the table's command set says it)\n");
+        return -1;
+    }
     if ((!have_origin && !o->check) || links != 1 || optind != argc) {
         fprintf(stderr, "flock-mavlink: need --origin (except with --check) and exactly one of --serial, --udp-listen, "
                 "--udp-connect\n");
@@ -476,6 +489,25 @@ static int parse_options(int argc, char **argv, options_t *o)
         return -1;
     }
     return 0;
+}
+
+/* --table: the pre-flight check's bar is the largest roll of the table's command set (axis 4). */
+static int max_roll_from_table(options_t *o)
+{
+    host_table_file_t tf;
+    char err[512];
+    const flock_axis_t *c;
+    double lo, hi;
+    if (host_table_load(&tf, o->table_path, err, sizeof err) != HOST_EXIT_OK) {
+        fprintf(stderr, "flock-mavlink: --table: %s\n", err);
+        return HOST_EXIT_BAD_INPUT;
+    }
+    c = &tf.table.grid.axis[3];
+    lo = fabs((double)c->first);
+    hi = fabs((double)c->first + (double)c->step * (double)(c->count - 1u));
+    o->cfg.max_roll_cmd_rad = (float)(lo > hi ? lo : hi);
+    host_table_free(&tf);
+    return HOST_EXIT_OK;
 }
 
 static void print_exit_summary(const node_t *n)
@@ -520,6 +552,9 @@ int main(int argc, char **argv)
     }
     memset(&n, 0, sizeof n);
     n.fd = -1;
+    if (o.table_path && (rc = max_roll_from_table(&o)) != HOST_EXIT_OK) {
+        return rc;
+    }
     if (bridge_init(&n.core, &o.cfg, wall_us()) != 0) {
         fprintf(stderr, "flock-mavlink: invalid configuration\n");
         return HOST_EXIT_USAGE;
