@@ -147,7 +147,9 @@ static size_t seed_preflight(uint8_t *out, mavlink_status_t *tx)
     l = mavlink_msg_to_send_buffer(f, &m);
     n += put(out + n, 0, 10, f, l);
     for (i = 0; i < sizeof p / sizeof p[0]; i++) {
-        mavlink_msg_param_value_pack_status(1, 1, tx, &m, p[i].name, p[i].v, MAV_PARAM_TYPE_REAL32, 300, 0);
+        char id[16] = {0}; /* the packer copies all 16 bytes */
+        memcpy(id, p[i].name, strlen(p[i].name));
+        mavlink_msg_param_value_pack_status(1, 1, tx, &m, id, p[i].v, MAV_PARAM_TYPE_REAL32, 300, 0);
         l = mavlink_msg_to_send_buffer(f, &m);
         n += put(out + n, 0, 1, f, l);
     }

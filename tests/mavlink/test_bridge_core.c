@@ -145,7 +145,9 @@ static void hb(bridge_t *b, int mode, int armed, int64_t now)
 static void param(bridge_t *b, const char *name, float value, int64_t now)
 {
     mavlink_message_t m;
-    mavlink_msg_param_value_pack_status(1, 1, &g_ap_tx, &m, name, value, MAV_PARAM_TYPE_REAL32, 300, 0);
+    char id[16] = {0}; /* the packer copies all 16 bytes */
+    memcpy(id, name, strnlen(name, sizeof id));
+    mavlink_msg_param_value_pack_status(1, 1, &g_ap_tx, &m, id, value, MAV_PARAM_TYPE_REAL32, 300, 0);
     feed_msg(b, &m, now);
 }
 
