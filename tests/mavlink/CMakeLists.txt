@@ -54,7 +54,7 @@ if(EXISTS "${FLOCK_PYTHON}")
                    gcs_and_move manual)
     add_test(NAME mavlink.rule_${scenario}
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/e2e_rules.sh $<TARGET_FILE:flock-mavlink>
-              ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot $<TARGET_FILE:cmd_source>
+              ${FLOCK_PYTHON_BUILD_DIR}/flock-sim-autopilot $<TARGET_FILE:cmd_source>
               ${CMAKE_CURRENT_BINARY_DIR}/rule_${scenario} ${scenario})
     set_tests_properties(mavlink.rule_${scenario} PROPERTIES LABELS "e2e" TIMEOUT 60
       RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
@@ -62,7 +62,7 @@ if(EXISTS "${FLOCK_PYTHON}")
   if(TARGET flockgen) # the tiny table's fixture
     add_test(NAME mavlink.check_releases
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_releases.sh $<TARGET_FILE:flock-mavlink>
-              ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot ${CMAKE_CURRENT_BINARY_DIR}/check_releases
+              ${FLOCK_PYTHON_BUILD_DIR}/flock-sim-autopilot ${CMAKE_CURRENT_BINARY_DIR}/check_releases
               ${FLOCK_TEST_TINY_TABLE})
     set_tests_properties(mavlink.check_releases PROPERTIES LABELS "e2e" TIMEOUT 90 FIXTURES_REQUIRED tiny_table
       RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
