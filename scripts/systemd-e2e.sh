@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 build=${1:-build/dev}
 table=$build/tests/work/tiny.flkt
 [ -f "$table" ] || ctest --test-dir "$build" -R '^fixture\.tiny_table$' --output-on-failure >/dev/null
-# the simulated ArduPlane: the build's wrapper where the build makes one, else the source tree's
+# the simulated ArduPlane: the build's wrapper (python/flock-tool.in)
 sim=$build/python/flock-sim-autopilot
 [ -x "$sim" ] || { echo "systemd-e2e.sh: no $sim (build with the venv: scripts/setup.sh)" >&2; exit 4; }
 exec bash tests/systemd/e2e_systemd.sh "$build" . "$table" "$sim" "$build/tests/systemd/e2e"
