@@ -47,6 +47,7 @@ ap_sysid = 3
 engage = true
 engage_from = ["LOITER", "CIRCLE"]
 cmd_timeout_s = 4
+accept_risk = ["stick-mixing", "throttle-nudge"]
 key = "/etc/flock/keys/aircraft3.key"
 """)
 want = [
@@ -57,6 +58,7 @@ want = [
     ["/opt/flock/bin/flock-mavlink", "--id", "3", "--origin", "46.5197,6.6323,380.0", "--lcm-url",
      "udpm://239.255.76.67:7667?ttl=1", "--serial", "/dev/ttyAMA0", "--baud", "921600", "--sysid", "3",
      "--ap-sysid", "3", "--engage", "--engage-from", "LOITER,CIRCLE", "--cmd-timeout-s", "4.0",
+     "--table", "/etc/flock/p.flkt", "--accept-risk", "stick-mixing,throttle-nudge",
      "--key", "/etc/flock/keys/aircraft3.key"]]
 got = [shlex.split(line) for line in out.splitlines()]
 if rc != 0 or got != want:
@@ -65,7 +67,7 @@ if rc != 0 or got != want:
 rc, out, err = run(BASE + '[mavlink]\nudp_listen = "127.0.0.1:14550"\n')
 got = [shlex.split(line) for line in out.splitlines()]
 if (rc != 0 or got[1][-2:] != ["--udp-listen", "127.0.0.1:14550"] or "--engage" in got[1] or "--baud" in got[1]
-        or "--key" in got[1] or "--trust" in got[0]):
+        or "--key" in got[1] or "--trust" in got[0] or "--accept-risk" in got[1]):
     bad.append("udp config, no engage and unsigned by default: %r %s" % (got, err))
 
 for text, reason in (
@@ -80,6 +82,7 @@ for text, reason in (
         (BASE + '[follower]\ntrust = "/k.pub"\n[mavlink]\nserial = "/dev/x"\n', "follower.trust must be list"),
         (BASE + '[follower]\nown_trust = [1]\n[mavlink]\nserial = "/dev/x"\n', "follower.own_trust must be a list"),
         (BASE + '[mavlink]\nserial = "/dev/x"\nkey = 3\n', "mavlink.key must be str"),
+        (BASE + '[mavlink]\nserial = "/dev/x"\naccept_risk = "fence"\n', "mavlink.accept_risk must be"),
         (BASE + '[mavlink]\nserial = "/dev/x"\nkey = ""\n', "mavlink.key must name"),
         ("[aircraft\n", "flock-launch: ")):
     rc, out, err = run(text)
