@@ -12,6 +12,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   iproute2 util-linux xz-utils
   python3-numpy python3-matplotlib python3-h5py python3-venv python3-lxml
+  chromium chromium-driver
 )
 
 if [ "$(id -u)" -ne 0 ]; then
@@ -27,7 +28,7 @@ python_env() {
   root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
   venv=$root/.venv req=$root/requirements.txt stamp=$root/.venv/flock-requirements.sha256
   sum=$(sha256sum "$req" | cut -d' ' -f1)
-  local imports="import jsbsim, pymavlink.DFReader, atheris, pyproj, lcm, numpy, h5py, matplotlib"
+  local imports="import jsbsim, pymavlink.DFReader, atheris, pyproj, lcm, websockets, numpy, h5py, matplotlib"
   if [ -x "$venv/bin/python" ] && [ "$(cat "$stamp" 2>/dev/null)" = "$sum" ] &&
     "$venv/bin/python" -c "$imports" 2>/dev/null; then
     echo "setup.sh: python environment .venv up to date"

@@ -1,0 +1,1 @@
+"""flock: fixed-wing UAV flocking by stochastic dynamic programming - the Python tools."""

@@ -1,0 +1,5 @@
+import sys
+
+from flock.view.server import main
+
+sys.exit(main())

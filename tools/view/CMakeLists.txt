@@ -1,0 +1,11 @@
+# flock-view (python/flock/view): the browser view of the flock's LCM traffic. It runs from the
+# build tree: package flock here holds the message classes lcm-gen --python makes and a copy of
+# python/flock/view (server, intake, static/), run by the shim flock-view with the project's venv.
+flock_lcm_python(flock_view_python ${CMAKE_CURRENT_BINARY_DIR})
+file(GLOB_RECURSE _view_sources RELATIVE ${PROJECT_SOURCE_DIR}/python/flock/view CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/python/flock/view/*.py ${PROJECT_SOURCE_DIR}/python/flock/view/static/*)
+foreach(_f IN LISTS _view_sources)
+  configure_file(${PROJECT_SOURCE_DIR}/python/flock/view/${_f} ${CMAKE_CURRENT_BINARY_DIR}/flock/view/${_f} COPYONLY)
+endforeach()
+configure_file(flock-view.in ${CMAKE_CURRENT_BINARY_DIR}/flock-view @ONLY
+               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
