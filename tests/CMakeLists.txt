@@ -27,6 +27,7 @@ if(FLOCK_BUILD_TOOLS)
   add_subdirectory(inspect)        # flock-inspect end to end
   add_subdirectory(mavlink)        # flock-mavlink: rules, frames, geodetic, e2e with a simulated ArduPlane
   add_subdirectory(fitleader)      # flock-fit-leader: the leader's command chain from logs (Python, .venv)
+  add_subdirectory(view)           # flock-view in headless Chromium: a bench log and a live run (Python, .venv)
 endif()
 add_subdirectory(aircraft)         # JSBSim aircraft, autopilot and plant (Python, .venv)
 add_subdirectory(rollid)           # flock-rollid roll-response identification (Python, .venv)

@@ -34,6 +34,7 @@ class Browser:
                 "--window-size=%d,%d" % (width, height), "about:blank"]
         self.proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         self.ws, self.next_id = None, 0
+        self.exceptions = []  # uncaught JavaScript exceptions in the page, one line each
         try:
             self._attach(start_timeout_s)
         except Exception:
@@ -76,6 +77,10 @@ class Browser:
             if left <= 0:
                 raise BrowserError("timing: no DevTools answer to %s within %.0f s" % (method, timeout_s))
             msg = json.loads(self.ws.recv(timeout=left))
+            if msg.get("method") == "Runtime.exceptionThrown":
+                d = msg["params"]["exceptionDetails"]
+                desc = (d.get("exception") or {}).get("description", d.get("text", ""))
+                self.exceptions.append("%s:%s: %s" % (d.get("url", "?"), d.get("lineNumber"), desc.splitlines()[0]))
             if msg.get("id") == mid:
                 if "error" in msg:
                     raise BrowserError("%s: %s" % (method, msg["error"].get("message")))

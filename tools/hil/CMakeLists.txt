@@ -12,7 +12,7 @@ find_package(CLI11 REQUIRED)
 # schedule, step loop; and the analysis of its log. The plausibility checks are the
 # follower's (flock_follower_core).
 add_library(flock_bench_lib STATIC scenario.cpp faults.cpp bus.cpp fleet.cpp runner.cpp analysis.cpp
-  self_exe.cpp plant.cpp keys.cpp slots.cpp)
+  self_exe.cpp plant.cpp keys.cpp slots.cpp view.cpp)
 target_include_directories(flock_bench_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flock_bench_lib PUBLIC flock::runtime flock::gen flock::lcmtypes flock_follower_core
   flock_signing)

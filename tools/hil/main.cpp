@@ -10,12 +10,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <memory>
 #include <string>
 
 #include "analysis.hpp"
 #include "faults.hpp"
 #include "runner.hpp"
 #include "self_exe.hpp"
+#include "view.hpp"
 
 namespace {
 
@@ -67,6 +69,7 @@ int main(int argc, char** argv)
     bool plot = true;
     bool realtime = false;
     bool no_netns = false;
+    int view_port = -1;
     CLI::App* run = app.add_subcommand("run", "fly a scenario and record it as an LCM event log");
     std::vector<std::string> tables;
     run->add_option("-t,--table", tables,
@@ -113,6 +116,8 @@ int main(int argc, char** argv)
     run->add_option("--analyze", analyze_dir, "after the run, analyze the log into DIR");
     run->add_flag("!--no-plot", plot, "with --analyze: CSV and JSON only, no PNG figures");
     run->add_flag("-v,--verbose", cfg.verbose, "print bench events");
+    run->add_option("--view", view_port, "serve flock-view's page of the run at http://127.0.0.1:PORT/ (default 8470; 0: any free port)")
+        ->expected(0, 1)->default_str("8470");
 
     std::string log_in, out_dir = "analysis";
     bool plot2 = true;
@@ -133,7 +138,13 @@ int main(int argc, char** argv)
             cfg.lockstep = !realtime;
             cfg.netns = !no_netns;
             for (const auto& s : fault_specs) cfg.faults.push_back(flockbench::parse_fault(s));
+            std::unique_ptr<flockbench::ViewProcess> view;
+            if (run->count("--view") > 0) {
+                view = std::make_unique<flockbench::ViewProcess>(view_port);
+                cfg.on_network = [&view, &cfg] { view->start(cfg.lcm_url); };
+            }
             const flockbench::RunSummary s = flockbench::run_bench(cfg);
+            if (view) view->stop();
             std::printf("flock-bench: %lld steps, %lld commands, %lld missed, %lld restarts, %lld follower failures, "
                         "%lld over-step requests, %lld bad command messages, %lld log events, %.2f s wall; log %s\n",
                         static_cast<long long>(s.steps), static_cast<long long>(s.commands_received),

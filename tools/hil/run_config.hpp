@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,7 @@ struct RunConfig {
     std::string log_path = "flock-run.lcmlog";
     std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
     bool netns = true;                     // make a private network namespace first
+    std::function<void()> on_network;      // called once the run's network is set up (--view)
     std::string follower_exe;              // empty: next to flock-bench, then ../follower/
     std::vector<std::string> follower_args;// passed to every follower
     std::vector<int> no_spawn;             // follower ids run elsewhere (hardware in the loop)

@@ -611,6 +611,7 @@ RunSummary run_bench(const RunConfig& cfg)
     const AircraftModel model(roll, table.commands, table.table.airspeed_mean_mps, sigma, table.table.gravity_mps2);
     const LeaderGuidance guidance(table.commands, cfg.standoff_m, cfg.leader_gain_per_s, table.table.gravity_mps2);
     if (cfg.netns) enter_private_netns();
+    if (cfg.on_network) cfg.on_network();
 
     Scenario sc(cfg, table.table.airspeed_mean_mps);
     const std::unique_ptr<Plant> plant = make_plant(cfg, &model, step_s, sc);

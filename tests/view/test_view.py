@@ -1,0 +1,248 @@
+"""flock-view in a real browser (Debian's headless Chromium over the DevTools protocol).
+
+  log   a short lock-step bench log (tiny table, garbage fault): the page connects, shows every
+        aircraft at its FLOCK_TRUTH position of the step it is seeked to (drawn there: the pixel
+        under each aircraft is its colour, one scale for all), plays and updates, ends and says
+        so, seeks back; undecodable and unknown messages are counted as the log has them
+        (read independently with LCM's own EventLog); a truncated copy is played to its damage
+        and the page says the log is truncated.
+  live  flock-bench run --realtime --view 0 in a network namespace of the test's own: the page,
+        served to that namespace while LCM stays in the bench's, shows the flock during the run;
+        each aircraft's position on the page is the one the run logged with the same utime, and
+        it updates from step to step.
+
+Environment: FLOCK_BENCH, FLOCK_VIEW, TABLE, WORK, FLOCK_LCM_PYTHON (the message classes),
+FLOCK_VIEW_SCREENSHOT (optional: where to write the page's screenshot)."""
+import os
+import re
+import select
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.environ["FLOCK_LCM_PYTHON"])
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import lcm  # noqa: E402
+from browser import Browser  # noqa: E402
+from flock import aircraft_state_t, bench_info_t, bench_tick_t, roll_command_t, signed_state_t  # noqa: E402
+
+BENCH, VIEW, TABLE, WORK = (os.environ[k] for k in ("FLOCK_BENCH", "FLOCK_VIEW", "TABLE", "WORK"))
+PALETTE_CHECK = "(() => { const c = document.getElementById('map'), ctx = c.getContext('2d'), " \
+                "d = window.devicePixelRatio || 1, out = {}; for (const [id, p] of Object.entries(" \
+                "flockView.stats.screen)) { const px = ctx.getImageData(Math.round(p[0] * d), " \
+                "Math.round(p[1] * d), 1, 1).data; out[id] = [px[0], px[1], px[2]]; } return out; })()"
+STATE_TYPES = {
+    "FLOCK_STATE_": (aircraft_state_t, signed_state_t), "FLOCK_TRUTH_": (aircraft_state_t,),
+    "FLOCK_CMD_": (roll_command_t,), "FLOCK_TICK": (bench_tick_t,),
+}
+
+
+def fail(msg):
+    print("FAIL: " + msg)
+    sys.exit(1)
+
+
+def check(cond, msg):
+    if not cond:
+        fail(msg)
+
+
+def read_reference(path):
+    """From the log, with LCM's EventLog and the generated types: truth[utime][id] = (x, y),
+    the tick utimes by step, the bench info, and the counts of undecodable and unknown messages."""
+    truth, ticks, info, undecodable, unknown = {}, {}, None, 0, 0
+    log = lcm.EventLog(path, "r")
+    for ev in log:
+        ch, data = ev.channel, bytes(ev.data)
+        if not ch.startswith("FLOCK_"):
+            unknown += 1
+            continue
+        types = next((t for p, t in STATE_TYPES.items() if ch.startswith(p)), None)
+        if types is not None and not any(data[:8] == t._get_packed_fingerprint() for t in types):
+            undecodable += 1
+            continue
+        if ch.startswith("FLOCK_TRUTH_"):
+            m = aircraft_state_t.decode(data)
+            truth.setdefault(m.utime, {})[m.aircraft_id] = (m.x_m, m.y_m)
+        elif ch == "FLOCK_TICK":
+            m = bench_tick_t.decode(data)
+            ticks[m.step] = m.utime
+        elif ch == "FLOCK_BENCH_INFO":
+            info = bench_info_t.decode(data)
+    log.close()
+    return truth, ticks, info, undecodable, unknown
+
+
+def start_view(args):
+    p = subprocess.Popen([VIEW, "--port", "0"] + args, stdout=subprocess.PIPE, text=True)
+    url = read_url(p, "flock-view")
+    return p, url
+
+
+def read_url(p, what, timeout_s=25.0):
+    ready, _, _ = select.select([p.stdout], [], [], timeout_s)
+    line = p.stdout.readline() if ready else ""
+    m = re.search(r"http://127\.0\.0\.1:\d+/", line)
+    if not m:
+        p.kill()
+        fail("timing or start-up: %s printed no address within %.0f s (got %r)" % (what, timeout_s, line))
+    return m.group(0)
+
+
+def page_aircraft(b):
+    return b.js("Object.fromEntries(Object.entries(flockView.model.aircraft).map(([k, a]) => "
+                "[k, [a.state.utime, a.state.x_m, a.state.y_m, a.source]]))")
+
+
+def check_positions(b, truth, utime, what):
+    """Every aircraft on the page at its logged truth for utime, drawn where the page says, at one scale."""
+    ref = truth[utime]
+    got = page_aircraft(b)
+    check(sorted(int(k) for k in got) == sorted(ref), "%s: aircraft on the page %s, the log has %s"
+          % (what, sorted(got), sorted(ref)))
+    for k, (u, x, y, source) in got.items():
+        rx, ry = ref[int(k)]
+        check(u == utime and source == "truth", "%s: aircraft %s shows utime %s (%s), expected %d" % (what, k, u, source, utime))
+        check(abs(x - rx) < 1e-6 and abs(y - ry) < 1e-6, "%s: aircraft %s at (%.3f, %.3f), the log has (%.3f, %.3f)"
+              % (what, k, x, y, rx, ry))
+    screen = b.js("flockView.stats.screen")
+    pixels = b.js(PALETTE_CHECK)
+    ids = sorted(got, key=int)
+    for k in ids:
+        px = pixels[k]
+        check(px != [255, 255, 255] and max(px) - min(px) > 60,
+              "%s: no aircraft drawn at the page's position of %s (pixel %s)" % (what, k, px))
+    scales = []
+    for i in ids:
+        for j in ids:
+            dx = got[i][1] - got[j][1]
+            dy = got[i][2] - got[j][2]
+            if abs(dx) > 5:
+                scales.append((screen[i][0] - screen[j][0]) / dx)
+            if abs(dy) > 5:
+                scales.append(-(screen[i][1] - screen[j][1]) / dy)
+    check(scales and min(scales) > 0 and max(scales) - min(scales) < 1e-3 * max(scales),
+          "%s: the aircraft are not drawn at one scale of their positions (px per m: %s)" % (what, scales))
+
+
+def seek(b, t, step):
+    b.js("flockView.send({cmd: 'seek', t: %d})" % t)
+    b.wait_for("flockView.model.player.t === %d && flockView.model.tick && flockView.model.tick.step === %d && "
+               "flockView.stats.draws > 0" % (t, step), 10, "the page after seeking to step %d" % step)
+    b.js("new Promise((r) => setTimeout(r, 150))")  # the draw of that frame
+
+
+def test_log():
+    log = os.path.join(WORK, "run.lcmlog")
+    subprocess.run([BENCH, "run", "-t", TABLE, "-s", "5", "-d", "30", "--fault", "garbage:1@10-14", "-o", log],
+                   check=True, stdout=subprocess.DEVNULL, timeout=60)
+    truth, ticks, info, undecodable, unknown = read_reference(log)
+    check(info is not None and info.n_aircraft == 3 and undecodable > 0 and unknown > 0,
+          "the bench log lacks what the test needs (info, garbage, an LCM_SELF_TEST message)")
+    view, url = start_view([log, "--paused"])
+    try:
+        with Browser() as b:
+            b.goto(url)
+            b.wait_for("window.flockView && flockView.model.player.mode === 'log' && flockView.stats.draws > 0",
+                       15, "the page connected to flock-view")
+            check(b.js("document.getElementById('conn').textContent") == "connected", "the page does not say connected")
+            seek(b, ticks[10], 10)
+            check_positions(b, truth, ticks[10], "step 10")
+            draws = b.js("flockView.stats.draws")
+            b.js("flockView.send({cmd: 'speed', value: 20}); flockView.send({cmd: 'play'})")
+            b.wait_for("flockView.model.tick.step > 10 && flockView.stats.draws > %d" % draws, 10, "the page updating")
+            b.wait_for("document.getElementById('pstate').textContent === 'END OF LOG'", 15, "the end of the log")
+            c = b.js("flockView.model.counts")
+            check(c["undecodable"] == undecodable and c["unknown"] == unknown,
+                  "page counts %d undecodable and %d unknown, the log has %d and %d"
+                  % (c["undecodable"], c["unknown"], undecodable, unknown))
+            check(("undecodable %d" % undecodable) in b.js("document.getElementById('counts').textContent"),
+                  "the header does not show the undecodable count")
+            check(b.js("flockView.model.events.some((e) => e.text.startsWith('garbage') || "
+                       "e.text.includes('garbage'))"), "the garbage fault's events are not on the page")
+            b.js("flockView.send({cmd: 'pause'})")
+            seek(b, ticks[3], 3)
+            check_positions(b, truth, ticks[3], "after seeking back to step 3")
+            shot = os.environ.get("FLOCK_VIEW_SCREENSHOT") or os.path.join(WORK, "view-log.png")
+            seek(b, ticks[14], 14)
+            b.screenshot(shot)
+            check(not b.exceptions, "JavaScript errors in the page: %s" % b.exceptions)
+    finally:
+        view.terminate()
+        view.wait()
+    test_truncated(log)
+
+
+def test_truncated(log):
+    with open(log, "rb") as f:
+        data = f.read()
+    cut = os.path.join(WORK, "cut.lcmlog")
+    with open(cut, "wb") as f:
+        f.write(data[:len(data) * 2 // 3 + 7])
+    view, url = start_view([cut, "--speed", "100"])
+    try:
+        with Browser() as b:
+            b.goto(url)
+            text = b.wait_for("(() => { const t = document.getElementById('pstate').textContent; "
+                              "return t.includes('truncated') ? t : ''; })()", 15, "the truncated log's notice")
+            check(text.startswith("END: log truncated"), "the page says %r for a truncated log" % text)
+            check(b.js("flockView.model.events.some((e) => e.kind === null && e.text.includes('truncated'))"),
+                  "no event says the log is truncated")
+            check(not b.exceptions, "JavaScript errors in the page: %s" % b.exceptions)
+    finally:
+        view.terminate()
+        view.wait()
+
+
+def test_live():
+    if os.environ.get("FLOCK_VIEW_INNER") != "1":
+        if os.geteuid() != 0:
+            print("SKIPPED: flock-bench run --view serves from the host's network namespace: needs root")
+            sys.exit(77)
+        # A network namespace of the test's own: the page is served there, nothing leaves it.
+        env = dict(os.environ, FLOCK_VIEW_INNER="1")
+        r = subprocess.run(["unshare", "-n", sys.executable, os.path.abspath(__file__), "live"], env=env, timeout=120)
+        sys.exit(r.returncode)
+    subprocess.run(["ip", "link", "set", "lo", "up"], check=True)
+    log = os.path.join(WORK, "live.lcmlog")
+    bench = subprocess.Popen([BENCH, "run", "-t", TABLE, "-s", "7", "-d", "14", "--realtime", "--view", "0",
+                              "-o", log], stdout=subprocess.PIPE, text=True)
+    url = read_url(bench, "flock-bench run --view", 40)
+    try:
+        with Browser() as b:
+            b.goto(url)
+            b.wait_for("window.flockView && flockView.model.player.mode === 'live' && flockView.model.tick && "
+                       "Object.keys(flockView.model.aircraft).length === 3 && Object.values("
+                       "flockView.model.followers).every((f) => f.cmd && f.cmd.mode !== 0) && "
+                       "Object.keys(flockView.model.followers).length === 2", 20, "the live flock on the page")
+            step = b.js("flockView.model.tick.step")
+            b.wait_for("flockView.model.tick.step > %d" % step, 10, "the live page updating")
+            b.js("new Promise((r) => setTimeout(r, 300))")
+            seen = page_aircraft(b)
+            pixels = b.js(PALETTE_CHECK)
+            shot = os.path.join(WORK, "view-live.png")
+            b.screenshot(shot)
+            check(not b.exceptions, "JavaScript errors in the page: %s" % b.exceptions)
+    finally:
+        try:
+            out, _ = bench.communicate(timeout=40)
+        except subprocess.TimeoutExpired:
+            bench.kill()
+            fail("timing: flock-bench did not end within 40 s of the page check")
+    check(bench.returncode == 0, "flock-bench run --view exited with %d" % bench.returncode)
+    truth, _ticks, info, _u, _n = read_reference(log)
+    check(info.n_aircraft == len(seen) == 3, "the page showed %d aircraft, the run had %d" % (len(seen), info.n_aircraft))
+    for k, (u, x, y, source) in seen.items():
+        check(source == "truth" and u in truth and int(k) in truth[u],
+              "aircraft %s: the page's state (utime %s, %s) is not in the log" % (k, u, source))
+        rx, ry = truth[u][int(k)]
+        check(abs(x - rx) < 1e-6 and abs(y - ry) < 1e-6,
+              "aircraft %s at (%.3f, %.3f) on the page, the log has (%.3f, %.3f)" % (k, x, y, rx, ry))
+        check(max(pixels[k]) - min(pixels[k]) > 60, "aircraft %s not drawn where the page says" % k)
+
+
+if __name__ == "__main__":
+    os.makedirs(WORK, exist_ok=True)
+    t0 = time.monotonic()
+    {"log": test_log, "live": test_live}[sys.argv[1]]()
+    print("ok (%.1f s)" % (time.monotonic() - t0))
