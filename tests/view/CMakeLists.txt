@@ -15,3 +15,13 @@ flock_python_test(view.log ${CMAKE_CURRENT_SOURCE_DIR}/test_view.py ARGS log LAB
 flock_python_test(view.live ${CMAKE_CURRENT_SOURCE_DIR}/test_view.py ARGS live LABELS "e2e;python"
   ENV ${_view_env} "WORK=${CMAKE_CURRENT_BINARY_DIR}/live")
 set_tests_properties(view.log view.live PROPERTIES FIXTURES_REQUIRED tiny_table TIMEOUT 90 SKIP_RETURN_CODE 77)
+# The fuzz target of the intake, bounded (8 s, fixed seed, from a copy of its seed corpus);
+# scripts/fuzz.sh runs it longer.
+set(_corpus ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus)
+file(MAKE_DIRECTORY ${_corpus})
+file(GLOB _seeds ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/fuzz_view/*)
+file(COPY ${_seeds} DESTINATION ${_corpus})
+flock_python_test(view.fuzz ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_view.py LABELS "unit;python;slow"
+  ENV "FLOCK_LCM_PYTHON=${PROJECT_BINARY_DIR}/tools/view"
+  ARGS -max_total_time=8 -seed=1 -timeout=5 -rss_limit_mb=2048 -max_len=65536
+       -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/fuzz- ${_corpus})

@@ -292,7 +292,9 @@
       const li = document.createElement("li");
       const kind = e.kind === null ? "flock-view" : name("bench_event_t", "KIND", e.kind);
       li.className = e.kind === null ? "own" : (kind === "RUN_START" || kind === "RUN_END" ? "" : "fault");
-      li.textContent = (e.step !== null ? "step " + e.step + " " : "") + kind +
+      const t0 = model.info ? model.info.utime : (model.player.mode === "log" ? model.player.t0 : null);
+      const when = e.utime !== null && t0 !== null ? "t " + ((e.utime - t0) / 1e6).toFixed(1) + " s, " : "";
+      li.textContent = when + (e.step !== null ? "step " + e.step + " " : "") + kind +
         (e.aircraft_id >= 0 ? " [" + e.aircraft_id + "]" : "") + ": " + e.text;
       list.insertBefore(li, list.firstChild);
     }
