@@ -13,6 +13,7 @@
 
 Environment: FLOCK_BENCH, FLOCK_VIEW, TABLE, WORK, FLOCK_LCM_PYTHON (the message classes),
 FLOCK_VIEW_SCREENSHOT (optional: where to write the page's screenshot)."""
+import math
 import os
 import re
 import select
@@ -27,6 +28,7 @@ from browser import Browser  # noqa: E402
 from flock import aircraft_state_t, bench_info_t, bench_tick_t, roll_command_t, signed_state_t  # noqa: E402
 
 BENCH, VIEW, TABLE, WORK = (os.environ[k] for k in ("FLOCK_BENCH", "FLOCK_VIEW", "TABLE", "WORK"))
+ORIGIN = (46.5197, 6.6323, 380.0)  # the example bridge configuration's (tools/mavlink/flock.example.toml)
 PALETTE_CHECK = "(() => { const c = document.getElementById('map'), ctx = c.getContext('2d'), " \
                 "d = window.devicePixelRatio || 1, out = {}; for (const [id, p] of Object.entries(" \
                 "flockView.stats.screen)) { const px = ctx.getImageData(Math.round(p[0] * d), " \
@@ -89,9 +91,39 @@ def read_url(p, what, timeout_s=25.0):
     return m.group(0)
 
 
+PAGE_AIRCRAFT = "Object.fromEntries(Object.entries(flockView.model.aircraft).map(([k, a]) => " \
+                "[k, [a.state.utime, a.state.x_m, a.state.y_m, a.source]]))"
+
+
 def page_aircraft(b):
-    return b.js("Object.fromEntries(Object.entries(flockView.model.aircraft).map(([k, a]) => "
-                "[k, [a.state.utime, a.state.x_m, a.state.y_m, a.source]]))")
+    return b.js(PAGE_AIRCRAFT)
+
+
+def reference_latlon(east, north, up):
+    """Latitude and longitude of a local ENU point about ORIGIN, with pyproj (WGS-84), independently
+    of the bridge's geodetic code the page uses."""
+    from pyproj import Transformer
+    lat0, lon0, h0 = ORIGIN
+    ox, oy, oz = Transformer.from_crs("EPSG:4979", "EPSG:4978").transform(lat0, lon0, h0)
+    sl, cl = math.sin(math.radians(lat0)), math.cos(math.radians(lat0))
+    so, co = math.sin(math.radians(lon0)), math.cos(math.radians(lon0))
+    x = ox - so * east - sl * co * north + cl * co * up
+    y = oy + co * east - sl * so * north + cl * so * up
+    z = oz + cl * north + sl * up
+    lat, lon, _h = Transformer.from_crs("EPSG:4978", "EPSG:4979").transform(x, y, z)
+    return lat, lon
+
+
+def check_latlon(b, what):
+    got = b.js("Object.fromEntries(Object.entries(flockView.model.aircraft).map(([k, a]) => "
+               "[k, [a.latlon, a.state.x_m, a.state.y_m, a.state.altitude_m]]))")
+    for k, (ll, x, y, alt) in got.items():
+        check(ll is not None, "%s: no latitude/longitude for aircraft %s with --origin" % (what, k))
+        rlat, rlon = reference_latlon(x, y, alt)
+        check(abs(ll[0] - rlat) < 1e-7 and abs(ll[1] - rlon) < 1e-7,
+              "%s: aircraft %s at %.8f, %.8f on the page, pyproj has %.8f, %.8f" % (what, k, ll[0], ll[1], rlat, rlon))
+    card = b.js("document.getElementById('card-1').textContent")
+    check(re.search(r"lat, lon\d+\.\d{6}\u00b0N \d+\.\d{6}\u00b0E", card), "%s: the card shows no lat, lon: %r" % (what, card))
 
 
 def check_positions(b, truth, utime, what):
@@ -128,8 +160,8 @@ def check_positions(b, truth, utime, what):
 def seek(b, t, step):
     b.js("flockView.send({cmd: 'seek', t: %d})" % t)
     b.wait_for("flockView.model.player.t === %d && flockView.model.tick && flockView.model.tick.step === %d && "
-               "flockView.stats.draws > 0" % (t, step), 10, "the page after seeking to step %d" % step)
-    b.js("new Promise((r) => setTimeout(r, 150))")  # the draw of that frame
+               "flockView.stats.drawnFrames === flockView.stats.frames" % (t, step), 10,
+               "the page drawn after seeking to step %d" % step)
 
 
 def test_log():
@@ -139,7 +171,7 @@ def test_log():
     truth, ticks, info, undecodable, unknown = read_reference(log)
     check(info is not None and info.n_aircraft == 3 and undecodable > 0 and unknown > 0,
           "the bench log lacks what the test needs (info, garbage, an LCM_SELF_TEST message)")
-    view, url = start_view([log, "--paused"])
+    view, url = start_view([log, "--paused", "--origin", ",".join(str(v) for v in ORIGIN)])
     try:
         with Browser() as b:
             b.goto(url)
@@ -148,6 +180,7 @@ def test_log():
             check(b.js("document.getElementById('conn').textContent") == "connected", "the page does not say connected")
             seek(b, ticks[10], 10)
             check_positions(b, truth, ticks[10], "step 10")
+            check_latlon(b, "step 10")
             draws = b.js("flockView.stats.draws")
             b.js("flockView.send({cmd: 'speed', value: 20}); flockView.send({cmd: 'play'})")
             b.wait_for("flockView.model.tick.step > 10 && flockView.stats.draws > %d" % draws, 10, "the page updating")
@@ -217,9 +250,8 @@ def test_live():
                        "Object.keys(flockView.model.followers).length === 2", 20, "the live flock on the page")
             step = b.js("flockView.model.tick.step")
             b.wait_for("flockView.model.tick.step > %d" % step, 10, "the live page updating")
-            b.js("new Promise((r) => setTimeout(r, 300))")
-            seen = page_aircraft(b)
-            pixels = b.js(PALETTE_CHECK)
+            seen, pixels = b.wait_for("flockView.stats.drawnFrames === flockView.stats.frames && "
+                                      "[%s, %s]" % (PAGE_AIRCRAFT, PALETTE_CHECK), 10, "the live page drawn")
             shot = os.path.join(WORK, "view-live.png")
             b.screenshot(shot)
             check(not b.exceptions, "JavaScript errors in the page: %s" % b.exceptions)

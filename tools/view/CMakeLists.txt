@@ -9,3 +9,12 @@ foreach(_f IN LISTS _view_sources)
 endforeach()
 configure_file(flock-view.in ${CMAKE_CURRENT_BINARY_DIR}/flock-view @ONLY
                FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+# --origin: flock-mavlink's geodetic code as a small shared library next to the package, loaded
+# with ctypes (geo.py). Never instrumented: a sanitizer runtime cannot be loaded into Python.
+if(EXISTS ${PROJECT_SOURCE_DIR}/tools/mavlink/geodetic.c)
+  add_library(flock_view_geodetic SHARED ${PROJECT_SOURCE_DIR}/tools/mavlink/geodetic.c)
+  target_link_libraries(flock_view_geodetic PRIVATE m)
+  target_compile_options(flock_view_geodetic PRIVATE -fno-sanitize=all)
+  target_link_options(flock_view_geodetic PRIVATE -fno-sanitize=all)
+  set_target_properties(flock_view_geodetic PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/flock/view)
+endif()

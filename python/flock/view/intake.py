@@ -123,9 +123,10 @@ def finite(*values):
 class Flock:
     """The flock's latest state, as the page shows it."""
 
-    def __init__(self, leader_id=None, annulus=None):
+    def __init__(self, leader_id=None, annulus=None, origin=None):
         self.default_leader = leader_id
         self.default_annulus = annulus
+        self.origin = origin    # geo.Origin: lat/lon of the local frame (--origin), or None
         self.reset()
 
     def reset(self):
@@ -294,14 +295,20 @@ class Flock:
 
     def _frame_info(self):
         return {"info": self.info, "slots": {str(k): v for k, v in self.slots.items()},
-                "leader_id": self.leader_id(), "annulus": self.annulus()}
+                "leader_id": self.leader_id(), "annulus": self.annulus(),
+                "origin": self.origin.text if self.origin is not None else None}
+
+    def _latlon(self, st, up):
+        return self.origin.latlon(st["x_m"], st["y_m"], up) if self.origin is not None and st else None
 
     def _frame_counts(self):
         return {"counts": dict(self.counts), "bad": self.bad, "unknown_names": self.unknown_names}
 
     def _aircraft_out(self, aid, trail):
         a = self.aircraft[aid]
-        return {"state": a["state"], "source": a["source"], "signed": a["signed"], "trail": trail}
+        alt = a["state"]["altitude_m"] if a["state"] else None
+        return {"state": a["state"], "source": a["source"], "signed": a["signed"], "trail": trail,
+                "latlon": self._latlon(a["state"], alt if alt is not None else 0.0)}
 
     def _follower_out(self, fid, g):
         f = self.followers[fid]
@@ -313,7 +320,8 @@ class Flock:
         frame = {"type": "full", "constants": CONSTANTS, "tick": self.tick,
                  "aircraft": {str(k): self._aircraft_out(k, list(a["trail"])) for k, a in self.aircraft.items()},
                  "followers": {str(k): self._follower_out(k, list(f["g"])) for k, f in self.followers.items()},
-                 "target": self.target, "target_trail": list(self.target_trail), "events": list(self.events)}
+                 "target": self.target, "target_latlon": self._latlon(self.target, 0.0),
+                 "target_trail": list(self.target_trail), "events": list(self.events)}
         frame.update(self._frame_info())
         frame.update(self._frame_counts())
         return frame
@@ -338,6 +346,7 @@ class Flock:
             elif key == "target":
                 self.counts["coalesced"] += self._updates[key] - 1
                 frame["target"] = self.target
+                frame["target_latlon"] = self._latlon(self.target, 0.0)
                 frame["target_trail"] = self._new_target
             elif key == "info":
                 frame.update(self._frame_info())

@@ -18,6 +18,7 @@ from websockets.asyncio.server import serve
 from websockets.datastructures import Headers
 from websockets.http11 import Response
 
+from flock.view.geo import GeoError, Origin
 from flock.view.intake import Flock
 from flock.view.logfile import LogError, Recording
 
@@ -262,6 +263,8 @@ def parse_args(argv):
     p.add_argument("--http-netns", help="serve from this network namespace (e.g. /proc/PID/ns/net)")
     p.add_argument("--leader", type=int, default=0, help="leader id when no FLOCK_BENCH_INFO says (default 0)")
     p.add_argument("--annulus", type=parse_annulus, help="A,B: the annulus radii (m) when no FLOCK_BENCH_INFO says")
+    p.add_argument("--origin", help="LAT,LON,ALT: the local frame's geodetic origin, as flock-mavlink's --origin "
+                   "(the page then shows latitudes and longitudes)")
     p.add_argument("--speed", type=float, default=1.0, help="log: playback speed (default 1)")
     p.add_argument("--paused", action="store_true", help="log: start paused")
     p.add_argument("--max-rate", type=float, default=60.0, help="frames per second to a page at most (default 60)")
@@ -288,7 +291,8 @@ async def run(args):
         return Response(200, "OK", Headers([("Content-Type", ctype), ("Content-Length", str(len(body))),
                                             ("Cache-Control", "no-store")]), body)
 
-    flock = Flock(leader_id=args.leader, annulus=args.annulus)
+    origin = Origin(args.origin) if args.origin else None
+    flock = Flock(leader_id=args.leader, annulus=args.annulus, origin=origin)
     player = None
     if args.log:
         player = Player(Recording.from_file(args.log), flock, args.speed, not args.paused)
@@ -312,7 +316,7 @@ def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     try:
         asyncio.run(run(args))
-    except (ViewError, LogError) as e:
+    except (ViewError, LogError, GeoError) as e:
         print("flock-view: error: %s" % e, file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -10,14 +10,16 @@
   const BRIDGE_CLASS = { COMMANDING: "ok", RELEASED: "warn", STANDBY: "neutral", ENGAGING: "warn", NO_LINK: "bad" };
   const $ = (id) => document.getElementById(id);
   const deg = (r) => (r === null || r === undefined ? "-" : (r * 180 / Math.PI).toFixed(1) + "\u00b0");
+  const latlon = (ll) => Math.abs(ll[0]).toFixed(6) + "\u00b0" + (ll[0] >= 0 ? "N" : "S") + " " +
+    Math.abs(ll[1]).toFixed(6) + "\u00b0" + (ll[1] >= 0 ? "E" : "W");
   const fixed = (v, n) => (v === null || v === undefined ? "-" : v.toFixed(n));
 
   let model = emptyModel();
-  let ws = null, drawPending = false, pendingLatency = [], dragging = false, eventsReset = true, lastEvent = -1;
-  const stats = { frames: 0, draws: 0, latency: [], screen: {} };
+  let ws = null, drawPending = false, changed = new Set(), allChanged = true, pendingLatency = [], dragging = false, eventsReset = true, lastEvent = -1;
+  const stats = { frames: 0, draws: 0, drawnFrames: 0, latency: [], screen: {} };
 
   function emptyModel() {
-    return { aircraft: {}, followers: {}, target: null, target_trail: [], info: null, slots: {}, leader_id: 0,
+    return { aircraft: {}, followers: {}, target: null, target_latlon: null, origin: null, target_trail: [], info: null, slots: {}, leader_id: 0,
              annulus: null, events: [], counts: {}, bad: {}, unknown_names: [], constants: {}, player: {},
              skipped: 0, tick: null };
   }
@@ -43,11 +45,12 @@
     stats.frames++;
     if (frame.type === "full") {
       model = Object.assign(emptyModel(), frame);
-      eventsReset = true;
+      eventsReset = true; allChanged = true;
       if (!model.constants) model.constants = {};
     } else {
       for (const [id, a] of Object.entries(frame.aircraft)) {
         const old = model.aircraft[id];
+        if (!old) allChanged = true;  // a new aircraft: the colours by id order may move
         const trail = old ? capped(old.trail, a.trail, TRAIL) : a.trail.slice(-TRAIL);
         model.aircraft[id] = Object.assign({}, a, { trail: trail });
       }
@@ -60,10 +63,15 @@
         model.target = frame.target;
         capped(model.target_trail, frame.target_trail, TRAIL);
       }
-      for (const k of ["info", "slots", "leader_id", "annulus", "tick"]) if (k in frame) model[k] = frame[k];
+      for (const k of ["info", "slots", "leader_id", "annulus", "tick", "origin", "target_latlon"]) if (k in frame) model[k] = frame[k];
       model.counts = frame.counts; model.bad = frame.bad; model.unknown_names = frame.unknown_names;
     }
-    if (frame.type !== "full") capped(model.events, frame.events, EVENTS);
+    if (frame.type !== "full") {
+      capped(model.events, frame.events, EVENTS);
+      for (const id of Object.keys(frame.followers)) changed.add(id);
+      for (const id of Object.keys(frame.aircraft)) changed.add(id);
+      if ("leader_id" in frame) allChanged = true;
+    }
     model.player = frame.player; model.skipped = frame.skipped;
     if (model.player.mode === "live") {
       for (const a of Object.values(frame.aircraft)) if (a.state) pendingLatency.push(a.state.utime);
@@ -115,7 +123,8 @@
       ctx.beginPath(); ctx.moveTo(0, py); ctx.lineTo(w, py); ctx.stroke(); ctx.fillText(y.toFixed(0), 4, py - 3);
     }
     ctx.fillStyle = "#000"; ctx.font = "bold 16px sans-serif";
-    ctx.fillText("N \u2191   grid " + step + " m, east / north in the flock's frame", 10, 22);
+    ctx.fillText("N \u2191   grid " + step + " m, east / north in the flock's frame" +
+      (model.origin ? ", origin " + latlon(model.origin.split(",").map(Number)) : ""), 10, 22);
   }
 
   function annulus(ctx, T) {
@@ -237,6 +246,7 @@
       r.push(["bridge", "no bridge status"]);
     }
     if (a && a.state) r.push(["position", fixed(a.state.x_m, 1) + " E, " + fixed(a.state.y_m, 1) + " N, " + fixed(a.state.altitude_m, 0) + " m" + (a.signed ? " (signed)" : "")]);
+    if (a && a.latlon) r.push(["lat, lon", latlon(a.latlon)]);
     return r.map(([k, v]) => "<tr><td>" + k + '</td><td class="num">' + v + "</td></tr>").join("");
   }
 
@@ -272,6 +282,7 @@
       if (!(el.id.slice(5) in model.followers)) el.remove();
     }
     for (const id of ids) {
+      if (!allChanged && !changed.has(id)) continue;  // only the cards whose data changed
       const f = model.followers[id], a = model.aircraft[id], el = card(id);
       el.style.borderLeftColor = colour(id);
       el.querySelector(".name").textContent = "Follower " + id;
@@ -281,6 +292,7 @@
       sparkline(el.querySelector("canvas"), f.g, colour(id));
     }
     if (!ids.length) $("followers").textContent = "";
+    changed.clear(); allChanged = false;
   }
 
   function drawEvents() {
@@ -337,6 +349,7 @@
     drawPending = false;
     drawMap(); drawCards(); drawEvents(); drawHeader();
     stats.draws++;
+    stats.drawnFrames = stats.frames;  // the draw shows every frame received so far
     const now = Date.now() * 1000;
     for (const u of pendingLatency) stats.latency.push((now - u) / 1000);
     if (stats.latency.length > 200000) stats.latency.splice(0, 100000);
@@ -351,7 +364,7 @@
     send({ cmd: "seek", t: p.t0 + Number(e.target.value) / 1000 * (p.t1 - p.t0) });
   });
   $("slider").addEventListener("change", () => { dragging = false; });
-  window.addEventListener("resize", () => requestAnimationFrame(draw));
+  window.addEventListener("resize", () => { allChanged = true; requestAnimationFrame(draw); });
 
   // For tests and benchmarks: the model the page draws, where it drew each aircraft (CSS px in
   // the canvas), frame and draw counts, and message-to-draw latencies (ms, live data only).
