@@ -13,6 +13,7 @@ import math
 import os
 import socket
 import sys
+import time
 
 from websockets.asyncio.server import serve
 from websockets.datastructures import Headers
@@ -123,6 +124,7 @@ class View:
     def encode(self, frame):
         frame["player"] = self.status()
         frame["skipped"] = self.skipped
+        frame["sent_us"] = int(time.time() * 1e6)  # the page splits its latency into server and browser
         return json.dumps(frame, allow_nan=False, separators=(",", ":"))
 
     def send(self, ws, text):

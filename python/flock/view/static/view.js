@@ -16,7 +16,7 @@
 
   let model = emptyModel();
   let ws = null, drawPending = false, changed = new Set(), allChanged = true, pendingLatency = [], dragging = false, eventsReset = true, lastEvent = -1;
-  const stats = { frames: 0, draws: 0, drawnFrames: 0, latency: [], screen: {} };
+  const stats = { frames: 0, draws: 0, drawnFrames: 0, latency: [], serverLatency: [], screen: {} };
 
   function emptyModel() {
     return { aircraft: {}, followers: {}, target: null, target_latlon: null, origin: null, target_trail: [], info: null, slots: {}, leader_id: 0,
@@ -74,7 +74,9 @@
     }
     model.player = frame.player; model.skipped = frame.skipped;
     if (model.player.mode === "live") {
-      for (const a of Object.values(frame.aircraft)) if (a.state) pendingLatency.push(a.state.utime);
+      for (const a of Object.values(frame.aircraft)) {
+        if (a.state) { pendingLatency.push(a.state.utime); stats.serverLatency.push((frame.sent_us - a.state.utime) / 1000); }
+      }
     }
     for (const a of Object.values(frame.aircraft)) a.received = performance.now();
     if (!drawPending) { drawPending = true; requestAnimationFrame(draw); }
@@ -352,7 +354,7 @@
     stats.drawnFrames = stats.frames;  // the draw shows every frame received so far
     const now = Date.now() * 1000;
     for (const u of pendingLatency) stats.latency.push((now - u) / 1000);
-    if (stats.latency.length > 200000) stats.latency.splice(0, 100000);
+    for (const l of [stats.latency, stats.serverLatency]) if (l.length > 200000) l.splice(0, 100000);
     pendingLatency = [];
   }
 
@@ -367,7 +369,8 @@
   window.addEventListener("resize", () => { allChanged = true; requestAnimationFrame(draw); });
 
   // For tests and benchmarks: the model the page draws, where it drew each aircraft (CSS px in
-  // the canvas), frame and draw counts, and message-to-draw latencies (ms, live data only).
+  // the canvas), frame and draw counts, and message-to-draw latencies (ms, live data only; serverLatency:
+  // to the server's sending of the frame).
   window.flockView = { get model() { return model; }, stats: stats, send: send };
   connect();
 })();
