@@ -11,6 +11,7 @@ import ctypes
 import json
 import math
 import os
+import signal
 import socket
 import sys
 import time
@@ -304,13 +305,16 @@ async def run(args):
     lc = None if args.log else view.join_lcm(args.lcm_url)
     async with serve(view.handler, sock=sock, process_request=process_request, compression=None,
                      max_size=2 ** 16, ping_interval=None):
+        stop = asyncio.get_running_loop().create_future()
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            view.loop.add_signal_handler(sig, lambda: stop.done() or stop.set_result(None))
         port = sock.getsockname()[1]
         source = "log %s" % args.log if args.log else "live %s" % args.lcm_url
         print("flock-view: http://%s:%d/ (%s)" % (args.bind, port, source), flush=True)
-        if player is not None:
-            await view.play_log()
-        else:
-            await asyncio.Future()
+        work = view.loop.create_task(view.play_log()) if player is not None else None
+        await stop
+        if work is not None:
+            work.cancel()
     del lc
 
 

@@ -3,7 +3,7 @@
 // (decoded from the LCM messages); g(z) is the follower's own cost_g, never recomputed here.
 "use strict";
 (function () {
-  const TRAIL = 600, G_HISTORY = 300, EVENTS = 300;
+  const TRAIL = 600, G_HISTORY = 300, EVENTS = 300, CARD_MS = 100;
   const LEADER = "#0039a6", TARGET = "#c00000";
   const PALETTE = ["#d35400", "#007a33", "#7b2cbf", "#8b4513", "#00838f", "#b8860b", "#c2185b", "#37474f"];
   const MODE_CLASS = { FLOCK: "ok", STARTING: "neutral", OUT_OF_GRID: "warn", LEADER_STALE: "bad", NO_OWN_STATE: "bad" };
@@ -15,6 +15,7 @@
   const fixed = (v, n) => (v === null || v === undefined ? "-" : v.toFixed(n));
 
   let model = emptyModel();
+  let lastCards = -Infinity, cardTimer = null;
   let ws = null, drawPending = false, changed = new Set(), allChanged = true, pendingLatency = [], dragging = false, eventsReset = true, lastEvent = -1;
   const stats = { frames: 0, draws: 0, drawnFrames: 0, latency: [], serverLatency: [], screen: {} };
 
@@ -349,7 +350,15 @@
 
   function draw() {
     drawPending = false;
-    drawMap(); drawCards(); drawEvents(); drawHeader();
+    drawMap(); drawEvents(); drawHeader();
+    // The cards (DOM) at most every CARD_MS: with 20 followers at 10 Hz, laying them out at every
+    // frame would hold up the map; a change is never left undrawn (the timer draws it).
+    const wait = lastCards + CARD_MS - performance.now();
+    if (wait <= 0 || allChanged) {
+      drawCards(); lastCards = performance.now();
+    } else if (cardTimer === null && changed.size) {
+      cardTimer = setTimeout(() => { cardTimer = null; drawCards(); lastCards = performance.now(); }, wait);
+    }
     stats.draws++;
     stats.drawnFrames = stats.frames;  // the draw shows every frame received so far
     const now = Date.now() * 1000;
