@@ -1,10 +1,12 @@
 """flock-view in a real browser (Debian's headless Chromium over the DevTools protocol).
 
-  log   a short lock-step bench log (tiny table, garbage fault): the page connects, shows every
+  log   a short lock-step bench log (tiny table, three followers, signed, garbage, loss and spoof
+        faults): the page connects, shows every
         aircraft at its FLOCK_TRUTH position of the step it is seeked to (drawn there: the pixel
         under each aircraft is its colour, one scale for all), plays and updates, ends and says
         so, seeks back; undecodable and unknown messages are counted as the log has them
-        (read independently with LCM's own EventLog); a truncated copy is played to its damage
+        (read independently with LCM's own EventLog), the signing and the refused forgeries are on
+        the cards, latitudes and longitudes agree with pyproj; a truncated copy is played to its damage
         and the page says the log is truncated.
   live  flock-bench run --realtime --view 0 in a network namespace of the test's own: the page,
         served to that namespace while LCM stays in the bench's, shows the flock during the run;
@@ -166,14 +168,15 @@ def seek(b, t, step):
 
 def test_log():
     log = os.path.join(WORK, "run.lcmlog")
-    subprocess.run([BENCH, "run", "-t", TABLE, "-s", "5", "-d", "30", "--fault", "garbage:1@10-14", "-o", log],
+    subprocess.run([BENCH, "run", "-t", TABLE, "-s", "5", "-d", "30", "-n", "3", "--sign", "--fault", "garbage:1@10-14",
+                    "--fault", "loss:0.5@16-22", "--fault", "spoof@18-26", "-o", log],
                    check=True, stdout=subprocess.DEVNULL, timeout=60)
     truth, ticks, info, undecodable, unknown = read_reference(log)
-    check(info is not None and info.n_aircraft == 3 and undecodable > 0 and unknown > 0,
+    check(info is not None and info.n_aircraft == 4 and undecodable > 0 and unknown > 0,
           "the bench log lacks what the test needs (info, garbage, an LCM_SELF_TEST message)")
     view, url = start_view([log, "--paused", "--origin", ",".join(str(v) for v in ORIGIN)])
     try:
-        with Browser() as b:
+        with Browser(height=1250) as b:  # tall enough for the three followers' cards
             b.goto(url)
             b.wait_for("window.flockView && flockView.model.player.mode === 'log' && flockView.stats.draws > 0",
                        15, "the page connected to flock-view")
@@ -191,8 +194,11 @@ def test_log():
                   % (c["undecodable"], c["unknown"], undecodable, unknown))
             check(("undecodable %d" % undecodable) in b.js("document.getElementById('counts').textContent"),
                   "the header does not show the undecodable count")
-            check(b.js("flockView.model.events.some((e) => e.text.startsWith('garbage') || "
-                       "e.text.includes('garbage'))"), "the garbage fault's events are not on the page")
+            check(b.js("flockView.model.events.some((e) => e.text.includes('garbage'))"),
+                  "the garbage fault's events are not on the page")
+            cards = b.js("document.getElementById('followers').textContent")
+            check(cards.count("signingON") == 3 and "UNKNOWN_KEY" in cards,
+                  "the cards do not show the signing and the spoofed states refused: %r" % cards[:400])
             b.js("flockView.send({cmd: 'pause'})")
             seek(b, ticks[3], 3)
             check_positions(b, truth, ticks[3], "after seeking back to step 3")
@@ -200,13 +206,15 @@ def test_log():
             seek(b, ticks[14], 14)
             b.screenshot(shot)
             check(not b.exceptions, "JavaScript errors in the page: %s" % b.exceptions)
+            view.terminate()
+            view.wait()
+            test_truncated(b, log)
     finally:
         view.terminate()
         view.wait()
-    test_truncated(log)
 
 
-def test_truncated(log):
+def test_truncated(b, log):
     with open(log, "rb") as f:
         data = f.read()
     cut = os.path.join(WORK, "cut.lcmlog")
@@ -214,14 +222,14 @@ def test_truncated(log):
         f.write(data[:len(data) * 2 // 3 + 7])
     view, url = start_view([cut, "--speed", "100"])
     try:
-        with Browser() as b:
-            b.goto(url)
-            text = b.wait_for("(() => { const t = document.getElementById('pstate').textContent; "
-                              "return t.includes('truncated') ? t : ''; })()", 15, "the truncated log's notice")
-            check(text.startswith("END: log truncated"), "the page says %r for a truncated log" % text)
-            check(b.js("flockView.model.events.some((e) => e.kind === null && e.text.includes('truncated'))"),
-                  "no event says the log is truncated")
-            check(not b.exceptions, "JavaScript errors in the page: %s" % b.exceptions)
+        b.goto(url)
+        text = b.wait_for("(() => { const t = document.getElementById('pstate').textContent; "
+                          "return t.includes('truncated') && t.startsWith('END') ? t : ''; })()", 15,
+                          "the truncated log's notice")
+        check(text.startswith("END: log truncated"), "the page says %r for a truncated log" % text)
+        check(b.js("flockView.model.events.some((e) => e.kind === null && e.text.includes('truncated'))"),
+              "no event says the log is truncated")
+        check(not b.exceptions, "JavaScript errors in the page: %s" % b.exceptions)
     finally:
         view.terminate()
         view.wait()

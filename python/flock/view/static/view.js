@@ -94,7 +94,7 @@
 
   // ------------------------------------------------------------------ map
 
-  function transform(canvas) {
+  function transform(w, h) {
     const pts = [];
     for (const a of Object.values(model.aircraft)) if (a.state) pts.push([a.state.x_m, a.state.y_m]);
     if (model.target) pts.push([model.target.x_m, model.target.y_m]);
@@ -107,7 +107,7 @@
     let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
     for (const [x, y] of pts) { x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y); }
     const span = Math.max(x1 - x0, y1 - y0, 200) * 1.25;
-    const w = canvas.width, h = canvas.height, s = Math.min(w, h) / span;
+    const s = Math.min(w, h) / span;
     const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
     return { s: s, x: (x) => w / 2 + (x - cx) * s, y: (y) => h / 2 - (y - cy) * s, cx: cx, cy: cy, span: span };
   }
@@ -125,6 +125,7 @@
       const py = T.y(y); if (py < 0 || py > h) continue;
       ctx.beginPath(); ctx.moveTo(0, py); ctx.lineTo(w, py); ctx.stroke(); ctx.fillText(y.toFixed(0), 4, py - 3);
     }
+    ctx.fillStyle = "#fff"; ctx.fillRect(0, 0, w, 32);
     ctx.fillStyle = "#000"; ctx.font = "bold 16px sans-serif";
     ctx.fillText("N \u2191   grid " + step + " m, east / north in the flock's frame" +
       (model.origin ? ", origin " + latlon(model.origin.split(",").map(Number)) : ""), 10, 22);
@@ -175,12 +176,14 @@
   }
 
   function drawMap() {
+    // Drawn in CSS pixels on a canvas of device pixels: sharp, and the type stays large on HiDPI screens.
     const canvas = $("map"), box = canvas.getBoundingClientRect(), dpr = window.devicePixelRatio || 1;
-    const w = Math.max(1, Math.round(box.width * dpr)), h = Math.max(1, Math.round(box.height * dpr));
-    if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; }
+    const w = Math.max(1, box.width), h = Math.max(1, box.height);
+    const dw = Math.round(w * dpr), dh = Math.round(h * dpr);
+    if (canvas.width !== dw || canvas.height !== dh) { canvas.width = dw; canvas.height = dh; }
     const ctx = canvas.getContext("2d");
-    ctx.setTransform(1, 0, 0, 1, 0, 0); ctx.fillStyle = "#fff"; ctx.fillRect(0, 0, w, h);
-    const T = transform(canvas);
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0); ctx.fillStyle = "#fff"; ctx.fillRect(0, 0, w, h);
+    const T = transform(w, h);
     grid(ctx, T, w, h);
     annulus(ctx, T);
     trail(ctx, T, model.target_trail, TARGET);
@@ -191,14 +194,14 @@
       ctx.fillStyle = TARGET; ctx.strokeStyle = "#000"; ctx.lineWidth = 2;
       ctx.fillRect(px - 9, py - 9, 18, 18); ctx.strokeRect(px - 9, py - 9, 18, 18);
       ctx.font = "bold 17px sans-serif"; ctx.fillStyle = "#000"; ctx.fillText("target", px + 13, py + 20);
-      stats.screen.target = [px / dpr, py / dpr];
+      stats.screen.target = [px, py];
     }
     for (const [id, a] of Object.entries(model.aircraft)) {
       if (!a.state) continue;
       const px = T.x(a.state.x_m), py = T.y(a.state.y_m);
       const label = (Number(id) === model.leader_id ? "leader " : "") + id;
       plane(ctx, px, py, a.state.heading_rad || 0, colour(id), label);
-      stats.screen[id] = [px / dpr, py / dpr];
+      stats.screen[id] = [px, py];
     }
     const items = [["leader", LEADER], ["target", TARGET]];
     for (const id of Object.keys(model.followers)) items.push(["follower " + id, colour(id)]);
