@@ -3,6 +3,7 @@
 #   view.log   a short recorded bench log: connect, aircraft at their logged positions, play,
 #              end, seek, undecodable/unknown counts, a truncated log said so
 #   view.live  flock-bench run --realtime --view 0 in a network namespace of the test's own
+#   view.burst 20 aircraft x 300 states at once on live LCM: responsive, coalesced, last state shown
 #   view.fuzz  the fuzz target of the intake (tests/fuzz/fuzz_view.py), bounded
 include(${CMAKE_CURRENT_SOURCE_DIR}/../python.cmake)
 if(NOT TARGET flock-bench)
@@ -14,7 +15,9 @@ flock_python_test(view.log ${CMAKE_CURRENT_SOURCE_DIR}/test_view.py ARGS log LAB
   ENV ${_view_env} "WORK=${CMAKE_CURRENT_BINARY_DIR}/log")
 flock_python_test(view.live ${CMAKE_CURRENT_SOURCE_DIR}/test_view.py ARGS live LABELS "e2e;python"
   ENV ${_view_env} "WORK=${CMAKE_CURRENT_BINARY_DIR}/live")
-set_tests_properties(view.log view.live PROPERTIES FIXTURES_REQUIRED tiny_table TIMEOUT 90 SKIP_RETURN_CODE 77)
+flock_python_test(view.burst ${CMAKE_CURRENT_SOURCE_DIR}/test_view.py ARGS burst LABELS "e2e;python"
+  ENV ${_view_env} "WORK=${CMAKE_CURRENT_BINARY_DIR}/burst")
+set_tests_properties(view.log view.live view.burst PROPERTIES FIXTURES_REQUIRED tiny_table TIMEOUT 90 SKIP_RETURN_CODE 77)
 # The fuzz target of the intake, bounded (8 s, fixed seed, from a copy of its seed corpus);
 # scripts/fuzz.sh runs it longer.
 set(_corpus ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus)

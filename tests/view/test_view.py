@@ -12,6 +12,9 @@
         served to that namespace while LCM stays in the bench's, shows the flock during the run;
         each aircraft's position on the page is the one the run logged with the same utime, and
         it updates from step to step.
+  burst live LCM in a namespace of the test's own: 20 aircraft x 300 states at once; the page
+        stays responsive, coalesces and says so, ends on every aircraft's last state; garbage
+        and unknown channels counted exactly.
 
 Environment: FLOCK_BENCH, FLOCK_VIEW, TABLE, WORK, FLOCK_LCM_PYTHON (the message classes),
 FLOCK_VIEW_SCREENSHOT (optional: where to write the page's screenshot)."""
@@ -236,15 +239,7 @@ def test_truncated(b, log):
 
 
 def test_live():
-    if os.environ.get("FLOCK_VIEW_INNER") != "1":
-        if os.geteuid() != 0:
-            print("SKIPPED: flock-bench run --view serves from the host's network namespace: needs root")
-            sys.exit(77)
-        # A network namespace of the test's own: the page is served there, nothing leaves it.
-        env = dict(os.environ, FLOCK_VIEW_INNER="1")
-        r = subprocess.run(["unshare", "-n", sys.executable, os.path.abspath(__file__), "live"], env=env, timeout=120)
-        sys.exit(r.returncode)
-    subprocess.run(["ip", "link", "set", "lo", "up"], check=True)
+    in_own_netns("live")  # the page is served there, the bench makes its own inside; nothing leaves
     log = os.path.join(WORK, "live.lcmlog")
     bench = subprocess.Popen([BENCH, "run", "-t", TABLE, "-s", "7", "-d", "14", "--realtime", "--view", "0",
                               "-o", log], stdout=subprocess.PIPE, text=True)
@@ -281,8 +276,76 @@ def test_live():
         check(max(pixels[k]) - min(pixels[k]) > 60, "aircraft %s not drawn where the page says" % k)
 
 
+def in_own_netns(mode):
+    """Runs this test again inside a network namespace of its own (root), loopback up with multicast."""
+    if os.environ.get("FLOCK_VIEW_INNER") == "1":
+        subprocess.run(["ip", "link", "set", "lo", "up"], check=True)
+        return True
+    if os.geteuid() != 0:
+        print("SKIPPED: needs root for a private network namespace")
+        sys.exit(77)
+    env = dict(os.environ, FLOCK_VIEW_INNER="1")
+    r = subprocess.run(["unshare", "-n", sys.executable, os.path.abspath(__file__), mode], env=env, timeout=120)
+    sys.exit(r.returncode)
+
+
+def burst_state(ident, seq):
+    m = aircraft_state_t()
+    m.utime, m.aircraft_id, m.seq = 1700000000000000 + seq * 1000, ident, seq
+    m.x_m, m.y_m = 100.0 * ident + 0.5 * seq, -50.0 * ident + 0.25 * seq
+    m.altitude_m, m.heading_rad, m.roll_rad, m.airspeed_mps, m.roll_cmd_rad = 200.0, 0.5, 0.1, 18.0, 0.1
+    m.valid = aircraft_state_t.VALID_ALL
+    return m.encode()
+
+
+def test_burst():
+    """20 aircraft x 300 states as fast as LCM takes them: the page stays responsive (answers within
+    2 s during the burst), coalesces (says how many), and ends on each aircraft's last state; bytes
+    that do not decode and unknown channels, sent after it, are counted exactly."""
+    in_own_netns("burst")
+    subprocess.run(["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
+    url = "udpm://239.255.76.67:7667?ttl=0"
+    view, page = start_view(["--lcm-url", url + "&recv_buf_size=8388608", "--annulus", "40,65"])
+    lc = lcm.LCM(url)
+    n, per = 20, 300
+    try:
+        with Browser() as b:
+            b.goto(page)
+            b.wait_for("window.flockView && flockView.stats.frames > 0", 15, "the page connected")
+            for seq in range(per):
+                for ident in range(n):
+                    lc.publish("FLOCK_STATE_%d" % ident, burst_state(ident, seq))
+                if seq == per // 2:
+                    t0 = time.monotonic()
+                    b.js("1")
+                    check(time.monotonic() - t0 < 2.0, "timing: the page took %.1f s to answer during the burst"
+                          % (time.monotonic() - t0))
+            time.sleep(0.3)
+            for _ in range(3):  # the last state again, in case the burst overran a socket buffer
+                for ident in range(n):
+                    lc.publish("FLOCK_STATE_%d" % ident, burst_state(ident, per))
+                time.sleep(0.2)
+            base = b.wait_for("(() => { const a = flockView.model.aircraft; return Object.keys(a).length === %d && "
+                              "Object.values(a).every((x) => x.state.seq === %d) && "
+                              "flockView.stats.drawnFrames === flockView.stats.frames && flockView.model.counts; })()"
+                              % (n, per), 15, "every aircraft's last state after the burst")
+            check(base["coalesced"] > 0, "a burst of %d states was not coalesced (counts %s)" % (n * per, base))
+            check(("coalesced %d" % base["coalesced"]) in b.js("document.getElementById('counts').textContent"),
+                  "the header does not show the coalesced count")
+            for i in range(10):
+                lc.publish("FLOCK_STATE_3", b"\x01\x02garbage" + bytes([i]))
+                lc.publish("NOT_FLOCK_%d" % i, b"x")
+                time.sleep(0.02)
+            b.wait_for("flockView.model.counts.undecodable === 10 && flockView.model.counts.unknown === %d"
+                       % (base["unknown"] + 10), 10, "10 undecodable and 10 unknown messages counted")
+            check(not b.exceptions, "JavaScript errors in the page: %s" % b.exceptions)
+    finally:
+        view.terminate()
+        view.wait()
+
+
 if __name__ == "__main__":
     os.makedirs(WORK, exist_ok=True)
     t0 = time.monotonic()
-    {"log": test_log, "live": test_live}[sys.argv[1]]()
+    {"log": test_log, "live": test_live, "burst": test_burst}[sys.argv[1]]()
     print("ok (%.1f s)" % (time.monotonic() - t0))
