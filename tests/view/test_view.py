@@ -30,7 +30,8 @@ sys.path.insert(0, os.environ["FLOCK_LCM_PYTHON"])
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import lcm  # noqa: E402
 from browser import Browser  # noqa: E402
-from flock import aircraft_state_t, bench_info_t, bench_tick_t, roll_command_t, signed_state_t  # noqa: E402
+from flock import (aircraft_state_t, bench_info_t, bench_tick_t, bridge_status_t, roll_command_t,  # noqa: E402
+                   signed_state_t)
 
 BENCH, VIEW, TABLE, WORK = (os.environ[k] for k in ("FLOCK_BENCH", "FLOCK_VIEW", "TABLE", "WORK"))
 ORIGIN = (46.5197, 6.6323, 380.0)  # the example bridge configuration's (tools/mavlink/flock.example.toml)
@@ -332,6 +333,22 @@ def test_burst():
             check(base["coalesced"] > 0, "a burst of %d states was not coalesced (counts %s)" % (n * per, base))
             check(("coalesced %d" % base["coalesced"]) in b.js("document.getElementById('counts').textContent"),
                   "the header does not show the coalesced count")
+            # A follower's command and its bridge's status: the card says COMMANDING and why.
+            cmd = roll_command_t()
+            cmd.utime, cmd.aircraft_id, cmd.leader_id, cmd.step, cmd.roll_cmd_rad = 1700000000300000, 1, 0, 1, 0.1745
+            cmd.mode, cmd.controller, cmd.z, cmd.cost_g, cmd.rejected = roll_command_t.MODE_FLOCK, 0, [0.0] * 6, 12.5, [0] * 6
+            br = bridge_status_t()
+            br.aircraft_id, br.state, br.prev_state = 1, bridge_status_t.STATE_COMMANDING, bridge_status_t.STATE_RELEASED
+            br.reason, br.commanding, br.bad, br.text = bridge_status_t.REASON_FOLLOWER_OK, 1, [0] * 7, "fresh orders"
+            for _ in range(3):
+                lc.publish("FLOCK_CMD_1", cmd.encode())
+                lc.publish("FLOCK_BRIDGE_1", br.encode())
+                time.sleep(0.1)
+            card = b.wait_for("(() => { const c = document.getElementById('card-1'); "
+                              "return c && c.textContent.includes('COMMANDING') ? c.textContent : ''; })()", 10,
+                              "the bridge's state on follower 1's card")
+            check("FOLLOWER_OK" in card and "fresh orders" in card and "10.0\u00b0" in card and "12.5 m" in card,
+                  "follower 1's card lacks the bridge's reason, text, the roll command or g(z): %r" % card)
             for i in range(10):
                 lc.publish("FLOCK_STATE_3", b"\x01\x02garbage" + bytes([i]))
                 lc.publish("NOT_FLOCK_%d" % i, b"x")
