@@ -9,7 +9,8 @@ page notes, at the end of the draw of each frame, the wall clock minus the utime
 state the frame carried (window.flockView.stats.latency). Printed per case: the median and 99th
 percentile of that latency and of its part up to the server's sending of the frame (the frame
 carries the server's wall clock), the states measured, and the server's CPU (utime + stime of the
-flock-view process from /proc over the measuring window, % of one core).
+flock-view process from /proc over the measuring window, % of one core), and for scale the
+browser's (every Chromium process; headless, software rendering).
 
 usage: latency.py FLOCK_VIEW LCM_PYTHON_DIR [--cases 3x10,20x10] [--seconds 20]
   FLOCK_VIEW      the build's tools/view/flock-view
@@ -37,6 +38,27 @@ def cpu_s(pid):
     with open("/proc/%d/stat" % pid) as f:
         fields = f.read().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def tree_cpu_s(root):
+    """CPU seconds of a process and all its descendants (the browser's processes)."""
+    parent = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open("/proc/%s/stat" % d) as f:
+                    parent[int(d)] = int(f.read().rsplit(")", 1)[1].split()[1])
+            except OSError:
+                pass
+    todo, total = [root], 0.0
+    while todo:
+        pid = todo.pop()
+        try:
+            total += cpu_s(pid)
+        except OSError:
+            pass
+        todo.extend(p for p, pp in parent.items() if pp == pid)
+    return total
 
 
 def publish(lc, n, rate_hz, seconds, types):
@@ -88,9 +110,9 @@ def one_case(view_exe, n, rate_hz, seconds, types):
             b.wait_for("window.flockView && flockView.stats.frames > 0", 20, "the page")
             publish(lc, n, rate_hz, 3.0, types)  # warm-up
             b.js("flockView.stats.latency.length = 0; flockView.stats.serverLatency.length = 0")
-            c0, w0 = cpu_s(view.pid), time.monotonic()
+            c0, b0, w0 = cpu_s(view.pid), tree_cpu_s(b.proc.pid), time.monotonic()
             publish(lc, n, rate_hz, seconds, types)
-            c1, w1 = cpu_s(view.pid), time.monotonic()
+            c1, b1, w1 = cpu_s(view.pid), tree_cpu_s(b.proc.pid), time.monotonic()
             time.sleep(0.5)
             lat = b.js("flockView.stats.latency")
             srv = b.js("flockView.stats.serverLatency")
@@ -102,9 +124,10 @@ def one_case(view_exe, n, rate_hz, seconds, types):
     sent = n * rate_hz * seconds
     print("%2d aircraft x %g Hz: message to page drawn: median %.1f ms, p99 %.1f ms; of it message to frame sent: "
           "median %.1f ms, p99 %.1f ms (%d states drawn of %d sent; %d coalesced, %d frames skipped); "
-          "server CPU %.1f %% of one core"
+          "server CPU %.1f %% of one core, browser (all Chromium processes) %.0f %%"
           % (n, rate_hz, percentile(lat, 50), percentile(lat, 99), percentile(srv, 50), percentile(srv, 99),
-             len(lat), sent, coalesced, skipped, 100.0 * (c1 - c0) / (w1 - w0)), flush=True)
+             len(lat), sent, coalesced, skipped, 100.0 * (c1 - c0) / (w1 - w0), 100.0 * (b1 - b0) / (w1 - w0)),
+          flush=True)
 
 
 def main():
