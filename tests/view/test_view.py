@@ -1,7 +1,7 @@
 """flock-view in a real browser (Debian's headless Chromium over the DevTools protocol).
 
-  log   a short lock-step bench log (tiny table, three followers, signed, garbage, loss and spoof
-        faults): the page connects, shows every
+  log   a short lock-step bench log (tiny table, three followers with slots, signed, garbage, loss
+        and spoof faults): the page connects, shows every
         aircraft at its FLOCK_TRUTH position of the step it is seeked to (drawn there: the pixel
         under each aircraft is its colour, one scale for all), plays and updates, ends and says
         so, seeks back; undecodable and unknown messages are counted as the log has them
@@ -30,10 +30,11 @@ sys.path.insert(0, os.environ["FLOCK_LCM_PYTHON"])
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import lcm  # noqa: E402
 from browser import Browser  # noqa: E402
-from flock import (aircraft_state_t, bench_info_t, bench_tick_t, bridge_status_t, roll_command_t,  # noqa: E402
+from flock import (aircraft_state_t, bench_flock_t, bench_info_t, bench_tick_t, bridge_status_t, roll_command_t,  # noqa: E402
                    signed_state_t)
 
 BENCH, VIEW, TABLE, WORK = (os.environ[k] for k in ("FLOCK_BENCH", "FLOCK_VIEW", "TABLE", "WORK"))
+SLOTS = {}  # follower id -> (bearing, width) rad, from the log's FLOCK_BENCH_FLOCK
 ORIGIN = (46.5197, 6.6323, 380.0)  # the example bridge configuration's (tools/mavlink/flock.example.toml)
 PALETTE_CHECK = "(() => { const c = document.getElementById('map'), ctx = c.getContext('2d'), " \
                 "d = window.devicePixelRatio || 1, out = {}; for (const [id, p] of Object.entries(" \
@@ -77,6 +78,9 @@ def read_reference(path):
             ticks[m.step] = m.utime
         elif ch == "FLOCK_BENCH_INFO":
             info = bench_info_t.decode(data)
+        elif ch == "FLOCK_BENCH_FLOCK":
+            fl = bench_flock_t.decode(data)
+            SLOTS.update({fid: (fl.slot_bearing_rad[i], fl.slot_width_rad[i]) for i, fid in enumerate(fl.follower_id)})
     log.close()
     return truth, ticks, info, undecodable, unknown
 
@@ -173,7 +177,7 @@ def seek(b, t, step):
 def test_log():
     log = os.path.join(WORK, "run.lcmlog")
     subprocess.run([BENCH, "run", "-t", TABLE, "-s", "5", "-d", "30", "-n", "3", "--sign", "--fault", "garbage:1@10-14",
-                    "--fault", "loss:0.5@16-22", "--fault", "spoof@18-26", "-o", log],
+                    "--fault", "loss:0.5@16-22", "--fault", "spoof@18-26", "--slots", "90,-90,180", "-o", log],
                    check=True, stdout=subprocess.DEVNULL, timeout=60)
     truth, ticks, info, undecodable, unknown = read_reference(log)
     check(info is not None and info.n_aircraft == 4 and undecodable > 0 and unknown > 0,
@@ -188,6 +192,10 @@ def test_log():
             seek(b, ticks[10], 10)
             check_positions(b, truth, ticks[10], "step 10")
             check_latlon(b, "step 10")
+            slots = b.js("flockView.model.slots")
+            check(len(SLOTS) == 3 and sorted(int(k) for k in slots) == sorted(SLOTS) and all(
+                abs(slots[str(k)]["bearing_rad"] - v[0]) < 1e-6 and abs(slots[str(k)]["width_rad"] - v[1]) < 1e-6
+                for k, v in SLOTS.items()), "the page's slots %s, the log's %s" % (slots, SLOTS))
             draws = b.js("flockView.stats.draws")
             b.js("flockView.send({cmd: 'speed', value: 20}); flockView.send({cmd: 'play'})")
             b.wait_for("flockView.model.tick.step > 10 && flockView.stats.draws > %d" % draws, 10, "the page updating")

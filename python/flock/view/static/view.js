@@ -79,7 +79,6 @@
         if (a.state) { pendingLatency.push(a.state.utime); stats.serverLatency.push((frame.sent_us - a.state.utime) / 1000); }
       }
     }
-    for (const a of Object.values(frame.aircraft)) a.received = performance.now();
     if (!drawPending) { drawPending = true; requestAnimationFrame(draw); }
   }
 
@@ -230,7 +229,7 @@
     return el;
   }
 
-  function rows(f, a, id) {
+  function rows(f, a) {
     const c = f.cmd, sec = f.security, br = f.bridge;
     const r = [];
     r.push(["controller", c ? name("roll_command_t", "CONTROLLER", c.controller) : "-"]);
@@ -294,7 +293,7 @@
       el.querySelector(".name").textContent = "Follower " + id;
       const mode = f.cmd ? name("roll_command_t", "MODE", f.cmd.mode) : "no command";
       setPill(el.querySelector(".title > span:last-child"), mode, MODE_CLASS[mode] || "neutral");
-      el.querySelector("table").innerHTML = rows(f, a, id);
+      el.querySelector("table").innerHTML = rows(f, a);
       sparkline(el.querySelector("canvas"), f.g, colour(id));
     }
     if (!ids.length) $("followers").textContent = "";
