@@ -4,6 +4,8 @@
 #              end, seek, undecodable/unknown counts, a truncated log said so
 #   view.live  flock-bench run --realtime --view 0 in a network namespace of the test's own
 #   view.burst 20 aircraft x 300 states at once on live LCM: responsive, coalesced, last state shown
+#   view.server the server without a browser: a slow page skips frames and then gets the whole
+#              state, deltas add up; the log player's clock, seek and end
 #   view.fuzz  the fuzz target of the intake (tests/fuzz/fuzz_view.py), bounded
 include(${CMAKE_CURRENT_SOURCE_DIR}/../python.cmake)
 if(NOT TARGET flock-bench)
@@ -15,6 +17,8 @@ flock_python_test(view.log ${CMAKE_CURRENT_SOURCE_DIR}/test_view.py ARGS log LAB
   ENV ${_view_env} "WORK=${CMAKE_CURRENT_BINARY_DIR}/log")
 flock_python_test(view.live ${CMAKE_CURRENT_SOURCE_DIR}/test_view.py ARGS live LABELS "e2e;python"
   ENV ${_view_env} "WORK=${CMAKE_CURRENT_BINARY_DIR}/live")
+flock_python_test(view.server ${CMAKE_CURRENT_SOURCE_DIR}/test_server.py LABELS "unit;python"
+  ENV "FLOCK_LCM_PYTHON=${PROJECT_BINARY_DIR}/tools/view")
 flock_python_test(view.burst ${CMAKE_CURRENT_SOURCE_DIR}/test_view.py ARGS burst LABELS "e2e;python"
   ENV ${_view_env} "WORK=${CMAKE_CURRENT_BINARY_DIR}/burst")
 set_tests_properties(view.log view.live view.burst PROPERTIES FIXTURES_REQUIRED tiny_table TIMEOUT 90 SKIP_RETURN_CODE 77)
