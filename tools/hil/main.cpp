@@ -117,7 +117,7 @@ int main(int argc, char** argv)
     run->add_flag("!--no-plot", plot, "with --analyze: CSV and JSON only, no PNG figures");
     run->add_flag("-v,--verbose", cfg.verbose, "print bench events");
     run->add_option("--view", view_port, "serve flock-view's page of the run at http://127.0.0.1:PORT/ (default 8470; 0: any free port)")
-        ->expected(0, 1)->default_str("8470");
+        ->expected(0, 1)->default_str("8470")->type_name("[PORT]");
 
     std::string log_in, out_dir = "analysis";
     bool plot2 = true;
