@@ -250,12 +250,12 @@ def test_truncated(b, log):
 def test_live():
     in_own_netns("live")  # the page is served there, the bench makes its own inside; nothing leaves
     log = os.path.join(WORK, "live.lcmlog")
-    bench = subprocess.Popen([BENCH, "run", "-t", TABLE, "-s", "7", "-d", "14", "--realtime", "--view", "0",
-                              "-o", log], stdout=subprocess.PIPE, text=True)
-    url = read_url(bench, "flock-bench run --view", 40)
+    bench = None
     try:
-        with Browser() as b:
-            b.goto(url)
+        with Browser() as b:  # up before the run, which then takes 10 s of wall clock
+            bench = subprocess.Popen([BENCH, "run", "-t", TABLE, "-s", "7", "-d", "10", "--realtime", "--view", "0",
+                                      "-o", log], stdout=subprocess.PIPE, text=True)
+            b.goto(read_url(bench, "flock-bench run --view", 40))
             b.wait_for("window.flockView && flockView.model.player.mode === 'live' && flockView.model.tick && "
                        "Object.keys(flockView.model.aircraft).length === 3 && Object.values("
                        "flockView.model.followers).every((f) => f.cmd && f.cmd.mode !== 0) && "
@@ -268,8 +268,10 @@ def test_live():
             b.screenshot(shot)
             check(not b.exceptions, "JavaScript errors in the page: %s" % b.exceptions)
     finally:
+        if bench is None:
+            fail("chromium did not start")
         try:
-            out, _ = bench.communicate(timeout=40)
+            bench.communicate(timeout=40)
         except subprocess.TimeoutExpired:
             bench.kill()
             fail("timing: flock-bench did not end within 40 s of the page check")
