@@ -7,6 +7,7 @@ file(GLOB_RECURSE _view_sources RELATIVE ${PROJECT_SOURCE_DIR}/python/flock/view
 foreach(_f IN LISTS _view_sources)
   configure_file(${PROJECT_SOURCE_DIR}/python/flock/view/${_f} ${CMAKE_CURRENT_BINARY_DIR}/flock/view/${_f} COPYONLY)
 endforeach()
+set(FLOCK_VIEW_PACKAGE_DIR "")
 configure_file(flock-view.in ${CMAKE_CURRENT_BINARY_DIR}/flock-view @ONLY
                FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 # --origin: flock-mavlink's geodetic code as a small shared library next to the package, loaded
@@ -17,4 +18,20 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/tools/mavlink/geodetic.c)
   target_compile_options(flock_view_geodetic PRIVATE -fno-sanitize=all)
   target_link_options(flock_view_geodetic PRIVATE -fno-sanitize=all)
   set_target_properties(flock_view_geodetic PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/flock/view)
+endif()
+
+# Installed: bin/flock-view (next to flock-bench, which finds it for --view) runs the package
+# laid out as in the build tree under share/flock/view.
+if(FLOCK_INSTALL)
+  set(_share ${CMAKE_INSTALL_DATADIR}/flock/view)
+  file(RELATIVE_PATH FLOCK_VIEW_PACKAGE_DIR /${CMAKE_INSTALL_BINDIR} /${_share})
+  set(FLOCK_VIEW_PACKAGE_DIR "/${FLOCK_VIEW_PACKAGE_DIR}")
+  configure_file(flock-view.in ${CMAKE_CURRENT_BINARY_DIR}/install/flock-view @ONLY)
+  install(PROGRAMS ${CMAKE_CURRENT_BINARY_DIR}/install/flock-view DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/flock DESTINATION ${_share}
+          FILES_MATCHING PATTERN "*.py" PATTERN "*.html" PATTERN "*.css" PATTERN "*.js" PATTERN "__pycache__" EXCLUDE)
+  if(TARGET flock_view_geodetic)
+    install(TARGETS flock_view_geodetic LIBRARY DESTINATION ${_share}/flock/view)
+  endif()
+  install(FILES ${PROJECT_SOURCE_DIR}/docs/man/flock-view.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 endif()
