@@ -277,8 +277,10 @@
       if (started) ctx.lineTo(x, y); else { ctx.moveTo(x, y); started = true; }
     });
     ctx.stroke();
+    if (vals.length === 1) { ctx.fillStyle = col; ctx.beginPath(); ctx.arc(w - 4 * dpr, h - vals[0] / top * h, 3 * dpr, 0, 2 * Math.PI); ctx.fill(); }
     ctx.fillStyle = "#000"; ctx.font = (13 * dpr) + "px sans-serif";
-    ctx.fillText("g(z), last " + g.length + " decisions; dashed 40 m; top " + top.toFixed(0) + " m", 4, 14 * dpr);
+    ctx.fillText("g(z), last " + g.length + (g.length === 1 ? " decision" : " decisions") + "; dashed 40 m; top " +
+      top.toFixed(0) + " m", 4, 14 * dpr);
   }
 
   function drawCards() {
