@@ -176,15 +176,25 @@ def seek(b, t, step):
 
 def test_log():
     log = os.path.join(WORK, "run.lcmlog")
-    subprocess.run([BENCH, "run", "-t", TABLE, "-s", "5", "-d", "30", "-n", "3", "--sign", "--fault", "garbage:1@10-14",
-                    "--fault", "loss:0.5@16-22", "--fault", "spoof@18-26", "--slots", "90,-90,180", "-o", log],
-                   check=True, stdout=subprocess.DEVNULL, timeout=60)
-    truth, ticks, info, undecodable, unknown = read_reference(log)
-    check(info is not None and info.n_aircraft == 4 and undecodable > 0 and unknown > 0,
-          "the bench log lacks what the test needs (info, garbage, an LCM_SELF_TEST message)")
-    view, url = start_view([log, "--paused", "--origin", ",".join(str(v) for v in ORIGIN)])
+    bench = subprocess.Popen([BENCH, "run", "-t", TABLE, "-s", "5", "-d", "30", "-n", "3", "--sign", "--fault",
+                              "garbage:1@10-14", "--fault", "loss:0.5@16-22", "--fault", "spoof@18-26",
+                              "--slots", "90,-90,180", "-o", log], stdout=subprocess.DEVNULL)
+    views = []
     try:
-        with Browser(height=1250) as b:  # tall enough for the three followers' cards
+        with Browser(height=1250) as b:  # started while the bench runs; tall enough for three cards
+            check(bench.wait(timeout=60) == 0, "flock-bench run exited with %d" % bench.returncode)
+            truth, ticks, info, undecodable, unknown = read_reference(log)
+            check(info is not None and info.n_aircraft == 4 and undecodable > 0 and unknown > 0,
+                  "the bench log lacks what the test needs (info, garbage, an LCM_SELF_TEST message)")
+            cut = os.path.join(WORK, "cut.lcmlog")
+            with open(log, "rb") as f:
+                data = f.read()
+            with open(cut, "wb") as f:
+                f.write(data[:len(data) * 2 // 3 + 7])
+            # Both views start together; the truncated log's is checked after the whole log's.
+            views = [subprocess.Popen([VIEW, "--port", "0"] + args, stdout=subprocess.PIPE, text=True) for args in
+                     ([log, "--paused", "--origin", ",".join(str(v) for v in ORIGIN)], [cut, "--speed", "100"])]
+            url, cut_url = (read_url(v, "flock-view") for v in views)
             b.goto(url)
             b.wait_for("window.flockView && flockView.model.player.mode === 'log' && flockView.stats.draws > 0",
                        15, "the page connected to flock-view")
@@ -218,33 +228,25 @@ def test_log():
             seek(b, ticks[14], 14)
             b.screenshot(shot)
             check(not b.exceptions, "JavaScript errors in the page: %s" % b.exceptions)
-            view.terminate()
-            view.wait()
-            test_truncated(b, log)
+            test_truncated(b, cut_url)
     finally:
-        view.terminate()
-        view.wait()
+        if bench.poll() is None:
+            bench.kill()
+        for v in views:
+            v.terminate()
+            v.wait()
 
 
-def test_truncated(b, log):
-    with open(log, "rb") as f:
-        data = f.read()
-    cut = os.path.join(WORK, "cut.lcmlog")
-    with open(cut, "wb") as f:
-        f.write(data[:len(data) * 2 // 3 + 7])
-    view, url = start_view([cut, "--speed", "100"])
-    try:
-        b.goto(url)
-        text = b.wait_for("(() => { const t = document.getElementById('pstate').textContent; "
-                          "return t.includes('truncated') && t.startsWith('END') ? t : ''; })()", 15,
-                          "the truncated log's notice")
-        check(text.startswith("END: log truncated"), "the page says %r for a truncated log" % text)
-        check(b.js("flockView.model.events.some((e) => e.kind === null && e.text.includes('truncated'))"),
-              "no event says the log is truncated")
-        check(not b.exceptions, "JavaScript errors in the page: %s" % b.exceptions)
-    finally:
-        view.terminate()
-        view.wait()
+def test_truncated(b, url):
+    """The log cut inside an event, played at 100x from its start: the page says it is truncated."""
+    b.goto(url)
+    text = b.wait_for("(() => { const t = document.getElementById('pstate').textContent; "
+                      "return t.includes('truncated') && t.startsWith('END') ? t : ''; })()", 15,
+                      "the truncated log's notice")
+    check(text.startswith("END: log truncated"), "the page says %r for a truncated log" % text)
+    check(b.js("flockView.model.events.some((e) => e.kind === null && e.text.includes('truncated'))"),
+          "no event says the log is truncated")
+    check(not b.exceptions, "JavaScript errors in the page: %s" % b.exceptions)
 
 
 def test_live():
@@ -252,8 +254,8 @@ def test_live():
     log = os.path.join(WORK, "live.lcmlog")
     bench = None
     try:
-        with Browser() as b:  # up before the run, which then takes 10 s of wall clock
-            bench = subprocess.Popen([BENCH, "run", "-t", TABLE, "-s", "7", "-d", "10", "--realtime", "--view", "0",
+        with Browser() as b:  # up before the run, which then takes 8 s of wall clock
+            bench = subprocess.Popen([BENCH, "run", "-t", TABLE, "-s", "7", "-d", "8", "--realtime", "--view", "0",
                                       "-o", log], stdout=subprocess.PIPE, text=True)
             b.goto(read_url(bench, "flock-bench run --view", 40))
             b.wait_for("window.flockView && flockView.model.player.mode === 'live' && flockView.model.tick && "
