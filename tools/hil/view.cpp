@@ -31,8 +31,8 @@ std::string find_view()
 ViewProcess::ViewProcess(int port) : port_(port)
 {
     if (port < 0 || port > 65535) throw std::runtime_error("--view: the port must be 0..65535");
-    // Inherited by flock-view (no O_CLOEXEC): it binds its HTTP socket in this namespace.
-    host_netns_fd_ = open("/proc/self/ns/net", O_RDONLY);
+    // Passed to flock-view alone (close-on-exec but in its child): it binds its HTTP socket here.
+    host_netns_fd_ = open("/proc/self/ns/net", O_RDONLY | O_CLOEXEC);
     if (host_netns_fd_ < 0) throw std::runtime_error(std::string("--view: /proc/self/ns/net: ") + std::strerror(errno));
 }
 
@@ -53,6 +53,7 @@ void ViewProcess::start(const std::string& lcm_url)
     if (pid_ < 0) throw std::runtime_error(std::string("--view: fork: ") + std::strerror(errno));
     if (pid_ == 0) {
         dup2(fds[1], STDOUT_FILENO);
+        fcntl(host_netns_fd_, F_SETFD, 0);
         std::vector<char*> argv;
         for (std::string& s : argv_s) argv.push_back(s.data());
         argv.push_back(nullptr);
