@@ -3,7 +3,7 @@
 // (decoded from the LCM messages); g(z) is the follower's own cost_g, never recomputed here.
 "use strict";
 (function () {
-  const TRAIL = 600, G_HISTORY = 300, EVENTS = 300, CARD_MS = 100;
+  const TRAIL = 600, G_HISTORY = 300, EVENTS = 300, CARD_MS = 100, TITLE_PX = 32;
   const LEADER = "#0039a6", TARGET = "#c00000";
   const PALETTE = ["#d35400", "#007a33", "#7b2cbf", "#8b4513", "#00838f", "#b8860b", "#c2185b", "#37474f"];
   const MODE_CLASS = { FLOCK: "ok", STARTING: "neutral", OUT_OF_GRID: "warn", LEADER_STALE: "bad", NO_OWN_STATE: "bad" };
@@ -106,9 +106,9 @@
     let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
     for (const [x, y] of pts) { x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y); }
     const span = Math.max(x1 - x0, y1 - y0, 200) * 1.25;
-    const s = Math.min(w, h) / span;
+    const top = TITLE_PX, s = Math.min(w, h - top) / span;  // below the title strip
     const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
-    return { s: s, x: (x) => w / 2 + (x - cx) * s, y: (y) => h / 2 - (y - cy) * s, cx: cx, cy: cy, span: span };
+    return { s: s, x: (x) => w / 2 + (x - cx) * s, y: (y) => top + (h - top) / 2 - (y - cy) * s, cx: cx, cy: cy, span: span };
   }
 
   function grid(ctx, T, w, h) {
@@ -124,7 +124,7 @@
       const py = T.y(y); if (py < 0 || py > h) continue;
       ctx.beginPath(); ctx.moveTo(0, py); ctx.lineTo(w, py); ctx.stroke(); ctx.fillText(y.toFixed(0), 4, py - 3);
     }
-    ctx.fillStyle = "#fff"; ctx.fillRect(0, 0, w, 32);
+    ctx.fillStyle = "#fff"; ctx.fillRect(0, 0, w, TITLE_PX);
     ctx.fillStyle = "#000"; ctx.font = "bold 16px sans-serif";
     ctx.fillText("N \u2191   grid " + step + " m, east / north in the flock's frame" +
       (model.origin ? ", origin " + latlon(model.origin.split(",").map(Number)) : ""), 10, 22);
