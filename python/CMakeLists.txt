@@ -5,6 +5,7 @@
 #   flock.table_format   the table format's constants, from runtime/include/flock/table_format.h
 #   flock.host           the exit codes and LCM channel names of every program, from host/'s
 #                        flock/host/exit.h and flock/host/channels.h
+#   flock/view/libflock_view_geodetic.so   flock-view's --origin (tools/mavlink/geodetic.c)
 # and makes each program's wrapper from the one template flock-tool.in: here for the build
 # tree (${FLOCK_PYTHON_BUILD_DIR}/<program>), and for the install tree (bin/<program>, the
 # package in share/flock/python).
@@ -47,13 +48,25 @@ flock_c_constants(host HOST_ ${PROJECT_SOURCE_DIR}/host/include/flock/host/exit.
                   ${PROJECT_SOURCE_DIR}/host/include/flock/host/channels.h)
 add_custom_target(flock_python ALL DEPENDS ${_py} ${_gen}/table_format.py ${_gen}/host.py)
 
+# flock.view's --origin: flock-mavlink's geodetic code as a small shared library in the build
+# tree's flock/view (installed: the package's flock/view), found along flock.view's __path__ and
+# loaded with ctypes (flock/view/geo.py). Never instrumented: a sanitizer runtime cannot be
+# loaded into Python.
+add_library(flock_view_geodetic SHARED ${PROJECT_SOURCE_DIR}/tools/mavlink/geodetic.c)
+target_link_libraries(flock_view_geodetic PRIVATE m)
+target_compile_options(flock_view_geodetic PRIVATE -fno-sanitize=all)
+target_link_options(flock_view_geodetic PRIVATE -fno-sanitize=all)
+set_target_properties(flock_view_geodetic PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${_gen}/view)
+add_dependencies(flock_python flock_view_geodetic)
+
 # name:module of each program.
 set(FLOCK_PYTHON_PROGRAMS
   flock-rollid:rollid
   flock-fit-leader:fit_leader
   flock-jsbsim:jsbsim_plant
   flock-sim-autopilot:sim_autopilot
-  flock-bench-plot:plot_run)
+  flock-bench-plot:plot_run
+  flock-view:view)
 set(_exec FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 foreach(_p IN LISTS FLOCK_PYTHON_PROGRAMS)
   string(REPLACE ":" ";" _p "${_p}")
@@ -79,7 +92,8 @@ if(FLOCK_INSTALL)
   # The package and its generated modules in one folder; the JSBSim aircraft two levels above
   # it, as in the source tree (flock.jsbsim_plant finds aircraft/ there).
   install(DIRECTORY flock DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/python FILES_MATCHING PATTERN "*.py"
-          PATTERN "__pycache__" EXCLUDE)
+          PATTERN "*.html" PATTERN "*.css" PATTERN "*.js" PATTERN "__pycache__" EXCLUDE)
   install(DIRECTORY ${_gen} DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/python FILES_MATCHING PATTERN "*.py")
+  install(TARGETS flock_view_geodetic LIBRARY DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/python/flock/view)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/aircraft/zagi DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/aircraft)
 endif()

@@ -8,6 +8,7 @@ bin/<program> run them with the project's Python):
   flock.jsbsim_plant    flock-jsbsim          the JSBSim 6-DoF plant process of flock-bench
   flock.sim_autopilot   flock-sim-autopilot   a simulated ArduPlane for flock-mavlink
   flock.plot_run        flock-bench-plot      figures of one flock-bench run
+  flock.view            flock-view            the flock's LCM traffic, live or from a log, in the browser
   flock.autopilot_steps (no program)          step responses of the Zagi's autopilot
 
 Modules generated at build time (CMake, python/CMakeLists.txt) live in the build tree's

@@ -22,7 +22,8 @@ std::string find_view()
 {
     if (const char* env = std::getenv("FLOCK_VIEW")) return env;
     const std::string dir = executable_dir();
-    for (const std::string& c : {dir + "/flock-view", dir + "/../view/flock-view"}) {
+    // installed: bin/flock-view next to bin/flock-bench; build tree: tools/hil/ -> python/flock-view
+    for (const std::string& c : {dir + "/flock-view", dir + "/../../python/flock-view"}) {
         if (access(c.c_str(), X_OK) == 0) return c;
     }
     throw std::runtime_error("--view: flock-view not found next to flock-bench (set FLOCK_VIEW)");

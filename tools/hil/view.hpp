@@ -28,7 +28,8 @@ private:
     pid_t pid_ = -1;
 };
 
-/// flock-view: FLOCK_VIEW, else next to flock-bench (install tree), else ../view/ (build tree).
+/// flock-view: FLOCK_VIEW, else next to flock-bench (install tree), else the build tree's
+/// python/flock-view (../../python/ from tools/hil/).
 std::string find_view();
 
 }  // namespace flockbench

@@ -1,5 +1,7 @@
 """Latitude and longitude of the flock's local frame for flock-view, through flock-mavlink's own
-geodetic code (tools/mavlink/geodetic.c, built into libflock_view_geodetic.so next to this file):
+geodetic code (tools/mavlink/geodetic.c, built into libflock_view_geodetic.so: python/CMakeLists.txt
+puts it in the build tree's python/flock/view/ and installs it in share/flock/python/flock/view/;
+it is looked for along flock.view's __path__, FLOCK_VIEW_GEODETIC overrides it):
 the origin is parsed as the bridge parses its --origin, and a local east/north/up point is
 mapped back by Newton's method on the bridge's geo_to_enu, so the page and the bridge agree to
 well under a millimetre."""
@@ -7,8 +9,22 @@ import ctypes
 import math
 import os
 
-LIB = os.environ.get("FLOCK_VIEW_GEODETIC") or os.path.join(os.path.dirname(os.path.abspath(__file__)),
-                                                              "libflock_view_geodetic.so")
+import flock.view
+from flock import cli
+
+LIB_NAME = "libflock_view_geodetic.so"
+
+
+def find_lib():
+    """The library's path: FLOCK_VIEW_GEODETIC, else the first flock.view directory that holds it; None."""
+    if os.environ.get("FLOCK_VIEW_GEODETIC"):
+        return os.environ["FLOCK_VIEW_GEODETIC"]
+    for d in flock.view.__path__:
+        if os.path.isfile(os.path.join(d, LIB_NAME)):
+            return os.path.join(d, LIB_NAME)
+    return None
+
+
 M_PER_DEG = 111320.0  # first guess only; Newton's steps use the exact mapping
 
 
@@ -18,16 +34,24 @@ class GeoOrigin(ctypes.Structure):
                 ("sin_lon", ctypes.c_double), ("cos_lon", ctypes.c_double)]
 
 
-class GeoError(Exception):
-    pass
+class GeoError(cli.Refusal):
+    """A bad --origin (EXIT_USAGE), or no geodetic library to read it with (EXIT_IO, the environment)."""
+
+    def __init__(self, message, code=cli.EXIT_USAGE):
+        super().__init__(message, code)
 
 
 class Origin:
     def __init__(self, text):
+        lib = find_lib()
+        if lib is None:
+            raise GeoError("--origin needs %s (flock-mavlink's geodetic code, built with flock-view) in one of %s"
+                           % (LIB_NAME, ", ".join(flock.view.__path__)), cli.EXIT_IO)
         try:
-            self.lib = ctypes.CDLL(LIB)
+            self.lib = ctypes.CDLL(lib)
         except OSError as e:
-            raise GeoError("--origin needs %s (built with flock-mavlink's geodetic code): %s" % (LIB, e)) from None
+            raise GeoError("--origin needs %s (built with flock-mavlink's geodetic code): %s" % (lib, e),
+                           cli.EXIT_IO) from None
         self.lib.geo_origin_parse.argtypes = [ctypes.POINTER(GeoOrigin), ctypes.c_char_p]
         d = ctypes.c_double
         self.lib.geo_to_enu.argtypes = [ctypes.POINTER(GeoOrigin), d, d, d] + [ctypes.POINTER(d)] * 3

@@ -12,8 +12,8 @@ of states that were overtaken before a frame carried them is the "coalesced" fig
 import collections
 import math
 
-from flock import (aircraft_state_t, bench_event_t, bench_flock_t, bench_info_t, bench_info_v1_t, bench_tick_t,
-                   bridge_status_t, roll_command_t, security_status_t, signed_state_t, target_state_t)
+from flock.lcmtypes import (aircraft_state_t, bench_event_t, bench_flock_t, bench_info_t, bench_info_v1_t, bench_tick_t,
+                            bridge_status_t, roll_command_t, security_status_t, signed_state_t, target_state_t)
 
 TRAIL_POINTS = 600     # per aircraft and the target: the last 600 positions
 G_HISTORY = 300        # per follower: the last 300 decisions' g(z)

@@ -4,6 +4,7 @@ to the first byte that does not frame. A damaged or truncated log gives the even
 damage and one line saying where it is, so the page can play what there is and say so."""
 import struct
 
+from flock import cli
 from flock.view.intake import decode
 
 SYNC = 0xEDA1DA01
@@ -12,8 +13,8 @@ MAX_CHANNEL = 256
 MAX_LOG_BYTES = 2 ** 31
 
 
-class LogError(Exception):
-    """A log that cannot be read at all (one line)."""
+class LogError(cli.Refusal):
+    """A log that cannot be read at all (one line; EXIT_BAD_INPUT)."""
 
 
 def walk(data):

@@ -20,9 +20,10 @@ from websockets.asyncio.server import serve
 from websockets.datastructures import Headers
 from websockets.http11 import Response
 
-from flock.view.geo import GeoError, Origin
+from flock import cli
+from flock.view.geo import Origin
 from flock.view.intake import Flock
-from flock.view.logfile import LogError, Recording
+from flock.view.logfile import Recording
 
 STATIC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "static")
 TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=utf-8",
@@ -31,8 +32,11 @@ CLONE_NEWNET = 0x40000000
 MIN_SPEED, MAX_SPEED = 0.1, 1000.0
 
 
-class ViewError(Exception):
-    """A start-up error, one line."""
+class ViewError(cli.Refusal):
+    """A start-up error of the environment (LCM, the socket, the namespace): one line, EXIT_IO."""
+
+    def __init__(self, message):
+        super().__init__(message, cli.EXIT_IO)
 
 
 def static_files():
@@ -256,29 +260,22 @@ def parse_annulus(text):
 
 
 def parse_args(argv):
-    p = argparse.ArgumentParser(prog="flock-view", description="The flock's LCM traffic, live or from an "
+    p = cli.Parser(prog="flock-view", description="The flock's LCM traffic, live or from an "
                                 "LCM log, on a web page at http://127.0.0.1:PORT/ (docs/man/flock-view.1).")
     p.add_argument("log", nargs="?", help="LCM event log to play (default: join the live LCM network)")
     p.add_argument("--lcm-url", default="udpm://239.255.76.67:7667?ttl=0",
                    help="live: the LCM provider to join (default %(default)s)")
-    p.add_argument("-p", "--port", type=int, default=8470, help="HTTP port (default %(default)s; 0: any free)")
+    p.add_argument("-p", "--port", type=cli.integer(0, 65535), default=8470, help="HTTP port (default %(default)s; 0: any free)")
     p.add_argument("--bind", default="127.0.0.1", help="address to serve on (default %(default)s)")
     p.add_argument("--http-netns", help="serve from this network namespace (e.g. /proc/PID/ns/net)")
     p.add_argument("--leader", type=int, default=0, help="leader id when no FLOCK_BENCH_INFO says (default 0)")
     p.add_argument("--annulus", type=parse_annulus, help="A,B: the annulus radii (m) when no FLOCK_BENCH_INFO says")
     p.add_argument("--origin", help="LAT,LON,ALT: the local frame's geodetic origin, as flock-mavlink's --origin "
                    "(the page then shows latitudes and longitudes)")
-    p.add_argument("--speed", type=float, default=1.0, help="log: playback speed (default 1)")
+    p.add_argument("--speed", type=cli.number(MIN_SPEED, MAX_SPEED), default=1.0, help="log: playback speed (default 1)")
     p.add_argument("--paused", action="store_true", help="log: start paused")
-    p.add_argument("--max-rate", type=float, default=60.0, help="frames per second to a page at most (default 60)")
-    args = p.parse_args(argv)
-    if not 0 <= args.port <= 65535:
-        p.error("--port must be 0..65535")
-    if not (math.isfinite(args.speed) and MIN_SPEED <= args.speed <= MAX_SPEED):
-        p.error("--speed must be %g..%g" % (MIN_SPEED, MAX_SPEED))
-    if not (math.isfinite(args.max_rate) and 1 <= args.max_rate <= 1000):
-        p.error("--max-rate must be 1..1000")
-    return args
+    p.add_argument("--max-rate", type=cli.number(1, 1000), default=60.0, help="frames per second to a page at most (default 60)")
+    return p.parse_args(argv)
 
 
 async def run(args):
@@ -318,16 +315,20 @@ async def run(args):
     del lc
 
 
-def main(argv=None):
-    args = parse_args(sys.argv[1:] if argv is None else argv)
+def run_args(argv):
+    """The exit status follows docs/architecture.md: 2 a wrong command line (cli.Parser, a bad
+    --origin), 3 a log that cannot be read, 4 the environment (LCM, the socket, the namespace,
+    the geodetic library); 0 after SIGINT or SIGTERM."""
+    args = parse_args(argv)
     try:
         asyncio.run(run(args))
-    except (ViewError, LogError, GeoError) as e:
-        print("flock-view: error: %s" % e, file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
-        return 0
-    return 0
+        pass
+    return cli.EXIT_OK
+
+
+def main(argv=None):
+    return cli.run_main("flock-view", run_args, argv)
 
 
 if __name__ == "__main__":
