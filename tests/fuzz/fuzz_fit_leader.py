@@ -7,27 +7,14 @@ FLOCK_STATE payload (aircraft_state_t or signed_state_t by fingerprint), 3 a pol
 FitError, RollIdError, TableError) may come out; anything else is a
 finding. The message classes are the build's flock.lcmtypes (the build tree's python/ on PYTHONPATH) or,
 without a build, made here by lcm-gen --python. Seeds in tests/fuzz/corpus/fuzz_fit_leader/."""
-import glob
 import os
-import subprocess
 import sys
 import tempfile
 
 import atheris
+import generated_types
 
-import flock
-
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.join(HERE, "..", "..")
-try:
-    import flock.lcmtypes  # noqa: F401
-except ImportError:  # no build tree on PYTHONPATH: the classes from lcm-gen, as the build makes them
-    types = tempfile.mkdtemp(prefix="fuzz_fit_leader_types_")
-    subprocess.run(["lcm-gen", "--python", "--ppath", types] + sorted(glob.glob(os.path.join(REPO, "lcmtypes", "flock",
-                                                                                         "*.lcm"))), check=True,
-                   stdout=subprocess.DEVNULL)
-    os.rename(os.path.join(types, "flock"), os.path.join(types, "lcmtypes"))
-    flock.__path__.append(types)
+generated_types.ensure("fuzz_fit_leader_types_")
 with atheris.instrument_imports(include=["flock.fit_leader", "flock.rollid"]):
     from flock import fit_leader as fl
     from flock import rollid as fr

@@ -3,28 +3,16 @@ logfile.py) on arbitrary bytes. The first byte picks the input: even, a whole LC
 the decoding of every event, the state folded from all of them, a seek's replay); odd, one message
 on the channel the second byte picks among those flock-view knows and a few it does not. Every
 frame the page would get must encode as strict JSON. Only a one-line LogError may come out;
-anything else is a finding. The message classes come from FLOCK_LCM_PYTHON (the build's
-tools/view) or, without it, from lcm-gen --python run here. Seeds in tests/fuzz/corpus/fuzz_view/."""
-import glob
+anything else is a finding. The message classes are the build's flock.lcmtypes (the build tree's
+python/ on PYTHONPATH) or, without a build, made here by lcm-gen --python. Seeds in
+tests/fuzz/corpus/fuzz_view/."""
 import json
-import os
-import subprocess
 import sys
-import tempfile
 
 import atheris
+import generated_types
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.join(HERE, "..", "..")
-types = os.environ.get("FLOCK_LCM_PYTHON")
-if not types:
-    types = tempfile.mkdtemp(prefix="fuzz_view_types_")
-    subprocess.run(["lcm-gen", "--python", "--ppath", types] + sorted(glob.glob(os.path.join(REPO, "lcmtypes", "flock",
-                                                                                         "*.lcm"))), check=True,
-                   stdout=subprocess.DEVNULL)
-    # The view's modules next to the generated package flock, as the build lays them out.
-    os.symlink(os.path.abspath(os.path.join(REPO, "python", "flock", "view")), os.path.join(types, "flock", "view"))
-sys.path.insert(0, types)
+generated_types.ensure("fuzz_view_types_")
 with atheris.instrument_imports(include=["flock.view"]):
     from flock.view import intake, logfile
 

@@ -148,6 +148,8 @@ class Programs(unittest.TestCase):
              "flock-sim-autopilot: --origin: 'x' is not a number"),
             ("flock-jsbsim", ["--steps", "3"], "flock-jsbsim: unrecognized arguments: --steps 3"),
             ("flock-bench-plot", [], "flock-bench-plot: the following arguments are required: dir"),
+            ("flock-view", ["--port", "70000"], "flock-view: --port: '70000' is out of range (0 .. 65535)"),
+            ("flock-view", ["--speed", "fast"], "flock-view: --speed: 'fast' is not a number"),
         ]
         for program, args, line in cases:
             self.refused(program, args, line)
@@ -160,7 +162,8 @@ class Programs(unittest.TestCase):
 
     def test_no_environment(self):
         env = dict(os.environ, FLOCK_PYTHON="/nonexistent/python")
-        for program in ("flock-rollid", "flock-fit-leader", "flock-jsbsim", "flock-sim-autopilot", "flock-bench-plot"):
+        for program in ("flock-rollid", "flock-fit-leader", "flock-jsbsim", "flock-sim-autopilot", "flock-bench-plot",
+                        "flock-view"):
             r = run(program, "--help", env=env)
             self.assertEqual(r.returncode, 4, program)
             self.assertEqual(r.stderr.splitlines(),

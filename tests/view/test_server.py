@@ -1,18 +1,20 @@
 """flock-view's server without a browser: a page that is slow to take its frames never makes
 frames queue up (they are skipped and counted, then it gets the whole state, with every trail
 point), a page that keeps up gets every change as deltas whose trail points add up to the whole
-trail, and the log player's clock, seek and end behave. Environment: FLOCK_LCM_PYTHON (the
-build's tools/view: the message classes and the flock.view package), WORK."""
+trail, and the log player's clock, seek and end behave; its refusals end with the exit codes of
+docs/architecture.md. Environment: PYTHONPATH (the package flock with the build's generated
+modules)."""
 import asyncio
 import json
 import os
 import sys
+import tempfile
 
-sys.path.insert(0, os.environ["FLOCK_LCM_PYTHON"])
-from flock import aircraft_state_t, bench_tick_t  # noqa: E402
-from flock.view.intake import Flock  # noqa: E402
-from flock.view.logfile import HEADER, SYNC, Recording  # noqa: E402
-from flock.view.server import Player, View  # noqa: E402
+from flock.host import EXIT_BAD_INPUT, EXIT_USAGE
+from flock.lcmtypes import aircraft_state_t, bench_tick_t
+from flock.view.intake import Flock
+from flock.view.logfile import HEADER, SYNC, Recording
+from flock.view.server import Player, View, main
 
 
 def fail(msg):
@@ -109,7 +111,15 @@ def player():
           "the end of a truncated log not said so")
 
 
+def refusals():
+    missing = os.path.join(tempfile.mkdtemp(prefix="view_server_"), "no-such.lcmlog")
+    check(main([missing, "--port", "0"]) == EXIT_BAD_INPUT, "a missing log does not end with EXIT_BAD_INPUT")
+    # the geodetic library is found in the build tree (flock.view's __path__) and refuses the origin
+    check(main(["--origin", "91,0,0", "--port", "0"]) == EXIT_USAGE, "an origin out of range does not end with EXIT_USAGE")
+
+
 if __name__ == "__main__":
     asyncio.run(slow_and_fast_pages())
     player()
+    refusals()
     print("ok")

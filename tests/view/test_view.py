@@ -16,8 +16,9 @@
         stays responsive, coalesces and says so, ends on every aircraft's last state; garbage
         and unknown channels counted exactly.
 
-Environment: FLOCK_BENCH, FLOCK_VIEW, TABLE, WORK, FLOCK_LCM_PYTHON (the message classes),
-FLOCK_VIEW_SCREENSHOT (optional: where to write the page's screenshot)."""
+Environment: FLOCK_BENCH, FLOCK_VIEW (the build's python/flock-view), TABLE, WORK, PYTHONPATH (the
+package flock with the build's flock.lcmtypes), FLOCK_VIEW_SCREENSHOT (optional: where to write the
+page's screenshot)."""
 import math
 import os
 import re
@@ -26,12 +27,10 @@ import subprocess
 import sys
 import time
 
-sys.path.insert(0, os.environ["FLOCK_LCM_PYTHON"])
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import lcm  # noqa: E402
-from browser import Browser  # noqa: E402
-from flock import (aircraft_state_t, bench_flock_t, bench_info_t, bench_tick_t, bridge_status_t, roll_command_t,  # noqa: E402
-                   signed_state_t)
+import lcm
+from browser import Browser
+from flock.lcmtypes import (aircraft_state_t, bench_flock_t, bench_info_t, bench_tick_t, bridge_status_t,
+                            roll_command_t, signed_state_t)
 
 BENCH, VIEW, TABLE, WORK = (os.environ[k] for k in ("FLOCK_BENCH", "FLOCK_VIEW", "TABLE", "WORK"))
 SLOTS = {}  # follower id -> (bearing, width) rad, from the log's FLOCK_BENCH_FLOCK
