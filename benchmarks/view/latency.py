@@ -12,9 +12,11 @@ carries the server's wall clock), the states measured, and the server's CPU (uti
 flock-view process from /proc over the measuring window, % of one core), and for scale the
 browser's (every Chromium process; headless, software rendering).
 
-usage: latency.py FLOCK_VIEW LCM_PYTHON_DIR [--cases 3x10,20x10] [--seconds 20]
-  FLOCK_VIEW      the build's tools/view/flock-view
-  LCM_PYTHON_DIR  where the message classes are (the build's tools/view)"""
+usage: PYTHONPATH=python:build/dev/python:tests/view .venv/bin/python benchmarks/view/latency.py FLOCK_VIEW
+           [--cases 3x10,20x10] [--seconds 20]
+  FLOCK_VIEW  the build's python/flock-view (build/dev/python/flock-view)
+PYTHONPATH: the package flock with the build's generated modules (flock.lcmtypes), as the tests
+have it, and tests/view for the browser driver."""
 import argparse
 import math
 import os
@@ -24,8 +26,6 @@ import subprocess
 import sys
 import time
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "..", "tests", "view"))
 URL = "udpm://239.255.76.67:7667?ttl=0"
 
 
@@ -133,7 +133,6 @@ def one_case(view_exe, n, rate_hz, seconds, types):
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("view")
-    p.add_argument("lcm_python")
     p.add_argument("--cases", default="3x10,20x10")
     p.add_argument("--seconds", type=float, default=20.0)
     p.add_argument("--inner", action="store_true", help=argparse.SUPPRESS)
@@ -144,8 +143,7 @@ def main():
         sys.exit(subprocess.run(["unshare", "-n", sys.executable] + sys.argv + ["--inner"]).returncode)
     subprocess.run(["ip", "link", "set", "lo", "up"], check=True)
     subprocess.run(["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
-    sys.path.insert(0, a.lcm_python)
-    from flock import aircraft_state_t, roll_command_t
+    from flock.lcmtypes import aircraft_state_t, roll_command_t
     print("machine: %s, %d cores; load average at start %s" % (
         next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "?"),
         os.cpu_count(), " ".join(open("/proc/loadavg").read().split()[:3])))
