@@ -2,7 +2,8 @@
 # protocol by tests/view/browser.py):
 #   view.log   a short recorded bench log: connect, aircraft at their logged positions, play,
 #              end, seek, undecodable/unknown counts, a truncated log said so
-#   view.live  flock-bench run --realtime --view 0 in a network namespace of the test's own
+#   view.live  flock-bench run --realtime --view 0 in a network namespace of the test's own;
+#              flock-bench finds the build tree's python/flock-view itself (no FLOCK_VIEW)
 #   view.burst 20 aircraft x 300 states at once on live LCM: responsive, coalesced, last state shown
 #   view.server the server without a browser: a slow page skips frames and then gets the whole
 #              state, deltas add up; the log player's clock, seek and end; the exit codes of refusals

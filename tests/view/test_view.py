@@ -254,8 +254,10 @@ def test_live():
     bench = None
     try:
         with Browser() as b:  # up before the run, which then takes 8 s of wall clock
+            # without FLOCK_VIEW: flock-bench finds the build tree's python/flock-view itself
+            bench_env = {k: v for k, v in os.environ.items() if k != "FLOCK_VIEW"}
             bench = subprocess.Popen([BENCH, "run", "-t", TABLE, "-s", "7", "-d", "8", "--realtime", "--view", "0",
-                                      "-o", log], stdout=subprocess.PIPE, text=True)
+                                      "-o", log], stdout=subprocess.PIPE, text=True, env=bench_env)
             b.goto(read_url(bench, "flock-bench run --view", 40))
             b.wait_for("window.flockView && flockView.model.player.mode === 'live' && flockView.model.tick && "
                        "Object.keys(flockView.model.aircraft).length === 3 && Object.values("
