@@ -66,7 +66,8 @@ if rc != 0 or got != want:
 
 rc, out, err = run(BASE + '[mavlink]\nudp_listen = "127.0.0.1:14550"\n')
 got = [shlex.split(line) for line in out.splitlines()]
-if (rc != 0 or got[1][-2:] != ["--udp-listen", "127.0.0.1:14550"] or "--engage" in got[1] or "--baud" in got[1]
+link = got[1].index("--udp-listen") if rc == 0 and "--udp-listen" in got[1] else -1
+if (rc != 0 or got[1][link:link + 2] != ["--udp-listen", "127.0.0.1:14550"] or "--engage" in got[1] or "--baud" in got[1]
         or "--key" in got[1] or "--trust" in got[0] or "--accept-risk" in got[1]):
     bad.append("udp config, no engage and unsigned by default: %r %s" % (got, err))
 
