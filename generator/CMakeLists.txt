@@ -78,7 +78,7 @@ if(FLOCKGEN_MPI)
 endif()
 
 add_executable(flockgen src/main.cpp)
-target_link_libraries(flockgen PRIVATE flock::gen flock::policy_files_core CLI11::CLI11)
+target_link_libraries(flockgen PRIVATE flock::gen flock::policy_files_core flock::host CLI11::CLI11)
 target_compile_options(flockgen PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
 
 if(FLOCK_INSTALL)

@@ -25,6 +25,7 @@
 #include <CLI/CLI.hpp>
 
 #include "flock/atomic_file.h"
+#include "flock/host/exit.h"
 #include "flockgen/config.hpp"
 #include "flockgen/error.hpp"
 #include "flockgen/horizons.hpp"
@@ -531,8 +532,8 @@ int main(int argc, char** argv)
     } catch (const CLI::ParseError& e) {
         if (!job.root()) return e.get_exit_code() == 0 ? 0 : 2;  // every rank parsed the same: one message
         if (e.get_exit_code() == 0) return app.exit(e);
-        app.exit(e);
-        return 2;
+        std::fprintf(stderr, "flockgen: %s\n", e.what());  // one line, as every program (docs/architecture.md)
+        return HOST_EXIT_USAGE;
     }
     // Ctrl-C / SIGTERM stop a run (also one started in the background, where SIGINT
     // comes ignored) and remove its temporary output (flock/atomic_file.h).

@@ -79,7 +79,7 @@ set_tests_properties(hil.e2e_hil PROPERTIES FIXTURES_REQUIRED tiny_table LABELS 
 
 add_executable(fake_aircraft fake_aircraft.c)
 set_target_properties(fake_aircraft PROPERTIES C_STANDARD 99)
-target_link_libraries(fake_aircraft PRIVATE flock::lcmtypes m)
+target_link_libraries(fake_aircraft PRIVATE flock::lcmtypes flock::host m)
 add_test(NAME hil.e2e_external
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_external.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:fake_aircraft>
           ${_table} ${_work}/ext)

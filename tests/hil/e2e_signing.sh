@@ -53,13 +53,13 @@ if "$keygen" "$k" 2>/dev/null; then echo "flock-keygen replaced an existing key"
 if "$keygen" --id "$k.key" 2>/dev/null; then echo "a secret key read as public" >&2; exit 1; fi
 "$keygen" --force "$k" >/dev/null 2>&1
 test "$("$keygen" --id "$k.pub")" != "$id"
-# the follower refuses a secret key, a missing key and a damaged replay state (exit 4)
+# the follower refuses a secret key, a missing key and a damaged replay state (exit 3, a bad input file)
 follow() {
   set +e
   "$follower" --id 1 --leader 0 --controller pursuit --lcm-url memq:// --max-runtime-s 1 "$@" 2>/dev/null
   rc=$?
   set -e
-  test $rc = 4 || { echo "flock-follower $*: exit $rc, wanted 4" >&2; exit 1; }
+  test $rc = 3 || { echo "flock-follower $*: exit $rc, wanted 3" >&2; exit 1; }
 }
 follow --trust "$k.key"
 follow --trust "$work/missing.pub"

@@ -13,13 +13,7 @@
 #include <time.h>
 
 #include "flock/flock_aircraft_state_t.h"
-
-static int64_t wall_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
+#include "flock/host/clock.h"
 
 int main(int argc, char **argv)
 {
@@ -45,7 +39,7 @@ int main(int argc, char **argv)
         flock_aircraft_state_t s;
         struct timespec d = {0, 100000000};
         memset(&s, 0, sizeof s);
-        s.utime = wall_us();
+        s.utime = host_wall_us();
         s.aircraft_id = id;
         s.seq = k;
         s.x_m = x0 + 200.0 * cos(w * t);

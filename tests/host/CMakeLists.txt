@@ -10,3 +10,17 @@ add_test(NAME host.unit
   COMMAND sh -c "rm -rf '${work}' && mkdir -p '${work}' && '$<TARGET_FILE:test_host>' '${work}' '${FLOCK_TEST_TINY_TABLE}'")
 set_tests_properties(host.unit PROPERTIES LABELS unit FIXTURES_REQUIRED tiny_table)
 
+# Each program with a bad number in an option: one line, exit status 2 (bad_numbers.sh).
+set(_programs "")
+foreach(_p follower:flock-follower mavlink:flock-mavlink bench:flock-bench inspect:flock-inspect
+           flockgen:flockgen state_publisher:state_publisher)
+  string(REPLACE ":" ";" _p "${_p}")
+  list(GET _p 0 _name)
+  list(GET _p 1 _target)
+  if(TARGET ${_target})
+    list(APPEND _programs "${_name}=$<TARGET_FILE:${_target}>")
+  endif()
+endforeach()
+add_test(NAME host.bad_numbers
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_numbers.sh ${CMAKE_CURRENT_BINARY_DIR}/bad-numbers ${_programs})
+set_tests_properties(host.bad_numbers PROPERTIES LABELS unit)

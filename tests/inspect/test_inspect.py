@@ -614,8 +614,8 @@ class TestSlice(unittest.TestCase):
                 marked += in_slot
         self.assertGreater(marked, 0)
 
-    def test_unwritable_output_exits_3(self):
-        rc, out, err = run("slice", "-o", path("no/such/dir/x.png"), path("a.flkt"), check_rc=3)
+    def test_unwritable_output_exits_4(self):
+        rc, out, err = run("slice", "-o", path("no/such/dir/x.png"), path("a.flkt"), check_rc=4)
         self.assertIn("cannot create", err)
 
 
@@ -830,10 +830,10 @@ class TestBadFiles(unittest.TestCase):
         rc, out, err = run("verify", padded, check_rc=0)
         self.assertIn("10 bytes after the end of the table", out)
 
-    def test_unwritable_outputs_exit_3(self):
+    def test_unwritable_outputs_exit_4(self):
         for fmt in ("csv", "hdf5"):
             target = path("no/such/dir/out." + fmt)
-            rc, out, err = run("export", "--format", fmt, "-o", target, path("a.flkt"), check_rc=3)
+            rc, out, err = run("export", "--format", fmt, "-o", target, path("a.flkt"), check_rc=4)
             self.assertIn("cannot create", err)
             self.assertFalse(os.path.exists(target))
 

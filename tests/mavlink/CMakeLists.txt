@@ -48,7 +48,7 @@ if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-keygen)
   add_executable(check_signed_state check_signed_state.c)
   set_target_properties(check_signed_state PROPERTIES C_STANDARD 99)
   target_compile_options(check_signed_state PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
-  target_link_libraries(check_signed_state PRIVATE flock_signing)
+  target_link_libraries(check_signed_state PRIVATE flock_signing flock::host)
   add_test(NAME mavlink.signed
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/signed_bridge.sh $<TARGET_FILE:flock-keygen> $<TARGET_FILE:flock-mavlink>
             ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot $<TARGET_FILE:check_signed_state>

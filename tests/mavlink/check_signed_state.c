@@ -16,6 +16,7 @@
 #include <time.h>
 
 #include "flock/flock_aircraft_state_t.h"
+#include "flock/host/clock.h"
 #include "signing.h"
 
 typedef struct check {
@@ -24,13 +25,6 @@ typedef struct check {
     signing_replay_t replay, scratch;
     int64_t last_counter;
 } check_t;
-
-static int64_t wall_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
 
 static void fail(check_t *c, const char *what, int rc)
 {
@@ -59,7 +53,7 @@ static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user
     if (rc != SIGNING_REJECTED(SIGNING_REJECT_BAD_SIGNATURE)) {
         fail(c, "another key under the aircraft's key id is not refused as a bad signature", rc);
     }
-    rc = signing_verify(&c->mine, &c->replay, rbuf->data, rbuf->data_size, c->id, wall_us(), 2000000, &env);
+    rc = signing_verify(&c->mine, &c->replay, rbuf->data, rbuf->data_size, c->id, host_wall_us(), 2000000, &env);
     if (rc != SIGNING_OK) {
         fail(c, "the aircraft's key does not accept it", rc);
         return;
@@ -101,7 +95,7 @@ int main(int argc, char **argv)
     }
     c.id = atoi(argv[2]);
     want = atoi(argv[3]);
-    t_end = wall_us() + (int64_t)(atof(argv[4]) * 1e6);
+    t_end = host_wall_us() + (int64_t)(atof(argv[4]) * 1e6);
     if (signing_init() != 0 || read_pub(argv[5], &a) || read_pub(argv[6], &b)) return 2;
     forged = b;
     forged.key_id = a.key_id;
@@ -117,7 +111,7 @@ int main(int argc, char **argv)
     if (!lcm) return 2;
     snprintf(ch, sizeof ch, "FLOCK_STATE_%d", c.id);
     lcm_subscribe(lcm, ch, on_state, &c);
-    while (c.good < want && c.bad == 0 && wall_us() < t_end) {
+    while (c.good < want && c.bad == 0 && host_wall_us() < t_end) {
         struct pollfd p = {lcm_get_fileno(lcm), POLLIN, 0};
         if (poll(&p, 1, 100) > 0) lcm_handle(lcm);
     }

@@ -3,7 +3,8 @@
 # makes itself: flock-sim-autopilot -> MAVLink/UDP on 127.0.0.1 -> flock-mavlink --key -> LCM ->
 # check_signed_state, twice (a bridge restart: the second run's counters must continue above the
 # first's, checked against the same replay state file). Bad key files (mode 0644, a public key
-# file, a missing file) stop the bridge before it starts, exit 2, with one line on stderr.
+# file, a missing file) stop the bridge before it starts, exit 3 (a bad input file), with one line
+# on stderr.
 # usage: signed_bridge.sh FLOCK_KEYGEN FLOCK_MAVLINK SIM_AUTOPILOT CHECK_SIGNED_STATE WORKDIR
 set -eu
 keygen=$1 bridge=$2 sim=$3 check=$4 work=$5
@@ -21,7 +22,7 @@ for k in "$work/open.key" "$work/public.key" "$work/missing.key"; do
   "$bridge" --id 1 --origin $origin --udp-listen 127.0.0.1:14550 --lcm-url memq:// --key "$k" \
     --max-runtime-s 1 >"$work/bad.out" 2>"$work/bad.txt" || rc=$?
   lines=$(wc -l <"$work/bad.txt")
-  if [ $rc -ne 2 ] || [ "$lines" -ne 1 ] || [ -s "$work/bad.out" ] || ! grep -q "^flock-mavlink: --key: .*$k" "$work/bad.txt"; then
+  if [ $rc -ne 3 ] || [ "$lines" -ne 1 ] || [ -s "$work/bad.out" ] || ! grep -q "^flock-mavlink: --key: .*$k" "$work/bad.txt"; then
     echo "FAILED: bad key $k: exit $rc, stderr:"; cat "$work/bad.txt"; exit 1
   fi
   cat "$work/bad.txt"

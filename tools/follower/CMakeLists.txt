@@ -17,7 +17,7 @@ target_compile_options(flock_follower_auth PRIVATE
 
 add_executable(flock-follower follower_main.c)
 set_target_properties(flock-follower PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
-target_link_libraries(flock-follower PRIVATE flock_follower_core flock_follower_auth)
+target_link_libraries(flock-follower PRIVATE flock_follower_core flock_follower_auth flock::host)
 target_compile_options(flock-follower PRIVATE
   $<$<C_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow>)
 

@@ -4,33 +4,30 @@
  */
 #define _POSIX_C_SOURCE 200809L
 
-#include <errno.h>
 #include <getopt.h>
 #include <lcm/lcm.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "flock/flock_bench_tick_t.h"
 #include "flock/flock_security_status_t.h"
+#include "flock/host/channels.h"
+#include "flock/host/clock.h"
+#include "flock/host/exit.h"
+#include "flock/host/parse.h"
+#include "flock/host/stop.h"
+#include "flock/host/table_file.h"
 #include "follower_auth.h"
 #include "follower_core.h"
 
-static volatile sig_atomic_t g_stop = 0;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    g_stop = 1;
-}
+#define PROGRAM "flock-follower"
 
 typedef struct node {
     follower_t core;
     lcm_t *lcm;
     char cmd_channel[128];
-    char sec_channel[128];
+    char sec_channel[HOST_CHANNEL_BYTES];
     follower_auth_t auth; /* the authentication gate (follower_auth.h) */
     int lockstep;
     int verbose;
@@ -61,26 +58,12 @@ typedef struct options {
     double sig_window_s;                    /* --sig-window-s */
 } options_t;
 
-static int64_t wall_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
-
-static int64_t mono_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
-
 static int64_t node_now_us(const node_t *n)
 {
     if (n->lockstep) {
         return n->last_tick_us >= 0 ? n->last_tick_us + n->step_us : -1;
     }
-    return wall_us();
+    return host_wall_us();
 }
 
 static void on_state(node_t *n, int src, const lcm_recv_buf_t *rbuf, const char *channel)
@@ -150,28 +133,6 @@ static void publish_decision(node_t *n, int64_t t_us, int64_t step)
     }
 }
 
-static void *read_file(const char *path, size_t *size)
-{
-    FILE *fp = fopen(path, "rb");
-    void *buf = NULL;
-    long len;
-    if (fp == NULL) {
-        return NULL;
-    }
-    if (fseek(fp, 0, SEEK_END) != 0 || (len = ftell(fp)) < 0 || fseek(fp, 0, SEEK_SET) != 0) {
-        fclose(fp);
-        return NULL;
-    }
-    buf = malloc(len > 0 ? (size_t)len : 1u);
-    if (buf != NULL && len > 0 && fread(buf, 1, (size_t)len, fp) != (size_t)len) {
-        free(buf);
-        buf = NULL;
-    }
-    fclose(fp);
-    *size = (size_t)len;
-    return buf;
-}
-
 static void usage(FILE *out)
 {
     fprintf(out,
@@ -209,9 +170,9 @@ static void usage(FILE *out)
             "  -v, --verbose            one line per decision on stderr\n"
             "  -h, --help               this text\n"
             "\n"
-            "Exit status: 0 normal end (signal, final tick or --max-runtime-s), 1 bad usage,\n"
-            "2 table cannot be read or is invalid, 3 LCM cannot be set up, 4 a key or the\n"
-            "replay state file cannot be used.\n");
+            "Exit status: 0 normal end (signal, final tick or --max-runtime-s), 1 bad configuration,\n"
+            "2 bad usage, 3 the table, a key or the replay state file cannot be used, 4 LCM cannot\n"
+            "be set up (docs/architecture.md).\n");
 }
 
 enum {
@@ -236,12 +197,25 @@ enum {
     OPT_ALLOW_UNSIGNED
 };
 
-static int parse_double(const char *s, double *out)
+/* The range of each numeric option (open or closed ends as set_number() checks them). */
+static const struct number_range {
+    int opt;
+    double lo, hi;
+} number_ranges[] = {
+    {OPT_STEP, 0.0, 3600.0},     {OPT_LEADER_TO, 0.0, 3600.0}, {OPT_OWN_TO, 0.0, 3600.0},
+    {OPT_LOST_ROLL, -30.0, 30.0}, {OPT_MAX_SPEED, 0.0, 1000.0}, {OPT_P_GAIN, 0.0, 100.0},
+    {OPT_P_LEAD, 0.0, 100.0},    {OPT_P_BLEND, 0.0, 10000.0},  {OPT_MAX_RUNTIME, 0.0, 1e9},
+    {OPT_SIG_WINDOW, 0.0, 600.0}};
+
+static const struct number_range *number_range_of(int opt)
 {
-    char *end = NULL;
-    errno = 0;
-    *out = strtod(s, &end);
-    return errno == 0 && end != s && *end == '\0';
+    size_t i;
+    for (i = 0; i < sizeof number_ranges / sizeof number_ranges[0]; i++) {
+        if (number_ranges[i].opt == opt) {
+            return &number_ranges[i];
+        }
+    }
+    return NULL;
 }
 
 /* Sets the numeric option opt to v. Returns 0, 1 (v out of range) or -1 (no such option). */
@@ -255,12 +229,10 @@ static int set_number(options_t *o, int opt, double v)
         return 0;
     case OPT_LEADER_TO:
         if (!(v > 0.0 && v < 3600.0)) return 1;
-        cfg->leader_timeout_us = (int64_t)(v * 1e6);
-        return 0;
+        return host_seconds_to_us(v, &cfg->leader_timeout_us) == HOST_PARSE_OK ? 0 : 1;
     case OPT_OWN_TO:
         if (!(v > 0.0 && v < 3600.0)) return 1;
-        cfg->own_timeout_us = (int64_t)(v * 1e6);
-        return 0;
+        return host_seconds_to_us(v, &cfg->own_timeout_us) == HOST_PARSE_OK ? 0 : 1;
     case OPT_LOST_ROLL:
         if (!(v >= -30.0 && v <= 30.0)) return 1;
         cfg->lost_roll_rad = (float)v * FLOCK_DEG_TO_RAD_F;
@@ -282,7 +254,7 @@ static int set_number(options_t *o, int opt, double v)
         cfg->pursuit_blend_m = (float)v;
         return 0;
     case OPT_MAX_RUNTIME:
-        if (!(v >= 0.0)) return 1;
+        if (!(v >= 0.0 && v <= 1e9)) return 1;
         o->max_runtime_s = v;
         return 0;
     case OPT_SIG_WINDOW:
@@ -293,23 +265,42 @@ static int set_number(options_t *o, int opt, double v)
     }
 }
 
-/* An aircraft id option (--id, --leader). Returns 0, or 1 after the message. */
-static int set_id(int32_t *id, int numeric, double v, const char *name)
+/* A numeric option's text: parsed, range-checked and set. Returns 0, or HOST_EXIT_USAGE after the line. */
+static int number_option(options_t *o, int opt, const char *name, const char *text)
 {
-    if (!numeric || v < 0 || v > 2147483647.0) {
-        fprintf(stderr, "flock-follower: --%s needs a non-negative integer\n", name);
-        return 1;
+    const struct number_range *r = number_range_of(opt);
+    double v = 0.0;
+    host_parse_status_t st = host_parse_double(text, -1e300, 1e300, &v);
+    char option[64];
+    snprintf(option, sizeof option, "--%s", name);
+    if (r == NULL) {
+        usage(stderr);
+        return HOST_EXIT_USAGE;
+    }
+    if (st == HOST_PARSE_OK && set_number(o, opt, v) != 0) {
+        st = HOST_PARSE_RANGE;
+    }
+    return st == HOST_PARSE_OK ? 0 : host_option_error(PROGRAM, option, text, st, r->lo, r->hi);
+}
+
+/* An aircraft id option (--id, --leader). Returns 0, or HOST_EXIT_USAGE after the line. */
+static int set_id(int32_t *id, const char *text, const char *option)
+{
+    int64_t v = 0;
+    const host_parse_status_t st = host_parse_int64(text, 0, INT32_MAX, &v);
+    if (st != HOST_PARSE_OK) {
+        return host_option_error(PROGRAM, option, text, st, 0.0, (double)INT32_MAX);
     }
     *id = (int32_t)v;
     return 0;
 }
 
-/* A --trust or --own-trust key file for channel src. Returns 0, or 1 after the message. */
+/* A --trust or --own-trust key file for channel src. Returns 0, or HOST_EXIT_USAGE after the message. */
 static int add_trust(options_t *o, int src, const char *path)
 {
     if (o->n_trust[src] >= SIGNING_MAX_KEYS) {
         fprintf(stderr, "flock-follower: at most %d keys per channel\n", SIGNING_MAX_KEYS);
-        return 1;
+        return HOST_EXIT_USAGE;
     }
     o->trust[src][o->n_trust[src]++] = path;
     return 0;
@@ -347,18 +338,16 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
     int have_id = 0, have_leader = 0;
-    int opt;
+    int opt, longindex = -1, rc;
 
-    while ((opt = getopt_long(argc, argv, "i:l:t:c:u:vh", opts, NULL)) != -1) {
-        double v = 0.0;
-        const int numeric = optarg != NULL && parse_double(optarg, &v);
+    while ((opt = getopt_long(argc, argv, "i:l:t:c:u:vh", opts, &longindex)) != -1) {
         switch (opt) {
         case 'i':
-            if (set_id(&o->cfg.self_id, numeric, v, "id") != 0) return 1;
+            if ((rc = set_id(&o->cfg.self_id, optarg, "--id")) != 0) return rc;
             have_id = 1;
             break;
         case 'l':
-            if (set_id(&o->cfg.leader_id, numeric, v, "leader") != 0) return 1;
+            if ((rc = set_id(&o->cfg.leader_id, optarg, "--leader")) != 0) return rc;
             have_leader = 1;
             break;
         case 't': o->table_path = optarg; break;
@@ -369,7 +358,7 @@ static int parse_options(int argc, char **argv, options_t *o)
                 o->cfg.controller = FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT;
             } else {
                 fprintf(stderr, "flock-follower: unknown controller '%s' (table | pursuit)\n", optarg);
-                return 1;
+                return HOST_EXIT_USAGE;
             }
             break;
         case 'u': o->url = optarg; break;
@@ -382,104 +371,70 @@ static int parse_options(int argc, char **argv, options_t *o)
         case OPT_CMD_CH: snprintf(o->cmd_ch, sizeof o->cmd_ch, "%s", optarg); break;
         case OPT_TRUST:
         case OPT_OWN_TRUST:
-            if (add_trust(o, opt == OPT_TRUST ? FOLLOWER_SRC_LEADER : FOLLOWER_SRC_OWN, optarg) != 0) return 1;
+            if ((rc = add_trust(o, opt == OPT_TRUST ? FOLLOWER_SRC_LEADER : FOLLOWER_SRC_OWN, optarg)) != 0) return rc;
             break;
         case OPT_REPLAY_STATE: o->replay_state = optarg; break;
         case OPT_ALLOW_UNSIGNED: o->allow_unsigned = 1; break;
-        default: {
-            int rc;
-            if (opt == '?' || !numeric) {
-                if (opt != '?') {
-                    fprintf(stderr, "flock-follower: option needs a number: '%s'\n",
-                            optarg ? optarg : "");
-                }
-                usage(stderr);
-                return 1;
-            }
-            rc = set_number(o, opt, v);
-            if (rc < 0) {
-                usage(stderr);
-                return 1;
-            }
-            if (rc > 0) {
-                fprintf(stderr, "flock-follower: value out of range: '%s'\n", optarg);
-                return 1;
+        case '?': usage(stderr); return HOST_EXIT_USAGE;
+        default:
+            if ((rc = number_option(o, opt, longindex >= 0 ? opts[longindex].name : "?", optarg)) != 0) {
+                return rc;
             }
             break;
         }
-        }
+        longindex = -1;
     }
     if (optind < argc || !have_id || !have_leader) {
         fprintf(stderr, "flock-follower: --id and --leader are required\n");
         usage(stderr);
-        return 1;
+        return HOST_EXIT_USAGE;
     }
     if (o->cfg.self_id == o->cfg.leader_id) {
         fprintf(stderr, "flock-follower: --id and --leader must differ\n");
-        return 1;
+        return HOST_EXIT_USAGE;
     }
     if (o->cfg.controller == FLOCK_ROLL_COMMAND_T_CONTROLLER_TABLE && o->table_path == NULL) {
         fprintf(stderr, "flock-follower: --table FILE is required for the table controller\n");
-        return 1;
+        return HOST_EXIT_USAGE;
     }
     /* Default channels. */
     if (o->leader_ch[0] == '\0') {
-        snprintf(o->leader_ch, sizeof o->leader_ch, "FLOCK_STATE_%d", o->cfg.leader_id);
+        host_channel(o->leader_ch, sizeof o->leader_ch, HOST_CH_STATE, o->cfg.leader_id);
     }
     if (o->state_ch[0] == '\0') {
-        snprintf(o->state_ch, sizeof o->state_ch, "FLOCK_STATE_%d", o->cfg.self_id);
+        host_channel(o->state_ch, sizeof o->state_ch, HOST_CH_STATE, o->cfg.self_id);
     }
     if (o->cmd_ch[0] == '\0') {
-        snprintf(o->cmd_ch, sizeof o->cmd_ch, "FLOCK_CMD_%d", o->cfg.self_id);
+        host_channel(o->cmd_ch, sizeof o->cmd_ch, HOST_CH_CMD, o->cfg.self_id);
     }
     return -1;
 }
 
-/* Sets up the authentication gate from the options. Returns 0, or exit status 4. */
+/* Sets up the authentication gate from the options. Returns 0, or HOST_EXIT_BAD_INPUT. */
 static int auth_open(follower_auth_t *a, const options_t *o)
 {
     int src, i;
     follower_auth_init(a, o->cfg.self_id);
     if (o->sig_window_s > 0.0) {
-        a->window_us = (int64_t)(o->sig_window_s * 1e6);
+        host_seconds_to_us(o->sig_window_s, &a->window_us); /* at most 600 s: always fits */
     }
     if (signing_init() != 0) {
         fprintf(stderr, "flock-follower: libsodium cannot be initialised\n");
-        return 4;
+        return HOST_EXIT_FAILURE;
     }
     for (src = 0; src < 2; src++) {
         for (i = 0; i < o->n_trust[src]; i++) {
-            if (follower_auth_trust(a, src, o->trust[src][i]) != 0) return 4;
+            if (follower_auth_trust(a, src, o->trust[src][i]) != 0) return HOST_EXIT_BAD_INPUT;
         }
     }
     if (o->replay_state != NULL && follower_auth_state_file(a, o->replay_state) != 0) {
-        return 4;
+        return HOST_EXIT_BAD_INPUT;
     }
     if (!follower_auth_signing(a) && !o->allow_unsigned) {
         fprintf(stderr,
                 "flock-follower %d: WARNING: no --trust key: UNSIGNED leader state is accepted; "
                 "anyone who can transmit on the link can steer this aircraft (docs/security.md)\n",
                 o->cfg.self_id);
-    }
-    return 0;
-}
-
-/* Reads and opens the policy table. Returns 0, or exit status 2 after the message. */
-static int load_table(const char *path, flock_table_t *table, void **buf)
-{
-    size_t size = 0;
-    int rc;
-    *buf = read_file(path, &size);
-    if (*buf == NULL) {
-        fprintf(stderr, "flock-follower: cannot read table '%s': %s\n", path, strerror(errno));
-        return 2;
-    }
-    rc = flock_table_open(table, *buf, size);
-    if (rc < 0) {
-        fprintf(stderr, "flock-follower: table '%s' is not usable: %s\n", path, flock_strerror(rc));
-        free(*buf);
-        *buf = NULL;
-        return 2;
     }
     return 0;
 }
@@ -493,13 +448,13 @@ static void say_hello(node_t *n, int64_t t_us)
     flock_roll_command_t_publish(n->lcm, n->cmd_channel, &hello);
 }
 
-/* Opens LCM and subscribes. Returns 0, or exit status 3 after the message. */
+/* Opens LCM and subscribes. Returns 0, or HOST_EXIT_IO after the message. */
 static int node_open(node_t *n, const options_t *o)
 {
     n->lcm = lcm_create(o->url);
     if (n->lcm == NULL) {
         fprintf(stderr, "flock-follower: cannot create LCM (%s)\n", o->url ? o->url : "default URL");
-        return 3;
+        return HOST_EXIT_IO;
     }
     lcm_subscribe(n->lcm, o->leader_ch, on_leader, n);
     lcm_subscribe(n->lcm, o->state_ch, on_own, n);
@@ -513,20 +468,20 @@ static int node_open(node_t *n, const options_t *o)
  * tick or max_runtime_s (0: no limit). */
 static void run_node(node_t *n, double max_runtime_s)
 {
-    const int64_t start = mono_us();
+    const int64_t start = host_mono_us();
     int64_t next_decision = start + n->step_us;
     int64_t decision_count = 0;
     int64_t next_hello = start + 1000000;
-    while (!g_stop) {
+    while (!host_stop_requested()) {
         int timeout_ms = 100;
-        const int64_t now = mono_us();
+        const int64_t now = host_mono_us();
         if (max_runtime_s > 0.0 && (double)(now - start) * 1e-6 > max_runtime_s) {
             break;
         }
         if (!n->lockstep) {
             const int64_t wait = next_decision - now;
             if (wait <= 0) {
-                publish_decision(n, wall_us(), decision_count++);
+                publish_decision(n, host_wall_us(), decision_count++);
                 next_decision += n->step_us;
                 if (next_decision < now) {
                     next_decision = now + n->step_us; /* fell behind: re-phase */
@@ -542,7 +497,7 @@ static void run_node(node_t *n, double max_runtime_s)
             next_hello = now + 1000000;
         }
         if (lcm_handle_timeout(n->lcm, timeout_ms) < 0) {
-            if (!g_stop) { /* a signal interrupts the wait: not an error */
+            if (!host_stop_requested()) { /* a signal interrupts the wait: not an error */
                 fprintf(stderr, "flock-follower: LCM receive failed\n");
             }
             break;
@@ -561,18 +516,20 @@ int main(int argc, char **argv)
 {
     options_t o;
     node_t n;
-    flock_table_t table;
-    void *table_buf = NULL;
+    host_table_file_t table;
+    char err[600];
     int rc;
 
     memset(&o, 0, sizeof o);
+    memset(&table, 0, sizeof table);
     follower_config_default(&o.cfg);
-    snprintf(o.tick_ch, sizeof o.tick_ch, "FLOCK_TICK");
+    snprintf(o.tick_ch, sizeof o.tick_ch, "%s", HOST_CH_TICK);
     rc = parse_options(argc, argv, &o);
     if (rc >= 0) {
         return rc;
     }
-    if (o.table_path != NULL && (rc = load_table(o.table_path, &table, &table_buf)) != 0) {
+    if (o.table_path != NULL && (rc = host_table_load(&table, o.table_path, err, sizeof err)) != HOST_EXIT_OK) {
+        fprintf(stderr, "flock-follower: %s\n", err);
         return rc;
     }
     memset(&n, 0, sizeof n);
@@ -580,29 +537,23 @@ int main(int argc, char **argv)
     n.lockstep = o.lockstep;
     n.verbose = o.verbose;
     snprintf(n.cmd_channel, sizeof n.cmd_channel, "%s", o.cmd_ch);
-    snprintf(n.sec_channel, sizeof n.sec_channel, "FLOCK_SECURITY_%d", o.cfg.self_id);
+    host_channel(n.sec_channel, sizeof n.sec_channel, HOST_CH_SECURITY, o.cfg.self_id);
     if ((rc = auth_open(&n.auth, &o)) != 0) {
-        free(table_buf);
+        host_table_free(&table);
         return rc;
     }
-    if (follower_init(&n.core, &o.cfg, o.table_path ? &table : NULL) != FLOCK_OK) {
+    if (follower_init(&n.core, &o.cfg, o.table_path ? &table.table : NULL) != FLOCK_OK) {
         fprintf(stderr, "flock-follower: bad configuration\n");
-        free(table_buf);
-        return 1;
+        host_table_free(&table);
+        return HOST_EXIT_FAILURE;
     }
     n.step_us = (int64_t)((double)o.cfg.step_s * 1e6);
     if ((rc = node_open(&n, &o)) != 0) {
-        free(table_buf);
+        host_table_free(&table);
         return rc;
     }
-    {
-        struct sigaction sa;
-        memset(&sa, 0, sizeof sa);
-        sa.sa_handler = on_signal;
-        sigaction(SIGINT, &sa, NULL);
-        sigaction(SIGTERM, &sa, NULL);
-    }
-    say_hello(&n, n.lockstep ? 0 : wall_us());
+    host_stop_on_signals();
+    say_hello(&n, n.lockstep ? 0 : host_wall_us());
     if (n.verbose) {
         fprintf(stderr, "flock-follower %d: up, leader %d, %s controller, %s mode\n", o.cfg.self_id,
                 o.cfg.leader_id,
@@ -611,6 +562,6 @@ int main(int argc, char **argv)
     }
     run_node(&n, o.max_runtime_s);
     lcm_destroy(n.lcm);
-    free(table_buf);
-    return 0;
+    host_table_free(&table);
+    return HOST_EXIT_OK;
 }

@@ -14,7 +14,7 @@ find_package(CLI11 REQUIRED)
 add_library(flock_bench_lib STATIC scenario.cpp faults.cpp bus.cpp fleet.cpp runner.cpp analysis.cpp
   self_exe.cpp plant.cpp keys.cpp slots.cpp)
 target_include_directories(flock_bench_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(flock_bench_lib PUBLIC flock::runtime flock::gen flock::lcmtypes flock_follower_core
+target_link_libraries(flock_bench_lib PUBLIC flock::runtime flock::host flock::gen flock::lcmtypes flock_follower_core
   flock_signing)
 # The JSBSim plant (plant.hpp): tools/jsbsim/flock_jsbsim.py run by the project's venv python
 # (scripts/setup.sh; FLOCK_PYTHON at run time overrides it), from the install tree or this source tree.

@@ -22,26 +22,14 @@
 #include "flock/flock_target_state_t.h"
 #include "follower_core.h"
 #include "signing.h"
+#include "flock/host/angle.h"
+#include "flock/host/channels.h"
+#include "errors.hpp"
 
 namespace flockbench {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-
-bool suffix_id(const std::string& ch, const char* prefix, int* id)
-{
-    const size_t n = std::strlen(prefix);
-    if (ch.compare(0, n, prefix) != 0 || ch.size() == n || ch.size() > n + 9) return false;
-    int v = 0;
-    for (size_t i = n; i < ch.size(); ++i) {
-        if (ch[i] < '0' || ch[i] > '9') return false;
-        v = v * 10 + (ch[i] - '0');
-    }
-    *id = v;
-    return true;
-}
 
 constexpr int64_t kMaxUtime = 1LL << 62;  // keeps every time difference well inside int64
 
@@ -159,8 +147,8 @@ std::string num(double v)
 std::string slot_json(const FollowerMetrics& f)
 {
     if (!(f.slot.width_rad > 0.0)) return "";
-    return ", \"slot\": {\"bearing_deg\": " + num(f.slot.bearing_rad / kDeg) + ", \"width_deg\": " +
-           num(f.slot.width_rad / kDeg) + ", \"in_cost\": " + (f.slot.in_cost ? "true" : "false") +
+    return ", \"slot\": {\"bearing_deg\": " + num(f.slot.bearing_rad / HOST_DEG_TO_RAD) + ", \"width_deg\": " +
+           num(f.slot.width_rad / HOST_DEG_TO_RAD) + ", \"in_cost\": " + (f.slot.in_cost ? "true" : "false") +
            "}, \"slot_share\": " + num(f.slot_share) + ", \"slot_share_after_recovery\": " +
            (f.slot_share_after_recovery >= 0 ? num(f.slot_share_after_recovery) : "null");
 }
@@ -218,8 +206,8 @@ void LogAnalyzer::take_flock(const Flock& m)
     for (int32_t i = 0; i < m.n_followers; ++i) {
         const double b = m.slot_bearing_rad[i], w = m.slot_width_rad[i];
         // a slot the runtime could not measure (flock_slot_distance's rules) makes the message void
-        if (m.follower_id[i] < 0 || slots.count(m.follower_id[i]) || !(std::fabs(b) <= kPi + 1e-6) ||
-            !(w >= 0.0 && w < 2.0 * kPi)) {
+        if (m.follower_id[i] < 0 || slots.count(m.follower_id[i]) || !(std::fabs(b) <= HOST_PI + 1e-6) ||
+            !(w >= 0.0 && w < 2.0 * HOST_PI)) {
             return;
         }
         slots[m.follower_id[i]] = Slot{b, w, w > 0.0 && m.slot_in_cost[i] != 0};
@@ -265,7 +253,7 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
         }
         take_flock(m);
         flock_bench_flock_t_decode_cleanup(&m);
-    } else if (suffix_id(ch, "FLOCK_TRUTH_", &id) || suffix_id(ch, "FLOCK_STATE_", &id)) {
+    } else if (host_channel_id(ch.c_str(), HOST_CH_TRUTH, &id) || host_channel_id(ch.c_str(), HOST_CH_STATE, &id)) {
         flock_aircraft_state_t m;
         signing_envelope_t env;
         const void* state = data;
@@ -304,7 +292,7 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
         if (std::isfinite(m.x_m) && std::isfinite(m.y_m) && m.utime > 0 && m.utime <= kMaxUtime) {
             target_[m.utime] = {m.x_m, m.y_m};
         }
-    } else if (suffix_id(ch, "FLOCK_CMD_", &id)) {
+    } else if (host_channel_id(ch.c_str(), HOST_CH_CMD, &id)) {
         flock_roll_command_t m;
         if (flock_roll_command_t_decode(data, 0, n, &m) < 0) {
             undecodable_++;
@@ -314,7 +302,7 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
         Cmd c{m.utime, m.mode, m.roll_cmd_rad, m.cost_g, m.n_rejected,
               std::vector<int64_t>(m.rejected, m.rejected + FOLLOWER_N_REJECT), m.n_stale, m.leader_age_us};
         cmds_[id].push_back(c);
-    } else if (suffix_id(ch, "FLOCK_SECURITY_", &id)) {
+    } else if (host_channel_id(ch.c_str(), HOST_CH_SECURITY, &id)) {
         flock_security_status_t m;
         if (flock_security_status_t_decode(data, 0, n, &m) < 0) {
             undecodable_++;
@@ -331,7 +319,7 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
         }
         events_.push_back(Event{m.utime, m.kind, m.aircraft_id, m.text ? m.text : ""});
         flock_bench_event_t_decode_cleanup(&m);
-    } else if (ch == "FLOCK_TICK") {
+    } else if (ch == HOST_CH_TICK) {
         // decoded by the followers; garbage on it is counted there
     }
 }
@@ -527,7 +515,7 @@ void count_commands(const std::vector<LogAnalyzer::Cmd>& cmds, FollowerMetrics* 
         fm->decisions++;
         fm->modes[c.mode]++;
         if (c.mode == FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE) continue;  // not an instruction
-        if (std::isfinite(prev)) fm->max_cmd_step_deg = std::max(fm->max_cmd_step_deg, std::fabs(c.roll_cmd - prev) / kDeg);
+        if (std::isfinite(prev)) fm->max_cmd_step_deg = std::max(fm->max_cmd_step_deg, std::fabs(c.roll_cmd - prev) / HOST_DEG_TO_RAD);
         prev = c.roll_cmd;
         last = c.by_reason;
         last_total = c.rejected;
@@ -581,7 +569,7 @@ void count_events(const std::vector<LogAnalyzer::Event>& events, RunMetrics* m)
 
 RunMetrics LogAnalyzer::finish()
 {
-    if (!have_info_) throw std::runtime_error("the log holds no FLOCK_BENCH_INFO: not a flock-bench run");
+    if (!have_info_) throw InputError("the log holds no FLOCK_BENCH_INFO: not a flock-bench run");
     RunMetrics m;
     m.seed = seed_;
     m.controller = controller_;
@@ -609,10 +597,10 @@ void LogAnalyzer::find_instants(RunMetrics* m)
         (void)s;
         if (target_.count(t)) times_.push_back(t);
     }
-    if (times_.empty()) throw std::runtime_error("the log holds no leader states with target positions");
+    if (times_.empty()) throw InputError("the log holds no leader states with target positions");
     m->instants = static_cast<int64_t>(times_.size());
     for (size_t k = 1; k < times_.size(); ++k) {
-        const double step = std::fabs(leader.at(times_[k]).cmd - leader.at(times_[k - 1]).cmd) / kDeg;
+        const double step = std::fabs(leader.at(times_[k]).cmd - leader.at(times_[k - 1]).cmd) / HOST_DEG_TO_RAD;
         if (std::isfinite(step)) m->leader_max_cmd_step_deg = std::max(m->leader_max_cmd_step_deg, step);
     }
 }
@@ -714,7 +702,7 @@ void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const
 {
     {
         std::ofstream o(dir + "/timeseries.csv");
-        if (!o) throw std::runtime_error("cannot write into '" + dir + "'");
+        if (!o) throw IoError("cannot write into '" + dir + "'");
         o << "t_s,target_x_m,target_y_m";
         for (int id : ids_) {
             o << ",x_m_" << id << ",y_m_" << id << ",heading_deg_" << id << ",roll_deg_" << id << ",cmd_deg_" << id
@@ -741,12 +729,12 @@ void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const
                     continue;
                 }
                 const State& s = it->second;
-                o << "," << num(s.x) << "," << num(s.y) << "," << num(s.psi / kDeg) << "," << num(s.phi / kDeg) << ","
-                  << num(s.cmd / kDeg) << "," << num(az_.at(id)[k] / kDeg) << "," << num(range_.at(id)[k]) << ","
+                o << "," << num(s.x) << "," << num(s.y) << "," << num(s.psi / HOST_DEG_TO_RAD) << "," << num(s.phi / HOST_DEG_TO_RAD) << ","
+                  << num(s.cmd / HOST_DEG_TO_RAD) << "," << num(az_.at(id)[k] / HOST_DEG_TO_RAD) << "," << num(range_.at(id)[k]) << ","
                   << sees_.at(id)[k] << "," << num(trace_.at(id)[k]);
             }
             for (const auto& f : m.followers) {
-                o << "," << num(g_.at(f.id)[k]) << "," << num(d_.at(f.id)[k]) << "," << num(z3_.at(f.id)[k] / kDeg) << ","
+                o << "," << num(g_.at(f.id)[k]) << "," << num(d_.at(f.id)[k]) << "," << num(z3_.at(f.id)[k] / HOST_DEG_TO_RAD) << ","
                   << num(rho_.at(f.id)[k]);
             }
             o << "," << num(fused_[k]) << "," << num(leader_[k]);
@@ -824,7 +812,7 @@ void LogAnalyzer::write(const std::string& dir, const RunMetrics& m) const
 RunMetrics analyze_log(const std::string& log_path, const std::string& out_dir, bool write_files)
 {
     std::ifstream in(log_path, std::ios::binary);
-    if (!in) throw std::runtime_error("cannot open log '" + log_path + "': " + std::strerror(errno));
+    if (!in) throw InputError("cannot open log '" + log_path + "': " + std::strerror(errno));
     const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     LogAnalyzer an;
     const size_t skipped = walk_lcm_log(bytes.data(), bytes.size(),
@@ -859,7 +847,7 @@ std::string format_metrics(const RunMetrics& m)
     for (const auto& f : m.followers) {
         if (!(f.slot.width_rad > 0.0)) continue;
         std::snprintf(b, sizeof b, "follower %d slot: %.0f deg, width %.0f deg%s; in it %.0f%% of the time, %s after recovery\n",
-                      f.id, f.slot.bearing_rad / kDeg, f.slot.width_rad / kDeg, f.slot.in_cost ? "" : " (analysis only)",
+                      f.id, f.slot.bearing_rad / HOST_DEG_TO_RAD, f.slot.width_rad / HOST_DEG_TO_RAD, f.slot.in_cost ? "" : " (analysis only)",
                       100.0 * f.slot_share,
                       f.slot_share_after_recovery >= 0 ? fixed1(100.0 * f.slot_share_after_recovery, "%").c_str() : "-");
         o << b;

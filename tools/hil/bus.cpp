@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -11,33 +10,21 @@
 
 #include "flock/flock_roll_command_t.h"
 #include "follower_core.h"
+#include "flock/host/channels.h"
+#include "errors.hpp"
 
 namespace flockbench {
-
-int64_t mono_us()
-{
-    return std::chrono::duration_cast<std::chrono::microseconds>(
-               std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-}
-
-int64_t wall_us()
-{
-    return std::chrono::duration_cast<std::chrono::microseconds>(
-               std::chrono::system_clock::now().time_since_epoch())
-        .count();
-}
 
 Bus::Bus(const std::string& url, const std::string& log_path, const std::vector<int>& followers,
          const std::vector<int>& external)
 {
     for (int id : external) external_[id].utime = -1;
     log_ = lcm_eventlog_create(log_path.c_str(), "w");
-    if (log_ == nullptr) throw std::runtime_error("cannot write log '" + log_path + "': " + std::strerror(errno));
+    if (log_ == nullptr) throw IoError("cannot write log '" + log_path + "': " + std::strerror(errno));
     lcm_ = lcm_create(url.c_str());
     if (lcm_ == nullptr) {
         lcm_eventlog_destroy(log_);
-        throw std::runtime_error("cannot create LCM for '" + url + "'");
+        throw IoError("cannot create LCM for '" + url + "'");
     }
     lcm_subscribe(lcm_, ".*", on_any, this);
     for (int id : followers) slots_[id] = CommandSlot{};
@@ -51,9 +38,9 @@ Bus::~Bus()
 
 void Bus::handle_for(int64_t us)
 {
-    const int64_t end = mono_us() + us;
+    const int64_t end = host_mono_us() + us;
     for (;;) {
-        const int64_t left = end - mono_us();
+        const int64_t left = end - host_mono_us();
         if (left <= 0) break;
         lcm_handle_timeout(lcm_, static_cast<int>(std::max<int64_t>(1, left / 1000)));
     }
@@ -61,24 +48,24 @@ void Bus::handle_for(int64_t us)
 
 bool Bus::wait_started(const std::vector<int>& ids, double timeout_s)
 {
-    const int64_t end = mono_us() + static_cast<int64_t>(timeout_s * 1e6);
+    const int64_t end = host_mono_us() + static_cast<int64_t>(timeout_s * 1e6);
     for (;;) {
         bool all = true;
         for (int id : ids) all = all && slots_[id].started;
         if (all) return true;
-        if (mono_us() > end) return false;
+        if (host_mono_us() > end) return false;
         lcm_handle_timeout(lcm_, 20);
     }
 }
 
 bool Bus::wait_external(double timeout_s)
 {
-    const int64_t end = mono_us() + static_cast<int64_t>(timeout_s * 1e6);
+    const int64_t end = host_mono_us() + static_cast<int64_t>(timeout_s * 1e6);
     for (;;) {
         bool all = true;
         for (auto& [id, m] : external_) all = all && m.utime > 0;
         if (all) return true;
-        if (mono_us() > end) return false;
+        if (host_mono_us() > end) return false;
         lcm_handle_timeout(lcm_, 20);
     }
 }
@@ -95,9 +82,9 @@ void Bus::on_any(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
     ev.data = rbuf->data;
     lcm_eventlog_write_event(bus->log_, &ev);
 
-    if (std::strncmp(channel, "FLOCK_STATE_", 12) == 0 && !bus->external_.empty()) {
+    if (std::strncmp(channel, HOST_CH_STATE, std::strlen(HOST_CH_STATE)) == 0 && !bus->external_.empty()) {
         bus->on_external_state(rbuf, channel);
-    } else if (std::strncmp(channel, "FLOCK_CMD_", 10) == 0) {
+    } else if (std::strncmp(channel, HOST_CH_CMD, std::strlen(HOST_CH_CMD)) == 0) {
         bus->on_command(rbuf, channel);
     }
 }

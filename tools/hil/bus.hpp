@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "flock/flock_aircraft_state_t.h"
+#include "flock/host/clock.h"
 
 namespace flockbench {
 
@@ -22,10 +23,6 @@ struct CommandSlot {
     double roll_cmd_rad = 0.0;
     bool instruction = true;  // false for MODE_NO_OWN_STATE: keep the setpoint
 };
-
-/// Monotonic and wall clocks, microseconds.
-int64_t mono_us();
-int64_t wall_us();
 
 class Bus {
 public:

@@ -2,6 +2,7 @@
 #include "faults.hpp"
 
 #include "flock/model.h"
+#include "flock/host/angle.h"
 
 #include <algorithm>
 #include <cmath>
@@ -115,7 +116,7 @@ flock_aircraft_state_t forged_message(const flock_aircraft_state_t& m, int64_t n
     // to the right of the heading (counter-clockwise from east): (sin psi, -cos psi)
     f.x_m += away * std::sin(static_cast<double>(m.heading_rad));
     f.y_m -= away * std::cos(static_cast<double>(m.heading_rad));
-    f.heading_rad = static_cast<float>(flock_wrap_angle_d(static_cast<double>(m.heading_rad) - 30.0 * 3.14159265358979323846 / 180.0));
+    f.heading_rad = static_cast<float>(flock_wrap_angle_d(static_cast<double>(m.heading_rad) - 30.0 * HOST_PI / 180.0));
     f.utime = m.utime + 1;
     return f;
 }

@@ -17,6 +17,7 @@
 
 #include "keys.hpp"
 #include "self_exe.hpp"
+#include "errors.hpp"
 
 namespace flockbench {
 
@@ -105,8 +106,8 @@ bool FollowerProcess::stop(double timeout_s)
         return clean_;
     }
     ::kill(pid_, SIGTERM);
-    const int64_t end = mono_us() + static_cast<int64_t>(timeout_s * 1e6);
-    while (mono_us() < end) {
+    const int64_t end = host_mono_us() + static_cast<int64_t>(timeout_s * 1e6);
+    while (host_mono_us() < end) {
         if (waitpid(pid_, &status, WNOHANG) == pid_) {
             pid_ = -1;
             note(status, true);
@@ -158,11 +159,11 @@ void Fleet::start(Bus& bus)
         started.push_back(id);
     }
     if (!bus.wait_started(started, start_timeout_s_)) {
-        throw std::runtime_error("a follower did not come up within --start-timeout-s (see its stderr)");
+        throw RunFailure("a follower did not come up within --start-timeout-s (see its stderr)");
     }
     // Followers that run elsewhere announce themselves the same way; wait for them too.
     if (!no_spawn_.empty() && !bus.wait_started(no_spawn_, start_timeout_s_)) {
-        throw std::runtime_error("an external follower (--no-spawn) did not announce itself");
+        throw RunFailure("an external follower (--no-spawn) did not announce itself");
     }
 }
 
@@ -186,7 +187,7 @@ void Fleet::kill(int id, Bus& bus)
 void Fleet::restart(int id, Bus& bus)
 {
     procs_.at(id)->start();
-    if (!bus.wait_started({id}, start_timeout_s_)) throw std::runtime_error("restarted follower did not come up");
+    if (!bus.wait_started({id}, start_timeout_s_)) throw RunFailure("restarted follower did not come up");
 }
 
 int64_t Fleet::stop_all()

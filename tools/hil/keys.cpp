@@ -1,5 +1,6 @@
 // keys.cpp - see keys.hpp.
 #include "keys.hpp"
+#include "errors.hpp"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -30,7 +31,7 @@ void write_pair(const std::string& base, const signing_keypair_t& kp)
 {
     char err[600] = "";
     if (signing_write_keypair(base.c_str(), &kp, 1, err, sizeof err) != 0) {
-        throw std::runtime_error(std::string("--sign: ") + err);
+        throw IoError(std::string("--sign: ") + err);
     }
 }
 

@@ -13,7 +13,9 @@
 #include <string>
 
 #include "analysis.hpp"
+#include "errors.hpp"
 #include "faults.hpp"
+#include "flock/host/exit.h"
 #include "runner.hpp"
 #include "self_exe.hpp"
 
@@ -33,7 +35,7 @@ int do_analyze(const std::string& log, const std::string& out, bool plot, bool q
 {
     if (mkdir(out.c_str(), 0755) != 0 && errno != EEXIST) {
         std::fprintf(stderr, "flock-bench: cannot create '%s': %s\n", out.c_str(), std::strerror(errno));
-        return 2;
+        return HOST_EXIT_IO;
     }
     const flockbench::RunMetrics m = flockbench::analyze_log(log, out, true);
     if (!quiet) std::fputs(flockbench::format_metrics(m).c_str(), stdout);
@@ -41,17 +43,25 @@ int do_analyze(const std::string& log, const std::string& out, bool plot, bool q
         const std::string script = plot_script();
         if (script.empty()) {
             std::fprintf(stderr, "flock-bench: plotting script not found (set FLOCK_PLOT_SCRIPT)\n");
-            return 4;
+            return HOST_EXIT_FAILURE;
         }
         const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out + "'";
         if (std::system(cmd.c_str()) != 0) {
             std::fprintf(stderr, "flock-bench: plotting failed (%s)\n", cmd.c_str());
-            return 4;
+            return HOST_EXIT_FAILURE;
         }
         if (!quiet) std::printf("figures: %s/trajectories.png %s/flocking.png %s/sensing.png\n", out.c_str(), out.c_str(), out.c_str());
     }
     if (!quiet) std::printf("metrics: %s/metrics.json, time series: %s/timeseries.csv\n", out.c_str(), out.c_str());
-    return 0;
+    return HOST_EXIT_OK;
+}
+
+/// CLI11's refusal as the one line every flock program prints; --help exits 0.
+int refuse(const CLI::App& app, const CLI::ParseError& e)
+{
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "flock-bench: %s\n", e.what());
+    return HOST_EXIT_USAGE;
 }
 
 }  // namespace
@@ -124,7 +134,7 @@ int main(int argc, char** argv)
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        return refuse(app, e);
     }
     try {
         if (run->parsed()) {
@@ -147,11 +157,20 @@ int main(int argc, char** argv)
                              static_cast<long long>(s.follower_failures));
             }
             const int rc = analyze_dir.empty() ? 0 : do_analyze(cfg.log_path, analyze_dir, plot, false);
-            return rc != 0 ? rc : (s.follower_failures > 0 ? 5 : 0);
+            return rc != 0 ? rc : (s.follower_failures > 0 ? HOST_EXIT_FAILURE : HOST_EXIT_OK);
         }
         return do_analyze(log_in, out_dir, plot2, false);
-    } catch (const std::exception& e) {
+    } catch (const flockbench::InputError& e) {
         std::fprintf(stderr, "flock-bench: %s\n", e.what());
-        return 2;
+        return HOST_EXIT_BAD_INPUT;
+    } catch (const flockbench::IoError& e) {
+        std::fprintf(stderr, "flock-bench: %s\n", e.what());
+        return HOST_EXIT_IO;
+    } catch (const flockbench::RunFailure& e) {
+        std::fprintf(stderr, "flock-bench: %s\n", e.what());
+        return HOST_EXIT_FAILURE;
+    } catch (const std::exception& e) {  // a bad option or run configuration
+        std::fprintf(stderr, "flock-bench: %s\n", e.what());
+        return HOST_EXIT_USAGE;
     }
 }

@@ -16,6 +16,7 @@
 
 #include "flock/model.h"
 #include "self_exe.hpp"
+#include "errors.hpp"
 
 #ifndef FLOCK_SOURCE_DIR
 #define FLOCK_SOURCE_DIR ""
@@ -116,7 +117,7 @@ public:
     }
 
 private:
-    [[noreturn]] void fail() const { throw std::runtime_error("the JSBSim plant sent a reply that is not JSON"); }
+    [[noreturn]] void fail() const { throw RunFailure("the JSBSim plant sent a reply that is not JSON"); }
     void ws()
     {
         while (p_ < s_.size() && (s_[p_] == ' ' || s_[p_] == '\t' || s_[p_] == '\r' || s_[p_] == '\n')) ++p_;
@@ -213,7 +214,7 @@ double number(const Json& o, const char* k)
 {
     const Json* v = o.get(k);
     if (!v || v->type != Json::Type::number || !std::isfinite(v->num)) {
-        throw std::runtime_error(std::string("the JSBSim plant's reply has no number '") + k + "'");
+        throw RunFailure(std::string("the JSBSim plant's reply has no number '") + k + "'");
     }
     return v->num;
 }
@@ -321,19 +322,19 @@ void JsbsimPlant::exchange(const std::string& request, std::vector<AircraftState
     std::string line;
     int c;
     while ((c = std::fgetc(from_)) != EOF && c != '\n') line += static_cast<char>(c);
-    if (line.empty()) throw std::runtime_error("the JSBSim plant '" + name_ + "' ended without answering (its error is above)");
+    if (line.empty()) throw RunFailure("the JSBSim plant '" + name_ + "' ended without answering (its error is above)");
     const Json r = JsonReader(line).parse();
     const Json* ok = r.get("ok");
     if (!ok || ok->type != Json::Type::boolean || !ok->b) {
         const Json* e = r.get("error");
-        throw std::runtime_error("JSBSim plant: " + (e && e->type == Json::Type::string ? e->str : line.substr(0, 200)));
+        throw RunFailure("JSBSim plant: " + (e && e->type == Json::Type::string ? e->str : line.substr(0, 200)));
     }
     const Json* list = r.get("aircraft");
     size_t j = 0;
     for (size_t i = 0; i < aircraft.size(); ++i) {
         if (!simulated[i]) continue;
         if (!list || list->type != Json::Type::array || j >= list->items.size()) {
-            throw std::runtime_error("the JSBSim plant's reply has too few aircraft");
+            throw RunFailure("the JSBSim plant's reply has too few aircraft");
         }
         const Json& o = list->items[j++];
         AircraftState& s = aircraft[i];

@@ -28,6 +28,9 @@
 #include "keys.hpp"
 #include "scenario.hpp"
 #include "slots.hpp"
+#include "flock/host/angle.h"
+#include "flock/host/channels.h"
+#include "errors.hpp"
 
 namespace flockbench {
 
@@ -108,8 +111,6 @@ void check_config(const RunConfig& cfg)
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 constexpr int64_t kLockstepEpochUs = 1600000000LL * 1000000LL;  // fixed clock: deterministic logs
 
 flock_aircraft_state_t to_msg(const AircraftState& s, int id, int64_t utime, int64_t seq)
@@ -173,9 +174,9 @@ public:
         msg_.beta_per_m = t.table.cost.beta_per_m;
         msg_.recover_g_m = static_cast<float>(cfg.recover_g_m);
         msg_.recover_hold_s = static_cast<float>(cfg.recover_hold_s);
-        msg_.for_min_rad = static_cast<float>(FLOCK_BENCH_INFO_T_FOR_MIN_DEG * kDeg);
-        msg_.for_max_rad = static_cast<float>(FLOCK_BENCH_INFO_T_FOR_MAX_DEG * kDeg);
-        msg_.sensor_sigma_rad = static_cast<float>(cfg.sensor_sigma_deg * kDeg);
+        msg_.for_min_rad = static_cast<float>(FLOCK_BENCH_INFO_T_FOR_MIN_DEG * HOST_DEG_TO_RAD);
+        msg_.for_max_rad = static_cast<float>(FLOCK_BENCH_INFO_T_FOR_MAX_DEG * HOST_DEG_TO_RAD);
+        msg_.sensor_sigma_rad = static_cast<float>(cfg.sensor_sigma_deg * HOST_DEG_TO_RAD);
         msg_.leader_id = sc.leader_id;
         msg_.n_aircraft = static_cast<int32_t>(sc.ids.size());
         msg_.aircraft_id = ids_.data();
@@ -294,10 +295,10 @@ StepLoop::StepLoop(const RunParts& p, double step_s, int64_t base_us)
       n_steps_(static_cast<int64_t>(std::floor(p.cfg.duration_s / step_s + 1e-9))),
       commands_(p.commands), seq_(p.sc.ids.size(), 0)
 {
-    garbage_channels_.push_back("FLOCK_TICK");
+    garbage_channels_.push_back(HOST_CH_TICK);
     for (int id : sc_.ids) {
-        garbage_channels_.push_back(chan("FLOCK_STATE_", id));
-        if (id != sc_.leader_id) garbage_channels_.push_back(chan("FLOCK_CMD_", id));
+        garbage_channels_.push_back(chan(HOST_CH_STATE, id));
+        if (id != sc_.leader_id) garbage_channels_.push_back(chan(HOST_CH_CMD, id));
     }
 }
 
@@ -318,14 +319,14 @@ void StepLoop::run(RunInfo& info)
     info.publish(bus_.lcm(), base_us_);
     event(base_us_, 0, FLOCK_BENCH_EVENT_T_KIND_RUN_START, -1,
           "run start, seed " + std::to_string(cfg_.seed) + ", controller " + cfg_.controller);
-    const int64_t mono_base = mono_us();
+    const int64_t mono_base = host_mono_us();
     for (int64_t k = 0; k <= n_steps_; ++k) {
         const double t_s = static_cast<double>(k) * step_s_;
         const int64_t t_us = base_us_ + k * step_us_;
         if (!cfg_.lockstep) {
             // Pace at wall-clock speed, serving LCM in between.
             const int64_t due = mono_base + 500000 + k * step_us_;
-            bus_.handle_for(due - mono_us());
+            bus_.handle_for(due - host_mono_us());
         }
         process_faults(k, t_s, t_us);
         for (size_t i = 0; i < sc_.ids.size(); ++i) {
@@ -385,12 +386,12 @@ void StepLoop::publish_truth(int64_t t_us)
     flock_target_state_t_publish(bus_.lcm(), "FLOCK_TARGET", &tm);
     for (size_t i = 0; i < sc_.ids.size(); ++i) {
         const flock_aircraft_state_t m = to_msg(sc_.aircraft[i], sc_.ids[i], t_us, seq_[i]);
-        flock_aircraft_state_t_publish(bus_.lcm(), chan("FLOCK_TRUTH_", sc_.ids[i]).c_str(), &m);
+        flock_aircraft_state_t_publish(bus_.lcm(), chan(HOST_CH_TRUTH, sc_.ids[i]).c_str(), &m);
     }
     for (size_t i = 1; i < sc_.ids.size(); ++i) {
         if (sc_.is_external(sc_.ids[i])) continue;  // it reports itself
         const flock_aircraft_state_t m = to_msg(sc_.aircraft[i], sc_.ids[i], t_us, seq_[i]++);
-        publish_state(chan("FLOCK_STATE_", sc_.ids[i]), m);
+        publish_state(chan(HOST_CH_STATE, sc_.ids[i]), m);
     }
 }
 
@@ -399,7 +400,7 @@ void StepLoop::publish_leader(int64_t k, double t_s, int64_t t_us)
 {
     const int leader = sc_.leader_id;
     if (sc_.is_external(leader)) return;
-    const std::string channel = chan("FLOCK_STATE_", leader);
+    const std::string channel = chan(HOST_CH_STATE, leader);
     const flock_aircraft_state_t lm = to_msg(sc_.aircraft[0], leader, t_us, seq_[0]++);
     leader_history_.push_back(lm);
     if (p_.keys.on()) leader_sealed_.push_back(p_.keys.seal(leader, lm));
@@ -446,7 +447,7 @@ void StepLoop::inject(int64_t k, int64_t t_us, const std::vector<Injection>& inj
         } else if (inj.kind == Injection::Kind::attack) {
             attack(k, t_us, inj);
         } else {
-            flock_aircraft_state_t_publish(bus_.lcm(), chan("FLOCK_STATE_", leader).c_str(), &inj.message);
+            flock_aircraft_state_t_publish(bus_.lcm(), chan(HOST_CH_STATE, leader).c_str(), &inj.message);
             event(t_us, k, FLOCK_BENCH_EVENT_T_KIND_GARBAGE_SENT, leader, "implausible leader message: " + inj.what);
         }
     }
@@ -468,7 +469,7 @@ void StepLoop::publish_state(const std::string& channel, const flock_aircraft_st
 void StepLoop::attack(int64_t k, int64_t t_us, const Injection& inj)
 {
     const int leader = sc_.leader_id;
-    const std::string channel = chan("FLOCK_STATE_", leader);
+    const std::string channel = chan(HOST_CH_STATE, leader);
     std::vector<uint8_t> bytes;
     std::string what;
     switch (inj.attack) {
@@ -513,14 +514,14 @@ void StepLoop::publish_tick(int64_t k, int64_t t_us)
     tick.utime = t_us;
     tick.step = k;
     tick.last = k == n_steps_ ? 1 : 0;
-    flock_bench_tick_t_publish(bus_.lcm(), "FLOCK_TICK", &tick);
+    flock_bench_tick_t_publish(bus_.lcm(), HOST_CH_TICK, &tick);
 }
 
 /// Lock-step: serves LCM until every live follower has answered tick k, at most
 /// --cmd-timeout-s of wall clock.
 void StepLoop::wait_commands(int64_t k)
 {
-    const int64_t end = mono_us() + static_cast<int64_t>(cfg_.cmd_timeout_s * 1e6);
+    const int64_t end = host_mono_us() + static_cast<int64_t>(cfg_.cmd_timeout_s * 1e6);
     for (;;) {
         bool all = true;
         for (const auto& [id, slot] : bus_.slots()) {
@@ -528,7 +529,7 @@ void StepLoop::wait_commands(int64_t k)
             if (alive && slot.step != k) all = false;
         }
         if (all) break;
-        const int64_t left = end - mono_us();
+        const int64_t left = end - host_mono_us();
         if (left <= 0) break;
         lcm_handle_timeout(bus_.lcm(), static_cast<int>(std::max<int64_t>(1, left / 1000)));
     }
@@ -597,7 +598,7 @@ std::vector<Slot> flock_slots(const RunConfig& cfg, const PolicyTable& table)
 RunSummary run_bench(const RunConfig& cfg)
 {
     RunSummary sum;
-    const int64_t wall_start = mono_us();
+    const int64_t wall_start = host_mono_us();
     check_config(cfg);
     const PolicyTable table = load_table(cfg.table_path);
     const std::vector<Slot> slots = flock_slots(cfg, table);
@@ -619,11 +620,11 @@ RunSummary run_bench(const RunConfig& cfg)
     BenchKeys keys(cfg, sc.ids);
     Fleet fleet(cfg, sc.ids, find_follower(cfg.follower_exe));
     fleet.start(bus);
-    const int64_t base_us = cfg.lockstep ? kLockstepEpochUs : wall_us() + 500000;
+    const int64_t base_us = cfg.lockstep ? kLockstepEpochUs : host_wall_us() + 500000;
     if (!cfg.external.empty()) {
         // Wait for every real aircraft's first state, then start from where they are.
         if (!bus.wait_external(cfg.start_timeout_s)) {
-            throw std::runtime_error("no FLOCK_STATE from an --external aircraft within --start-timeout-s");
+            throw RunFailure("no FLOCK_STATE from an --external aircraft within --start-timeout-s");
         }
         for (size_t i = 0; i < sc.ids.size(); ++i) {
             if (sc.is_external(sc.ids[i])) sample_external(sc.aircraft[i], bus.external_state(sc.ids[i]));
@@ -637,7 +638,7 @@ RunSummary run_bench(const RunConfig& cfg)
     sum.follower_failures = fleet.stop_all();
     sum.bad_command_messages = bus.bad_commands();
     sum.logged_events = bus.events_logged();
-    sum.wall_s = static_cast<double>(mono_us() - wall_start) * 1e-6;
+    sum.wall_s = static_cast<double>(host_mono_us() - wall_start) * 1e-6;
     return sum;
 }
 

@@ -13,18 +13,17 @@
 #include "flock/model.h"
 #include "flockgen/error.hpp"
 #include "flockgen/kinematics.hpp"
+#include "flock/host/angle.h"
+#include "flock/host/exit.h"
+#include "flock/host/table_file.h"
+#include "errors.hpp"
 
 namespace flockbench {
-
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-}  // namespace
 
 TargetPath::TargetPath(uint64_t seed, double min_speed_mps, double max_speed_mps)
     : rng_(seed ^ 0x7a7a5eedULL), min_speed_(min_speed_mps), max_speed_(max_speed_mps)
 {
-    psi_ = (rng_.uniform01() * 2.0 - 1.0) * kPi;
+    psi_ = (rng_.uniform01() * 2.0 - 1.0) * HOST_PI;
     turning_ = true;  // the first call starts with a leg
     remaining_ = 0.0;
     new_segment();
@@ -38,7 +37,7 @@ void TargetPath::new_segment()
         speed_ = min_speed_ + (max_speed_ - min_speed_) * rng_.uniform01();
     } else {
         turning_ = true;
-        const double angle = (30.0 + 80.0 * rng_.uniform01()) * kDeg;
+        const double angle = (30.0 + 80.0 * rng_.uniform01()) * HOST_DEG_TO_RAD;
         const double radius = 25.0 + 35.0 * rng_.uniform01();
         const double side = rng_.uniform01() < 0.5 ? -1.0 : 1.0;
         remaining_ = angle;
@@ -104,7 +103,7 @@ double LeaderGuidance::command(const AircraftState& l, double tx, double ty, dou
     // Heading-rate demand from the heading error (the field itself turns as the orbit does).
     const double rate = gain_ * err;
     double roll = -std::atan(s * rate / gravity_);
-    const double lim = 30.0 * kDeg;
+    const double lim = 30.0 * HOST_DEG_TO_RAD;
     roll = std::clamp(roll, -lim, lim);
     const std::size_t prev = nearest_command(commands_, prev_cmd_rad);
     std::size_t want = nearest_command(commands_, roll);
@@ -146,13 +145,11 @@ void AircraftModel::step(AircraftState& s, double cmd_rad, flockgen::Rng& rng) c
 PolicyTable load_table(const std::string& path)
 {
     PolicyTable t;
-    {
-        std::ifstream in(path, std::ios::binary);
-        if (!in) throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
-        t.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    }
-    const int rc = flock_table_open(&t.table, t.bytes.data(), t.bytes.size());
-    if (rc < 0) throw std::runtime_error("table '" + path + "': " + flock_strerror(rc));
+    host_table_file_t file;
+    char err[4200];
+    if (host_table_load(&file, path.c_str(), err, sizeof err) != HOST_EXIT_OK) throw InputError(err);
+    t.bytes_ = file.bytes;
+    t.table = file.table;
     const flock_axis_t& cax = t.table.grid.axis[FLOCK_Z4];
     for (uint32_t i = 0; i < cax.count; ++i) {
         t.commands.push_back(static_cast<double>(cax.first + static_cast<float>(i) * cax.step));
@@ -185,18 +182,18 @@ Scenario::Scenario(const RunConfig& cfg, double airspeed_mean_mps)
     aircraft.resize(ids.size());
     for (size_t i = 0; i < ids.size(); ++i) rng.emplace_back(cfg.seed * 1000003ULL + 7919ULL * (i + 1));
     // Leader on its standoff circle, flying the counter-clockwise tangent.
-    const double bearing = (setup.uniform01() * 2.0 - 1.0) * kPi;
+    const double bearing = (setup.uniform01() * 2.0 - 1.0) * HOST_PI;
     AircraftState& l = aircraft[0];
     l.x_m = target.x_m() + cfg.standoff_m * std::cos(bearing);
     l.y_m = target.y_m() + cfg.standoff_m * std::sin(bearing);
-    l.heading_rad = flock_wrap_angle_d(bearing + kPi / 2.0);
+    l.heading_rad = flock_wrap_angle_d(bearing + HOST_PI / 2.0);
     l.airspeed_mps = airspeed_mean_mps;
     l.altitude_m = cfg.leader_altitude_m;
     for (size_t i = 1; i < ids.size(); ++i) {
         AircraftState& f = aircraft[i];
         const double range = cfg.start_min_range_m + (cfg.start_max_range_m - cfg.start_min_range_m) * setup.uniform01();
-        const double brg = (setup.uniform01() * 2.0 - 1.0) * kPi;
-        const double off = (cfg.start_min_heading_deg + (180.0 - cfg.start_min_heading_deg) * setup.uniform01()) * kDeg;
+        const double brg = (setup.uniform01() * 2.0 - 1.0) * HOST_PI;
+        const double off = (cfg.start_min_heading_deg + (180.0 - cfg.start_min_heading_deg) * setup.uniform01()) * HOST_DEG_TO_RAD;
         const double side = setup.uniform01() < 0.5 ? -1.0 : 1.0;
         f.x_m = l.x_m + range * std::cos(brg);
         f.y_m = l.y_m + range * std::sin(brg);

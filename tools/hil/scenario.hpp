@@ -9,6 +9,8 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdlib>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -16,6 +18,7 @@
 #include "flockgen/rng.hpp"
 #include "flockgen/roll_data.hpp"
 #include "run_config.hpp"
+#include "errors.hpp"
 
 namespace flockbench {
 
@@ -100,17 +103,24 @@ private:
 /// opened table (command set, cost and model parameters), its command set in rad.
 struct PolicyTable {
     PolicyTable() = default;
-    PolicyTable(PolicyTable&&) = default;  // the bytes move with their buffer: table stays valid
-    PolicyTable& operator=(PolicyTable&&) = default;
+    PolicyTable(PolicyTable&& o) noexcept : table(o.table), commands(std::move(o.commands)), bytes_(o.bytes_)
+    {
+        o.bytes_ = nullptr;  // the buffer moves: table still points into it
+    }
+    PolicyTable& operator=(PolicyTable&&) = delete;
     PolicyTable(const PolicyTable&) = delete;
     PolicyTable& operator=(const PolicyTable&) = delete;
+    ~PolicyTable() { std::free(bytes_); }
 
-    std::vector<uint8_t> bytes;
     flock_table_t table{};
     std::vector<double> commands;
+
+private:
+    friend PolicyTable load_table(const std::string& path);
+    uint8_t* bytes_ = nullptr;  // the file's bytes (host_table_load's malloc), owned
 };
 
-/// Reads and opens a table. Throws std::runtime_error naming the file and the problem.
+/// Reads and opens a table (host_table_load). Throws InputError naming the file and the problem.
 PolicyTable load_table(const std::string& path);
 
 /// The roll-response data the aircraft fly: read from roll_path (the generator's HDF5

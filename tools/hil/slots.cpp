@@ -1,5 +1,6 @@
 // slots.cpp - see slots.hpp.
 #include "slots.hpp"
+#include "flock/host/angle.h"
 
 #include <cerrno>
 #include <cmath>
@@ -11,21 +12,13 @@ namespace flockbench {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 constexpr double kAgreeDeg = 0.01;  // a table stores its slot as float rad
 
 std::string deg_text(double rad)
 {
     char b[32];
-    std::snprintf(b, sizeof b, "%g", std::round(rad / kDeg * 100.0) / 100.0);
+    std::snprintf(b, sizeof b, "%g", std::round(rad / HOST_DEG_TO_RAD * 100.0) / 100.0);
     return b;
-}
-
-double wrap_deg(double d)
-{
-    d = std::fmod(d + 180.0, 360.0);
-    return (d < 0 ? d + 360.0 : d) - 180.0;
 }
 
 }  // namespace
@@ -81,11 +74,11 @@ std::vector<Slot> resolve_slots(const std::vector<double>& bearings_deg, double 
             }
             continue;
         }
-        const double w = width_given ? width_deg : (table_slot ? c.slot_width_rad / kDeg : kDefaultSlotWidthDeg);
-        s.bearing_rad = bearings_deg[i] * kDeg;
-        s.width_rad = w * kDeg;
-        if (table_slot && (std::fabs(wrap_deg(bearings_deg[i] - c.slot_bearing_rad / kDeg)) > kAgreeDeg ||
-                           std::fabs(w - c.slot_width_rad / kDeg) > kAgreeDeg)) {
+        const double w = width_given ? width_deg : (table_slot ? c.slot_width_rad / HOST_DEG_TO_RAD : kDefaultSlotWidthDeg);
+        s.bearing_rad = bearings_deg[i] * HOST_DEG_TO_RAD;
+        s.width_rad = w * HOST_DEG_TO_RAD;
+        if (table_slot && (std::fabs(host_wrap_180(bearings_deg[i] - c.slot_bearing_rad / HOST_DEG_TO_RAD)) > kAgreeDeg ||
+                           std::fabs(w - c.slot_width_rad / HOST_DEG_TO_RAD) > kAgreeDeg)) {
             throw std::runtime_error("--slots: follower " + std::to_string(i + 1) + "'s slot (" +
                                      deg_text(s.bearing_rad) + " deg, width " + deg_text(s.width_rad) +
                                      " deg) disagrees with its table's (" + deg_text(c.slot_bearing_rad) +

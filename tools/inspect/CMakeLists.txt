@@ -21,7 +21,7 @@ add_library(flock_inspect_core STATIC
 set_target_properties(flock_inspect_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_include_directories(flock_inspect_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(flock_inspect_core PRIVATE _POSIX_C_SOURCE=200809L)
-target_link_libraries(flock_inspect_core PUBLIC flock::runtime PNG::PNG PRIVATE flock::policy_files)
+target_link_libraries(flock_inspect_core PUBLIC flock::runtime flock::host PNG::PNG PRIVATE flock::policy_files)
 target_compile_options(flock_inspect_core PRIVATE
   $<$<C_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes>)
 

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "flock/host/angle.h"
 #include "font.h"
 
 int canvas_init(canvas_t *c, int width, int height, rgb_t bg)
@@ -132,7 +133,7 @@ void canvas_circle(canvas_t *c, double cx, double cy, double r, double width, do
             const double d = sqrt(px * px + py * py);
             if (fabs(d - r) <= half) {
                 if (dash_px > 0.0) {
-                    const double arc = (atan2(py, px) + 3.14159265358979323846) * r; /* 0 .. 2 pi r */
+                    const double arc = (atan2(py, px) + HOST_PI) * r; /* 0 .. 2 pi r */
                     if (fmod(arc, 2.0 * dash_px) >= dash_px) {
                         continue;
                     }

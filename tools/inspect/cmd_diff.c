@@ -190,16 +190,16 @@ static int parse_args(int argc, char **argv, int *json, unsigned long *ntop)
         case 't':
             if (inspect_parse_uint(optarg, 0, 100000, ntop) != 0) {
                 inspect_error("diff", "--top needs a count in 0..100000, not '%s'", optarg);
-                return FLOCK_EXIT_USAGE;
+                return HOST_EXIT_USAGE;
             }
             break;
-        case 'h': usage(stdout); return FLOCK_EXIT_OK;
+        case 'h': usage(stdout); return HOST_EXIT_OK;
         default: return inspect_bad_option("diff", c, argv);
         }
     }
     if (argc - optind != 2) {
         inspect_error("diff", "expected two FILEs A B (see 'flock-inspect diff --help')");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     return -1;
 }
@@ -364,9 +364,9 @@ int cmd_diff(int argc, char **argv)
     rc = parse_args(argc, argv, &json, &ntop);
     if (rc >= 0) return rc;
     rc = inspect_load(&fa, argv[optind]);
-    if (rc != FLOCK_EXIT_OK) return rc;
+    if (rc != HOST_EXIT_OK) return rc;
     rc = inspect_load(&fb, argv[optind + 1]);
-    if (rc != FLOCK_EXIT_OK) {
+    if (rc != HOST_EXIT_OK) {
         inspect_unload(&fa);
         return rc;
     }
@@ -375,7 +375,7 @@ int cmd_diff(int argc, char **argv)
         print_grid_mismatch(&fa, &fb, axis, json);
         inspect_unload(&fa);
         inspect_unload(&fb);
-        return FLOCK_EXIT_FAIL;
+        return HOST_EXIT_FAILURE;
     }
     top = malloc((ntop > 0 ? ntop : 1) * sizeof *top);
     if (top == NULL || compute(&fa.table, &fb.table, &r) != 0) {
@@ -384,7 +384,7 @@ int cmd_diff(int argc, char **argv)
         free_result(&r);
         inspect_unload(&fa);
         inspect_unload(&fb);
-        return FLOCK_EXIT_BADFILE;
+        return HOST_EXIT_BAD_INPUT;
     }
     ntop_found = top_slices(&r, fa.table.slice_count, (uint32_t)ntop, top);
     if (json) {
@@ -392,7 +392,7 @@ int cmd_diff(int argc, char **argv)
     } else {
         print_text(&fa.table, &fb.table, fa.path, fb.path, &r, top, ntop_found);
     }
-    rc = r.differ == 0 ? FLOCK_EXIT_OK : FLOCK_EXIT_FAIL;
+    rc = r.differ == 0 ? HOST_EXIT_OK : HOST_EXIT_FAILURE;
     free(top);
     free_result(&r);
     inspect_unload(&fa);

@@ -109,24 +109,24 @@ static int parse_args(int argc, char **argv, export_args_t *a)
         case '3': case '4': case '5': case '6':
             if (inspect_parse_double(optarg, &a->zh[c - '1']) != 0) {
                 inspect_error("export", "--z%c needs a number of degrees, not '%s'", c, optarg);
-                return FLOCK_EXIT_USAGE;
+                return HOST_EXIT_USAGE;
             }
             a->have_slice = 1;
             break;
         case 'o': a->out_path = optarg; break;
         case 'f': format = optarg; break;
-        case 'h': usage(stdout); return FLOCK_EXIT_OK;
+        case 'h': usage(stdout); return HOST_EXIT_OK;
         default: return inspect_bad_option("export", c, argv);
         }
     }
     if (argc - optind != 1) {
         inspect_error("export", "expected one FILE (see 'flock-inspect export --help')");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     a->file = argv[optind];
     if (a->out_path == NULL) {
         inspect_error("export", "say where the export goes: -o OUT ('-' for standard output)");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     if (format == NULL) {
         a->hdf5 = ends_with(a->out_path, ".h5") || ends_with(a->out_path, ".hdf5");
@@ -136,11 +136,11 @@ static int parse_args(int argc, char **argv, export_args_t *a)
         a->hdf5 = 1;
     } else {
         inspect_error("export", "--format is csv or hdf5, not '%s'", format);
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     if (a->hdf5 && strcmp(a->out_path, "-") == 0) {
         inspect_error("export", "HDF5 cannot go to standard output; give a file name");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     return -1;
 }
@@ -156,7 +156,7 @@ static int select_slice(const flock_table_t *t, const export_args_t *a, uint32_t
     }
     if (inspect_slice_select(&t->grid, zsi, idx, slice, &mask) < 0) {
         inspect_error("export", "slice values out of range");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     if (mask != 0) {
         inspect_error("export", "note: some of z3..z6 lie outside the grid; the nearest edge values are used");
@@ -178,9 +178,9 @@ static int export_hdf5(const flock_table_t *t, const export_args_t *a, uint32_t 
     }
     if (st != 0) {
         inspect_error("export", "%s", err);
-        return FLOCK_EXIT_BADFILE;
+        return HOST_EXIT_IO;
     }
-    return FLOCK_EXIT_OK;
+    return HOST_EXIT_OK;
 }
 
 static int export_csv(const flock_table_t *t, const export_args_t *a, uint32_t slice, int8_t *buf)
@@ -190,7 +190,7 @@ static int export_csv(const flock_table_t *t, const export_args_t *a, uint32_t s
     int st;
     if (out == NULL) {
         inspect_error("export", "cannot create %s: %s", a->out_path, strerror(errno));
-        return FLOCK_EXIT_BADFILE;
+        return HOST_EXIT_IO;
     }
     st = write_csv(out, t, a->have_slice ? slice : 0u, a->have_slice ? slice + 1u : t->slice_count, buf);
     if (fflush(out) != 0 || ferror(out)) {
@@ -205,9 +205,9 @@ static int export_csv(const flock_table_t *t, const export_args_t *a, uint32_t s
         if (!to_stdout) {
             inspect_remove_partial(a->out_path);
         }
-        return FLOCK_EXIT_BADFILE;
+        return HOST_EXIT_IO;
     }
-    return FLOCK_EXIT_OK;
+    return HOST_EXIT_OK;
 }
 
 int cmd_export(int argc, char **argv)
@@ -224,7 +224,7 @@ int cmd_export(int argc, char **argv)
         return rc;
     }
     rc = inspect_load(&f, a.file);
-    if (rc != FLOCK_EXIT_OK) {
+    if (rc != HOST_EXIT_OK) {
         return rc;
     }
     if (a.have_slice && (rc = select_slice(&f.table, &a, &slice)) >= 0) {
@@ -236,7 +236,7 @@ int cmd_export(int argc, char **argv)
     if (buf == NULL) {
         inspect_error("export", "out of memory");
         inspect_unload(&f);
-        return FLOCK_EXIT_BADFILE;
+        return HOST_EXIT_FAILURE;
     }
     rc = a.hdf5 ? export_hdf5(&f.table, &a, slice, source, buf) : export_csv(&f.table, &a, slice, buf);
     free(buf);

@@ -190,16 +190,16 @@ int cmd_info(int argc, char **argv)
     while ((c = getopt_long(argc, argv, ":h", opts, NULL)) != -1) {
         switch (c) {
         case 'j': json = 1; break;
-        case 'h': usage(stdout); return FLOCK_EXIT_OK;
+        case 'h': usage(stdout); return HOST_EXIT_OK;
         default: return inspect_bad_option("info", c, argv);
         }
     }
     if (argc - optind != 1) {
         inspect_error("info", "expected one FILE (see 'flock-inspect info --help')");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     rc = inspect_load(&f, argv[optind]);
-    if (rc != FLOCK_EXIT_OK) {
+    if (rc != HOST_EXIT_OK) {
         return rc;
     }
     if (json) {
@@ -208,5 +208,5 @@ int cmd_info(int argc, char **argv)
         print_text(&f);
     }
     inspect_unload(&f);
-    return FLOCK_EXIT_OK;
+    return HOST_EXIT_OK;
 }

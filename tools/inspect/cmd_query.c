@@ -181,7 +181,7 @@ int cmd_query(int argc, char **argv)
         case '1': case '2': case '3': case '4': case '5': case '6':
             if (inspect_parse_double(optarg, &zh[c - '1']) != 0) {
                 inspect_error("query", "--z%c needs a number, not '%s'", c, optarg);
-                return FLOCK_EXIT_USAGE;
+                return HOST_EXIT_USAGE;
             }
             have_z = 1;
             break;
@@ -190,34 +190,34 @@ int cmd_query(int argc, char **argv)
         case 'p':
             if (inspect_parse_double(optarg, &prev_deg) != 0) {
                 inspect_error("query", "--prev-cmd needs a number of degrees, not '%s'", optarg);
-                return FLOCK_EXIT_USAGE;
+                return HOST_EXIT_USAGE;
             }
             have_prev = 1;
             break;
         case 'j': json = 1; break;
-        case 'h': usage(stdout); return FLOCK_EXIT_OK;
+        case 'h': usage(stdout); return HOST_EXIT_OK;
         default: return inspect_bad_option("query", c, argv);
         }
     }
     if (argc - optind != 1) {
         inspect_error("query", "expected one FILE (see 'flock-inspect query --help')");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     if ((leader_s != NULL) != (follower_s != NULL)) {
         inspect_error("query", "--leader and --follower go together");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     if (leader_s != NULL && have_z) {
         inspect_error("query", "give either --z1..--z6 or --leader/--follower, not both");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     if (leader_s != NULL) {
         if (parse_aircraft(leader_s, "leader", &leader) != 0 || parse_aircraft(follower_s, "follower", &follower) != 0) {
-            return FLOCK_EXIT_USAGE;
+            return HOST_EXIT_USAGE;
         }
     }
     rc = inspect_load(&f, argv[optind]);
-    if (rc != FLOCK_EXIT_OK) {
+    if (rc != HOST_EXIT_OK) {
         return rc;
     }
     if (leader_s == NULL) {
@@ -240,7 +240,7 @@ int cmd_query(int argc, char **argv)
         if (st < 0) {
             inspect_error("query", "state out of range: %s", flock_strerror(st));
             inspect_unload(&f);
-            return FLOCK_EXIT_USAGE;
+            return HOST_EXIT_USAGE;
         }
         prev_cmd = inspect_axis_value(&f.table.grid, FLOCK_Z4, idx[FLOCK_Z4]);
         follower.roll_cmd_rad = (float)prev_cmd;
@@ -256,7 +256,7 @@ int cmd_query(int argc, char **argv)
                             st == FLOCK_ERANGE ? " (|roll|, |prev-cmd| must stay below 90 deg, positions "
                                                  "within 1000 km, angles within 64 rad)" : "");
         inspect_unload(&f);
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     if (leader_s != NULL) {
         memcpy(z_in, d.z, sizeof z_in);
@@ -273,5 +273,5 @@ int cmd_query(int argc, char **argv)
         print_text(&f.table, z_in, &d, st, unlimited, rho, dist, prev_cmd);
     }
     inspect_unload(&f);
-    return FLOCK_EXIT_OK;
+    return HOST_EXIT_OK;
 }

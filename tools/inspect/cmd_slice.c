@@ -204,7 +204,7 @@ static void draw_slot(canvas_t *c, const flock_table_t *t, const plot_geom_t *g)
 {
     const double th = (double)t->cost.slot_bearing_rad, w = (double)t->cost.slot_width_rad;
     const double a = (double)t->cost.a_m, b = (double)t->cost.b_m;
-    const int n = 8 + (int)ceil(w * (180.0 / 3.14159265358979323846));
+    const int n = 8 + (int)ceil(w * HOST_RAD_TO_DEG);
     int k, e;
     if (!flock_cost_has_slot(&t->cost)) return;
     for (e = -1; e <= 1; e += 2) {
@@ -306,8 +306,8 @@ static void draw_legend(canvas_t *c, const slice_view_t *v, const plot_geom_t *g
     if (flock_cost_has_slot(&t->cost)) {
         char b[32], w[32];
         canvas_line(c, legend_x, y + 7, legend_x + 22, y + 7, 3.0, RGB_SLOT);
-        inspect_format_value(b, sizeof b, (double)t->cost.slot_bearing_rad * (180.0 / 3.14159265358979323846));
-        inspect_format_value(w, sizeof w, (double)t->cost.slot_width_rad * (180.0 / 3.14159265358979323846));
+        inspect_format_value(b, sizeof b, (double)t->cost.slot_bearing_rad * HOST_RAD_TO_DEG);
+        inspect_format_value(w, sizeof w, (double)t->cost.slot_width_rad * HOST_RAD_TO_DEG);
         snprintf(text, sizeof text, "slot %s deg, %s wide", b, w);
         canvas_text(c, legend_x + 30, y, text, 2, RGB_TEXT);
         y += 28;
@@ -330,7 +330,7 @@ static int draw_png(const slice_view_t *v, const char *out_path, int size_px, pl
     *img_h = f.height;
     if (canvas_init(&c, f.width, f.height, RGB_WHITE) != 0) {
         inspect_error("slice", "cannot allocate a %d x %d picture", f.width, f.height);
-        return FLOCK_EXIT_BADFILE;
+        return HOST_EXIT_FAILURE;
     }
     draw_cells(&c, v, g);
     draw_leader(&c, v->t, g, &f);
@@ -342,10 +342,10 @@ static int draw_png(const slice_view_t *v, const char *out_path, int size_px, pl
     if (canvas_write_png(&c, out_path, err, sizeof err) != 0) {
         inspect_error("slice", "%s", err);
         canvas_free(&c);
-        return FLOCK_EXIT_BADFILE;
+        return HOST_EXIT_IO;
     }
     canvas_free(&c);
-    return FLOCK_EXIT_OK;
+    return HOST_EXIT_OK;
 }
 
 static void print_ascii(const slice_view_t *v, uint32_t stride)
@@ -540,42 +540,42 @@ int cmd_slice(int argc, char **argv)
         case '3': case '4': case '5': case '6':
             if (inspect_parse_double(optarg, &zh[c - '1']) != 0) {
                 inspect_error("slice", "--z%c needs a number of degrees, not '%s'", c, optarg);
-                return FLOCK_EXIT_USAGE;
+                return HOST_EXIT_USAGE;
             }
             break;
         case 'o': out_path = optarg; break;
         case 's':
             if (inspect_parse_uint(optarg, 64, 8192, &size_px) != 0) {
                 inspect_error("slice", "--size needs a number of pixels in 64..8192, not '%s'", optarg);
-                return FLOCK_EXIT_USAGE;
+                return HOST_EXIT_USAGE;
             }
             break;
         case 'a': ascii = 1; break;
         case 't':
             if (inspect_parse_uint(optarg, 1, 65536, &stride) != 0) {
                 inspect_error("slice", "--stride needs a whole number >= 1, not '%s'", optarg);
-                return FLOCK_EXIT_USAGE;
+                return HOST_EXIT_USAGE;
             }
             break;
         case 'j': json = 1; break;
-        case 'h': usage(stdout); return FLOCK_EXIT_OK;
+        case 'h': usage(stdout); return HOST_EXIT_OK;
         default: return inspect_bad_option("slice", c, argv);
         }
     }
     if (argc - optind != 1) {
         inspect_error("slice", "expected one FILE (see 'flock-inspect slice --help')");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     if (out_path == NULL && !ascii) {
         inspect_error("slice", "say where the picture goes (-o SLICE.png) or use --ascii");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     if (ascii && json) {
         inspect_error("slice", "--json describes the PNG; it does not go with --ascii");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     rc = inspect_load(&f, argv[optind]);
-    if (rc != FLOCK_EXIT_OK) {
+    if (rc != HOST_EXIT_OK) {
         return rc;
     }
     memset(&v, 0, sizeof v);
@@ -589,14 +589,14 @@ int cmd_slice(int argc, char **argv)
     if (st < 0) {
         inspect_error("slice", "slice values out of range: %s", flock_strerror(st));
         inspect_unload(&f);
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     v.actions = malloc(f.table.slice_states);
     if (v.actions == NULL || inspect_slice_decode(&f.table, v.slice, v.actions) != FLOCK_OK) {
         inspect_error("slice", "cannot decode slice %lu", (unsigned long)v.slice);
         free(v.actions);
         inspect_unload(&f);
-        return FLOCK_EXIT_BADFILE;
+        return HOST_EXIT_BAD_INPUT;
     }
     for (k = 0; k < f.table.slice_states; k++) {
         v.counts[v.actions[k] + 1]++;
@@ -604,15 +604,15 @@ int cmd_slice(int argc, char **argv)
     if (v.clamped_mask != 0) {
         inspect_error("slice", "note: some of z3..z6 lie outside the grid; the nearest edge values are shown");
     }
-    rc = FLOCK_EXIT_OK;
+    rc = HOST_EXIT_OK;
     if (ascii) {
         print_ascii(&v, (uint32_t)stride);
     }
     if (out_path != NULL) {
         rc = draw_png(&v, out_path, (int)size_px, &g, &w, &h);
-        if (rc == FLOCK_EXIT_OK && json) {
+        if (rc == HOST_EXIT_OK && json) {
             print_json(&v, out_path, w, h, &g);
-        } else if (rc == FLOCK_EXIT_OK && !ascii) {
+        } else if (rc == HOST_EXIT_OK && !ascii) {
             printf("wrote %s (%d x %d pixels): slice %lu, %lu x -1, %lu x 0, %lu x +1\n", out_path, w, h,
                    (unsigned long)v.slice, (unsigned long)v.counts[0], (unsigned long)v.counts[1],
                    (unsigned long)v.counts[2]);

@@ -346,26 +346,26 @@ int cmd_stats(int argc, char **argv)
         case 't':
             if (inspect_parse_uint(optarg, 0, 1000, &ntop) != 0) {
                 inspect_error("stats", "--top needs a count in 0..1000, not '%s'", optarg);
-                return FLOCK_EXIT_USAGE;
+                return HOST_EXIT_USAGE;
             }
             break;
-        case 'h': usage(stdout); return FLOCK_EXIT_OK;
+        case 'h': usage(stdout); return HOST_EXIT_OK;
         default: return inspect_bad_option("stats", c, argv);
         }
     }
     if (argc - optind != 1) {
         inspect_error("stats", "expected one FILE (see 'flock-inspect stats --help')");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     rc = inspect_load(&f, argv[optind]);
-    if (rc != FLOCK_EXIT_OK) {
+    if (rc != HOST_EXIT_OK) {
         return rc;
     }
     if (compute(&f.table, &s, (uint32_t)ntop) != 0) {
         inspect_error("stats", "%s: cannot walk the table's blocks (out of memory?)", f.path);
         free_stats(&s);
         inspect_unload(&f);
-        return FLOCK_EXIT_BADFILE;
+        return HOST_EXIT_BAD_INPUT;
     }
     if (json) {
         print_json(&f, &s);
@@ -374,5 +374,5 @@ int cmd_stats(int argc, char **argv)
     }
     free_stats(&s);
     inspect_unload(&f);
-    return FLOCK_EXIT_OK;
+    return HOST_EXIT_OK;
 }

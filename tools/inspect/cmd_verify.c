@@ -215,19 +215,19 @@ int cmd_verify(int argc, char **argv)
         case 'm':
             if (inspect_parse_uint(optarg, 0, 1000000000ul, &max_report) != 0) {
                 inspect_error("verify", "--max-report needs a count, not '%s'", optarg);
-                return FLOCK_EXIT_USAGE;
+                return HOST_EXIT_USAGE;
             }
             break;
-        case 'h': usage(stdout); return FLOCK_EXIT_OK;
+        case 'h': usage(stdout); return HOST_EXIT_OK;
         default: return inspect_bad_option("verify", c, argv);
         }
     }
     if (argc - optind != 1) {
         inspect_error("verify", "expected one FILE (see 'flock-inspect verify --help')");
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     rc = inspect_load(&f, argv[optind]);
-    if (rc != FLOCK_EXIT_OK) {
+    if (rc != HOST_EXIT_OK) {
         printf("verify %s: FAILED (unreadable or corrupt, see the message above)\n", argv[optind]);
         return rc;
     }
@@ -236,7 +236,7 @@ int cmd_verify(int argc, char **argv)
         inspect_error("verify", "%s", err);
         flock_pf_close(p);
         inspect_unload(&f);
-        return FLOCK_EXIT_BADFILE;
+        return HOST_EXIT_BAD_INPUT;
     }
     printf("verify %s\n", f.path);
 
@@ -279,7 +279,7 @@ int cmd_verify(int argc, char **argv)
             if (rc == -2) {
                 flock_pf_close(p);
                 inspect_unload(&f);
-                return FLOCK_EXIT_BADFILE;
+                return HOST_EXIT_BAD_INPUT;
             }
             if (rc != 0 || differ > 0) {
                 failed = 1;
@@ -291,5 +291,5 @@ int cmd_verify(int argc, char **argv)
     }
     printf("verify %s: %s\n", f.path, failed ? "FAILED" : "OK");
     inspect_unload(&f);
-    return failed ? FLOCK_EXIT_FAIL : FLOCK_EXIT_OK;
+    return failed ? HOST_EXIT_FAILURE : HOST_EXIT_OK;
 }

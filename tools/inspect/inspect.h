@@ -7,12 +7,12 @@
  * header bytes are read (with the constants of flock/table_format.h) only to
  * explain why a file failed to open.
  *
- * Exit codes of every subcommand (FLOCK_EXIT_*):
+ * Exit codes of every subcommand (HOST_EXIT_*, flock/host/exit.h):
  *   0  ok
  *   1  a check failed (verify) or differences were found (diff)
  *   2  usage error (bad option or value)
- *   3  an input file is unreadable, not a table, truncated or corrupt; or an
- *      output file cannot be written
+ *   3  an input file is unreadable, not a table, truncated or corrupt
+ *   4  an output file cannot be written
  */
 #ifndef FLOCK_INSPECT_H
 #define FLOCK_INSPECT_H
@@ -22,13 +22,11 @@
 #include <stdio.h>
 
 #include "flock/flock.h"
+#include "flock/host/angle.h"
 #include "flock/model.h"
 #include "flock/table.h"
 
-#define FLOCK_EXIT_OK 0
-#define FLOCK_EXIT_FAIL 1
-#define FLOCK_EXIT_USAGE 2
-#define FLOCK_EXIT_BADFILE 3
+#include "flock/host/exit.h"
 
 #define FLOCK_INSPECT_NAME "flock-inspect"
 
@@ -43,7 +41,7 @@ typedef struct inspect_file {
 /*
  * Reads path into memory and opens it as a table. On failure prints a clear
  * message naming the file and what is wrong to stderr and returns
- * FLOCK_EXIT_BADFILE (nothing to free then); on success returns FLOCK_EXIT_OK.
+ * HOST_EXIT_BAD_INPUT (nothing to free then); on success returns HOST_EXIT_OK.
  */
 int inspect_load(inspect_file_t *f, const char *path);
 /* Same, from bytes the caller owns (not freed by inspect_unload()). */
@@ -68,7 +66,7 @@ void inspect_error(const char *subcommand, const char *fmt, ...)
 
 /*
  * Reports a getopt_long() failure (c is '?' or ':', optind as left by it)
- * and returns FLOCK_EXIT_USAGE.
+ * and returns HOST_EXIT_USAGE.
  */
 int inspect_bad_option(const char *subcommand, int c, char **argv);
 

@@ -54,20 +54,20 @@ int main(int argc, char **argv)
     size_t i;
     if (argc < 2) {
         usage(stderr);
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     if (strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "--help") == 0) {
         usage(stdout);
-        return FLOCK_EXIT_OK;
+        return HOST_EXIT_OK;
     }
     if (strcmp(argv[1], "--version") == 0 || strcmp(argv[1], "-V") == 0) {
         printf("flock-inspect %s\n", FLOCK_VERSION_STRING);
-        return FLOCK_EXIT_OK;
+        return HOST_EXIT_OK;
     }
     if (strcmp(argv[1], "help") == 0) {
         if (argc < 3) {
             usage(stdout);
-            return FLOCK_EXIT_OK;
+            return HOST_EXIT_OK;
         }
         for (i = 0; i < N_SUBCOMMANDS; i++) {
             if (strcmp(argv[2], subcommands[i].name) == 0) {
@@ -80,7 +80,7 @@ int main(int argc, char **argv)
             }
         }
         inspect_error(NULL, "no subcommand '%s' (see 'flock-inspect --help')", argv[2]);
-        return FLOCK_EXIT_USAGE;
+        return HOST_EXIT_USAGE;
     }
     for (i = 0; i < N_SUBCOMMANDS; i++) {
         if (strcmp(argv[1], subcommands[i].name) == 0) {
@@ -88,5 +88,5 @@ int main(int argc, char **argv)
         }
     }
     inspect_error(NULL, "no subcommand '%s' (see 'flock-inspect --help')", argv[1]);
-    return FLOCK_EXIT_USAGE;
+    return HOST_EXIT_USAGE;
 }

@@ -3,6 +3,7 @@
  * and slice helpers shared by the flock-inspect subcommands.
  */
 #include <errno.h>
+#include <float.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdarg.h>
@@ -11,6 +12,8 @@
 #include <sys/stat.h>
 
 #include "flock/crc32.h"
+#include "flock/host/parse.h"
+#include "flock/host/table_file.h"
 #include "flock/table_format.h"
 #include "inspect.h"
 
@@ -117,67 +120,37 @@ int inspect_load_memory(inspect_file_t *f, const char *name, const uint8_t *byte
     if (size == 0) {
         inspect_explain(FLOCK_ETRUNC, bytes, size, msg, sizeof msg);
         inspect_error(NULL, "%s: %s", name, msg);
-        return FLOCK_EXIT_BADFILE;
+        return HOST_EXIT_BAD_INPUT;
     }
     st = flock_table_open(&f->table, bytes, size);
     if (st != FLOCK_OK) {
         inspect_explain(st, bytes, size, msg, sizeof msg);
         inspect_error(NULL, "%s: %s", name, msg);
-        return FLOCK_EXIT_BADFILE;
+        return HOST_EXIT_BAD_INPUT;
     }
-    return FLOCK_EXIT_OK;
+    return HOST_EXIT_OK;
 }
 
 int inspect_load(inspect_file_t *f, const char *path)
 {
-    struct stat sb;
-    FILE *in;
-    uint8_t *buf;
-    size_t size, got;
+    uint8_t *buf = NULL;
+    size_t size = 0;
+    char err[4200];
     int rc;
 
     memset(f, 0, sizeof *f);
-    if (stat(path, &sb) != 0) {
-        inspect_error(NULL, "%s: cannot read: %s", path, strerror(errno));
-        return FLOCK_EXIT_BADFILE;
+    if (host_read_file(path, (size_t)HOST_TABLE_MAX_BYTES, &buf, &size, err, sizeof err) != 0) {
+        inspect_error(NULL, "%s", err);
+        return HOST_EXIT_BAD_INPUT;
     }
-    if (!S_ISREG(sb.st_mode)) {
-        inspect_error(NULL, "%s: not a regular file", path);
-        return FLOCK_EXIT_BADFILE;
-    }
-    if ((unsigned long long)sb.st_size > 0xFFFFFFFFull) {
-        inspect_error(NULL, "%s: %lld bytes, too large to be a flock policy table (at most 4 GiB)", path,
-                            (long long)sb.st_size);
-        return FLOCK_EXIT_BADFILE;
-    }
-    size = (size_t)sb.st_size;
-    buf = malloc(size > 0 ? size : 1u);
-    if (buf == NULL) {
-        inspect_error(NULL, "%s: out of memory reading %zu bytes", path, size);
-        return FLOCK_EXIT_BADFILE;
-    }
-    in = fopen(path, "rb");
-    if (in == NULL) {
-        inspect_error(NULL, "%s: cannot read: %s", path, strerror(errno));
-        free(buf);
-        return FLOCK_EXIT_BADFILE;
-    }
-    got = fread(buf, 1, size, in);
-    if (got != size || ferror(in)) {
-        inspect_error(NULL, "%s: read error after %zu of %zu bytes", path, got, size);
-        fclose(in);
-        free(buf);
-        return FLOCK_EXIT_BADFILE;
-    }
-    fclose(in);
     rc = inspect_load_memory(f, path, buf, size);
-    if (rc != FLOCK_EXIT_OK) {
+    if (rc != HOST_EXIT_OK) {
         free(buf);
         memset(f, 0, sizeof *f);
         return rc;
     }
     f->bytes = buf;
-    return FLOCK_EXIT_OK;
+    return HOST_EXIT_OK;
 }
 
 void inspect_unload(inspect_file_t *f)
@@ -196,18 +169,7 @@ void inspect_remove_partial(const char *path)
 
 int inspect_parse_double(const char *text, double *value)
 {
-    char *end;
-    double v;
-    if (text == NULL || *text == '\0') {
-        return -1;
-    }
-    errno = 0;
-    v = strtod(text, &end);
-    if (end == text || *end != '\0' || errno == ERANGE || !isfinite(v)) {
-        return -1;
-    }
-    *value = v;
-    return 0;
+    return host_parse_double(text, -DBL_MAX, DBL_MAX, value) == HOST_PARSE_OK ? 0 : -1;
 }
 
 int inspect_parse_uint(const char *text, unsigned long lo, unsigned long hi, unsigned long *value)
@@ -264,7 +226,7 @@ const char *inspect_axis_unit(int axis) { return inspect_axis_is_angle(axis) ? "
 
 double inspect_axis_to_human(int axis, double si)
 {
-    double h = inspect_axis_is_angle(axis) ? si * (180.0 / 3.14159265358979323846) : si;
+    double h = inspect_axis_is_angle(axis) ? si * HOST_RAD_TO_DEG : si;
     /* Grid values are float: -30 deg is -30.0000008 after conversion. Show 1e-4 resolution. */
     if (fabs(h) < 1e12) {
         h = floor(h * 1e4 + 0.5) / 1e4;
@@ -279,12 +241,12 @@ const char *inspect_action_str(int action)
 
 double inspect_axis_from_human(int axis, double human)
 {
-    return inspect_axis_is_angle(axis) ? human * (3.14159265358979323846 / 180.0) : human;
+    return inspect_axis_is_angle(axis) ? human * HOST_DEG_TO_RAD : human;
 }
 
 int inspect_slot_text(const flock_cost_params_t *cost, char *buf, size_t size)
 {
-    const double deg = 180.0 / 3.14159265358979323846;
+    const double deg = HOST_RAD_TO_DEG;
     const double b = (double)cost->slot_bearing_rad * deg, w = (double)cost->slot_width_rad * deg;
     char bs[32], ws[32], lo[32], hi[32], a[32], bb[32];
     if (!flock_cost_has_slot(cost)) {
@@ -384,7 +346,7 @@ int inspect_bad_option(const char *subcommand, int c, char **argv)
     } else {
         inspect_error(subcommand, "unknown option '%s' (see 'flock-inspect %s --help')", opt, subcommand);
     }
-    return FLOCK_EXIT_USAGE;
+    return HOST_EXIT_USAGE;
 }
 
 void flock_codec_describe(const flock_table_t *t, char *buf, size_t size)

@@ -39,7 +39,7 @@ target_compile_options(flock_bridge_core PRIVATE ${_warn})
 
 add_executable(flock-mavlink bridge_main.c)
 set_target_properties(flock-mavlink PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
-target_link_libraries(flock-mavlink PRIVATE flock_bridge_core flock_signing)
+target_link_libraries(flock-mavlink PRIVATE flock_bridge_core flock_signing flock::host)
 target_compile_options(flock-mavlink PRIVATE ${_warn})
 
 if(FLOCK_INSTALL)

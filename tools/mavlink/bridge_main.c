@@ -12,25 +12,21 @@
 #include <lcm/lcm.h>
 #include <netinet/in.h>
 #include <poll.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <termios.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "bridge_core.h"
+#include "flock/host/angle.h"
+#include "flock/host/channels.h"
+#include "flock/host/clock.h"
+#include "flock/host/exit.h"
+#include "flock/host/parse.h"
+#include "flock/host/stop.h"
 #include "signing.h"
-
-static volatile sig_atomic_t g_stop = 0;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    g_stop = 1;
-}
 
 typedef struct options {
     bridge_config_t cfg;
@@ -51,27 +47,13 @@ typedef struct node {
     int is_udp;
     struct sockaddr_in peer;
     int have_peer;
-    char state_ch[64], cmd_ch[64], status_ch[64];
+    char state_ch[HOST_CHANNEL_BYTES], cmd_ch[HOST_CHANNEL_BYTES], status_ch[HOST_CHANNEL_BYTES];
     int64_t n_tx_errors;
     int sign;                   /* --key: publish signed_state_t (docs/security.md) */
     signing_keypair_t key;
     int64_t last_counter;       /* the last counter sealed */
     int64_t n_seal_errors;
 } node_t;
-
-static int64_t wall_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
-
-static int64_t mono_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
 
 /*
  * Every FLOCK_STATE_<id> this bridge publishes goes through here. With --key it goes out as
@@ -117,7 +99,7 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
     node_t *n = (node_t *)user;
     (void)channel;
-    bridge_on_command(&n->core, rbuf->data, rbuf->data_size, wall_us());
+    bridge_on_command(&n->core, rbuf->data, rbuf->data_size, host_wall_us());
 }
 
 static int parse_hostport(const char *text, struct sockaddr_in *sa)
@@ -227,7 +209,7 @@ static void read_link(node_t *n)
         r = read(n->fd, buf, sizeof buf);
     }
     if (r > 0) {
-        bridge_feed(&n->core, buf, (size_t)r, wall_us(), n->is_udp);
+        bridge_feed(&n->core, buf, (size_t)r, host_wall_us(), n->is_udp);
     }
 }
 
@@ -247,15 +229,15 @@ static void publish_pending(node_t *n)
 
 static int run(node_t *n, const options_t *o)
 {
-    const int64_t t0 = mono_us();
-    while (!g_stop) {
+    const int64_t t0 = host_mono_us();
+    while (!host_stop_requested()) {
         struct pollfd p[2];
         p[0].fd = n->fd;
         p[0].events = POLLIN;
         p[1].fd = lcm_get_fileno(n->lcm);
         p[1].events = POLLIN;
         if (poll(p, 2, 20) < 0 && errno != EINTR) {
-            return 1;
+            return HOST_EXIT_IO;
         }
         if (p[0].revents & POLLIN) {
             read_link(n);
@@ -263,14 +245,14 @@ static int run(node_t *n, const options_t *o)
         if (p[1].revents & POLLIN) {
             lcm_handle(n->lcm);
         }
-        bridge_tick(&n->core, wall_us());
+        bridge_tick(&n->core, host_wall_us());
         flush_link(n);
         publish_pending(n);
-        if (o->max_runtime_s > 0 && (double)(mono_us() - t0) > o->max_runtime_s * 1e6) {
+        if (o->max_runtime_s > 0 && (double)(host_mono_us() - t0) > o->max_runtime_s * 1e6) {
             break;
         }
     }
-    return 0;
+    return HOST_EXIT_OK;
 }
 
 static void usage(FILE *f)
@@ -287,7 +269,9 @@ static void usage(FILE *f)
             "  --engage-from MODES         modes the pilot allows engaging from (default LOITER)\n"
             "  --cmd-timeout-s S           follower silence before roll is released (default 5)\n"
             "  --roll-limit-deg D          clamp on the roll sent (default 50)\n"
-            "  --max-runtime-s S  --verbose  --help\n");
+            "  --max-runtime-s S  --verbose  --help\n"
+            "Exit status: 0 normal end, 2 bad usage, 3 the --key file cannot be used, 4 LCM or the\n"
+            "link cannot be opened (docs/architecture.md).\n");
 }
 
 static int parse_engage_from(const char *text, uint32_t *mask)
@@ -309,11 +293,37 @@ static int parse_engage_from(const char *text, uint32_t *mask)
     return *mask ? 0 : -1;
 }
 
-static int int_arg(const char *s, long lo, long hi, long *v)
+/* Checked numeric options: 0, or -1 after the one refusal line naming the option. */
+static int int_arg(const char *name, const char *s, long lo, long hi, long *v)
 {
-    char *end = NULL;
-    *v = strtol(s, &end, 10);
-    return (end != s && *end == '\0' && *v >= lo && *v <= hi) ? 0 : -1;
+    int64_t x = 0;
+    const host_parse_status_t st = host_parse_int64(s, lo, hi, &x);
+    if (st != HOST_PARSE_OK) {
+        host_option_error("flock-mavlink", name, s, st, (double)lo, (double)hi);
+        return -1;
+    }
+    *v = (long)x;
+    return 0;
+}
+
+static int double_arg(const char *name, const char *s, double lo, double hi, double *v)
+{
+    const host_parse_status_t st = host_parse_double(s, lo, hi, v);
+    if (st != HOST_PARSE_OK) {
+        host_option_error("flock-mavlink", name, s, st, lo, hi);
+        return -1;
+    }
+    return 0;
+}
+
+static int seconds_arg(const char *name, const char *s, double lo, double hi, int64_t *us)
+{
+    const host_parse_status_t st = host_parse_seconds_us(s, lo, hi, us);
+    if (st != HOST_PARSE_OK) {
+        host_option_error("flock-mavlink", name, s, st, lo, hi);
+        return -1;
+    }
+    return 0;
 }
 
 static int parse_options(int argc, char **argv, options_t *o)
@@ -325,36 +335,44 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"engage-from", 1, 0, 'f'}, {"cmd-timeout-s", 1, 0, 't'}, {"roll-limit-deg", 1, 0, 'r'},
         {"max-runtime-s", 1, 0, 'm'}, {"key", 1, 0, 'k'}, {"verbose", 0, 0, 'v'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
     int c, have_origin = 0, links;
-    long v;
+    long v = 0;
+    double d = 0.0;
     memset(o, 0, sizeof *o);
     bridge_config_default(&o->cfg);
     o->baud = 57600;
     while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
-        int bad = 0;
+        int bad = 0, said = 1; /* said: the checked parsers print their own line */
         switch (c) {
-        case 'i': bad = int_arg(optarg, 0, 1000000, &v); o->cfg.aircraft_id = (int)v; break;
-        case 'o': bad = geo_origin_parse(&o->cfg.origin, optarg); have_origin = !bad; break;
+        case 'i': bad = int_arg("--id", optarg, 0, 1000000, &v); o->cfg.aircraft_id = (int)v; break;
+        case 'o': bad = geo_origin_parse(&o->cfg.origin, optarg); have_origin = !bad; said = 0; break;
         case 's': o->serial = optarg; break;
-        case 'b': bad = int_arg(optarg, 1, 4000000, &v); o->baud = (int)v; break;
+        case 'b': bad = int_arg("--baud", optarg, 1, 4000000, &v); o->baud = (int)v; break;
         case 'l': o->udp_listen = optarg; break;
         case 'c': o->udp_connect = optarg; break;
-        case 'S': bad = int_arg(optarg, 1, 255, &v); o->cfg.sysid = (uint8_t)v; break;
-        case 'C': bad = int_arg(optarg, 1, 255, &v); o->cfg.compid = (uint8_t)v; break;
-        case 'A': bad = int_arg(optarg, 1, 255, &v); o->cfg.ap_sysid = (uint8_t)v; break;
-        case 'P': bad = int_arg(optarg, 1, 255, &v); o->cfg.ap_compid = (uint8_t)v; break;
+        case 'S': bad = int_arg("--sysid", optarg, 1, 255, &v); o->cfg.sysid = (uint8_t)v; break;
+        case 'C': bad = int_arg("--compid", optarg, 1, 255, &v); o->cfg.compid = (uint8_t)v; break;
+        case 'A': bad = int_arg("--ap-sysid", optarg, 1, 255, &v); o->cfg.ap_sysid = (uint8_t)v; break;
+        case 'P': bad = int_arg("--ap-compid", optarg, 1, 255, &v); o->cfg.ap_compid = (uint8_t)v; break;
         case 'u': o->url = optarg; break;
         case 'e': o->cfg.engage = 1; break;
-        case 'f': bad = parse_engage_from(optarg, &o->cfg.engage_from); break;
-        case 't': o->cfg.cmd_timeout_us = (int64_t)(atof(optarg) * 1e6); bad = o->cfg.cmd_timeout_us <= 0; break;
-        case 'r': o->cfg.roll_limit_rad = (float)(atof(optarg) * 3.14159265358979 / 180.0); break;
-        case 'm': o->max_runtime_s = atof(optarg); break;
+        case 'f': bad = parse_engage_from(optarg, &o->cfg.engage_from); said = 0; break;
+        case 't':
+            bad = seconds_arg("--cmd-timeout-s", optarg, 1e-3, 3600.0, &o->cfg.cmd_timeout_us);
+            break;
+        case 'r':
+            bad = double_arg("--roll-limit-deg", optarg, 0.1, 90.0, &d);
+            o->cfg.roll_limit_rad = (float)host_deg_to_rad(d);
+            break;
+        case 'm': bad = double_arg("--max-runtime-s", optarg, 0.0, 1e9, &o->max_runtime_s); break;
         case 'k': o->key_path = optarg; break;
         case 'v': o->verbose = 1; break;
         case 'h': usage(stdout); exit(0);
-        default: bad = 1; break;
+        default: bad = 1; said = 0; break;
+        }
+        if (bad && !said) {
+            fprintf(stderr, "flock-mavlink: bad option or value: %s\n", argv[optind - 1]);
         }
         if (bad) {
-            fprintf(stderr, "flock-mavlink: bad option or value: %s\n", argv[optind - 1]);
             return -1;
         }
     }
@@ -373,37 +391,36 @@ int main(int argc, char **argv)
     options_t o;
     int rc;
     if (parse_options(argc, argv, &o) != 0) {
-        return 2;
+        return HOST_EXIT_USAGE;
     }
     memset(&n, 0, sizeof n);
     n.fd = -1;
-    if (bridge_init(&n.core, &o.cfg, wall_us()) != 0) {
+    if (bridge_init(&n.core, &o.cfg, host_wall_us()) != 0) {
         fprintf(stderr, "flock-mavlink: invalid configuration\n");
-        return 2;
+        return HOST_EXIT_USAGE;
     }
     if (o.key_path) {
         char err[600] = "";
         if (signing_init() != 0 || signing_read_secret(o.key_path, &n.key, err, sizeof err) != 0) {
             fprintf(stderr, "flock-mavlink: --key: %s\n", err[0] ? err : "libsodium cannot be initialised");
-            return 2;
+            return HOST_EXIT_BAD_INPUT;
         }
         n.sign = 1;
     }
-    snprintf(n.state_ch, sizeof n.state_ch, "FLOCK_STATE_%d", o.cfg.aircraft_id);
-    snprintf(n.cmd_ch, sizeof n.cmd_ch, "FLOCK_CMD_%d", o.cfg.aircraft_id);
-    snprintf(n.status_ch, sizeof n.status_ch, "FLOCK_BRIDGE_%d", o.cfg.aircraft_id);
+    host_channel(n.state_ch, sizeof n.state_ch, HOST_CH_STATE, o.cfg.aircraft_id);
+    host_channel(n.cmd_ch, sizeof n.cmd_ch, HOST_CH_CMD, o.cfg.aircraft_id);
+    host_channel(n.status_ch, sizeof n.status_ch, HOST_CH_BRIDGE, o.cfg.aircraft_id);
     n.lcm = lcm_create(o.url);
     if (!n.lcm) {
         fprintf(stderr, "flock-mavlink: cannot open LCM %s\n", o.url ? o.url : "(default)");
-        return 1;
+        return HOST_EXIT_IO;
     }
     if (open_link(&n, &o) != 0) {
         lcm_destroy(n.lcm);
-        return 1;
+        return HOST_EXIT_IO;
     }
     lcm_subscribe(n.lcm, n.cmd_ch, on_cmd, &n);
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
+    host_stop_on_signals();
     fprintf(stderr, "flock-mavlink[%d]: up, autopilot %d/%d, origin %.7f,%.7f,%.1f%s\n", o.cfg.aircraft_id,
             o.cfg.ap_sysid, o.cfg.ap_compid, o.cfg.origin.lat_deg, o.cfg.origin.lon_deg, o.cfg.origin.alt_m,
             o.cfg.engage ? ", --engage" : "");

@@ -13,7 +13,7 @@ target_compile_options(flock_signing PRIVATE
 
 add_executable(flock-keygen keygen_main.c)
 set_target_properties(flock-keygen PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
-target_link_libraries(flock-keygen PRIVATE flock_signing)
+target_link_libraries(flock-keygen PRIVATE flock_signing flock::host)
 target_compile_options(flock-keygen PRIVATE
   $<$<C_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wshadow>)
 

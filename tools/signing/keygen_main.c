@@ -9,6 +9,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "flock/host/exit.h"
 #include "signing.h"
 
 static void usage(FILE *out)
@@ -20,7 +21,8 @@ static void usage(FILE *out)
             "Writes a new Ed25519 key pair: BASE.key (secret, mode 0600) and BASE.pub, and prints\n"
             "the key id (16 hex digits). Existing files are kept unless --force.\n"
             "--id prints the id of an existing public key.\n"
-            "Exit status: 0 done, 1 bad usage, 2 a file cannot be written or read.\n");
+            "Exit status: 0 done, 1 no key could be generated, 2 bad usage, 3 the public key cannot\n"
+            "be read, 4 a key file cannot be written (docs/architecture.md).\n");
 }
 
 int main(int argc, char **argv)
@@ -35,16 +37,16 @@ int main(int argc, char **argv)
     }
     if (signing_init() != 0) {
         fprintf(stderr, "flock-keygen: libsodium cannot be initialised\n");
-        return 2;
+        return HOST_EXIT_FAILURE;
     }
     if (argc == 3 && strcmp(argv[1], "--id") == 0) {
         if (signing_read_public(argv[2], &pub, err, sizeof err) != 0) {
             fprintf(stderr, "flock-keygen: %s\n", err);
-            return 2;
+            return HOST_EXIT_BAD_INPUT;
         }
         signing_key_id_hex(pub.key_id, hex);
         printf("%s\n", hex);
-        return 0;
+        return HOST_EXIT_OK;
     }
     if (argi < argc && strcmp(argv[argi], "--force") == 0) {
         force = 1;
@@ -52,12 +54,16 @@ int main(int argc, char **argv)
     }
     if (argc - argi != 1 || argv[argi][0] == '\0' || argv[argi][0] == '-') {
         usage(stderr);
-        return 1;
+        return HOST_EXIT_USAGE;
     }
     umask(077);
-    if (signing_generate(&kp) != 0 || signing_write_keypair(argv[argi], &kp, force, err, sizeof err) != 0) {
-        fprintf(stderr, "flock-keygen: %s\n", err[0] ? err : "cannot generate a key");
-        return 2;
+    if (signing_generate(&kp) != 0) {
+        fprintf(stderr, "flock-keygen: cannot generate a key\n");
+        return HOST_EXIT_FAILURE;
+    }
+    if (signing_write_keypair(argv[argi], &kp, force, err, sizeof err) != 0) {
+        fprintf(stderr, "flock-keygen: %s\n", err);
+        return HOST_EXIT_IO;
     }
     signing_key_id_hex(kp.pub.key_id, hex);
     printf("%s\n", hex);
