@@ -4,7 +4,9 @@ add_library(flock_runtime
   src/model.c
   src/status.c
   src/table.c
+  src/table_codec.c
   src/table_codec2.c
+  src/table_rowrun.c
   src/table_walk.c
 )
 add_library(flock::runtime ALIAS flock_runtime)

@@ -33,7 +33,6 @@
 
 #include "flock/table.h"
 #include "flock/table_format.h"
-#include "table_codec2.h" /* runtime/src: the groups of a codec-2 record (flock_c2_group_cost) */
 
 #define FLASH_BASE 0x08000000u
 #define FLASH_SIZE 0x00100000u
@@ -266,11 +265,6 @@ static uint64_t decide_both(emu_t *m, const flock_table_t *host, const flock_air
     return m->count;
 }
 
-static uint32_t host_rd32(const uint8_t *p)
-{
-    return le32(p);
-}
-
 /* One emulated lookup of flat, checked against the host's; returns its instruction count. */
 static uint64_t action_both(emu_t *m, const flock_table_t *host, uint32_t flat, uint32_t *stack)
 {
@@ -308,18 +302,11 @@ static uint64_t all_groups(emu_t *m, const flock_table_t *t, uint32_t *flat, uin
     }
     *groups = 0;
     for (u = 0; u < t->record_count; u++) {
-        const uint32_t o = host_rd32(t->base + t->record_index_offset + 4u * u);
-        const uint32_t len = host_rd32(t->base + t->record_index_offset + 4u * (u + 1u)) - o;
         uint32_t first = 0, end = 0, dec = 0;
         while (end < n2 && slice_of[u] != UINT32_MAX) {
             uint32_t f;
             uint64_t c;
-            if (t->codec == FLOCK_TBL_CODEC_EDGE) {
-                flock_c2_group_cost(t, t->base + t->payload_offset + o, len, end, &first, &end, &dec);
-            } else {
-                end = (end / t->checkpoint_rows + 1u) * t->checkpoint_rows;
-                end = end < n2 ? end : n2;
-            }
+            flock_table_block_group(t, slice_of[u], end, &first, &end, &dec);
             f = slice_of[u] * t->slice_states + (end - 1u) * n1 + (n1 - 1u);
             c = action_both(m, t, f, &st);
             *stack = st > *stack ? st : *stack;

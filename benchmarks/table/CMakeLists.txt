@@ -4,7 +4,6 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
 find_package(ZLIB REQUIRED)
 add_executable(bench_table bench_table.cpp)
+# Only public headers: codec 2's model is reached through the table writer's API.
 target_link_libraries(bench_table PRIVATE flock::gen PkgConfig::LZMA ZLIB::ZLIB)
-# Codec 2's model and encoder internals (bench_table --train-codec2).
-target_include_directories(bench_table PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src ${PROJECT_SOURCE_DIR}/generator/src)
 target_compile_options(bench_table PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror -Wconversion>)

@@ -15,7 +15,7 @@
 // Codec 2 (docs/table-format.md, "Codec 2"), after the codec-1 figures: its size at several
 // decision budgets, the entropy of the other context models measured for it, open time, and
 // the same latency passes on the default codec-2 table (codec2_report()); --no-codec2 skips it,
-// --train-codec2 prints the counts and probabilities of its model (runtime/src/table_codec2.h).
+// --train-codec2 prints the counts and probabilities of its model (flockgen::codec2_context_counts of the table writer).
 // Usage: bench_table POLICY_H5 [--lookups N] [--no-xz] [--no-rt] [--write TABLE] [--write-codec2 TABLE]
 //                   [--no-codec2] [--train-codec2]
 #include <lzma.h>
@@ -29,6 +29,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -38,8 +39,6 @@
 #include "flockgen/error.hpp"
 #include "flockgen/policy_h5.hpp"
 #include "flockgen/table_writer.hpp"
-#include "table_codec2.h"      // runtime/src: the model's contexts and probabilities
-#include "table_codec2.hpp"    // generator/src: the model's counts
 
 namespace {
 
@@ -136,47 +135,13 @@ std::size_t count_over(const std::vector<double>& v, double limit)
     return static_cast<std::size_t>(std::count_if(v.begin(), v.end(), [limit](double x) { return x > limit; }));
 }
 
-uint32_t rd(const uint8_t* p, uint32_t width)
-{
-    uint32_t v = 0;
-    for (uint32_t i = 0; i < width; ++i) {
-        v |= static_cast<uint32_t>(p[i]) << (8 * i);
-    }
-    return v;
-}
-
-// The state whose lookup walks the most code: last value of the longest checkpoint group.
+// The state whose lookup walks the most code: last value of the longest group (the runtime's
+// flock_table_worst_lookup: codec 1 checkpoint groups in token bytes).
 uint32_t worst_state(const flock_table_t& t, uint32_t* group_bytes)
 {
-    const uint32_t n1 = t.grid.axis[0].count, n2 = t.grid.axis[1].count, r = t.checkpoint_rows;
-    const uint32_t nck = (n2 - 1) / r;
-    uint32_t best = 0, best_rec = 0, best_group = 0;
-    for (uint32_t u = 0; u < t.record_count; ++u) {
-        const uint32_t o = rd(t.base + t.record_index_offset + 4 * u, 4);
-        const uint32_t e = rd(t.base + t.record_index_offset + 4 * (u + 1), 4);
-        const uint8_t* rec = t.base + t.payload_offset + o;
-        const uint32_t code_len = e - o - nck * t.ckpt_bytes;
-        uint32_t prev = 0;
-        for (uint32_t c = 0; c <= nck; ++c) {
-            const uint32_t next = c < nck ? rd(rec + c * t.ckpt_bytes, t.ckpt_bytes) : code_len;
-            if (next - prev > best) {
-                best = next - prev;
-                best_rec = u;
-                best_group = c;
-            }
-            prev = next;
-        }
-    }
-    uint32_t slice = 0;
-    for (uint32_t s = 0; s < t.slice_count; ++s) {
-        if (rd(t.base + t.slice_index_offset + s * t.id_bytes, t.id_bytes) == best_rec) {
-            slice = s;
-            break;
-        }
-    }
-    *group_bytes = best;
-    const uint32_t row = std::min(best_group * r + r - 1, n2 - 1);
-    return slice * n1 * n2 + row * n1 + (n1 - 1);
+    uint32_t flat = 0;
+    if (flock_table_worst_lookup(&t, &flat, group_bytes) != FLOCK_OK) throw std::runtime_error("worst_lookup failed");
+    return flat;
 }
 
 
@@ -246,19 +211,17 @@ void context_alternatives(const flockgen::PolicyF0& p)
 }
 
 // Counts of every context of codec 2's model over the distinct slices (default budget) and the
-// probabilities they give (runtime/src/table_codec2.h was filled from this on the paper policy).
+// probabilities they give (codec 2's model in the runtime was filled from this on the paper policy).
 void train_codec2(const flockgen::PolicyF0& p)
 {
     const uint32_t n1 = p.meta.grid.axis[0].count, n2 = p.meta.grid.axis[1].count;
-    std::vector<uint64_t> counts(2 * C2_CONTEXTS, 0);
-    for (const int8_t* sl : distinct_slices(p)) {
-        flockgen::codec2::count_contexts(sl, n1, n2, FLOCK_TBL_C2_DEFAULT_BUDGET, counts);
-    }
+    const std::vector<flockgen::Codec2ContextCount> counts =
+        flockgen::codec2_context_counts(distinct_slices(p), n1, n2, FLOCK_TBL_C2_DEFAULT_BUDGET);
     std::printf("\ncodec 2 model: context, zeros, ones, P(0) in 1/4096 (clamped to 16..4080), in the table\n");
-    for (uint32_t k = 0; k < C2_CONTEXTS; ++k) {
-        const double z = static_cast<double>(counts[2 * k]), o = static_cast<double>(counts[2 * k + 1]);
+    for (uint32_t k = 0; k < counts.size(); ++k) {
+        const double z = static_cast<double>(counts[k].zeros), o = static_cast<double>(counts[k].ones);
         const long q = std::max(16L, std::min(4080L, z + o > 0 ? std::lround(4096.0 * (z + 0.5) / (z + o + 1.0)) : 2048L));
-        std::printf("  %2u %12.0f %12.0f %6ld %6u\n", k, z, o, q, static_cast<unsigned>(c2_prob[k]));
+        std::printf("  %2u %12.0f %12.0f %6ld %6u\n", k, z, o, q, static_cast<unsigned>(counts[k].model_p0));
     }
 }
 
@@ -356,7 +319,7 @@ void codec2_report(const flockgen::PolicyF0& p, std::size_t lookups, std::size_t
         std::printf("  %-42s %10zu %8.4f %9.3f %6u %9.3f %9.2f\n",
                     budget == FLOCK_TBL_C2_DEFAULT_BUDGET ? "default" : std::to_string(budget).c_str(), b.size(),
                     static_cast<double>(b.size()) / static_cast<double>(two_bytes),
-                    static_cast<double>(b.size()) / static_cast<double>(defl_best), t.checkpoint_rows,
+                    static_cast<double>(b.size()) / static_cast<double>(defl_best), t.codec_words.edge.decision_budget,
                     static_cast<double>(b.size()) / static_cast<double>(codec1_table.size()), 1e3 * open_best);
         if (budget == FLOCK_TBL_C2_DEFAULT_BUDGET) {
             main_table = std::move(b);

@@ -16,6 +16,7 @@
 #include "flock/policy_meta.h"
 #include "flock/table.h"
 #include "flockgen/error.hpp"
+#include "table_codec2.h"
 #include "table_codec2.hpp"
 
 namespace flockgen {
@@ -221,8 +222,10 @@ Records build_records(const int8_t* f0, const flock_grid_t& grid, uint32_t slice
 
 // Where everything goes (docs/table-format.md, "Layout").
 struct Layout {
-    uint32_t slice_count = 0, record_count = 0, id_bytes = 2, ckpt_bytes = 2;
-    uint32_t checkpoint_field = 0;  // header field: codec 1 its rows R, codec 2 the bound B
+    uint32_t slice_count = 0, record_count = 0, id_bytes = 2;
+    // The two codec words of the header: codec 1 checkpoint rows R and checkpoint bytes,
+    // codec 2 the decision budget B and the bytes of a group offset.
+    uint32_t codec_word0 = 0, offset_bytes = 2;
     uint64_t record_index_offset = 0, payload_offset = 0, payload_bytes = 0, file_bytes = 0;
     std::vector<uint32_t> record_offsets;  // record_count + 1, into the payload
 };
@@ -233,9 +236,9 @@ Layout plan_layout(const Records& r, uint32_t slice_count, const TableCodecOptio
     l.slice_count = slice_count;
     l.record_count = static_cast<uint32_t>(r.records.size());
     l.id_bytes = l.record_count <= 65536u && !opt.wide_fields ? 2u : 4u;
-    l.ckpt_bytes = r.wide_ckpt || opt.wide_fields ? 4u : 2u;
-    // Codec 2: the field holds B, the most decisions any lookup decodes.
-    l.checkpoint_field = opt.codec == FLOCK_TBL_CODEC_EDGE ? r.max_decisions : opt.checkpoint_rows;
+    l.offset_bytes = r.wide_ckpt || opt.wide_fields ? 4u : 2u;
+    // Codec 2: word 0 holds B, the most decisions any lookup decodes.
+    l.codec_word0 = opt.codec == FLOCK_TBL_CODEC_EDGE ? r.max_decisions : opt.checkpoint_rows;
     const uint64_t sidx_bytes = (uint64_t{slice_count} * l.id_bytes + 3u) & ~uint64_t{3};
     l.record_index_offset = FLOCK_TBL_HEADER_BYTES + sidx_bytes;
     l.payload_offset = l.record_index_offset + 4u * (uint64_t{l.record_count} + 1u);
@@ -243,7 +246,7 @@ Layout plan_layout(const Records& r, uint32_t slice_count, const TableCodecOptio
     uint64_t payload = 0;
     for (uint32_t u = 0; u < l.record_count; ++u) {
         l.record_offsets[u] = static_cast<uint32_t>(payload);
-        payload += r.records[u].head.size() + r.records[u].checkpoints.size() * l.ckpt_bytes +
+        payload += r.records[u].head.size() + r.records[u].checkpoints.size() * l.offset_bytes +
                    r.records[u].code.size();
         if (payload > 0xFFFFFFFFu) {
             break;
@@ -269,8 +272,8 @@ void put_header(std::vector<uint8_t>& out, const TableMeta& meta, const Layout& 
     put32(out, FLOCK_TBL_OFF_FILE_BYTES, static_cast<uint32_t>(l.file_bytes));
     put32(out, FLOCK_TBL_OFF_CODEC, opt.codec);
     put32(out, FLOCK_TBL_OFF_FLAGS, 0);
-    put32(out, FLOCK_TBL_OFF_CHECKPOINT_ROWS, l.checkpoint_field);
-    put32(out, FLOCK_TBL_OFF_CKPT_BYTES, l.ckpt_bytes);
+    put32(out, FLOCK_TBL_OFF_CODEC_WORD0, l.codec_word0);
+    put32(out, FLOCK_TBL_OFF_CODEC_WORD1, l.offset_bytes);
     put32(out, FLOCK_TBL_OFF_ID_BYTES, l.id_bytes);
     put32(out, FLOCK_TBL_OFF_SLICE_COUNT, l.slice_count);
     put32(out, FLOCK_TBL_OFF_RECORD_COUNT, l.record_count);
@@ -315,11 +318,11 @@ void put_body(std::vector<uint8_t>& out, const Records& r, const Layout& l)
         for (uint32_t c : r.records[u].checkpoints) {
             out[at] = static_cast<uint8_t>(c);
             out[at + 1] = static_cast<uint8_t>(c >> 8);
-            if (l.ckpt_bytes == 4) {
+            if (l.offset_bytes == 4) {
                 out[at + 2] = static_cast<uint8_t>(c >> 16);
                 out[at + 3] = static_cast<uint8_t>(c >> 24);
             }
-            at += l.ckpt_bytes;
+            at += l.offset_bytes;
         }
         std::memcpy(out.data() + at, r.records[u].code.data(), r.records[u].code.size());
     }
@@ -433,6 +436,20 @@ std::vector<uint8_t> read_file_bytes(const std::string& path)
     f.read(reinterpret_cast<char*>(out.data()), n);
     if (!f) {
         throw Error(path + ": read failed");
+    }
+    return out;
+}
+
+std::vector<Codec2ContextCount> codec2_context_counts(const std::vector<const int8_t*>& slices, uint32_t n1,
+                                                      uint32_t n2, uint32_t budget)
+{
+    std::vector<uint64_t> counts(2 * C2_CONTEXTS, 0);
+    for (const int8_t* sl : slices) codec2::count_contexts(sl, n1, n2, budget, counts);
+    std::vector<Codec2ContextCount> out(C2_CONTEXTS);
+    for (uint32_t k = 0; k < C2_CONTEXTS; ++k) {
+        out[k].zeros = counts[2 * k];
+        out[k].ones = counts[2 * k + 1];
+        out[k].model_p0 = c2_prob[k];
     }
     return out;
 }

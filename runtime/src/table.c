@@ -6,7 +6,8 @@
 #include "flock/crc32.h"
 #include "flock/policy_meta.h"
 #include "flock/table_format.h"
-#include "table_codec2.h"
+#include "table_bytes.h"
+#include "table_codec.h"
 
 #define TABLE_OPEN_TAG 0x464C4B54u /* "FLKT" */
 
@@ -15,25 +16,14 @@ static const uint8_t table_magic[FLOCK_TBL_MAGIC_BYTES] = {
     FLOCK_TBL_MAGIC_4, FLOCK_TBL_MAGIC_5, FLOCK_TBL_MAGIC_6, FLOCK_TBL_MAGIC_7,
 };
 
-/* Little-endian reads at any alignment (compilers fold these into one load). */
-static uint32_t rd16(const uint8_t *p)
-{
-    return (uint32_t)p[0] | ((uint32_t)p[1] << 8);
-}
-
-static uint32_t rd32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
-}
-
 static uint64_t rd64(const uint8_t *p)
 {
-    return (uint64_t)rd32(p) | ((uint64_t)rd32(p + 4) << 32);
+    return (uint64_t)tbl_rd32(p) | ((uint64_t)tbl_rd32(p + 4) << 32);
 }
 
 static float rdf32(const uint8_t *p)
 {
-    uint32_t u = rd32(p);
+    uint32_t u = tbl_rd32(p);
     float f;
     memcpy(&f, &u, sizeof f);
     return f;
@@ -95,13 +85,13 @@ static int field_F64_NONNEG(const uint8_t *p, double *out, double max)
 static int field_U32_MIN1(const uint8_t *p, uint32_t *out, double max)
 {
     (void)max;
-    *out = rd32(p);
+    *out = tbl_rd32(p);
     return *out >= 1u;
 }
 
 static int field_U32_UPTO(const uint8_t *p, uint32_t *out, double max)
 {
-    *out = rd32(p);
+    *out = tbl_rd32(p);
     return *out <= (uint32_t)max;
 }
 
@@ -128,95 +118,12 @@ static int params_decode(flock_table_t *t, const uint8_t *p)
     return ok && flock_cost_params_validate(&t->cost) == FLOCK_OK ? FLOCK_OK : FLOCK_EPARAM;
 }
 
-static uint32_t rd_width(const uint8_t *p, uint32_t width, uint32_t i)
-{
-    return width == 2u ? rd16(p + 2u * i) : rd32(p + 4u * i);
-}
-
-/*
- * Checks the structure of one record: checkpoints, tokens, row sums, copies.
- * Returns FLOCK_OK or FLOCK_EPAYLOAD.
- */
-static int record_validate(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes)
-{
-    const uint32_t n1 = t->grid.axis[FLOCK_Z1].count;
-    const uint32_t n2 = t->grid.axis[FLOCK_Z2].count;
-    const uint32_t r = t->checkpoint_rows;
-    const uint32_t nck = (n2 - 1u) / r;
-    const uint64_t head = (uint64_t)nck * t->ckpt_bytes;
-    const uint8_t *code;
-    uint32_t code_len;
-    uint32_t pos = 0u;
-    uint32_t row = 0u;
-    if ((uint64_t)rec_bytes < head + 1u) {
-        return FLOCK_EPAYLOAD;
-    }
-    code = rec + head;
-    code_len = rec_bytes - (uint32_t)head;
-    while (row < n2) {
-        uint32_t b;
-        uint32_t len;
-        if (pos >= code_len) {
-            return FLOCK_EPAYLOAD;
-        }
-        if (row > 0u && row % r == 0u && rd_width(rec, t->ckpt_bytes, row / r - 1u) != pos) {
-            return FLOCK_EPAYLOAD;
-        }
-        b = code[pos];
-        len = b & FLOCK_TBL_TOKEN_LEN_MASK;
-        if ((b >> FLOCK_TBL_TOKEN_KIND_SHIFT) == FLOCK_TBL_KIND_COPY) {
-            const uint32_t in_group = row % r;
-            if (row == 0u || len == 0u || in_group == 0u || in_group + len > r || len > n2 - row) {
-                return FLOCK_EPAYLOAD;
-            }
-            ++pos;
-            row += len;
-            continue;
-        }
-        {
-            uint32_t sum = 0u;
-            while (sum < n1) {
-                if (pos >= code_len) {
-                    return FLOCK_EPAYLOAD;
-                }
-                b = code[pos++];
-                if ((b >> FLOCK_TBL_TOKEN_KIND_SHIFT) == FLOCK_TBL_KIND_COPY) {
-                    return FLOCK_EPAYLOAD;
-                }
-                len = b & FLOCK_TBL_TOKEN_LEN_MASK;
-                if (len == 0u) {
-                    len = n1 - sum;
-                }
-                if (len > n1 - sum) {
-                    return FLOCK_EPAYLOAD;
-                }
-                sum += len;
-            }
-        }
-        ++row;
-    }
-    return pos == code_len ? FLOCK_OK : FLOCK_EPAYLOAD;
-}
-
-/* 1 if the (validated) record holds a run of the given kind (0: -1, 2: +1). */
-static int record_has_kind(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t kind)
-{
-    const uint32_t nck = (t->grid.axis[FLOCK_Z2].count - 1u) / t->checkpoint_rows;
-    uint32_t i;
-    for (i = nck * t->ckpt_bytes; i < rec_bytes; ++i) {
-        if ((uint32_t)(rec[i] >> FLOCK_TBL_TOKEN_KIND_SHIFT) == kind) {
-            return 1;
-        }
-    }
-    return 0;
-}
-
 static int header_decode(flock_table_t *t, const uint8_t *p)
 {
     uint32_t i;
     int status;
-    t->codec = rd32(p + FLOCK_TBL_OFF_CODEC);
-    if ((t->codec != FLOCK_TBL_CODEC_ROWRUN && t->codec != FLOCK_TBL_CODEC_EDGE) || rd32(p + FLOCK_TBL_OFF_FLAGS) != 0u) {
+    t->codec = tbl_rd32(p + FLOCK_TBL_OFF_CODEC);
+    if (!table_codec_known(t->codec) || tbl_rd32(p + FLOCK_TBL_OFF_FLAGS) != 0u) {
         return FLOCK_EHEADER;
     }
     for (i = 0; i < FLOCK_TBL_RESERVED1_BYTES; ++i) {
@@ -228,8 +135,8 @@ static int header_decode(flock_table_t *t, const uint8_t *p)
         const uint8_t *a = p + FLOCK_TBL_OFF_GRID + i * FLOCK_TBL_GRID_AXIS_BYTES;
         t->grid.axis[i].first = rdf32(a);
         t->grid.axis[i].step = rdf32(a + 4);
-        t->grid.axis[i].count = rd32(a + 8);
-        t->grid.axis[i].wraps = rd32(a + 12);
+        t->grid.axis[i].count = tbl_rd32(a + 8);
+        t->grid.axis[i].wraps = tbl_rd32(a + 12);
     }
     status = flock_grid_size(&t->grid, &t->n_states);
     if (status != FLOCK_OK) {
@@ -241,22 +148,25 @@ static int header_decode(flock_table_t *t, const uint8_t *p)
     }
 
     t->slice_states = t->grid.axis[FLOCK_Z1].count * t->grid.axis[FLOCK_Z2].count;
-    t->slice_count = rd32(p + FLOCK_TBL_OFF_SLICE_COUNT);
-    t->record_count = rd32(p + FLOCK_TBL_OFF_RECORD_COUNT);
-    t->checkpoint_rows = rd32(p + FLOCK_TBL_OFF_CHECKPOINT_ROWS);
-    t->ckpt_bytes = rd32(p + FLOCK_TBL_OFF_CKPT_BYTES);
-    t->id_bytes = rd32(p + FLOCK_TBL_OFF_ID_BYTES);
+    t->slice_count = tbl_rd32(p + FLOCK_TBL_OFF_SLICE_COUNT);
+    t->record_count = tbl_rd32(p + FLOCK_TBL_OFF_RECORD_COUNT);
+    /* the two codec words share their limits: codec 1 R 1..65535 and 2 or 4 bytes per
+       checkpoint, codec 2 B 1..65535 and 2 or 4 bytes per group offset */
+    t->codec_words.word[0] = tbl_rd32(p + FLOCK_TBL_OFF_CODEC_WORD0);
+    t->codec_words.word[1] = tbl_rd32(p + FLOCK_TBL_OFF_CODEC_WORD1);
+    t->id_bytes = tbl_rd32(p + FLOCK_TBL_OFF_ID_BYTES);
     if (t->slice_count != t->n_states / t->slice_states || t->record_count < 1u ||
-        t->record_count > t->slice_count || t->checkpoint_rows < 1u ||
-        t->checkpoint_rows > FLOCK_TBL_MAX_CHECKPOINT_ROWS || (t->ckpt_bytes != 2u && t->ckpt_bytes != 4u) ||
+        t->record_count > t->slice_count || t->codec_words.word[0] < 1u ||
+        t->codec_words.word[0] > FLOCK_TBL_MAX_CHECKPOINT_ROWS ||
+        (t->codec_words.word[1] != 2u && t->codec_words.word[1] != 4u) ||
         (t->id_bytes != 2u && t->id_bytes != 4u) || (t->id_bytes == 2u && t->record_count > 65536u) ||
-        (t->codec == FLOCK_TBL_CODEC_EDGE && t->grid.axis[FLOCK_Z1].count > FLOCK_TBL_C2_MAX_N1)) {
+        t->grid.axis[FLOCK_Z1].count > table_codec_max_n1(t->codec)) {
         return FLOCK_EHEADER;
     }
-    t->slice_index_offset = rd32(p + FLOCK_TBL_OFF_SLICE_INDEX_OFFSET);
-    t->record_index_offset = rd32(p + FLOCK_TBL_OFF_RECORD_INDEX_OFFSET);
-    t->payload_offset = rd32(p + FLOCK_TBL_OFF_PAYLOAD_OFFSET);
-    t->payload_bytes = rd32(p + FLOCK_TBL_OFF_PAYLOAD_BYTES);
+    t->slice_index_offset = tbl_rd32(p + FLOCK_TBL_OFF_SLICE_INDEX_OFFSET);
+    t->record_index_offset = tbl_rd32(p + FLOCK_TBL_OFF_RECORD_INDEX_OFFSET);
+    t->payload_offset = tbl_rd32(p + FLOCK_TBL_OFF_PAYLOAD_OFFSET);
+    t->payload_bytes = tbl_rd32(p + FLOCK_TBL_OFF_PAYLOAD_BYTES);
     {
         const uint64_t sidx_bytes = ((uint64_t)t->slice_count * t->id_bytes + 3u) & ~(uint64_t)3u;
         const uint64_t rio = FLOCK_TBL_HEADER_BYTES + sidx_bytes;
@@ -285,36 +195,36 @@ static int index_validate(const flock_table_t *t, const uint8_t *p)
             return FLOCK_EOFFSET;
         }
     }
-    if (rd32(ridx) != 0u || rd32(ridx + 4u * t->record_count) != t->payload_bytes) {
+    if (tbl_rd32(ridx) != 0u || tbl_rd32(ridx + 4u * t->record_count) != t->payload_bytes) {
         return FLOCK_EOFFSET;
     }
     for (i = 1; i <= t->record_count; ++i) {
-        const uint32_t o = rd32(ridx + 4u * i);
+        const uint32_t o = tbl_rd32(ridx + 4u * i);
         if (o < prev || o > t->payload_bytes) {
             return FLOCK_EOFFSET;
         }
         prev = o;
     }
-    for (i = 0; i < t->record_count && t->codec == FLOCK_TBL_CODEC_ROWRUN; ++i) {
-        const uint32_t o = rd32(ridx + 4u * i);
-        status = record_validate(t, payload + o, rd32(ridx + 4u * (i + 1u)) - o);
+    for (i = 0; i < t->record_count; ++i) {
+        const uint32_t o = tbl_rd32(ridx + 4u * i);
+        status = table_codec_check_record(t, payload + o, tbl_rd32(ridx + 4u * (i + 1u)) - o);
         if (status != FLOCK_OK) {
             return status;
         }
     }
     for (i = 0; i < t->slice_count; ++i) {
-        const uint32_t id = rd_width(sidx, t->id_bytes, i);
+        const uint32_t id = tbl_rd_width(sidx, t->id_bytes, i);
         uint32_t i4;
         if (id >= t->record_count) {
             return FLOCK_EOFFSET;
         }
         /* An action may not leave the command axis: no -1 at its first value, no +1 at its last. */
         i4 = (i / n3) % n4;
-        if ((i4 == 0u || i4 == n4 - 1u) && t->codec == FLOCK_TBL_CODEC_ROWRUN) { /* codec 2: flock_c2_validate() */
-            const uint32_t o = rd32(ridx + 4u * id);
-            const uint32_t len = rd32(ridx + 4u * (id + 1u)) - o;
-            if ((i4 == 0u && record_has_kind(t, payload + o, len, 0u)) ||
-                (i4 == n4 - 1u && record_has_kind(t, payload + o, len, 2u))) {
+        if (i4 == 0u || i4 == n4 - 1u) {
+            const uint32_t o = tbl_rd32(ridx + 4u * id);
+            const uint32_t len = tbl_rd32(ridx + 4u * (id + 1u)) - o;
+            if ((i4 == 0u && table_codec_holds_action(t, payload + o, len, -1)) ||
+                (i4 == n4 - 1u && table_codec_holds_action(t, payload + o, len, 1))) {
                 return FLOCK_EPAYLOAD;
             }
         }
@@ -329,9 +239,10 @@ static int index_validate(const flock_table_t *t, const uint8_t *p)
 #endif
 
 /*
- * Everything flock_table_open() checks except codec 2's records: those run in
- * flock_c2_validate() after this frame, which holds a whole flock_table_t, is
- * gone (the deepest stack stays within the Cortex-M4F budget). *codec: the codec.
+ * Everything flock_table_open() checks but the codec's whole-table check
+ * (table_codec_check_table(): codec 2's records), which runs after this frame,
+ * holding a whole flock_table_t, is gone (the deepest stack stays within the
+ * Cortex-M4F budget). *codec: the codec.
  */
 static TABLE_NOINLINE int table_check(const uint8_t *p, size_t size, uint32_t *codec)
 {
@@ -348,17 +259,17 @@ static TABLE_NOINLINE int table_check(const uint8_t *p, size_t size, uint32_t *c
         return FLOCK_ETRUNC;
     }
     memset(&t, 0, sizeof t);
-    t.format_version = rd32(p + FLOCK_TBL_OFF_FORMAT_VERSION);
+    t.format_version = tbl_rd32(p + FLOCK_TBL_OFF_FORMAT_VERSION);
     if (t.format_version != FLOCK_TBL_FORMAT_VERSION) {
         return FLOCK_EVERSION;
     }
     if (size < FLOCK_TBL_HEADER_BYTES) {
         return FLOCK_ETRUNC;
     }
-    if (rd32(p + FLOCK_TBL_OFF_HEADER_BYTES) != FLOCK_TBL_HEADER_BYTES) {
+    if (tbl_rd32(p + FLOCK_TBL_OFF_HEADER_BYTES) != FLOCK_TBL_HEADER_BYTES) {
         return FLOCK_EHEADER;
     }
-    t.file_bytes = rd32(p + FLOCK_TBL_OFF_FILE_BYTES);
+    t.file_bytes = tbl_rd32(p + FLOCK_TBL_OFF_FILE_BYTES);
     if (t.file_bytes < FLOCK_TBL_HEADER_BYTES + FLOCK_TBL_CRC_BYTES) {
         return FLOCK_EHEADER;
     }
@@ -366,7 +277,7 @@ static TABLE_NOINLINE int table_check(const uint8_t *p, size_t size, uint32_t *c
         return FLOCK_ETRUNC;
     }
     (void)flock_crc32(&crc, p, t.file_bytes - FLOCK_TBL_CRC_BYTES);
-    t.crc32 = rd32(p + t.file_bytes - FLOCK_TBL_CRC_BYTES);
+    t.crc32 = tbl_rd32(p + t.file_bytes - FLOCK_TBL_CRC_BYTES);
     if (crc != t.crc32) {
         return FLOCK_ECRC;
     }
@@ -391,8 +302,8 @@ int flock_table_open(flock_table_t *table, const void *data, size_t size)
         return FLOCK_EINVAL;
     }
     status = table_check(p, size, &codec);
-    if (status == FLOCK_OK && codec == FLOCK_TBL_CODEC_EDGE) {
-        status = flock_c2_validate(p);
+    if (status == FLOCK_OK) {
+        status = table_codec_check_table(codec, p);
     }
     if (status != FLOCK_OK) {
         return status;
@@ -400,8 +311,8 @@ int flock_table_open(flock_table_t *table, const void *data, size_t size)
     /* Valid: decode the header (again) into *table. */
     memset(table, 0, sizeof *table);
     table->format_version = FLOCK_TBL_FORMAT_VERSION;
-    table->file_bytes = rd32(p + FLOCK_TBL_OFF_FILE_BYTES);
-    table->crc32 = rd32(p + table->file_bytes - FLOCK_TBL_CRC_BYTES);
+    table->file_bytes = tbl_rd32(p + FLOCK_TBL_OFF_FILE_BYTES);
+    table->crc32 = tbl_rd32(p + table->file_bytes - FLOCK_TBL_CRC_BYTES);
     (void)header_decode(table, p);
     table->base = p;
     table->open_tag = TABLE_OPEN_TAG;
@@ -413,59 +324,13 @@ static int8_t table_get(const flock_table_t *t, uint32_t flat)
 {
     const uint8_t *base = t->base;
     const uint32_t n1 = t->grid.axis[FLOCK_Z1].count;
-    const uint32_t r = t->checkpoint_rows;
     const uint32_t s = flat / t->slice_states;
     const uint32_t w = flat - s * t->slice_states;
     const uint32_t j = w / n1;
-    const uint32_t col = w - j * n1;
-    const uint32_t id = rd_width(base + t->slice_index_offset, t->id_bytes, s);
-    const uint8_t *rec = base + t->payload_offset + rd32(base + t->record_index_offset + 4u * id);
-    if (t->codec == FLOCK_TBL_CODEC_EDGE) {
-        const uint32_t end = rd32(base + t->record_index_offset + 4u * (id + 1u));
-        return flock_c2_get(t, rec, end - rd32(base + t->record_index_offset + 4u * id), j, col);
-    }
-    const uint32_t nck = (t->grid.axis[FLOCK_Z2].count - 1u) / r;
-    const uint8_t *code = rec + nck * t->ckpt_bytes;
-    const uint32_t c = j / r;
-    uint32_t pos = c ? rd_width(rec, t->ckpt_bytes, c - 1u) : 0u;
-    uint32_t row = c * r;
-    uint32_t lit = pos;
-    uint32_t sum;
-    while (row < j) {
-        uint32_t b = code[pos];
-        if (b >= (FLOCK_TBL_KIND_COPY << FLOCK_TBL_TOKEN_KIND_SHIFT)) {
-            const uint32_t len = b & FLOCK_TBL_TOKEN_LEN_MASK;
-            if (j < row + len) {
-                break; /* row j is a copy of the literal row at lit */
-            }
-            row += len;
-            ++pos;
-        } else {
-            /* Skip a literal row: its runs add up to n1; a "rest of the row" run (len 0) ends it. */
-            lit = pos;
-            sum = 0u;
-            for (;;) {
-                const uint32_t len = code[pos++] & FLOCK_TBL_TOKEN_LEN_MASK;
-                sum += len;
-                if (len == 0u || sum >= n1) {
-                    break;
-                }
-            }
-            ++row;
-        }
-    }
-    if (row == j && code[pos] < (FLOCK_TBL_KIND_COPY << FLOCK_TBL_TOKEN_KIND_SHIFT)) {
-        lit = pos;
-    }
-    sum = 0u;
-    for (;;) {
-        const uint32_t b = code[lit++];
-        const uint32_t len = b & FLOCK_TBL_TOKEN_LEN_MASK;
-        sum += len ? len : n1 - sum;
-        if (col < sum) {
-            return (int8_t)((int)(b >> FLOCK_TBL_TOKEN_KIND_SHIFT) - 1);
-        }
-    }
+    const uint32_t id = tbl_rd_width(base + t->slice_index_offset, t->id_bytes, s);
+    const uint8_t *ridx = base + t->record_index_offset + 4u * id;
+    const uint32_t o = tbl_rd32(ridx);
+    return table_codec_get(t, base + t->payload_offset + o, tbl_rd32(ridx + 4u) - o, j, w - j * n1);
 }
 
 static int table_ok(const flock_table_t *table)
@@ -569,7 +434,7 @@ int flock_table_block_record(const flock_table_t *table, uint32_t i, uint32_t *r
     if (!table_ok(table) || record == NULL || i >= table->slice_count) {
         return FLOCK_EINVAL;
     }
-    *record = rd_width(table->base + table->slice_index_offset, table->id_bytes, i);
+    *record = tbl_rd_width(table->base + table->slice_index_offset, table->id_bytes, i);
     return FLOCK_OK;
 }
 
@@ -581,7 +446,7 @@ int flock_table_block_info(const flock_table_t *table, uint32_t i, uint32_t *fir
     if (!table_ok(table) || i >= table->slice_count) {
         return FLOCK_EINVAL;
     }
-    id = rd_width(table->base + table->slice_index_offset, table->id_bytes, i);
+    id = tbl_rd_width(table->base + table->slice_index_offset, table->id_bytes, i);
     ridx = table->base + table->record_index_offset + 4u * id;
     if (first_flat != NULL) {
         *first_flat = i * table->slice_states;
@@ -590,10 +455,10 @@ int flock_table_block_info(const flock_table_t *table, uint32_t i, uint32_t *fir
         *n_states = table->slice_states;
     }
     if (offset != NULL) {
-        *offset = table->payload_offset + rd32(ridx);
+        *offset = table->payload_offset + tbl_rd32(ridx);
     }
     if (bytes != NULL) {
-        *bytes = rd32(ridx + 4) - rd32(ridx);
+        *bytes = tbl_rd32(ridx + 4) - tbl_rd32(ridx);
     }
     return FLOCK_OK;
 }

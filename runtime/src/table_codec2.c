@@ -1,5 +1,7 @@
-/* table_codec2.c - codec 2 of the policy table reader (table_codec2.h, docs/table-format.md). */
+/* table_codec2.c - codec 2 of the policy table reader (table_codec.h, table_codec2.h, docs/table-format.md). */
 #include "table_codec2.h"
+
+#include "table_codec.h"
 
 #include <string.h>
 
@@ -365,7 +367,7 @@ static uint32_t c2_find(const c2_groups_t *g, uint32_t j)
     return k;
 }
 
-/* One record (see flock_c2_validate()); *actions gets its action set. */
+/* One record (see table_edge_check_table()); *actions gets its action set. */
 /* What the record checks need of the (valid) header. */
 typedef struct c2_shape {
     uint32_t n1, n2, ckpt_bytes, bound;
@@ -415,7 +417,7 @@ static uint32_t c2_rd_le(const uint8_t *p, uint32_t width, uint32_t i)
     return c2_rd(p + width * i, width);
 }
 
-int flock_c2_validate(const uint8_t *p)
+int table_edge_check_table(const uint8_t *p)
 {
     const uint32_t n3 = c2_rd(p + FLOCK_TBL_OFF_GRID + 2u * FLOCK_TBL_GRID_AXIS_BYTES + 8u, 4u);
     const uint32_t n4 = c2_rd(p + FLOCK_TBL_OFF_GRID + 3u * FLOCK_TBL_GRID_AXIS_BYTES + 8u, 4u);
@@ -429,8 +431,8 @@ int flock_c2_validate(const uint8_t *p)
     uint32_t i;
     sh.n1 = c2_rd(p + FLOCK_TBL_OFF_GRID + 8u, 4u);
     sh.n2 = c2_rd(p + FLOCK_TBL_OFF_GRID + FLOCK_TBL_GRID_AXIS_BYTES + 8u, 4u);
-    sh.ckpt_bytes = c2_rd(p + FLOCK_TBL_OFF_CKPT_BYTES, 4u);
-    sh.bound = c2_rd(p + FLOCK_TBL_OFF_CHECKPOINT_ROWS, 4u);
+    sh.ckpt_bytes = c2_rd(p + FLOCK_TBL_OFF_C2_OFFSET_BYTES, 4u);
+    sh.bound = c2_rd(p + FLOCK_TBL_OFF_C2_DECISION_BUDGET, 4u);
     for (i = 0u; i < records; ++i) {
         const uint32_t o = c2_rd_le(ridx, 4u, i);
         uint32_t actions;
@@ -451,24 +453,24 @@ int flock_c2_validate(const uint8_t *p)
     return FLOCK_OK;
 }
 
-int8_t flock_c2_get(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j, uint32_t i)
+int8_t table_edge_get(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j, uint32_t i)
 {
     c2_groups_t g;
     c2_dec_t d;
     uint32_t first, end, off, off_end;
-    (void)c2_parse(t->grid.axis[FLOCK_Z2].count, t->ckpt_bytes, rec, rec_bytes, &g);
+    (void)c2_parse(t->grid.axis[FLOCK_Z2].count, t->codec_words.edge.offset_bytes, rec, rec_bytes, &g);
     c2_bounds(&g, t->grid.axis[FLOCK_Z2].count, c2_find(&g, j), &first, &end, &off, &off_end);
     c2_init(&d, g.code + off, off_end - off, t->grid.axis[FLOCK_Z1].count);
     return (int8_t)(c2_group(&d, first, end, j, i) - 1);
 }
 
-int flock_c2_group_cost(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j,
-                        uint32_t *first_row, uint32_t *end_row, uint32_t *decisions)
+int table_edge_group(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j,
+                     uint32_t *first_row, uint32_t *end_row, uint32_t *decisions)
 {
     c2_groups_t g;
     c2_dec_t d;
     uint32_t off, off_end;
-    (void)c2_parse(t->grid.axis[FLOCK_Z2].count, t->ckpt_bytes, rec, rec_bytes, &g);
+    (void)c2_parse(t->grid.axis[FLOCK_Z2].count, t->codec_words.edge.offset_bytes, rec, rec_bytes, &g);
     c2_bounds(&g, t->grid.axis[FLOCK_Z2].count, c2_find(&g, j), first_row, end_row, &off, &off_end);
     c2_init(&d, g.code + off, off_end - off, t->grid.axis[FLOCK_Z1].count);
     (void)c2_group(&d, *first_row, *end_row, C2_NO_STOP, 0u);
@@ -476,13 +478,13 @@ int flock_c2_group_cost(const flock_table_t *t, const uint8_t *rec, uint32_t rec
     return FLOCK_OK;
 }
 
-int flock_c2_decode_slice(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, int8_t *out)
+int table_edge_decode_slice(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, int8_t *out)
 {
     const uint32_t n2 = t->grid.axis[FLOCK_Z2].count;
     c2_groups_t g;
     c2_dec_t d;
     uint32_t k;
-    (void)c2_parse(n2, t->ckpt_bytes, rec, rec_bytes, &g);
+    (void)c2_parse(n2, t->codec_words.edge.offset_bytes, rec, rec_bytes, &g);
     for (k = 0u; k < g.count; ++k) {
         uint32_t first, end, off, off_end;
         c2_bounds(&g, n2, k, &first, &end, &off, &off_end);

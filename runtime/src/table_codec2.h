@@ -1,8 +1,9 @@
 /*
  * table_codec2.h - codec 2 of the policy table (docs/table-format.md, "Codec 2"):
  * the static context model shared by the C reader (runtime/src/table_codec2.c)
- * and the C++ writer (generator/src/table_codec2.cpp), and the reader's entry
- * points for runtime/src/table.c. Internal: not installed, not part of the API.
+ * and the C++ writer (generator/src/table_codec2.cpp, in the table writer library
+ * flock::table_writer). Internal: not installed, not part of the API; the
+ * reader's operations are declared in table_codec.h.
  *
  * A slice is coded row by row in groups of rows; each group is one stream of a
  * binary range coder (LZMA style: 32-bit range, 12-bit probabilities of a 0)
@@ -64,31 +65,6 @@ static const uint16_t c2_prob[C2_CONTEXTS] = {
     57, 1383, 3395, 3376, 2668, 285, 2528, 107, 2833, 210, 3114, 1316, 1441, 3902,
     2044, 2412, 2057, 2163, 937, 758, 828, 1060, 1200, 1845, 4080, 2048, 98, 960,
 };
-
-/* The reader's part (runtime/src/table_codec2.c), called by table.c. */
-
-/*
- * Checks every record of a codec-2 table whose header and indexes are valid (p:
- * its first byte): the group table, every group's decode (rows of exactly n1
- * values, every mode inside the row, at most B decisions, no unused or untrimmed
- * bytes), the action set of byte 0; then that no slice at the lowest (highest)
- * command holds -1 (+1). FLOCK_OK or FLOCK_EPAYLOAD.
- */
-int flock_c2_validate(const uint8_t *p);
-
-/* The action at row j, column i of a validated record. */
-int8_t flock_c2_get(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j, uint32_t i);
-
-/*
- * The group of a validated record that row j belongs to: its first row and its
- * decision count (the decisions a lookup of its last state decodes) into
- * *first_row, *last_row (exclusive), *decisions. Returns FLOCK_OK.
- */
-int flock_c2_group_cost(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, uint32_t j,
-                        uint32_t *first_row, uint32_t *end_row, uint32_t *decisions);
-
-/* All n1 * n2 actions of a validated record into out (z1 fastest), each group decoded once. */
-int flock_c2_decode_slice(const flock_table_t *t, const uint8_t *rec, uint32_t rec_bytes, int8_t *out);
 
 #ifdef __cplusplus
 }

@@ -5,17 +5,8 @@
  */
 #include "flock/table.h"
 #include "flock/table_format.h"
-#include "table_codec2.h"
-
-static uint32_t rd_le(const uint8_t *p, uint32_t width)
-{
-    uint32_t v = 0u;
-    uint32_t k;
-    for (k = width; k-- > 0u;) {
-        v = (v << 8) | p[k];
-    }
-    return v;
-}
+#include "table_bytes.h"
+#include "table_codec.h"
 
 int flock_table_worst_lookup(const flock_table_t *table, uint32_t *flat, uint32_t *symbols)
 {
@@ -27,23 +18,12 @@ int flock_table_worst_lookup(const flock_table_t *table, uint32_t *flat, uint32_
         return FLOCK_EINVAL;
     }
     for (u = 0u; u < table->record_count; ++u) {
-        const uint32_t o = rd_le(table->base + table->record_index_offset + 4u * u, 4u);
-        const uint32_t len = rd_le(table->base + table->record_index_offset + 4u * (u + 1u), 4u) - o;
+        const uint32_t o = tbl_rd32(table->base + table->record_index_offset + 4u * u);
+        const uint32_t len = tbl_rd32(table->base + table->record_index_offset + 4u * (u + 1u)) - o;
         const uint8_t *r = table->base + table->payload_offset + o;
         uint32_t first = 0u, end = 0u, cost = 0u;
         while (end < n2) {
-            if (table->codec == FLOCK_TBL_CODEC_EDGE) {
-                (void)flock_c2_group_cost(table, r, len, end, &first, &end, &cost);
-            } else { /* codec 1: the tokens (bytes) of checkpoint group end / R */
-                const uint32_t rr = table->checkpoint_rows;
-                const uint32_t nck = (n2 - 1u) / rr;
-                const uint32_t c = end / rr;
-                const uint32_t code_len = len - nck * table->ckpt_bytes;
-                const uint32_t a = c > 0u ? rd_le(r + (c - 1u) * table->ckpt_bytes, table->ckpt_bytes) : 0u;
-                const uint32_t b = c < nck ? rd_le(r + c * table->ckpt_bytes, table->ckpt_bytes) : code_len;
-                cost = b - a;
-                end = (c + 1u) * rr < n2 ? (c + 1u) * rr : n2;
-            }
+            (void)table_codec_group(table, r, len, end, &first, &end, &cost);
             if (cost > best) {
                 best = cost;
                 best_rec = u;
@@ -73,11 +53,23 @@ int flock_table_block_decode(const flock_table_t *table, uint32_t i, int8_t *out
     if (st != FLOCK_OK) {
         return st;
     }
-    if (table->codec == FLOCK_TBL_CODEC_EDGE) {
-        return flock_c2_decode_slice(table, table->base + off, bytes, out);
+    if (table_codec_decode_slice(table, table->base + off, bytes, out)) {
+        return FLOCK_OK;
     }
     for (k = 0u; k < n; ++k) {
         (void)flock_table_action(table, first + k, &out[k]);
     }
     return FLOCK_OK;
+}
+
+int flock_table_block_group(const flock_table_t *table, uint32_t i, uint32_t row, uint32_t *first_row,
+                            uint32_t *end_row, uint32_t *symbols)
+{
+    uint32_t off, bytes;
+    if (first_row == NULL || end_row == NULL || symbols == NULL ||
+        flock_table_block_info(table, i, NULL, NULL, &off, &bytes) != FLOCK_OK ||
+        row >= table->grid.axis[FLOCK_Z2].count) {
+        return FLOCK_EINVAL;
+    }
+    return table_codec_group(table, table->base + off, bytes, row, first_row, end_row, symbols);
 }

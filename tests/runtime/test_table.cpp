@@ -189,7 +189,7 @@ void test_wide_fields(void**)
     flock_table_t t;
     assert_int_equal(open_bytes(b, &t), FLOCK_OK);
     assert_int_equal(t.id_bytes, 4u);
-    assert_int_equal(t.ckpt_bytes, 4u);
+    assert_int_equal(t.codec_words.rowrun.checkpoint_bytes, 4u);
     assert_round_trip(p, b);
 
     Policy many{fixture::small_grid(4, 4, 1000, 5), {}};  // 125,000 slices of 16 noisy states
@@ -206,7 +206,7 @@ void test_wide_fields(void**)
     ob.checkpoint_rows = 2;
     const Bytes bb = encode(big, ob);
     assert_int_equal(open_bytes(bb, &t), FLOCK_OK);
-    assert_int_equal(t.ckpt_bytes, 4u);
+    assert_int_equal(t.codec_words.rowrun.checkpoint_bytes, 4u);
     assert_round_trip(big, bb);
 }
 
@@ -435,7 +435,7 @@ uint32_t worst_decisions(const flock_table_t& t)
     uint32_t flat = 0, symbols = 0;
     assert_int_equal(flock_table_worst_lookup(&t, &flat, &symbols), FLOCK_OK);
     assert_true(flat < t.n_states);
-    assert_true(symbols >= 1 && symbols <= t.checkpoint_rows);
+    assert_true(symbols >= 1 && symbols <= t.codec_words.edge.decision_budget);
     return symbols;
 }
 
@@ -455,9 +455,9 @@ void test_codec2_round_trip_shapes_and_budgets(void**)
                 assert_int_equal(t.codec, FLOCK_TBL_CODEC_EDGE);
                 assert_round_trip(*p, b);
                 // B is the costliest group; a group exceeds the budget only when it is one row.
-                assert_int_equal(worst_decisions(t), t.checkpoint_rows);
+                assert_int_equal(worst_decisions(t), t.codec_words.edge.decision_budget);
                 if (sh[0] <= 16 && budget >= 64) {
-                    assert_true(t.checkpoint_rows <= budget);
+                    assert_true(t.codec_words.edge.decision_budget <= budget);
                 }
             }
         }
@@ -483,7 +483,7 @@ void test_codec2_smaller_than_codec1_and_same_policy(void**)
     assert_int_equal(open_bytes(b1, &t1), FLOCK_OK);
     assert_int_equal(open_bytes(b2, &t2), FLOCK_OK);
     assert_int_equal(t1.record_count, t2.record_count);  // same slice deduplication
-    assert_true(t2.checkpoint_rows <= FLOCK_TBL_C2_DEFAULT_BUDGET);
+    assert_true(t2.codec_words.edge.decision_budget <= FLOCK_TBL_C2_DEFAULT_BUDGET);
     for (uint32_t f = 0; f < t1.n_states; ++f) {
         int8_t a1 = 5, a2 = 6;
         flock_table_action(&t1, f, &a1);
@@ -501,7 +501,7 @@ void test_codec2_wide_fields_and_limits(void**)
     flock_table_t t;
     assert_int_equal(open_bytes(b, &t), FLOCK_OK);
     assert_int_equal(t.id_bytes, 4u);
-    assert_int_equal(t.ckpt_bytes, 4u);
+    assert_int_equal(t.codec_words.edge.offset_bytes, 4u);
     assert_round_trip(p, b);
     // More than 30 groups in a record (group count escape), rows wider than a byte (n2 > 256),
     // a record longer than 65535 bytes (4-byte group offsets).
@@ -509,7 +509,7 @@ void test_codec2_wide_fields_and_limits(void**)
     big.f0 = fixture::noise_policy(big.grid, 3);
     const Bytes bb = encode(big, codec2(64));
     assert_int_equal(open_bytes(bb, &t), FLOCK_OK);
-    assert_int_equal(t.ckpt_bytes, 4u);
+    assert_int_equal(t.codec_words.edge.offset_bytes, 4u);
     assert_round_trip(big, bb);
     // n1 above FLOCK_TBL_C2_MAX_N1: the writer refuses, the reader rejects the header.
     Policy wide = smooth(257, 3, 2, 3);
@@ -542,7 +542,7 @@ void test_codec2_bound_is_checked(void**)
     Bytes b = encode(p, codec2(40));
     flock_table_t t;
     assert_int_equal(open_bytes(b, &t), FLOCK_OK);
-    const uint32_t bound = t.checkpoint_rows;
+    const uint32_t bound = t.codec_words.edge.decision_budget;
     assert_true(bound >= 2 && bound <= 40);
     put32(b, FLOCK_TBL_OFF_CHECKPOINT_ROWS, bound - 1);
     fix_crc(b);
@@ -902,8 +902,8 @@ void test_action_leaving_the_command_axis_is_rejected(void**)
     assert_int_equal(open_bytes(b, &t), FLOCK_OK);
     uint32_t off = 0, bytes = 0;
     assert_int_equal(flock_table_block_info(&t, 0, nullptr, nullptr, &off, &bytes), FLOCK_OK);
-    const uint32_t nck = (p.grid.axis[1].count - 1) / t.checkpoint_rows;
-    const std::size_t code = off + nck * t.ckpt_bytes;
+    const uint32_t nck = (p.grid.axis[1].count - 1) / t.codec_words.rowrun.checkpoint_rows;
+    const std::size_t code = off + nck * t.codec_words.rowrun.checkpoint_bytes;
     assert_int_equal(b[code] >> 6, 2);  // a "+1" token
     b[code] = static_cast<uint8_t>(b[code] & 0x3F);  // now "-1" at the lowest roll
     fix_crc(b);

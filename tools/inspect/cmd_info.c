@@ -132,7 +132,7 @@ static void print_json(const inspect_file_t *f)
     json_uint(&j, "file_size_bytes", f->size);
     json_uint(&j, "format_version", t->format_version);
     json_uint(&j, "codec", t->codec);
-    json_uint(&j, "checkpoint_rows", t->checkpoint_rows);
+    json_uint(&j, "checkpoint_rows", t->codec_words.word[0]); /* codec 2: the decision budget */
     json_object_begin(&j, "checksum");
     json_string(&j, "algorithm", "crc32");
     snprintf(hex, sizeof hex, "0x%08lx", (unsigned long)t->crc32);

@@ -320,7 +320,7 @@ static void print_json(const inspect_file_t *f, const stats_t *s)
     json_uint(&j, "costliest_symbols", s->worst_symbols);
     json_string(&j, "symbols", t->codec == FLOCK_TBL_CODEC_EDGE ? "binary decisions" : "tokens");
     if (t->codec == FLOCK_TBL_CODEC_EDGE) {
-        json_uint(&j, "bound", t->checkpoint_rows);
+        json_uint(&j, "bound", t->codec_words.edge.decision_budget);
     }
     json_object_end(&j);
     json_object_end(&j);

@@ -353,9 +353,9 @@ void flock_codec_describe(const flock_table_t *t, char *buf, size_t size)
 {
     if (t->codec == FLOCK_TBL_CODEC_EDGE) {
         snprintf(buf, size, "codec %lu (edge model + range coder), at most %lu decisions per lookup",
-                 (unsigned long)t->codec, (unsigned long)t->checkpoint_rows);
+                 (unsigned long)t->codec, (unsigned long)t->codec_words.edge.decision_budget);
     } else {
         snprintf(buf, size, "codec %lu (row runs), checkpoint every %lu rows", (unsigned long)t->codec,
-                 (unsigned long)t->checkpoint_rows);
+                 (unsigned long)t->codec_words.rowrun.checkpoint_rows);
     }
 }

@@ -52,6 +52,19 @@ struct TableCodecOptions {
     uint32_t decision_budget = FLOCK_TBL_C2_DEFAULT_BUDGET;
 };
 
+// One context of codec 2's static model: how often its decision is 0 and 1 when the given
+// slices are coded, and the probability of a 0 the model has (in 1/4096).
+struct Codec2ContextCount {
+    uint64_t zeros = 0, ones = 0;
+    uint32_t model_p0 = 0;
+};
+
+// Every context of codec 2's model over slices (n1 * n2 values each, z1 fastest) coded with
+// the decision budget: what the model's probabilities are trained from (bench_table
+// --train-codec2). Raw bits are not counted.
+std::vector<Codec2ContextCount> codec2_context_counts(const std::vector<const int8_t*>& slices, uint32_t n1,
+                                                      uint32_t n2, uint32_t budget);
+
 // Encodes F_0 (values -1/0/+1, flat index order of model.h, one per grid point).
 class TableWriter {
 public:

@@ -71,7 +71,7 @@ extern "C" {
 typedef struct flock_table {
     uint32_t open_tag;              /* set by a successful open, checked by every call */
     uint32_t format_version;        /* FLOCK_TBL_FORMAT_VERSION */
-    uint32_t codec;                 /* FLOCK_TBL_CODEC_ROWRUN */
+    uint32_t codec;                 /* FLOCK_TBL_CODEC_ROWRUN (1) or FLOCK_TBL_CODEC_EDGE (2) */
     uint32_t file_bytes;            /* size of the table, including the CRC */
     uint32_t crc32;                 /* the table's CRC-32 (its last four bytes) */
     flock_grid_t grid;              /* the state grid (validated) */
@@ -90,8 +90,18 @@ typedef struct flock_table {
     uint32_t slice_states;          /* n1 * n2, states per (z1, z2) slice */
     uint32_t slice_count;           /* n3 * n4 * n5 * n6 */
     uint32_t record_count;          /* distinct slice records */
-    uint32_t checkpoint_rows;       /* rows between checkpoints in a record */
-    uint32_t ckpt_bytes;            /* 2 or 4 */
+    /* The two header words whose meaning is the codec's (docs/table-format.md): */
+    union flock_table_codec_words {
+        uint32_t word[2];           /* as stored at FLOCK_TBL_OFF_CODEC_WORD0 and _WORD1 */
+        struct {
+            uint32_t checkpoint_rows;  /* R: rows between checkpoints in a record, 1..65535 */
+            uint32_t checkpoint_bytes; /* bytes per checkpoint offset, 2 or 4 */
+        } rowrun;                   /* codec 1, FLOCK_TBL_CODEC_ROWRUN */
+        struct {
+            uint32_t decision_budget;  /* B: the most binary decisions any lookup decodes */
+            uint32_t offset_bytes;     /* bytes per group offset in a record, 2 or 4 */
+        } edge;                     /* codec 2, FLOCK_TBL_CODEC_EDGE */
+    } codec_words;
     uint32_t id_bytes;              /* 2 or 4 */
     uint32_t slice_index_offset;    /* byte offsets from the start of the table */
     uint32_t record_index_offset;
@@ -191,6 +201,16 @@ int flock_table_block_record(const flock_table_t *table, uint32_t i, uint32_t *r
  * Returns FLOCK_OK or FLOCK_EINVAL (NULL argument, table not opened).
  */
 int flock_table_worst_lookup(const flock_table_t *table, uint32_t *flat, uint32_t *symbols);
+
+/*
+ * The group of rows of block i that row (a z2 index) belongs to: the rows one lookup
+ * decodes together, [*first_row, *end_row), and *symbols, what a lookup of the group's
+ * last state decodes (codec 1: token bytes, codec 2: binary decisions), the measure of
+ * flock_table_worst_lookup(). For tools (benchmarks/cortex-m walks every group with it).
+ * Returns FLOCK_OK or FLOCK_EINVAL (NULL, not opened, i or row out of range).
+ */
+int flock_table_block_group(const flock_table_t *table, uint32_t i, uint32_t row, uint32_t *first_row,
+                            uint32_t *end_row, uint32_t *symbols);
 
 /*
  * All slice_states actions of block i into out[0 .. slice_states) (z1 fastest),

@@ -65,10 +65,15 @@
 #define FLOCK_TBL_OFF_FORMAT_VERSION 8u        /* uint32 = FLOCK_TBL_FORMAT_VERSION */
 #define FLOCK_TBL_OFF_HEADER_BYTES 12u         /* uint32 = FLOCK_TBL_HEADER_BYTES */
 #define FLOCK_TBL_OFF_FILE_BYTES 16u           /* uint32, whole table including the CRC */
-#define FLOCK_TBL_OFF_CODEC 20u                /* uint32 = FLOCK_TBL_CODEC_ROWRUN */
+#define FLOCK_TBL_OFF_CODEC 20u                /* uint32, FLOCK_TBL_CODEC_ROWRUN or _EDGE */
 #define FLOCK_TBL_OFF_FLAGS 24u                /* uint32, must be 0 */
-#define FLOCK_TBL_OFF_CHECKPOINT_ROWS 28u      /* uint32 R, 1..FLOCK_TBL_MAX_CHECKPOINT_ROWS */
-#define FLOCK_TBL_OFF_CKPT_BYTES 32u           /* uint32, 2 or 4 */
+/* Two words whose meaning is the codec's; both codecs allow 1..65535 and 2 or 4. */
+#define FLOCK_TBL_OFF_CODEC_WORD0 28u          /* uint32, 1..FLOCK_TBL_MAX_CHECKPOINT_ROWS */
+#define FLOCK_TBL_OFF_CODEC_WORD1 32u          /* uint32, 2 or 4 */
+#define FLOCK_TBL_OFF_CHECKPOINT_ROWS 28u      /* codec 1: R, rows between checkpoints */
+#define FLOCK_TBL_OFF_CKPT_BYTES 32u           /* codec 1: bytes per checkpoint offset */
+#define FLOCK_TBL_OFF_C2_DECISION_BUDGET 28u   /* codec 2: B, the most decisions a lookup decodes */
+#define FLOCK_TBL_OFF_C2_OFFSET_BYTES 32u      /* codec 2: bytes per group offset */
 #define FLOCK_TBL_OFF_ID_BYTES 36u             /* uint32, 2 or 4 */
 #define FLOCK_TBL_OFF_SLICE_COUNT 40u          /* uint32 = n3 * n4 * n5 * n6 */
 #define FLOCK_TBL_OFF_RECORD_COUNT 44u         /* uint32, 1..slice_count */
@@ -105,14 +110,15 @@
 #define FLOCK_TBL_KIND_COPY 3u
 
 /*
- * Codec 2 (FLOCK_TBL_CODEC_EDGE, docs/table-format.md "Codec 2"). The header field
- * checkpoint_rows holds B, the most binary decisions any lookup decodes (every group of
- * rows is checked against it at open). A record:
+ * Codec 2 (FLOCK_TBL_CODEC_EDGE, docs/table-format.md "Codec 2"). Header word 0
+ * (FLOCK_TBL_OFF_C2_DECISION_BUDGET) holds B, the most binary decisions any lookup
+ * decodes (every group of rows is checked against it at open); word 1
+ * (FLOCK_TBL_OFF_C2_OFFSET_BYTES) the width of a group offset. A record:
  *   byte 0        bits 0-2: the set of actions the slice holds (bit a + 1 for action a),
  *                 bits 3-7: G - 1 for G groups of rows, or 31: G - 1 in the next 2 bytes;
  *   G - 1 rows    where groups 1 .. G-1 start (1 byte each if n2 <= 256, else 2),
  *                 strictly increasing in 1 .. n2 - 1;
- *   G - 1 offsets (ckpt_bytes each) of groups 1 .. G-1 from the start of the code;
+ *   G - 1 offsets (offset_bytes each) of groups 1 .. G-1 from the start of the code;
  *   code          G range-coder streams back to back (group 0 at offset 0).
  * Each group decodes its rows with the static model below, from its own first row on.
  */
