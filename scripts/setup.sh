@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libhdf5-dev hdf5-tools zlib1g-dev liblzma-dev
   liblcm-dev liblcm-bin libsodium-dev
-  libcmocka-dev libtomlplusplus-dev libcli11-dev libbenchmark-dev libpng-dev
+  libcmocka-dev libtomlplusplus-dev libcli11-dev libbenchmark-dev libpng-dev libeigen3-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi libunicorn-dev
   clang libclang-rt-14-dev libomp-14-dev afl++ valgrind
   libopenmpi-dev openmpi-bin

@@ -7,6 +7,7 @@ if(NOT TARGET flock_gen)
   return()
 endif()
 find_package(CLI11 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # the geolocation fusion (analysis.cpp)
 
 # The parts of a run (runner.hpp): scenario, bus, fleet of follower processes, fault
 # schedule, step loop; and the analysis of its log. The plausibility checks are the
@@ -15,7 +16,7 @@ add_library(flock_bench_lib STATIC scenario.cpp faults.cpp bus.cpp fleet.cpp run
   self_exe.cpp plant.cpp keys.cpp slots.cpp)
 target_include_directories(flock_bench_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flock_bench_lib PUBLIC flock::runtime flock::host flock::gen flock::lcmtypes flock_follower_core
-  flock_signing)
+  flock_signing Eigen3::Eigen)
 # The JSBSim plant (plant.hpp): tools/jsbsim/flock_jsbsim.py run by the project's venv python
 # (scripts/setup.sh; FLOCK_PYTHON at run time overrides it), from the install tree or this source tree.
 set(FLOCK_PYTHON "${PROJECT_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "Python of the project's venv (scripts/setup.sh)")

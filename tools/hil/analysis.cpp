@@ -10,6 +10,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
 #include "flock/flock.h"
 #include "flock/model.h"
 #include "flock/flock_aircraft_state_t.h"
@@ -359,20 +362,19 @@ void FusedInformation::add(const SensorModel& sensor, const Sighting& s)
     const double L = std::sqrt(r * r + s.altitude_m * s.altitude_m);
     const double sc = L * sensor.sigma_rad;
     const double sa = sc * L / s.altitude_m;
-    // Information matrix R diag(1/sa^2, 1/sc^2) R^T.
-    const double c = std::cos(s.bearing_rad), sn = std::sin(s.bearing_rad);
-    const double ia = 1.0 / (sa * sa), ic = 1.0 / (sc * sc);
-    i11_ += ia * c * c + ic * sn * sn;
-    i12_ += (ia - ic) * c * sn;
-    i22_ += ia * sn * sn + ic * c * c;
+    // The sighting's information matrix R diag(1/sa^2, 1/sc^2) R^T: along the bearing
+    // (sa, the slant range's spread on the ground) and across it (sc), R the bearing's rotation.
+    const Eigen::Matrix2d rot = Eigen::Rotation2Dd(s.bearing_rad).toRotationMatrix();
+    const Eigen::Vector2d along_across(1.0 / (sa * sa), 1.0 / (sc * sc));
+    Eigen::Map<Eigen::Matrix2d>(info_) += rot * along_across.asDiagonal() * rot.transpose();
     any_ = true;
 }
 
 double FusedInformation::trace() const
 {
     if (!any_) return INFINITY;
-    const double det = i11_ * i22_ - i12_ * i12_;
-    return det > 0.0 ? (i11_ + i22_) / det : INFINITY;
+    const Eigen::Map<const Eigen::Matrix2d> info(info_);
+    return info.determinant() > 0.0 ? info.inverse().trace() : INFINITY;
 }
 
 FlockingSample flocking_sample(const LogAnalyzer::State& l, const LogAnalyzer::State& f, const flock_cost_params_t& cost)

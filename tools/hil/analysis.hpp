@@ -188,7 +188,7 @@ public:
     double trace() const;  ///< trace(P); infinite without a sighting (or singular)
 
 private:
-    double i11_ = 0.0, i12_ = 0.0, i22_ = 0.0;
+    double info_[4] = {0.0, 0.0, 0.0, 0.0};  ///< P^-1 in the ground frame (x, y), 2x2 column-major (Eigen)
     bool any_ = false;
 };
 
