@@ -8,7 +8,7 @@ packages=(
   liblcm-dev liblcm-bin libsodium-dev
   libcmocka-dev libtomlplusplus-dev libcli11-dev libbenchmark-dev libpng-dev libeigen3-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi libunicorn-dev
-  clang libclang-rt-14-dev libomp-14-dev afl++ valgrind
+  clang libclang-rt-14-dev libomp-14-dev afl++ valgrind universal-ctags
   libopenmpi-dev openmpi-bin
   iproute2 util-linux xz-utils
   python3-numpy python3-matplotlib python3-h5py python3-venv python3-lxml

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds flock and runs every test: set-up, release build + all tests, an AddressSanitizer +
+# Builds flock and runs every test: set-up, the house rules (scripts/check-tree.sh), release build + all tests, an AddressSanitizer +
 # UndefinedBehaviorSanitizer build + the same tests (minus label 'slow'), the Cortex-M4F cross build
 # with its code size and stack use, and a bounded fuzzing run. Exits non-zero on the first failure.
 set -euo pipefail
@@ -11,6 +11,9 @@ step() { printf '\n==== %s (at %ds) ====\n' "$*" "$(( $(date +%s) - start ))"; }
 
 step "set-up (system packages)"
 bash scripts/setup.sh
+
+step "house rules (function length, duplicated blocks)"
+bash scripts/check-tree.sh
 
 step "release build"
 cmake -S . -B build/test -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLOCK_BUILD_TESTS=ON

@@ -24,3 +24,12 @@ endforeach()
 add_test(NAME host.bad_numbers
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_numbers.sh ${CMAKE_CURRENT_BINARY_DIR}/bad-numbers ${_programs})
 set_tests_properties(host.bad_numbers PROPERTIES LABELS unit)
+
+# The house rules' checker (scripts/check-tree.sh): finds a long function and a copied block
+# with their places, passes what it must, and the project's tree is clean.
+find_program(FLOCK_CTAGS ctags)
+if(FLOCK_CTAGS)
+  add_test(NAME host.check_tree
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_tree.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/check-tree)
+  set_tests_properties(host.check_tree PROPERTIES LABELS unit)
+endif()

@@ -86,6 +86,15 @@ void canvas_rect(canvas_t *c, int x, int y, int w, int h, rgb_t colour)
     canvas_fill(c, x + w - 1, y, 1, h, colour);
 }
 
+/* Clips a pixel box [xa, xb] x [ya, yb] to the canvas. */
+static void clip_box(const canvas_t *c, int *xa, int *ya, int *xb, int *yb)
+{
+    if (*xa < 0) *xa = 0;
+    if (*ya < 0) *ya = 0;
+    if (*xb >= c->width) *xb = c->width - 1;
+    if (*yb >= c->height) *yb = c->height - 1;
+}
+
 /* Sets every pixel whose centre lies within width/2 of the segment. */
 void canvas_line(canvas_t *c, double x0, double y0, double x1, double y1, double width,
                        rgb_t colour)
@@ -96,10 +105,7 @@ void canvas_line(canvas_t *c, double x0, double y0, double x1, double y1, double
     int xa = (int)floor(fmin(x0, x1) - half), xb = (int)ceil(fmax(x0, x1) + half);
     int ya = (int)floor(fmin(y0, y1) - half), yb = (int)ceil(fmax(y0, y1) + half);
     int i, j;
-    if (xa < 0) xa = 0;
-    if (ya < 0) ya = 0;
-    if (xb >= c->width) xb = c->width - 1;
-    if (yb >= c->height) yb = c->height - 1;
+    clip_box(c, &xa, &ya, &xb, &yb);
     for (j = ya; j <= yb; j++) {
         for (i = xa; i <= xb; i++) {
             const double px = i + 0.5, py = j + 0.5;
@@ -123,10 +129,7 @@ void canvas_circle(canvas_t *c, double cx, double cy, double r, double width, do
     int xa = (int)floor(cx - r - half), xb = (int)ceil(cx + r + half);
     int ya = (int)floor(cy - r - half), yb = (int)ceil(cy + r + half);
     int i, j;
-    if (xa < 0) xa = 0;
-    if (ya < 0) ya = 0;
-    if (xb >= c->width) xb = c->width - 1;
-    if (yb >= c->height) yb = c->height - 1;
+    clip_box(c, &xa, &ya, &xb, &yb);
     for (j = ya; j <= yb; j++) {
         for (i = xa; i <= xb; i++) {
             const double px = i + 0.5 - cx, py = j + 0.5 - cy;
@@ -159,10 +162,7 @@ void canvas_triangle(canvas_t *c, double x0, double y0, double x1, double y1, do
     if (area == 0.0) {
         return;
     }
-    if (xa < 0) xa = 0;
-    if (ya < 0) ya = 0;
-    if (xb >= c->width) xb = c->width - 1;
-    if (yb >= c->height) yb = c->height - 1;
+    clip_box(c, &xa, &ya, &xb, &yb);
     for (j = ya; j <= yb; j++) {
         for (i = xa; i <= xb; i++) {
             const double px = i + 0.5, py = j + 0.5;
