@@ -30,17 +30,20 @@
  * x86-64 Xeon; stack = deepest call chain on the Cortex-M4F from
  * scripts/arm-size.sh, libm calls excluded):
  *   open     one pass over the table (CRC-32 + structure of every record),
- *            O(file bytes): about 7 ms for the 1.0 MB paper table on a PC; stack 480 B.
+ *            O(file bytes): about 7 ms for the 1.0 MB paper table on a PC; stack 464 B
+ *            (either codec: the header check's chain; codec 2's records are checked
+ *            after that frame is gone).
  *   lookup   two index reads, at most one checkpoint, then the tokens of at most
  *            checkpoint_rows rows of one record (8 by default: tens of byte
- *            reads, 50-70 ns on a PC for the paper table); stack 48 B.
+ *            reads, 50-70 ns on a PC for the paper table); stack 92 B.
  *   decide   relative state (one sinf/cosf), quantize, cost (one sqrtf), lookup;
- *            about 225 ns median on a PC for the paper table; stack 224 B.
+ *            about 225 ns median on a PC for the paper table.
  * Codec 2 (edge model + range coder, docs/table-format.md "Codec 2"; about 0.43x
- * the size): a lookup decodes one group of rows, at most B = checkpoint_rows
+ * the size): a lookup decodes one group of rows, at most B = codec_words.edge.decision_budget
  * binary decisions (128 for the paper table: at most 10,174 Cortex-M4
  * instructions, 61-91 us at 168 MHz: docs/RESULTS.md); its decoder keeps one
- * 64-byte row and the coder (100 B) on the stack: decide 456 B, open 480 B.
+ * 64-byte row and the coder (100 B) on the stack: lookup 372 B, decide 460 B,
+ * the deepest call chain of the runtime after open's 464 B (limit 512 B).
  *
  * Example:
  *   flock_table_t table;
@@ -196,8 +199,8 @@ int flock_table_block_record(const flock_table_t *table, uint32_t i, uint32_t *r
  * The state whose lookup decodes the most: *symbols gets the count and *flat the
  * state (the last one of the costliest group, in the first slice that uses it).
  * Codec 1: tokens, the longest checkpoint group of rows; codec 2: binary
- * decisions, the group with the most (at most checkpoint_rows, the bound B that
- * open checked). Decodes every group once: O(table), for tools, not for flight.
+ * decisions, the group with the most (at most codec_words.edge.decision_budget,
+ * the bound B that open checked). Decodes every group once: O(table), for tools, not for flight.
  * Returns FLOCK_OK or FLOCK_EINVAL (NULL argument, table not opened).
  */
 int flock_table_worst_lookup(const flock_table_t *table, uint32_t *flat, uint32_t *symbols);
