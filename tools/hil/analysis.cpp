@@ -28,6 +28,7 @@
 #include "flock/host/angle.h"
 #include "flock/host/channels.h"
 #include "errors.hpp"
+#include "wire_schemas.h"
 
 namespace flockbench {
 
@@ -97,11 +98,12 @@ bool wire_ok(const void* data, size_t len, const char* schema)
     return true;
 }
 
-// bench_info_t and bench_event_t, field by field (see lcmtypes/flock/*.lcm).
-constexpr const char* kInfoSchema = "88441sss8s44444444" "4n" "afb" "s44s";
-constexpr const char* kInfoV1Schema = "88441sss8s44444444" "4n" "afb";
-constexpr const char* kFlockSchema = "8s" "n" "affb";  // bench_flock_t
-constexpr const char* kEventSchema = "8814s";
+// bench_info_t (and v1), bench_flock_t and bench_event_t, field by field: generated from
+// lcmtypes/flock/*.lcm at build time (gen_wire_schemas.py), so they follow the messages.
+constexpr const char* kInfoSchema = FLOCK_WIRE_SCHEMA_bench_info_t;
+constexpr const char* kInfoV1Schema = FLOCK_WIRE_SCHEMA_bench_info_v1_t;
+constexpr const char* kFlockSchema = FLOCK_WIRE_SCHEMA_bench_flock_t;
+constexpr const char* kEventSchema = FLOCK_WIRE_SCHEMA_bench_event_t;
 
 std::string json_escape(const std::string& s)
 {
