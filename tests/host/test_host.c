@@ -1,4 +1,5 @@
 /* Unit tests of the host layer (flock::host): parsing, clocks, stop flag, channels, table files. */
+#include <math.h>
 #include <setjmp.h>
 #include <signal.h>
 #include <stdarg.h>
@@ -81,7 +82,7 @@ static void test_seconds_to_us(void **state)
     assert_int_equal(host_seconds_to_us(9.3e12, &us), HOST_PARSE_RANGE); /* 9.3e18 > INT64_MAX */
     assert_int_equal(host_seconds_to_us(-9.3e12, &us), HOST_PARSE_RANGE);
     assert_int_equal(host_seconds_to_us(1e300, &us), HOST_PARSE_RANGE);
-    assert_int_equal(host_seconds_to_us(0.0 / 0.0, &us), HOST_PARSE_RANGE);
+    assert_int_equal(host_seconds_to_us(NAN, &us), HOST_PARSE_RANGE);
     assert_true(us == 5);
     assert_int_equal(host_parse_seconds_us("6", 0.0, 3600.0, &us), HOST_PARSE_OK);
     assert_true(us == 6000000);
