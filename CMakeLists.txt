@@ -4,7 +4,7 @@ project(flock VERSION 0.1.0 DESCRIPTION "Stochastic optimal flocking for fixed-w
 include(GNUInstallDirs)
 
 option(FLOCK_BUILD_GENERATOR "Build the policy generator flockgen (C++17, HDF5, OpenMP)" ON)
-option(FLOCK_BUILD_TOOLS "Build flock-inspect, flock-follower and flock-bench (LCM, libpng)" ON)
+option(FLOCK_BUILD_TOOLS "Build the programs of tools/: flock-follower, flock-bench, flock-inspect, flock-keygen, flock-mavlink, flock-fit-leader (LCM, libpng, libsodium, Eigen)" ON)
 option(FLOCK_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(FLOCK_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
 include(CMakeDependentOption)
@@ -31,7 +31,9 @@ endif()
 #                flock-jsbsim, flock-sim-autopilot, flock-bench-plot
 #                (.venv of scripts/setup.sh; LCM types by lcm-gen)
 #   tools/       flock-follower (runtime, LCM), flock-inspect (runtime,
-#                policy-files, libpng), flock-bench (generator, LCM)
+#                policy-files, libpng), flock-bench (generator, LCM, Eigen),
+#                flock-keygen (libsodium), flock-mavlink (LCM, mavgen),
+#                flock-fit-leader (Python); all on host/
 #   benchmarks/  performance benchmarks, not tests (generator)
 #   tests/       unit, end-to-end and fuzz tests of all of the above
 add_subdirectory(runtime)

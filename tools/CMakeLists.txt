@@ -1,6 +1,13 @@
-# Tools in C and C++: flock-keygen (tools/signing), flock-follower (node), flock-bench (HIL bench,
-# tools/hil), flock-inspect (table inspector), flock-mavlink (tools/mavlink). The Python programs
-# are in python/ (flock-view among them: python/flock/view).
+# The programs in C and C++ (each shares code with the others only through host/ and the Python
+# package; docs/architecture.md):
+#   signing/    flock-keygen (keys for signed state) and flock_signing, the signed-state library
+#   follower/   flock-follower, the follower node
+#   hil/        flock-bench, the hardware-in-the-loop bench
+#   inspect/    flock-inspect, the table inspector
+#   mavlink/    flock-mavlink, the MAVLink bridge to ArduPlane (needs the venv's pymavlink), and
+#               mavlink/systemd: flock-launch and the systemd units
+# The Python programs (flock-jsbsim, flock-rollid, flock-fit-leader, flock-sim-autopilot,
+# flock-bench-plot, flock-view) are the package in python/.
 # LCM is found in lcmtypes/ (target flock_lcm; generated types flock::lcmtypes).
 add_subdirectory(signing)
 add_subdirectory(follower)

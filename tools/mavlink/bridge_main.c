@@ -13,28 +13,22 @@
 #include <math.h>
 #include <netinet/in.h>
 #include <poll.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <termios.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "bridge_core.h"
+#include "flock/host/angle.h"
+#include "flock/host/channels.h"
+#include "flock/host/clock.h"
 #include "flock/host/exit.h"
 #include "flock/host/parse.h"
+#include "flock/host/stop.h"
 #include "flock/host/table_file.h"
 #include "signing.h"
-
-static volatile sig_atomic_t g_stop = 0;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    g_stop = 1;
-}
 
 typedef struct options {
     bridge_config_t cfg;
@@ -64,7 +58,7 @@ typedef struct node {
     struct sockaddr_in peer;
     int have_peer;
     int fixed_peer;             /* --udp-connect: the address given, never changed */
-    char state_ch[64], cmd_ch[64], status_ch[64];
+    char state_ch[HOST_CHANNEL_BYTES], cmd_ch[HOST_CHANNEL_BYTES], status_ch[HOST_CHANNEL_BYTES];
     int64_t n_tx_errors;
     int sign;                   /* --key: publish signed_state_t (docs/security.md) */
     signing_keypair_t key;
@@ -72,20 +66,6 @@ typedef struct node {
     int64_t n_seal_errors;
     int64_t n_states, n_states_no_airspeed; /* FLOCK_STATE published, of them without AIRSPEED */
 } node_t;
-
-static int64_t wall_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
-
-static int64_t mono_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
 
 /*
  * Every FLOCK_STATE_<id> this bridge publishes goes through here. With --key it goes out as
@@ -151,7 +131,7 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
     node_t *n = (node_t *)user;
     (void)channel;
-    bridge_on_command(&n->core, rbuf->data, rbuf->data_size, wall_us());
+    bridge_on_command(&n->core, rbuf->data, rbuf->data_size, host_wall_us());
 }
 
 static int parse_hostport(const char *text, struct sockaddr_in *sa)
@@ -276,14 +256,14 @@ static void read_link(node_t *n)
         socklen_t fl = sizeof from;
         r = recvfrom(n->fd, buf, sizeof buf, MSG_DONTWAIT, (struct sockaddr *)&from, &fl);
         if (r > 0) {
-            bridge_feed(&n->core, buf, (size_t)r, wall_us(), 1);
+            bridge_feed(&n->core, buf, (size_t)r, host_wall_us(), 1);
             follow_autopilot(n, &from);
         }
         return;
     }
     r = read(n->fd, buf, sizeof buf);
     if (r > 0) {
-        bridge_feed(&n->core, buf, (size_t)r, wall_us(), 0);
+        bridge_feed(&n->core, buf, (size_t)r, host_wall_us(), 0);
     }
 }
 
@@ -306,10 +286,10 @@ static void publish_pending(node_t *n)
 
 static int run(node_t *n, const options_t *o)
 {
-    const int64_t t0 = mono_us();
-    while (!g_stop) {
+    const int64_t t0 = host_mono_us();
+    while (!host_stop_requested()) {
         struct pollfd p[2];
-        const double elapsed_s = (double)(mono_us() - t0) * 1e-6;
+        const double elapsed_s = (double)(host_mono_us() - t0) * 1e-6;
         p[0].fd = n->fd;
         p[0].events = POLLIN;
         p[1].fd = n->lcm ? lcm_get_fileno(n->lcm) : -1;
@@ -324,7 +304,7 @@ static int run(node_t *n, const options_t *o)
         if (n->lcm && (p[1].revents & POLLIN)) {
             lcm_handle(n->lcm);
         }
-        bridge_tick(&n->core, wall_us());
+        bridge_tick(&n->core, host_wall_us());
         flush_link(n);
         publish_pending(n);
         if ((o->check && n->core.pf_phase == 3) || (o->check && elapsed_s > o->check_timeout_s) ||
@@ -454,10 +434,10 @@ static int parse_options(int argc, char **argv, options_t *o)
         case 'e': o->cfg.engage = 1; break;
         case 'f': bad = parse_engage_from(optarg, &o->cfg.engage_from) != 0; break;
         case 't': bad = num_opt(opt, optarg, 0.1, 3600.0, &d); o->cfg.cmd_timeout_us = (int64_t)(d * 1e6); break;
-        case 'r': bad = num_opt(opt, optarg, 1.0, 89.0, &d); o->cfg.roll_limit_rad = (float)(d * M_PI / 180.0); break;
+        case 'r': bad = num_opt(opt, optarg, 1.0, 89.0, &d); o->cfg.roll_limit_rad = (float)host_deg_to_rad(d); break;
         case 'M':
             bad = num_opt(opt, optarg, 1.0, 89.0, &d);
-            o->cfg.max_roll_cmd_rad = (float)(d * M_PI / 180.0);
+            o->cfg.max_roll_cmd_rad = (float)host_deg_to_rad(d);
             o->have_max_roll = 1;
             break;
         case 'L': o->table_path = optarg; break;
@@ -527,9 +507,9 @@ static void print_exit_summary(const node_t *n)
 /* LCM and the channels of this aircraft; --check uses no LCM. */
 static int open_lcm(node_t *n, const options_t *o)
 {
-    snprintf(n->state_ch, sizeof n->state_ch, "FLOCK_STATE_%d", o->cfg.aircraft_id);
-    snprintf(n->cmd_ch, sizeof n->cmd_ch, "FLOCK_CMD_%d", o->cfg.aircraft_id);
-    snprintf(n->status_ch, sizeof n->status_ch, "FLOCK_BRIDGE_%d", o->cfg.aircraft_id);
+    host_channel(n->state_ch, sizeof n->state_ch, HOST_CH_STATE, o->cfg.aircraft_id);
+    host_channel(n->cmd_ch, sizeof n->cmd_ch, HOST_CH_CMD, o->cfg.aircraft_id);
+    host_channel(n->status_ch, sizeof n->status_ch, HOST_CH_BRIDGE, o->cfg.aircraft_id);
     if (o->check) {
         return 0;
     }
@@ -555,7 +535,7 @@ int main(int argc, char **argv)
     if (o.table_path && (rc = max_roll_from_table(&o)) != HOST_EXIT_OK) {
         return rc;
     }
-    if (bridge_init(&n.core, &o.cfg, wall_us()) != 0) {
+    if (bridge_init(&n.core, &o.cfg, host_wall_us()) != 0) {
         fprintf(stderr, "flock-mavlink: invalid configuration\n");
         return HOST_EXIT_USAGE;
     }
@@ -576,8 +556,7 @@ int main(int argc, char **argv)
         }
         return HOST_EXIT_IO;
     }
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
+    host_stop_on_signals();
     fprintf(stderr, "flock-mavlink[%d]: up, autopilot %d/%d, origin %.7f,%.7f,%.1f%s%s\n", o.cfg.aircraft_id,
             o.cfg.ap_sysid, o.cfg.ap_compid, o.cfg.origin.lat_deg, o.cfg.origin.lon_deg, o.cfg.origin.alt_m,
             o.cfg.engage ? ", --engage" : "", o.check ? ", --check" : "");

@@ -30,17 +30,20 @@
  * x86-64 Xeon; stack = deepest call chain on the Cortex-M4F from
  * scripts/arm-size.sh, libm calls excluded):
  *   open     one pass over the table (CRC-32 + structure of every record),
- *            O(file bytes): about 7 ms for the 1.0 MB paper table on a PC; stack 480 B.
+ *            O(file bytes): about 7 ms for the 1.0 MB paper table on a PC; stack 464 B
+ *            (either codec: the header check's chain; codec 2's records are checked
+ *            after that frame is gone).
  *   lookup   two index reads, at most one checkpoint, then the tokens of at most
  *            checkpoint_rows rows of one record (8 by default: tens of byte
- *            reads, 50-70 ns on a PC for the paper table); stack 48 B.
+ *            reads, 50-70 ns on a PC for the paper table); stack 92 B.
  *   decide   relative state (one sinf/cosf), quantize, cost (one sqrtf), lookup;
- *            about 225 ns median on a PC for the paper table; stack 224 B.
+ *            about 225 ns median on a PC for the paper table.
  * Codec 2 (edge model + range coder, docs/table-format.md "Codec 2"; about 0.43x
- * the size): a lookup decodes one group of rows, at most B = checkpoint_rows
+ * the size): a lookup decodes one group of rows, at most B = codec_words.edge.decision_budget
  * binary decisions (128 for the paper table: at most 10,174 Cortex-M4
  * instructions, 61-91 us at 168 MHz: docs/RESULTS.md); its decoder keeps one
- * 64-byte row and the coder (100 B) on the stack: decide 456 B, open 480 B.
+ * 64-byte row and the coder (100 B) on the stack: lookup 372 B, decide 460 B,
+ * the deepest call chain of the runtime after open's 464 B (limit 512 B).
  *
  * Example:
  *   flock_table_t table;
@@ -71,7 +74,7 @@ extern "C" {
 typedef struct flock_table {
     uint32_t open_tag;              /* set by a successful open, checked by every call */
     uint32_t format_version;        /* FLOCK_TBL_FORMAT_VERSION */
-    uint32_t codec;                 /* FLOCK_TBL_CODEC_ROWRUN */
+    uint32_t codec;                 /* FLOCK_TBL_CODEC_ROWRUN (1) or FLOCK_TBL_CODEC_EDGE (2) */
     uint32_t file_bytes;            /* size of the table, including the CRC */
     uint32_t crc32;                 /* the table's CRC-32 (its last four bytes) */
     flock_grid_t grid;              /* the state grid (validated) */
@@ -90,8 +93,18 @@ typedef struct flock_table {
     uint32_t slice_states;          /* n1 * n2, states per (z1, z2) slice */
     uint32_t slice_count;           /* n3 * n4 * n5 * n6 */
     uint32_t record_count;          /* distinct slice records */
-    uint32_t checkpoint_rows;       /* rows between checkpoints in a record */
-    uint32_t ckpt_bytes;            /* 2 or 4 */
+    /* The two header words whose meaning is the codec's (docs/table-format.md): */
+    union flock_table_codec_words {
+        uint32_t word[2];           /* as stored at FLOCK_TBL_OFF_CODEC_WORD0 and _WORD1 */
+        struct {
+            uint32_t checkpoint_rows;  /* R: rows between checkpoints in a record, 1..65535 */
+            uint32_t checkpoint_bytes; /* bytes per checkpoint offset, 2 or 4 */
+        } rowrun;                   /* codec 1, FLOCK_TBL_CODEC_ROWRUN */
+        struct {
+            uint32_t decision_budget;  /* B: the most binary decisions any lookup decodes */
+            uint32_t offset_bytes;     /* bytes per group offset in a record, 2 or 4 */
+        } edge;                     /* codec 2, FLOCK_TBL_CODEC_EDGE */
+    } codec_words;
     uint32_t id_bytes;              /* 2 or 4 */
     uint32_t slice_index_offset;    /* byte offsets from the start of the table */
     uint32_t record_index_offset;
@@ -186,11 +199,21 @@ int flock_table_block_record(const flock_table_t *table, uint32_t i, uint32_t *r
  * The state whose lookup decodes the most: *symbols gets the count and *flat the
  * state (the last one of the costliest group, in the first slice that uses it).
  * Codec 1: tokens, the longest checkpoint group of rows; codec 2: binary
- * decisions, the group with the most (at most checkpoint_rows, the bound B that
- * open checked). Decodes every group once: O(table), for tools, not for flight.
+ * decisions, the group with the most (at most codec_words.edge.decision_budget,
+ * the bound B that open checked). Decodes every group once: O(table), for tools, not for flight.
  * Returns FLOCK_OK or FLOCK_EINVAL (NULL argument, table not opened).
  */
 int flock_table_worst_lookup(const flock_table_t *table, uint32_t *flat, uint32_t *symbols);
+
+/*
+ * The group of rows of block i that row (a z2 index) belongs to: the rows one lookup
+ * decodes together, [*first_row, *end_row), and *symbols, what a lookup of the group's
+ * last state decodes (codec 1: token bytes, codec 2: binary decisions), the measure of
+ * flock_table_worst_lookup(). For tools (benchmarks/cortex-m walks every group with it).
+ * Returns FLOCK_OK or FLOCK_EINVAL (NULL, not opened, i or row out of range).
+ */
+int flock_table_block_group(const flock_table_t *table, uint32_t i, uint32_t row, uint32_t *first_row,
+                            uint32_t *end_row, uint32_t *symbols);
 
 /*
  * All slice_states actions of block i into out[0 .. slice_states) (z1 fastest),
