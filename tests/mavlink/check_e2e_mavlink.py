@@ -1,6 +1,11 @@
 """Checks of tests/mavlink/e2e_mavlink.sh: the bench's metrics, the simulated autopilot's record
 (what it received from flock-mavlink, on its own clock, which also times the pilot's switches)
-and the bridge's log. usage: check_e2e_mavlink.py WORKDIR plain|engage"""
+and the bridge's log. usage: check_e2e_mavlink.py WORKDIR plain|engage
+
+Timing misses are reported before, and apart from, the behaviour checked: the autopilot and
+the bridge share the autopilot's simulated clock (lock-step), so only a lost lock-step or the
+real-time half of the chain (bench and follower) can make a timeout fire; each such event is
+named as the timing miss it is."""
 import json
 import struct
 import sys
@@ -89,6 +94,30 @@ else:
     before = [a["t"] for a in forced if a["t"] < sw_out]
     if gaps(before) > 1.0:
         bad.append("no gap over 1 s before the switch (%.2f)" % gaps(before))
+
+
+def timing_misses():
+    """Timeouts that fired, and a lost lock-step: timing, not the behaviour checked."""
+    out = []
+    tm = sim.get("time", {"clock": "wall"})
+    if tm["clock"] == "lockstep":
+        print("lock-step: %d steps of 20 ms, %d answered, longest wait for the bridge %.3f s, largest lag behind "
+              "the wall clock %.3f s" % (tm["steps"], tm["answered"], tm["max_wait_s"], tm["max_lag_s"]))
+        if tm["misses"]:
+            out.append("lock-step lost: flock-mavlink did not answer the autopilot's step within the wall-clock "
+                       "wait (--lockstep-wait-s) at %s s of simulated time (machine starved)" % tm["misses"][:5])
+    named = {"(no heartbeat)": "heartbeat gap > the bridge's link timeout 3 s",
+             "(commands stopped)": "follower 1's commands stopped for more than the bridge's --cmd-timeout-s 5 s "
+                                   "(the real-time bench and follower were starved)",
+             "(leader stale)": "follower 1 found the leader's state stale (the real-time bench was starved)"}
+    for line in open(work + "/bridge.txt"):
+        for key, what in named.items():
+            if " -> " in line and key in line.split(": ", 2)[-1].split(" (mode")[0]:
+                out.append("%s: %s" % (what, line.strip()))
+    return out
+
+
+timing = timing_misses()
 # the bridge's status on LCM (FLOCK_BRIDGE_1, bridge_status_t) is in the bench's log: once a
 # second and at every transition
 log = open(work + "/e2e.lcmlog", "rb").read()
@@ -100,7 +129,8 @@ while pos + 28 <= len(log):
 print("FLOCK_BRIDGE_1 on LCM: %d messages in the bench's log of %.0f s" % (n_status, m["duration_s"]))
 if n_status < 0.8 * m["duration_s"]:
     bad.append("bridge status on LCM at >= 1 Hz")
-if bad:
+if timing or bad:
+    print("\n".join("FAILED: timing miss under load: " + t for t in timing))
     print("\n".join("FAILED: " + b for b in bad))
     sys.exit(1)
 print("e2e mavlink %s: all checks passed" % kind)

@@ -2,7 +2,8 @@
  * check_signed_state - listens on FLOCK_STATE_<id> and checks what flock-mavlink --key
  * publishes (docs/security.md): every message is a signed_state_t envelope that verifies with
  * the aircraft's public key (counter above all accepted before, kept in REPLAY across runs;
- * timestamp within 2 s of this clock), is refused as REJECT_UNKNOWN_KEY with another key and
+ * timestamp within 2 s of when LCM received it: the bridge's delay is what is bounded, not this
+ * checker's, which may be scheduled late on a busy machine), is refused as REJECT_UNKNOWN_KEY with another key and
  * as REJECT_BAD_SIGNATURE with another key under the aircraft's key id; the inner state is the
  * aircraft's and its utime is the envelope's. Exits 0 after N good messages, 1 otherwise.
  * usage: check_signed_state URL ID N TIMEOUT_S AIRCRAFT.pub OTHER.pub REPLAY
@@ -59,7 +60,12 @@ static void on_state(const lcm_recv_buf_t *rbuf, const char *channel, void *user
     if (rc != SIGNING_REJECTED(SIGNING_REJECT_BAD_SIGNATURE)) {
         fail(c, "another key under the aircraft's key id is not refused as a bad signature", rc);
     }
-    rc = signing_verify(&c->mine, &c->replay, rbuf->data, rbuf->data_size, c->id, wall_us(), 2000000, &env);
+    rc = signing_verify(&c->mine, &c->replay, rbuf->data, rbuf->data_size, c->id, rbuf->recv_utime, 2000000, &env);
+    if (rc == SIGNING_REJECTED(SIGNING_REJECT_STALE)) {
+        fail(c, "timing miss: the state's timestamp is more than 2 s from its receipt (the bridge or the "
+                "simulated autopilot was late by over 2 s under load; the window is the point of the check)", rc);
+        return;
+    }
     if (rc != SIGNING_OK) {
         fail(c, "the aircraft's key does not accept it", rc);
         return;
@@ -124,5 +130,9 @@ int main(int argc, char **argv)
     lcm_destroy(lcm);
     printf("check_signed_state: %d signed states verified, %d failures, last counter %lld\n", c.good, c.bad,
            (long long)c.last_counter);
+    if (c.good < want && c.bad == 0) {
+        printf("check_signed_state: timing miss: %d of %d signed states within %s s of wall clock (at 10 Hz they "
+               "take about 2 s once the link is up)\n", c.good, want, argv[4]);
+    }
     return c.good >= want && c.bad == 0 ? 0 : 1;
 }

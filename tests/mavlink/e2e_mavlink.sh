@@ -12,6 +12,10 @@
 #   engage: 40 s, same seed; the aircraft starts in LOITER; flock-mavlink --engage asks for GUIDED once; the pilot
 #           switches to LOITER at 16.4 s and back to GUIDED at 28.4 s: the bridge must stop at once,
 #           never ask for GUIDED again, and resume when the pilot gives GUIDED back.
+# Time: flock-sim-autopilot --lockstep and flock-mavlink --clock autopilot share the autopilot's
+# simulated clock (20 ms steps, each answered by the bridge), so the bridge's link and command
+# timeouts and every time the checks read are simulated time; the bench and the follower run in
+# real time (--realtime --external). A timeout that fires anyway is reported as a timing miss.
 # FLOCK_E2E_SEED and FLOCK_E2E_DURATION_S (plain) override the scenario.
 # usage: e2e_mavlink.sh FLOCK_BENCH FLOCK_MAVLINK SIM_AUTOPILOT TABLE WORKDIR plain|engage
 set -eu
@@ -41,9 +45,9 @@ $ns sh -c '
   ip link set lo up && ip route add 224.0.0.0/4 dev lo
   url="udpm://239.255.76.67:7667?ttl=0"
   w=$4
-  "$2" --id 1 --origin "$9" --udp-listen 127.0.0.1:14550 --lcm-url "$url" ${11} --max-runtime-s $((${10} + 15)) 2>"$w/bridge.txt" &
+  "$2" --id 1 --origin "$9" --udp-listen 127.0.0.1:14550 --lcm-url "$url" --clock autopilot ${11} --max-runtime-s $((${10} + 15)) 2>"$w/bridge.txt" &
   bpid=$!
-  "$3" --out 127.0.0.1:14550 --origin "$9" --x "$6" --y "$7" --heading-deg "$8" --altitude 200 ${12} \
+  "$3" --out 127.0.0.1:14550 --origin "$9" --x "$6" --y "$7" --heading-deg "$8" --altitude 200 --lockstep ${12} \
     --duration-s $((${10} + 12)) --log "$w/sim.json" 2>"$w/sim.txt" &
   spid=$!
   trap "kill \$bpid \$spid 2>/dev/null || true" EXIT

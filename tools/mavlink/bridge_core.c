@@ -178,6 +178,19 @@ static void send_named_float(bridge_t *b, const char *name, float value, int64_t
     emit(b, &m);
 }
 
+/* MAVLink's time synchronisation: tc1 our time (ns), ts1 the request's, mirrored. A simulated
+ * autopilot stepping in lock-step (docs/mavlink.md, "Time") waits for this answer. */
+static void answer_timesync(bridge_t *b, int64_t now_us)
+{
+    mavlink_message_t m;
+    mavlink_timesync_t t;
+    t.tc1 = now_us > 0 ? now_us * 1000 : 1;
+    t.ts1 = b->sync_ts1;
+    mavlink_msg_timesync_encode_status(b->cfg.sysid, b->cfg.compid, &b->tx_status, &m, &t);
+    emit(b, &m);
+    b->sync_pending = 0;
+}
+
 /* ---- input ------------------------------------------------------------------------------- */
 
 static void count_bad(bridge_t *b, int reason)
@@ -323,6 +336,25 @@ static int on_message(bridge_t *b, const mavlink_message_t *msg, int64_t now_us)
         b->tm.nav_roll_rad = (float)((double)n.nav_roll * PI_D / 180.0);
         b->st.ap_nav_roll_rad = b->tm.nav_roll_rad;
         b->tm.nav_us = now_us;
+        break;
+    }
+    case MAVLINK_MSG_ID_SYSTEM_TIME: {
+        mavlink_system_time_t t;
+        mavlink_msg_system_time_decode(msg, &t);
+        if (t.time_unix_usec > (uint64_t)INT64_MAX / 2) {
+            count_bad(b, FLOCK_BRIDGE_STATUS_T_BAD_RANGE);
+            return 0;
+        }
+        b->ap_unix_us = (int64_t)t.time_unix_usec; /* 0: the autopilot has no time yet */
+        break;
+    }
+    case MAVLINK_MSG_ID_TIMESYNC: {
+        mavlink_timesync_t t;
+        mavlink_msg_timesync_decode(msg, &t);
+        if (t.tc1 == 0) { /* a request (an answer has tc1 set): answered at the next tick */
+            b->sync_ts1 = t.ts1;
+            b->sync_pending = 1;
+        }
         break;
     }
     default:
@@ -520,6 +552,9 @@ void bridge_tick(bridge_t *b, int64_t now_us)
     }
     b->was_commanding = b->st.commanding;
     periodic(b, now_us);
+    if (b->sync_pending) {
+        answer_timesync(b, now_us);
+    }
 }
 
 int bridge_take_state(bridge_t *b, flock_aircraft_state_t *out)

@@ -85,6 +85,11 @@ typedef struct bridge {
     int64_t time_offset_us, time_offset_at_us;
     uint32_t last_boot_ms;
     int have_offset;
+    /* the autopilot's clock (docs/mavlink.md, "Time"): its last SYSTEM_TIME (UNIX us, 0 none)
+     * and a TIMESYNC request to answer at the end of the next tick */
+    int64_t ap_unix_us;
+    int sync_pending;
+    int64_t sync_ts1;
     /* the state to publish */
     int state_pending;
     flock_aircraft_state_t state;
@@ -104,8 +109,15 @@ int bridge_feed(bridge_t *b, const uint8_t *data, size_t len, int64_t now_us, in
 /* A FLOCK_CMD_<id> message's bytes from LCM. Returns 1 accepted, 0 rejected (counted). */
 int bridge_on_command(bridge_t *b, const void *data, size_t len, int64_t now_us);
 
-/* Time passes: runs the safety rules and the timers, appends frames to the output. */
+/* Time passes: runs the safety rules and the timers, appends frames to the output; last, the
+ * answer to the autopilot's pending TIMESYNC request, if any (so that, on one link, the answer
+ * follows everything this tick sent). */
 void bridge_tick(bridge_t *b, int64_t now_us);
+
+/* The autopilot's clock: its latest SYSTEM_TIME in UNIX microseconds (0: none yet). */
+static inline int64_t bridge_autopilot_time_us(const bridge_t *b) { return b->ap_unix_us; }
+/* 1 while a TIMESYNC request from the autopilot waits for bridge_tick() to answer it. */
+static inline int bridge_sync_pending(const bridge_t *b) { return b->sync_pending; }
 
 /* MAVLink bytes to send (appended by feed/tick); bridge_out_clear() after sending them. */
 static inline const uint8_t *bridge_out(const bridge_t *b, size_t *len)

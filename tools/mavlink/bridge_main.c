@@ -41,11 +41,26 @@ typedef struct options {
     const char *udp_connect;
     double max_runtime_s;
     const char *key_path;
+    int clock_autopilot;        /* --clock autopilot: the bridge's time is the autopilot's */
     int verbose;
 } options_t;
 
+/*
+ * The bridge's clock (docs/mavlink.md, "Time"). wall: the system's UNIX time, read at every
+ * event (aircraft; the default). autopilot: the time of the autopilot's latest SYSTEM_TIME,
+ * never going back; the rules run once per TIMESYNC request, which ends one of the
+ * autopilot's steps, and the answer lets it take the next (a simulated autopilot in
+ * lock-step). Link and command timeouts are then measured in the autopilot's time, so a
+ * busy machine slows the flight down instead of breaking the link.
+ */
+typedef struct bridge_clock {
+    int autopilot;
+    int64_t now_us;             /* autopilot: the time now */
+} bridge_clock_t;
+
 typedef struct node {
     bridge_t core;
+    bridge_clock_t clock;
     lcm_t *lcm;
     int fd;
     int is_udp;
@@ -71,6 +86,23 @@ static int64_t mono_us(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+static int64_t clock_now(const bridge_clock_t *c) { return c->autopilot ? c->now_us : wall_us(); }
+
+/* autopilot clock: follows the autopilot's SYSTEM_TIME, never back */
+static void clock_follow(bridge_clock_t *c, const bridge_t *core)
+{
+    const int64_t t = bridge_autopilot_time_us(core);
+    if (c->autopilot && t > c->now_us) {
+        c->now_us = t;
+    }
+}
+
+/* the rules run: at every loop turn on the wall clock, at each TIMESYNC request on the autopilot's */
+static int clock_tick_due(const bridge_clock_t *c, const bridge_t *core)
+{
+    return !c->autopilot || bridge_sync_pending(core);
 }
 
 /*
@@ -117,7 +149,7 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
     node_t *n = (node_t *)user;
     (void)channel;
-    bridge_on_command(&n->core, rbuf->data, rbuf->data_size, wall_us());
+    bridge_on_command(&n->core, rbuf->data, rbuf->data_size, clock_now(&n->clock));
 }
 
 static int parse_hostport(const char *text, struct sockaddr_in *sa)
@@ -227,7 +259,8 @@ static void read_link(node_t *n)
         r = read(n->fd, buf, sizeof buf);
     }
     if (r > 0) {
-        bridge_feed(&n->core, buf, (size_t)r, wall_us(), n->is_udp);
+        bridge_feed(&n->core, buf, (size_t)r, clock_now(&n->clock), n->is_udp);
+        clock_follow(&n->clock, &n->core);
     }
 }
 
@@ -263,7 +296,9 @@ static int run(node_t *n, const options_t *o)
         if (p[1].revents & POLLIN) {
             lcm_handle(n->lcm);
         }
-        bridge_tick(&n->core, wall_us());
+        if (clock_tick_due(&n->clock, &n->core)) {
+            bridge_tick(&n->core, clock_now(&n->clock));
+        }
         flush_link(n);
         publish_pending(n);
         if (o->max_runtime_s > 0 && (double)(mono_us() - t0) > o->max_runtime_s * 1e6) {
@@ -287,6 +322,8 @@ static void usage(FILE *f)
             "  --engage-from MODES         modes the pilot allows engaging from (default LOITER)\n"
             "  --cmd-timeout-s S           follower silence before roll is released (default 5)\n"
             "  --roll-limit-deg D          clamp on the roll sent (default 50)\n"
+            "  --clock wall|autopilot      the bridge's time: the system's (default; aircraft) or the\n"
+            "                              autopilot's SYSTEM_TIME, one step per TIMESYNC (simulation)\n"
             "  --max-runtime-s S  --verbose  --help\n");
 }
 
@@ -323,7 +360,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"udp-listen", 1, 0, 'l'}, {"udp-connect", 1, 0, 'c'}, {"sysid", 1, 0, 'S'}, {"compid", 1, 0, 'C'},
         {"ap-sysid", 1, 0, 'A'}, {"ap-compid", 1, 0, 'P'}, {"lcm-url", 1, 0, 'u'}, {"engage", 0, 0, 'e'},
         {"engage-from", 1, 0, 'f'}, {"cmd-timeout-s", 1, 0, 't'}, {"roll-limit-deg", 1, 0, 'r'},
-        {"max-runtime-s", 1, 0, 'm'}, {"key", 1, 0, 'k'}, {"verbose", 0, 0, 'v'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
+        {"max-runtime-s", 1, 0, 'm'}, {"key", 1, 0, 'k'}, {"clock", 1, 0, 'T'}, {"verbose", 0, 0, 'v'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
     int c, have_origin = 0, links;
     long v;
     memset(o, 0, sizeof *o);
@@ -349,6 +386,10 @@ static int parse_options(int argc, char **argv, options_t *o)
         case 'r': o->cfg.roll_limit_rad = (float)(atof(optarg) * 3.14159265358979 / 180.0); break;
         case 'm': o->max_runtime_s = atof(optarg); break;
         case 'k': o->key_path = optarg; break;
+        case 'T':
+            o->clock_autopilot = strcmp(optarg, "autopilot") == 0;
+            bad = !o->clock_autopilot && strcmp(optarg, "wall") != 0;
+            break;
         case 'v': o->verbose = 1; break;
         case 'h': usage(stdout); exit(0);
         default: bad = 1; break;
@@ -377,7 +418,9 @@ int main(int argc, char **argv)
     }
     memset(&n, 0, sizeof n);
     n.fd = -1;
-    if (bridge_init(&n.core, &o.cfg, wall_us()) != 0) {
+    n.clock.autopilot = o.clock_autopilot;
+    n.clock.now_us = wall_us(); /* until the autopilot's first SYSTEM_TIME */
+    if (bridge_init(&n.core, &o.cfg, clock_now(&n.clock)) != 0) {
         fprintf(stderr, "flock-mavlink: invalid configuration\n");
         return 2;
     }
@@ -404,9 +447,9 @@ int main(int argc, char **argv)
     lcm_subscribe(n.lcm, n.cmd_ch, on_cmd, &n);
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-    fprintf(stderr, "flock-mavlink[%d]: up, autopilot %d/%d, origin %.7f,%.7f,%.1f%s\n", o.cfg.aircraft_id,
+    fprintf(stderr, "flock-mavlink[%d]: up, autopilot %d/%d, origin %.7f,%.7f,%.1f%s%s\n", o.cfg.aircraft_id,
             o.cfg.ap_sysid, o.cfg.ap_compid, o.cfg.origin.lat_deg, o.cfg.origin.lon_deg, o.cfg.origin.alt_m,
-            o.cfg.engage ? ", --engage" : "");
+            o.cfg.engage ? ", --engage" : "", o.clock_autopilot ? ", autopilot's clock" : "");
     rc = run(&n, &o);
     {
         flock_bridge_status_t st;

@@ -19,6 +19,14 @@ UDP (pymavlink, ardupilotmega dialect) like ArduPlane where flock-mavlink depend
 - The pilot: --pilot "T:MODE,T:MODE" switches the mode at T seconds after start, as a pilot's
   mode switch would.
 
+Time (docs/mavlink.md, "Time"): by default the aircraft flies by the wall clock. With
+--lockstep its clock is simulated: it advances in 20 ms steps, each starting with SYSTEM_TIME
+and ending with a TIMESYNC request that flock-mavlink --clock autopilot answers once it has
+run its own rules at that time; the next step waits for the answer (at most --lockstep-wait-s
+of wall clock). The steps are paced to the wall clock and catch up when late, so a busy
+machine delays both sides alike and no timeout on either side sees a gap that is not in the
+simulated flight.
+
 At exit (--duration-s or SIGTERM) it writes --log JSON: every mode change, every accepted or
 ignored SET_ATTITUDE_TARGET (time, mode, roll), the bridge's STATUSTEXTs and NAMED_VALUE_FLOATs,
 rate requests, and the track. Frames: the plant's x east / y north are the ENU coordinates
@@ -28,6 +36,7 @@ import argparse
 import json
 import math
 import os
+import select
 import signal
 import socket
 import sys
@@ -111,16 +120,104 @@ class Link:
             out.append(data)
 
 
+class WallClock:
+    """Seconds since start by the wall clock (the default: the aircraft flies in real time)."""
+
+    def __init__(self):
+        self.t0 = time.monotonic()
+        self.record = {"clock": "wall"}
+
+    def now(self):
+        return time.monotonic() - self.t0
+
+    def begin_step(self, plane):
+        pass
+
+    def end_step(self, plane, stop):
+        time.sleep(0.005)
+
+    def overrun(self, duration_s):
+        return False
+
+
+class LockstepClock:
+    """Simulated time in STEP_S steps (--lockstep): SYSTEM_TIME opens each step, a TIMESYNC
+    request closes it, and the next step starts once the companion has answered it. Never ahead
+    of the wall clock; when behind, it steps without sleeping until it has caught up."""
+    STEP_S = 0.02
+    RESEND_S = 0.5
+
+    def __init__(self, wait_s):
+        self.k = 0
+        self.wall0 = time.monotonic()
+        self.unix0_us = int(time.time() * 1e6)
+        self.wait_s = wait_s
+        self.synced = True
+        self.record = {"clock": "lockstep", "steps": 0, "answered": 0, "misses": [], "max_wait_s": 0.0,
+                       "max_lag_s": 0.0}
+
+    def now(self):
+        return self.k * self.STEP_S
+
+    def begin_step(self, plane):
+        boot_us = self.k * int(self.STEP_S * 1e6)
+        plane.mav.system_time_send(self.unix0_us + boot_us, boot_us // 1000)
+
+    def end_step(self, plane, stop):
+        ts1 = self.k * int(self.STEP_S * 1e9)
+        start = time.monotonic()
+        plane.mav.timesync_send(0, ts1)
+        resend = start + self.RESEND_S
+        while not stop[0] and not self._answered(plane, ts1):
+            waited = time.monotonic() - start
+            if not self.synced or waited > self.wait_s:
+                if self.synced:
+                    self.record["misses"].append(round(self.now(), 2))
+                    self.synced = False  # no companion answering: fly on by the wall clock
+                break
+            if time.monotonic() >= resend:
+                plane.mav.timesync_send(0, ts1)
+                resend += self.RESEND_S
+            select.select([plane.link.sock], [], [], 0.005)
+        rec = self.record
+        rec["max_wait_s"] = max(rec["max_wait_s"], round(time.monotonic() - start, 3))
+        rec["steps"] += 1
+        self.k += 1
+        ahead = self.now() - (time.monotonic() - self.wall0)
+        if ahead > 0.0:
+            time.sleep(ahead)
+        else:
+            rec["max_lag_s"] = max(rec["max_lag_s"], round(-ahead, 3))
+
+    def _answered(self, plane, ts1):
+        """Handles what the companion sent; True once it answered this step's request."""
+        got = False
+        for data in plane.link.read():
+            for m in plane.mav.parse_buffer(data) or []:
+                if m.get_type() == "TIMESYNC" and m.tc1 != 0:
+                    self.synced = True
+                    got = got or m.ts1 == ts1
+                else:
+                    plane.on_message(m)
+        if got:
+            self.record["answered"] += 1
+        return got
+
+    def overrun(self, duration_s):
+        """A bound on the wall clock too, whatever the companion does."""
+        return time.monotonic() - self.wall0 > 2.0 * duration_s + 30.0
+
+
 class SimPlane:
     def __init__(self, args):
         self.args = args
+        self.clock = LockstepClock(args.lockstep_wait_s) if args.lockstep else WallClock()
         self.origin = args.origin
         self.ac = flock_jsbsim.Aircraft(x_m=args.x, y_m=args.y, altitude_m=args.altitude,
                                         heading_rad=math.radians(args.heading_deg), airspeed_mps=args.airspeed)
         self.link = Link(args.out)
         self.mav = mav.MAVLink(self.link, srcSystem=args.sysid, srcComponent=1)
         self.mav.robust_parsing = True
-        self.t0 = time.monotonic()
         self.mode = MODES[args.mode]
         self.armed = not args.disarmed
         self.loiter_centre = self._centre_ahead()
@@ -135,7 +232,7 @@ class SimPlane:
         self.next_track = 0.0
 
     def now(self):
-        return time.monotonic() - self.t0
+        return self.clock.now()
 
     def _centre_ahead(self):
         """ArduPlane loiters around a point; here the point 60 m to the right of the nose."""
@@ -275,7 +372,7 @@ class SimPlane:
         steps = 0
         while not stop[0]:
             now = self.now()
-            if self.args.duration_s and now >= self.args.duration_s:
+            if self.args.duration_s and (now >= self.args.duration_s or self.clock.overrun(self.args.duration_s)):
                 break
             while self.pilot and self.pilot[0][0] <= now:
                 self.set_mode(self.pilot.pop(0)[1], "pilot")
@@ -287,6 +384,7 @@ class SimPlane:
             if target > steps:
                 self.ac.step(target - steps)
                 steps = target
+            self.clock.begin_step(self)
             self.send_streams()
             if now >= self.next_track:
                 s = self.ac.state()
@@ -294,7 +392,7 @@ class SimPlane:
                                           round(s["altitude_m"], 2), round(s["roll_rad"], 4),
                                           round(s["airspeed_mps"], 2), self.mode])
                 self.next_track += 0.5
-            time.sleep(0.005)
+            self.clock.end_step(self, stop)
 
 
 def parse_pilot(text):
@@ -323,6 +421,11 @@ def main(argv=None):
     p.add_argument("--roll-limit-deg", type=float, default=45.0, help="ROLL_LIMIT_DEG")
     p.add_argument("--loiter-radius", type=float, default=60.0)
     p.add_argument("--duration-s", type=float, default=0.0)
+    p.add_argument("--lockstep", action="store_true",
+                   help="simulated time in 20 ms steps, each answered by the companion's TIMESYNC "
+                        "(flock-mavlink --clock autopilot)")
+    p.add_argument("--lockstep-wait-s", type=float, default=5.0,
+                   help="--lockstep: wall-clock wait for an answer before flying on without one")
     p.add_argument("--log", help="JSON record written at exit")
     args = p.parse_args(argv)
     plane = SimPlane(args)
@@ -333,6 +436,7 @@ def main(argv=None):
         plane.run(stop)
     finally:
         if args.log:
+            plane.log["time"] = plane.clock.record
             with open(args.log, "w") as f:
                 json.dump(plane.log, f)
     return 0
