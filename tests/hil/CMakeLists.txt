@@ -58,24 +58,24 @@ set_tests_properties(hil.fuzz_bench_log_replay PROPERTIES LABELS unit)
 
 add_test(NAME hil.e2e_faults
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_bench.sh $<TARGET_FILE:flock-bench> ${_table} ${_work}/e2e)
-set_tests_properties(hil.e2e_faults PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 120
+set_tests_properties(hil.e2e_faults PROPERTIES FIXTURES_REQUIRED tiny_table LABELS "e2e;timing" TIMEOUT 120
   ENVIRONMENT "${_python_env}")
 
 add_test(NAME hil.e2e_signing
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_signing.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:flock-follower>
           $<TARGET_FILE:flock-keygen> ${_table} ${_work}/signing)
-set_tests_properties(hil.e2e_signing PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 120
+set_tests_properties(hil.e2e_signing PROPERTIES FIXTURES_REQUIRED tiny_table LABELS "e2e;timing" TIMEOUT 120
   ENVIRONMENT "${_python_env}")
 
 add_test(NAME hil.e2e_realtime
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_realtime.sh $<TARGET_FILE:flock-bench> ${_table} ${_work}/rt)
-set_tests_properties(hil.e2e_realtime PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60
+set_tests_properties(hil.e2e_realtime PROPERTIES FIXTURES_REQUIRED tiny_table LABELS "e2e;timing" TIMEOUT 60
   ENVIRONMENT "${_python_env}")
 
 add_test(NAME hil.e2e_hil
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_hil.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:flock-follower>
           ${_table} ${_work}/hil)
-set_tests_properties(hil.e2e_hil PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60)
+set_tests_properties(hil.e2e_hil PROPERTIES FIXTURES_REQUIRED tiny_table LABELS "e2e;timing" TIMEOUT 60)
 
 add_executable(fake_aircraft fake_aircraft.c)
 set_target_properties(fake_aircraft PROPERTIES C_STANDARD 99)
@@ -83,7 +83,7 @@ target_link_libraries(fake_aircraft PRIVATE flock::lcmtypes m)
 add_test(NAME hil.e2e_external
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_external.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:fake_aircraft>
           ${_table} ${_work}/ext)
-set_tests_properties(hil.e2e_external PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60)
+set_tests_properties(hil.e2e_external PROPERTIES FIXTURES_REQUIRED tiny_table LABELS "e2e;timing" TIMEOUT 60)
 
 # Two tiny tables with slots at +90 and 180 deg (fixture slot_tables), flown by two followers.
 add_test(NAME fixture.slot_tables
@@ -92,7 +92,7 @@ set_tests_properties(fixture.slot_tables PROPERTIES FIXTURES_SETUP slot_tables L
 add_test(NAME hil.e2e_slots
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_slots.sh $<TARGET_FILE:flock-bench> ${_work}/slot-tables/left.flkt
           ${_work}/slot-tables/behind.flkt ${_table} ${_work}/slots)
-set_tests_properties(hil.e2e_slots PROPERTIES FIXTURES_REQUIRED "tiny_table;slot_tables" LABELS e2e TIMEOUT 60
+set_tests_properties(hil.e2e_slots PROPERTIES FIXTURES_REQUIRED "tiny_table;slot_tables" LABELS "e2e;timing" TIMEOUT 60
   ENVIRONMENT "${_python_env}")
 
 # The JSBSim plant runs in the project's venv (scripts/setup.sh; FLOCK_PYTHON, tools/hil).
@@ -103,5 +103,5 @@ if(EXISTS "${FLOCK_PYTHON}")
 else()
   add_test(NAME hil.e2e_jsbsim COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: no Python environment at ${FLOCK_PYTHON} (run scripts/setup.sh)")
 endif()
-set_tests_properties(hil.e2e_jsbsim PROPERTIES FIXTURES_REQUIRED tiny_table LABELS "e2e;python" TIMEOUT 60
+set_tests_properties(hil.e2e_jsbsim PROPERTIES FIXTURES_REQUIRED tiny_table LABELS "e2e;python;timing" TIMEOUT 60
   ENVIRONMENT "${_python_env}")

@@ -65,7 +65,10 @@ need(a["leader_max_cmd_step_deg"] <= 10.0 + 1e-3, "the leader's command changes 
 need(a["leader_coverage"] > 0.8, "the leader keeps the target in its field of regard (%r)" % a["leader_coverage"])
 
 # Lock-step: same seed, same faults -> identical metrics, from logs analyzed independently.
-need(a == b, "two runs of the same seed give the same metrics")
+need(a == b, "two runs of the same seed give the same metrics%s" % (
+    "" if a["events"]["command_missed"] == b["events"]["command_missed"] else
+    " (timing miss under load: %r vs %r commands missed, a follower later than --cmd-timeout-s)"
+    % (a["events"]["command_missed"], b["events"]["command_missed"])))
 need(a == a2, "analyze on the log alone gives the same metrics as run --analyze")
 # The replay travels over UDP multicast, slowed to 1/100 speed; a loaded 2-core machine can
 # still delay the logger enough to drop a few datagrams, so check that nearly all of the replay

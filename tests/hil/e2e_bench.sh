@@ -16,15 +16,19 @@ mkdir -p "$work"
 # A private network namespace (as root), or a user namespace with one (otherwise).
 ns="unshare -n"
 [ "$(id -u)" = 0 ] || ns="unshare -rn"
+# Lock-step margin: a follower may be descheduled for 10 s of wall clock on one tick before its
+# command counts as missed (the bench's 2 s default is for hardware), so that a busy machine does not change the flight.
+wait="--cmd-timeout-s 10"
 faults="--fault loss:0.4@10-40 --fault delay:4@40-50 --fault silent@50-64 --fault kill:1@66-76
         --fault garbage:3@78-88 --fault implausible@88-100"
 # shellcheck disable=SC2086
-"$bench" run -t "$table" -s 3 -d 150 $faults -o "$work/a.lcmlog" --follower-log-dir "$work" \
+"$bench" run $wait -t "$table" -s 3 -d 150 $faults -o "$work/a.lcmlog" --follower-log-dir "$work" \
   --analyze "$work/a" >"$work/a.txt"
 cat "$work/a.txt"
 # shellcheck disable=SC2086
-"$bench" run -t "$table" -s 3 -d 150 $faults -o "$work/b.lcmlog" --analyze "$work/b" --no-plot >"$work/b.txt"
-"$bench" run -t "$table" -s 4 -d 90 -c pursuit -o "$work/p.lcmlog" --analyze "$work/p" --no-plot >"$work/p.txt"
+"$bench" run $wait -t "$table" -s 3 -d 150 $faults -o "$work/b.lcmlog" --analyze "$work/b" --no-plot >"$work/b.txt"
+# shellcheck disable=SC2086
+"$bench" run $wait -t "$table" -s 4 -d 90 -c pursuit -o "$work/p.lcmlog" --analyze "$work/p" --no-plot >"$work/p.txt"
 cat "$work/p.txt"
 # The analysis needs nothing but the log: analyze it again separately.
 "$bench" analyze "$work/a.lcmlog" -o "$work/a2" --no-plot >/dev/null

@@ -3,6 +3,8 @@
 # itself, starts follower 2 by hand (as a companion computer would run it), and runs the
 # bench with --no-netns --no-spawn 2: the bench spawns only follower 1, waits for follower
 # 2 to announce itself, and flies both in lock-step.
+# Lock-step margin: a follower may be descheduled for 10 s of wall clock on one tick before its
+# command counts as missed (the bench's 2 s default is for hardware).
 # usage: e2e_hil.sh FLOCK_BENCH FLOCK_FOLLOWER TABLE WORKDIR
 set -eu
 bench=$1
@@ -21,7 +23,7 @@ $ns sh -c '
   "$2" --id 2 --leader 0 --table "$3" --lockstep --lcm-url "$url" --max-runtime-s 60 2>"$4/follower2.txt" &
   pid=$!
   trap "kill \$pid 2>/dev/null || true" EXIT
-  "$1" run --no-netns --lcm-url "$url" --no-spawn 2 -t "$3" -s 7 -d 60 -o "$4/hil.lcmlog" \
+  "$1" run --cmd-timeout-s 10 --no-netns --lcm-url "$url" --no-spawn 2 -t "$3" -s 7 -d 60 -o "$4/hil.lcmlog" \
     --analyze "$4/hil" --no-plot
   wait $pid' sh "$bench" "$follower" "$table" "$work"
 /usr/bin/python3 - "$work/hil/metrics.json" <<'PY'
@@ -32,7 +34,8 @@ for f in m["followers"]:
     if f["decisions"] != 31:
         bad.append("follower %d: 31 decisions in lock-step, got %r" % (f["id"], f["decisions"]))
 if m["events"]["command_missed"] != 0:
-    bad.append("no missed commands, got %r" % m["events"]["command_missed"])
+    bad.append("timing miss under load: %r commands missed (a follower did not answer a tick within "
+               "--cmd-timeout-s 10 s of wall clock)" % m["events"]["command_missed"])
 if bad:
     print("\n".join("FAILED: " + b for b in bad))
     sys.exit(1)

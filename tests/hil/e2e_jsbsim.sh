@@ -16,7 +16,9 @@ here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$work"
 mkdir -p "$work"
 # Seed 3 and the tiny table (a coarse policy): the flock forms within about 30 s here.
-run="$bench run -t $table --plant jsbsim --wind 5@270 --turbulence light -s 3 -d 120"
+# Lock-step margin: a follower may be descheduled for 10 s of wall clock on one tick before its
+# command counts as missed (the bench's 2 s default is for hardware), so that a busy machine does not change the flight.
+run="$bench run --cmd-timeout-s 10 -t $table --plant jsbsim --wind 5@270 --turbulence light -s 3 -d 120"
 FLOCK_PYTHON=$py $run -o "$work/a.lcmlog" --analyze "$work/a" >"$work/a.txt"
 cat "$work/a.txt"
 FLOCK_PYTHON=$py $run -o "$work/b.lcmlog" --analyze "$work/b" --no-plot >"$work/b.txt"

@@ -19,8 +19,13 @@ bad = []
 if m["instants"] != 5:
     bad.append("5 instants in 8 s, got %r" % m["instants"])
 for f in m["followers"]:
-    if not 3 <= f["decisions"] <= 5:
-        bad.append("follower %d: 3..5 decisions on its own 2 s timer in ~9 s, got %r" % (f["id"], f["decisions"]))
+    # real time is the point here: 8 s paced by the wall clock, a decision every 2 s from the
+    # follower's start; margin one decision (fewer than 3: a timing miss, the follower starved)
+    if f["decisions"] < 3:
+        bad.append("timing miss under load: follower %d made %r decisions in ~9 s on its own 2 s timer "
+                   "(at least 3 expected; it was not scheduled in time)" % (f["id"], f["decisions"]))
+    elif f["decisions"] > 5:
+        bad.append("follower %d: at most 5 decisions on its own 2 s timer in ~9 s, got %r" % (f["id"], f["decisions"]))
     if f["max_cmd_step_deg"] > 10.001:
         bad.append("follower %d: command step over 10 deg" % f["id"])
     if f["modes"].get(str(roll_command_t.MODE_STARTING)):

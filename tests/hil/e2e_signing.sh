@@ -15,10 +15,12 @@ work=$5
 here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$work"
 mkdir -p "$work"
+# Lock-step margin: a follower may be descheduled for 10 s of wall clock on one tick before its
+# command counts as missed (the bench's 2 s default is for hardware), so that a busy machine does not change the flight.
 run() {  # NAME ARGS...: a 100 s run of seed 3 analyzed into WORKDIR/NAME
   name=$1
   shift
-  "$bench" run -t "$table" -s 3 -d 100 -o "$work/$name.lcmlog" --analyze "$work/$name" --no-plot \
+  "$bench" run --cmd-timeout-s 10 -t "$table" -s 3 -d 100 -o "$work/$name.lcmlog" --analyze "$work/$name" --no-plot \
     --follower-log-dir "$work/$name.followers" "$@" >"$work/$name.txt"
 }
 mkdir -p "$work/clean.followers" "$work/signed.followers" "$work/spoof.followers" "$work/replay.followers" \

@@ -15,7 +15,9 @@ work=$5
 here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$work"
 mkdir -p "$work"
-run="$bench run -s 3 -d 200 -n 2 --no-plot"
+# Lock-step margin: a follower may be descheduled for 10 s of wall clock on one tick before its
+# command counts as missed (the bench's 2 s default is for hardware), so that a busy machine does not change the flight.
+run="$bench run --cmd-timeout-s 10 -s 3 -d 200 -n 2 --no-plot"
 # shellcheck disable=SC2086
 $run -t "$left" -t "$right" -o "$work/a.lcmlog" --analyze "$work/a" >"$work/a.txt"
 cat "$work/a.txt"

@@ -37,7 +37,7 @@ if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-bench AND TARGET flockgen)
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/e2e_mavlink.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:flock-mavlink>
               ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot ${FLOCK_TEST_TINY_TABLE}
               ${CMAKE_CURRENT_BINARY_DIR}/e2e_${kind} ${kind})
-    set_tests_properties(mavlink.e2e_${kind} PROPERTIES LABELS "e2e;slow" TIMEOUT 150
+    set_tests_properties(mavlink.e2e_${kind} PROPERTIES LABELS "e2e;slow;timing" TIMEOUT 150
       FIXTURES_REQUIRED tiny_table RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
   endforeach()
 endif()
@@ -53,6 +53,6 @@ if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-keygen)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/signed_bridge.sh $<TARGET_FILE:flock-keygen> $<TARGET_FILE:flock-mavlink>
             ${PROJECT_SOURCE_DIR}/tools/sim-autopilot/flock-sim-autopilot $<TARGET_FILE:check_signed_state>
             ${CMAKE_CURRENT_BINARY_DIR}/signed)
-  set_tests_properties(mavlink.signed PROPERTIES LABELS "e2e" TIMEOUT 120
+  set_tests_properties(mavlink.signed PROPERTIES LABELS "e2e;timing" TIMEOUT 120
     RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
 endif()

@@ -16,6 +16,8 @@
 # simulated clock (20 ms steps, each answered by the bridge), so the bridge's link and command
 # timeouts and every time the checks read are simulated time; the bench and the follower run in
 # real time (--realtime --external). A timeout that fires anyway is reported as a timing miss.
+# FLOCK_E2E_CLOCK=wall runs the bridge and the autopilot on the wall clock instead, as on
+# aircraft (by hand: a busy machine can then break the link).
 # FLOCK_E2E_SEED and FLOCK_E2E_DURATION_S (plain) override the scenario.
 # usage: e2e_mavlink.sh FLOCK_BENCH FLOCK_MAVLINK SIM_AUTOPILOT TABLE WORKDIR plain|engage
 set -eu
@@ -25,7 +27,7 @@ mkdir -p "$work"
 seed=${FLOCK_E2E_SEED:-35}
 if [ "$kind" = plain ]; then dur=${FLOCK_E2E_DURATION_S:-66}; else dur=40; fi
 # The reference: the plain bench, lock-step, same seed; gives follower 1's start.
-"$bench" run -t "$table" -s $seed -d $dur -o "$work/ref.lcmlog" --analyze "$work/ref" --recover-hold-s 20 --no-plot >/dev/null
+"$bench" run --cmd-timeout-s 10 -t "$table" -s $seed -d $dur -o "$work/ref.lcmlog" --analyze "$work/ref" --recover-hold-s 20 --no-plot >/dev/null
 start=$(/usr/bin/python3 -c "
 import csv,sys
 r=next(csv.DictReader(open(sys.argv[1])))
@@ -33,6 +35,11 @@ print(r['x_m_1'], r['y_m_1'], r['heading_deg_1'])" "$work/ref/timeseries.csv")
 set -- $start
 x=$1 y=$2 hdg=$3
 origin="46.5197,6.6323,380"
+case ${FLOCK_E2E_CLOCK:-lockstep} in
+  lockstep) clock_bridge="--clock autopilot" clock_sim="--lockstep" ;;
+  wall) clock_bridge="--clock wall" clock_sim="" ;;
+  *) echo "e2e_mavlink.sh: FLOCK_E2E_CLOCK must be lockstep or wall" >&2; exit 2 ;;
+esac
 if [ "$kind" = plain ]; then
   simargs="--mode FBWA --pilot 1:GUIDED" bargs=""
 else
@@ -45,9 +52,9 @@ $ns sh -c '
   ip link set lo up && ip route add 224.0.0.0/4 dev lo
   url="udpm://239.255.76.67:7667?ttl=0"
   w=$4
-  "$2" --id 1 --origin "$9" --udp-listen 127.0.0.1:14550 --lcm-url "$url" --clock autopilot ${11} --max-runtime-s $((${10} + 15)) 2>"$w/bridge.txt" &
+  "$2" --id 1 --origin "$9" --udp-listen 127.0.0.1:14550 --lcm-url "$url" ${14} ${11} --max-runtime-s $((${10} + 15)) 2>"$w/bridge.txt" &
   bpid=$!
-  "$3" --out 127.0.0.1:14550 --origin "$9" --x "$6" --y "$7" --heading-deg "$8" --altitude 200 --lockstep ${12} \
+  "$3" --out 127.0.0.1:14550 --origin "$9" --x "$6" --y "$7" --heading-deg "$8" --altitude 200 ${15} ${12} \
     --duration-s $((${10} + 12)) --log "$w/sim.json" 2>"$w/sim.txt" &
   spid=$!
   trap "kill \$bpid \$spid 2>/dev/null || true" EXIT
@@ -55,6 +62,6 @@ $ns sh -c '
     --analyze "$w/e2e" --recover-hold-s 20 --no-plot >"$w/bench.txt" 2>&1
   kill $spid $bpid 2>/dev/null || true
   wait $spid || true
-  wait $bpid || true' sh "$bench" "$bridge" "$sim" "$work" "$table" "$x" "$y" "$hdg" "$origin" "$dur" "$bargs" "$simargs" "$seed"
+  wait $bpid || true' sh "$bench" "$bridge" "$sim" "$work" "$table" "$x" "$y" "$hdg" "$origin" "$dur" "$bargs" "$simargs" "$seed" "$clock_bridge" "$clock_sim"
 cat "$work/bridge.txt"
 /usr/bin/python3 "$(dirname "$0")/check_e2e_mavlink.py" "$work" "$kind"

@@ -549,6 +549,72 @@ static void test_bad_commands(void **state)
     assert_int_equal(b.have_cmd, 0);
 }
 
+/* The autopilot's clock (docs/mavlink.md, "Time"): SYSTEM_TIME is the time; a TIMESYNC request
+ * is answered at the end of the next tick, after everything that tick sent, with ts1 mirrored
+ * and tc1 the bridge's time; an answer (tc1 set) is no request. */
+static void timesync(bridge_t *b, int64_t tc1, int64_t ts1, int64_t now)
+{
+    mavlink_message_t m;
+    mavlink_msg_timesync_pack_status(1, 1, &g_ap_tx, &m, tc1, ts1);
+    feed_msg(b, &m, now);
+}
+
+/* The last frame the bridge wants to send (then cleared); -1 none. */
+static int last_frame(bridge_t *b, mavlink_timesync_t *sync, int *n_frames)
+{
+    mavlink_message_t rx, msg;
+    mavlink_status_t rs, st;
+    size_t len = 0, i;
+    const uint8_t *p = bridge_out(b, &len);
+    int last = -1;
+    memset(&rx, 0, sizeof rx);
+    memset(&rs, 0, sizeof rs);
+    *n_frames = 0;
+    for (i = 0; i < len; i++) {
+        if (mavlink_frame_char_buffer(&rx, &rs, p[i], &msg, &st) == MAVLINK_FRAMING_OK) {
+            last = (int)msg.msgid;
+            ++*n_frames;
+            if (last == MAVLINK_MSG_ID_TIMESYNC) {
+                mavlink_msg_timesync_decode(&msg, sync);
+            }
+        }
+    }
+    bridge_out_clear(b);
+    return last;
+}
+
+static void test_autopilot_clock_and_timesync(void **state)
+{
+    bridge_t b;
+    mavlink_message_t m;
+    mavlink_timesync_t sync;
+    int64_t now = T0;
+    int n;
+    (void)state;
+    setup_bridge(&b, 0);
+    assert_int_equal(bridge_autopilot_time_us(&b), 0);
+    mavlink_msg_system_time_pack_status(1, 1, &g_ap_tx, &m, (uint64_t)(T0 + 20000), 20);
+    assert_int_equal(feed_msg(&b, &m, now), 1);
+    assert_true(bridge_autopilot_time_us(&b) == T0 + 20000);
+    mavlink_msg_system_time_pack_status(1, 1, &g_ap_tx, &m, (uint64_t)INT64_MAX, 20);
+    assert_int_equal(feed_msg(&b, &m, now), 0); /* out of range: refused, the clock kept */
+    assert_true(bridge_autopilot_time_us(&b) == T0 + 20000);
+    to_commanding(&b, &now, 0.2f);
+    drain(&b);
+    timesync(&b, 0, 987654321, now);
+    assert_int_equal(bridge_sync_pending(&b), 1);
+    now += 300000; /* a tick that sends a roll target: the answer comes after it */
+    bridge_tick(&b, now);
+    assert_int_equal(last_frame(&b, &sync, &n), MAVLINK_MSG_ID_TIMESYNC);
+    assert_true(n >= 2);
+    assert_true(sync.ts1 == 987654321 && sync.tc1 == now * 1000);
+    assert_int_equal(bridge_sync_pending(&b), 0);
+    bridge_tick(&b, now + 1000); /* answered once */
+    assert_true(last_frame(&b, &sync, &n) != MAVLINK_MSG_ID_TIMESYNC);
+    timesync(&b, 5, 987654321, now); /* somebody's answer, not a request */
+    assert_int_equal(bridge_sync_pending(&b), 0);
+}
+
 static void test_modes_and_config(void **state)
 {
     bridge_config_t cfg;
@@ -581,6 +647,7 @@ int main(void)
         cmocka_unit_test(test_state_frames_valid_and_time),
         cmocka_unit_test(test_bad_link_input),
         cmocka_unit_test(test_bad_commands),
+        cmocka_unit_test(test_autopilot_clock_and_timesync),
         cmocka_unit_test(test_modes_and_config),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
