@@ -127,7 +127,8 @@ static size_t put(uint8_t *out, uint8_t kind, uint16_t dt, const void *bytes, si
     return 5u + len;
 }
 
-/* A plausible flight: heartbeats in GUIDED, attitude and position at 10 Hz, commands at 0.5 Hz. */
+/* A plausible flight: heartbeats in GUIDED, attitude and position at 10 Hz, commands at 0.5 Hz;
+ * SYSTEM_TIME and a TIMESYNC request with each heartbeat (the autopilot's clock). */
 static size_t seed_input(uint8_t *out, size_t cap)
 {
     mavlink_status_t tx;
@@ -141,6 +142,13 @@ static size_t seed_input(uint8_t *out, size_t cap)
         if (k % 10 == 0) {
             mavlink_msg_heartbeat_pack_status(1, 1, &tx, &m, MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_ARDUPILOTMEGA, 0x81,
                                               k < 30 ? 15 : 12, MAV_STATE_ACTIVE);
+            l = mavlink_msg_to_send_buffer(f, &m);
+            n += put(out + n, 0, 0, f, l);
+            mavlink_msg_system_time_pack_status(1, 1, &tx, &m, 1700000000000000ull + (uint64_t)k * 100000u,
+                                                (uint32_t)(k * 100));
+            l = mavlink_msg_to_send_buffer(f, &m);
+            n += put(out + n, 0, 0, f, l);
+            mavlink_msg_timesync_pack_status(1, 1, &tx, &m, 0, (int64_t)k * 100000000);
             l = mavlink_msg_to_send_buffer(f, &m);
             n += put(out + n, 0, 0, f, l);
         }
