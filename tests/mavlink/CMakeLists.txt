@@ -6,6 +6,9 @@
 #   mavlink.e2e_plain    bench -> follower -> bridge -> simulated ArduPlane, formation recovered (~70 s)
 #   mavlink.e2e_engage   --engage, the pilot's switch out of GUIDED and back (~45 s)
 #   mavlink.signed       --key: signed states verify with the aircraft's key only, across a restart (~5 s)
+# The e2e tests run the bridge and the simulated autopilot on the autopilot's simulated clock
+# (--clock autopilot, --lockstep); mavlink.signed keeps both on the wall clock, as on aircraft.
+# Label 'timing': the outcome could depend on the wall clock (DEVELOPERS.md, "Tests and time").
 if(NOT TARGET flock_bridge_core)
   return()
 endif()
