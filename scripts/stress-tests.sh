@@ -52,6 +52,7 @@ stop_hogs() {
   hogs=()
 }
 trap stop_hogs EXIT
+trap 'exit 130' INT TERM
 for _ in $(seq "$load"); do
   sh -c 'while :; do :; done' &
   hogs+=($!)

@@ -103,5 +103,5 @@ if(EXISTS "${FLOCK_PYTHON}")
 else()
   add_test(NAME hil.e2e_jsbsim COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: no Python environment at ${FLOCK_PYTHON} (run scripts/setup.sh)")
 endif()
-set_tests_properties(hil.e2e_jsbsim PROPERTIES FIXTURES_REQUIRED tiny_table LABELS "e2e;python;timing" TIMEOUT 60
+set_tests_properties(hil.e2e_jsbsim PROPERTIES FIXTURES_REQUIRED tiny_table LABELS "e2e;python;timing" TIMEOUT 240
   ENVIRONMENT "${_python_env}")

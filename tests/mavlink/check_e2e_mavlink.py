@@ -109,10 +109,13 @@ def timing_misses():
     named = {"(no heartbeat)": "heartbeat gap > the bridge's link timeout 3 s",
              "(commands stopped)": "follower 1's commands stopped for more than the bridge's --cmd-timeout-s 5 s "
                                    "(the real-time bench and follower were starved)",
-             "(leader stale)": "follower 1 found the leader's state stale (the real-time bench was starved)"}
+             "(leader stale)": "follower 1 found the leader's state stale (the real-time bench was starved)",
+             "COMMANDING -> RELEASED: flock: RELEASED (no own state)":
+                 "follower 1 found its own state older than its 3 s timeout (the simulated autopilot lagged "
+                 "behind the wall clock)"}
     for line in open(work + "/bridge.txt"):
         for key, what in named.items():
-            if " -> " in line and key in line.split(": ", 2)[-1].split(" (mode")[0]:
+            if " -> " in line and key in line.split(" (mode")[0]:
                 out.append("%s: %s" % (what, line.strip()))
     return out
 

@@ -619,7 +619,6 @@ RunSummary run_bench(const RunConfig& cfg)
     BenchKeys keys(cfg, sc.ids);
     Fleet fleet(cfg, sc.ids, find_follower(cfg.follower_exe));
     fleet.start(bus);
-    const int64_t base_us = cfg.lockstep ? kLockstepEpochUs : wall_us() + 500000;
     if (!cfg.external.empty()) {
         // Wait for every real aircraft's first state, then start from where they are.
         if (!bus.wait_external(cfg.start_timeout_s)) {
@@ -629,6 +628,9 @@ RunSummary run_bench(const RunConfig& cfg)
             if (sc.is_external(sc.ids[i])) sample_external(sc.aircraft[i], bus.external_state(sc.ids[i]));
         }
     }
+    // Real time: the clock starts once every follower and real aircraft is up, so that the first
+    // step's messages are not stamped with the time spent waiting for them.
+    const int64_t base_us = cfg.lockstep ? kLockstepEpochUs : wall_us() + 500000;
     RunInfo info(cfg, table, roll_desc, sc, base_us, slots);
     StepLoop loop(RunParts{cfg, table.commands, *plant, guidance, sc, bus, fleet, faults, sum, keys}, step_s, base_us);
     loop.run(info);
