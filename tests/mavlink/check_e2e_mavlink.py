@@ -106,10 +106,14 @@ def timing_misses():
         if tm["misses"]:
             out.append("lock-step lost: flock-mavlink did not answer the autopilot's step within the wall-clock "
                        "wait (--lockstep-wait-s) at %s s of simulated time (machine starved)" % tm["misses"][:5])
-    named = {"(no heartbeat)": "heartbeat gap > the bridge's link timeout 3 s",
-             "(commands stopped)": "follower 1's commands stopped for more than the bridge's --cmd-timeout-s 5 s "
-                                   "(the real-time bench and follower were starved)",
-             "(leader stale)": "follower 1 found the leader's state stale (the real-time bench was starved)",
+    # a lost link at any time; the follower's timeouts once commanding (before, they are the
+    # start: the follower is up before the autopilot and the bench)
+    named = {"-> NO_LINK: flock: NO_LINK (no heartbeat)": "heartbeat gap > the bridge's link timeout 3 s",
+             "COMMANDING -> RELEASED: flock: RELEASED (commands stopped)":
+                 "follower 1's commands stopped for more than the bridge's --cmd-timeout-s 5 s (the real-time "
+                 "bench and follower were starved)",
+             "COMMANDING -> RELEASED: flock: RELEASED (leader stale)":
+                 "follower 1 found the leader's state stale (the real-time bench was starved)",
              "COMMANDING -> RELEASED: flock: RELEASED (no own state)":
                  "follower 1 found its own state older than its 3 s timeout (the simulated autopilot lagged "
                  "behind the wall clock)"}

@@ -99,6 +99,13 @@ static void clock_follow(bridge_clock_t *c, const bridge_t *core)
     }
 }
 
+/* autopilot clock: LCM (the follower's commands) waits until the autopilot's time has begun, so
+ * that no command is stamped with a time from before it */
+static int clock_started(const bridge_clock_t *c, const bridge_t *core)
+{
+    return !c->autopilot || bridge_autopilot_time_us(core) > 0;
+}
+
 /* the rules run: at every loop turn on the wall clock, at each TIMESYNC request on the autopilot's */
 static int clock_tick_due(const bridge_clock_t *c, const bridge_t *core)
 {
@@ -285,8 +292,9 @@ static int run(node_t *n, const options_t *o)
         struct pollfd p[2];
         p[0].fd = n->fd;
         p[0].events = POLLIN;
-        p[1].fd = lcm_get_fileno(n->lcm);
+        p[1].fd = clock_started(&n->clock, &n->core) ? lcm_get_fileno(n->lcm) : -1; /* -1: not polled */
         p[1].events = POLLIN;
+        p[1].revents = 0;
         if (poll(p, 2, 20) < 0 && errno != EINTR) {
             return 1;
         }
