@@ -69,7 +69,10 @@ if kind == "plain":
     if gaps(t) > 1.0:
         bad.append("no gap over 1 s between roll targets (%.2f s)" % gaps(t))
     if f1["recovery_s"] is None:
-        bad.append("follower 1 recovers formation through the bridge (g < 40 m for 20 s)")
+        lag = sim.get("time", {}).get("max_lag_s")
+        bad.append("follower 1 recovers formation through the bridge (g < 40 m for 20 s); the bench and the "
+                   "follower fly in real time here, so a busy machine changes this flight (the autopilot lagged "
+                   "the wall clock by up to %s s)" % lag)
 else:
     sw_out, sw_back = 16.4, 28.4
     if [r["mode"] for r in sim["mode_requests"]] != [GUIDED]:
