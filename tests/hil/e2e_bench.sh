@@ -37,19 +37,27 @@ cat "$work/p.txt"
 # The replay starts only once the logger is seen to record (a one-event probe log on
 # channel PROBE, played until the logger's file grows). A lock-step run logs its ~900 events
 # in a few tens of milliseconds of wall time: the replay runs at 1/100 speed (a few seconds)
-# so that the datagrams are not a burst the logger's socket buffer must absorb.
-/usr/bin/python3 -c '
+# so that the datagrams are not a burst the logger's socket buffer must absorb. The logger
+# is stopped only once it has recorded an end probe (channel PROBE_END, played after the
+# replay): what was sent before it has been received by then, however late the logger runs.
+for ch in PROBE PROBE_END; do
+  /usr/bin/python3 -c '
 import struct, sys
-ch, data = b"PROBE", b"probe"
-sys.stdout.buffer.write(struct.pack(">IqqII", 0xEDA1DA01, 0, 0, len(ch), len(data)) + ch + data)' >"$work/probe.lcmlog"
+ch, data = sys.argv[1].encode(), b"probe"
+sys.stdout.buffer.write(struct.pack(">IqqII", 0xEDA1DA01, 0, 0, len(ch), len(data)) + ch + data)' "$ch" >"$work/$ch.lcmlog"
+done
 $ns sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo &&
   url="udpm://239.255.76.67:7667?ttl=0" &&
   lcm-logger -q --flush-interval=20 --lcm-url="$url&recv_buf_size=4194304" "$1/replay.lcmlog" & pid=$!
   i=0
   while [ ! -s "$1/replay.lcmlog" ] && [ $i -lt 100 ]; do
-    lcm-logplayer --lcm-url="$url" "$1/probe.lcmlog" >/dev/null 2>&1; sleep 0.1; i=$((i + 1))
+    lcm-logplayer --lcm-url="$url" "$1/PROBE.lcmlog" >/dev/null 2>&1; sleep 0.1; i=$((i + 1))
   done
-  lcm-logplayer -s 0.01 --lcm-url="$url" "$1/a.lcmlog" >/dev/null; sleep 1
+  lcm-logplayer -s 0.01 --lcm-url="$url" "$1/a.lcmlog" >/dev/null
+  i=0
+  while ! grep -qa PROBE_END "$1/replay.lcmlog" && [ $i -lt 300 ]; do
+    lcm-logplayer --lcm-url="$url" "$1/PROBE_END.lcmlog" >/dev/null 2>&1; sleep 0.1; i=$((i + 1))
+  done
   kill -INT $pid; wait $pid' sh "$work"
 "$bench" analyze "$work/replay.lcmlog" -o "$work/replay" --no-plot >/dev/null
 /usr/bin/python3 "$here/check_e2e.py" "$work"
