@@ -156,8 +156,9 @@ static size_t seed_preflight(uint8_t *out, mavlink_status_t *tx)
     return n;
 }
 
-/* A plausible flight: the pre-flight answers, heartbeats in GUIDED with SYS_STATUS, attitude and
- * position at 10 Hz, commands at 0.5 Hz. */
+/* A plausible flight: the pre-flight answers, heartbeats in GUIDED with SYS_STATUS, SYSTEM_TIME and a
+ * TIMESYNC request with each heartbeat (the autopilot's clock), attitude and position at 10 Hz,
+ * commands at 0.5 Hz. */
 static size_t seed_input(uint8_t *out, size_t cap)
 {
     mavlink_status_t tx;
@@ -177,6 +178,13 @@ static size_t seed_input(uint8_t *out, size_t cap)
             mavlink_msg_sys_status_pack_status(1, 1, &tx, &m, MAV_SYS_STATUS_GEOFENCE, MAV_SYS_STATUS_GEOFENCE,
                                                k == 20 ? 0 : MAV_SYS_STATUS_GEOFENCE, 0, 0, -1, -1, 0, 0, 0, 0, 0, 0,
                                                0, 0, 0);
+            l = mavlink_msg_to_send_buffer(f, &m);
+            n += put(out + n, 0, 0, f, l);
+            mavlink_msg_system_time_pack_status(1, 1, &tx, &m, 1700000000000000ull + (uint64_t)k * 100000u,
+                                                (uint32_t)(k * 100));
+            l = mavlink_msg_to_send_buffer(f, &m);
+            n += put(out + n, 0, 0, f, l);
+            mavlink_msg_timesync_pack_status(1, 1, &tx, &m, 0, (int64_t)k * 100000000);
             l = mavlink_msg_to_send_buffer(f, &m);
             n += put(out + n, 0, 0, f, l);
         }

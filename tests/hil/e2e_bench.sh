@@ -16,15 +16,19 @@ mkdir -p "$work"
 # A private network namespace (as root), or a user namespace with one (otherwise).
 ns="unshare -n"
 [ "$(id -u)" = 0 ] || ns="unshare -rn"
+# Lock-step margin: a follower may be descheduled for 10 s of wall clock on one tick before its
+# command counts as missed (the bench's 2 s default is for hardware), so that a busy machine does not change the flight.
+wait="--cmd-timeout-s 10"
 faults="--fault loss:0.4@10-40 --fault delay:4@40-50 --fault silent@50-64 --fault kill:1@66-76
         --fault garbage:3@78-88 --fault implausible@88-100"
 # shellcheck disable=SC2086
-"$bench" run -t "$table" -s 3 -d 150 $faults -o "$work/a.lcmlog" --follower-log-dir "$work" \
+"$bench" run $wait -t "$table" -s 3 -d 150 $faults -o "$work/a.lcmlog" --follower-log-dir "$work" \
   --analyze "$work/a" >"$work/a.txt"
 cat "$work/a.txt"
 # shellcheck disable=SC2086
-"$bench" run -t "$table" -s 3 -d 150 $faults -o "$work/b.lcmlog" --analyze "$work/b" --no-plot >"$work/b.txt"
-"$bench" run -t "$table" -s 4 -d 90 -c pursuit -o "$work/p.lcmlog" --analyze "$work/p" --no-plot >"$work/p.txt"
+"$bench" run $wait -t "$table" -s 3 -d 150 $faults -o "$work/b.lcmlog" --analyze "$work/b" --no-plot >"$work/b.txt"
+# shellcheck disable=SC2086
+"$bench" run $wait -t "$table" -s 4 -d 90 -c pursuit -o "$work/p.lcmlog" --analyze "$work/p" --no-plot >"$work/p.txt"
 cat "$work/p.txt"
 # The analysis needs nothing but the log: analyze it again separately.
 "$bench" analyze "$work/a.lcmlog" -o "$work/a2" --no-plot >/dev/null
@@ -33,19 +37,27 @@ cat "$work/p.txt"
 # The replay starts only once the logger is seen to record (a one-event probe log on
 # channel PROBE, played until the logger's file grows). A lock-step run logs its ~900 events
 # in a few tens of milliseconds of wall time: the replay runs at 1/100 speed (a few seconds)
-# so that the datagrams are not a burst the logger's socket buffer must absorb.
-/usr/bin/python3 -c '
+# so that the datagrams are not a burst the logger's socket buffer must absorb. The logger
+# is stopped only once it has recorded an end probe (channel PROBE_END, played after the
+# replay): what was sent before it has been received by then, however late the logger runs.
+for ch in PROBE PROBE_END; do
+  /usr/bin/python3 -c '
 import struct, sys
-ch, data = b"PROBE", b"probe"
-sys.stdout.buffer.write(struct.pack(">IqqII", 0xEDA1DA01, 0, 0, len(ch), len(data)) + ch + data)' >"$work/probe.lcmlog"
+ch, data = sys.argv[1].encode(), b"probe"
+sys.stdout.buffer.write(struct.pack(">IqqII", 0xEDA1DA01, 0, 0, len(ch), len(data)) + ch + data)' "$ch" >"$work/$ch.lcmlog"
+done
 $ns sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo &&
   url="udpm://239.255.76.67:7667?ttl=0" &&
   lcm-logger -q --flush-interval=20 --lcm-url="$url&recv_buf_size=4194304" "$1/replay.lcmlog" & pid=$!
   i=0
   while [ ! -s "$1/replay.lcmlog" ] && [ $i -lt 100 ]; do
-    lcm-logplayer --lcm-url="$url" "$1/probe.lcmlog" >/dev/null 2>&1; sleep 0.1; i=$((i + 1))
+    lcm-logplayer --lcm-url="$url" "$1/PROBE.lcmlog" >/dev/null 2>&1; sleep 0.1; i=$((i + 1))
   done
-  lcm-logplayer -s 0.01 --lcm-url="$url" "$1/a.lcmlog" >/dev/null; sleep 1
+  lcm-logplayer -s 0.01 --lcm-url="$url" "$1/a.lcmlog" >/dev/null
+  i=0
+  while ! grep -qa PROBE_END "$1/replay.lcmlog" && [ $i -lt 300 ]; do
+    lcm-logplayer --lcm-url="$url" "$1/PROBE_END.lcmlog" >/dev/null 2>&1; sleep 0.1; i=$((i + 1))
+  done
   kill -INT $pid; wait $pid' sh "$work"
 "$bench" analyze "$work/replay.lcmlog" -o "$work/replay" --no-plot >/dev/null
 /usr/bin/python3 "$here/check_e2e.py" "$work"

@@ -8,6 +8,9 @@
 #   mavlink.rule_*       one rule each against the simulated autopilot, run by events (5..20 s each)
 #   mavlink.check_releases  flock-mavlink --check against 4.4 .. 4.7 parameter sets, --table (~15 s)
 #   mavlink.signed       --key: signed states verify with the aircraft's key only, across a restart (~5 s)
+# The e2e tests run the bridge and the simulated autopilot on the autopilot's simulated clock
+# (--clock autopilot, --lockstep); mavlink.signed keeps both on the wall clock, as on aircraft.
+# Label 'timing': the outcome could depend on the wall clock (DEVELOPERS.md, "Tests and time").
 if(NOT TARGET flock_bridge_core)
   return()
 endif()
@@ -39,7 +42,7 @@ if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-bench AND TARGET flockgen)
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/e2e_mavlink.sh $<TARGET_FILE:flock-bench> $<TARGET_FILE:flock-mavlink>
               ${FLOCK_PYTHON_BUILD_DIR}/flock-sim-autopilot ${FLOCK_TEST_TINY_TABLE}
               ${CMAKE_CURRENT_BINARY_DIR}/e2e_${kind} ${kind})
-    set_tests_properties(mavlink.e2e_${kind} PROPERTIES LABELS "e2e;slow" TIMEOUT 150
+    set_tests_properties(mavlink.e2e_${kind} PROPERTIES LABELS "e2e;slow;timing" TIMEOUT 150
       FIXTURES_REQUIRED tiny_table RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
   endforeach()
 endif()
@@ -80,6 +83,6 @@ if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-keygen)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/signed_bridge.sh $<TARGET_FILE:flock-keygen> $<TARGET_FILE:flock-mavlink>
             ${FLOCK_PYTHON_BUILD_DIR}/flock-sim-autopilot $<TARGET_FILE:check_signed_state>
             ${CMAKE_CURRENT_BINARY_DIR}/signed)
-  set_tests_properties(mavlink.signed PROPERTIES LABELS "e2e" TIMEOUT 120
+  set_tests_properties(mavlink.signed PROPERTIES LABELS "e2e;timing" TIMEOUT 120
     RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
 endif()

@@ -39,6 +39,7 @@ typedef struct options {
     const char *udp_connect;
     double max_runtime_s;
     const char *key_path;
+    int clock_autopilot;        /* --clock autopilot: the bridge's time is the autopilot's */
     int verbose;
     int check;                  /* --check: print the pre-flight report and exit */
     const char *table_path;     /* --table: the largest roll command from the table's command set */
@@ -50,8 +51,22 @@ typedef struct options {
  * --check passed (every finding accepted), 1 --check found unsafe values, 2 bad options, 3 a key
  * file refused, 4 LCM or the link cannot be used (--check: no autopilot answered in time). */
 
+/*
+ * The bridge's clock (docs/mavlink.md, "Time"). wall: the system's UNIX time, read at every
+ * event (aircraft; the default). autopilot: the time of the autopilot's latest SYSTEM_TIME,
+ * never going back; the rules run once per TIMESYNC request, which ends one of the
+ * autopilot's steps, and the answer lets it take the next (a simulated autopilot in
+ * lock-step). Link and command timeouts are then measured in the autopilot's time, so a
+ * busy machine slows the flight down instead of breaking the link.
+ */
+typedef struct bridge_clock {
+    int autopilot;
+    int64_t now_us;             /* autopilot: the time now */
+} bridge_clock_t;
+
 typedef struct node {
     bridge_t core;
+    bridge_clock_t clock;
     lcm_t *lcm;
     int fd;
     int is_udp;
@@ -66,6 +81,30 @@ typedef struct node {
     int64_t n_seal_errors;
     int64_t n_states, n_states_no_airspeed; /* FLOCK_STATE published, of them without AIRSPEED */
 } node_t;
+
+static int64_t clock_now(const bridge_clock_t *c) { return c->autopilot ? c->now_us : host_wall_us(); }
+
+/* autopilot clock: follows the autopilot's SYSTEM_TIME, never back */
+static void clock_follow(bridge_clock_t *c, const bridge_t *core)
+{
+    const int64_t t = bridge_autopilot_time_us(core);
+    if (c->autopilot && t > c->now_us) {
+        c->now_us = t;
+    }
+}
+
+/* autopilot clock: LCM (the follower's commands) waits until the autopilot's time has begun, so
+ * that no command is stamped with a time from before it */
+static int clock_started(const bridge_clock_t *c, const bridge_t *core)
+{
+    return !c->autopilot || bridge_autopilot_time_us(core) > 0;
+}
+
+/* the rules run: at every loop turn on the wall clock, at each TIMESYNC request on the autopilot's */
+static int clock_tick_due(const bridge_clock_t *c, const bridge_t *core)
+{
+    return !c->autopilot || bridge_sync_pending(core);
+}
 
 /*
  * Every FLOCK_STATE_<id> this bridge publishes goes through here. With --key it goes out as
@@ -131,7 +170,7 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
     node_t *n = (node_t *)user;
     (void)channel;
-    bridge_on_command(&n->core, rbuf->data, rbuf->data_size, host_wall_us());
+    bridge_on_command(&n->core, rbuf->data, rbuf->data_size, clock_now(&n->clock));
 }
 
 static int parse_hostport(const char *text, struct sockaddr_in *sa)
@@ -256,14 +295,16 @@ static void read_link(node_t *n)
         socklen_t fl = sizeof from;
         r = recvfrom(n->fd, buf, sizeof buf, MSG_DONTWAIT, (struct sockaddr *)&from, &fl);
         if (r > 0) {
-            bridge_feed(&n->core, buf, (size_t)r, host_wall_us(), 1);
+            bridge_feed(&n->core, buf, (size_t)r, clock_now(&n->clock), 1);
+            clock_follow(&n->clock, &n->core);
             follow_autopilot(n, &from);
         }
         return;
     }
     r = read(n->fd, buf, sizeof buf);
     if (r > 0) {
-        bridge_feed(&n->core, buf, (size_t)r, host_wall_us(), 0);
+        bridge_feed(&n->core, buf, (size_t)r, clock_now(&n->clock), 0);
+        clock_follow(&n->clock, &n->core);
     }
 }
 
@@ -292,7 +333,7 @@ static int run(node_t *n, const options_t *o)
         const double elapsed_s = (double)(host_mono_us() - t0) * 1e-6;
         p[0].fd = n->fd;
         p[0].events = POLLIN;
-        p[1].fd = n->lcm ? lcm_get_fileno(n->lcm) : -1;
+        p[1].fd = n->lcm && clock_started(&n->clock, &n->core) ? lcm_get_fileno(n->lcm) : -1; /* -1: not polled */
         p[1].events = POLLIN;
         p[1].revents = 0;
         if (poll(p, 2, 20) < 0 && errno != EINTR) {
@@ -304,7 +345,9 @@ static int run(node_t *n, const options_t *o)
         if (n->lcm && (p[1].revents & POLLIN)) {
             lcm_handle(n->lcm);
         }
-        bridge_tick(&n->core, host_wall_us());
+        if (clock_tick_due(&n->clock, &n->core)) {
+            bridge_tick(&n->core, clock_now(&n->clock));
+        }
         flush_link(n);
         publish_pending(n);
         if ((o->check && n->core.pf_phase == 3) || (o->check && elapsed_s > o->check_timeout_s) ||
@@ -352,6 +395,8 @@ static void usage(FILE *f)
             "  --check                     read the autopilot, print the pre-flight report, exit\n"
             "                              (0 passed, 1 unsafe values, 4 no answer)\n"
             "  --check-timeout-s S         --check: wait this long for the autopilot (default 15)\n"
+            "  --clock wall|autopilot      the bridge's time: the system's (default; aircraft) or the\n"
+            "                              autopilot's SYSTEM_TIME, one step per TIMESYNC (simulation)\n"
             "  --max-runtime-s S  --verbose  --help\n");
 }
 
@@ -407,7 +452,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"engage-from", 1, 0, 'f'}, {"cmd-timeout-s", 1, 0, 't'}, {"roll-limit-deg", 1, 0, 'r'},
         {"max-runtime-s", 1, 0, 'm'}, {"key", 1, 0, 'k'}, {"verbose", 0, 0, 'v'}, {"help", 0, 0, 'h'},
         {"max-roll-cmd-deg", 1, 0, 'M'}, {"accept-risk", 1, 0, 'a'}, {"check", 0, 0, 'K'},
-        {"check-timeout-s", 1, 0, 'T'}, {"table", 1, 0, 'L'}, {0, 0, 0, 0}};
+        {"check-timeout-s", 1, 0, 'T'}, {"table", 1, 0, 'L'}, {"clock", 1, 0, 'W'}, {0, 0, 0, 0}};
     int c, have_origin = 0, links, li = -1;
     long v;
     double d;
@@ -446,6 +491,10 @@ static int parse_options(int argc, char **argv, options_t *o)
         case 'a': bad = bridge_parse_risks(optarg, &o->cfg.accept_risk) != 0; break;
         case 'K': o->check = 1; break;
         case 'k': o->key_path = optarg; break;
+        case 'W':
+            o->clock_autopilot = strcmp(optarg, "autopilot") == 0;
+            bad = !o->clock_autopilot && strcmp(optarg, "wall") != 0;
+            break;
         case 'v': o->verbose = 1; break;
         case 'h': usage(stdout); exit(HOST_EXIT_OK);
         default: return -1; /* getopt said why */
@@ -535,7 +584,9 @@ int main(int argc, char **argv)
     if (o.table_path && (rc = max_roll_from_table(&o)) != HOST_EXIT_OK) {
         return rc;
     }
-    if (bridge_init(&n.core, &o.cfg, host_wall_us()) != 0) {
+    n.clock.autopilot = o.clock_autopilot;
+    n.clock.now_us = host_wall_us(); /* until the autopilot's first SYSTEM_TIME */
+    if (bridge_init(&n.core, &o.cfg, clock_now(&n.clock)) != 0) {
         fprintf(stderr, "flock-mavlink: invalid configuration\n");
         return HOST_EXIT_USAGE;
     }
@@ -557,9 +608,10 @@ int main(int argc, char **argv)
         return HOST_EXIT_IO;
     }
     host_stop_on_signals();
-    fprintf(stderr, "flock-mavlink[%d]: up, autopilot %d/%d, origin %.7f,%.7f,%.1f%s%s\n", o.cfg.aircraft_id,
+    fprintf(stderr, "flock-mavlink[%d]: up, autopilot %d/%d, origin %.7f,%.7f,%.1f%s%s%s\n", o.cfg.aircraft_id,
             o.cfg.ap_sysid, o.cfg.ap_compid, o.cfg.origin.lat_deg, o.cfg.origin.lon_deg, o.cfg.origin.alt_m,
-            o.cfg.engage ? ", --engage" : "", o.check ? ", --check" : "");
+            o.cfg.engage ? ", --engage" : "", o.check ? ", --check" : "",
+            o.clock_autopilot ? ", autopilot's clock" : "");
     rc = run(&n, &o);
     if (o.check && rc == HOST_EXIT_OK) {
         rc = check_report(&n);
