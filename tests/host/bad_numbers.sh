@@ -40,7 +40,7 @@ for arg in "$@"; do
   mavlink)
     set -- --id 1 --origin 46.5,6.6,380 --udp-listen 127.0.0.1:14550 --lcm-url memq://
     refused "flock-mavlink: --cmd-timeout-s: '5s' is not a number" "$exe" "$@" --cmd-timeout-s 5s
-    refused "flock-mavlink: --cmd-timeout-s: '1e300' is out of range (0.001 .. 3600)" "$exe" "$@" --cmd-timeout-s 1e300
+    refused "flock-mavlink: --cmd-timeout-s: '1e300' is out of range (0.1 .. 3600)" "$exe" "$@" --cmd-timeout-s 1e300
     refused "flock-mavlink: --roll-limit-deg: 'x' is not a number" "$exe" "$@" --roll-limit-deg x
     refused "flock-mavlink: --max-runtime-s: '-1' is out of range" "$exe" "$@" --max-runtime-s -1
     refused "flock-mavlink: --sysid: '256' is out of range (1 .. 255)" "$exe" "$@" --sysid 256
