@@ -65,11 +65,8 @@ need(a["leader_max_cmd_step_deg"] <= 10.0 + 1e-3, "the leader's command changes 
 need(a["leader_coverage"] > 0.8, "the leader keeps the target in its field of regard (%r)" % a["leader_coverage"])
 
 # Lock-step: same seed, same faults -> identical metrics, from logs analyzed independently.
-# The log's event count is not part of it: LCM's udpm self-test (channel LCM_SELF_TEST) is
-# resent by each process that opens LCM until it hears itself, so a busy machine logs more of them
-# (3 against 5 seen at load 40).
-flight = {k: v for k, v in a.items() if k != "log_events"}
-need(flight == {k: v for k, v in b.items() if k != "log_events"},
+# (log_events leaves out LCM's udpm self-test, whose count follows the load: tools/hil/analysis.cpp.)
+need(a == b,
      "two runs of the same seed give the same metrics%s" % (
     "" if a["events"]["command_missed"] == b["events"]["command_missed"] else
     " (timing miss under load: %r vs %r commands missed, a follower later than --cmd-timeout-s)"

@@ -64,13 +64,7 @@ for f in a["followers"]:
 need(a["events"]["command_missed"] == 0, "no missed commands")
 
 # Deterministic for a seed: the same analysis, instant by instant.
-# log_events also counts LCM's udpm self-test messages, resent until each process hears itself:
-# a wall-clock count (DEVELOPERS.md, "Tests and time"), so it is not part of the flight compared
-def flight(m):
-    return {k: v for k, v in m.items() if k != "log_events"}
-
-
-need(flight(a) == flight(b), "the same seed twice gives the same metrics")
+need(a == b, "the same seed twice gives the same metrics")
 for name in ("timeseries.csv",):
     with open(os.path.join(work, "a", name)) as fa, open(os.path.join(work, "b", name)) as fb:
         need(fa.read() == fb.read(), "the same seed twice gives the same %s" % name)

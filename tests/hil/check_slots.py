@@ -58,13 +58,7 @@ for f, want in zip(a["followers"], (90.0, 180.0)):
     need(f["slot"]["in_cost"] and abs(abs(f["slot"]["bearing_deg"]) - want) < 1e-3, "follower %d's slot in metrics" % f["id"])
     need(f["recovery_s"] is not None, "follower %d recovers" % f["id"])
 # The same slots named with --slots: the same flight, the same metrics.
-# log_events also counts LCM's udpm self-test messages, resent until each process hears itself:
-# a wall-clock count (DEVELOPERS.md, "Tests and time"), so it is not part of the flight compared
-def flight(m):
-    return {k: v for k, v in m.items() if k != "log_events"}
-
-
-need(flight(a) == flight(b), "--slots that agree with the tables change nothing")
+need(a == b, "--slots that agree with the tables change nothing")
 
 # The followers end in different slots: over the last 30 s, follower 1 on the leader's left
 # (bearing from the leader's heading in (0, 180) deg), follower 2 behind it (|bearing| > 90),

@@ -228,6 +228,9 @@ void LogAnalyzer::add(const std::string& ch, const void* data, size_t len)
         follower_config_default(&c);
         return c;
     }();
+    // LCM's udpm self-test (each process resends it until it hears itself) is transport
+    // chatter whose count follows the machine's load, not the flight: not an event of the run.
+    if (ch == "LCM_SELF_TEST") return;
     n_events_++;
     if (ch.compare(0, 6, "FLOCK_") != 0) return;
     if (len > 0x7fffffff) {
