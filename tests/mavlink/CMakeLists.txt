@@ -45,6 +45,9 @@ if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-bench AND TARGET flockgen)
     set_tests_properties(mavlink.e2e_${kind} PROPERTIES LABELS "e2e;slow;timing" TIMEOUT 150
       FIXTURES_REQUIRED tiny_table RESOURCE_LOCK netns_realtime ENVIRONMENT "FLOCK_PYTHON=${FLOCK_PYTHON}")
   endforeach()
+  # e2e_plain's bench and follower still fly in real time (DEVELOPERS.md, "Tests and time"): its
+  # formation recovery needs the CPU, so ctest -j2 gives it both slots rather than a neighbour.
+  set_tests_properties(mavlink.e2e_plain PROPERTIES PROCESSORS 2)
 endif()
 
 # mavlink.rule_<scenario>: each rule of the bridge against the simulated autopilot, a steady
