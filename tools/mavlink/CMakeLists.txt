@@ -34,7 +34,7 @@ add_dependencies(flock_bridge_core flock_mavlink_gen)
 set_target_properties(flock_bridge_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
 target_include_directories(flock_bridge_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(flock_bridge_core SYSTEM PUBLIC ${_mav_dir})
-target_link_libraries(flock_bridge_core PUBLIC flock::lcmtypes m)
+target_link_libraries(flock_bridge_core PUBLIC flock::lcmtypes flock::host m)
 target_compile_options(flock_bridge_core PRIVATE ${_warn})
 
 add_executable(flock-mavlink bridge_main.c)

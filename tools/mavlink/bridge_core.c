@@ -5,6 +5,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "bridge_core.h"
+#include "flock/host/angle.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -12,7 +13,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define PI_D 3.14159265358979323846
 #define FRESH_US 1000000      /* telemetry older than this is not valid in FLOCK_STATE */
 #define RATE_REQ_US 5000000   /* re-request message rates this often while one is missing */
 #define ENGAGE_WAIT_US 3000000 /* GUIDED must appear this soon after the request */
@@ -38,8 +38,8 @@ void bridge_config_default(bridge_config_t *cfg)
     cfg->cmd_timeout_us = 5000000;
     cfg->link_timeout_us = 3000000;
     cfg->attitude_period_us = 250000;
-    cfg->roll_limit_rad = (float)(50.0 * PI_D / 180.0);
-    cfg->max_roll_cmd_rad = (float)(30.0 * PI_D / 180.0);
+    cfg->roll_limit_rad = (float)host_deg_to_rad(50.0);
+    cfg->max_roll_cmd_rad = (float)host_deg_to_rad(30.0);
     cfg->accept_risk = 0;
 }
 
@@ -84,12 +84,12 @@ float bridge_heading_from_yaw(float yaw_rad, double gamma_rad)
 {
     /* MAVLink yaw: clockwise from true north. flock: counter-clockwise from the frame's east;
      * true north at the aircraft is gamma counter-clockwise of the frame's north. */
-    double h = PI_D / 2.0 - (double)yaw_rad + gamma_rad;
-    h = fmod(h + PI_D, 2.0 * PI_D);
+    double h = HOST_PI / 2.0 - (double)yaw_rad + gamma_rad;
+    h = fmod(h + HOST_PI, 2.0 * HOST_PI);
     if (h < 0.0) {
-        h += 2.0 * PI_D;
+        h += 2.0 * HOST_PI;
     }
-    return (float)(h - PI_D);
+    return (float)(h - HOST_PI);
 }
 
 int bridge_init(bridge_t *b, const bridge_config_t *cfg, int64_t now_us)
@@ -108,7 +108,7 @@ int bridge_init(bridge_t *b, const bridge_config_t *cfg, int64_t now_us)
     b->tm.autopilot = -1;
     b->st.fence_breach = -1;
     b->st.accepted = cfg->accept_risk;
-    b->st.nav_roll_tol_rad = (float)(BRIDGE_NAV_ROLL_TOL_DEG * PI_D / 180.0);
+    b->st.nav_roll_tol_rad = (float)host_deg_to_rad(BRIDGE_NAV_ROLL_TOL_DEG);
     b->cmd.mode = -1;
     b->st.aircraft_id = cfg->aircraft_id;
     b->st.state = FLOCK_BRIDGE_STATUS_T_STATE_NO_LINK;
@@ -386,7 +386,7 @@ static int32_t evaluate_params(bridge_t *b)
     int32_t f = 0;
     float v, vmin, vcruise;
     int old, i;
-    const double maxcmd = (double)b->cfg.max_roll_cmd_rad * 180.0 / PI_D;
+    const double maxcmd = host_rad_to_deg((double)b->cfg.max_roll_cmd_rad);
     for (i = 0; i < BRIDGE_N_PARAMS; i++) {
         if (params[i].required && param_applies(b, i) && !b->param_have[i] &&
             (((uint32_t)b->st.fw_version & FW_MASK) != 0 || i == P_FENCE_ACTION || i == P_STALL_PREVENTION ||
@@ -407,7 +407,7 @@ static int32_t evaluate_params(bridge_t *b)
         /* ArduPlane's update_load_factor(): bank <= acos((min/airspeed)^2), never below 25 deg */
         const double cruise = old ? vcruise * 0.01 : vcruise;
         const double ratio = cruise > 0.0 ? (vmin / cruise) * (vmin / cruise) : 1.0;
-        double bank = ratio >= 1.0 ? 0.0 : acos(ratio) * 180.0 / PI_D;
+        double bank = ratio >= 1.0 ? 0.0 : host_rad_to_deg(acos(ratio));
         bank = bank < 25.0 ? 25.0 : bank;
         if (bank < maxcmd) {
             finding(b, &f, FLOCK_BRIDGE_STATUS_T_CHECK_STALL, "flock: STALL_PREVENTION bank %.1f < %.0f deg", bank, maxcmd);
@@ -740,7 +740,7 @@ static int on_message(bridge_t *b, const mavlink_message_t *msg, int64_t now_us)
             count_bad(b, FLOCK_BRIDGE_STATUS_T_BAD_RANGE);
             return 0;
         }
-        on_nav_roll(b, (float)((double)n.nav_roll * PI_D / 180.0), now_us);
+        on_nav_roll(b, (float)host_deg_to_rad((double)n.nav_roll), now_us);
         break;
     }
     case MAVLINK_MSG_ID_SYS_STATUS:
