@@ -53,6 +53,9 @@ add_custom_target(flock_python ALL DEPENDS ${_py} ${_gen}/table_format.py ${_gen
 # loaded with ctypes (flock/view/geo.py). Never instrumented: a sanitizer runtime cannot be
 # loaded into Python.
 add_library(flock_view_geodetic SHARED ${PROJECT_SOURCE_DIR}/tools/mavlink/geodetic.c)
+# flock::host for its headers alone (the one pi): none of its code is linked in.
+target_include_directories(flock_view_geodetic PRIVATE $<TARGET_PROPERTY:flock::host,INTERFACE_INCLUDE_DIRECTORIES>
+                           $<TARGET_PROPERTY:flock::runtime,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(flock_view_geodetic PRIVATE m)
 target_compile_options(flock_view_geodetic PRIVATE -fno-sanitize=all)
 target_link_options(flock_view_geodetic PRIVATE -fno-sanitize=all)

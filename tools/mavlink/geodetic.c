@@ -1,5 +1,6 @@
 /* geodetic.c - see geodetic.h. WGS-84: a = 6378137 m, f = 1/298.257223563. */
 #include "geodetic.h"
+#include "flock/host/angle.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -8,9 +9,8 @@
 #define GEO_A 6378137.0
 #define GEO_F (1.0 / 298.257223563)
 #define GEO_E2 (GEO_F * (2.0 - GEO_F))
-#define GEO_PI 3.14159265358979323846
 
-static double rad(double deg) { return deg * (GEO_PI / 180.0); }
+static double rad(double deg) { return host_deg_to_rad(deg); }
 
 void geo_to_ecef(double lat_deg, double lon_deg, double h_m, double ecef[3])
 {
