@@ -113,6 +113,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "check_signed_state: %s\n", err);
         return 2;
     }
+    /* the file holds the highest counter itself (no lease ahead): a restarted bridge must
+     * continue strictly above the last counter it signed, not above a follower's lease */
+    c.replay.lease_us = 0;
     lcm = lcm_create(argv[1]);
     if (!lcm) return 2;
     snprintf(ch, sizeof ch, "FLOCK_STATE_%d", c.id);

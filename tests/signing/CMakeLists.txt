@@ -15,3 +15,20 @@ target_compile_definitions(fuzz_signing_replay PRIVATE FLOCK_FUZZ_REPLAY)
 target_link_libraries(fuzz_signing_replay PRIVATE flock_follower_auth)
 add_test(NAME signing.fuzz_replay COMMAND fuzz_signing_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/fuzz_signing)
 set_tests_properties(signing.fuzz_replay PROPERTIES LABELS unit)
+
+#   signing.replay  the replay state file: the lease's writes per hour, no accepted counter
+#                   accepted again after a restart at any instant, a failing disk, counters
+#                   beyond INT64_MAX, the operator's reset of one key's counter
+add_executable(test_replay test_replay.c)
+set_target_properties(test_replay PROPERTIES C_STANDARD 99)
+target_link_libraries(test_replay PRIVATE flock_signing PkgConfig::CMOCKA)
+add_test(NAME signing.replay COMMAND test_replay)
+set_tests_properties(signing.replay PROPERTIES LABELS unit ENVIRONMENT "TMPDIR=/tmp")
+
+#   signing.keygen  flock-keygen --reset-counter on the command line (by .pub and by id,
+#                   refusals leave the file), and the follower's exit 4 on a counter beyond
+#                   INT64_MAX with the file left as it was
+add_test(NAME signing.keygen
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/keygen_reset.sh $<TARGET_FILE:flock-keygen> $<TARGET_FILE:flock-follower>
+          ${CMAKE_CURRENT_BINARY_DIR}/keygen_reset)
+set_tests_properties(signing.keygen PROPERTIES LABELS unit TIMEOUT 30)

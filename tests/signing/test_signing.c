@@ -417,6 +417,62 @@ static void test_gate(void **st)
     }
 }
 
+/* The attacker's findings: a signed inner state that does not decode exactly, or with
+ * bytes after it, is MALFORMED and uses up no counter; short messages and unknown
+ * fingerprints are MALFORMED, only a plain aircraft_state_t is UNSIGNED. */
+static void test_gate_departures(void **st)
+{
+    follower_auth_t a;
+    follower_auth_pass_t pass;
+    signing_keypair_t kp;
+    char base[300], pubp[310];
+    uint8_t plain[256], inner[300], buf[SIGNING_MAX_ENVELOPE];
+    size_t np, n, i;
+    (void)st;
+    follower_auth_init(&a, 1);
+    a.quiet = 1;
+    assert_int_equal(signing_generate(&kp), 0);
+    snprintf(base, sizeof base, "%s/departures", g_dir);
+    snprintf(pubp, sizeof pubp, "%s.pub", base);
+    assert_int_equal(signing_write_keypair(base, &kp, 0, NULL, 0), 0);
+    assert_int_equal(follower_auth_trust(&a, FOLLOWER_SRC_LEADER, pubp), 0);
+    np = state_bytes(0, NOW_US, plain, sizeof plain);
+    /* validly signed, but the inner bytes are not an aircraft_state_t (its hash is wrong) */
+    memcpy(inner, plain, np);
+    inner[0] ^= 0x40;
+    n = signing_seal(&kp, 0, 5, NOW_US, inner, np, buf, sizeof buf);
+    assert_int_equal(follower_auth_check(&a, FOLLOWER_SRC_LEADER, buf, n, 0, NOW_US, "L", &pass), 0);
+    /* ... truncated by one byte */
+    n = signing_seal(&kp, 0, 5, NOW_US, plain, np - 1, buf, sizeof buf);
+    assert_int_equal(follower_auth_check(&a, FOLLOWER_SRC_LEADER, buf, n, 0, NOW_US, "L", &pass), 0);
+    /* ... 12 trailing bytes after a complete state */
+    memcpy(inner, plain, np);
+    memset(inner + np, 0xab, 12);
+    n = signing_seal(&kp, 0, 5, NOW_US, inner, np + 12, buf, sizeof buf);
+    assert_int_equal(follower_auth_check(&a, FOLLOWER_SRC_LEADER, buf, n, 0, NOW_US, "L", &pass), 0);
+    assert_int_equal(a.rejected[SIGNING_REJECT_MALFORMED], 3);
+    assert_int_equal(a.n_signed_ok, 0);
+    assert_int_equal(signing_replay_last(&a.replay, kp.pub.key_id), 0); /* no counter used up */
+    /* so the genuine message with the same counter is still accepted */
+    n = signing_seal(&kp, 0, 5, NOW_US, plain, np, buf, sizeof buf);
+    assert_int_equal(follower_auth_check(&a, FOLLOWER_SRC_LEADER, buf, n, 0, NOW_US, "L", &pass), 1);
+    assert_int_equal(a.n_signed_ok, 1);
+    /* under 8 bytes: malformed, whatever the bytes */
+    for (i = 0; i < 8; i++) {
+        assert_int_equal(follower_auth_check(&a, FOLLOWER_SRC_LEADER, plain, i, 0, NOW_US, "L", &pass), 0);
+    }
+    assert_int_equal(a.rejected[SIGNING_REJECT_MALFORMED], 3 + 8);
+    /* neither fingerprint: malformed; a plain aircraft_state_t: unsigned */
+    memcpy(inner, plain, np);
+    inner[3] ^= 1;
+    assert_int_equal(follower_auth_check(&a, FOLLOWER_SRC_LEADER, inner, np, 0, NOW_US, "L", &pass), 0);
+    assert_int_equal(a.rejected[SIGNING_REJECT_MALFORMED], 3 + 8 + 1);
+    assert_int_equal(a.rejected[SIGNING_REJECT_UNSIGNED], 0);
+    assert_int_equal(follower_auth_check(&a, FOLLOWER_SRC_LEADER, plain, np, 0, NOW_US, "L", &pass), 0);
+    assert_int_equal(a.rejected[SIGNING_REJECT_UNSIGNED], 1);
+    assert_int_equal(a.n_rejected, 3 + 8 + 1 + 1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -424,6 +480,7 @@ int main(void)
         cmocka_unit_test(test_sender_and_key),  cmocka_unit_test(test_counters),
         cmocka_unit_test(test_window_edges),    cmocka_unit_test(test_restart),
         cmocka_unit_test(test_key_files),       cmocka_unit_test(test_gate),
+        cmocka_unit_test(test_gate_departures),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

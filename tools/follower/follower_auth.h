@@ -25,8 +25,10 @@ typedef struct follower_auth {
     int32_t n_rejected;
     int64_t n_signed_ok;
     int64_t n_unsigned_ok;
-    int warned_save;
+    int warned_save;           /* 1 while the replay state file cannot be written */
     int quiet;                 /* 1: write nothing to stderr (the fuzz target) */
+    int64_t lease_clock_us;    /* the replay lease's clock (signing_accept()): the system's
+                                * monotonic clock by default; the bench's in lock-step */
 } follower_auth_t;
 
 /* What to hand to follower_on_state(): the bytes, or nothing (refused). */

@@ -57,6 +57,7 @@ typedef struct options {
     const char *trust[2][SIGNING_MAX_KEYS]; /* --trust, --own-trust: key files */
     int n_trust[2];
     const char *replay_state;               /* --replay-state FILE */
+    double replay_lease_s;                  /* --replay-lease-s; < 0: the default */
     int allow_unsigned;                     /* --allow-unsigned: no warning without keys */
     double sig_window_s;                    /* --sig-window-s */
 } options_t;
@@ -88,6 +89,9 @@ static void on_state(node_t *n, int src, const lcm_recv_buf_t *rbuf, const char 
     follower_auth_pass_t pass;
     const int32_t want = src == FOLLOWER_SRC_LEADER ? n->core.cfg.leader_id : n->core.cfg.self_id;
     int rc;
+    if (n->lockstep) { /* the bench's time: a lease of T s is T simulated seconds */
+        n->auth.lease_clock_us = n->last_tick_us >= 0 ? n->last_tick_us : SIGNING_CLOCK_UNKNOWN;
+    }
     if (!follower_auth_check(&n->auth, src, rbuf->data, rbuf->data_size, want, node_now_us(n), channel,
                              &pass)) {
         return; /* refused: counted, never used */
@@ -203,6 +207,8 @@ static void usage(FILE *out)
             "                           without any, unsigned state is accepted (insecure)\n"
             "      --own-trust FILE.pub the same for the own state channel (repeatable)\n"
             "      --replay-state FILE  highest counter seen per key, kept across restarts\n"
+            "      --replay-lease-s T   write the replay state about once per T s per key, a\n"
+            "                           bound ahead of the counters (5; 0: after every message)\n"
             "      --allow-unsigned     no start-up warning when no key is given (a bench or a\n"
             "                           deliberate unsigned set-up; the status still says so)\n"
             "      --sig-window-s S     signed state must be this close to the node's clock (2)\n"
@@ -233,6 +239,7 @@ enum {
     OPT_TRUST,
     OPT_OWN_TRUST,
     OPT_REPLAY_STATE,
+    OPT_REPLAY_LEASE,
     OPT_ALLOW_UNSIGNED
 };
 
@@ -289,6 +296,10 @@ static int set_number(options_t *o, int opt, double v)
         if (!(v > 0.0 && v <= 600.0)) return 1;
         o->sig_window_s = v;
         return 0;
+    case OPT_REPLAY_LEASE:
+        if (!(v >= 0.0 && v <= 3600.0)) return 1;
+        o->replay_lease_s = v;
+        return 0;
     default: return -1;
     }
 }
@@ -342,6 +353,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"trust", required_argument, NULL, OPT_TRUST},
         {"own-trust", required_argument, NULL, OPT_OWN_TRUST},
         {"replay-state", required_argument, NULL, OPT_REPLAY_STATE},
+        {"replay-lease-s", required_argument, NULL, OPT_REPLAY_LEASE},
         {"allow-unsigned", no_argument, NULL, OPT_ALLOW_UNSIGNED},
         {"verbose", no_argument, NULL, 'v'},
         {"help", no_argument, NULL, 'h'},
@@ -455,6 +467,9 @@ static int auth_open(follower_auth_t *a, const options_t *o)
     if (o->replay_state != NULL && follower_auth_state_file(a, o->replay_state) != 0) {
         return 4;
     }
+    if (o->replay_lease_s >= 0.0) {
+        a->replay.lease_us = (int64_t)(o->replay_lease_s * 1e6);
+    }
     if (!follower_auth_signing(a) && !o->allow_unsigned) {
         fprintf(stderr,
                 "flock-follower %d: WARNING: no --trust key: UNSIGNED leader state is accepted; "
@@ -566,6 +581,7 @@ int main(int argc, char **argv)
     int rc;
 
     memset(&o, 0, sizeof o);
+    o.replay_lease_s = -1.0;
     follower_config_default(&o.cfg);
     snprintf(o.tick_ch, sizeof o.tick_ch, "FLOCK_TICK");
     rc = parse_options(argc, argv, &o);
@@ -610,6 +626,11 @@ int main(int argc, char **argv)
                 n.lockstep ? "lock-step" : "real-time");
     }
     run_node(&n, o.max_runtime_s);
+    if (o.replay_state != NULL) {
+        fprintf(stderr, "flock-follower %d: replay state %s: %lld writes, %d failed, %lld signed states accepted\n",
+                o.cfg.self_id, o.replay_state, (long long)n.auth.replay.n_writes, n.auth.replay.save_errors,
+                (long long)n.auth.n_signed_ok);
+    }
     lcm_destroy(n.lcm);
     free(table_buf);
     return 0;

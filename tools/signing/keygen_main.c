@@ -5,7 +5,10 @@
  */
 #define _POSIX_C_SOURCE 200809L
 
+#include <errno.h>
+#include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
@@ -16,11 +19,66 @@ static void usage(FILE *out)
     fprintf(out,
             "usage: flock-keygen [--force] BASE\n"
             "       flock-keygen --id FILE.pub\n"
+            "       flock-keygen --reset-counter STATE_FILE KEY [COUNTER]\n"
             "\n"
             "Writes a new Ed25519 key pair: BASE.key (secret, mode 0600) and BASE.pub, and prints\n"
             "the key id (16 hex digits). Existing files are kept unless --force.\n"
             "--id prints the id of an existing public key.\n"
+            "--reset-counter sets one key's counter in a follower's replay state file (KEY: its\n"
+            ".pub file or its 16-hex-digit id) to COUNTER, or forgets the key (COUNTER 0, the\n"
+            "default): the recovery from a sender's counter jump (docs/security.md). Stop the\n"
+            "follower first; it rewrites the file while it runs.\n"
             "Exit status: 0 done, 1 bad usage, 2 a file cannot be written or read.\n");
+}
+
+/* KEY as a .pub file or 16 hex digits. 0, or -1 after the message. */
+static int key_id_of(const char *arg, int64_t *id)
+{
+    signing_public_t pub;
+    char err[600];
+    if (strlen(arg) == 16 && strspn(arg, "0123456789abcdefABCDEF") == 16) {
+        *id = (int64_t)strtoull(arg, NULL, 16);
+        return 0;
+    }
+    if (signing_read_public(arg, &pub, err, sizeof err) != 0) {
+        fprintf(stderr, "flock-keygen: %s\n", err);
+        return -1;
+    }
+    *id = pub.key_id;
+    return 0;
+}
+
+/* --reset-counter STATE_FILE KEY [COUNTER]. Returns the exit status. */
+static int reset_counter(int argc, char **argv)
+{
+    char err[700] = "", hex[17], *end = NULL;
+    int64_t id = 0;
+    unsigned long long counter = 0;
+    if (argc != 4 && argc != 5) {
+        usage(stderr);
+        return 1;
+    }
+    if (argc == 5) {
+        errno = 0;
+        counter = strtoull(argv[4], &end, 10);
+        if (argv[4][0] < '0' || argv[4][0] > '9' || *end != '\0' || errno != 0 ||
+            counter > (unsigned long long)INT64_MAX) {
+            fprintf(stderr, "flock-keygen: COUNTER must be an integer 0..%lld\n", (long long)INT64_MAX);
+            return 1;
+        }
+    }
+    if (key_id_of(argv[3], &id) != 0) return 2;
+    if (signing_replay_reset(argv[2], id, (int64_t)counter, err, sizeof err) != 0) {
+        fprintf(stderr, "flock-keygen: %s\n", err);
+        return 2;
+    }
+    signing_key_id_hex(id, hex);
+    if (counter == 0) {
+        fprintf(stderr, "flock-keygen: %s: key %s forgotten; its next signed state is accepted\n", argv[2], hex);
+    } else {
+        fprintf(stderr, "flock-keygen: %s: key %s set to counter %llu\n", argv[2], hex, counter);
+    }
+    return 0;
 }
 
 int main(int argc, char **argv)
@@ -36,6 +94,9 @@ int main(int argc, char **argv)
     if (signing_init() != 0) {
         fprintf(stderr, "flock-keygen: libsodium cannot be initialised\n");
         return 2;
+    }
+    if (argc >= 2 && strcmp(argv[1], "--reset-counter") == 0) {
+        return reset_counter(argc, argv);
     }
     if (argc == 3 && strcmp(argv[1], "--id") == 0) {
         if (signing_read_public(argv[2], &pub, err, sizeof err) != 0) {

@@ -12,8 +12,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
+#include "flock/atomic_file.h"
 #include "flock/flock_signed_state_t.h"
 
 #define PUB_TAG "flock-ed25519-public"
@@ -287,6 +289,13 @@ int signing_trust_add(signing_trust_t *t, const signing_public_t *pub)
 
 /* ---- replay state ---- */
 
+static int64_t mono_now_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
 static int replay_slot(const signing_replay_t *r, int64_t key_id)
 {
     int i;
@@ -302,6 +311,31 @@ int64_t signing_replay_last(const signing_replay_t *r, int64_t key_id)
     return i < 0 ? 0 : r->counter[i];
 }
 
+int signing_replay_persist(const signing_replay_t *r)
+{
+    if (r->path[0] == '\0') return SIGNING_PERSIST_MEMORY;
+    return r->failing ? SIGNING_PERSIST_FAILING : SIGNING_PERSIST_OK;
+}
+
+/* One line "<16 hex> <counter>\n" into *id, *counter. 0, or -1 (also for a counter
+ * beyond INT64_MAX: never clamped, since a clamped counter would be written back). */
+static int replay_line(const char *line, int64_t *id, int64_t *counter)
+{
+    const size_t digits = strspn(line + 17, "0123456789");
+    unsigned long long v;
+    char *end = NULL;
+    if (strspn(line, "0123456789abcdef") != 16 || line[16] != ' ' || digits == 0 ||
+        strcmp(line + 17 + digits, "\n") != 0) {
+        return -1;
+    }
+    *id = (int64_t)strtoull(line, NULL, 16);
+    errno = 0;
+    v = strtoull(line + 17, &end, 10);
+    if (errno == ERANGE || v < 1 || v > (unsigned long long)INT64_MAX) return -1;
+    *counter = (int64_t)v;
+    return 0;
+}
+
 static int replay_parse(signing_replay_t *r, FILE *fp, char *err, size_t err_len)
 {
     char line[128];
@@ -311,22 +345,23 @@ static int replay_parse(signing_replay_t *r, FILE *fp, char *err, size_t err_len
         return -1;
     }
     while (fgets(line, sizeof line, fp) != NULL) {
-        unsigned long long id;
-        long long counter;
-        int used = 0;
+        int64_t id, counter;
         lineno++;
-        if (sscanf(line, "%16llx %lld%n", &id, &counter, &used) != 2 || line[used] != '\n' ||
-            strspn(line, "0123456789abcdef") != 16 || counter < 1) {
-            say(err, err_len, "%s:%d: expected '<16 hex digits> <counter >= 1>'", r->path, lineno);
+        if (replay_line(line, &id, &counter) != 0) {
+            say(err, err_len, "%s:%d: expected '<16 hex digits> <counter 1..%lld>'", r->path, lineno,
+                (long long)INT64_MAX);
             return -1;
         }
-        if (replay_slot(r, (int64_t)id) >= 0 || r->n >= SIGNING_MAX_COUNTERS) {
+        if (replay_slot(r, id) >= 0 || r->n >= SIGNING_MAX_COUNTERS) {
             say(err, err_len, "%s:%d: key listed twice, or more than %d keys", r->path, lineno,
                 SIGNING_MAX_COUNTERS);
             return -1;
         }
-        r->key_id[r->n] = (int64_t)id;
-        r->counter[r->n++] = (int64_t)counter;
+        r->key_id[r->n] = id;
+        r->counter[r->n] = counter;
+        r->lease[r->n] = counter;
+        r->lease_base[r->n] = counter;
+        r->lease_at_us[r->n++] = -1;
     }
     if (ferror(fp)) {
         say(err, err_len, "%s: read error", r->path);
@@ -341,8 +376,9 @@ int signing_replay_open(signing_replay_t *r, const char *path, char *err, size_t
     int rc;
     if (r == NULL) return -1;
     memset(r, 0, sizeof *r);
+    r->lease_us = SIGNING_LEASE_US_DEFAULT;
     if (path == NULL || path[0] == '\0') return 0;
-    if (strlen(path) + 5 >= sizeof r->path) {
+    if (strlen(path) >= sizeof r->path) {
         say(err, err_len, "replay state path too long");
         return -1;
     }
@@ -358,45 +394,140 @@ int signing_replay_open(signing_replay_t *r, const char *path, char *err, size_t
     return rc;
 }
 
-int signing_replay_save(const signing_replay_t *r)
+/* The folder of path, fsynced so that a rename in it reaches the disk. */
+static int fsync_folder(const char *path)
 {
-    char tmp[sizeof r->path + 8];
-    char buf[64 + SIGNING_MAX_COUNTERS * 48];
-    size_t len = 0;
-    int fd, i, rc = 0;
+    char dir[sizeof ((signing_replay_t *)0)->path];
     char *slash;
-    if (r == NULL) return -1;
-    if (r->path[0] == '\0') return 0;
-    len += (size_t)snprintf(buf, sizeof buf, "flock-replay 1\n");
-    for (i = 0; i < r->n; i++) {
-        len += (size_t)snprintf(buf + len, sizeof buf - len, "%016llx %lld\n",
-                                (unsigned long long)(uint64_t)r->key_id[i], (long long)r->counter[i]);
-    }
-    snprintf(tmp, sizeof tmp, "%s.tmp", r->path);
-    fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW, 0600);
-    if (fd < 0) return -1;
-    if (write(fd, buf, len) != (ssize_t)len || fsync(fd) != 0) rc = -1;
-    if (close(fd) != 0) rc = -1;
-    if (rc != 0 || rename(tmp, r->path) != 0) {
-        unlink(tmp);
-        return -1;
-    }
-    /* the rename itself must reach the disk: fsync the folder */
-    snprintf(tmp, sizeof tmp, "%s", r->path);
-    slash = strrchr(tmp, '/');
+    int fd, rc = 0;
+    snprintf(dir, sizeof dir, "%s", path);
+    slash = strrchr(dir, '/');
     if (slash == NULL) {
-        snprintf(tmp, sizeof tmp, ".");
-    } else if (slash == tmp) {
-        tmp[1] = '\0';
+        snprintf(dir, sizeof dir, ".");
+    } else if (slash == dir) {
+        dir[1] = '\0';
     } else {
         *slash = '\0';
     }
-    fd = open(tmp, O_RDONLY | O_DIRECTORY);
-    if (fd >= 0) {
-        if (fsync(fd) != 0) rc = -1;
-        close(fd);
-    }
+    fd = open(dir, O_RDONLY | O_DIRECTORY);
+    if (fd < 0) return -1;
+    if (fsync(fd) != 0) rc = -1;
+    close(fd);
     return rc;
+}
+
+/* Writes the file's text: the header, then each key's bound (its lease). */
+static int save_text(const signing_replay_t *r, const int64_t *value, char *err, size_t err_len)
+{
+    char buf[64 + SIGNING_MAX_COUNTERS * 48];
+    flock_atomic_file_t a;
+    size_t len = 0, done = 0;
+    int fd, i;
+    len += (size_t)snprintf(buf, sizeof buf, "flock-replay 1\n");
+    for (i = 0; i < r->n; i++) {
+        if (value[i] < 1) continue; /* a forgotten key */
+        len += (size_t)snprintf(buf + len, sizeof buf - len, "%016llx %lld\n",
+                                (unsigned long long)(uint64_t)r->key_id[i], (long long)value[i]);
+    }
+    if (flock_atomic_begin(&a, r->path, &fd, err, err_len) != 0) return -1;
+    while (done < len) {
+        const ssize_t w = write(fd, buf + done, len - done);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) {
+            say(err, err_len, "%s: write failed (%s)", r->path, strerror(w < 0 ? errno : ENOSPC));
+            flock_atomic_abort(&a);
+            return -1;
+        }
+        done += (size_t)w;
+    }
+    /* the counters are no secret, but nobody else has any business changing them */
+    if (fchmod(fd, 0600) != 0 || fsync(fd) != 0) {
+        say(err, err_len, "%s: write failed (%s)", r->path, strerror(errno));
+        flock_atomic_abort(&a);
+        return -1;
+    }
+    if (flock_atomic_commit(&a, err, err_len) != 0) return -1;
+    if (fsync_folder(r->path) != 0) {
+        say(err, err_len, "%s: the folder cannot be synced (%s)", r->path, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+int signing_replay_save(const signing_replay_t *r, char *err, size_t err_len)
+{
+    if (r == NULL) return -1;
+    if (r->path[0] == '\0') return 0;
+    return save_text(r, r->lease, err, err_len);
+}
+
+/* The span written above counter c for slot i (see signing.h): the advance since the last
+ * write scaled to lease_us, at most doubled, at most SIGNING_LEASE_MAX_SPAN. */
+static int64_t lease_span(const signing_replay_t *r, int i, int64_t c, int64_t mono_us)
+{
+    const double adv = (double)c - (double)r->lease_base[i];
+    double factor, span;
+    if (r->lease_us <= 0 || r->lease_at_us[i] < 0 || mono_us < 0) return 0; /* first write of this run */
+    factor = mono_us > r->lease_at_us[i] ? (double)r->lease_us / (double)(mono_us - r->lease_at_us[i]) : 2.0;
+    span = adv * (factor < 2.0 ? factor : 2.0);
+    if (span < 0.0) return 0;
+    return span > (double)SIGNING_LEASE_MAX_SPAN ? SIGNING_LEASE_MAX_SPAN : (int64_t)span;
+}
+
+int signing_accept(signing_replay_t *r, const signing_envelope_t *e, int64_t mono_us)
+{
+    int slot = replay_slot(r, e->key_id);
+    int64_t old_lease, span;
+    if (slot < 0) {
+        if (r->n >= SIGNING_MAX_COUNTERS) return 1; /* signing_check() refuses this case */
+        slot = r->n++;
+        r->key_id[slot] = e->key_id;
+        r->counter[slot] = r->lease[slot] = r->lease_base[slot] = 0;
+        r->lease_at_us[slot] = -1;
+    }
+    r->counter[slot] = e->counter;
+    if (r->path[0] == '\0' || e->counter <= r->lease[slot]) return 0;
+    if (mono_us == SIGNING_CLOCK_SYSTEM) mono_us = mono_now_us();
+    if (r->failing && mono_us >= 0 && mono_us < r->retry_at_us) return 1;
+    span = lease_span(r, slot, e->counter, mono_us);
+    old_lease = r->lease[slot];
+    r->lease[slot] = e->counter > INT64_MAX - span ? INT64_MAX : e->counter + span;
+    if (signing_replay_save(r, r->last_error, sizeof r->last_error) != 0) {
+        r->lease[slot] = old_lease; /* the file still holds the old bound */
+        r->save_errors++;
+        r->failing = 1;
+        r->retry_at_us = mono_us + SIGNING_RETRY_US;
+        return 1;
+    }
+    r->n_writes++;
+    r->failing = 0;
+    r->lease_base[slot] = e->counter;
+    r->lease_at_us[slot] = mono_us < 0 ? -1 : mono_us;
+    return 0;
+}
+
+int signing_replay_reset(const char *path, int64_t key_id, int64_t counter, char *err, size_t err_len)
+{
+    signing_replay_t r;
+    FILE *fp;
+    int slot;
+    if (path == NULL || counter < 0) return -1;
+    fp = fopen(path, "r");
+    if (fp == NULL) {
+        say(err, err_len, "cannot read %s: %s", path, strerror(errno));
+        return -1;
+    }
+    fclose(fp);
+    if (signing_replay_open(&r, path, err, err_len) != 0) return -1;
+    slot = replay_slot(&r, key_id);
+    if (slot < 0) {
+        char hex[17];
+        signing_key_id_hex(key_id, hex);
+        say(err, err_len, "%s: no counter for key %s", path, hex);
+        return -1;
+    }
+    r.lease[slot] = counter;
+    return signing_replay_save(&r, err, err_len);
 }
 
 /* ---- the receiver's checks ---- */
@@ -408,13 +539,13 @@ static int64_t abs_diff(int64_t a, int64_t b)
     return a - b < 0 ? (a - b == INT64_MIN ? INT64_MAX : b - a) : a - b;
 }
 
-int signing_verify(const signing_trust_t *trust, signing_replay_t *replay, const void *data,
-                   size_t len, int32_t want_sender, int64_t now_us, int64_t window_us,
-                   signing_envelope_t *out)
+int signing_check(const signing_trust_t *trust, const signing_replay_t *replay, const void *data,
+                  size_t len, int32_t want_sender, int64_t now_us, int64_t window_us,
+                  signing_envelope_t *out)
 {
     signing_envelope_t e;
     const signing_public_t *key = NULL;
-    int i, slot;
+    int i;
     if (trust == NULL || replay == NULL || signing_parse(data, len, &e) != 0) {
         return SIGNING_REJECTED(SIGNING_REJECT_MALFORMED);
     }
@@ -432,18 +563,23 @@ int signing_verify(const signing_trust_t *trust, signing_replay_t *replay, const
     if (now_us >= 0 && abs_diff(e.utime, now_us) > window_us) {
         return SIGNING_REJECTED(SIGNING_REJECT_STALE);
     }
-    slot = replay_slot(replay, e.key_id);
-    if (slot < 0) {
-        if (replay->n >= SIGNING_MAX_COUNTERS) {
-            /* No room to remember one more key (the state file holds many keys that are
-             * no longer trusted). Forgetting one would reopen its replays: refuse instead. */
-            return SIGNING_REJECTED(SIGNING_REJECT_REPLAY);
-        }
-        slot = replay->n++;
-        replay->key_id[slot] = e.key_id;
+    if (replay_slot(replay, e.key_id) < 0 && replay->n >= SIGNING_MAX_COUNTERS) {
+        /* No room to remember one more key (the state file holds many keys that are
+         * no longer trusted). Forgetting one would reopen its replays: refuse instead. */
+        return SIGNING_REJECTED(SIGNING_REJECT_REPLAY);
     }
-    replay->counter[slot] = e.counter;
-    if (signing_replay_save(replay) != 0) replay->save_errors++;
+    if (out != NULL) *out = e;
+    return SIGNING_OK;
+}
+
+int signing_verify(const signing_trust_t *trust, signing_replay_t *replay, const void *data,
+                   size_t len, int32_t want_sender, int64_t now_us, int64_t window_us,
+                   signing_envelope_t *out)
+{
+    signing_envelope_t e;
+    const int rc = signing_check(trust, replay, data, len, want_sender, now_us, window_us, &e);
+    if (rc != SIGNING_OK) return rc;
+    signing_accept(replay, &e, SIGNING_CLOCK_SYSTEM);
     if (out != NULL) *out = e;
     return SIGNING_OK;
 }

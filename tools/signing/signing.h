@@ -119,24 +119,54 @@ typedef struct signing_trust {
 /* Adds a key; 0, or -1 if full. A key already present is not added twice. */
 int signing_trust_add(signing_trust_t *t, const signing_public_t *pub);
 
-/* The highest counter accepted per key, optionally kept in a state file. */
+/*
+ * The highest counter accepted per key, optionally kept in a state file as a lease: the
+ * file holds, per key, a bound that every counter accepted so far is at or below (the
+ * highest accepted plus a span). A counter within the bound is accepted without a write;
+ * one above it writes a new bound first. After a restart only counters above the file's
+ * bound are accepted. The span aims at one write per lease_us per key: it is the counter's
+ * advance since the last write scaled to lease_us (at most doubled per write), so it fits
+ * a sender counting messages and one counting microseconds alike. lease_us 0 writes the
+ * highest accepted counter itself after every acceptance (the span is 0).
+ */
+#define SIGNING_LEASE_US_DEFAULT 5000000   /* 5 s */
+#define SIGNING_LEASE_MAX_SPAN 2147483648LL /* 2^31 counts */
+#define SIGNING_RETRY_US 1000000           /* a failed write is retried at most once a second */
+
+/* Where the replay state stands (security_status_t.replay_state). */
+#define SIGNING_PERSIST_MEMORY 0  /* no file: counters in memory only */
+#define SIGNING_PERSIST_OK 1      /* every accepted counter is at or below the file's bound */
+#define SIGNING_PERSIST_FAILING 2 /* the last write failed: counters above the file's bound are in memory only */
+
 typedef struct signing_replay {
     int64_t key_id[SIGNING_MAX_COUNTERS];
-    int64_t counter[SIGNING_MAX_COUNTERS];
+    int64_t counter[SIGNING_MAX_COUNTERS];   /* highest accepted */
+    int64_t lease[SIGNING_MAX_COUNTERS];     /* the bound in the file (0: none yet) */
+    int64_t lease_base[SIGNING_MAX_COUNTERS]; /* the counter that last wrote the bound */
+    int64_t lease_at_us[SIGNING_MAX_COUNTERS]; /* monotonic time of that write, -1: none this run */
     int n;
-    char path[512];   /* empty: kept in memory only */
-    int save_errors;  /* saves that failed (the state is then kept in memory) */
+    char path[512];      /* empty: kept in memory only */
+    int64_t lease_us;    /* see above; SIGNING_LEASE_US_DEFAULT after signing_replay_open() */
+    int64_t n_writes;    /* state file writes that succeeded */
+    int save_errors;     /* writes that failed (the state is then kept in memory) */
+    int failing;         /* 1 while the last write failed */
+    int64_t retry_at_us; /* monotonic time before which a failed write is not retried */
+    char last_error[160]; /* the reason of the last failed write */
 } signing_replay_t;
 
 /* Empty state, kept at path (NULL or "": memory only). If the file exists it is read:
- * "flock-replay 1" then lines "<16 hex key id> <counter>". Returns 0, or -1 with the
- * reason in err (unreadable or malformed file: a node must not start without it). */
+ * "flock-replay 1" then lines "<16 hex key id> <counter 1..INT64_MAX>". Returns 0, or -1
+ * with the reason in err (unreadable or malformed file, a counter beyond INT64_MAX: a
+ * node must not start without its counters, nor with changed ones). */
 int signing_replay_open(signing_replay_t *r, const char *path, char *err, size_t err_len);
-/* Writes the state file atomically (temporary file, fsync, rename, fsync of the folder).
- * 0 or -1 (errno set). No-op returning 0 without a path. */
-int signing_replay_save(const signing_replay_t *r);
-/* Highest counter accepted for key_id, 0 if none. */
+/* Writes the state file (every key's bound) through the atomic writer (policy-files'
+ * flock/atomic_file.h) with mode 0600, fsync of the file before the rename and of the
+ * folder after it. 0, or -1 with the reason in err. No-op returning 0 without a path. */
+int signing_replay_save(const signing_replay_t *r, char *err, size_t err_len);
+/* Highest counter accepted for key_id, 0 if none (after a restart: the file's bound). */
 int64_t signing_replay_last(const signing_replay_t *r, int64_t key_id);
+/* SIGNING_PERSIST_*. */
+int signing_replay_persist(const signing_replay_t *r);
 
 /*
  * The receiver's checks, in this order (the first failure is the result):
@@ -144,15 +174,35 @@ int64_t signing_replay_last(const signing_replay_t *r, int64_t key_id);
  *   UNKNOWN_KEY    key_id not in trust
  *   BAD_SIGNATURE  the Ed25519 signature does not verify with that key
  *   MALFORMED      sender_id != want_sender
- *   REPLAY         counter <= the highest accepted for the key (counters start at 1)
+ *   REPLAY         counter <= the highest accepted for the key (counters start at 1), or
+ *                  a new key with no room left in the replay state
  *   STALE          now_us >= 0 and |utime - now_us| > window_us
- * On acceptance the key's counter is raised to this one and, with a path, saved before
- * the call returns; out (may be NULL) gets the fields. Returns SIGNING_OK or
- * SIGNING_REJECTED(reason).
+ * signing_check() changes nothing; out (may be NULL) gets the fields. Returns SIGNING_OK
+ * or SIGNING_REJECTED(reason).
  */
+int signing_check(const signing_trust_t *trust, const signing_replay_t *replay, const void *data,
+                  size_t len, int32_t want_sender, int64_t now_us, int64_t window_us,
+                  signing_envelope_t *out);
+/*
+ * Uses up a checked envelope's counter: raises the key's counter to it and, if it is above
+ * the file's bound, writes a new bound before returning. mono_us is the caller's monotonic
+ * clock (microseconds; SIGNING_CLOCK_SYSTEM: read CLOCK_MONOTONIC; SIGNING_CLOCK_UNKNOWN:
+ * none yet, so no span ahead: the bound is the counter itself). Returns 0 (the counter is covered by
+ * the file, or there is no file) or 1 (the write failed: accepted in memory only, see
+ * signing_replay_persist()). Call it only after signing_check() returned SIGNING_OK.
+ */
+#define SIGNING_CLOCK_SYSTEM (-1)
+#define SIGNING_CLOCK_UNKNOWN INT64_MIN
+int signing_accept(signing_replay_t *replay, const signing_envelope_t *e, int64_t mono_us);
+/* signing_check() then, on SIGNING_OK, signing_accept(). */
 int signing_verify(const signing_trust_t *trust, signing_replay_t *replay, const void *data,
                    size_t len, int32_t want_sender, int64_t now_us, int64_t window_us,
                    signing_envelope_t *out);
+
+/* Sets key_id's counter to counter (0: forgets the key) in the state file at path, which
+ * must exist; for an operator's recovery from a sender's counter jump (docs/security.md),
+ * with the follower stopped. 0, or -1 with the reason in err. */
+int signing_replay_reset(const char *path, int64_t key_id, int64_t counter, char *err, size_t err_len);
 
 #ifdef __cplusplus
 }
