@@ -23,6 +23,11 @@
 #                       unsigned control; flock-keygen and the follower's key checks
 #   hil.e2e_external    e2e: a stand-in real aircraft (fake_aircraft) reporting its own
 #                       state, bench --realtime --external 2 (about 7 s)
+#   hil.soak_short      e2e: the soak (benchmarks/soak/soak.sh) for 300 simulated s: signed
+#                       state, both followers SIGKILLed and restarted, leader silent, 50 % loss,
+#                       the replay state's disk full and read-only, attacks, a 2 s forged flood
+#                       at 1000/s;
+#                       every expectation checked (about 10 s). The 1 h version: docs/RESULTS.md
 # Not built without the generator (flock-bench needs it).
 if(NOT TARGET flockgen OR NOT TARGET flock-bench)
   return()
@@ -33,6 +38,13 @@ set(_table ${FLOCK_TEST_TINY_TABLE})
 # The Python checks take the LCM constants from the message classes generated next to
 # flock-bench (lcm-gen --python, tools/hil).
 set(_python_env "PYTHONPATH=$<TARGET_FILE_DIR:flock-bench>")
+if(TARGET forge_flood)
+  add_test(NAME hil.soak_short
+    COMMAND ${PROJECT_SOURCE_DIR}/benchmarks/soak/soak.sh ${CMAKE_BINARY_DIR} ${_table} ${_work}/soak
+            --duration-s 300 --short --flood-s 2 --flood-rate 1000)
+  set_tests_properties(hil.soak_short PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60
+    ENVIRONMENT "${_python_env}")
+endif()
 
 add_executable(test_bench_parts test_bench_parts.cpp)
 target_link_libraries(test_bench_parts PRIVATE flock_bench_lib PkgConfig::CMOCKA)

@@ -1,0 +1,483 @@
+#!/usr/bin/env python3
+"""Soak of the followers with signed state and faults (docs/follower.md, "Faults in flight").
+
+flock-bench in lock-step (faster than real time: the followers' clock is the bench's tick)
+flies the leader and two followers for DURATION simulated seconds with --sign: every aircraft
+state is signed, each follower is a flock-follower process with the command line a service
+gives it (--trust, --own-trust, --replay-state on a small tmpfs), killed with SIGKILL and
+restarted by the bench at known times (as systemd's Restart=on-failure would). A fault-free
+reference run of the same seed comes first. Must run inside a private network and mount
+namespace (soak.sh makes them); the state folder STATE is a tmpfs of its own, which this
+script fills (ENOSPC) and remounts read-only at known times.
+
+Recorded: each follower process's RSS, CPU and open file descriptors every simulated minute
+(from /proc), every decision (the LCM log and each follower's verbose stderr), and the
+replay state's transitions (stderr: FAILING and written again). Checked after the run (each
+check prints PASS or FAIL with its figure): the expectations in EXPECT below, written before
+the run, RSS growth after the first 5 min under 1 %, no fd growth, CPU per process, g after
+each fault back within 10 % of the fault-free run within 60 s, every forged or replayed
+message refused (none accepted across restarts), lost decisions counted by cause.
+
+usage: soak.py BUILD TABLE STATE WORKDIR [--duration-s S] [--short] [--seed N]
+"""
+import argparse
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+STEP_S = 2.0
+
+
+def schedule(short):
+    """The rounds of faults (simulated seconds) and their lengths, written down before the run.
+    The long run flies the same round twice: what the first occurrence of a fault costs
+    (first use of a code path, LCM's receive buffers) is then told apart from a leak."""
+    span = dict(silent=30, loss=30, full=16, ro=16) if short else dict(silent=60, loss=60, full=120, ro=120)
+    offsets = dict(kill1=0, silent=30, loss=70, full=110, ro=140, attack=170, kill2=190, flood=210) if short else \
+        dict(kill1=0, silent=120, loss=300, full=450, ro=630, attack=810, kill2=900, flood=1020)
+    starts = [60] if short else [360, 1900]
+    return [{k: s0 + v for k, v in offsets.items()} for s0 in starts], span
+
+
+EXPECT = [
+    ("kill", "follower SIGKILLed, restarted 2 s later (Restart=on-failure)",
+     "no command for the steps it is down; a command again at the first step after the restart; "
+     "replays right after the restart refused as REJECT_REPLAY (the counters in the state file)"),
+    ("silent", "leader silent",
+     "the follower flies its stale-leader fallback (mode STALE) from the first decision more than "
+     "6 s (--leader-timeout-s) after the last leader state, and tracks the leader again at the "
+     "first decision after it talks again"),
+    ("loss", "LCM loss 50 %", "decisions go on every step; the leader turns stale only where 3 "
+     "steps in a row are lost; g back within 10 % of the fault-free run's within 60 s"),
+    ("full", "replay state disk full (ENOSPC)",
+     "the follower says 'cannot write the replay state file' once, within one lease (5 s) plus one "
+     "step, keeps deciding every step (no lost decision), and says 'written again' within 1 s plus "
+     "one step after space returns"),
+    ("ro", "replay state disk read-only", "as for the full disk"),
+    ("attack", "spoof, tamper, unsigned and replay, one forgery per step each for 10 s",
+     "every one refused with its reason (UNKNOWN_KEY, BAD_SIGNATURE, UNSIGNED, REPLAY); the flight "
+     "unchanged"),
+    ("flood", "a burst of forged leader states (trusted key id, bad signature) at RATE/s for 30 s "
+     "wall time", "every one refused (BAD_SIGNATURE) or dropped by the socket; no command misses "
+     "the bench's 2 s timeout"),
+]
+
+
+def faults_args(rounds, span):
+    out = []
+    for t in rounds:
+        out += round_faults(t, span)
+    return out
+
+
+def round_faults(t, span):
+    f = [
+        "kill:1@%g-%g" % (t["kill1"], t["kill1"] + 2),
+        "silent@%g-%g" % (t["silent"], t["silent"] + span["silent"]),
+        "loss:0.5@%g-%g" % (t["loss"], t["loss"] + span["loss"]),
+        "spoof@%g-%g" % (t["attack"], t["attack"] + 10),
+        "tamper@%g-%g" % (t["attack"], t["attack"] + 10),
+        "unsigned@%g-%g" % (t["attack"], t["attack"] + 10),
+        # follower 2 killed while the leader is silent, and only replays arrive after its restart
+        "kill:2@%g-%g" % (t["kill2"], t["kill2"] + 2),
+        "silent@%g-%g" % (t["kill2"], t["kill2"] + 14),
+        "replay@%g-%g" % (t["kill2"] + 2, t["kill2"] + 14),
+    ]
+    out = []
+    for x in f:
+        out += ["--fault", x]
+    return out
+
+
+def bench_cmd(a, out, key_dir, faults):
+    return [os.path.join(a.build, "tools/hil/flock-bench"), "run", "--no-netns",
+            "--lcm-url", "udpm://239.255.76.67:7667?ttl=0", "-t", a.table, "-s", str(a.seed),
+            "-d", str(a.duration_s), "--sign", "--key-dir", key_dir, "-o", out + ".lcmlog",
+            "--analyze", out, "--no-plot", "--follower-log-dir", out + ".followers",
+            "--follower-arg=--verbose"] + faults
+
+
+STEP_RE = re.compile(rb"flock-follower (\d+): step (\d+) mode (-?\d+)")
+
+
+class Watch:
+    """Follows the followers' stderr for the simulated time, samples /proc every simulated
+    minute, and drives the disk faults and the flood at their simulated times."""
+
+    def __init__(self, a, bench_pid, logdir, rounds, span):
+        self.a, self.bench_pid, self.logdir, self.rounds, self.span = a, bench_pid, logdir, rounds, span
+        self.step = -1
+        self.offsets = {}
+        self.samples = []
+        self.actions = []
+        self.floods = []  # [process, start_s, end_s or None] per round
+        self.stop = False
+        self.next_sample = 0.0
+
+    def sim_time(self):
+        for name in ("follower1.txt", "follower2.txt"):
+            p = os.path.join(self.logdir, name)
+            try:
+                with open(p, "rb") as fp:
+                    fp.seek(self.offsets.get(p, 0))
+                    data = fp.read()
+                    cut = data.rfind(b"\n") + 1
+                    self.offsets[p] = self.offsets.get(p, 0) + cut
+                    for m in STEP_RE.finditer(data[:cut]):
+                        self.step = max(self.step, int(m.group(2)))
+            except FileNotFoundError:
+                pass
+        return self.step * STEP_S
+
+    def followers(self):
+        out = {}
+        for pid in os.listdir("/proc"):
+            if not pid.isdigit():
+                continue
+            try:
+                with open("/proc/%s/stat" % pid) as fp:
+                    st = fp.read()
+                if int(st.rsplit(")", 1)[1].split()[1]) != self.bench_pid:
+                    continue
+                with open("/proc/%s/cmdline" % pid, "rb") as fp:
+                    argv = fp.read().split(b"\0")
+                if not argv[0].endswith(b"flock-follower"):
+                    continue
+                fid = int(argv[argv.index(b"--id") + 1])
+                fields = st.rsplit(")", 1)[1].split()
+                cpu = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+                with open("/proc/%s/status" % pid) as fp:
+                    rss = int(re.search(r"VmRSS:\s+(\d+)", fp.read()).group(1))
+                fds = len(os.listdir("/proc/%s/fd" % pid))
+                out[fid] = dict(pid=int(pid), cpu_s=cpu, rss_kb=rss, fds=fds)
+            except (OSError, ValueError, IndexError, AttributeError):
+                continue
+        return out
+
+    def act(self, what, cmd):
+        r = subprocess.run(cmd, shell=True, capture_output=True, text=True)
+        self.actions.append(dict(t_s=self.step * STEP_S, wall=time.time(), what=what, rc=r.returncode))
+
+    def run(self):
+        span, state = self.span, self.a.state
+        todo = []
+        for t in self.rounds:
+            todo += [
+                (t["full"], "disk full", "dd if=/dev/zero of=%s/filler bs=4k 2>/dev/null; sync" % state),
+                (t["full"] + span["full"], "disk space back", "rm -f %s/filler" % state),
+                (t["ro"], "disk read-only", "mount -o remount,ro %s" % state),
+                (t["ro"] + span["ro"], "disk read-write", "mount -o remount,rw %s" % state),
+            ]
+        floods = [t["flood"] for t in self.rounds]
+        while not self.stop:
+            # the bench runs one decision step at a time, so that the faults and samples fall
+            # on their simulated times: stopped, it only makes the followers wait for their
+            # next tick, which is their clock (lock-step)
+            try:
+                os.kill(self.bench_pid, signal.SIGCONT)
+                first, t_end = self.step, time.time() + 1.0
+                while self.step <= first and time.time() < t_end:  # until the next decision
+                    time.sleep(0.0005)
+                    self.sim_time()
+                os.kill(self.bench_pid, signal.SIGSTOP)
+            except ProcessLookupError:
+                break
+            now = self.sim_time()
+            if now >= self.next_sample:
+                self.samples.append(dict(t_s=now, wall=time.time(), procs=self.followers()))
+                self.next_sample = (int(now // 60) + 1) * 60.0
+            while todo and now >= todo[0][0]:
+                _, what, cmd = todo.pop(0)
+                self.act(what, cmd)
+            if floods and now >= floods[0] and not (self.floods and self.floods[-1][2] is None):
+                floods.pop(0)
+                proc = subprocess.Popen(
+                    [os.path.join(self.a.build, "benchmarks/soak/forge_flood"), "0",
+                     os.path.join(self.a.keys, "aircraft0.pub"), str(self.a.flood_rate), str(self.a.flood_s)],
+                    stdout=subprocess.PIPE, text=True,
+                    env=dict(os.environ, LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"))
+                self.floods.append([proc, now, None])
+                self.actions.append(dict(t_s=now, wall=time.time(), what="flood start", rc=0))
+            for fl in self.floods:
+                if fl[2] is None and fl[0].poll() is not None:
+                    fl[2] = now
+        try:
+            os.kill(self.bench_pid, signal.SIGCONT)
+        except ProcessLookupError:
+            pass
+
+
+def fault_windows(rounds, span, floods):
+    """[t0, t1 + 60 s) of every fault that can change the flight."""
+    w = []
+    for t in rounds:
+        w += [(t["kill1"], t["kill1"] + 2), (t["silent"], t["silent"] + span["silent"]),
+              (t["loss"], t["loss"] + span["loss"]), (t["kill2"], t["kill2"] + 14)]
+    w += [(f0, f1 if f1 is not None else f0) for _, f0, f1 in floods]
+    return [(a, b + 60) for a, b in w]
+
+
+def check(name, ok, figure):
+    print("%s  %-58s %s" % ("PASS" if ok else "FAIL", name, figure))
+    return ok
+
+
+def step_lines(path):
+    """[(step, mode)] and the replay-state transitions [(step, 'failing'|'again')] of a follower log."""
+    steps, trans, last = [], [], -1
+    with open(path, "rb") as fp:
+        for line in fp:
+            m = STEP_RE.search(line)
+            if m:
+                last = int(m.group(2))
+                steps.append((last, int(m.group(3))))
+            elif b"cannot write the replay state file" in line:
+                trans.append((last, "failing"))
+            elif b"is written again" in line:
+                trans.append((last, "again"))
+    return steps, trans
+
+
+def g_series(run_dir):
+    import csv
+    out = {1: {}, 2: {}}
+    with open(os.path.join(run_dir, "timeseries.csv")) as fp:
+        for r in csv.DictReader(fp):
+            for i in (1, 2):
+                v = r.get("g_m_%d" % i)
+                if v not in (None, "", "null"):
+                    out[i][float(r["t_s"])] = float(v)
+    return out
+
+
+def mean_window(series, t0, t1):
+    v = [g for t, g in series.items() if t0 <= t < t1]
+    return sum(v) / len(v) if v else float("nan")
+
+
+def growth(rows):
+    """RSS growth of sample rows [(t, wall, proc)]: (first kB, max kB, fraction)."""
+    base = rows[0][2]["rss_kb"]
+    top = max(r[2]["rss_kb"] for r in rows)
+    return base, top, (top - base) / base
+
+
+def check_resources(w):
+    """RSS, fds and CPU per follower process (each incarnation: a pid)."""
+    ok = True
+    second = None
+    if len(w.floods) > 1 and w.floods[0][2] is not None:
+        second = w.floods[0][2] + 60  # the second round: every fault kind has happened once
+    for fid in (1, 2):
+        by_pid = {}
+        for s in w.samples:
+            p = s["procs"].get(fid)
+            if p:
+                by_pid.setdefault(p["pid"], []).append((s["t_s"], s["wall"], p))
+        for pid, rows in sorted(by_pid.items(), key=lambda kv: kv[1][0][0]):
+            late = [r for r in rows if r[0] >= rows[0][0] + 300]
+            if len(late) >= 2:
+                base, top, gr = growth(late)
+                ok &= check("follower %d (pid %d): RSS growth after 5 min < 1 %%" % (fid, pid), gr < 0.01,
+                            "%+.2f %% (%d kB at %g s, max %d kB to %g s, %d samples)" % (
+                                100 * gr, base, late[0][0], top, late[-1][0], len(late)))
+            rep = [r for r in rows if second is not None and r[0] >= second]
+            if len(rep) >= 2:
+                base, top, gr = growth(rep)
+                ok &= check("follower %d (pid %d): RSS growth over the repeated faults < 1 %%" % (fid, pid), gr < 0.01,
+                            "%+.2f %% (%d kB at %g s, max %d kB to %g s)" % (100 * gr, base, rep[0][0], top, rep[-1][0]))
+            fds = sorted({r[2]["fds"] for r in rows})
+            ok &= check("follower %d (pid %d): open fds constant" % (fid, pid), len(fds) == 1, "fds %s" % fds)
+            if len(rows) >= 2:
+                cpu = rows[-1][2]["cpu_s"] - rows[0][2]["cpu_s"]
+                sim = rows[-1][0] - rows[0][0]
+                print("      follower %d (pid %d): CPU %.2f s over %.0f simulated s (lock-step, as fast as the "
+                      "bench goes): %.2f CPU s per simulated hour" % (fid, pid, cpu, sim, cpu * 3600 / sim if sim else 0))
+    return ok
+
+
+def acted(actions, what, after):
+    """Simulated time at which the watcher did what (the first time at or after after)."""
+    return next((x["t_s"] for x in actions if x["what"] == what and x["t_s"] >= after), None)
+
+
+def check_round(a, t, span, m, fid, steps, trans, g, actions):
+    """The expectations of one round of faults for follower fid. The disk faults are timed
+    from when they were made (the watcher acts between the bench's bursts)."""
+    ok = True
+    for key, what, on, off in (("full", "disk full", "disk full", "disk space back"),
+                               ("ro", "read-only", "disk read-only", "disk read-write")):
+        t0 = acted(actions, on, t[key])
+        t1 = acted(actions, off, t[key] + span[key])
+        if t0 is None or t1 is None:
+            ok &= check("follower %d %s at %g s: made" % (fid, what, t[key]), False, "the watcher never acted")
+            continue
+        fail = [s for s, k in trans if k == "failing" and t0 / STEP_S - 1 <= s <= t1 / STEP_S + 1]
+        back = [s for s, k in trans if k == "again" and t1 / STEP_S - 1 <= s <= t1 / STEP_S + 5]
+        have = dict(steps)
+        lost = [s for s in range(int(t0 / STEP_S) + 1, int(t1 / STEP_S)) if s not in have]
+        ok &= check("follower %d %s at %g s: FAILING within 5 s + 1 step" % (fid, what, t0),
+                    bool(fail) and fail[0] * STEP_S - t0 <= 5 + 2 * STEP_S,
+                    "said at step %s" % (fail[0] if fail else "never"))
+        ok &= check("follower %d %s at %g s: written again within 1 s + 1 step" % (fid, what, t0),
+                    bool(back) and back[0] * STEP_S - t1 <= 1 + 2 * STEP_S,
+                    "said at step %s (fault ends at %g s)" % (back[0] if back else "never", t1))
+        ok &= check("follower %d %s at %g s: no decision lost" % (fid, what, t0), not lost, "%d lost" % len(lost))
+    t0, t1 = t["silent"], t["silent"] + span["silent"]
+    modes = dict(steps)
+    first_stale = next((s for s in range(int(t0 / STEP_S), int(t1 / STEP_S) + 1) if modes.get(s) == 2), None)
+    resumed = next((s for s in range(int(t1 / STEP_S), int(t1 / STEP_S) + 10) if modes.get(s) not in (2, None)), None)
+    ok &= check("follower %d leader silent at %g s: fallback within 6 s + 1 step" % (fid, t0),
+                first_stale is not None and first_stale * STEP_S - t0 <= 6 + 2 * STEP_S,
+                "stale from step %s" % first_stale)
+    ok &= check("follower %d leader silent at %g s: tracking again within 1 step" % (fid, t0),
+                resumed is not None and resumed * STEP_S - t1 <= STEP_S,
+                "resumed at step %s (leader back at %g s)" % (resumed, t1))
+    for key, end in (("kill1", t["kill1"] + 2), ("silent", t["silent"] + span["silent"]),
+                     ("loss", t["loss"] + span["loss"]), ("kill2", t["kill2"] + 14)):
+        if end + 60 > a.duration_s:
+            continue
+        back = next((tt for tt in sorted(g) if tt >= end and g[tt] < m["recover_g_m"]), None)
+        ok &= check("follower %d after %s ending %g s: g < %g m within 60 s" % (fid, key, end, m["recover_g_m"]),
+                    back is not None and back - end <= 60,
+                    "at %s s (g %.1f m then)" % (back, g.get(back, float("nan"))))
+    return ok
+
+
+def check_flocking(a, rounds, span, w, f, fr, g, gref):
+    """Mean g after both runs recovered, leaving out every fault and the 60 s after it,
+    against the fault-free run over the same instants."""
+    fid = f["id"]
+    start = max(f["recovery_s"] or 0, fr["recovery_s"] or 0)
+    skip = fault_windows(rounds, span, w.floods)
+    keep = [tt for tt in g if tt >= start and tt in gref and not any(a0 <= tt < a1 for a0, a1 in skip)]
+    gm = sum(g[tt] for tt in keep) / len(keep) if keep else float("nan")
+    gr = sum(gref[tt] for tt in keep) / len(keep) if keep else float("nan")
+    if a.short:  # a few minutes of flight: one excursion dominates the mean; shown, not checked
+        print("      follower %d: mean g outside the faults %.2f m vs %.2f m fault-free" % (fid, gm, gr))
+        return True
+    return check("follower %d: mean g outside faults within 10 %% of fault-free" % fid, abs(gm - gr) <= 0.1 * gr,
+                 "%.2f m vs %.2f m fault-free (%+.1f %%) over %d instants from %g s" % (
+                     gm, gr, 100 * (gm - gr) / gr, len(keep), start))
+
+
+def check_auth(m, n_rounds):
+    """Every forgery refused with its reason; no replay accepted across the restarts."""
+    ok = True
+    att = m.get("attacks", {})
+    lease_msgs = 2 * (2 * 5 / STEP_S + 1)  # genuine counters under the lease after a restart, 2 channels
+    for f in m["followers"]:
+        r = f["auth"]["rejected_by_reason"]
+        fid = f["id"]
+        ok &= check("follower %d: spoofs refused as UNKNOWN_KEY" % fid, r[1] == att.get("spoof", 0),
+                    "%d of %d" % (r[1], att.get("spoof", 0)))
+        ok &= check("follower %d: tampered refused as BAD_SIGNATURE (+ flood)" % fid, r[2] >= att.get("tamper", 0),
+                    "%d (tampered %d, the rest the flood's)" % (r[2], att.get("tamper", 0)))
+        ok &= check("follower %d: unsigned refused" % fid, r[5] == att.get("unsigned", 0),
+                    "%d of %d" % (r[5], att.get("unsigned", 0)))
+        extra = r[3] - att.get("replay", 0)
+        ok &= check("follower %d: every replay refused (after follower 2's restarts)" % fid,
+                    0 <= extra <= n_rounds * lease_msgs,
+                    "%d REJECT_REPLAY = %d replays + %d genuine under the lease after its restarts" % (
+                        r[3], att.get("replay", 0), extra))
+    return ok
+
+
+def lost_decisions(run_dir, rounds, w):
+    """The bench's command_missed events by cause."""
+    causes = {}
+    with open(os.path.join(run_dir, "events.csv")) as fp:
+        for line in fp.read().splitlines()[1:]:
+            tt, _, fid, text = line.split(",", 3)
+            if "no command from follower" not in text:
+                continue
+            tt, fid = float(tt), int(fid)
+            cause = "other"
+            for t in rounds:
+                kill = t["kill1"] if fid == 1 else t["kill2"]
+                if kill <= tt < kill + 2:
+                    cause = "follower down (SIGKILL, restart)"
+            for _, f0, f1 in w.floods:
+                if f0 <= tt <= (f1 if f1 is not None else float("inf")) + STEP_S:
+                    cause = "forged flood"
+            causes[cause] = causes.get(cause, 0) + 1
+    return causes
+
+
+def analyse(a, rounds, span, w, ref_dir, run_dir):
+    m = json.load(open(os.path.join(run_dir, "metrics.json")))
+    ref = json.load(open(os.path.join(ref_dir, "metrics.json")))
+    g, gref = g_series(run_dir), g_series(ref_dir)
+    print("\nexpectations (written before the run):")
+    for k, what, must in EXPECT:
+        print("  %-7s %s: %s" % (k, what, must))
+    print("\nresults:")
+    ok = check_resources(w)
+    for f, fr in zip(m["followers"], ref["followers"]):
+        fid = f["id"]
+        steps, trans = step_lines(os.path.join(run_dir + ".followers", "follower%d.txt" % fid))
+        print("      follower %d: %d decisions (fault-free %d), stale-leader decisions %d (fault-free %d)" % (
+            fid, f["decisions"], fr["decisions"], f["stale_decisions"], fr["stale_decisions"]))
+        for t in rounds:
+            ok &= check_round(a, t, span, m, fid, steps, trans, g[fid], w.actions)
+        ok &= check_flocking(a, rounds, span, w, f, fr, g[fid], gref[fid])
+    ok &= check_auth(m, len(rounds))
+    ok &= check("log: every message decodes", m["undecodable"] == 0, "undecodable %d" % m["undecodable"])
+    causes = lost_decisions(run_dir, rounds, w)
+    ok &= check("bench: no decision lost except while a follower was down",
+                set(causes) <= {"follower down (SIGKILL, restart)"},
+                "command_missed %d: %s" % (m["events"]["command_missed"], json.dumps(causes)))
+    for proc, f0, f1 in w.floods:
+        print("      flood: %s, from %g to %s simulated s" % (proc.communicate()[0].strip(), f0, f1))
+    print("      actions: %s" % ", ".join("%s at %g s (rc %d)" % (x["what"], x["t_s"], x["rc"]) for x in w.actions))
+    return ok
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("build")
+    p.add_argument("table")
+    p.add_argument("state")
+    p.add_argument("work")
+    p.add_argument("--duration-s", type=float, default=3600)
+    p.add_argument("--short", action="store_true")
+    p.add_argument("--seed", type=int, default=3)
+    p.add_argument("--flood-rate", type=int, default=10000)
+    p.add_argument("--flood-s", type=float, default=30)
+    a = p.parse_args()
+    a.keys = a.state
+    os.makedirs(a.work, exist_ok=True)
+    rounds, span = schedule(a.short)
+    print("soak: %g simulated s, seed %d, fault rounds at %s" % (a.duration_s, a.seed, json.dumps(rounds)))
+    ref = os.path.join(a.work, "ref")
+    os.makedirs(ref + ".followers", exist_ok=True)
+    subprocess.run(bench_cmd(a, ref, os.path.join(a.work, "ref.keys"), []), check=True, stdout=subprocess.DEVNULL)
+    run = os.path.join(a.work, "soak")
+    os.makedirs(run + ".followers", exist_ok=True)
+    t_wall = time.time()
+    b = subprocess.Popen(bench_cmd(a, run, a.state, faults_args(rounds, span)), stdout=subprocess.DEVNULL)
+    w = Watch(a, b.pid, run + ".followers", rounds, span)
+    th = threading.Thread(target=w.run, daemon=True)
+    th.start()
+    while b.poll() is None and th.is_alive():
+        time.sleep(0.05)
+    w.stop = True
+    th.join()
+    rc = b.wait()
+    for proc, _, _ in w.floods:
+        proc.wait()
+    subprocess.run("rm -f %s/filler; mount -o remount,rw %s" % (a.state, a.state), shell=True)
+    print("soak: bench exit %d after %.1f s wall" % (rc, time.time() - t_wall))
+    json.dump(dict(samples=w.samples, actions=w.actions), open(os.path.join(a.work, "samples.json"), "w"), indent=1)
+    ok = rc == 0 and analyse(a, rounds, span, w, ref, run)
+    print("soak: %s" % ("all checks passed" if ok else "SOME CHECKS FAILED"))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
