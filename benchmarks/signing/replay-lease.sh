@@ -6,7 +6,8 @@
 # message), one with the default lease (5 s), each with its replay state in STATE_DIR
 # (default: a folder under the build directory, on its disk, so fsync waits for it). Inside a
 # private network namespace. Prints the CPU model, the load average, and per follower its
-# writes (counted by the follower), writes per hour, user and system CPU seconds and share.
+# writes (counted by the follower), writes per hour, the wall time spent writing (fsync
+# included), user and system CPU seconds and share.
 # usage: benchmarks/signing/replay-lease.sh BUILD_DIR [RATE] [SECONDS] [STATE_DIR]
 set -eu
 build=$(cd "$1" && pwd)
@@ -37,10 +38,10 @@ $ns sh -c '
   wait
   for lease in 0 5; do
     read -r u s e <"$work/lease$lease.time"
-    w=$(sed -n "s/.*replay state .*: \([0-9]*\) writes, \([0-9]*\) failed, \([0-9]*\) signed.*/\1 \2 \3/p" "$work/lease$lease.err")
+    w=$(sed -n "s/.*replay state .*: \([0-9]*\) writes, \([0-9]*\) failed, \([0-9.]*\) s writing, \([0-9]*\) signed.*/\1 \2 \3 \4/p" "$work/lease$lease.err")
     set -- $w
-    awk -v l="$lease" -v u="$u" -v s="$s" -v e="$e" -v w="$1" -v f="$2" -v ok="$3" -v r="$rate" \
-      "BEGIN { printf \"--replay-lease-s %s: %6d writes (%s failed) for %6d signed states in %5.1f s = %7.0f writes/h; CPU user %5.2f s sys %5.2f s = %.2f %% of one core (2 streams at %s Hz)\n\", l, w, f, ok, e, w * 3600 / e, u, s, 100 * (u + s) / e, r }"
+    awk -v l="$lease" -v u="$u" -v s="$s" -v e="$e" -v w="$1" -v f="$2" -v ws="$3" -v ok="$4" -v r="$rate" \
+      "BEGIN { printf \"--replay-lease-s %s: %6d writes (%s failed) for %6d signed states in %5.1f s = %7.0f writes/h, %6.2f s writing (%.2f %% of the time); CPU user %5.2f s sys %5.2f s = %.2f %% of one core (2 streams at %s Hz)\n\", l, w, f, ok, e, w * 3600 / e, ws, 100 * ws / e, u, s, 100 * (u + s) / e, r }"
   done
 ' sh "$build" "$rate" "$secs" "$work"
 echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"

@@ -35,36 +35,43 @@ STEP_S = 2.0
 
 def schedule(short):
     """The rounds of faults (simulated seconds) and their lengths, written down before the run.
-    The long run flies the same round twice: what the first occurrence of a fault costs
-    (first use of a code path, LCM's receive buffers) is then told apart from a leak."""
+    The long run flies a second round without the kills: the followers' processes then live
+    through every fault twice, so that what the first occurrence of a fault costs (first use
+    of a code path, LCM's receive buffers) is told apart from a leak."""
     span = dict(silent=30, loss=30, full=16, ro=16) if short else dict(silent=60, loss=60, full=120, ro=120)
-    offsets = dict(kill1=0, silent=30, loss=70, full=110, ro=140, attack=170, kill2=190, flood=210) if short else \
-        dict(kill1=0, silent=120, loss=300, full=450, ro=630, attack=810, kill2=900, flood=1020)
-    starts = [60] if short else [360, 1900]
-    return [{k: s0 + v for k, v in offsets.items()} for s0 in starts], span
+    if short:
+        first = dict(kill1=0, kill2=20, silent=50, loss=90, full=130, ro=160, attack=190, flood=210)
+        return [{k: 60 + v for k, v in first.items()}], span
+    first = dict(kill1=0, kill2=60, silent=120, loss=300, full=450, ro=630, attack=810, flood=1020)
+    again = {k: 1900 + v for k, v in first.items() if not k.startswith("kill")}
+    return [{k: 360 + v for k, v in first.items()}, again], span
 
 
 EXPECT = [
     ("kill", "follower SIGKILLed, restarted 2 s later (Restart=on-failure)",
-     "no command for the steps it is down; a command again at the first step after the restart; "
-     "replays right after the restart refused as REJECT_REPLAY (the counters in the state file)"),
+     "no command for the step it is down; a command again at the first step after the restart; "
+     "replays right after the restart refused as REJECT_REPLAY (the counters in the state file), "
+     "at most 2 lease spans of genuine counters refused too; g below 40 m within 60 s"),
     ("silent", "leader silent",
      "the follower flies its stale-leader fallback (mode STALE) from the first decision more than "
-     "6 s (--leader-timeout-s) after the last leader state, and tracks the leader again at the "
-     "first decision after it talks again"),
-    ("loss", "LCM loss 50 %", "decisions go on every step; the leader turns stale only where 3 "
-     "steps in a row are lost; g back within 10 % of the fault-free run's within 60 s"),
+     "6 s (--leader-timeout-s) after the last leader state (6 s + one 2 s step), tracks the leader "
+     "again at the first decision after it talks again, and g is below 40 m within 60 s"),
+    ("loss", "LCM loss 50 %", "decisions go on every step; g below 40 m within 60 s of the end"),
     ("full", "replay state disk full (ENOSPC)",
      "the follower says 'cannot write the replay state file' once, within one lease (5 s) plus one "
      "step, keeps deciding every step (no lost decision), and says 'written again' within 1 s plus "
      "one step after space returns"),
     ("ro", "replay state disk read-only", "as for the full disk"),
-    ("attack", "spoof, tamper, unsigned and replay, one forgery per step each for 10 s",
-     "every one refused with its reason (UNKNOWN_KEY, BAD_SIGNATURE, UNSIGNED, REPLAY); the flight "
-     "unchanged"),
+    ("attack", "spoof, tamper, unsigned, one forgery per step each for 10 s",
+     "every one refused with its reason (UNKNOWN_KEY, BAD_SIGNATURE, UNSIGNED)"),
     ("flood", "a burst of forged leader states (trusted key id, bad signature) at RATE/s for 30 s "
      "wall time", "every one refused (BAD_SIGNATURE) or dropped by the socket; no command misses "
      "the bench's 2 s timeout"),
+    ("all", "the whole flight",
+     "RSS growth after the first 5 min under 1 % per process, and under 1 % while the faults repeat; "
+     "open fds constant; every decision made except while a follower is down; over the flight "
+     "outside the faults (each fault and 60 s after it left out) mean g within 10 % of the "
+     "fault-free run (long run only)"),
 ]
 
 
@@ -77,17 +84,20 @@ def faults_args(rounds, span):
 
 def round_faults(t, span):
     f = [
-        "kill:1@%g-%g" % (t["kill1"], t["kill1"] + 2),
         "silent@%g-%g" % (t["silent"], t["silent"] + span["silent"]),
         "loss:0.5@%g-%g" % (t["loss"], t["loss"] + span["loss"]),
         "spoof@%g-%g" % (t["attack"], t["attack"] + 10),
         "tamper@%g-%g" % (t["attack"], t["attack"] + 10),
         "unsigned@%g-%g" % (t["attack"], t["attack"] + 10),
-        # follower 2 killed while the leader is silent, and only replays arrive after its restart
-        "kill:2@%g-%g" % (t["kill2"], t["kill2"] + 2),
-        "silent@%g-%g" % (t["kill2"], t["kill2"] + 14),
-        "replay@%g-%g" % (t["kill2"] + 2, t["kill2"] + 14),
     ]
+    if "kill1" in t:
+        f += [
+            "kill:1@%g-%g" % (t["kill1"], t["kill1"] + 2),
+            # follower 2 killed while the leader is silent, and only replays arrive after its restart
+            "kill:2@%g-%g" % (t["kill2"], t["kill2"] + 2),
+            "silent@%g-%g" % (t["kill2"], t["kill2"] + 14),
+            "replay@%g-%g" % (t["kill2"] + 2, t["kill2"] + 14),
+        ]
     out = []
     for x in f:
         out += ["--fault", x]
@@ -216,8 +226,9 @@ def fault_windows(rounds, span, floods):
     """[t0, t1 + 60 s) of every fault that can change the flight."""
     w = []
     for t in rounds:
-        w += [(t["kill1"], t["kill1"] + 2), (t["silent"], t["silent"] + span["silent"]),
-              (t["loss"], t["loss"] + span["loss"]), (t["kill2"], t["kill2"] + 14)]
+        w += [(t["silent"], t["silent"] + span["silent"]), (t["loss"], t["loss"] + span["loss"])]
+        if "kill1" in t:
+            w += [(t["kill1"], t["kill1"] + 2), (t["kill2"], t["kill2"] + 14)]
     w += [(f0, f1 if f1 is not None else f0) for _, f0, f1 in floods]
     return [(a, b + 60) for a, b in w]
 
@@ -272,7 +283,7 @@ def check_resources(w):
     ok = True
     second = None
     if len(w.floods) > 1 and w.floods[0][2] is not None:
-        second = w.floods[0][2] + 60  # the second round: every fault kind has happened once
+        second = w.floods[0][2] + 60  # after the first round: every fault kind has happened once
     for fid in (1, 2):
         by_pid = {}
         for s in w.samples:
@@ -291,8 +302,9 @@ def check_resources(w):
                 base, top, gr = growth(rep)
                 ok &= check("follower %d (pid %d): RSS growth over the repeated faults < 1 %%" % (fid, pid), gr < 0.01,
                             "%+.2f %% (%d kB at %g s, max %d kB to %g s)" % (100 * gr, base, rep[0][0], top, rep[-1][0]))
-            fds = sorted({r[2]["fds"] for r in rows})
-            ok &= check("follower %d (pid %d): open fds constant" % (fid, pid), len(fds) == 1, "fds %s" % fds)
+            fds = sorted({r[2]["fds"] for r in rows[1:]})  # the first sample may catch it starting
+            ok &= check("follower %d (pid %d): open fds constant" % (fid, pid), len(fds) <= 1,
+                        "fds %s after its first minute (%d samples)" % (fds, len(rows) - 1))
             if len(rows) >= 2:
                 cpu = rows[-1][2]["cpu_s"] - rows[0][2]["cpu_s"]
                 sim = rows[-1][0] - rows[0][0]
@@ -338,8 +350,10 @@ def check_round(a, t, span, m, fid, steps, trans, g, actions):
     ok &= check("follower %d leader silent at %g s: tracking again within 1 step" % (fid, t0),
                 resumed is not None and resumed * STEP_S - t1 <= STEP_S,
                 "resumed at step %s (leader back at %g s)" % (resumed, t1))
-    for key, end in (("kill1", t["kill1"] + 2), ("silent", t["silent"] + span["silent"]),
-                     ("loss", t["loss"] + span["loss"]), ("kill2", t["kill2"] + 14)):
+    ends = [("silent", t["silent"] + span["silent"]), ("loss", t["loss"] + span["loss"])]
+    if "kill1" in t:
+        ends += [("kill1", t["kill1"] + 2), ("kill2", t["kill2"] + 14)]
+    for key, end in ends:
         if end + 60 > a.duration_s:
             continue
         back = next((tt for tt in sorted(g) if tt >= end and g[tt] < m["recover_g_m"]), None)
@@ -381,7 +395,7 @@ def check_auth(m, n_rounds):
         ok &= check("follower %d: unsigned refused" % fid, r[5] == att.get("unsigned", 0),
                     "%d of %d" % (r[5], att.get("unsigned", 0)))
         extra = r[3] - att.get("replay", 0)
-        ok &= check("follower %d: every replay refused (after follower 2's restarts)" % fid,
+        ok &= check("follower %d: every replay refused (after follower 2's restart)" % fid,
                     0 <= extra <= n_rounds * lease_msgs,
                     "%d REJECT_REPLAY = %d replays + %d genuine under the lease after its restarts" % (
                         r[3], att.get("replay", 0), extra))
@@ -399,7 +413,7 @@ def lost_decisions(run_dir, rounds, w):
             tt, fid = float(tt), int(fid)
             cause = "other"
             for t in rounds:
-                kill = t["kill1"] if fid == 1 else t["kill2"]
+                kill = t.get("kill1" if fid == 1 else "kill2", -10)
                 if kill <= tt < kill + 2:
                     cause = "follower down (SIGKILL, restart)"
             for _, f0, f1 in w.floods:
@@ -426,7 +440,7 @@ def analyse(a, rounds, span, w, ref_dir, run_dir):
         for t in rounds:
             ok &= check_round(a, t, span, m, fid, steps, trans, g[fid], w.actions)
         ok &= check_flocking(a, rounds, span, w, f, fr, g[fid], gref[fid])
-    ok &= check_auth(m, len(rounds))
+    ok &= check_auth(m, sum(1 for t in rounds if "kill1" in t))
     ok &= check("log: every message decodes", m["undecodable"] == 0, "undecodable %d" % m["undecodable"])
     causes = lost_decisions(run_dir, rounds, w)
     ok &= check("bench: no decision lost except while a follower was down",

@@ -26,7 +26,7 @@
 #   hil.soak_short      e2e: the soak (benchmarks/soak/soak.sh) for 300 simulated s: signed
 #                       state, both followers SIGKILLed and restarted, leader silent, 50 % loss,
 #                       the replay state's disk full and read-only, attacks, a 2 s forged flood
-#                       at 1000/s;
+#                       at 300/s (the 10,000/s one is the long run's);
 #                       every expectation checked (about 10 s). The 1 h version: docs/RESULTS.md
 # Not built without the generator (flock-bench needs it).
 if(NOT TARGET flockgen OR NOT TARGET flock-bench)
@@ -41,7 +41,7 @@ set(_python_env "PYTHONPATH=$<TARGET_FILE_DIR:flock-bench>")
 if(TARGET forge_flood)
   add_test(NAME hil.soak_short
     COMMAND ${PROJECT_SOURCE_DIR}/benchmarks/soak/soak.sh ${CMAKE_BINARY_DIR} ${_table} ${_work}/soak
-            --duration-s 300 --short --flood-s 2 --flood-rate 1000)
+            --duration-s 300 --short --flood-s 2 --flood-rate 300)
   set_tests_properties(hil.soak_short PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60
     ENVIRONMENT "${_python_env}")
 endif()

@@ -627,9 +627,11 @@ int main(int argc, char **argv)
     }
     run_node(&n, o.max_runtime_s);
     if (o.replay_state != NULL) {
-        fprintf(stderr, "flock-follower %d: replay state %s: %lld writes, %d failed, %lld signed states accepted\n",
+        fprintf(stderr,
+                "flock-follower %d: replay state %s: %lld writes, %d failed, %.3f s writing, %lld signed "
+                "states accepted\n",
                 o.cfg.self_id, o.replay_state, (long long)n.auth.replay.n_writes, n.auth.replay.save_errors,
-                (long long)n.auth.n_signed_ok);
+                (double)n.auth.replay.write_us * 1e-6, (long long)n.auth.n_signed_ok);
     }
     lcm_destroy(n.lcm);
     free(table_buf);

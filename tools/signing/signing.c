@@ -477,7 +477,8 @@ static int64_t lease_span(const signing_replay_t *r, int i, int64_t c, int64_t m
 int signing_accept(signing_replay_t *r, const signing_envelope_t *e, int64_t mono_us)
 {
     int slot = replay_slot(r, e->key_id);
-    int64_t old_lease, span;
+    int64_t old_lease, span, t0;
+    int saved;
     if (slot < 0) {
         if (r->n >= SIGNING_MAX_COUNTERS) return 1; /* signing_check() refuses this case */
         slot = r->n++;
@@ -492,7 +493,10 @@ int signing_accept(signing_replay_t *r, const signing_envelope_t *e, int64_t mon
     span = lease_span(r, slot, e->counter, mono_us);
     old_lease = r->lease[slot];
     r->lease[slot] = e->counter > INT64_MAX - span ? INT64_MAX : e->counter + span;
-    if (signing_replay_save(r, r->last_error, sizeof r->last_error) != 0) {
+    t0 = mono_now_us();
+    saved = signing_replay_save(r, r->last_error, sizeof r->last_error);
+    r->write_us += mono_now_us() - t0;
+    if (saved != 0) {
         r->lease[slot] = old_lease; /* the file still holds the old bound */
         r->save_errors++;
         r->failing = 1;

@@ -148,6 +148,7 @@ typedef struct signing_replay {
     char path[512];      /* empty: kept in memory only */
     int64_t lease_us;    /* see above; SIGNING_LEASE_US_DEFAULT after signing_replay_open() */
     int64_t n_writes;    /* state file writes that succeeded */
+    int64_t write_us;    /* wall time spent in the writes (fsync included), microseconds */
     int save_errors;     /* writes that failed (the state is then kept in memory) */
     int failing;         /* 1 while the last write failed */
     int64_t retry_at_us; /* monotonic time before which a failed write is not retried */
