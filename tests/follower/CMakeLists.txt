@@ -26,3 +26,17 @@ else()
   add_test(NAME follower.core COMMAND test_follower_core)
   set_tests_properties(follower.core PROPERTIES LABELS unit)
 endif()
+
+#   follower.clock_step   the companion's clock stepped +-30 s and slewing (an LD_PRELOAD shim,
+#                         clock_shift.c) under a real-time follower with signed state: every
+#                         signed state refused as stale while off by more than 2 s, tracking
+#                         again once it is right (about 21 s, real time, 1 s margins)
+if(TARGET state_publisher AND TARGET flock-keygen)
+  add_library(clock_shift MODULE clock_shift.c)
+  set_target_properties(clock_shift PROPERTIES C_STANDARD 99 PREFIX "")
+  target_link_libraries(clock_shift PRIVATE ${CMAKE_DL_LIBS})
+  add_test(NAME follower.clock_step
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/clock_step.sh $<TARGET_FILE:flock-follower> $<TARGET_FILE:flock-keygen>
+            $<TARGET_FILE:state_publisher> $<TARGET_FILE:clock_shift> ${CMAKE_CURRENT_BINARY_DIR}/clock_step)
+  set_tests_properties(follower.clock_step PROPERTIES LABELS e2e TIMEOUT 60)
+endif()

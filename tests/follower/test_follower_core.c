@@ -225,6 +225,28 @@ static void test_stale_fallback_steps_and_recovers(void **st)
     assert_int_equal(c.leader_age_us, 7 * SEC);
 }
 
+/* The node's clock stepped back (GPS time arriving): the last states are then "from the
+ * future"; by their age alone they would look fresh until the clock caught up with them. */
+static void test_clock_stepped_back_is_stale(void **st)
+{
+    follower_t f;
+    flock_roll_command_t c;
+    flock_aircraft_state_t own = state(1, T0, -52.0, 0.0, 0.0f);
+    flock_aircraft_state_t l = state(0, T0, 0.0, 0.0, 0.0f);
+    (void)st;
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT, NULL);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l, T0), FOLLOWER_ACCEPTED);
+    assert_int_equal(offer(&f, FOLLOWER_SRC_OWN, &own, T0), FOLLOWER_ACCEPTED);
+    assert_int_equal(follower_decide(&f, T0 + SEC, 0, &c), FLOCK_OK);
+    assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_FLOCK);
+    /* up to max_future_us (2.5 s) behind: still usable, as a timestamp that far ahead is */
+    assert_int_equal(follower_decide(&f, T0 - 2 * SEC, 1, &c), FLOCK_OK);
+    assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_FLOCK);
+    /* 30 s back: the own state counts as missing, as if 30 s old */
+    assert_int_equal(follower_decide(&f, T0 - 30 * SEC, 2, &c), FLOCK_OK);
+    assert_int_equal(c.mode, FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE);
+}
+
 static void test_dead_reckoning(void **st)
 {
     flock_aircraft_state_t s = state(0, T0, 100.0, 50.0, 0.5f * FLOCK_PI_F), o;
@@ -484,6 +506,7 @@ int main(int argc, char **argv)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_accepts_plausible_and_counts_nothing),
+        cmocka_unit_test(test_clock_stepped_back_is_stale),
         cmocka_unit_test(test_rejects_each_reason_and_counts),
         cmocka_unit_test(test_jump_reference_expires),
         cmocka_unit_test(test_no_own_state_holds),

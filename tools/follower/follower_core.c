@@ -295,6 +295,15 @@ void follower_starting(const follower_t *f, int64_t t_us, flock_roll_command_t *
     out->roll_cmd_rad = f->have_prev_cmd ? f->prev_cmd_rad : 0.0f;
 }
 
+/* 1 if a state of time utime is usable at t_us: not older than timeout_us, and not more
+ * than max_future_us ahead (the node's clock stepped back, e.g. when GPS time arrives: by
+ * the age alone the last state would look fresh until the clock caught up with it). */
+static int fresh(const follower_config_t *c, int64_t t_us, int64_t utime, int64_t timeout_us)
+{
+    const int64_t age = time_diff_us(t_us, utime);
+    return age <= timeout_us && age >= -c->max_future_us;
+}
+
 int follower_decide(follower_t *f, int64_t t_us, int64_t step, flock_roll_command_t *out)
 {
     const follower_config_t *c;
@@ -322,7 +331,7 @@ int follower_decide(follower_t *f, int64_t t_us, int64_t step, flock_roll_comman
         prev = 0.0f;
     }
 
-    if (!f->own.have || time_diff_us(t_us, f->own.last.utime) > c->own_timeout_us) {
+    if (!f->own.have || !fresh(c, t_us, f->own.last.utime, c->own_timeout_us)) {
         fill_common(f, t_us, out);
         out->step = step;
         out->mode = FLOCK_ROLL_COMMAND_T_MODE_NO_OWN_STATE;
@@ -334,7 +343,7 @@ int follower_decide(follower_t *f, int64_t t_us, int64_t step, flock_roll_comman
     follower_dead_reckon(&f->own.last, t_us, f->gravity_mps2, &own_dr);
     follower_to_aircraft(&own_dr, &own);
 
-    if (!f->leader.have || time_diff_us(t_us, f->leader.last.utime) > c->leader_timeout_us) {
+    if (!f->leader.have || !fresh(c, t_us, f->leader.last.utime, c->leader_timeout_us)) {
         f->n_stale++;
         fill_common(f, t_us, out);
         out->step = step;
