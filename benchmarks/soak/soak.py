@@ -441,7 +441,10 @@ def analyse(a, rounds, span, w, ref_dir, run_dir):
             ok &= check_round(a, t, span, m, fid, steps, trans, g[fid], w.actions)
         ok &= check_flocking(a, rounds, span, w, f, fr, g[fid], gref[fid])
     ok &= check_auth(m, sum(1 for t in rounds if "kill1" in t))
-    ok &= check("log: every message decodes", m["undecodable"] == 0, "undecodable %d" % m["undecodable"])
+    # the tamper attack flips one signed byte, which may be in the inner state's own encoding
+    tampered = m.get("attacks", {}).get("tamper", 0)
+    ok &= check("log: every message decodes but tampered ones", m["undecodable"] <= tampered,
+                "undecodable %d (tampered %d)" % (m["undecodable"], tampered))
     causes = lost_decisions(run_dir, rounds, w)
     ok &= check("bench: no decision lost except while a follower was down",
                 set(causes) <= {"follower down (SIGKILL, restart)"},
