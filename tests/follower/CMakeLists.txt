@@ -35,6 +35,10 @@ if(TARGET state_publisher AND TARGET flock-keygen)
   add_library(clock_shift MODULE clock_shift.c)
   set_target_properties(clock_shift PROPERTIES C_STANDARD 99 PREFIX "")
   target_link_libraries(clock_shift PRIVATE ${CMAKE_DL_LIBS})
+  # test scaffolding preloaded into the follower: never instrumented itself (an instrumented
+  # preload would need the sanitizer runtime before the program has loaded it)
+  target_compile_options(clock_shift PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-fno-sanitize=all>)
+  target_link_options(clock_shift PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-fno-sanitize=all>)
   add_test(NAME follower.clock_step
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/clock_step.sh $<TARGET_FILE:flock-follower> $<TARGET_FILE:flock-keygen>
             $<TARGET_FILE:state_publisher> $<TARGET_FILE:clock_shift> ${CMAKE_CURRENT_BINARY_DIR}/clock_step)
