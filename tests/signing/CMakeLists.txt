@@ -1,4 +1,5 @@
-# Tests of flock_signing and the follower's authentication gate (no processes, no sockets).
+# Tests of flock_signing and the follower's authentication gate (no sockets; signing.keygen runs
+# flock-keygen and flock-follower on memq://).
 #   signing.unit   envelope sign/verify, every byte tampered, counters and wrap, window
 #                  edges, the replay state across a restart, key files, the gate (with the
 #                  malformed inner states, short and foreign messages)
