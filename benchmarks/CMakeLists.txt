@@ -4,7 +4,8 @@
 #   cortex-m/   cortexm_count: Cortex-M4F instruction counts of the table lookups (Unicorn)
 #   signing/    bench_signing: sign and verify time per state message; follower-cpu.sh,
 #               replay-lease.sh (the replay state's writes and CPU, lease against none)
-#   soak/       soak.py: the followers for an hour of simulated flight with faults; forge_flood
+#   soak/       soak.py: the followers for an hour of simulated flight with faults; forge_flood;
+#               chain.py: bridge, simulated autopilot and follower in real time with link faults
 # inspect/ and flight/ are scripts over the tools (flock-inspect, flock-bench).
 add_subdirectory(generator)
 add_subdirectory(table)
