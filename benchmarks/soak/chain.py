@@ -183,6 +183,11 @@ def analyse(a, log, samples, relays):
         print("      %-10s pid %6d: %2d samples, RSS %d -> %d kB (max %d), fds %s, CPU %.1f s over %.0f s (%.1f %% of a core)"
               % (name, pid, len(rows), rss[0], rss[-1], max(rss), fds, cpu, wall, 100 * cpu / wall if wall else 0))
         ok &= check("%s pid %d: open fds constant after its first minute" % (name, pid), len(fds) <= 1, "%s" % fds)
+        late = [p["rss_kb"] for t, p in rows if t >= rows[0][0] + 300]
+        if len(late) >= 2:
+            gr = (max(late) - late[0]) / late[0]
+            ok &= check("%s pid %d: RSS growth after its first 5 min < 1 %%" % (name, pid), gr < 0.01,
+                        "%+.2f %% (%d -> max %d kB over %d samples)" % (100 * gr, late[0], max(late), len(late)))
     print("      relays dropped %s datagrams" % [r.dropped for r in relays])
     return ok
 
