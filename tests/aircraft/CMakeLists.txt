@@ -3,6 +3,7 @@
 # so labelled slow: the sanitizer pass skips it.
 include(${CMAKE_CURRENT_SOURCE_DIR}/../python.cmake)
 flock_python_test(aircraft.jsbsim ${CMAKE_CURRENT_SOURCE_DIR}/test_aircraft.py LABELS "unit;python;slow")
+flock_python_test(aircraft.gust_field ${CMAKE_CURRENT_SOURCE_DIR}/test_gust_field.py LABELS "unit;python;slow")
 if(EXISTS "${FLOCK_PYTHON}")
   add_test(NAME aircraft.plant_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plant_cli.sh ${PROJECT_SOURCE_DIR}/tools/jsbsim/flock-jsbsim)
 else()

@@ -116,7 +116,7 @@ void test_jsbsim_pipe(void**)
     a[2].altitude_m = 230.0;
     const std::vector<char> sim = {1, 0, 1};
     {
-        JsbsimPlant p({fake}, 7, 2.0, Wind{5.0, 270.0}, "moderate", a, sim);
+        JsbsimPlant p({fake}, 7, 2.0, Wind{5.0, 270.0}, "moderate", "independent", a, sim);
         assert_true(a[0].x_m == 1.5 && a[0].y_m == -2.25 && a[0].heading_rad == 0.5 && a[2].y_m == 40.0);
         p.step(a, {0.125, 0.5, -0.375}, sim);  // exact in binary: written as they are
         assert_true(a[0].x_m == 37.5 && a[0].roll_rad == 0.17 && a[0].airspeed_mps == 17.9 && a[0].altitude_m == 170.1);
@@ -134,6 +134,7 @@ void test_jsbsim_pipe(void**)
     assert_int_equal(lines.size(), 3);
     assert_true(has(lines[0], "\"op\": \"init\"") && has(lines[0], "\"seed\": 7") && has(lines[0], "\"speed_mps\": 5") &&
                 has(lines[0], "\"from_deg\": 270") && has(lines[0], "\"turbulence\": \"moderate\"") &&
+                has(lines[0], "\"turbulence_field\": \"independent\"") &&
                 has(lines[0], "\"id\": 0") && has(lines[0], "\"id\": 2") && !has(lines[0], "\"id\": 1"));
     assert_true(has(lines[1], "\"roll_setpoints_rad\": [0.125, -0.375]"));
     assert_true(has(lines[2], "\"op\": \"quit\""));
@@ -143,7 +144,7 @@ void test_jsbsim_refusals(void**)
 {
     std::vector<AircraftState> a(2);
     const std::vector<char> sim = {1, 1};
-    auto init = [&](const std::string& prog) { JsbsimPlant p({prog}, 1, 2.0, Wind{}, "none", a, sim); };
+    auto init = [&](const std::string& prog) { JsbsimPlant p({prog}, 1, 2.0, Wind{}, "none", "field", a, sim); };
     const std::string err = script("err-plant", "read -r line; echo '{\"ok\": false, \"error\": \"wind speed must be in [0, 15] m/s\"}'; exit 2\n");
     assert_string_equal(thrown([&] { init(err); }).c_str(), "JSBSim plant: wind speed must be in [0, 15] m/s");
     const std::string dead = script("dead-plant", "exit 2\n");

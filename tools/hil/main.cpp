@@ -80,6 +80,9 @@ int main(int argc, char** argv)
     run->add_option("--plant", cfg.plant, "what flies the aircraft: kinematic (the policy's model) | jsbsim (6-DoF Zagi, docs/bench.md)")->capture_default_str();
     run->add_option("--wind", cfg.wind, "jsbsim: steady wind SPEED@FROM_DEG, m/s and deg clockwise from north (e.g. 5@270)");
     run->add_option("--turbulence", cfg.turbulence, "jsbsim: off | light | moderate | severe (MIL-F-8785C; default off)");
+    run->add_option("--turbulence-field", cfg.turbulence_field,
+                    "jsbsim: field (one gust field for the flock; default) | shared (one stream for all) | "
+                    "independent (each aircraft its own stream: the worst case)");
     run->add_option("--jsbsim-plant", cfg.jsbsim_plant, "jsbsim: the plant program (default: flock_jsbsim.py with the project's venv python)");
     run->add_option("-o,--log", cfg.log_path, "LCM event log to write")->capture_default_str();
     run->add_option("-s,--seed", cfg.seed, "scenario seed (target path, start, noise, faults)")->capture_default_str();

@@ -228,7 +228,8 @@ std::string fmt(double v)
 }  // namespace
 
 JsbsimPlant::JsbsimPlant(const std::vector<std::string>& argv, uint64_t seed, double step_s, const Wind& wind,
-                         const std::string& turbulence, std::vector<AircraftState>& aircraft,
+                         const std::string& turbulence, const std::string& turbulence_field,
+                         std::vector<AircraftState>& aircraft,
                          const std::vector<char>& simulated)
     : name_(argv.back())
 {
@@ -258,7 +259,9 @@ JsbsimPlant::JsbsimPlant(const std::vector<std::string>& argv, uint64_t seed, do
     if (!to_ || !from_) throw std::runtime_error("cannot open the JSBSim plant's pipes");
     std::string req = "{\"op\": \"init\", \"seed\": " + std::to_string(seed) + ", \"step_s\": " + fmt(step_s) +
                       ", \"wind\": {\"speed_mps\": " + fmt(wind.speed_mps) + ", \"from_deg\": " + fmt(wind.from_deg) +
-                      "}, \"turbulence\": \"" + turbulence + "\", \"aircraft\": [";
+                      "}, \"turbulence\": \"" + turbulence + "\", ";
+    if (turbulence != "none") req += "\"turbulence_field\": \"" + turbulence_field + "\", ";
+    req += "\"aircraft\": [";
     bool first = true;
     for (size_t i = 0; i < aircraft.size(); ++i) {
         if (!simulated[i]) continue;
@@ -355,7 +358,9 @@ std::unique_ptr<Plant> make_plant(const RunConfig& cfg, const AircraftModel* mod
     if (cfg.plant == "jsbsim") {
         const Wind w = cfg.wind.empty() ? Wind{} : parse_wind(cfg.wind);
         const std::string turb = cfg.turbulence.empty() || cfg.turbulence == "off" ? "none" : cfg.turbulence;
-        return std::make_unique<JsbsimPlant>(jsbsim_plant_argv(cfg), cfg.seed, step_s, w, turb, sc.aircraft, simulated);
+        const std::string field = cfg.turbulence_field.empty() ? "field" : cfg.turbulence_field;
+        return std::make_unique<JsbsimPlant>(jsbsim_plant_argv(cfg), cfg.seed, step_s, w, turb, field, sc.aircraft,
+                                             simulated);
     }
     return std::make_unique<KinematicPlant>(*model, sc.rng);
 }

@@ -63,7 +63,7 @@ std::vector<std::string> jsbsim_plant_argv(const RunConfig& cfg);
 class JsbsimPlant : public Plant {
 public:
     JsbsimPlant(const std::vector<std::string>& argv, uint64_t seed, double step_s, const Wind& wind,
-                const std::string& turbulence, std::vector<AircraftState>& aircraft,
+                const std::string& turbulence, const std::string& turbulence_field, std::vector<AircraftState>& aircraft,
                 const std::vector<char>& simulated);
     ~JsbsimPlant() override;
     JsbsimPlant(const JsbsimPlant&) = delete;

@@ -23,6 +23,7 @@ struct RunConfig {
     std::string jsbsim_plant;              // the JSBSim plant program; empty: found (plant.hpp)
     std::string wind;                      // jsbsim: SPEED@FROM_DEG; empty: no wind
     std::string turbulence;                // jsbsim: off | light | moderate | severe; empty: off
+    std::string turbulence_field;          // jsbsim: field | shared | independent; empty: field
     std::string log_path = "flock-run.lcmlog";
     std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
     bool netns = true;                     // make a private network namespace first

@@ -81,8 +81,10 @@ void check_config(const RunConfig& cfg)
         throw std::runtime_error("refusing udpm:// without ?ttl=0 outside a private namespace (see DEVELOPERS.md)");
     }
     if (cfg.plant != "kinematic" && cfg.plant != "jsbsim") throw std::runtime_error("--plant must be kinematic or jsbsim");
-    if (cfg.plant == "kinematic" && (!cfg.wind.empty() || !cfg.turbulence.empty() || !cfg.jsbsim_plant.empty())) {
-        throw std::runtime_error("--wind, --turbulence and --jsbsim-plant need --plant jsbsim (the kinematic plant has no wind)");
+    if (cfg.plant == "kinematic" && (!cfg.wind.empty() || !cfg.turbulence.empty() || !cfg.turbulence_field.empty() ||
+                                     !cfg.jsbsim_plant.empty())) {
+        throw std::runtime_error(
+            "--wind, --turbulence, --turbulence-field and --jsbsim-plant need --plant jsbsim (the kinematic plant has no wind)");
     }
     if (cfg.plant == "jsbsim" && (!cfg.roll_path.empty() || cfg.airspeed_sigma_mps >= 0.0)) {
         throw std::runtime_error("--roll and --airspeed-sigma are the kinematic plant's (the JSBSim aircraft fly their own roll and airspeed)");
@@ -91,6 +93,10 @@ void check_config(const RunConfig& cfg)
     if (!cfg.turbulence.empty() && cfg.turbulence != "off" && cfg.turbulence != "light" &&
         cfg.turbulence != "moderate" && cfg.turbulence != "severe") {
         throw std::runtime_error("--turbulence must be off, light, moderate or severe");
+    }
+    if (!cfg.turbulence_field.empty() && cfg.turbulence_field != "field" && cfg.turbulence_field != "shared" &&
+        cfg.turbulence_field != "independent") {
+        throw std::runtime_error("--turbulence-field must be field, shared or independent");
     }
     for (const Fault& f : cfg.faults) {
         if (is_attack(f.kind) && f.kind != Fault::Kind::unsigned_state && !cfg.sign) {

@@ -19,6 +19,8 @@ import sys
 os.environ["JSBSIM_DEBUG"] = "0"  # before JSBSim is loaded: no banner on stdout
 import jsbsim  # noqa: E402
 
+import gust_field  # noqa: E402
+
 FT = 0.3048                      # m per ft
 KT = 0.514444                    # m/s per knot
 DT_S = 1.0 / 120.0               # JSBSim step; the autopilot runs at this rate
@@ -35,6 +37,13 @@ TURBULENCE = {
     "moderate": (30.0, 4),
     "severe": (45.0, 6),
 }
+
+# How the aircraft of a plant share the turbulence (docs/jsbsim.md, "The gust field"):
+# field: one frozen MIL-F-8785C Dryden field carried by the wind, sampled at each aircraft
+# (JSBSim's own turbulence off); independent: each aircraft its own JSBSim turbulence stream
+# (the worst case); shared: every aircraft the first one's stream (the other limit).
+TURBULENCE_FIELDS = ("field", "independent", "shared")
+GUST_EVERY = 4                   # JSBSim steps between gust-field samples (30 Hz)
 
 _TRIM_CACHE = {}
 
@@ -153,7 +162,9 @@ class Aircraft:
     tracking the roll setpoint it is given."""
 
     def __init__(self, x_m=0.0, y_m=0.0, altitude_m=200.0, heading_rad=0.0, airspeed_mps=18.0,
-                 roll_rad=0.0, wind=(0.0, 0.0), turbulence="none", seed=1, aircraft_id=0, gains=None):
+                 roll_rad=0.0, wind=(0.0, 0.0), turbulence="none", seed=1, aircraft_id=0, gains=None, gust=None):
+        """gust: None, or gust(x_m, y_m, altitude_m, t_s) -> (east, north, up) m/s, the gust the
+        aircraft flies through (then turbulence must be "none": JSBSim's own is off)."""
         if not isinstance(turbulence, str) or turbulence not in TURBULENCE:
             raise PlantError("turbulence must be one of %s, got %s" % ("/".join(TURBULENCE), json.dumps(turbulence)[:40]))
         check_wind(wind)
@@ -195,7 +206,14 @@ class Aircraft:
         self.x_m, self.y_m = float(x_m), float(y_m)
         self.steps = 0
         self.roll_setpoint_rad = float(roll_rad)
+        self.gust = gust
         self._vel = self._ground_velocity()
+
+    def _set_gust(self):
+        ge, gn, gu = self.gust(self.x_m, self.y_m, self.fdm["position/h-agl-ft"] * FT, self.t_s)
+        self.fdm["atmosphere/gust-east-fps"] = ge / FT
+        self.fdm["atmosphere/gust-north-fps"] = gn / FT
+        self.fdm["atmosphere/gust-down-fps"] = -gu / FT
 
     def _ground_velocity(self):
         return self.fdm["velocities/v-east-fps"] * FT, self.fdm["velocities/v-north-fps"] * FT
@@ -208,6 +226,8 @@ class Aircraft:
         """n JSBSim steps; the position integrates the ground velocity (trapezoid)."""
         fdm = self.fdm
         for _ in range(n):
+            if self.gust is not None and self.steps % GUST_EVERY == 0:
+                self._set_gust()
             if not fdm.run():
                 raise PlantError("JSBSim stopped on aircraft %d at t = %.3f s" % (self.id, self.t_s))
             ve, vn = self._ground_velocity()
@@ -246,11 +266,26 @@ class Aircraft:
         }
 
 
+def _aircraft_init(i, a):
+    """(id, keyword arguments of Aircraft) of the initial state aircraft[i] of a request."""
+    if not isinstance(a, dict):
+        raise PlantError("aircraft[%d] must be an object" % i)
+    unknown = set(a) - {"id", "x_m", "y_m", "altitude_m", "heading_rad", "airspeed_mps", "roll_rad"}
+    if unknown:
+        raise PlantError("aircraft[%d]: unknown field '%s'" % (i, sorted(unknown)[0]))
+    kw = {k: a[k] for k in ("x_m", "y_m", "altitude_m", "heading_rad", "airspeed_mps", "roll_rad") if k in a}
+    aid = a.get("id", i)
+    if not (not isinstance(aid, bool) and isinstance(aid, int) and 0 <= aid < 2**31):
+        raise PlantError("aircraft[%d]: id must be an integer >= 0" % i)
+    return aid, kw
+
+
 class Plant:
     """N aircraft flown lock-step: step() gives every aircraft its roll setpoint and flies all of
     them through step_s seconds."""
 
-    def __init__(self, aircraft, seed=1, wind=(0.0, 0.0), turbulence="none", step_s=2.0, samples_per_step=1):
+    def __init__(self, aircraft, seed=1, wind=(0.0, 0.0), turbulence="none", step_s=2.0, samples_per_step=1,
+                 turbulence_field="independent"):
         if not (_is_number(step_s) and 0.05 <= step_s <= 60.0):
             raise PlantError("step_s must be in [0.05, 60] s, got %r" % (step_s,))
         n = int(round(step_s / DT_S))
@@ -263,22 +298,29 @@ class Plant:
             raise PlantError("aircraft must be a list of 1..64 initial states")
         if not (not isinstance(seed, bool) and isinstance(seed, int) and 0 <= seed < 2**31):
             raise PlantError("seed must be an integer in [0, 2^31), got %r" % (seed,))
+        if turbulence_field not in TURBULENCE_FIELDS:
+            raise PlantError("turbulence_field must be one of %s, got %s"
+                             % ("/".join(TURBULENCE_FIELDS), json.dumps(turbulence_field)[:40]))
         self.steps_per_decision = n
         self.samples_per_step = samples_per_step
+        init = [_aircraft_init(i, a) for i, a in enumerate(aircraft)]
+        gust, field = None, None
+        if turbulence != "none" and turbulence_field == "field":
+            if turbulence not in gust_field.W20_KT:
+                raise PlantError("turbulence must be one of %s, got %s" % ("/".join(TURBULENCE), json.dumps(turbulence)[:40]))
+            check_wind(wind)
+            alt = [kw.get("altitude_m", 200.0) for _, kw in init]
+            alt = [h for h in alt if _is_number(h)] or [200.0]
+            field = gust_field.GustField(turbulence, seed, sum(alt) / len(alt), wind)
+            gust, turbulence = field.sample, "none"
+        self.field = field
         self.aircraft = []
-        for i, a in enumerate(aircraft):
-            if not isinstance(a, dict):
-                raise PlantError("aircraft[%d] must be an object" % i)
-            unknown = set(a) - {"id", "x_m", "y_m", "altitude_m", "heading_rad", "airspeed_mps", "roll_rad"}
-            if unknown:
-                raise PlantError("aircraft[%d]: unknown field '%s'" % (i, sorted(unknown)[0]))
-            kw = {k: a[k] for k in ("x_m", "y_m", "altitude_m", "heading_rad", "airspeed_mps", "roll_rad") if k in a}
-            aid = a.get("id", i)
-            if not (not isinstance(aid, bool) and isinstance(aid, int) and 0 <= aid < 2**31):
-                raise PlantError("aircraft[%d]: id must be an integer >= 0" % i)
-            # Each aircraft its own turbulence stream, from the plant seed and its place.
-            sub = (seed * 1000003 + 7919 * (i + 1)) % (2**31 - 1)
-            self.aircraft.append(Aircraft(wind=wind, turbulence=turbulence, seed=sub, aircraft_id=aid, **kw))
+        for i, (aid, kw) in enumerate(init):
+            # Each aircraft its own turbulence stream, from the plant seed and its place (shared:
+            # every aircraft the first one's).
+            place = 0 if turbulence_field == "shared" else i
+            sub = (seed * 1000003 + 7919 * (place + 1)) % (2**31 - 1)
+            self.aircraft.append(Aircraft(wind=wind, turbulence=turbulence, seed=sub, aircraft_id=aid, gust=gust, **kw))
 
     def states(self):
         return [a.state() for a in self.aircraft]
@@ -309,11 +351,12 @@ def _init(req):
     w = (wind.get("speed_mps", 0.0), wind.get("from_deg", 0.0))
     if not all(_is_number(v) for v in w):
         raise PlantError("wind speed_mps and from_deg must be numbers")
-    unknown = set(req) - {"op", "seed", "wind", "turbulence", "step_s", "samples_per_step", "aircraft"}
+    unknown = set(req) - {"op", "seed", "wind", "turbulence", "turbulence_field", "step_s", "samples_per_step", "aircraft"}
     if unknown:
         raise PlantError("init: unknown field '%s'" % sorted(unknown)[0])
     return Plant(req.get("aircraft"), seed=req.get("seed", 1), wind=w, turbulence=req.get("turbulence", "none"),
-                 step_s=req.get("step_s", 2.0), samples_per_step=req.get("samples_per_step", 1))
+                 step_s=req.get("step_s", 2.0), samples_per_step=req.get("samples_per_step", 1),
+                 turbulence_field=req.get("turbulence_field", "independent"))
 
 
 def serve(inp, out):
