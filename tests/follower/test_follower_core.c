@@ -290,6 +290,91 @@ static void test_pursuit_turns_towards_slot(void **st)
     assert_true(r <= 30.0f * DEG + 1e-6f);
 }
 
+/* Leader flying east at 18 m/s through still air, the follower 60 m south of it, heading east,
+ * carried north by drift_n m/s more than its airspeed explains: steps of 2 s. */
+static void fly_drift(follower_t *f, int steps, double drift_n, flock_roll_command_t *out)
+{
+    int k;
+    for (k = 0; k < steps; ++k) {
+        const int64_t t = T0 + (int64_t)k * 2 * SEC;
+        const flock_aircraft_state_t l = state(0, t, 36.0 * k, 0.0, 0.0f);
+        const flock_aircraft_state_t me = state(1, t, 36.0 * k, -60.0 + drift_n * 2.0 * k, 0.0f);
+        assert_int_equal(offer(f, FOLLOWER_SRC_LEADER, &l, t), FOLLOWER_ACCEPTED);
+        assert_int_equal(offer(f, FOLLOWER_SRC_OWN, &me, t), FOLLOWER_ACCEPTED);
+        assert_int_equal(follower_decide(f, t, k, out), FLOCK_OK);
+    }
+}
+
+static void test_drift_feedback(void **st)
+{
+    follower_t f, off;
+    follower_config_t cfg;
+    flock_roll_command_t a, b;
+    flock_aircraft_state_t l = state(0, T0, 0.0, 0.0, 0.0f), l2;
+    (void)st;
+    /* Still air: the chord along the heading (straight and on a turn) explains all motion. */
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT, NULL);
+    fly_drift(&f, 3, 0.0, &a);
+    assert_true(f.drift.have_estimate);
+    assert_float_equal(f.drift.x_mps, 0.0, 1e-6);
+    assert_float_equal(f.drift.y_mps, 0.0, 1e-6);
+    /* A relative drift of 3 m/s north: measured at once, then smoothed (it stays 3). */
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT, NULL);
+    fly_drift(&f, 5, 3.0, &a);
+    assert_float_equal(f.drift.x_mps, 0.0, 1e-6);
+    assert_float_equal(f.drift.y_mps, 3.0, 1e-6);
+    /* Off by default: the same flight decides the same with and without the estimate... */
+    follower_config_default(&cfg);
+    cfg.controller = FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT;
+    assert_int_equal(follower_init(&off, &cfg, NULL), FLOCK_OK);
+    fly_drift(&off, 5, 0.0, &b);
+    /* ...and with drift_lead_s the follower decides from 3 m/s x 10 s further north: it is
+     * then north of where the slot wants it relative to the heading, so it turns less left
+     * or right than without (the decision differs). */
+    cfg.drift_lead_s = 10.0f;
+    assert_int_equal(follower_init(&off, &cfg, NULL), FLOCK_OK);
+    fly_drift(&off, 5, 3.0, &b);
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT, NULL);
+    fly_drift(&f, 5, 3.0, &a);
+    assert_true(b.roll_cmd_rad != a.roll_cmd_rad);
+    /* The 60 m south follower wants to turn left (north) without feedback; the drift already
+     * carries it north, so with feedback it turns right of that. */
+    assert_true(b.roll_cmd_rad > a.roll_cmd_rad);
+    /* A turn: a 90 deg arc of radius 36 / (pi / 4) m in 2 s has its chord along 45 deg. */
+    make(&f, FLOCK_ROLL_COMMAND_T_CONTROLLER_PURSUIT, NULL);
+    {
+        const double r = 36.0 / (0.5 * acos(-1.0));
+        const int64_t t1 = T0 + 2 * SEC;
+        flock_aircraft_state_t me = state(1, T0, 0.0, -60.0, 0.0f), me2;
+        l2 = l;
+        l2.utime = t1;
+        l2.x_m = 36.0;
+        me2 = me;
+        me2.utime = t1;
+        me2.x_m = r;
+        me2.y_m = -60.0 + r;
+        me2.heading_rad = 0.5f * FLOCK_PI_F;
+        assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l, T0), FOLLOWER_ACCEPTED);
+        assert_int_equal(offer(&f, FOLLOWER_SRC_OWN, &me, T0), FOLLOWER_ACCEPTED);
+        follower_drift_update(&f);
+        assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l2, t1), FOLLOWER_ACCEPTED);
+        assert_int_equal(offer(&f, FOLLOWER_SRC_OWN, &me2, t1), FOLLOWER_ACCEPTED);
+        follower_drift_update(&f);
+        assert_true(f.drift.have_estimate);
+        assert_float_equal(f.drift.x_mps, 0.0, 1e-3);
+        assert_float_equal(f.drift.y_mps, 0.0, 1e-3);
+        /* a gap of 20 s between states is no measurement: the estimate restarts */
+        l2.utime += 20 * SEC;
+        me2.utime += 20 * SEC;
+        me2.x_m += 10.0;
+        l2.x_m += 10.0;
+        assert_int_equal(offer(&f, FOLLOWER_SRC_LEADER, &l2, l2.utime), FOLLOWER_ACCEPTED);
+        assert_int_equal(offer(&f, FOLLOWER_SRC_OWN, &me2, me2.utime), FOLLOWER_ACCEPTED);
+        follower_drift_update(&f);
+        assert_false(f.drift.have_estimate);
+    }
+}
+
 static void test_null_apart_from_every_reason(void **st)
 {
     follower_t f;
@@ -491,6 +576,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_dead_reckoning),
         cmocka_unit_test(test_limit),
         cmocka_unit_test(test_pursuit_turns_towards_slot),
+        cmocka_unit_test(test_drift_feedback),
         cmocka_unit_test(test_null_apart_from_every_reason),
         cmocka_unit_test(test_check_state_alone),
         cmocka_unit_test(test_model_parameters_without_table),

@@ -223,6 +223,52 @@ float follower_limit(const flock_grid_t *grid, float prev_rad, float desired_rad
     return ax->first + (float)id * ax->step;
 }
 
+/* Ground minus air-relative displacement of one aircraft between states a and b, per second. */
+static int drift_velocity(const flock_aircraft_state_t *a, const flock_aircraft_state_t *b, double v[2])
+{
+    const double dt = (double)time_diff_us(b->utime, a->utime) * 1e-6;
+    const double turn = flock_wrap_angle_d((double)b->heading_rad - (double)a->heading_rad);
+    const double mean = (double)a->heading_rad + 0.5 * turn;
+    const double speed = 0.5 * ((double)a->airspeed_mps + (double)b->airspeed_mps);
+    double chord;
+    if (!(dt >= FOLLOWER_DRIFT_MIN_GAP_S && dt <= FOLLOWER_DRIFT_MAX_GAP_S)) {
+        return 0;
+    }
+    chord = speed * dt * (fabs(turn) > 1e-9 ? sin(0.5 * turn) / (0.5 * turn) : 1.0);
+    v[0] = (b->x_m - a->x_m - chord * cos(mean)) / dt;
+    v[1] = (b->y_m - a->y_m - chord * sin(mean)) / dt;
+    return 1;
+}
+
+void follower_drift_update(follower_t *f)
+{
+    follower_drift_t *d = &f->drift;
+    double vo[2], vl[2];
+    if (!f->own.have || !f->leader.have) {
+        return;
+    }
+    if (d->have_snapshot && (f->own.last.utime <= d->own.utime || f->leader.last.utime <= d->lead.utime)) {
+        return; /* wait until both have a new state */
+    }
+    if (d->have_snapshot && drift_velocity(&d->own, &f->own.last, vo) &&
+        drift_velocity(&d->lead, &f->leader.last, vl)) {
+        const double mx = vo[0] - vl[0], my = vo[1] - vl[1];
+        if (d->have_estimate) {
+            d->x_mps = FOLLOWER_DRIFT_SMOOTHING * d->x_mps + (1.0 - FOLLOWER_DRIFT_SMOOTHING) * mx;
+            d->y_mps = FOLLOWER_DRIFT_SMOOTHING * d->y_mps + (1.0 - FOLLOWER_DRIFT_SMOOTHING) * my;
+        } else {
+            d->x_mps = mx;
+            d->y_mps = my;
+        }
+        d->have_estimate = 1;
+    } else {
+        d->have_estimate = 0;
+    }
+    d->own = f->own.last;
+    d->lead = f->leader.last;
+    d->have_snapshot = 1;
+}
+
 static float wrap_pi(float a)
 {
     float w = 0.0f;
@@ -352,6 +398,7 @@ int follower_decide(follower_t *f, int64_t t_us, int64_t step, flock_roll_comman
     fill_common(f, t_us, out);
     out->step = step;
     mode = FLOCK_ROLL_COMMAND_T_MODE_FLOCK;
+    follower_drift_update(f);
     {
         float z[FLOCK_DIMS];
         if (flock_relative_state(&lead, &own, z) == FLOCK_OK) {
@@ -364,6 +411,11 @@ int follower_decide(follower_t *f, int64_t t_us, int64_t step, flock_roll_comman
                 out->cost_g = g;
             }
         }
+    }
+    if (c->drift_lead_s > 0.0f && f->drift.have_estimate) {
+        /* Decide from where the drift will have carried the own aircraft relative to the leader. */
+        own.x_m += (float)(f->drift.x_mps * (double)c->drift_lead_s);
+        own.y_m += (float)(f->drift.y_mps * (double)c->drift_lead_s);
     }
     if (c->controller == FLOCK_ROLL_COMMAND_T_CONTROLLER_TABLE) {
         flock_decision_t d;

@@ -110,6 +110,10 @@ typedef struct follower_config {
     float pursuit_gain;       /* roll per heading error, rad/rad (0.75) */
     float pursuit_lead_s;     /* aim this far ahead of the leader's position, s (12) */
     float pursuit_blend_m;    /* beyond this distance from the slot, pure pursuit (60) */
+    /* drift feedback (see follower_drift_update()): both controllers decide as if the own
+     * aircraft were already drift_lead_s seconds of the estimated relative drift further on;
+     * 0 turns it off (0) */
+    float drift_lead_s;
 } follower_config_t;
 
 /* Fills cfg with the defaults given in parentheses above. */
@@ -119,6 +123,22 @@ typedef struct follower_stream {
     int have;                   /* an accepted state exists */
     flock_aircraft_state_t last;/* last accepted state */
 } follower_stream_t;
+
+/* The relative drift estimate: how fast the air moves the own aircraft relative to the leader
+ * (ground displacement minus airspeed along the heading, own minus leader), smoothed. */
+typedef struct follower_drift {
+    int have_snapshot;             /* own and leader states of the previous update */
+    flock_aircraft_state_t own, lead;
+    int have_estimate;
+    double x_mps, y_mps;           /* estimated relative drift velocity (x east, y north) */
+} follower_drift_t;
+
+/* Smoothing of the drift estimate: new = a * old + (1 - a) * measured, once per pair of new
+ * states (about one decision step). */
+#define FOLLOWER_DRIFT_SMOOTHING 0.5
+/* States further apart than this (or closer than the minimum) give no drift measurement. */
+#define FOLLOWER_DRIFT_MAX_GAP_S 10.0
+#define FOLLOWER_DRIFT_MIN_GAP_S 0.5
 
 typedef struct follower {
     follower_config_t cfg;
@@ -134,6 +154,7 @@ typedef struct follower {
     int32_t n_rejected;
     int32_t n_stale;
     int64_t n_decisions;
+    follower_drift_t drift;
 } follower_t;
 
 /*
@@ -189,6 +210,16 @@ float follower_limit(const flock_grid_t *grid, float prev_rad, float desired_rad
  */
 void follower_dead_reckon(const flock_aircraft_state_t *s, int64_t t_us, double gravity_mps2,
                           flock_aircraft_state_t *out);
+
+/*
+ * Updates f->drift from the last accepted own and leader states when both are newer than
+ * at the previous update: each aircraft's drift velocity is its ground displacement minus the
+ * air-relative chord (airspeed x time along the mean heading of a constant-rate turn), over
+ * the time between its two states; the measurement is own minus leader. Gaps outside
+ * [FOLLOWER_DRIFT_MIN_GAP_S, FOLLOWER_DRIFT_MAX_GAP_S] restart the estimate. Called by
+ * follower_decide(); public for the tests.
+ */
+void follower_drift_update(follower_t *f);
 
 /*
  * The baseline pursuit law (documented in docs/follower.md). It aims at the

@@ -198,6 +198,9 @@ static void usage(FILE *out)
             "      --pursuit-gain K     baseline law: roll per heading error (0.75)\n"
             "      --pursuit-lead-s S   baseline law: aim ahead of the leader, s (12)\n"
             "      --pursuit-blend-m D  baseline law: heading blend distance, m (60)\n"
+            "      --drift-lead-s S     drift feedback, both controllers: decide from where the\n"
+            "                           estimated relative drift carries the aircraft in S s\n"
+            "                           (0 = off, the default; 0..30)\n"
             "      --max-runtime-s S    exit after this long (0 = run until signalled)\n"
             "      --trust FILE.pub     act only on leader state signed by this key (repeatable);\n"
             "                           without any, unsigned state is accepted (insecure)\n"
@@ -228,6 +231,7 @@ enum {
     OPT_P_GAIN,
     OPT_P_LEAD,
     OPT_P_BLEND,
+    OPT_DRIFT_LEAD,
     OPT_MAX_RUNTIME,
     OPT_SIG_WINDOW,
     OPT_TRUST,
@@ -280,6 +284,10 @@ static int set_number(options_t *o, int opt, double v)
     case OPT_P_BLEND:
         if (!(v >= 0.0 && v < 10000.0)) return 1;
         cfg->pursuit_blend_m = (float)v;
+        return 0;
+    case OPT_DRIFT_LEAD:
+        if (!(v >= 0.0 && v <= 30.0)) return 1;
+        cfg->drift_lead_s = (float)v;
         return 0;
     case OPT_MAX_RUNTIME:
         if (!(v >= 0.0)) return 1;
@@ -337,6 +345,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"pursuit-gain", required_argument, NULL, OPT_P_GAIN},
         {"pursuit-lead-s", required_argument, NULL, OPT_P_LEAD},
         {"pursuit-blend-m", required_argument, NULL, OPT_P_BLEND},
+        {"drift-lead-s", required_argument, NULL, OPT_DRIFT_LEAD},
         {"max-runtime-s", required_argument, NULL, OPT_MAX_RUNTIME},
         {"sig-window-s", required_argument, NULL, OPT_SIG_WINDOW},
         {"trust", required_argument, NULL, OPT_TRUST},
