@@ -213,6 +213,7 @@ void apply_table(Config& c, const toml::table& root, const std::string& origin)
         TableReader r(*t, "dynamics", origin);
         r.number("airspeed_mean_mps", c.airspeed_mean_mps);
         r.number("airspeed_sigma_mps", c.airspeed_sigma_mps);
+        r.number("drift_sigma_m", c.drift_sigma_m);
         r.number("step_s", c.step_s);
         r.number("gravity_mps2", c.gravity_mps2);
         r.finish();
@@ -370,6 +371,8 @@ void Config::validate() const
     if (!finite(airspeed_mean_mps) || airspeed_mean_mps <= 0 || airspeed_mean_mps > 200)
         throw Error("dynamics.airspeed_mean_mps must be in (0, 200]");
     if (!finite(airspeed_sigma_mps) || airspeed_sigma_mps < 0) throw Error("dynamics.airspeed_sigma_mps must be >= 0");
+    if (!finite(drift_sigma_m) || drift_sigma_m < 0 || drift_sigma_m > 100)
+        throw Error("dynamics.drift_sigma_m must be in [0, 100]");
     if (!finite(step_s) || step_s <= 0 || step_s > 60) throw Error("dynamics.step_s must be in (0, 60]");
     if (!finite(gravity_mps2) || gravity_mps2 <= 0) throw Error("dynamics.gravity_mps2 must be > 0");
     if (horizon_k < 1 || horizon_k > 1000)
@@ -490,6 +493,8 @@ std::string Config::canonical_toml() const
     o << "\n[dynamics]\nairspeed_mean_mps = " << num(airspeed_mean_mps)
       << "\nairspeed_sigma_mps = " << num(airspeed_sigma_mps) << "\nstep_s = " << num(step_s)
       << "\ngravity_mps2 = " << num(gravity_mps2) << "\n";
+    // Only when set: a config without drift keeps its text, its hash and every file.
+    if (drift_sigma_m != 0) o << "drift_sigma_m = " << num(drift_sigma_m) << "\n";
     o << "\n[solver]\nhorizon_k = " << horizon_k << "\nsamples_np = " << samples_np << "\nseed = " << seed
       << "\nmirror = " << (mirror ? "true" : "false") << "\n";
     if (solver_mode != "finite")  // absent in the finite mode: its configs hash as before

@@ -46,6 +46,26 @@ int8_t leader_next_offset(const std::vector<double>& w, uint32_t c, uint32_t n, 
     return last;  // u within rounding of 1
 }
 
+// The relative drift (dynamics.drift_sigma_m): one displacement of the follower per sample,
+// the same for every command and family (the air does not depend on the command), drawn from
+// its own stream so that the other draws, and every table without drift, stay as they were.
+void add_drift(const Config& config, SampleSet& s, uint32_t np)
+{
+    if (config.drift_sigma_m == 0) return;
+    Rng rng(config.seed ^ 0x6472696674ull);  // "drift"
+    const uint32_t n = s.commands();
+    for (uint32_t i = 0; i < np; ++i) {
+        const double dx = config.drift_sigma_m * rng.normal(), dy = config.drift_sigma_m * rng.normal();
+        for (uint32_t c = 0; c < n; ++c) {
+            for (int f = 0; f < 3; ++f) {
+                StepOutcome& o = s.follower(i, c, static_cast<Family>(f));
+                o.dx_m += dx;
+                o.dy_m += dy;
+            }
+        }
+    }
+}
+
 }  // namespace
 
 std::vector<double> leader_probabilities(const Config& config)
@@ -127,6 +147,7 @@ SampleSet build_samples(const Config& config, const RollData& roll)
             s.leader_next(i, c) = leader_next_offset(config.leader_row(c), c, n, u_next[i]);
         }
     }
+    add_drift(config, s, np);
     if (config.mirror) {
         auto mirror = [](const StepOutcome& o) {
             StepOutcome m = o;

@@ -55,6 +55,9 @@ struct Config {
 
     // Dynamics.
     double airspeed_mean_mps = 18.0, airspeed_sigma_mps = 0.8;
+    /// Relative drift: per-step position noise of the follower relative to the leader, m per
+    /// axis (the air moving the aircraft apart; docs/model.md). 0: none, as before.
+    double drift_sigma_m = 0.0;
     double step_s = 2.0, gravity_mps2 = FLOCK_PAPER_GRAVITY_MPS2;
 
     // Solver.
