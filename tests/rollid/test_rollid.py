@@ -230,5 +230,54 @@ class JSBSimSource(unittest.TestCase):
                 self.assertTrue(os.path.getsize(os.path.join(d, "policy.h5")) > 0)
 
 
+class Drift(unittest.TestCase):
+    """flock-rollid drift: the estimator on series of known spread and persistence, the JSBSim
+    flight's fragment that flockgen reads, and the refusals."""
+
+    def test_estimate_recovers_known_drift(self):
+        import drift_id
+        rng = np.random.default_rng(4)
+        n, rho, sigma = 3000, 0.8, 3.0
+        d = np.zeros((n, 2))
+        for k in range(1, n):
+            d[k] = rho * d[k - 1] + sigma * math.sqrt(1 - rho**2) * rng.standard_normal(2)
+        speeds = [18.0 + 0.5 * rng.standard_normal(n), 18.0 + 0.5 * rng.standard_normal(n)]
+        res = drift_id.estimate(speeds, d)
+        lo, hi = res["drift_sigma_ci"]
+        self.assertTrue(lo < sigma < hi, (lo, res["drift_sigma_m"], hi))
+        lo, hi = res["drift_lag1_ci"]
+        self.assertTrue(lo < rho < hi, (lo, res["drift_lag1"], hi))
+        lo, hi = res["airspeed_sigma_ci"]
+        self.assertTrue(lo < 0.5 < hi, (lo, res["airspeed_sigma_mps"], hi))
+        self.assertGreater(hi - lo, 0.0)
+        with self.assertRaisesRegex(drift_id.DriftError, "too short: 29 steps"):
+            drift_id.estimate(speeds, d[:29])
+
+    def test_jsbsim_fragment_and_refusals(self):
+        with tempfile.TemporaryDirectory() as d:
+            frag = os.path.join(d, "drift.toml")
+            r = tool("drift", "--minutes", "1.5", "--turbulence", "light", "-o", frag)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            text = open(frag).read()
+            self.assertRegex(text, r"\[dynamics\]\nairspeed_sigma_mps = [0-9.]+ +# \[[0-9.]+, [0-9.]+\]\n"
+                                   r"drift_sigma_m = [0-9.]+ ")
+            sigma = float(text.split("drift_sigma_m = ")[1].split()[0])
+            self.assertGreater(sigma, 0.05)        # light turbulence moves them apart...
+            self.assertLess(sigma, 5.0)            # ...by metres, not tens of metres
+            flockgen = os.environ.get("FLOCKGEN")
+            if flockgen:
+                r = subprocess.run([flockgen, "solve", "--preset", "tiny", "-c", frag, "--print-config"], capture_output=True,
+                                   text=True, timeout=60)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                read = float(r.stdout.split("drift_sigma_m = ")[1].split()[0])
+                self.assertAlmostEqual(read, sigma, places=9)
+            for args, msg in ((["--minutes", "0.5"], "--minutes must be in"), (["--wind", "5"], "wind must be"),
+                              (["--turbulence-field", "x"], "turbulence_field must be one of")):
+                r = tool("drift", "-o", frag, *args)
+                self.assertEqual(r.returncode, 2)
+                self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+                self.assertIn(msg, r.stderr)
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)

@@ -381,7 +381,21 @@ def run(argv):
     d.add_argument("log")
     c = sub.add_parser("csv", parents=[common], help="CSV: time_s,roll_setpoint_deg,roll_deg")
     c.add_argument("csv")
+    dr = sub.add_parser("drift", help="the relative drift of two aircraft and the airspeed spread, from JSBSim "
+                        "flights: a flockgen config fragment")
+    dr.add_argument("-o", "--output", required=True, help="config fragment (TOML) to write")
+    dr.add_argument("--minutes", type=float, default=30.0, help="flight time, min (30)")
+    dr.add_argument("--seed", type=int, default=1, help="setpoint and turbulence seed (1)")
+    dr.add_argument("--turbulence", default="moderate", help="none, light, moderate or severe (moderate)")
+    dr.add_argument("--turbulence-field", default="field", help="field, shared or independent (field)")
+    dr.add_argument("--wind", default="5@270", help="steady wind SPEED@FROM_DEG (5@270)")
     args = ap.parse_args(argv)
+    if args.source == "drift":
+        import drift_id
+        try:
+            return drift_id.run(args)
+        except drift_id.DriftError as e:
+            raise RollIdError(str(e)) from None
     for name in ("dt", "step", "command_step_deg"):
         v = getattr(args, name)
         if not (math.isfinite(v) and v > 0):
