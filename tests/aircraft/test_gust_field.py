@@ -16,32 +16,6 @@ REPO = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(REPO, "tools", "jsbsim"))
 import gust_field as gf  # noqa: E402
 
-SEPARATIONS_M = (0.0, 25.0, 50.0, 100.0, 300.0)
-
-
-def correlations(seeds, points, wind_from_deg=270.0):
-    """Mean over seeds of the spatial correlation coefficient of (along, across, up) gusts at
-    separations along and across the wind: {("along"|"across", r): array(3)}."""
-    to = math.radians(wind_from_deg + 180.0)
-    along = np.array([math.sin(to), math.cos(to)])      # unit vector (east, north)
-    across = np.array([-along[1], along[0]])
-    acc = {}
-    for seed in seeds:
-        f = gf.GustField("moderate", seed, 200.0, (5.0, wind_from_deg))
-        rng = np.random.default_rng(100 + seed)
-        base = np.column_stack([rng.uniform(-3e4, 3e4, (points, 2)), np.full(points, 200.0)])
-        su, sw = f.sigmas(200.0)
-        rot = np.array([[along[0], along[1], 0], [across[0], across[1], 0], [0, 0, 1]])
-        g0 = f.sample_many(base) @ rot.T
-        for name, d in (("along", along), ("across", across)):
-            for r in SEPARATIONS_M:
-                p = base.copy()
-                p[:, :2] += r * d
-                g = f.sample_many(p) @ rot.T
-                acc.setdefault((name, r), []).append((g0 * g).mean(0) / np.array([su**2, su**2, sw**2]))
-    return {k: np.mean(v, 0) for k, v in acc.items()}, f
-
-
 class GustField(unittest.TestCase):
     def test_intensities_and_scale_lengths(self):
         # MIL-F-8785C at 200 m (656 ft), moderate (W20 = 30 kt): sigma_w = 1.54 m/s,
@@ -59,9 +33,9 @@ class GustField(unittest.TestCase):
         self.assertGreater(np.trapz((e * k)[band], np.log(k)[band]) / 6.0, 0.99)
 
     def test_two_point_correlations(self):
-        c, f = correlations(range(6), 1500)
+        c, f = gf.measured_correlations(range(6), 1500)
         lu, lw = f.scale_uv_m, f.scale_w_m
-        for r in SEPARATIONS_M:
+        for r in gf.SEPARATIONS_M:
             fu, gu, gw = float(gf.dryden_f(r, lu)), float(gf.dryden_g(r, lu)), float(gf.dryden_g(r, lw))
             # along the wind: u longitudinal, v transverse; across: u transverse, v longitudinal;
             # w transverse in both.
@@ -74,19 +48,7 @@ class GustField(unittest.TestCase):
         self.assertLess(c[("along", 300.0)][1], 0.35)
 
     def test_spectra_along_a_path(self):
-        dx, n = 4.0, 8192
-        psd = np.zeros((3, n // 2 + 1))
-        seeds = range(4)
-        for seed in seeds:
-            f = gf.GustField("moderate", seed, 200.0)
-            s = np.arange(n) * dx
-            for lane in range(2):
-                p = np.column_stack([s, np.full(n, 5000.0 * lane), np.full(n, 200.0)])
-                g = f.sample_many(p)
-                spec = np.abs(np.fft.rfft(g - g.mean(0), axis=0)) ** 2 * dx / (math.pi * n)
-                psd += spec.T
-        psd /= 2 * len(seeds)
-        omega = 2 * math.pi * np.fft.rfftfreq(n, dx)
+        omega, psd, f = gf.measured_spectra(range(4))
         su, sw = f.sigmas(200.0)
         lu, lw = f.scale_uv_m, f.scale_w_m
         models = (gf.dryden_psd_u(omega, su, lu), gf.dryden_psd_v(omega, su, lu), gf.dryden_psd_v(omega, sw, lw))

@@ -134,3 +134,48 @@ class GustField:
     def sample(self, x_m, y_m, altitude_m, t_s):
         g = self.sample_many([(x_m, y_m, altitude_m)], t_s)[0]
         return float(g[0]), float(g[1]), float(g[2])
+
+
+# ----------------------------------------------------------------------------- checks
+
+SEPARATIONS_M = (0.0, 25.0, 50.0, 100.0, 300.0)
+
+
+def measured_correlations(seeds, points, intensity="moderate", altitude_m=200.0, wind=(5.0, 270.0),
+                          separations_m=SEPARATIONS_M):
+    """Spatial correlation coefficients of the sampled (along-wind, across-wind, up) gusts at
+    separations along and across the wind, averaged over fields of the given seeds, each sampled
+    at `points` random places: ({("along"|"across", r): array(3)}, the last field)."""
+    to = math.radians(wind[1] + 180.0)
+    along = np.array([math.sin(to), math.cos(to)])      # unit vector (east, north)
+    across = np.array([-along[1], along[0]])
+    rot = np.array([[along[0], along[1], 0], [across[0], across[1], 0], [0, 0, 1]])
+    acc = {}
+    for seed in seeds:
+        f = GustField(intensity, seed, altitude_m, wind)
+        rng = np.random.default_rng(100 + seed)
+        base = np.column_stack([rng.uniform(-3e4, 3e4, (points, 2)), np.full(points, altitude_m)])
+        su, sw = f.sigmas(altitude_m)
+        norm = np.array([su**2, su**2, sw**2])
+        g0 = f.sample_many(base) @ rot.T
+        for name, d in (("along", along), ("across", across)):
+            for r in separations_m:
+                p = base.copy()
+                p[:, :2] += r * d
+                acc.setdefault((name, r), []).append((g0 * (f.sample_many(p) @ rot.T)).mean(0) / norm)
+    return {k: np.mean(v, 0) for k, v in acc.items()}, f
+
+
+def measured_spectra(seeds, n=8192, dx_m=4.0, intensity="moderate", altitude_m=200.0):
+    """One-sided spectra (rad/m) of the (u, v, w) gusts along straight east-going paths (u along
+    the path), averaged over two paths in each field of the given seeds: (omega, psd (3, m), field)."""
+    psd = np.zeros((3, n // 2 + 1))
+    s = np.arange(n) * dx_m
+    count = 0
+    for seed in seeds:
+        f = GustField(intensity, seed, altitude_m)
+        for lane in range(2):
+            g = f.sample_many(np.column_stack([s, np.full(n, 5000.0 * lane), np.full(n, altitude_m)]))
+            psd += (np.abs(np.fft.rfft(g - g.mean(0), axis=0)) ** 2 * dx_m / (math.pi * n)).T
+            count += 1
+    return 2 * math.pi * np.fft.rfftfreq(n, dx_m), psd / count, f
