@@ -16,6 +16,10 @@ set_tests_properties(gen_bellman_audit_leader PROPERTIES LABELS unit TIMEOUT 300
 add_test(NAME gen_leader_model COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_leader_model.sh $<TARGET_FILE:flockgen>
          ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(gen_leader_model PROPERTIES LABELS unit TIMEOUT 120)
+# The same audit with a relative drift in the samples (dynamics.drift_sigma_m, docs/model.md).
+add_test(NAME gen_bellman_audit.drift COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
+         tiny 3000 - "--set dynamics.drift_sigma_m=3")
+set_tests_properties(gen_bellman_audit.drift PROPERTIES LABELS unit TIMEOUT 300)
 # The same audit with a slot cost (docs/model.md, "The cost"): a slot at 120 deg, 80 wide.
 add_test(NAME gen_bellman_audit.slot
          COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} tiny 3000 - - 120 80)

@@ -240,6 +240,47 @@ void test_samples_mirror()
     for (uint32_t i = 0; i < su.count(); ++i) CHECK(su.leader_next(i, 0) >= 0, "leader below the command set");
 }
 
+// dynamics.drift_sigma_m: one displacement per sample added to the follower's outcomes only, the
+// same for every command and family; the other draws and the canonical text without it unchanged.
+void test_samples_drift()
+{
+    Config c = Config::preset("tiny");
+    c.samples_np = 400;
+    c.validate();
+    Config d = c;
+    d.drift_sigma_m = 2.5;
+    d.validate();
+    CHECK(c.canonical_toml().find("drift_sigma_m") == std::string::npos, "no drift key without drift");
+    CHECK(d.canonical_toml().find("drift_sigma_m = 2.5") != std::string::npos, "drift key when set");
+    const RollData roll = SyntheticRollModel(c.roll_model).collect(c.command_values_rad(), c.step_s, 3);
+    const SampleSet a = build_samples(c, roll), b = build_samples(d, roll);
+    const uint32_t n = a.commands();
+    double sx = 0, sxx = 0, sy = 0;
+    for (uint32_t i = 0; i < a.count(); ++i) {
+        CHECK(a.airspeed_mps[2 * i] == b.airspeed_mps[2 * i], "airspeed draws unchanged");
+        const double nx = b.follower(i, 0, Family::hold).dx_m - a.follower(i, 0, Family::hold).dx_m;
+        const double ny = b.follower(i, 0, Family::hold).dy_m - a.follower(i, 0, Family::hold).dy_m;
+        for (uint32_t k = 0; k < n; ++k)
+            for (int f = 0; f < 3; ++f) {
+                const Family fam = static_cast<Family>(f);
+                const StepOutcome &fa = a.follower(i, k, fam), &fb = b.follower(i, k, fam);
+                CHECK(std::fabs(fb.dx_m - fa.dx_m - nx) < 1e-9 && std::fabs(fb.dy_m - fa.dy_m - ny) < 1e-9 &&
+                          fb.dpsi_rad == fa.dpsi_rad && fb.roll_end_rad == fa.roll_end_rad,
+                      "drift sample %u %u %d", i, k, f);
+                const StepOutcome &la = a.leader(i, k, fam), &lb = b.leader(i, k, fam);
+                CHECK(la.dx_m == lb.dx_m && la.dy_m == lb.dy_m && la.dpsi_rad == lb.dpsi_rad, "leader unchanged");
+            }
+        sx += nx;
+        sxx += nx * nx;
+        sy += ny;
+    }
+    const double m = sx / a.count(), sd = std::sqrt(sxx / a.count() - m * m);
+    CHECK(std::fabs(m) < 0.4 && std::fabs(sy / a.count()) < 0.4 && std::fabs(sd - 2.5) < 0.3,
+          "drift mean %g sd %g", m, sd);
+    d.drift_sigma_m = -1;
+    expect_error([&] { d.validate(); }, "drift_sigma_m");
+}
+
 // The identity the AVX-512 path relies on: for finite v and n in [1, 65536],
 //   flock_axis_round(fl(v - 1/2), n, clamp) == floor(min(max(v, 0), n - 1/2)).
 void test_round_identity()
@@ -568,6 +609,7 @@ int main()
     RUN(test_config);
     RUN(test_roll_data);
     RUN(test_samples_mirror);
+    RUN(test_samples_drift);
     RUN(test_round_identity);
     RUN(test_solver_determinism_and_fast_path);
     RUN(test_mirror_symmetry);
