@@ -16,7 +16,9 @@
 # (OUTDIR/table-1/*.png, OUTDIR/pursuit-1/*.png).
 # FLOCK_AGGREGATE_JSON=FILE: aggregate.py also writes its figures there (--json).
 # Environment: FLOCK_BENCH (default build/lcm/tools/hil/flock-bench); FLOCK_BENCH_ARGS, more
-# options for every run (e.g. "--plant jsbsim --wind 5@270 --turbulence moderate").
+# options for every run (e.g. "--plant jsbsim --wind 5@270 --turbulence moderate");
+# FLOCK_RUNS_KEEP=1: a run whose OUTDIR/CONTROLLER-SEED/metrics.json exists is not flown again
+# (a study resumed, or pursuit runs shared between variants).
 set -eu
 cd "$(dirname "$0")/../.."
 summary=""
@@ -40,6 +42,10 @@ for s in $(seq 1 "$n"); do
     d="$out/$c-$s"
     plot="--no-plot"
     [ "$s" = 1 ] && plot=""
+    if [ -n "${FLOCK_RUNS_KEEP:-}" ] && [ -s "$d/metrics.json" ] && [ -s "$d.txt" ]; then
+      grep '^follower\|^sensing' "$d.txt" | sed "s/^/seed $s $c: /" >&3
+      continue
+    fi
     # shellcheck disable=SC2086
     "$bench" run -t "$table" $rollopt $extra -s "$s" -d 180 -c "$c" -o "$d.lcmlog" --analyze "$d" $plot >"$d.txt" 3>&-
     grep '^follower\|^sensing' "$d.txt" | sed "s/^/seed $s $c: /" >&3

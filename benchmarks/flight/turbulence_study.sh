@@ -14,7 +14,8 @@
 # every run of this variant (e.g. "--follower-arg --drift-lead-s --follower-arg 2": drift
 # feedback for the table and the pursuit baseline alike); FLOCK_STUDY_ROWS, the rows to fly
 # (default all nine); FLOCK_STUDY_JOBS, rows flown at the same time (default 2). Rows already in
-# OUTDIR (ROW.json) are kept. Lock-step runs: the figures do not depend on the load.
+# OUTDIR (ROW.json) are kept, and so are runs already flown (run_seeds.sh FLOCK_RUNS_KEEP; 0 flies
+# them again). Lock-step runs: the figures do not depend on the load.
 set -eu
 cd "$(dirname "$0")/../.."
 table=${1:?usage: turbulence_study.sh TABLE [N] [OUTDIR]}
@@ -41,7 +42,8 @@ args_of() {
 fly_row() {
   r=$1
   a=$(args_of "$r")
-  FLOCK_BENCH=$bench FLOCK_BENCH_ARGS="--plant jsbsim $a $extra" FLOCK_AGGREGATE_JSON="$out/$r.json.tmp" \
+  FLOCK_RUNS_KEEP=${FLOCK_RUNS_KEEP:-1} FLOCK_BENCH=$bench FLOCK_BENCH_ARGS="--plant jsbsim $a $extra" \
+    FLOCK_AGGREGATE_JSON="$out/$r.json.tmp" \
     benchmarks/flight/run_seeds.sh "$table" "$n" "$out/$r" >"$out/$r.txt" 2>&1 || [ $? = 3 ]
   mv "$out/$r.json.tmp" "$out/$r.json"
   echo "row $r: done ($(tail -n 1 "$out/$r/../$r.txt" | cut -c1-60))"
