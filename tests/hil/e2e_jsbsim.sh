@@ -41,6 +41,9 @@ bad "plant must be kinematic or jsbsim" "$bench" run -t "$table" $o --plant 6dof
 bad "wind must be SPEED@FROM_DEG" "$bench" run -t "$table" $o --plant jsbsim --wind 5
 bad "wind speed must be 0..15" "$bench" run -t "$table" $o --plant jsbsim --wind 40@90
 bad "turbulence must be off, light" "$bench" run -t "$table" $o --plant jsbsim --turbulence strong
+bad "turbulence-field must be field, shared or independent" "$bench" run -t "$table" $o --plant jsbsim \
+  --turbulence light --turbulence-field global
+bad "need --plant jsbsim" "$bench" run -t "$table" $o --turbulence-field shared
 bad "kinematic plant's" "$bench" run -t "$table" $o --plant jsbsim --roll x.h5
 bad "is not an executable program" "$bench" run -t "$table" $o --plant jsbsim --jsbsim-plant "$work/none"
 FLOCK_PYTHON="$work/no-venv/bin/python" bad "no Python environment for the JSBSim plant" \
