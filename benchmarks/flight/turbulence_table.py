@@ -28,16 +28,16 @@ def fmt_rec(v):
 
 
 def print_rows(variants):
-    print("%-10s %-9s %7s %7s %8s %8s %6s %5s %5s %7s %6s" % ("row", "variant", "rec tab", "rec pur", "g tab",
-          "g pur", "g red", "ann t", "ann p", "fused", "never"))
+    print("%-10s %-9s %5s %7s %7s %8s %8s %6s %5s %5s %7s %6s" % ("row", "variant", "seeds", "rec tab", "rec pur",
+          "g tab", "g pur", "g red", "ann t", "ann p", "fused", "never"))
     for row in ROWS:
         for name, d in variants:
             r = load(d, row)
             if r is None:
                 continue
             t, p = r["table"], r["pursuit"]
-            print("%-10s %-9s %7s %7s %6.2f m %6.2f m %5.0f%% %4.0f%% %4.0f%% %5.1f %3d/%d" % (
-                row, name, fmt_rec(t["median_recovery"]), fmt_rec(p["median_recovery"]), t["mean_after"],
+            print("%-10s %-9s %5d %7s %7s %6.2f m %6.2f m %5.0f%% %4.0f%% %4.0f%% %5.1f %3d/%d" % (
+                row, name, t["followers"] // 2, fmt_rec(t["median_recovery"]), fmt_rec(p["median_recovery"]), t["mean_after"],
                 p["mean_after"], 100 * (1 - t["mean_after"] / p["mean_after"]), 100 * t["annulus"],
                 100 * p["annulus"], t["fused"], t["never"], t["followers"]))
 
