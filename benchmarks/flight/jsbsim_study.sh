@@ -6,7 +6,8 @@
 #   2  JSBSim plant (flock-bench run --plant jsbsim), the same policy
 #   3  JSBSim plant, policy solved from JSBSim-identified roll data (flock-rollid jsbsim;
 #      paper preset with Np 200: flockgen solve --preset paper --samples 200 --roll-data)
-#   4  as 3, with a 5 m/s steady wind from 270 deg and moderate turbulence
+#   4  as 3, with a 5 m/s steady wind from 270 deg and moderate turbulence on independent
+#      streams (--turbulence-field independent: the plant as it was when the study was made)
 # and prints one line per row, with the targets of the study: in rows 3 and 4 the table's
 # median recovery and mean g after recovery within 20% of row 1's; in every row the table's
 # mean g after recovery at least 25% below the baseline's. Exit status 3 if a target is missed.
@@ -59,14 +60,14 @@ row() {
 row 1 "$out/synth/policy.flkt"
 row 2 "$out/synth/policy.flkt" --plant jsbsim
 row 3 "$out/jsbsim/policy.flkt" --plant jsbsim
-row 4 "$out/jsbsim/policy.flkt" --plant jsbsim --wind 5@270 --turbulence moderate
+row 4 "$out/jsbsim/policy.flkt" --plant jsbsim --wind 5@270 --turbulence moderate --turbulence-field independent
 diag=${FLOCK_STUDY_DIAG:-1}
 if [ "$diag" != 0 ]; then
   row 1a "$out/synth/policy.flkt" --airspeed-sigma 0
   row 3k "$out/jsbsim/policy.flkt" --airspeed-sigma 0 --roll "$out/roll-jsbsim.h5"
   row 4w "$out/jsbsim/policy.flkt" --plant jsbsim --wind 5@270
-  row 4t "$out/jsbsim/policy.flkt" --plant jsbsim --turbulence moderate
-  row 4s "$out/jsbsim/policy.flkt" --plant jsbsim --wind 5@270 --turbulence moderate \
+  row 4t "$out/jsbsim/policy.flkt" --plant jsbsim --turbulence moderate --turbulence-field independent
+  row 4s "$out/jsbsim/policy.flkt" --plant jsbsim --wind 5@270 --turbulence moderate --turbulence-field independent \
     --jsbsim-plant benchmarks/flight/flock-jsbsim-shared-turbulence
 fi
 t2=$(date +%s)
