@@ -21,11 +21,13 @@ import sys
 
 import numpy as np
 
+from flock import cli, files
+
 MIN_STEPS = 30            # fewer steps give no useful interval
 
 
-class DriftError(Exception):
-    """Refused input or a failed run; the message is one line."""
+class DriftError(cli.Refusal):
+    """Refused input (bad input data by default, EXIT_USAGE for an option) or a failed run; one line."""
 
 
 def step_drift(s0, s1):
@@ -80,8 +82,8 @@ def fly_jsbsim(minutes, seed, turbulence, field, wind, separation_m=60.0):
           {"id": 1, "x_m": -separation_m, "y_m": 0.0, "altitude_m": 200.0, "heading_rad": 0.0}]
     try:
         plant = fj.Plant(ac, seed=seed, wind=wind, turbulence=turbulence, turbulence_field=field)
-    except fj.PlantError as e:
-        raise DriftError(str(e)) from None
+    except fj.PlantError as e:  # --turbulence, --turbulence-field
+        raise DriftError(str(e), cli.EXIT_USAGE) from None
     rng = random.Random(seed)
     steps = int(round(minutes * 30))
     prev = plant.states()
@@ -120,18 +122,18 @@ def run(args):
     try:
         wind = fj.parse_wind(args.wind)
     except fj.PlantError as e:
-        raise DriftError(str(e)) from None
+        raise DriftError(str(e), cli.EXIT_USAGE) from None
     if not (1.0 <= args.minutes <= 600.0):
-        raise DriftError("--minutes must be in [1, 600]")
+        raise DriftError("--minutes must be in [1, 600]", cli.EXIT_USAGE)
     speeds, drifts = fly_jsbsim(args.minutes, args.seed, args.turbulence, args.turbulence_field, wind)
     res = estimate(speeds, drifts)
     source = ("JSBSim, %g min, seed %d, turbulence %s on %s, wind %g m/s from %g deg"
               % (args.minutes, args.seed, args.turbulence, args.turbulence_field, wind[0], wind[1]))
     text = fragment(res, source)
-    tmp = args.output + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, args.output)
+    try:
+        files.write_text(args.output, text)
+    except OSError as e:
+        raise DriftError("cannot write '%s': %s" % (args.output, e.strerror), cli.EXIT_IO) from None
     sys.stdout.write(text)
     print("flock-rollid: wrote %s" % args.output)
     return 0

@@ -30,7 +30,7 @@ import sys
 
 import numpy as np
 
-from flock import cli, table
+from flock import cli, files, table
 from flock.host import CH_STATE
 from flock import rollid as fr  # the DataFlash and CSV readers
 
@@ -425,8 +425,7 @@ def run(argv):
     rows, lo, hi, _ = estimate(counts, args.prior_strength)
     text = fragment(rows, counts, commands, args, jumps, args.files)
     try:
-        with open(args.output, "w") as f:
-            f.write(text)
+        files.write_text(args.output, text)
     except OSError as e:
         raise FitError("cannot write '%s': %s" % (args.output, e.strerror), cli.EXIT_IO) from None
     report(rows, lo, hi, counts, commands, jumps, outside, no_cmd, args.output)

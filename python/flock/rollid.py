@@ -27,7 +27,7 @@ import tempfile
 
 import numpy as np
 
-from flock import cli
+from flock import cli, files
 
 FAMILIES = ("decrease", "hold", "increase")
 GRID_TOL_DEG = 0.5        # a setpoint within this of the command grid is on it
@@ -121,9 +121,8 @@ def check_counts(fams, min_per_family, what):
 
 def write_h5(path, fams, dt_s, step_s, source):
     import h5py
-    tmp = path + ".tmp"
     try:
-        with h5py.File(tmp, "w") as f:
+        with files.atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
             f.attrs["format"] = np.bytes_("flock-roll")
             f.attrs["format_version"] = np.uint32(1)
             f.attrs["dt_s"] = float(dt_s)
@@ -132,10 +131,7 @@ def write_h5(path, fams, dt_s, step_s, source):
             f.attrs["source"] = np.bytes_(source.encode("ascii", "replace"))
             for fam in FAMILIES:
                 f.create_dataset(fam, data=np.asarray(fams[fam], dtype=np.float64))
-        os.replace(tmp, path)
     except OSError as e:
-        with contextlib.suppress(OSError):
-            os.remove(tmp)
         raise RollIdError("cannot write '%s': %s" % (path, e), cli.EXIT_IO) from None
 
 
@@ -398,7 +394,7 @@ def run(argv):
         try:
             return drift_id.run(args)
         except drift_id.DriftError as e:
-            raise RollIdError(str(e)) from None
+            raise RollIdError(str(e), e.code) from None
     if args.dt > args.step / 2:
         raise RollIdError("--dt must be at most half of --step", cli.EXIT_USAGE)
     if abs(args.step / args.dt - round(args.step / args.dt)) > 1e-6:

@@ -12,6 +12,7 @@ import os
 import re
 import struct
 import subprocess
+import tempfile
 import unittest
 import zlib
 
@@ -124,6 +125,37 @@ class Helpers(unittest.TestCase):
 def run(program, *args, env=None):
     return subprocess.run([os.path.join(BUILD, program)] + list(args), capture_output=True, text=True,
                           timeout=120, env=env, stdin=subprocess.DEVNULL)
+
+
+class AtomicWriter(unittest.TestCase):
+    """flock.files: the old content or the new, never a part; nothing left beside it."""
+
+    def test_replaces_whole_and_leaves_nothing(self):
+        from flock import files
+        with tempfile.TemporaryDirectory() as d:
+            p = os.path.join(d, "out.toml")
+            files.write_text(p, "old\n")
+            files.write_text(p, "new\n")
+            self.assertEqual(open(p).read(), "new\n")
+            self.assertEqual(os.listdir(d), ["out.toml"])
+            mask = os.umask(0)
+            os.umask(mask)
+            self.assertEqual(os.stat(p).st_mode & 0o777, 0o666 & ~mask)
+
+    def test_a_failed_write_keeps_the_old_file(self):
+        from flock import files
+        with tempfile.TemporaryDirectory() as d:
+            p = os.path.join(d, "out.h5")
+            files.write_text(p, "old\n")
+            with self.assertRaises(RuntimeError):
+                with files.atomic_path(p) as tmp:
+                    with open(tmp, "w") as f:
+                        f.write("half")
+                    raise RuntimeError("the writer failed")
+            self.assertEqual(open(p).read(), "old\n")
+            self.assertEqual(os.listdir(d), ["out.h5"])
+        with self.assertRaises(OSError):
+            files.write_text("/nonexistent-folder/x", "x")
 
 
 class Programs(unittest.TestCase):
