@@ -23,6 +23,7 @@ import math
 import os
 import re
 import select
+import struct
 import subprocess
 import sys
 import time
@@ -189,7 +190,7 @@ def test_log():
             with open(log, "rb") as f:
                 data = f.read()
             with open(cut, "wb") as f:
-                f.write(data[:len(data) * 2 // 3 + 7])
+                f.write(data[:cut_inside_event(data)])
             # Both views start together; the truncated log's is checked after the whole log's.
             views = [subprocess.Popen([VIEW, "--port", "0"] + args, stdout=subprocess.PIPE, text=True) for args in
                      ([log, "--paused", "--origin", ",".join(str(v) for v in ORIGIN)], [cut, "--speed", "100"])]
@@ -234,6 +235,20 @@ def test_log():
         for v in views:
             v.terminate()
             v.wait()
+
+
+def cut_inside_event(data):
+    """A length that ends 7 bytes into the header of the first event starting past two thirds of
+    the log (LCM's framing: magic, event number, utime, channel and data lengths, channel, data),
+    so the cut copy is truncated whatever the log's events happen to be."""
+    off = 0
+    while off + 28 <= len(data):
+        magic, _, _, ch_len, data_len = struct.unpack_from(">IqqII", data, off)
+        check(magic == 0xEDA1DA01, "the bench log does not frame at byte %d" % off)
+        if off >= len(data) * 2 // 3:
+            return off + 7
+        off += 28 + ch_len + data_len
+    check(False, "the bench log has no event past two thirds of it")
 
 
 def test_truncated(b, url):
