@@ -198,7 +198,8 @@ class Watch:
             except ProcessLookupError:
                 break
             now = self.sim_time()
-            if now >= self.next_sample:
+            # not at the flight's end: the followers exit after its last tick, closing their fds
+            if now >= self.next_sample and now < self.a.duration_s:
                 self.samples.append(dict(t_s=now, wall=time.time(), procs=self.followers()))
                 self.next_sample = (int(now // 60) + 1) * 60.0
             while todo and now >= todo[0][0]:

@@ -42,9 +42,7 @@ if(TARGET forge_flood)
   add_test(NAME hil.soak_short
     COMMAND ${PROJECT_SOURCE_DIR}/benchmarks/soak/soak.sh ${CMAKE_BINARY_DIR} ${_table} ${_work}/soak
             --duration-s 300 --short --flood-s 2 --flood-rate 300)
-  # Label slow: not in the sanitizer run, whose slow process start can precede the samples taken
-  # at the first simulated minutes of a restarted follower (its fds counted before LCM is open).
-  set_tests_properties(hil.soak_short PROPERTIES FIXTURES_REQUIRED tiny_table LABELS "e2e;slow" TIMEOUT 60
+  set_tests_properties(hil.soak_short PROPERTIES FIXTURES_REQUIRED tiny_table LABELS e2e TIMEOUT 60
     ENVIRONMENT "${_python_env}")
 endif()
 
