@@ -1,8 +1,8 @@
 # Performance benchmarks (not tests; each has a script beside it that prints its figures).
-#   generator/  flockgen-bench: paper-preset solve, gather floor, speed-up over the plain backup
-#   table/      bench_table: policy table size and lookup latency
+#   generator/  solver_timing: paper-preset solve, gather floor, speed-up over the plain backup
+#   table/      table_size_latency: policy table size and lookup latency
 #   cortex-m/   cortexm_count: Cortex-M4F instruction counts of the table lookups (Unicorn)
-#   signing/    bench_signing: sign and verify time per state message; follower-cpu.sh,
+#   signing/    signing_timing: sign and verify time per state message; follower-cpu.sh,
 #               replay-lease.sh (the replay state's writes and CPU, lease against none)
 #   soak/       soak.py: the followers for an hour of simulated flight with faults; forge_flood;
 #               chain.py: bridge, simulated autopilot and follower in real time with link faults

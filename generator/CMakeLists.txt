@@ -27,7 +27,7 @@ add_library(flock_gen STATIC
   src/samples.cpp
   src/solver.cpp
   src/reference.cpp
-  src/policy_h5.cpp
+  src/policy_file.cpp
   src/horizons.cpp
   src/h5util.cpp
   src/progress.cpp

@@ -22,7 +22,7 @@ target_compile_definitions(flock_policy_files_core PRIVATE _POSIX_C_SOURCE=20080
 target_link_libraries(flock_policy_files_core PUBLIC flock::runtime)
 target_compile_options(flock_policy_files_core PRIVATE ${flock_pf_warnings})
 
-add_library(flock_policy_files STATIC src/policy_h5.c)
+add_library(flock_policy_files STATIC src/policy_files.c)
 add_library(flock::policy_files ALIAS flock_policy_files)
 set_target_properties(flock_policy_files PROPERTIES
   C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)

@@ -66,9 +66,9 @@ add_dependencies(flock_python flock_view_geodetic)
 set(FLOCK_PYTHON_PROGRAMS
   flock-rollid:rollid
   flock-fit-leader:fit_leader
-  flock-jsbsim:jsbsim_plant
+  flock-jsbsim:jsbsim
   flock-sim-autopilot:sim_autopilot
-  flock-bench-plot:plot_run
+  flock-bench-plot:bench_plot
   flock-view:view)
 set(_exec FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 foreach(_p IN LISTS FLOCK_PYTHON_PROGRAMS)
@@ -95,7 +95,7 @@ endforeach()
 
 if(FLOCK_INSTALL)
   # The package and its generated modules in one folder; the JSBSim aircraft two levels above
-  # it, as in the source tree (flock.jsbsim_plant finds aircraft/ there).
+  # it, as in the source tree (flock.jsbsim finds aircraft/ there).
   install(DIRECTORY flock DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/python FILES_MATCHING PATTERN "*.py"
           PATTERN "*.html" PATTERN "*.css" PATTERN "*.js" PATTERN "__pycache__" EXCLUDE)
   install(DIRECTORY ${_gen} DESTINATION ${CMAKE_INSTALL_DATADIR}/flock/python FILES_MATCHING PATTERN "*.py")

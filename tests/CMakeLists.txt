@@ -30,7 +30,7 @@ if(FLOCK_BUILD_TOOLS)
   add_subdirectory(inspect)        # flock-inspect end to end
   add_subdirectory(mavlink)        # flock-mavlink: rules, frames, geodetic, e2e with a simulated ArduPlane
   add_subdirectory(systemd)        # the service: units verified and scored, flock-launch's start checks
-  add_subdirectory(fitleader)      # flock-fit-leader: the leader's command chain from logs (Python, .venv)
+  add_subdirectory(fit-leader)      # flock-fit-leader: the leader's command chain from logs (Python, .venv)
   add_subdirectory(python)         # the Python package flock: generated modules, table header, programs' refusals
   add_subdirectory(view)           # flock-view in headless Chromium: a bench log and a live run (Python, .venv)
 endif()

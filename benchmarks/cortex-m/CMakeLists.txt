@@ -1,6 +1,6 @@
 # Cortex-M4F instruction counts of the table lookups (README.md here): the runtime cross-built
 # for the Cortex-M4F (build-target.sh: arm-none-eabi-gcc) and run in the Unicorn engine
-# (libunicorn-dev) by cortexm_count. Used by bench-cortex-m.sh and by the ctest check
+# (libunicorn-dev) by cortexm_count. Used by cortexm-count.sh and by the ctest check
 # runtime.table.cortexm.* (tests/runtime/CMakeLists.txt).
 find_program(FLOCK_ARM_GCC arm-none-eabi-gcc)
 find_library(FLOCK_UNICORN_LIB unicorn)
@@ -18,7 +18,7 @@ if(FLOCK_ARM_GCC AND FLOCK_UNICORN_LIB AND FLOCK_UNICORN_INCLUDE)
   add_executable(cortexm_count cortexm_count.c)
   set_target_properties(cortexm_count PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
   target_include_directories(cortexm_count PRIVATE ${FLOCK_UNICORN_INCLUDE})
-  target_link_libraries(cortexm_count PRIVATE flock::runtime ${FLOCK_UNICORN_LIB})
+  target_link_libraries(cortexm_count PRIVATE flock::runtime flock::host ${FLOCK_UNICORN_LIB})
   target_compile_options(cortexm_count PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
   add_dependencies(cortexm_count flock_target_elf)
   set(FLOCK_CORTEXM_ELF ${elf} CACHE INTERNAL "Cortex-M4F image for cortexm_count")

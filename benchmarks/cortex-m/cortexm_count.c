@@ -34,6 +34,7 @@
 
 #include <unicorn/unicorn.h>
 
+#include "flock/host/parse.h"
 #include "flock/table.h"
 #include "flock/table_format.h"
 
@@ -67,6 +68,15 @@ static void die(const char *what)
 {
     fprintf(stderr, "cortexm_count: %s\n", what);
     exit(2);
+}
+
+/* An option's whole number in [lo, hi], else the one refusal line and exit 2 (docs/architecture.md). */
+static int64_t whole_number(const char *option, const char *text, int64_t lo, int64_t hi)
+{
+    int64_t v = 0;
+    const host_parse_status_t st = host_parse_int64(text, lo, hi, &v);
+    if (st != HOST_PARSE_OK) exit(host_option_error("cortexm_count", option, text, st, (double)lo, (double)hi));
+    return v;
 }
 
 static uint32_t le32(const uint8_t *p)
@@ -370,13 +380,14 @@ static void parse(int argc, char **argv, options_t *o)
             die("option without a value");
         }
         if (strcmp(a, "--states") == 0) {
-            o->states = strtoul(v, NULL, 10);
+            o->states = (size_t)whole_number(a, v, 1, INT32_MAX);
         } else if (strcmp(a, "--seed") == 0) {
-            rng_state ^= strtoull(v, NULL, 10) * 0x2545F4914F6CDD1Dull;
-        } else if (strcmp(a, "--cpi") == 0) {
-            o->cpi = strtod(v, NULL);
-        } else if (strcmp(a, "--mhz") == 0) {
-            o->mhz = strtod(v, NULL);
+            rng_state ^= (uint64_t)whole_number(a, v, 0, INT64_MAX) * 0x2545F4914F6CDD1Dull;
+        } else if (strcmp(a, "--cpi") == 0 || strcmp(a, "--mhz") == 0) {
+            double x = 0.0;
+            const host_parse_status_t st = host_parse_double(v, 0.01, 1e6, &x);
+            if (st != HOST_PARSE_OK) exit(host_option_error("cortexm_count", a, v, st, 0.01, 1e6));
+            *(a[2] == 'c' ? &o->cpi : &o->mhz) = x;
         } else {
             die("unknown option");
         }
@@ -387,7 +398,7 @@ static void parse(int argc, char **argv, options_t *o)
     }
 }
 
-/* A random leader/follower pair and previous command, as benchmarks/table/bench_table.cpp draws them. */
+/* A random leader/follower pair and previous command, as benchmarks/table/table_size_latency.cpp draws them. */
 static float random_pair(flock_aircraft_t ac[2])
 {
     int k;

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""An experiment of the JSBSim study (docs/RESULTS.md): the plant of python/flock/jsbsim_plant.py
+"""An experiment of the JSBSim study (docs/RESULTS.md): the plant of python/flock/jsbsim.py
 with one turbulence stream for all aircraft instead of one per aircraft (each aircraft's JSBSim
 gets the seed the first one gets), as if the aircraft, tens of metres apart, flew through the same
 gusts of a field whose scale length (about 300 m at 200 m altitude, MIL-F-8785C) is much longer
@@ -7,7 +7,7 @@ than their separation. Everything else is the plant's. Run by flock-jsbsim-share
 (flock-bench run --plant jsbsim --jsbsim-plant benchmarks/flight/flock-jsbsim-shared-turbulence)."""
 import sys
 
-from flock import jsbsim_plant as fj
+from flock import jsbsim as fj
 
 _M = 2**31 - 1
 _init = fj.Aircraft.__init__

@@ -3,13 +3,13 @@
 # "The merged kernel"). Three rows: the paper preset (K = 4, Np = 1000), the default preset
 # `flock` (K = 8, Np = 1000) and the fine grid (2.5 m, 7.5 deg) at Np = 200.
 #
-# Each row is SAMPLED by default: flockgen-bench --compare-kernels runs both kernels, and the
+# Each row is SAMPLED by default: solver_timing --compare-kernels runs both kernels, and the
 # gather floor, interleaved twice on every STRIDE-th slice of one stage (the transition is the
 # same every stage, so one stage's slices stand for the solve's), and prints wall and CPU time,
 # the reads of V each kernel performed, the floor's time for those reads, the solve's memory
 # and the process's peak RSS. WHOLE="paper ..." solves those presets whole instead, once per
 # kernel (flockgen --kernel K under /usr/bin/time: wall, peak RSS, reads of V), then compares
-# the two policy.h5 (flockgen-bench --compare-policies: V0, F0 and its ties).
+# the two policy.h5 (solver_timing --compare-policies: V0, F0 and its ties).
 #
 # usage: benchmarks/generator/kernel_study.sh [OUTDIR]
 # Environment: BUILD (default build/dev), STRIDE_PAPER (default 64), STRIDE_FLOCK (default 64),
@@ -20,7 +20,7 @@ set -eu
 cd "$(dirname "$0")/../.."
 out=${1:-build/kernel-study}
 build=${BUILD:-build/dev}
-bench=$build/benchmarks/generator/flockgen-bench
+timing=$build/benchmarks/generator/solver_timing
 flockgen=$build/generator/flockgen
 rows=${ROWS:-paper flock fine}
 whole=${WHOLE:-}
@@ -41,7 +41,7 @@ solve_whole() {
     echo "whole: $p${2:+ ($2)}, kernel $k: wall $wall s, peak RSS $((kib / 1024)) MiB, $reads reads of V" \
       "(load after: $(uptime | sed 's/.*load average: //'))"
   done
-  "$bench" --compare-policies "$out/$p-reference.h5" "$out/$p-merged.h5" | sed 's/^/whole: /'
+  "$timing" --compare-policies "$out/$p-reference.h5" "$out/$p-merged.h5" | sed 's/^/whole: /'
 }
 
 for p in $rows; do
@@ -61,7 +61,7 @@ for p in $rows; do
   esac
   echo "== $p (sampled: every $stride-th slice of one stage; load $(uptime | sed 's/.*load average: //'))"
   # shellcheck disable=SC2086
-  "$bench" --preset "$p" $samples --compare-kernels --floor-stride "$stride" >"$out/$p.txt"
+  "$timing" --preset "$p" $samples --compare-kernels --floor-stride "$stride" >"$out/$p.txt"
   grep -v '^cpu:\|^machine: 2 OpenMP' "$out/$p.txt" | sed 's/^/   /'
 done
 echo "machine: load at end $(uptime | sed 's/.*load average: //')"

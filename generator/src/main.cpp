@@ -31,7 +31,7 @@
 #include "flockgen/config.hpp"
 #include "flockgen/error.hpp"
 #include "flockgen/horizons.hpp"
-#include "flockgen/policy_h5.hpp"
+#include "flockgen/policy_file.hpp"
 #include "flockgen/progress.hpp"
 #include "flockgen/resources.hpp"
 #include "flockgen/roll_data.hpp"

@@ -26,7 +26,7 @@ struct SliceCode {
 SliceCode encode_slice(const int8_t* slice, uint32_t n1, uint32_t n2, uint32_t budget);
 
 // Adds the decisions the slice's coding makes to counts[2 * ctx + bit] (for training the
-// model's probabilities: bench_table --train-codec2). Raw bits are not counted.
+// model's probabilities: table_size_latency --train-codec2). Raw bits are not counted.
 void count_contexts(const int8_t* slice, uint32_t n1, uint32_t n2, uint32_t budget, std::vector<uint64_t>& counts);
 
 }  // namespace codec2

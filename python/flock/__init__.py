@@ -5,9 +5,9 @@ bin/<program> run them with the project's Python):
 
   flock.rollid          flock-rollid          roll-response identification, writes roll.h5
   flock.fit_leader      flock-fit-leader      the leader's command chain from logs
-  flock.jsbsim_plant    flock-jsbsim          the JSBSim 6-DoF plant process of flock-bench
+  flock.jsbsim          flock-jsbsim          the JSBSim 6-DoF plant process of flock-bench
   flock.sim_autopilot   flock-sim-autopilot   a simulated ArduPlane for flock-mavlink
-  flock.plot_run        flock-bench-plot      figures of one flock-bench run
+  flock.bench_plot      flock-bench-plot      figures of one flock-bench run
   flock.view            flock-view            the flock's LCM traffic, live or from a log, in the browser
   flock.autopilot_steps (no program)          step responses of the Zagi's autopilot
 

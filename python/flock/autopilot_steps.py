@@ -12,7 +12,7 @@ import math
 import sys
 
 from flock import cli
-from flock import jsbsim_plant as fj
+from flock import jsbsim as fj
 
 SAMPLE_S = 0.05
 SETTLE_S = 10.0      # hold the first setpoint this long before the step

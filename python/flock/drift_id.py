@@ -1,7 +1,7 @@
 """flock-rollid drift: how much the air moves two aircraft apart (docs/jsbsim.md, "Drift
 identification").
 
-From JSBSim flights of a leader and a follower in the plant (flock.jsbsim_plant): each
+From JSBSim flights of a leader and a follower in the plant (flock.jsbsim): each
 2 s step, each aircraft's drift is its ground displacement minus the air-relative chord
 (airspeed x time along the mean heading of a constant-rate turn, the estimate flock-follower's
 drift feedback makes); the relative drift is the follower's minus the leader's. Estimated, with
@@ -87,7 +87,7 @@ def estimate(airspeeds, drifts):
 def fly_jsbsim(minutes, seed, turbulence, field, wind, separation_m=60.0):
     """A leader and a follower separation_m behind it, flying the same random roll schedule
     (the paper's U(r) every 2 s within +-30 deg), in the plant. Returns (airspeeds, drifts)."""
-    from flock import jsbsim_plant as fj
+    from flock import jsbsim as fj
     ac = [{"id": 0, "x_m": 0.0, "y_m": 0.0, "altitude_m": 200.0, "heading_rad": 0.0},
           {"id": 1, "x_m": -separation_m, "y_m": 0.0, "altitude_m": 200.0, "heading_rad": 0.0}]
     try:
@@ -300,7 +300,7 @@ def run(args):
     for k, v in JSBSIM_DEFAULTS.items():
         if getattr(args, k) is None:
             setattr(args, k, v)
-    from flock import jsbsim_plant as fj
+    from flock import jsbsim as fj
     try:
         wind = fj.parse_wind(args.wind)
     except fj.PlantError as e:

@@ -321,7 +321,7 @@ def read_dataflash(path, what=None):
 def jsbsim_runs(windows, runs, seed, turbulence, wind, dt_s, step_s, command_step_deg=10.0, max_deg=30.0,
                 altitude_m=200.0, airspeed_mps=18.0, burn_in=5):
     """The paper's Monte Carlo procedure on the JSBSim Zagi."""
-    from flock import jsbsim_plant as fj
+    from flock import jsbsim as fj
     per = dt_s / fj.DT_S
     if abs(per - round(per)) > 1e-9 or round(per) < 1:
         raise RollIdError("dt %.6f s must be a whole number of JSBSim steps of 1/120 s" % dt_s, cli.EXIT_USAGE)
@@ -428,7 +428,7 @@ def run(argv):
         raise RollIdError("--step must be a whole number of --dt", cli.EXIT_USAGE)
     skipped = None
     if args.source == "jsbsim":
-        from flock import jsbsim_plant as fj
+        from flock import jsbsim as fj
         try:
             wind = fj.parse_wind(args.wind)
         except fj.PlantError as e:

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """flock-sim-autopilot: a simulated ArduPlane for the MAVLink bridge's tests (docs/mavlink.md).
 
-One JSBSim Zagi (flock.jsbsim_plant.Aircraft: its autopilot holds altitude and
+One JSBSim Zagi (flock.jsbsim.Aircraft: its autopilot holds altitude and
 airspeed as TECS would and tracks a roll setpoint), flown in real time, speaking MAVLink 2 over
 UDP (pymavlink, ardupilotmega dialect) like ArduPlane where flock-mavlink depends on it:
 
@@ -78,7 +78,7 @@ import time
 
 os.environ.setdefault("MAVLINK20", "1")
 from flock import cli  # noqa: E402
-from flock import jsbsim_plant as flock_jsbsim  # noqa: E402
+from flock import jsbsim as flock_jsbsim  # noqa: E402
 from flock.angles import wrap_pi  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mav  # noqa: E402
 

@@ -57,7 +57,7 @@ enum { C2_MODE_START = 0, C2_MODE_V0 = 1, C2_MODE_V = 2, C2_MODE_PASS = 3, C2_MO
 
 /*
  * Probability (in 1/4096) that the decision of each context is 0, measured on the
- * paper policy's distinct slices (bench_table --train-codec2) and clamped to
+ * paper policy's distinct slices (table_size_latency --train-codec2) and clamped to
  * [16, 4080]. Changing a value changes the codec: the tables would not decode.
  */
 static const uint16_t c2_prob[C2_CONTEXTS] = {

@@ -1,4 +1,4 @@
-# The JSBSim Zagi (aircraft/zagi), its autopilot and the plant (python/flock/jsbsim_plant.py): step responses,
+# The JSBSim Zagi (aircraft/zagi), its autopilot and the plant (python/flock/jsbsim.py): step responses,
 # wind and turbulence, determinism, the stdin/stdout protocol. Pure Python (no C or C++ code),
 # so labelled slow: the sanitizer pass skips it.
 include(${CMAKE_CURRENT_SOURCE_DIR}/../python.cmake)

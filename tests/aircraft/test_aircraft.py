@@ -1,4 +1,4 @@
-"""The JSBSim Zagi and its autopilot (aircraft/zagi) and the plant (python/flock/jsbsim_plant.py):
+"""The JSBSim Zagi and its autopilot (aircraft/zagi) and the plant (python/flock/jsbsim.py):
 step responses within the bounds docs/jsbsim.md states, wind and turbulence doing what they
 should, determinism for a seed, and the stdin/stdout protocol including its refusals.
 Run by ctest (tests/aircraft/CMakeLists.txt) with the project's venv python."""
@@ -12,7 +12,7 @@ import sys
 import unittest
 
 from flock import autopilot_steps  # noqa: E402
-from flock import jsbsim_plant as fj  # noqa: E402
+from flock import jsbsim as fj  # noqa: E402
 
 
 
@@ -108,7 +108,7 @@ class Plant(unittest.TestCase):
 
 
 def serve(lines):
-    r = subprocess.run([sys.executable, "-P", "-m", "flock.jsbsim_plant"], input="".join(json.dumps(x) + "\n" if not isinstance(x, str) else x
+    r = subprocess.run([sys.executable, "-P", "-m", "flock.jsbsim"], input="".join(json.dumps(x) + "\n" if not isinstance(x, str) else x
                                                            for x in lines),
                        capture_output=True, text=True, timeout=120)
     return r.returncode, [json.loads(x) for x in r.stdout.splitlines()], r.stderr

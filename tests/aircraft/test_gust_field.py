@@ -75,7 +75,7 @@ class PlantSharing(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        from flock import jsbsim_plant as fj
+        from flock import jsbsim as fj
         cls.fj = fj
         cls.pair = [{"id": 0, "x_m": 0.0, "y_m": 0.0, "altitude_m": 200.0, "heading_rad": 0.0},
                     {"id": 1, "x_m": 0.0, "y_m": 0.0, "altitude_m": 200.0, "heading_rad": 0.0}]

@@ -18,7 +18,7 @@
 
 #include "flock/table.h"
 #include "flockgen/error.hpp"
-#include "flockgen/policy_h5.hpp"
+#include "flockgen/policy_file.hpp"
 #include "flockgen/table_writer.hpp"
 
 namespace {

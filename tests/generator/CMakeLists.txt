@@ -51,11 +51,11 @@ add_test(NAME gen_horizons COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_horizon
          $<$<TARGET_EXISTS:flock-inspect>:$<TARGET_FILE:flock-inspect>>)
 set_tests_properties(gen_horizons PROPERTIES LABELS e2e TIMEOUT 300)
 
-# flockgen-bench --floor-only, where the benchmarks are built (benchmarks/generator).
-if(TARGET flockgen-bench)
-  add_test(NAME gen_bench_floor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bench_floor.sh
-    $<TARGET_FILE:flockgen-bench> ${CMAKE_CURRENT_BINARY_DIR})
-  set_tests_properties(gen_bench_floor PROPERTIES LABELS e2e TIMEOUT 120)
+# solver_timing --floor-only, where the benchmarks are built (benchmarks/generator).
+if(TARGET solver_timing)
+  add_test(NAME gen_solver_timing COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_solver_timing.sh
+    $<TARGET_FILE:solver_timing> ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(gen_solver_timing PROPERTIES LABELS e2e TIMEOUT 120)
 endif()
 
 # Concurrent `flockgen pack` of one policy to one path (the atomic file writer of policy-files):

@@ -27,7 +27,7 @@
 
 #include "check.hpp"
 #include "flockgen/error.hpp"
-#include "flockgen/policy_h5.hpp"
+#include "flockgen/policy_file.hpp"
 #include "flockgen/reference.hpp"
 #include "flockgen/rng.hpp"
 #include "flockgen/samples.hpp"
@@ -91,7 +91,7 @@ int main(int argc, char** argv)
     CHECK(rc == 0, "'%s' exited with %d", cmd.c_str(), rc);
     if (rc != 0) return 1;
     try {
-        const PolicyFile p = read_policy_h5(out);
+        const PolicyFile p = read_policy_file(out);
         CHECK(p.v1.size() == p.v0.size() && !p.v1.empty(), "V1 missing");
         if (!config.empty()) audit_leader(p);
         const double rad = 3.14159265358979323846 / 180.0;

@@ -192,7 +192,7 @@ class TestUsage(unittest.TestCase):
 
 
 class TestInfo(unittest.TestCase):
-    def test_json_matches_policy_h5(self):
+    def test_json_matches_policy_file(self):
         p = policy("a")
         j = run_json("info", "--json", path("a.flkt"))
         self.assertEqual(j["format_version"], 1)

@@ -1,7 +1,7 @@
 // plant.hpp - what flies the simulated aircraft of a bench run, behind one interface:
 // the kinematic plant (the generator's stochastic model, AircraftModel in scenario.hpp; the
 // default) and the JSBSim plant (every aircraft a 6-DoF Zagi under its autopilot, flown by
-// the lock-step plant process flock-jsbsim, python/flock/jsbsim_plant.py, protocol in docs/jsbsim.md).
+// the lock-step plant process flock-jsbsim, python/flock/jsbsim.py, protocol in docs/jsbsim.md).
 // See docs/bench.md, "The plant".
 #pragma once
 

@@ -8,7 +8,7 @@ add_library(flock_inspect_core STATIC
   canvas.c
   font.c
   json.c
-  policy_h5.c
+  hdf5_export.c
   util.c
   cmd_info.c
   cmd_verify.c

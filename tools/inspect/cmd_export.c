@@ -9,7 +9,7 @@
 
 #include "flock/atomic_file.h"
 #include "inspect.h"
-#include "policy_h5.h"
+#include "hdf5_export.h"
 
 static void usage(FILE *out)
 {

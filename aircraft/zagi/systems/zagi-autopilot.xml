@@ -12,7 +12,7 @@
              -> elevator (elevon common mode, +-0.40 rad around the trim).
   airspeed:  PI on the true-airspeed error + the trim throttle -> throttle (0..1).
 
-  Inputs set by the plant (python/flock/jsbsim_plant.py): ap/roll-setpoint-rad,
+  Inputs set by the plant (python/flock/jsbsim.py): ap/roll-setpoint-rad,
   ap/altitude-setpoint-m, ap/airspeed-setpoint-mps, the trims ap/*-trim* (pitch, elevator,
   aileron against the propeller torque, throttle: from a settled wings-level flight, see trim()) and ap/engage (0: the pilot's fcs/*-cmd-norm drive the surfaces and every
   integrator is held). Gains are properties (ap/gain/...), so a tuning run can change them.

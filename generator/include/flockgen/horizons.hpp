@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "flockgen/config.hpp"
-#include "flockgen/policy_h5.hpp"
+#include "flockgen/policy_file.hpp"
 #include "flockgen/roll_data.hpp"
 #include "flockgen/samples.hpp"
 #include "flockgen/solver.hpp"

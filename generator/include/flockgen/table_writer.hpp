@@ -7,11 +7,11 @@
 // writer is one the runtime accepts and decodes losslessly.
 //
 // The header's parameters are those of flock/policy_meta.h (the one list of the
-// metadata fields); reading them from a policy.h5 is flockgen/policy_h5.hpp's
+// metadata fields); reading them from a policy.h5 is flockgen/policy_file.hpp's
 // part (read_policy_f0()), not this one's: the table writer needs no HDF5.
 //
 // Example:
-//   flockgen::PolicyF0 policy = flockgen::read_policy_f0("policy.h5");   // policy_h5.hpp
+//   flockgen::PolicyF0 policy = flockgen::read_policy_f0("policy.h5");   // policy_file.hpp
 //   flockgen::TableWriter writer;               // default codec options
 //   std::vector<uint8_t> table = writer.encode(policy.meta, policy.f0);
 //   flockgen::write_table_file("policy.flkt", table);
@@ -60,7 +60,7 @@ struct Codec2ContextCount {
 };
 
 // Every context of codec 2's model over slices (n1 * n2 values each, z1 fastest) coded with
-// the decision budget: what the model's probabilities are trained from (bench_table
+// the decision budget: what the model's probabilities are trained from (table_size_latency
 // --train-codec2). Raw bits are not counted.
 std::vector<Codec2ContextCount> codec2_context_counts(const std::vector<const int8_t*>& slices, uint32_t n1,
                                                       uint32_t n2, uint32_t budget);

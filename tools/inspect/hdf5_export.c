@@ -1,8 +1,8 @@
 /*
- * policy_h5.c - HDF5 exports of a table (see policy_h5.h), through the
+ * hdf5_export.c - HDF5 exports of a table (see hdf5_export.h), through the
  * policy.h5 writer of policy-files/.
  */
-#include "policy_h5.h"
+#include "hdf5_export.h"
 
 #include <stdio.h>
 #include <stdlib.h>

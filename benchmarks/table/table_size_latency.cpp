@@ -1,4 +1,4 @@
-// bench_table - size and latency of the policy table on one policy.h5 (docs/RESULTS.md,
+// table_size_latency - size and latency of the policy table on one policy.h5 (docs/RESULTS.md,
 // "Policy table"). In one run:
 //   sizes:    2-bit packing, deflate -9 per (z1, z2) slice (raw bytes and 2-bit packed),
 //             xz -9 of the whole F0 (raw bytes and 2-bit packed), the entropy of a static
@@ -16,7 +16,7 @@
 // decision budgets, the entropy of the other context models measured for it, open time, and
 // the same latency passes on the default codec-2 table (codec2_report()); --no-codec2 skips it,
 // --train-codec2 prints the counts and probabilities of its model (flockgen::codec2_context_counts of the table writer).
-// Usage: bench_table POLICY_H5 [--lookups N] [--no-xz] [--no-rt] [--write TABLE] [--write-codec2 TABLE]
+// Usage: table_size_latency POLICY_H5 [--lookups N] [--no-xz] [--no-rt] [--write TABLE] [--write-codec2 TABLE]
 //                   [--no-codec2] [--train-codec2]
 #include <lzma.h>
 #include <sched.h>
@@ -34,10 +34,11 @@
 #include <unordered_map>
 #include <vector>
 
+#include "flock/host/parse.h"
 #include "flock/table.h"
 #include "flock/table_format.h"
 #include "flockgen/error.hpp"
-#include "flockgen/policy_h5.hpp"
+#include "flockgen/policy_file.hpp"
 #include "flockgen/table_writer.hpp"
 
 namespace {
@@ -374,7 +375,13 @@ bool parse_args(int argc, char** argv, Options* o)
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--lookups" && i + 1 < argc) {
-            o->lookups = std::strtoull(argv[++i], nullptr, 10);
+            int64_t n = 0;
+            const host_parse_status_t st = host_parse_int64(argv[++i], 1000, INT32_MAX, &n);
+            if (st != HOST_PARSE_OK) {
+                host_option_error("table_size_latency", "--lookups", argv[i], st, 1000, INT32_MAX);
+                return false;
+            }
+            o->lookups = static_cast<decltype(o->lookups)>(n);
         } else if (a == "--no-rt") {
             o->rt = false;
         } else if (a == "--no-xz") {
@@ -388,12 +395,12 @@ bool parse_args(int argc, char** argv, Options* o)
         } else if (o->h5.empty() && a[0] != '-') {
             o->h5 = a;
         } else {
-            std::fprintf(stderr, "usage: bench_table POLICY_H5 [--lookups N] [--no-xz] [--write TABLE]\n");
+            std::fprintf(stderr, "usage: table_size_latency POLICY_H5 [--lookups N] [--no-xz] [--write TABLE]\n");
             return false;
         }
     }
     if (o->h5.empty() || o->lookups < 1000) {
-        std::fprintf(stderr, "usage: bench_table POLICY_H5 [--lookups N>=1000] [--no-xz] [--write TABLE]\n");
+        std::fprintf(stderr, "usage: table_size_latency POLICY_H5 [--lookups N>=1000] [--no-xz] [--write TABLE]\n");
         return false;
     }
     return true;
@@ -799,7 +806,7 @@ int main(int argc, char** argv)
             train_codec2(q.p);
         }
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "bench_table: %s\n", e.what());
+        std::fprintf(stderr, "table_size_latency: %s\n", e.what());
         return 1;
     }
     return 0;

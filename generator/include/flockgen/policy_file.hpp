@@ -1,4 +1,4 @@
-// policy_h5.hpp - writing and reading policy.h5 (layout: docs/policy-h5.md), the
+// policy_file.hpp - writing and reading policy.h5 (layout: docs/policy-h5.md), the
 // generator's side of the one reader and writer in policy-files/
 // (flock/policy_files.h): these wrap it in the generator's types and turn its
 // errors into flockgen::Error.
@@ -16,7 +16,7 @@
 //   flockgen::PolicyWriter w("policy.h5", config, samples, roll);
 //   flockgen::Solution sol = solver.solve(K, &w, &progress);
 //   w.finish(sol);                     // sol.f0 still in memory
-//   flockgen::PolicyFile p = flockgen::read_policy_h5("policy.h5");
+//   flockgen::PolicyFile p = flockgen::read_policy_file("policy.h5");
 //   flockgen::PolicyF0 q = flockgen::read_policy_f0("policy.h5");   // for the table writer
 #pragma once
 
@@ -68,7 +68,7 @@ struct PolicyFile : TableMeta {
 
 /// Reads policy.h5; with load_values, also /F0, /V0 and /stages/V1.
 /// Throws Error with one line naming the file and the problem.
-PolicyFile read_policy_h5(const std::string& path, bool load_values = true);
+PolicyFile read_policy_file(const std::string& path, bool load_values = true);
 
 /// Reads one float32 stage dataset ("/V0", "/stages/V2", ...) or int8 ("/F0", ...).
 std::vector<float> read_policy_values(const std::string& path, const std::string& dataset);

@@ -1,11 +1,11 @@
 /*
- * policy_h5.h - flock-inspect's HDF5 exports of a table, written with the
+ * hdf5_export.h - flock-inspect's HDF5 exports of a table, written with the
  * policy.h5 writer of policy-files/ (flock/policy_files.h; layout
  * docs/policy-h5.md, exports in docs/inspect.md). Reading a policy.h5 for
  * `verify --against` is that library's part too (flock_pf_open()).
  */
-#ifndef FLOCK_INSPECT_POLICY_H5_H
-#define FLOCK_INSPECT_POLICY_H5_H
+#ifndef FLOCK_INSPECT_HDF5_EXPORT_H
+#define FLOCK_INSPECT_HDF5_EXPORT_H
 
 #include <stddef.h>
 #include <stdint.h>
@@ -30,4 +30,4 @@ int inspect_export_table_h5(const flock_table_t *t, const char *path, const char
 int inspect_export_slice_h5(const flock_table_t *t, uint32_t slice, const int8_t *actions, const char *path,
                           const char *source, char *err, size_t err_size);
 
-#endif /* FLOCK_INSPECT_POLICY_H5_H */
+#endif /* FLOCK_INSPECT_HDF5_EXPORT_H */

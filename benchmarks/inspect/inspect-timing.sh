@@ -2,15 +2,15 @@
 # Times flock-inspect's subcommands on a real table and prints one line per subcommand:
 # median wall and CPU (user + sys) seconds over REPEATS runs, and entries per second.
 #
-#   benchmarks/inspect/bench-inspect.sh [BUILD_DIR] [PRESET] [REPEATS]
+#   benchmarks/inspect/inspect-timing.sh [BUILD_DIR] [PRESET] [REPEATS]
 #
-# BUILD_DIR (default build/inspect-bench) is configured and built here (Release) if needed.
+# BUILD_DIR (default build/inspect-timing) is configured and built here (Release) if needed.
 # PRESET (default quick) is solved twice with flockgen (seeds 1 and 2) and packed; for
 # PRESET=paper, an existing build/paper/policy.h5 (and policy.flkt) is used if present
 # instead of solving. The machine may be shared: CPU seconds are the steadier figure.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-build=${1:-build/inspect-bench}
+build=${1:-build/inspect-timing}
 preset=${2:-quick}
 repeats=${3:-3}
 
@@ -20,7 +20,7 @@ if [ ! -x "$build/tools/inspect/flock-inspect" ] || [ ! -x "$build/generator/flo
 fi
 inspect="$build/tools/inspect/flock-inspect"
 flockgen="$build/generator/flockgen"
-work="$build/inspect-bench-$preset"
+work="$build/inspect-timing-$preset"
 mkdir -p "$work"
 
 a_h5="$work/a.h5"; a="$work/a.flkt"; b_h5="$work/b.h5"; b="$work/b.flkt"

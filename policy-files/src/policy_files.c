@@ -1,4 +1,4 @@
-/* policy_h5.c - the policy.h5 reader and writer (see flock/policy_files.h, docs/policy-h5.md). */
+/* policy_files.c - the policy.h5 reader and writer (see flock/policy_files.h, docs/policy-h5.md). */
 #include "flock/policy_files.h"
 
 #include <hdf5.h>

@@ -1,7 +1,7 @@
-// policy_h5.cpp - see policy_h5.hpp. The file itself is read and written by
+// policy_file.cpp - see policy_file.hpp. The file itself is read and written by
 // policy-files/ (flock/policy_files.h); this adds the generator's types, the
 // parallel compression of the grid datasets, and exceptions.
-#include "flockgen/policy_h5.hpp"
+#include "flockgen/policy_file.hpp"
 
 #include <algorithm>
 #include <cstdlib>
@@ -253,7 +253,7 @@ void PolicyWriter::finish(const int8_t* f0, const float* v0)
     check_write(flock_pf_commit(w, e.buf(), e.size()), e);
 }
 
-PolicyFile read_policy_h5(const std::string& path, bool load_values)
+PolicyFile read_policy_file(const std::string& path, bool load_values)
 {
     Reader rd(path);
     PolicyFile p;

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Policy table benchmark (docs/RESULTS.md, "Policy table"): builds bench_table in build/table
+# Policy table benchmark (docs/RESULTS.md, "Policy table"): builds table_size_latency in build/table
 # and runs it on a policy.h5 (default: the paper preset's, build/paper/policy.h5, else
 # build/table/paper/policy.h5; with --solve, solves the paper preset into build/table/paper
 # first: about 5-8 minutes on 2 cores), then prints the Cortex-M4F code size and stack use.
-# Usage: benchmarks/table/bench-table.sh [--solve] [POLICY_H5] [bench_table options...]
+# Usage: benchmarks/table/table-size-latency.sh [--solve] [POLICY_H5] [table_size_latency options...]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 solve=0
@@ -11,7 +11,7 @@ if [ "${1:-}" = "--solve" ]; then solve=1; shift; fi
 policy=${1:-}
 [ $# -gt 0 ] && shift
 cmake -S . -B build/table -DCMAKE_BUILD_TYPE=Release -DFLOCK_BUILD_GENERATOR=ON -DFLOCK_BUILD_TOOLS=OFF >/dev/null
-cmake --build build/table -j2 --target bench_table flockgen
+cmake --build build/table -j2 --target table_size_latency flockgen
 if [ -z "$policy" ]; then
   if [ $solve -eq 1 ]; then
     mkdir -p build/table/paper
@@ -22,11 +22,11 @@ if [ -z "$policy" ]; then
   elif [ -f build/table/paper/policy.h5 ]; then
     policy=build/table/paper/policy.h5
   else
-    echo "bench-table: no paper policy found; run with --solve or give POLICY_H5" >&2
+    echo "table-size-latency.sh: no paper policy found; run with --solve or give POLICY_H5" >&2
     exit 1
   fi
 fi
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); load: $(cut -d' ' -f1-3 /proc/loadavg)"
-build/table/benchmarks/table/bench_table "$policy" "$@"
+build/table/benchmarks/table/table_size_latency "$policy" "$@"
 echo
 bash scripts/arm-size.sh

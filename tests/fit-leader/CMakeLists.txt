@@ -11,11 +11,11 @@ endif()
 if(TARGET flock-bench)
   list(APPEND fit_env "FLOCK_BENCH=$<TARGET_FILE:flock-bench>")
 endif()
-flock_python_test(fitleader.fit ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_leader.py LABELS "unit;python" ENV "${fit_env}")
+flock_python_test(fit-leader.fit ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_leader.py LABELS "unit;python" ENV "${fit_env}")
 set(corpus ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus)
 file(MAKE_DIRECTORY ${corpus})
 file(GLOB seeds ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/fuzz_fit_leader/*)
 file(COPY ${seeds} DESTINATION ${corpus})
-flock_python_test(fitleader.fuzz ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_fit_leader.py LABELS "unit;python;slow"
+flock_python_test(fit-leader.fuzz ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_fit_leader.py LABELS "unit;python;slow"
   ARGS -max_total_time=8 -seed=1 -timeout=5 -rss_limit_mb=2048 -max_len=65536
        -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/fuzz- ${corpus})

@@ -4,7 +4,7 @@
 # flock_table_open, flock_table_decide and flock_table_action for each table given (default:
 # the paper tables build/paper/policy.flkt, codec 1, and build/paper/policy-c2.flkt, codec 2,
 # written by `flockgen pack --codec 2 build/paper/policy.h5 -o build/paper/policy-c2.flkt`).
-# Usage: benchmarks/cortex-m/bench-cortex-m.sh [TABLE...] [-- cortexm_count options]
+# Usage: benchmarks/cortex-m/cortexm-count.sh [TABLE...] [-- cortexm_count options]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 tables=()

@@ -1,10 +1,10 @@
 /*
- * bench_signing - the cost of signed state (docs/security.md, docs/RESULTS.md "Signed
+ * signing_timing - the cost of signed state (docs/security.md, docs/RESULTS.md "Signed
  * state"): time per message to seal (encode + Ed25519 sign) an aircraft_state_t, to parse
  * an envelope, to verify it (signing_verify(): key lookup, signature, counter, window) with
  * the replay state in memory and with its state file written (fsync, rename) on every
  * accepted message. Prints the CPU model first.
- * usage: bench_signing [N] [STATE_DIR]   (N messages per figure, default 20000; the state
+ * usage: signing_timing [N] [STATE_DIR]   (N messages per figure, default 20000; the state
  *        file goes to STATE_DIR, default /tmp, and is timed over N / 20 messages)
  */
 #define _POSIX_C_SOURCE 200809L
@@ -98,7 +98,7 @@ int main(int argc, char **argv)
         ok += signing_verify(&trust, &replay, env[i], len[i], 0, t0 + i * 100000, 2000000, NULL) == SIGNING_OK;
     }
     report("verify, replay state in memory", now_s() - t, n);
-    snprintf(path, sizeof path, "%s/bench_signing.%ld.replay", dir, (long)getpid());
+    snprintf(path, sizeof path, "%s/signing_timing.%ld.replay", dir, (long)getpid());
     signing_replay_open(&replay, path, NULL, 0);
     nf = n / 20;
     t = now_s();
@@ -109,7 +109,7 @@ int main(int argc, char **argv)
     printf("state file in %s\n", dir);
     unlink(path);
     if (ok != 2 * n + nf) {
-        fprintf(stderr, "bench_signing: %ld of %ld checks failed\n", 2 * n + nf - ok, 2 * n + nf);
+        fprintf(stderr, "signing_timing: %ld of %ld checks failed\n", 2 * n + nf - ok, 2 * n + nf);
         return 1;
     }
     free(env);

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# flockgen-bench --floor-only: the machine description and the gather floor, quickly, and
+# solver_timing --floor-only: the machine description and the gather floor, quickly, and
 # nothing of the full benchmark (no kernel rounds, solve or speed-up, no file written).
-#   test_bench_floor.sh FLOCKGEN_BENCH WORKDIR
+#   test_solver_timing.sh SOLVER_TIMING WORKDIR
 set -u
 BENCH=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
-WORK=$2/bench_floor_$$
+WORK=$2/solver_timing_$$
 mkdir -p "$WORK"
 trap 'rm -rf "$WORK"' EXIT
 fails=0
@@ -27,5 +27,5 @@ grep -qE '^(kernel|solve|ratio|speedup):|solver backup' <<<"$out" && fail "more 
 "$BENCH" --floor-only --preset tiny --floor-stride 0 >/dev/null 2>&1
 [ $? -eq 2 ] || fail "--floor-stride 0 not refused with status 2"
 
-[ $fails -eq 0 ] && echo "bench floor-only: ok"
+[ $fails -eq 0 ] && echo "solver_timing --floor-only: ok"
 exit $fails

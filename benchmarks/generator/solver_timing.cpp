@@ -1,10 +1,10 @@
-// flockgen-bench - measures the generator (docs/RESULTS.md, Generator section).
+// solver_timing - measures the generator (docs/RESULTS.md, Generator section).
 //
-//   flockgen-bench [--preset paper] [--output build/paper/policy.h5] [--floor-stride 8]
+//   solver_timing [--preset paper] [--output build/paper/policy.h5] [--floor-stride 8]
 //                  [--speedup-preset quick] [--speedup-states 300] [--skip-solve]
-//   flockgen-bench --floor-only [--preset paper] [--floor-stride 64]
-//   flockgen-bench --compare-kernels [--preset paper] [--samples NP] [--floor-stride 64]
-//   flockgen-bench --compare-policies REFERENCE.h5 MERGED.h5
+//   solver_timing --floor-only [--preset paper] [--floor-stride 64]
+//   solver_timing --compare-kernels [--preset paper] [--samples NP] [--floor-stride 64]
+//   solver_timing --compare-policies REFERENCE.h5 MERGED.h5
 //
 // 0. Machine: the CPU, its AVX-512 and VNNI support, the hot loop this build
 //    compiled (Solver::kernel_isa()), threads and load.
@@ -13,7 +13,7 @@
 //    --floor-only prints the machine and this floor and stops (seconds: the
 //    solve time of a preset depends mostly on it).
 // 2. Solve: the full preset (K stages) through the real pipeline, writing
-//    policy.h5 (kept: other benches reuse it); wall time, peak memory, rate.
+//    policy.h5 (kept: other benchmarks reuse it); wall time, peak memory, rate.
 // 3. Speed-up: on a reduced grid, the fast backup vs the plain per-state
 //    double implementation (reference.hpp), both on one thread.
 // 4. --compare-kernels (alone): the reference and the merged kernel on the
@@ -33,9 +33,10 @@
 #include <vector>
 
 #include "floor.hpp"
+#include "flock/host/parse.h"
 #include "flockgen/config.hpp"
 #include "flockgen/error.hpp"
-#include "flockgen/policy_h5.hpp"
+#include "flockgen/policy_file.hpp"
 #include "flockgen/progress.hpp"
 #include "flockgen/reference.hpp"
 #include "flockgen/resources.hpp"
@@ -266,7 +267,7 @@ void compare_kernels(const Problem& p, uint32_t stride)
 // V1 within 1e-6 relative). Returns 0.
 int compare_policies(const std::string& a, const std::string& b)
 {
-    const PolicyFile pa = read_policy_h5(a), pb = read_policy_h5(b);
+    const PolicyFile pa = read_policy_file(a), pb = read_policy_file(b);
     Solver solver(pa.grid, pa.cost, pa.samples);
     const PolicyDifference d = compare_solutions(solver, pa.v1, pa.v0, pa.f0, pb.v0, pb.f0, 1e-6);
     std::printf("policies: %s against %s: V0 largest relative difference %.3g; F0 differs at %llu of %u states, "
@@ -327,37 +328,42 @@ bool parse_args(int argc, char** argv, Options* o)
         const std::string a = argv[i];
         auto next = [&]() -> std::string {
             if (i + 1 >= argc) {
-                std::fprintf(stderr, "flockgen-bench: %s needs a value\n", a.c_str());
+                std::fprintf(stderr, "solver_timing: %s needs a value\n", a.c_str());
                 std::exit(2);
             }
             return argv[++i];
         };
+        // A whole number in [lo, hi], else the one refusal line and exit 2 (docs/architecture.md).
+        auto number = [&](int64_t lo, int64_t hi) -> int64_t {
+            const std::string text = next();
+            int64_t v = 0;
+            const host_parse_status_t st = host_parse_int64(text.c_str(), lo, hi, &v);
+            if (st != HOST_PARSE_OK)
+                std::exit(host_option_error("solver_timing", a.c_str(), text.c_str(), st, double(lo), double(hi)));
+            return v;
+        };
         if (a == "--preset") o->preset = next();
         else if (a == "--output") o->output = next();
         else if (a == "--floor-stride") {
-            o->stride = static_cast<uint32_t>(std::stoul(next()));
+            o->stride = static_cast<uint32_t>(number(1, UINT32_MAX));
             o->stride_given = true;
         } else if (a == "--speedup-preset") o->speedup_preset = next();
-        else if (a == "--speedup-states") o->speedup_states = static_cast<uint32_t>(std::stoul(next()));
+        else if (a == "--speedup-states") o->speedup_states = static_cast<uint32_t>(number(1, UINT32_MAX));
         else if (a == "--skip-solve") o->skip_solve = true;
         else if (a == "--floor-only") o->floor_only = true;
         else if (a == "--compare-kernels") o->compare = true;
-        else if (a == "--samples") o->samples = std::stoll(next());
+        else if (a == "--samples") o->samples = number(1, INT32_MAX);
         else if (a == "--compare-policies") {
             o->policy_a = next();
             o->policy_b = next();
         }
         else {
             std::fprintf(stderr,
-                         "usage: flockgen-bench [--preset P] [--samples NP] [--output FILE] [--floor-stride N] "
+                         "usage: solver_timing [--preset P] [--samples NP] [--output FILE] [--floor-stride N] "
                          "[--speedup-preset P] [--speedup-states N] [--skip-solve] [--floor-only] "
                          "[--compare-kernels] [--compare-policies A.h5 B.h5]\n");
             return false;
         }
-    }
-    if (o->stride == 0) {
-        std::fprintf(stderr, "flockgen-bench: --floor-stride must be at least 1\n");
-        return false;
     }
     // The floor alone: fewer slices by default, so that it takes seconds on the paper preset.
     if (o->floor_only && !o->stride_given) o->stride = 64;
@@ -493,7 +499,7 @@ int main(int argc, char** argv)
         }
         std::printf("machine: load average at end %s\n", loadavg().c_str());
     } catch (const Error& e) {
-        std::fprintf(stderr, "flockgen-bench: error: %s\n", e.what());
+        std::fprintf(stderr, "solver_timing: error: %s\n", e.what());
         return 1;
     }
     return 0;

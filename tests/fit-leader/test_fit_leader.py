@@ -9,7 +9,7 @@ The bound: with N_c transitions from command c and true probability p, the estim
 p by at most 4 sqrt(p (1 - p) / N_c) + s / (N_c + s) (four standard errors of the frequency plus
 the largest shift the prior of strength s can make), for a fixed seed.
 
-Environment (tests/fitleader/CMakeLists.txt): FIT_LEADER, the build tree's flock-fit-leader;
+Environment (tests/fit-leader/CMakeLists.txt): FIT_LEADER, the build tree's flock-fit-leader;
 FLOCKGEN and FLOCK_BENCH where built."""
 import math
 import os
@@ -21,7 +21,7 @@ import unittest
 
 import numpy as np
 
-import dflog  # tests/rollid, on PYTHONPATH (tests/fitleader/CMakeLists.txt)
+import dflog  # tests/rollid, on PYTHONPATH (tests/fit-leader/CMakeLists.txt)
 import lcm
 from flock.lcmtypes import aircraft_state_t, signed_state_t, target_state_t
 
