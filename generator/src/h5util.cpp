@@ -72,11 +72,11 @@ size_t attr_elements(hid_t a)
 
 }  // namespace
 
-void attr_string(hid_t obj, const std::string& name, const std::string& value)
+void attr_string(hid_t obj, const std::string& name, const std::string& value, H5T_str_t pad)
 {
     Handle t(check(H5Tcopy(H5T_C_S1), "HDF5: H5Tcopy failed"));
     check_status(H5Tset_size(t, value.empty() ? 1 : value.size()), "HDF5: H5Tset_size failed");
-    check_status(H5Tset_strpad(t, H5T_STR_NULLTERM), "HDF5: H5Tset_strpad failed");
+    check_status(H5Tset_strpad(t, pad), "HDF5: H5Tset_strpad failed");
     check_status(H5Tset_cset(t, H5T_CSET_ASCII), "HDF5: H5Tset_cset failed");
     std::string v = value;
     if (v.empty()) v.push_back('\0');

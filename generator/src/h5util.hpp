@@ -49,7 +49,8 @@ void check_status(herr_t status, const std::string& what);
 /// File-creation property list with timestamps off (reproducible bytes).
 Handle file_create_plist();
 
-void attr_string(hid_t obj, const std::string& name, const std::string& value);
+/// A fixed-length ASCII string attribute of the value's length, padded as `pad` says.
+void attr_string(hid_t obj, const std::string& name, const std::string& value, H5T_str_t pad = H5T_STR_NULLTERM);
 void attr_u32(hid_t obj, const std::string& name, uint32_t value);
 void attr_f64(hid_t obj, const std::string& name, double value);
 

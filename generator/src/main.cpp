@@ -466,7 +466,7 @@ int run_roll_data(const RollDataOptions& o)
     }
     RollData roll = parse_roll_text(text, o.dt_s, o.input == "-" ? "roll data (standard input)" : "roll data '" + o.input + "'");
     roll.source = o.source;
-    write_roll_data(o.output, roll);
+    write_roll_data(o.output, roll, RollStringPad::null_padded);
     std::fprintf(stderr, "flockgen: wrote %s: %u decrease, %u hold, %u increase trajectories of %u samples\n",
                  o.output.c_str(), roll.count(Family::decrease), roll.count(Family::hold),
                  roll.count(Family::increase), roll.samples());

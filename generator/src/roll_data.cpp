@@ -213,20 +213,21 @@ RollData parse_roll_text(const std::string& text, double dt_s, const std::string
     return out;
 }
 
-void write_roll_data(const std::string& path, const RollData& data)
+void write_roll_data(const std::string& path, const RollData& data, RollStringPad pad)
 {
+    const H5T_str_t strpad = pad == RollStringPad::null_padded ? H5T_STR_NULLPAD : H5T_STR_NULLTERM;
     h5::quiet();
     AtomicPath out(path);
     try {
         h5::Handle fcpl = h5::file_create_plist();
         h5::Handle file(H5Fcreate(out.temp().c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT));
         if (!file.valid()) throw Error("cannot create '" + path + "'");
-        h5::attr_string(file, "format", "flock-roll");
+        h5::attr_string(file, "format", "flock-roll", strpad);
         h5::attr_u32(file, "format_version", 1);
         h5::attr_f64(file, "dt_s", data.dt_s());
         h5::attr_f64(file, "step_s", data.step_s());
-        h5::attr_string(file, "units", "rad");
-        h5::attr_string(file, "source", data.source);
+        h5::attr_string(file, "units", "rad", strpad);
+        h5::attr_string(file, "source", data.source, strpad);
         for (int f = 0; f < 3; ++f) {
             const Family fam = static_cast<Family>(f);
             const std::vector<hsize_t> dims = {data.count(fam), data.samples()};

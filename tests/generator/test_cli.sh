@@ -103,7 +103,9 @@ PYEOF
   expect_error roll-samples 3 "samples per trajectory" --preset tiny --roll-data "$WORK/short.h5"
   head -c 3000 "$WORK/roll.h5" >"$WORK/truncated.h5"
   expect_error roll-truncated 3 "truncated.h5" --preset tiny --roll-data "$WORK/truncated.h5"
-  # roll-data: the text form of roll-model's trajectories (written exactly, repr) gives the same bytes.
+  # roll-data: the text form of roll-model's trajectories (written exactly, repr) gives the same bytes
+  # but for the padding flag of the three string attributes: NUL-padded, as flock-rollid's files
+  # always were (roll-model's stay NUL-terminated; docs/roll-data.md).
   $PY - "$WORK" <<'PYEOF'
 import sys, h5py
 w = sys.argv[1]
@@ -115,8 +117,11 @@ with h5py.File(w + "/roll.h5", "r") as f, open(w + "/roll.txt", "w") as o:
     print(f.attrs["source"].decode(), file=open(w + "/roll.source", "w"))
 PYEOF
   "$FLOCKGEN" roll-data --dt 0.05 --source "$(cat "$WORK/roll.source")" -o "$WORK/roll2.h5" <"$WORK/roll.txt" 2>/dev/null &&
-    cmp -s "$WORK/roll.h5" "$WORK/roll2.h5" && echo "ok   roll-data: roll-model's trajectories as text give its file byte for byte" ||
-    fail "roll-data from roll-model's text differs from roll-model's file"
+    [ "$(cmp -l "$WORK/roll.h5" "$WORK/roll2.h5" | wc -l)" = 3 ] &&
+    [ "$(h5dump -H "$WORK/roll.h5" | grep -c 'STRPAD H5T_STR_NULLTERM;')" = 3 ] &&
+    [ "$(h5dump -H "$WORK/roll2.h5" | grep -c 'STRPAD H5T_STR_NULLPAD;')" = 3 ] &&
+    echo "ok   roll-data: roll-model's trajectories as text give its file byte for byte, strings NUL-padded" ||
+    fail "roll-data from roll-model's text differs from roll-model's file in more than the strings' padding"
   printf 'hold 0.1 0.2\nsteady 0.1 0.2\n' >"$WORK/t-family.txt"
   printf 'decrease 0.1 0.2\nhold 0.1 0.2 0.3\nincrease 0 0\n' >"$WORK/t-ragged.txt"
   printf 'decrease 0.1 nan\nhold 0 0\nincrease 0 0\n' >"$WORK/t-nan.txt"

@@ -136,6 +136,34 @@ class Families(unittest.TestCase):
         self.assertIn("flockgen not found", r.stderr)
         self.assertFalse(os.path.exists(self.p("c.h5")))
 
+    @unittest.skipUnless(os.environ.get("FLOCKGEN"), "FLOCKGEN (flockgen) not given")
+    def test_string_attributes_as_before(self):
+        """The string attributes of flock-rollid's roll.h5 keep the types its files had when h5py
+        wrote them (fixed length, the value's length, NUL-padded, ASCII; docs/roll-data.md): for
+        each, the type h5py gives the same value; flockgen roll-model's files keep their
+        NUL-terminated strings."""
+        t, sp, roll, _ = first_order_series(windows=80)
+        write_csv(self.p("a.csv"), t, sp, roll)
+        r = tool("csv", self.p("a.csv"), "-o", self.p("a.h5"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with h5py.File(self.p("a.h5"), "r") as f, h5py.File(self.p("ref.h5"), "w") as ref:
+            for name in ("format", "units", "source"):
+                value = bytes(f.attrs[name])
+                ref.attrs[name] = np.bytes_(value)
+                got = f.attrs.get_id(name).get_type()
+                want = ref.attrs.get_id(name).get_type()
+                self.assertIsInstance(got, h5py.h5t.TypeStringID, name)
+                self.assertFalse(got.is_variable_str(), name)
+                self.assertEqual((got.get_strpad(), got.get_cset(), got.get_size()),
+                                 (h5py.h5t.STR_NULLPAD, h5py.h5t.CSET_ASCII, len(value)), name)
+                self.assertEqual((got.get_strpad(), got.get_cset(), got.get_size()),
+                                 (want.get_strpad(), want.get_cset(), want.get_size()), name)
+        g = subprocess.run([os.environ["FLOCKGEN"], "roll-model", "-o", self.p("m.h5")], capture_output=True)
+        self.assertEqual(g.returncode, 0, g.stderr)
+        with h5py.File(self.p("m.h5"), "r") as f:
+            for name in ("format", "units", "source"):
+                self.assertEqual(f.attrs.get_id(name).get_type().get_strpad(), h5py.h5t.STR_NULLTERM, name)
+
     def test_csv_radians_and_jitter(self):
         t, sp, roll, changes = first_order_series(jitter=0.004)
         write_csv(self.p("r.csv"), t, np.radians(sp), np.radians(roll), "time_s,roll_setpoint_rad,roll_rad")

@@ -124,7 +124,13 @@ RollData read_roll_data(const std::string& path, double expected_step_s);
 /// with one line naming `origin`, the line and the problem.
 RollData parse_roll_text(const std::string& text, double dt_s, const std::string& origin);
 
+/// How the file's string attributes (format, units, source) are padded: each writer keeps the
+/// bytes its files have always had - flockgen roll-model NUL-terminated, flockgen roll-data
+/// (flock-rollid's files, written by h5py before) NUL-padded. Readers take either.
+enum class RollStringPad { null_terminated, null_padded };
+
 /// Writes roll data atomically (temporary name, then rename). Reproducible bytes.
-void write_roll_data(const std::string& path, const RollData& data);
+void write_roll_data(const std::string& path, const RollData& data,
+                     RollStringPad pad = RollStringPad::null_terminated);
 
 }  // namespace flockgen
