@@ -14,7 +14,8 @@ set_tests_properties(host.unit PROPERTIES LABELS unit FIXTURES_REQUIRED tiny_tab
 # Each program with a bad number in an option: one line, exit status 2 (bad_numbers.sh).
 set(_programs "")
 foreach(_p follower:flock-follower mavlink:flock-mavlink bench:flock-bench inspect:flock-inspect
-           flockgen:flockgen state_publisher:state_publisher)
+           flockgen:flockgen keygen:flock-keygen state_publisher:state_publisher forge_flood:forge_flood
+           solver_timing:solver_timing table_size_latency:table_size_latency cortexm_count:cortexm_count)
   string(REPLACE ":" ";" _p "${_p}")
   list(GET _p 0 _name)
   list(GET _p 1 _target)

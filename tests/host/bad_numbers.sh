@@ -1,8 +1,9 @@
 #!/bin/sh
 # Every C and C++ program refuses a bad number in an option with exactly one line on stderr,
 # nothing on stdout, and exit status 2 (HOST_EXIT_USAGE, docs/architecture.md).
-# usage: bad_numbers.sh WORKDIR NAME=PATH...   (NAME: follower mavlink bench inspect flockgen
-#        state_publisher; a program that was not built is left out of the list by CMake)
+# usage: bad_numbers.sh WORKDIR NAME=PATH...   (NAME: follower mavlink bench inspect flockgen keygen,
+#        and the benchmarks' state_publisher forge_flood solver_timing table_size_latency
+#        cortexm_count; a program that was not built is left out of the list by CMake)
 set -u
 work=$1
 shift
@@ -74,6 +75,26 @@ for arg in "$@"; do
   state_publisher)
     refused "state_publisher: RATE: 'fast' is not a number" "$exe" fast 1
     refused "state_publisher: SECONDS: '0' is out of range" "$exe" 10 0
+    ;;
+  keygen)
+    refused "flock-keygen: COUNTER: 'abc' is not a number" "$exe" --reset-counter "$work/state" 0123456789abcdef abc
+    refused "flock-keygen: COUNTER: '-5' is out of range" "$exe" --reset-counter "$work/state" 0123456789abcdef -5
+    ;;
+  forge_flood)
+    refused "forge_flood: ID: 'x' is not a number" "$exe" x "$work/none.pub" 10 1
+    refused "forge_flood: RATE: '0' is out of range" "$exe" 0 "$work/none.pub" 0 1
+    ;;
+  solver_timing)
+    refused "solver_timing: --floor-stride: 'abc' is not a number" "$exe" --floor-only --floor-stride abc
+    refused "solver_timing: --samples: '0' is out of range" "$exe" --compare-kernels --samples 0
+    ;;
+  table_size_latency)
+    refused "table_size_latency: --lookups: '1e3x' is not a number" "$exe" "$work/none.h5" --lookups 1e3x
+    refused "table_size_latency: --lookups: '10' is out of range (1000 .. " "$exe" "$work/none.h5" --lookups 10
+    ;;
+  cortexm_count)
+    refused "cortexm_count: --states: 'many' is not a number" "$exe" "$work/none.elf" "$work/none.flkt" --states many
+    refused "cortexm_count: --mhz: 'nan' is out of range" "$exe" "$work/none.elf" "$work/none.flkt" --mhz nan
     ;;
   *) echo "bad_numbers.sh: unknown program name '$name'"; exit 2 ;;
   esac
