@@ -20,6 +20,7 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "flock/model.h"
 #include "analysis.hpp"
 #include "faults.hpp"
 #include "fleet.hpp"
@@ -34,8 +35,7 @@ using namespace flockbench;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+constexpr double kDeg = FLOCK_PI / 180.0;
 constexpr int64_t kT0 = 1600000000000000LL;
 
 std::vector<Fault> faults_of(const std::vector<std::string>& specs)
@@ -302,7 +302,7 @@ void test_scenario(void**)
     const AircraftState& l = a.aircraft[0];
     const double bearing = std::atan2(l.y_m - a.target.y_m(), l.x_m - a.target.x_m());
     assert_true(std::fabs(std::hypot(l.x_m - a.target.x_m(), l.y_m - a.target.y_m()) - cfg.standoff_m) < 1e-6);
-    assert_true(std::fabs(flock_wrap_angle_d(l.heading_rad - bearing - kPi / 2)) < 1e-9);
+    assert_true(std::fabs(flock_wrap_angle_d(l.heading_rad - bearing - FLOCK_PI / 2)) < 1e-9);
     assert_true(l.altitude_m == cfg.leader_altitude_m && l.airspeed_mps == 18.0);
     for (size_t i = 1; i < a.ids.size(); ++i) {
         const AircraftState& f = a.aircraft[i];
@@ -321,18 +321,18 @@ const SensorModel kSensor{FLOCK_BENCH_INFO_T_FOR_MIN_DEG * kDeg, FLOCK_BENCH_INF
 void test_sight(void**)
 {
     // Heading north, the target 100 m to the west: on the left, az = -90 deg, seen.
-    Sighting s = sight(kSensor, 0.0, 0.0, 100.0, kPi / 2, -100.0, 0.0);
-    assert_true(std::fabs(s.azimuth_rad + kPi / 2) < 1e-12);
+    Sighting s = sight(kSensor, 0.0, 0.0, 100.0, FLOCK_PI / 2, -100.0, 0.0);
+    assert_true(std::fabs(s.azimuth_rad + FLOCK_PI / 2) < 1e-12);
     assert_true(std::fabs(s.range_m - 100.0) < 1e-12);
     assert_true(s.sees);
     const double L = std::sqrt(2.0) * 100.0, sc = L * kSensor.sigma_rad, sa = sc * L / 100.0;
     assert_true(std::fabs(s.trace_m2 - (sa * sa + sc * sc)) < 1e-9 * s.trace_m2);
     // On the right (az = +90 deg): outside the field of regard.
-    s = sight(kSensor, 0.0, 0.0, 100.0, kPi / 2, 100.0, 0.0);
+    s = sight(kSensor, 0.0, 0.0, 100.0, FLOCK_PI / 2, 100.0, 0.0);
     assert_false(s.sees);
     assert_true(std::isinf(s.trace_m2));
     // On the ground: blind.
-    assert_false(sight(kSensor, 0.0, 0.0, 0.5, kPi / 2, -100.0, 0.0).sees);
+    assert_false(sight(kSensor, 0.0, 0.0, 0.5, FLOCK_PI / 2, -100.0, 0.0).sees);
     // No state: nothing.
     const Sighting none;
     assert_false(none.sees);
@@ -344,9 +344,9 @@ void test_fused_information(void**)
     FusedInformation none;
     assert_false(none.any());
     assert_true(std::isinf(none.trace()));
-    const Sighting a = sight(kSensor, 0.0, 0.0, 150.0, kPi / 2, -120.0, 0.0);   // looks east-west
+    const Sighting a = sight(kSensor, 0.0, 0.0, 150.0, FLOCK_PI / 2, -120.0, 0.0);   // looks east-west
     const Sighting b = sight(kSensor, 0.0, -120.0, 200.0, 0.0, 0.0, 0.0);      // looks south-north
-    const Sighting blind = sight(kSensor, 0.0, 0.0, 100.0, kPi / 2, 100.0, 0.0);
+    const Sighting blind = sight(kSensor, 0.0, 0.0, 100.0, FLOCK_PI / 2, 100.0, 0.0);
     assert_true(a.sees && b.sees && !blind.sees);
     FusedInformation one;
     one.add(kSensor, a);

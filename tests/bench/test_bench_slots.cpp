@@ -16,6 +16,7 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "flock/model.h"
 #include "analysis.hpp"
 #include "flock/flock_aircraft_state_t.h"
 #include "flock/flock_bench_flock_t.h"
@@ -28,8 +29,7 @@ using namespace flockbench;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+constexpr double kDeg = FLOCK_PI / 180.0;
 constexpr int64_t kT0 = 1600000000000000LL;
 
 /// The one-line message the call throws; "" if it does not throw.
@@ -97,10 +97,10 @@ void test_resolve_slots(void**)
     assert_true(s[0].width_rad == 0.0 && s[1].width_rad == 0.0 && !s[0].in_cost);
     // --slots with a shared table: for the analysis only, the default width or the one given
     s = resolve_slots({90.0, -90.0}, -1.0, shared);
-    assert_true(std::fabs(s[0].bearing_rad - kPi / 2) < 1e-12 && std::fabs(s[1].bearing_rad + kPi / 2) < 1e-12);
+    assert_true(std::fabs(s[0].bearing_rad - FLOCK_PI / 2) < 1e-12 && std::fabs(s[1].bearing_rad + FLOCK_PI / 2) < 1e-12);
     assert_true(std::fabs(s[0].width_rad - kDefaultSlotWidthDeg * kDeg) < 1e-12 && !s[0].in_cost && !s[1].in_cost);
     s = resolve_slots({90.0, -90.0}, 90.0, shared);
-    assert_true(std::fabs(s[1].width_rad - kPi / 2) < 1e-12);
+    assert_true(std::fabs(s[1].width_rad - FLOCK_PI / 2) < 1e-12);
     // slots from the tables: their own floats, in the cost
     const std::vector<flock_cost_params_t> slotted{cost(90, 60), cost(-90, 60)};
     s = resolve_slots({}, -1.0, slotted);
@@ -277,7 +277,7 @@ void test_synthetic_log(void**)
     const FollowerMetrics& f1 = m.followers[0];
     const FollowerMetrics& f2 = m.followers[1];
     assert_true(f1.id == 1 && f2.id == 2);
-    assert_true(f1.slot.in_cost && std::fabs(f1.slot.bearing_rad - kPi / 2) < 1e-6);
+    assert_true(f1.slot.in_cost && std::fabs(f1.slot.bearing_rad - FLOCK_PI / 2) < 1e-6);
     // both in their own slot from the start, so recovered at 0 s (g = 0 with the slot cost)
     assert_true(f1.recovery_s == 0.0 && f1.final_g == 0.0);
     assert_true(f1.slot_share == 1.0 && f1.slot_share_after_recovery == 1.0);

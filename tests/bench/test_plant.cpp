@@ -19,6 +19,7 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "flock/model.h"
 #include "plant.hpp"
 #include "scenario.hpp"
 
@@ -69,8 +70,8 @@ void test_parse_wind(void**)
 
 void test_kinematic_plant(void**)
 {
-    const std::vector<double> cmds = {-30 * M_PI / 180, -20 * M_PI / 180, -10 * M_PI / 180, 0.0,
-                                      10 * M_PI / 180, 20 * M_PI / 180, 30 * M_PI / 180};
+    const std::vector<double> cmds = {-30 * FLOCK_PI / 180, -20 * FLOCK_PI / 180, -10 * FLOCK_PI / 180, 0.0,
+                                      10 * FLOCK_PI / 180, 20 * FLOCK_PI / 180, 30 * FLOCK_PI / 180};
     std::string desc;
     const flockgen::RollData roll = load_roll("", cmds, 2.0, &desc);
     const AircraftModel model(roll, cmds, 18.0, 0.8, 9.81);

@@ -26,6 +26,7 @@
 #include <string>
 
 #include "check.hpp"
+#include "flock/model.h"
 #include "flockgen/error.hpp"
 #include "flockgen/policy_file.hpp"
 #include "flockgen/reference.hpp"
@@ -94,7 +95,7 @@ int main(int argc, char** argv)
         const PolicyFile p = read_policy_file(out);
         CHECK(p.v1.size() == p.v0.size() && !p.v1.empty(), "V1 missing");
         if (!config.empty()) audit_leader(p);
-        const double rad = 3.14159265358979323846 / 180.0;
+        const double rad = FLOCK_PI / 180.0;
         CHECK(p.cost.slot_bearing_rad == static_cast<float>(slot_bearing_deg * rad) &&
                   p.cost.slot_width_rad == static_cast<float>(slot_width_deg * rad),
               "policy.h5 slot (%g, %g rad), asked for (%g, %g) deg", p.cost.slot_bearing_rad, p.cost.slot_width_rad,

@@ -12,6 +12,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "flock/model.h"
 #include "check.hpp"
 #include "flockgen/config.hpp"
 #include "flockgen/error.hpp"
@@ -29,8 +30,7 @@ using namespace flockgen;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+constexpr double kDeg = FLOCK_PI / 180.0;
 
 void test_rng()
 {
@@ -94,7 +94,7 @@ void test_kinematics()
     }
     CHECK(std::fabs(o.dpsi_rad - psi) < 1e-9, "ramp heading %g vs %g", o.dpsi_rad, psi);
     // apply_step: heading north, 36 m straight => 36 m north.
-    const Pose p = apply_step({10, 20, kPi / 2}, integrate_step(18.0, 0.0, e.data(), e.size(), 0.05, 9.81));
+    const Pose p = apply_step({10, 20, FLOCK_PI / 2}, integrate_step(18.0, 0.0, e.data(), e.size(), 0.05, 9.81));
     CHECK(std::fabs(p.x_m - 10) < 1e-9 && std::fabs(p.y_m - 56) < 1e-9, "apply_step %g %g", p.x_m, p.y_m);
 }
 
