@@ -7,7 +7,9 @@
  * clock in 1 ms units. Invariants after every record: a published state has finite fields and
  * a position; every SET_ATTITUDE_TARGET leaves while the autopilot last reported GUIDED and
  * armed, the pre-flight check passed (a later finding: one wings-level release; after an autopilot
- * reboot: nothing until it passes again), no fence or avoidance hold, with the roll-only mask and a
+ * reboot: nothing until it passes again), no fence or avoidance hold, a message carrying
+ * time_boot_ms within BRIDGE_TELEMETRY_GAP_US (a shorter reboot than the link timeout shows as
+ * that gap first; nothing, not even wings level, goes out during it), with the roll-only mask and a
  * finite roll within the limit; no mode request without --engage. The ground station 255 may
  * resume after a hold (the seed does): the roll targets' invariants hold across it.
  *
@@ -32,7 +34,7 @@ static void check(int ok, const char *what)
     }
 }
 
-static void check_output(bridge_t *b)
+static void check_output(bridge_t *b, int64_t now)
 {
     mavlink_message_t rx, msg;
     mavlink_status_t rs, st;
@@ -54,6 +56,7 @@ static void check_output(bridge_t *b)
                        a.q[2] == 0.0f && a.q[3] == 0.0f),
                   "roll target only after the pre-flight check (but a wings-level release on a later finding)");
             check(b->st.hold == FLOCK_BRIDGE_STATUS_T_HOLD_NONE && b->st.fence_breach != 1, "no roll target while held");
+            check(!bridge_telemetry_quiet(b, now), "no roll target, not even wings level, while the telemetry is quiet");
             check(a.type_mask == BRIDGE_ROLL_ONLY_MASK, "roll-only mask");
             check(isfinite(b->st.roll_cmd_rad) && fabsf(b->st.roll_cmd_rad) <= b->cfg.roll_limit_rad, "roll in limit");
         }
@@ -96,7 +99,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             bridge_on_command(&b, p, len, now);
         }
         bridge_tick(&b, now);
-        check_output(&b);
+        check_output(&b, now);
         if (bridge_take_state(&b, &s)) {
             check((s.valid & FLOCK_AIRCRAFT_STATE_T_VALID_POSITION) && isfinite(s.x_m) && isfinite(s.y_m) &&
                       isfinite(s.altitude_m) && isfinite(s.heading_rad) && isfinite(s.roll_rad) &&

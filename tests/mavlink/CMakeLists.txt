@@ -7,7 +7,8 @@
 #                        (66 s of simulated flight in ~4 s)
 #   mavlink.e2e_engage   --engage, the pilot's switch out of GUIDED and back (40 s in ~3 s)
 #   mavlink.rule_*       one rule each against the simulated autopilot, run by events (3..12 s each;
-#                        rule_reboot two reboots, rule_gcs_resume a ground station's resume)
+#                        rule_reboot two reboots, rule_reboot_short one of 1 s seen by the
+#                        telemetry's silence (wall clock), rule_gcs_resume a ground station's resume)
 #   mavlink.check_releases  flock-mavlink --check against 4.4 .. 4.7 parameter sets, --table (~15 s)
 #   mavlink.signed       --key: signed states verify with the aircraft's key only, across a restart (~5 s)
 # The e2e tests run bench, follower, bridge and simulated autopilot on one simulated clock (the
@@ -58,7 +59,7 @@ if(EXISTS "${FLOCK_PYTHON}")
   set_target_properties(cmd_source PROPERTIES C_STANDARD 99)
   target_link_libraries(cmd_source PRIVATE flock::lcmtypes flock::host)
   foreach(scenario fence_guided fence_into_guided avoidance preflight_refuse stick_mismatch stall_mismatch
-                   gcs_and_move gcs_resume manual reboot)
+                   gcs_and_move gcs_resume manual reboot reboot_short)
     add_test(NAME mavlink.rule_${scenario}
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/e2e_rules.sh $<TARGET_FILE:flock-mavlink>
               ${FLOCK_PYTHON_BUILD_DIR}/flock-sim-autopilot $<TARGET_FILE:cmd_source>

@@ -211,6 +211,40 @@ elif kind == "reboot":
         print("reboots back at %.2f s and %.2f s; check passed again at %s" % (up1, up2, passed[:1]))
     if summary("autopilot reboots") != 2 or log.count("the autopilot rebooted (time_boot_ms") != 2:
         bad.append("bridge: two reboots on stderr and in its exit line (%s)" % summary("autopilot reboots"))
+elif kind == "reboot_short":
+    # docs/mavlink.md, "Autopilot reboot": a reboot shorter than the link timeout. The stamped
+    # telemetry quiet for 0.5 s (BRIDGE_TELEMETRY_GAP_US): released, nothing more sent that sets
+    # the roll; the rates asked every second; on their return the reboot seen before anything is
+    # sent; not a single SET_ATTITUDE_TARGET reaches the rebooted autopilot before its check passed.
+    reboots = sim["reboots"]
+    if len(reboots) != 1 or "up_t" not in reboots[0]:
+        bad.append("one reboot made and ended (%s)" % reboots)
+    else:
+        down, up = reboots[0]["t"], reboots[0]["up_t"]
+        passed = said("pre-flight check passed", up)
+        if not passed:
+            bad.append("STATUSTEXT 'pre-flight check passed' after the reboot")
+        else:
+            got = [a for a in sim["attitude_targets"] if up <= a["t"] <= passed[0]]
+            if got:
+                bad.append("no SET_ATTITUDE_TARGET at all between the return at %.2f s and the check passed at "
+                           "%.2f s (%d, first at %.2f s; the bridge stops 0.5 s after the last stamped message, "
+                           "0.5 s before the return: more than that late is a timing miss of a starved "
+                           "process)" % (up, passed[0], len(got), got[0]["t"]))
+            if len(between(passed[0], 1e9)) < 6:
+                bad.append("commanding again once the check passed")
+        if not [r for r in sim["rate_requests"] if up <= r["t"] <= up + 1.5]:
+            bad.append("message rates asked within 1.5 s of the return (every second while quiet; a timing "
+                       "miss if late)")
+        print("reboot at %.2f s, back at %.2f s; check passed again at %s; targets to the rebooted autopilot "
+              "before it: %d" % (down, up, passed[:1],
+                                 len([a for a in sim["attitude_targets"] if passed and up <= a["t"] <= passed[0]])))
+    quiet = log.find("RELEASED (telemetry quiet)")
+    seen = log.find("the autopilot rebooted (time_boot_ms")
+    if quiet < 0 or seen < 0 or quiet > seen:
+        bad.append("bridge: RELEASED (telemetry quiet) before it says the reboot (%d, %d)" % (quiet, seen))
+    if summary("autopilot reboots") != 1:
+        bad.append("bridge: one reboot in its exit line (%s)" % summary("autopilot reboots"))
 else:
     bad.append("unknown scenario " + kind)
 print([l for l in log.splitlines() if "exit:" in l])

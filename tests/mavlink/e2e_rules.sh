@@ -6,7 +6,8 @@
 # Time: the bridge and the autopilot share the autopilot's simulated clock (--clock autopilot,
 # --lockstep, paced to the wall clock as cmd_source is), so the bounds the checks put on how soon
 # the bridge reacts are simulated time. gcs_and_move stays on the wall clock: a ground station
-# that speaks first and an autopilot that moves to a new port leave steps no bridge can answer.
+# that speaks first and an autopilot that moves to a new port leave steps no bridge can answer;
+# so does reboot_short (a reboot the bridge must notice by the telemetry's silence alone).
 # usage: e2e_rules.sh FLOCK_MAVLINK SIM_AUTOPILOT CMD_SOURCE WORKDIR SCENARIO
 set -eu
 bridge=$1 sim=$2 src=$3 work=$4 kind=$5
@@ -42,6 +43,12 @@ case $kind in
     # two reboots, 2 s silent each, the first back in GUIDED, the second in MANUAL
     cap=40
     simargs="--mode GUIDED --events targets+6/reboot=2;text~pre-flight^check^passed/mark;targets+6/reboot=2:MANUAL;wait=6/end" ;;
+  reboot_short)
+    # a reboot shorter than the link timeout, 1 s silent, back with HEARTBEATs only (its rates
+    # forgotten): on the wall clock, as on an aircraft, since the lock-step clock's SYSTEM_TIME
+    # would show the new boot at once
+    cap=30 clock=wall
+    simargs="--mode GUIDED --events targets+24/reboot=1;text~pre-flight^check^passed/mark;targets+6/end" ;;
   *) echo "e2e_rules.sh: unknown scenario $kind" >&2; exit 2 ;;
 esac
 # the autopilot's wall-clock wait for each answer is a bound for a starved bridge, never waited

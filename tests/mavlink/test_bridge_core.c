@@ -133,11 +133,25 @@ static void nav_roll(bridge_t *b, float roll_rad, int64_t now)
     feed_msg(b, &m, now);
 }
 
-/* The autopilot's streams as ArduPlane sends them: HEARTBEAT, SYS_STATUS (fence not breached)
- * and NAV_CONTROLLER_OUTPUT with nav_roll = the roll last forced (ArduPlane follows it). */
+static int64_t g_boot_us = T0; /* when the "autopilot" booted: its time_boot_ms counts from it */
+
+static void system_time(bridge_t *b, uint32_t boot_ms, int64_t now)
+{
+    mavlink_message_t m;
+    mavlink_msg_system_time_pack_status(1, 1, &g_ap_tx, &m, (uint64_t)now, boot_ms);
+    feed_msg(b, &m, now);
+}
+
+/* A time-stamped message as the 10 Hz streams bring them between heartbeats */
+static void stamp(bridge_t *b, int64_t now) { system_time(b, (uint32_t)((now - g_boot_us) / 1000), now); }
+
+/* The autopilot's streams as ArduPlane sends them: HEARTBEAT, SYSTEM_TIME (time-stamped
+ * telemetry: without it the bridge takes the autopilot for rebooting), SYS_STATUS (fence not
+ * breached) and NAV_CONTROLLER_OUTPUT with nav_roll = the roll last forced (ArduPlane follows it). */
 static void hb(bridge_t *b, int mode, int armed, int64_t now)
 {
     hb_only(b, mode, armed, now);
+    stamp(b, now);
     sys_status(b, 0, 1, now);
     if (mode == BRIDGE_PLANE_GUIDED && b->sent_n > 0) {
         nav_roll(b, b->st.roll_cmd_rad, now);
@@ -222,6 +236,7 @@ static void setup_bridge(bridge_t *b, int engage)
     cfg.engage = engage;
     geo_origin_init(&cfg.origin, 46.5, 6.6, 400.0);
     memset(&g_ap_tx, 0, sizeof g_ap_tx);
+    g_boot_us = T0;
     assert_int_equal(bridge_init(b, &cfg, T0), 0);
     /* the pre-flight check's answers, before the link: it passes at the first heartbeat */
     version(b, 4, 6, 2, T0);
@@ -236,6 +251,7 @@ static void setup_unchecked(bridge_t *b, int engage, int32_t accept)
     cfg.engage = engage;
     cfg.accept_risk = accept;
     memset(&g_ap_tx, 0, sizeof g_ap_tx);
+    g_boot_us = T0;
     assert_int_equal(bridge_init(b, &cfg, T0), 0);
 }
 
@@ -437,6 +453,7 @@ static void released(int8_t mode, int stop, int reason)
     }
     for (i = 1; i <= 60; i++) { /* 6 s */
         now = T0 + i * 100000;
+        stamp(&b, now);
         if (i % 10 == 0) {
             hb(&b, BRIDGE_PLANE_GUIDED, 1, now);
         }
@@ -453,6 +470,7 @@ static void released(int8_t mode, int stop, int reason)
     assert_true(fabsf(b.st.roll_cmd_rad) < 1e-6f);
     assert_int_equal(o.n_text, 1);
     for (i = 1; i <= 30; i++) {
+        stamp(&b, now + i * 100000);
         bridge_tick(&b, now + i * 100000);
         assert_int_equal(drain(&b).n_att, 0); /* then nothing: ArduPlane's loiter flies */
     }
@@ -479,6 +497,7 @@ static void test_link_lost(void **state)
     to_commanding(&b, &now, 0.3f);
     command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now + 2 * S);
     nav_roll(&b, 0.3f, now + 2 * S); /* telemetry without heartbeats */
+    stamp(&b, now + 3 * S);
     bridge_tick(&b, now + 3 * S);
     assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_COMMANDING);
     drain(&b);
@@ -502,6 +521,7 @@ static void test_heartbeat_rates_and_requests(void **state)
     setup_bridge(&b, 0);
     for (i = 0; i < 100; i++) { /* 10 s */
         const int64_t now = T0 + i * 100000;
+        stamp(&b, now);
         if (i % 10 == 0) {
             hb(&b, BRIDGE_PLANE_LOITER, 1, now);
         }
@@ -587,13 +607,6 @@ static void test_state_frames_valid_and_time(void **state)
     assert_int_equal(s.utime, now + 3 * S + 100000);
 }
 
-static void system_time(bridge_t *b, uint32_t boot_ms, int64_t now)
-{
-    mavlink_message_t m;
-    mavlink_msg_system_time_pack_status(1, 1, &g_ap_tx, &m, (uint64_t)now, boot_ms);
-    feed_msg(b, &m, now);
-}
-
 /* An autopilot reboot (docs/mavlink.md, "Autopilot reboot"): time_boot_ms back by more than
  * 1 s. The bridge says so, stops forcing roll until the pre-flight check has passed again,
  * asks for the message rates again at once, and publishes states whose time never goes back. */
@@ -623,8 +636,8 @@ static void test_autopilot_reboot(void **state)
     assert_int_equal(b.n_reboots, 0);
     /* 1.5 s later the autopilot is back from a reboot, still GUIDED and armed */
     now += 1500000;
+    g_boot_us = now - 300000;
     hb(&b, BRIDGE_PLANE_GUIDED, 1, now);
-    system_time(&b, 300, now);
     assert_int_equal(b.n_reboots, 1);
     assert_int_equal(b.reboot_from_ms, 600000);
     assert_int_equal(b.reboot_to_ms, 300);
@@ -656,6 +669,100 @@ static void test_autopilot_reboot(void **state)
     assert_int_equal(bridge_take_state(&b, &s), 1);
     assert_true(s.utime > before);
     assert_int_equal(s.utime, now + 250000);
+    assert_int_equal(b.n_reboots, 1);
+}
+
+/* Flies the 10 Hz streams (a stamp every 100 ms tick, the rest at 1 Hz) from *now for n ticks,
+ * commanding; returns the roll targets sent. */
+static int fly_streams(bridge_t *b, int64_t *now, int n)
+{
+    int i, n_att = 0;
+    for (i = 0; i < n; i++) {
+        *now += 100000;
+        stamp(b, *now);
+        if (i % 10 == 0) {
+            hb(b, BRIDGE_PLANE_GUIDED, 1, *now);
+        }
+        command(b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, *now);
+        bridge_tick(b, *now);
+        n_att += drain(b).n_att;
+    }
+    return n_att;
+}
+
+/* A reboot shorter than the link timeout (docs/mavlink.md, "Autopilot reboot"): 1 s silent, then
+ * HEARTBEATs only (its message rates forgotten). Nothing setting the roll goes out once the
+ * stamped telemetry has been quiet for BRIDGE_TELEMETRY_GAP_US -- no target, no wings level --
+ * so the rebooted autopilot receives none before its check has passed again; its rates are
+ * asked every second meanwhile. A gap that ends with time going on is no reboot. */
+static void test_short_reboot_quiet_telemetry(void **state)
+{
+    bridge_t b;
+    outmsgs_t o;
+    int64_t now = T0 + 600 * S, last_stamp, up; /* 10 min after the boot */
+    int n_after_gap = 0, n_to_rebooted = 0, n_rate_req = 0, i;
+    (void)state;
+    setup_bridge(&b, 0);
+    to_commanding(&b, &now, 0.3f);
+    assert_true(fly_streams(&b, &now, 30) >= 10);
+    last_stamp = now;
+    for (i = 0; i < 10; i++) { /* rebooting: silent for 1 s, the follower still commanding */
+        now += 100000;
+        command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+        bridge_tick(&b, now);
+        o = drain(&b);
+        n_after_gap += now - last_stamp > BRIDGE_TELEMETRY_GAP_US ? o.n_att : 0;
+        n_rate_req += o.n_interval;
+        if (now - last_stamp == BRIDGE_TELEMETRY_GAP_US + 100000) {
+            assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_RELEASED);
+            assert_int_equal(b.st.reason, FLOCK_BRIDGE_STATUS_T_REASON_TELEMETRY_QUIET);
+            assert_string_equal(o.last_text, "flock: RELEASED (telemetry quiet)");
+            assert_int_equal(o.n_att, 0); /* not even a release's wings level */
+        }
+    }
+    assert_int_equal(n_after_gap, 0);
+    up = now;
+    g_boot_us = up;
+    for (i = 0; i < 25; i++) { /* back: HEARTBEATs only, until the rates asked for come */
+        now += 100000;
+        if (i % 10 == 0) {
+            hb_only(&b, BRIDGE_PLANE_GUIDED, 1, now);
+            sys_status(&b, 0, 1, now);
+        }
+        command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+        bridge_tick(&b, now);
+        o = drain(&b);
+        n_to_rebooted += o.n_att;
+        n_rate_req += o.n_interval;
+    }
+    assert_int_equal(n_to_rebooted, 0);
+    assert_true(n_rate_req >= 6 * 3); /* every second while quiet, from the gap on */
+    assert_int_equal(b.st.reason, FLOCK_BRIDGE_STATUS_T_REASON_TELEMETRY_QUIET);
+    /* the streams come: the first stamp shows the new boot before anything is sent */
+    now += 100000;
+    attitude_at(&b, 0.0f, 0.0f, (uint32_t)((now - g_boot_us) / 1000), now);
+    assert_int_equal(b.n_reboots, 1);
+    command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+    bridge_tick(&b, now);
+    o = drain(&b);
+    assert_int_equal(o.n_att, 0);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_CHECKING);
+    assert_int_equal(b.st.reason, FLOCK_BRIDGE_STATUS_T_REASON_PREFLIGHT_PENDING);
+    assert_int_equal(fly_streams(&b, &now, 5), 0); /* the check not answered yet */
+    version(&b, 4, 6, 2, now);
+    safe_params(&b, now);
+    assert_true(fly_streams(&b, &now, 10) >= 3);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_COMMANDING);
+    /* a link gap of 0.7 s that ends with time going on: released meanwhile, then commanding
+     * again at once, with no check and no reboot counted */
+    now += 700000;
+    command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+    bridge_tick(&b, now);
+    o = drain(&b);
+    assert_int_equal(o.n_att, 0);
+    assert_int_equal(b.st.reason, FLOCK_BRIDGE_STATUS_T_REASON_TELEMETRY_QUIET);
+    assert_true(fly_streams(&b, &now, 3) >= 1);
+    assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_COMMANDING);
     assert_int_equal(b.n_reboots, 1);
 }
 
@@ -1231,6 +1338,7 @@ static void test_preflight_refuses_until_fixed_or_accepted(void **state)
     setup_unchecked(&b, 0, FLOCK_BRIDGE_STATUS_T_CHECK_STICK_MIXING);
     answer_preflight(&b, 6, "STICK_MIXING", 1);
     command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.3f, now);
+    stamp(&b, now);
     bridge_tick(&b, now);
     assert_int_equal(drain(&b).n_att, 1);
     assert_int_equal(b.st.preflight, FLOCK_BRIDGE_STATUS_T_PREFLIGHT_ACCEPTED);
@@ -1292,6 +1400,7 @@ static void test_nav_roll_tracking(void **state)
         now = T0 + i * 100000;
         command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.5236f, now);
         nav_roll(&b, 26.9f * PI_F / 180.0f, now);
+        stamp(&b, now);
         if (i % 10 == 0) {
             hb_only(&b, BRIDGE_PLANE_GUIDED, 1, now);
             sys_status(&b, 0, 1, now);
@@ -1309,6 +1418,7 @@ static void test_nav_roll_tracking(void **state)
     assert_true(n_att >= 6); /* still forcing, every 300 ms on this 100 ms tick */
     now += 100000;
     nav_roll(&b, 0.5236f + 0.03f, now); /* within the 2 deg tolerance */
+    stamp(&b, now);
     bridge_tick(&b, now);
     o = drain(&b);
     assert_int_equal(b.st.state, FLOCK_BRIDGE_STATUS_T_STATE_COMMANDING);
@@ -1316,6 +1426,7 @@ static void test_nav_roll_tracking(void **state)
     for (i = 1; i <= 20; i++) { /* no NAV_CONTROLLER_OUTPUT at all */
         now += 100000;
         command(&b, FLOCK_ROLL_COMMAND_T_MODE_FLOCK, 0.5236f, now);
+        stamp(&b, now);
         if (i % 10 == 0) {
             hb_only(&b, BRIDGE_PLANE_GUIDED, 1, now);
         }
@@ -1481,6 +1592,7 @@ int main(void)
         cmocka_unit_test(test_heading_every_quadrant),
         cmocka_unit_test(test_state_frames_valid_and_time),
         cmocka_unit_test(test_autopilot_reboot),
+        cmocka_unit_test(test_short_reboot_quiet_telemetry),
         cmocka_unit_test(test_bad_link_input),
         cmocka_unit_test(test_bad_commands),
         cmocka_unit_test(test_autopilot_clock_and_timesync),

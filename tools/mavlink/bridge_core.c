@@ -16,6 +16,7 @@
 #define FRESH_US 1000000      /* telemetry older than this is not valid in FLOCK_STATE */
 #define REBOOT_BACK_MS 1000u  /* time_boot_ms back by more than this: the autopilot rebooted */
 #define RATE_REQ_US 5000000   /* re-request message rates this often while one is missing */
+#define QUIET_RATE_REQ_US 1000000 /* ... and this often while the telemetry is quiet */
 #define ENGAGE_WAIT_US 3000000 /* GUIDED must appear this soon after the request */
 #define PF_RETRY_US 1000000   /* pre-flight: re-ask for what did not come this often */
 #define PF_TRIES 3            /* ... this many times */
@@ -60,8 +61,9 @@ const char *bridge_reason_name(int reason)
                                         "engage", "engage failed", "pre-flight check running",
                                         "pre-flight check failed", "fence breach", "avoidance",
                                         "hold cleared, select GUIDED to resume", "no fence status yet",
-                                        "nav_roll differs", "no nav_roll", "breach over, awaiting pilot"};
-    return reason >= 0 && reason <= 20 ? names[reason] : "?";
+                                        "nav_roll differs", "no nav_roll", "breach over, awaiting pilot",
+                                        "telemetry quiet"};
+    return reason >= 0 && reason <= 21 ? names[reason] : "?";
 }
 
 const char *bridge_resume_name(int code)
@@ -106,7 +108,7 @@ int bridge_init(bridge_t *b, const bridge_config_t *cfg, int64_t now_us)
         return -1;
     }
     b->tm.hb_us = b->tm.att_us = b->tm.pos_us = b->tm.hud_us = b->tm.nav_us = -1;
-    b->tm.hud_seen_us = b->tm.sys_us = -1;
+    b->tm.hud_seen_us = b->tm.sys_us = b->tm.stamp_us = -1;
     b->tm.mode = -1;
     b->tm.armed = -1;
     b->tm.autopilot = -1;
@@ -254,8 +256,9 @@ static void preflight_restart(bridge_t *b);
  * between two streams' stamps) is a reboot (docs/mavlink.md, "Autopilot reboot"): it forgot the
  * message rates asked for and its parameters may have changed, so ask for the rates again at
  * once and check again before forcing roll. */
-static void note_boot_ms(bridge_t *b, uint32_t boot_ms)
+static void note_boot_ms(bridge_t *b, uint32_t boot_ms, int64_t now_us)
 {
+    b->tm.stamp_us = now_us; /* the telemetry speaks again, and what it says is judged below first */
     if (b->have_boot && boot_ms + REBOOT_BACK_MS < b->max_boot_ms) {
         b->n_reboots++;
         b->reboot_from_ms = b->max_boot_ms;
@@ -277,6 +280,11 @@ static void note_boot_ms(bridge_t *b, uint32_t boot_ms)
 }
 
 static int fresh(int64_t t_us, int64_t now_us) { return t_us >= 0 && now_us - t_us <= FRESH_US; }
+
+int bridge_telemetry_quiet(const bridge_t *b, int64_t now_us)
+{
+    return b->tm.stamp_us < 0 || now_us - b->tm.stamp_us > BRIDGE_TELEMETRY_GAP_US;
+}
 
 static void make_state(bridge_t *b, const mavlink_global_position_int_t *p, int64_t now_us)
 {
@@ -825,7 +833,7 @@ static int on_message(bridge_t *b, const mavlink_message_t *msg, int64_t now_us)
         b->tm.roll_rad = a.roll;
         b->tm.heading_rad = a.yaw; /* MAVLink yaw; converted when the state is made */
         b->tm.att_boot_ms = a.time_boot_ms;
-        note_boot_ms(b, a.time_boot_ms);
+        note_boot_ms(b, a.time_boot_ms, now_us);
         b->tm.att_us = now_us;
         break;
     }
@@ -837,7 +845,7 @@ static int on_message(bridge_t *b, const mavlink_message_t *msg, int64_t now_us)
             count_bad(b, FLOCK_BRIDGE_STATUS_T_BAD_RANGE);
             return 0;
         }
-        note_boot_ms(b, p.time_boot_ms);
+        note_boot_ms(b, p.time_boot_ms, now_us);
         make_state(b, &p, now_us);
         break;
     }
@@ -894,7 +902,7 @@ static int on_message(bridge_t *b, const mavlink_message_t *msg, int64_t now_us)
             return 0;
         }
         b->ap_unix_us = (int64_t)t.time_unix_usec; /* 0: the autopilot has no time yet */
-        note_boot_ms(b, t.time_boot_ms);
+        note_boot_ms(b, t.time_boot_ms, now_us);
         break;
     }
     case MAVLINK_MSG_ID_TIMESYNC: {
@@ -1035,7 +1043,8 @@ static int not_guided_rule(bridge_t *b, int64_t now_us, int fr, int *reason)
         *reason = FLOCK_BRIDGE_STATUS_T_REASON_ENGAGE_FAILED;
         return FLOCK_BRIDGE_STATUS_T_STATE_STANDBY;
     }
-    if (b->cfg.engage && !b->engage_spent && preflight_ok(b) && b->tm.mode >= 0 && b->tm.mode < 32 &&
+    if (b->cfg.engage && !b->engage_spent && preflight_ok(b) && !bridge_telemetry_quiet(b, now_us) &&
+        b->tm.mode >= 0 && b->tm.mode < 32 &&
         (b->cfg.engage_from & (1u << b->tm.mode)) && fr == FLOCK_BRIDGE_STATUS_T_REASON_FOLLOWER_OK) {
         b->engage_spent = 1;
         b->engage_us = now_us;
@@ -1071,6 +1080,13 @@ static int guided_rule(bridge_t *b, int64_t now_us, int fr, int *reason)
         *reason = b->st.preflight == FLOCK_BRIDGE_STATUS_T_PREFLIGHT_PENDING ? FLOCK_BRIDGE_STATUS_T_REASON_PREFLIGHT_PENDING
                                                                              : FLOCK_BRIDGE_STATUS_T_REASON_PREFLIGHT_FAILED;
         return FLOCK_BRIDGE_STATUS_T_STATE_CHECKING;
+    }
+    /* A reboot shorter than the link timeout keeps the HEARTBEATs coming but stops the streams
+     * (docs/mavlink.md, "Autopilot reboot"): no forced roll until a stamped message shows which
+     * boot is talking. */
+    if (bridge_telemetry_quiet(b, now_us)) {
+        *reason = FLOCK_BRIDGE_STATUS_T_REASON_TELEMETRY_QUIET;
+        return FLOCK_BRIDGE_STATUS_T_STATE_RELEASED;
     }
     if (!forcing_state(b->st.state)) {
         b->forcing_since_us = now_us;
@@ -1123,8 +1139,11 @@ static void transition(bridge_t *b, int state, int reason, int64_t now_us)
     /* Released while still in GUIDED: one wings-level command, so the aircraft does not hold the
      * follower's last bank for GUIDED_TIMEOUT before ArduPlane's loiter takes over. */
     /* Not after an autopilot reboot (the check restarted, PENDING): the new boot holds no forced
-     * roll to release, and nothing goes to an autopilot the check has not passed again. */
+     * roll to release, and nothing goes to an autopilot the check has not passed again. Nor
+     * while the telemetry is quiet: the autopilot may be rebooting, and which boot would take
+     * it is not known until its time_boot_ms has been seen. */
     if (forcing_state(prev) && b->st.preflight != FLOCK_BRIDGE_STATUS_T_PREFLIGHT_PENDING &&
+        !bridge_telemetry_quiet(b, now_us) &&
         (state == FLOCK_BRIDGE_STATUS_T_STATE_RELEASED || state == FLOCK_BRIDGE_STATUS_T_STATE_CHECKING)) {
         send_attitude(b, 0.0f, now_us);
     }
@@ -1139,6 +1158,7 @@ static float clamp_roll(const bridge_t *b, float r)
 
 static void periodic(bridge_t *b, int64_t now_us)
 {
+    const int quiet = bridge_telemetry_quiet(b, now_us);
     mavlink_message_t m;
     if (now_us - b->last_hb_tx_us >= 1000000) {
         mavlink_msg_heartbeat_pack_status(b->cfg.sysid, b->cfg.compid, &b->tx_status, &m, MAV_TYPE_ONBOARD_CONTROLLER,
@@ -1146,12 +1166,15 @@ static void periodic(bridge_t *b, int64_t now_us)
         emit(b, &m);
         b->last_hb_tx_us = now_us;
     }
-    /* ArduPlane sends no NAV_CONTROLLER_OUTPUT in MANUAL: not missing there */
-    if (b->st.state != FLOCK_BRIDGE_STATUS_T_STATE_NO_LINK && now_us - b->last_rate_req_us >= RATE_REQ_US &&
-        !(fresh(b->tm.att_us, now_us) && fresh(b->tm.pos_us, now_us) && fresh(b->tm.hud_seen_us, now_us) &&
-          fresh(b->tm.sys_us, now_us) && (b->tm.mode == BRIDGE_PLANE_MANUAL || fresh(b->tm.nav_us, now_us)))) {
+    /* ArduPlane sends no NAV_CONTROLLER_OUTPUT in MANUAL: not missing there. Quiet telemetry:
+     * asked every second, so that an autopilot back from a reboot streams (and shows it) soon. */
+    if (b->st.state != FLOCK_BRIDGE_STATUS_T_STATE_NO_LINK &&
+        now_us - b->last_rate_req_us >= (quiet ? QUIET_RATE_REQ_US : RATE_REQ_US) &&
+        (quiet || !(fresh(b->tm.att_us, now_us) && fresh(b->tm.pos_us, now_us) && fresh(b->tm.hud_seen_us, now_us) &&
+                    fresh(b->tm.sys_us, now_us) && (b->tm.mode == BRIDGE_PLANE_MANUAL || fresh(b->tm.nav_us, now_us))))) {
         static const struct { uint16_t id; float us; } rates[] = {
-            {MAVLINK_MSG_ID_ATTITUDE, 100000.0f}, {MAVLINK_MSG_ID_GLOBAL_POSITION_INT, 100000.0f},
+            {MAVLINK_MSG_ID_ATTITUDE, (float)BRIDGE_STAMPED_PERIOD_US},
+            {MAVLINK_MSG_ID_GLOBAL_POSITION_INT, (float)BRIDGE_STAMPED_PERIOD_US},
             {MAVLINK_MSG_ID_VFR_HUD, 250000.0f}, {MAVLINK_MSG_ID_NAV_CONTROLLER_OUTPUT, 250000.0f},
             {MAVLINK_MSG_ID_SYS_STATUS, 500000.0f}, {MAVLINK_MSG_ID_FENCE_STATUS, 500000.0f}};
         size_t i;

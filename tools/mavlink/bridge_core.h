@@ -42,6 +42,12 @@ extern "C" {
 #define BRIDGE_N_CHECKS 10  /* CHECK_* bits of bridge_status_t */
 #define BRIDGE_N_PARAMS 17  /* parameters the pre-flight check reads (bridge_core.c, params[]) */
 #define BRIDGE_NAV_ROLL_TOL_DEG 2.0 /* COMMANDING: nav_roll within this of a roll sent */
+/* ATTITUDE and GLOBAL_POSITION_INT, both stamped with time_boot_ms, are asked for this often */
+#define BRIDGE_STAMPED_PERIOD_US 100000
+/* Telemetry quiet (docs/mavlink.md, "Autopilot reboot"): no time-stamped message for five of
+ * their periods, well under the 3 s link timeout. Nothing is sent to set the roll (no target,
+ * no wings level) until one comes again and its time_boot_ms has been checked for a reboot. */
+#define BRIDGE_TELEMETRY_GAP_US (5 * BRIDGE_STAMPED_PERIOD_US)
 /* ArduPlane firmware version as AUTOPILOT_VERSION's flight_sw_version has it (major, minor) */
 #define BRIDGE_FW(major, minor) (((uint32_t)(major) << 24) | ((uint32_t)(minor) << 16))
 
@@ -72,6 +78,7 @@ typedef struct bridge_telemetry {
     double x_m, y_m;
     float altitude_m, heading_rad, roll_rad, airspeed_mps, nav_roll_rad;
     uint32_t att_boot_ms, pos_boot_ms;
+    int64_t stamp_us; /* the last message carrying time_boot_ms, its boot checked (note_boot_ms()) */
 } bridge_telemetry_t;
 
 typedef struct bridge {
@@ -148,6 +155,10 @@ int bridge_on_command(bridge_t *b, const void *data, size_t len, int64_t now_us)
  * answer to the autopilot's pending TIMESYNC request, if any (so that, on one link, the answer
  * follows everything this tick sent). */
 void bridge_tick(bridge_t *b, int64_t now_us);
+
+/* 1 while no message carrying time_boot_ms has come for BRIDGE_TELEMETRY_GAP_US (or none yet):
+ * the autopilot may be rebooting, and nothing setting the roll goes to it. */
+int bridge_telemetry_quiet(const bridge_t *b, int64_t now_us);
 
 /* The autopilot's clock: its latest SYSTEM_TIME in UNIX microseconds (0: none yet). */
 static inline int64_t bridge_autopilot_time_us(const bridge_t *b) { return b->ap_unix_us; }
