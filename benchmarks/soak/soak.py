@@ -4,7 +4,8 @@
 flock-bench in lock-step (faster than real time: the followers' clock is the bench's tick)
 flies the leader and two followers for DURATION simulated seconds with --sign: every aircraft
 state is signed, each follower is a flock-follower process with the command line a service
-gives it (--trust, --own-trust, --replay-state on a small tmpfs), killed with SIGKILL and
+gives it (--trust, --own-trust, --replay-state on a small tmpfs, --lock-memory but in an
+AddressSanitizer build), killed with SIGKILL and
 restarted by the bench at known times (as systemd's Restart=on-failure would). A fault-free
 reference run of the same seed comes first. Must run inside a private network and mount
 namespace (soak.sh makes them); the state folder STATE is a tmpfs of its own, which this
@@ -107,12 +108,22 @@ def round_faults(t, span):
     return out
 
 
+def sanitized(build):
+    """An AddressSanitizer build refuses --lock-memory (its shadow memory cannot be locked)."""
+    try:
+        return "-fsanitize=address" in open(os.path.join(build, "CMakeCache.txt")).read()
+    except OSError:
+        return False
+
+
 def bench_cmd(a, out, key_dir, faults):
+    # --lock-memory as flock@.service runs the followers: every page resident from the start
+    lock = [] if sanitized(a.build) else ["--follower-arg=--lock-memory"]
     return [os.path.join(a.build, "tools/bench/flock-bench"), "run", "--no-netns",
             "--lcm-url", "udpm://239.255.76.67:7667?ttl=0", "-t", a.table, "-s", str(a.seed),
             "-d", str(a.duration_s), "--sign", "--key-dir", key_dir, "-o", out + ".lcmlog",
             "--analyze", out, "--no-plot", "--follower-log-dir", out + ".followers",
-            "--follower-arg=--verbose"] + faults
+            "--follower-arg=--verbose"] + lock + faults
 
 
 STEP_RE = re.compile(rb"flock-follower (\d+): step (\d+) mode (-?\d+)")
@@ -494,7 +505,8 @@ def main():
         a.sample_s = 10.0 if a.short else 60.0
     os.makedirs(a.work, exist_ok=True)
     rounds, span = schedule(a.short)
-    print("soak: %g simulated s, seed %d, fault rounds at %s" % (a.duration_s, a.seed, json.dumps(rounds)))
+    print("soak: %g simulated s, seed %d, fault rounds at %s; followers %s" % (
+        a.duration_s, a.seed, json.dumps(rounds), "unlocked (sanitizer build)" if sanitized(a.build) else "--lock-memory"))
     ref = os.path.join(a.work, "ref")
     os.makedirs(ref + ".followers", exist_ok=True)
     subprocess.run(bench_cmd(a, ref, os.path.join(a.work, "ref.keys"), []), check=True, stdout=subprocess.DEVNULL)

@@ -34,3 +34,12 @@ if(FLOCK_CTAGS)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_tree.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/check-tree)
   set_tests_properties(host.check_tree PROPERTIES LABELS unit)
 endif()
+
+# --lock-memory of flock-follower and flock-mavlink (host/src/memory.c): memory locked and
+# resident while each runs (2 s each on memq://, the bridge in a private network namespace for
+# its UDP port), refused with one line and exit 4 under a 64 kB RLIMIT_MEMLOCK (lock_memory.sh)
+if(TARGET flock-follower AND TARGET flock-mavlink)
+  add_test(NAME host.lock_memory
+    COMMAND sh -c "sh '${CMAKE_CURRENT_SOURCE_DIR}/lock_memory.sh' '$<TARGET_FILE:flock-follower>' --id 2 --leader 1 --controller pursuit --allow-unsigned --lcm-url memq:// --max-runtime-s 2 && '${PROJECT_SOURCE_DIR}/scripts/netns.sh' sh '${CMAKE_CURRENT_SOURCE_DIR}/lock_memory.sh' '$<TARGET_FILE:flock-mavlink>' --id 1 --origin 46.5,6.6,380 --udp-listen 127.0.0.1:14550 --lcm-url memq:// --max-runtime-s 2")
+  set_tests_properties(host.lock_memory PROPERTIES LABELS unit TIMEOUT 30)
+endif()

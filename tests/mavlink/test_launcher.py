@@ -96,9 +96,20 @@ rc, out, err = subprocess.run([sys.executable, launch, "print", "--config", os.p
                               capture_output=True, text=True, env=env).returncode, None, None
 if rc != 0:
     bad.append("flock.example.toml is accepted")
+# --lock-memory (the unit's): passed on to both programs, right after the program
+p = subprocess.run([sys.executable, launch, "print", "--config", os.path.join(here, "flock.example.toml"),
+                    "--lock-memory"], capture_output=True, text=True, env=env)
+lines = [shlex.split(x) for x in p.stdout.splitlines()]
+if p.returncode != 0 or len(lines) != 2 or any(x[1:2] != ["--lock-memory"] or x.count("--lock-memory") != 1
+                                                for x in lines):
+    bad.append("print --lock-memory: both command lines with --lock-memory once (%r)" % p.stdout)
+p = subprocess.run([sys.executable, launch, "drop-in", "--lock-memory"], capture_output=True, text=True, env=env)
+if p.returncode != 2:
+    bad.append("drop-in --lock-memory: bad usage, exit 2 (%d)" % p.returncode)
 unit = open(os.path.join(here, "systemd", "flock@.service.in")).read()
 target = open(os.path.join(here, "systemd", "flock.target")).read()
-for line in ("ExecStart=@FLOCK_BINDIR@/flock-launch %i --config /etc/flock/flock.toml", "Restart=on-failure",
+for line in ("ExecStart=@FLOCK_BINDIR@/flock-launch %i --config /etc/flock/flock.toml --lock-memory",
+             "LimitMEMLOCK=64M", "Restart=on-failure",
              "StandardError=journal", "WantedBy=flock.target"):
     if line not in unit.splitlines():
         bad.append("flock@.service has %r" % line)

@@ -15,6 +15,7 @@
 #include "flock/host/channels.h"
 #include "flock/host/clock.h"
 #include "flock/host/exit.h"
+#include "flock/host/memory.h"
 #include "flock/host/parse.h"
 #include "flock/host/stop.h"
 #include "flock/host/table_file.h"
@@ -57,6 +58,7 @@ typedef struct options {
     double replay_lease_s;                  /* --replay-lease-s; < 0: the default */
     int allow_unsigned;                     /* --allow-unsigned: no warning without keys */
     double sig_window_s;                    /* --sig-window-s */
+    int lock_memory;                        /* --lock-memory: mlockall at start */
 } options_t;
 
 static int64_t node_now_us(const node_t *n)
@@ -182,12 +184,14 @@ static void usage(FILE *out)
             "      --allow-unsigned     no start-up warning when no key is given (a bench or a\n"
             "                           deliberate unsigned set-up; the status still says so)\n"
             "      --sig-window-s S     signed state must be this close to the node's clock (2)\n"
+            "      --lock-memory        lock all memory, now and later, faulted in whole (mlockall):\n"
+            "                           no page fault in flight; needs LimitMEMLOCK= (flock@.service)\n"
             "  -v, --verbose            one line per decision on stderr\n"
             "  -h, --help               this text\n"
             "\n"
             "Exit status: 0 normal end (signal, final tick or --max-runtime-s), 1 bad configuration,\n"
             "2 bad usage, 3 the table, a key or the replay state file cannot be used, 4 LCM cannot\n"
-            "be set up (docs/architecture.md).\n");
+            "be set up or the memory cannot be locked (docs/architecture.md).\n");
 }
 
 enum {
@@ -214,7 +218,8 @@ enum {
     OPT_OWN_TRUST,
     OPT_REPLAY_STATE,
     OPT_REPLAY_LEASE,
-    OPT_ALLOW_UNSIGNED
+    OPT_ALLOW_UNSIGNED,
+    OPT_LOCK_MEMORY
 };
 
 /* The range of each numeric option (open or closed ends as set_number() checks them). */
@@ -380,6 +385,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"replay-state", required_argument, NULL, OPT_REPLAY_STATE},
         {"replay-lease-s", required_argument, NULL, OPT_REPLAY_LEASE},
         {"allow-unsigned", no_argument, NULL, OPT_ALLOW_UNSIGNED},
+        {"lock-memory", no_argument, NULL, OPT_LOCK_MEMORY},
         {"verbose", no_argument, NULL, 'v'},
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
@@ -421,6 +427,7 @@ static int parse_options(int argc, char **argv, options_t *o)
             break;
         case OPT_REPLAY_STATE: o->replay_state = optarg; break;
         case OPT_ALLOW_UNSIGNED: o->allow_unsigned = 1; break;
+        case OPT_LOCK_MEMORY: o->lock_memory = 1; break;
         case '?': usage(stderr); return HOST_EXIT_USAGE;
         default:
             if ((rc = number_option(o, opt, longindex >= 0 ? opts[longindex].name : "?", optarg)) != 0) {
@@ -577,6 +584,11 @@ int main(int argc, char **argv)
     rc = parse_options(argc, argv, &o);
     if (rc >= 0) {
         return rc;
+    }
+    /* first, so that the table, LCM's buffers and its thread's stack are faulted in as made */
+    if (o.lock_memory && host_lock_memory(err, sizeof err) != 0) {
+        fprintf(stderr, "flock-follower: %s\n", err);
+        return HOST_EXIT_IO;
     }
     if (o.table_path != NULL && (rc = host_table_load(&table, o.table_path, err, sizeof err)) != HOST_EXIT_OK) {
         fprintf(stderr, "flock-follower: %s\n", err);

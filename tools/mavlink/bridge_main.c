@@ -27,6 +27,7 @@
 #include "flock/host/channels.h"
 #include "flock/host/clock.h"
 #include "flock/host/exit.h"
+#include "flock/host/memory.h"
 #include "flock/host/parse.h"
 #include "flock/host/stop.h"
 #include "flock/host/table_file.h"
@@ -43,6 +44,7 @@ typedef struct options {
     const char *key_path;
     int clock_autopilot;        /* --clock autopilot: the bridge's time is the autopilot's */
     int bench_lockstep;         /* --bench-lockstep: ... and it waits for the bench's ticks */
+    int lock_memory;            /* --lock-memory: mlockall at start */
     int verbose;
     int check;                  /* --check: print the pre-flight report and exit */
     const char *table_path;     /* --table: the largest roll command from the table's command set */
@@ -517,6 +519,8 @@ static void usage(FILE *f)
             "                              autopilot's SYSTEM_TIME, one step per TIMESYNC (simulation)\n"
             "  --bench-lockstep            with --clock autopilot: the autopilot's steps also wait for\n"
             "                              flock-bench's lock-step ticks (this aircraft --external)\n"
+            "  --lock-memory               lock all memory, now and later, faulted in whole (mlockall):\n"
+            "                              no page fault in flight; needs LimitMEMLOCK= (flock@.service)\n"
             "  --max-runtime-s S  --verbose  --help\n");
 }
 
@@ -573,7 +577,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         {"max-runtime-s", 1, 0, 'm'}, {"key", 1, 0, 'k'}, {"verbose", 0, 0, 'v'}, {"help", 0, 0, 'h'},
         {"max-roll-cmd-deg", 1, 0, 'M'}, {"accept-risk", 1, 0, 'a'}, {"check", 0, 0, 'K'},
         {"check-timeout-s", 1, 0, 'T'}, {"table", 1, 0, 'L'}, {"clock", 1, 0, 'W'},
-        {"gcs-sysid", 1, 0, 'G'}, {"bench-lockstep", 0, 0, 'B'}, {0, 0, 0, 0}};
+        {"gcs-sysid", 1, 0, 'G'}, {"bench-lockstep", 0, 0, 'B'}, {"lock-memory", 0, 0, 'X'}, {0, 0, 0, 0}};
     int c, have_origin = 0, links, li = -1;
     long v;
     double d;
@@ -618,6 +622,7 @@ static int parse_options(int argc, char **argv, options_t *o)
             bad = !o->clock_autopilot && strcmp(optarg, "wall") != 0;
             break;
         case 'B': o->bench_lockstep = 1; break;
+        case 'X': o->lock_memory = 1; break;
         case 'v': o->verbose = 1; break;
         case 'h': usage(stdout); exit(HOST_EXIT_OK);
         default: return -1; /* getopt said why */
@@ -711,6 +716,13 @@ int main(int argc, char **argv)
     int rc;
     if (parse_options(argc, argv, &o) != 0) {
         return HOST_EXIT_USAGE;
+    }
+    if (o.lock_memory) { /* first, so that LCM's buffers and its thread's stack are faulted in as made */
+        char why[200];
+        if (host_lock_memory(why, sizeof why) != 0) {
+            fprintf(stderr, "flock-mavlink: %s\n", why);
+            return HOST_EXIT_IO;
+        }
     }
     memset(&n, 0, sizeof n);
     n.fd = -1;
