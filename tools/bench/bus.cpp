@@ -8,6 +8,9 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <poll.h>
+
+#include "flock/flock_bench_tick_t.h"
 #include "flock/flock_roll_command_t.h"
 #include "follower_core.h"
 #include "flock/host/channels.h"
@@ -22,18 +25,37 @@ Bus::Bus(const std::string& url, const std::string& log_path, const std::vector<
     log_ = lcm_eventlog_create(log_path.c_str(), "w");
     if (log_ == nullptr) throw IoError("cannot write log '" + log_path + "': " + std::strerror(errno));
     lcm_ = lcm_create(url.c_str());
-    if (lcm_ == nullptr) {
+    cmd_lcm_ = lcm_ != nullptr ? lcm_create(url.c_str()) : nullptr;
+    if (cmd_lcm_ == nullptr) {
+        if (lcm_ != nullptr) lcm_destroy(lcm_);
         lcm_eventlog_destroy(log_);
         throw IoError("cannot create LCM for '" + url + "'");
     }
     lcm_subscribe(lcm_, ".*", on_any, this);
+    lcm_subscribe(cmd_lcm_, HOST_CH_CMD ".*", on_command_message, this);
     for (int id : followers) slots_[id] = CommandSlot{};
 }
 
 Bus::~Bus()
 {
+    lcm_destroy(cmd_lcm_);
     lcm_destroy(lcm_);
     lcm_eventlog_destroy(log_);
+}
+
+void Bus::serve(int timeout_ms)
+{
+    constexpr int kMaxBatch = 256;
+    pollfd fds[2] = {{lcm_get_fileno(cmd_lcm_), POLLIN, 0}, {lcm_get_fileno(lcm_), POLLIN, 0}};
+    if (poll(fds, 2, std::max(0, timeout_ms)) <= 0) return;
+    if (fds[0].revents & POLLIN) {
+        while (lcm_handle_timeout(cmd_lcm_, 0) > 0) {
+        }
+    }
+    // the rest in bounded batches: all of it in a normal step (the log complete, in order),
+    // while a flood never holds the commands back for long
+    for (int i = 0; i < kMaxBatch && (fds[1].revents & POLLIN) && lcm_handle_timeout(lcm_, 0) > 0; i++) {
+    }
 }
 
 void Bus::handle_for(int64_t us)
@@ -42,7 +64,7 @@ void Bus::handle_for(int64_t us)
     for (;;) {
         const int64_t left = end - host_mono_us();
         if (left <= 0) break;
-        lcm_handle_timeout(lcm_, static_cast<int>(std::max<int64_t>(1, left / 1000)));
+        serve(static_cast<int>(std::max<int64_t>(1, left / 1000)));
     }
 }
 
@@ -54,7 +76,7 @@ bool Bus::wait_started(const std::vector<int>& ids, double timeout_s)
         for (int id : ids) all = all && slots_[id].started;
         if (all) return true;
         if (host_mono_us() > end) return false;
-        lcm_handle_timeout(lcm_, 20);
+        serve(20);
     }
 }
 
@@ -66,27 +88,43 @@ bool Bus::wait_external_until(int64_t utime_us, double timeout_s)
         for (auto& [id, m] : external_) all = all && m.utime >= utime_us;
         if (all) return true;
         if (host_mono_us() > end) return false;
-        lcm_handle_timeout(lcm_, 20);
+        serve(20);
     }
 }
 
-void Bus::on_any(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
+void Bus::log_event(const lcm_recv_buf_t* rbuf, const char* channel)
 {
-    Bus* bus = static_cast<Bus*>(user);
     lcm_eventlog_event_t ev;
-    ev.eventnum = bus->event_num_++;
+    ev.eventnum = event_num_++;
     ev.timestamp = rbuf->recv_utime;
     ev.channellen = static_cast<int32_t>(std::strlen(channel));
     ev.datalen = static_cast<int32_t>(rbuf->data_size);
     ev.channel = const_cast<char*>(channel);
     ev.data = rbuf->data;
-    lcm_eventlog_write_event(bus->log_, &ev);
+    lcm_eventlog_write_event(log_, &ev);
+}
 
+void Bus::on_any(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
+{
+    Bus* bus = static_cast<Bus*>(user);
+    if (std::strncmp(channel, HOST_CH_CMD, std::strlen(HOST_CH_CMD)) == 0) return;  // the commands' instance logs them
+    bus->log_event(rbuf, channel);
     if (std::strncmp(channel, HOST_CH_STATE, std::strlen(HOST_CH_STATE)) == 0 && !bus->external_.empty()) {
         bus->on_external_state(rbuf, channel);
-    } else if (std::strncmp(channel, HOST_CH_CMD, std::strlen(HOST_CH_CMD)) == 0) {
-        bus->on_command(rbuf, channel);
+    } else if (std::strcmp(channel, HOST_CH_TICK) == 0 && rbuf->data_size <= 0x7fffffff) {
+        flock_bench_tick_t t;  // garbage injected on the channel does not decode
+        if (flock_bench_tick_t_decode(rbuf->data, 0, static_cast<int>(rbuf->data_size), &t) >= 0 &&
+            t.step > bus->tick_logged_) {
+            bus->tick_logged_ = t.step;
+        }
     }
+}
+
+void Bus::on_command_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
+{
+    Bus* bus = static_cast<Bus*>(user);
+    bus->log_event(rbuf, channel);
+    bus->on_command(rbuf, channel);
 }
 
 void Bus::trust_external(int id, const signing_public_t& pub)

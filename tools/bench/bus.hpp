@@ -1,6 +1,9 @@
 // bus.hpp - the bench's side of LCM: one subscription to every channel, everything
 // received written to the run's LCM event log, and what the step loop needs kept: each
-// follower's latest command and each real aircraft's latest own state.
+// follower's latest command and each real aircraft's latest own state. The followers'
+// commands come on an LCM instance of their own, served first: its receive thread drops
+// every other channel's datagrams unqueued, so a flood of forged states on the other
+// instance (whose every message is logged) does not delay the commands behind it.
 #pragma once
 
 #include <lcm/eventlog.h>
@@ -36,6 +39,8 @@ public:
     Bus& operator=(const Bus&) = delete;
 
     lcm_t* lcm() const { return lcm_; }
+    /// Serves LCM (the commands' instance first) until something was handled or timeout_ms.
+    void serve(int timeout_ms);
     /// Serves LCM for us microseconds.
     void handle_for(int64_t us);
     /// Serves LCM until each of ids has announced itself (CommandSlot::started), at most
@@ -57,17 +62,25 @@ public:
     /// The latest plausible own state of real aircraft id.
     const flock_aircraft_state_t& external_state(int id) const { return external_.at(id); }
 
+    /// The latest of the bench's own FLOCK_TICKs handled (logged) by the main instance: all
+    /// it published before that tick is in the log too. -1: none yet.
+    int64_t tick_logged() const { return tick_logged_; }
+
     int64_t bad_commands() const { return bad_commands_; }
     int64_t events_logged() const { return event_num_; }
 
 private:
     static void on_any(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
+    static void on_command_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
+    void log_event(const lcm_recv_buf_t* rbuf, const char* channel);
     void on_external_state(const lcm_recv_buf_t* rbuf, const char* channel);
     void on_command(const lcm_recv_buf_t* rbuf, const char* channel);
 
     lcm_eventlog_t* log_ = nullptr;
     lcm_t* lcm_ = nullptr;
+    lcm_t* cmd_lcm_ = nullptr;  // FLOCK_CMD_* only
     int64_t event_num_ = 0;
+    int64_t tick_logged_ = -1;
     std::map<int, CommandSlot> slots_;
     std::map<int, flock_aircraft_state_t> external_;
     struct ExternalTrust {

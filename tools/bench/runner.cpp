@@ -362,7 +362,7 @@ void StepLoop::run(RunInfo& info)
         if (cfg_.lockstep) {
             wait_commands(k);
         } else {
-            lcm_handle_timeout(bus_.lcm(), 0);
+            bus_.serve(0);
         }
         p_.sum.steps = k;
         if (k == n_steps_) break;
@@ -532,13 +532,14 @@ void StepLoop::publish_tick(int64_t k, int64_t t_us)
     flock_bench_tick_t_publish(bus_.lcm(), HOST_CH_TICK, &tick);
 }
 
-/// Lock-step: serves LCM until every live follower has answered tick k, at most
-/// --cmd-timeout-s of wall clock.
+/// Lock-step: serves LCM until every live follower has answered tick k and the log holds
+/// everything published up to the tick, at most --cmd-timeout-s of wall clock (a late log
+/// loses nothing: it is written as the rest is served).
 void StepLoop::wait_commands(int64_t k)
 {
     const int64_t end = host_mono_us() + static_cast<int64_t>(cfg_.cmd_timeout_s * 1e6);
     for (;;) {
-        bool all = true;
+        bool all = bus_.tick_logged() >= k;
         for (const auto& [id, slot] : bus_.slots()) {
             const bool alive = p_.fleet.alive(id);
             if (alive && slot.step != k) all = false;
@@ -546,7 +547,7 @@ void StepLoop::wait_commands(int64_t k)
         if (all) break;
         const int64_t left = end - host_mono_us();
         if (left <= 0) break;
-        lcm_handle_timeout(bus_.lcm(), static_cast<int>(std::max<int64_t>(1, left / 1000)));
+        bus_.serve(static_cast<int>(std::max<int64_t>(1, left / 1000)));
     }
 }
 
