@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -61,6 +62,16 @@ FollowerProcess::FollowerProcess(int id, std::vector<std::string> argv, std::str
 {
 }
 
+/// In the child: none of the bench's descriptors (its LCM sockets, whose multicast queues
+/// nobody would read, the log) goes on into the follower.
+static void close_inherited()
+{
+#ifdef SYS_close_range
+    if (syscall(SYS_close_range, 3U, ~0U, 0U) == 0) return;
+#endif
+    for (int fd = 3; fd < 1024; fd++) close(fd);
+}
+
 void FollowerProcess::start()
 {
     const pid_t parent = getpid();
@@ -77,6 +88,7 @@ void FollowerProcess::start()
                 close(fd);
             }
         }
+        close_inherited();
         std::vector<char*> args;
         for (auto& a : argv_) args.push_back(const_cast<char*>(a.c_str()));
         args.push_back(nullptr);
