@@ -24,9 +24,11 @@ the flight) and what must happen, written down before the run:
       forgotten): bridge 1 NO_LINK within 4 s, says the reboot within 7 s of the autopilot's
       return (it asks for the rates again within 5 s, RATE_REQ, and sees the reboot in the first
       telemetry), COMMANDING within 10 s of the return;
-  autopilot 2 rebooted at REBOOT2, silent 1 s (under the link timeout): bridge 2 says the
-      reboot within 7 s of the return, stops forcing roll (CHECKING) until the pre-flight
-      check has passed again, COMMANDING within 10 s of the return;
+  autopilot 2 rebooted at REBOOT2, silent 1 s (under the link timeout): bridge 2 sends nothing
+      that sets the roll once the stamped telemetry has been quiet 0.5 s (RELEASED, telemetry
+      quiet), asks for the rates every second, says the reboot within 7 s of the return and
+      sends no roll target at all (CHECKING) until the pre-flight check has passed again,
+      COMMANDING within 10 s of the return;
   the leader's own signed messages replayed from KILLF + 2 s for 12 s (after follower 2's
       restart), then forged (spoof: an untrusted key; tamper: one byte flipped; unsigned) for
       10 s: every one refused with its reason, none accepted across the restarts;
@@ -272,6 +274,11 @@ def check_round(log, r0, a, off):
             x = first(log, 1, r, "NO_LINK")
             ok &= check("autopilot 1 rebooted at %.1f s (5 s): bridge 1 NO_LINK within 4 s" % r,
                         x is not None and x - r <= 4, since(x))
+        if i == 2:
+            x = next((tt for tt, b, line in log if b == 2 and tt >= r and "RELEASED (telemetry quiet)" in line), None)
+            ok &= check("autopilot 2 rebooted at %.1f s (1 s): bridge 2 RELEASED (telemetry quiet) within 1.5 s "
+                        "(0.5 s without stamped telemetry + 1 s for two processes on a loaded machine)" % r,
+                        x is not None and x - r <= 1.5, since(x))
         x = said_reboot(log, i, r)
         ok &= check("autopilot %d back at %.1f s: bridge %d says the reboot within 7 s" % (i, back, i),
                     x is not None and x - back <= 7, since(x))
@@ -291,9 +298,8 @@ def check_round(log, r0, a, off):
 
 
 def check_reboots(a):
-    """From each simulated autopilot's own record: after every reboot, no roll target accepted
-    (but the one wings-level target of a release) until the bridge said the pre-flight check
-    passed."""
+    """From each simulated autopilot's own record: after every reboot, no roll target at all
+    (not even a release's wings level) until the bridge said the pre-flight check passed."""
     ok = True
     for i in (1, 2):
         try:
@@ -305,12 +311,11 @@ def check_reboots(a):
             up = r.get("up_t")
             passed = next((s["t"] for s in sim["statustext"] if up is not None and s["t"] >= up and
                            "pre-flight check passed" in s["text"]), None)
-            got = [x for x in sim["attitude_targets"] if up is not None and up < x["t"] < (passed or 1e9) and "roll" in x]
-            # at most the one wings-level target of a release
-            forced = got if len(got) > 1 or any(abs(x["roll"]) > 1e-6 for x in got) else []
-            ok &= check("autopilot %d back at %.1f s (its clock): no forced roll until the check passed" % (
-                i, up or -1), up is not None and passed is not None and not forced,
-                "check passed at %.1f s, %d forced before" % (passed or -1, len(forced)))
+            got = [x for x in sim["attitude_targets"] if up is not None and up <= x["t"] < (passed or 1e9)]
+            ok &= check("autopilot %d back at %.1f s (its clock): no roll target until the check passed" % (
+                i, up or -1), up is not None and passed is not None and not got,
+                "check passed %.1f s after the return, %d targets before (%.1f s of them)" % (
+                    (passed or -1) - (up or 0), len(got), got[-1]["t"] - got[0]["t"] if got else 0.0))
     return ok
 
 
