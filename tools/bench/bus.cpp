@@ -33,7 +33,10 @@ Bus::Bus(const std::string& url, const std::string& log_path, const std::vector<
     }
     lcm_subscribe(lcm_, ".*", on_any, this);
     lcm_subscribe(cmd_lcm_, HOST_CH_CMD ".*", on_command_message, this);
-    for (int id : followers) slots_[id] = CommandSlot{};
+    for (int id : followers) {
+        slots_[id] = CommandSlot{};
+        logged_step_[id] = -2;
+    }
 }
 
 Bus::~Bus()
@@ -107,10 +110,17 @@ void Bus::log_event(const lcm_recv_buf_t* rbuf, const char* channel)
 void Bus::on_any(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
 {
     Bus* bus = static_cast<Bus*>(user);
-    if (std::strncmp(channel, HOST_CH_CMD, std::strlen(HOST_CH_CMD)) == 0) return;  // the commands' instance logs them
     bus->log_event(rbuf, channel);
+    int id = 0;
+    flock_roll_command_t cmd;
     if (std::strncmp(channel, HOST_CH_STATE, std::strlen(HOST_CH_STATE)) == 0 && !bus->external_.empty()) {
         bus->on_external_state(rbuf, channel);
+    } else if (std::strncmp(channel, HOST_CH_CMD, std::strlen(HOST_CH_CMD)) == 0) {
+        // used from the commands' instance; here only its place in the log
+        if (bus->decode_command(rbuf, channel, &id, &cmd) > 0 && cmd.mode != FLOCK_ROLL_COMMAND_T_MODE_STARTING &&
+            cmd.step > bus->logged_step_[id]) {
+            bus->logged_step_[id] = cmd.step;
+        }
     } else if (std::strcmp(channel, HOST_CH_TICK) == 0 && rbuf->data_size <= 0x7fffffff) {
         flock_bench_tick_t t;  // garbage injected on the channel does not decode
         if (flock_bench_tick_t_decode(rbuf->data, 0, static_cast<int>(rbuf->data_size), &t) >= 0 &&
@@ -122,9 +132,7 @@ void Bus::on_any(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
 
 void Bus::on_command_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
 {
-    Bus* bus = static_cast<Bus*>(user);
-    bus->log_event(rbuf, channel);
-    bus->on_command(rbuf, channel);
+    static_cast<Bus*>(user)->on_command(rbuf, channel);
 }
 
 void Bus::trust_external(int id, const signing_public_t& pub)
@@ -172,20 +180,28 @@ void Bus::on_external_state(const lcm_recv_buf_t* rbuf, const char* channel)
     }
 }
 
-void Bus::on_command(const lcm_recv_buf_t* rbuf, const char* channel)
+int Bus::decode_command(const lcm_recv_buf_t* rbuf, const char* channel, int* id_out, flock_roll_command_t* cmd) const
 {
     char* end = nullptr;
-    const long id = std::strtol(channel + 10, &end, 10);
-    if (end == channel + 10 || *end != '\0') return;
-    auto it = slots_.find(static_cast<int>(id));
-    if (it == slots_.end()) return;
-    flock_roll_command_t cmd;
-    if (rbuf->data_size > 0x7fffffff ||
-        flock_roll_command_t_decode(rbuf->data, 0, static_cast<int>(rbuf->data_size), &cmd) < 0 ||
-        cmd.aircraft_id != id || !std::isfinite(cmd.roll_cmd_rad)) {
-        bad_commands_++;
-        return;
+    const long id = std::strtol(channel + std::strlen(HOST_CH_CMD), &end, 10);
+    if (end == channel + std::strlen(HOST_CH_CMD) || *end != '\0' || slots_.count(static_cast<int>(id)) == 0) {
+        return 0;  // not one of our followers' channels
     }
+    *id_out = static_cast<int>(id);
+    const bool ok = rbuf->data_size <= 0x7fffffff &&
+                    flock_roll_command_t_decode(rbuf->data, 0, static_cast<int>(rbuf->data_size), cmd) >= 0 &&
+                    cmd->aircraft_id == id && std::isfinite(cmd->roll_cmd_rad);
+    return ok ? 1 : -1;
+}
+
+void Bus::on_command(const lcm_recv_buf_t* rbuf, const char* channel)
+{
+    int id = 0;
+    flock_roll_command_t cmd;
+    const int r = decode_command(rbuf, channel, &id, &cmd);
+    if (r < 0) bad_commands_++;
+    if (r <= 0) return;
+    auto it = slots_.find(id);
     it->second.started = true;  // MODE_STARTING, or a node that was already running
     if (cmd.mode == FLOCK_ROLL_COMMAND_T_MODE_STARTING) return;
     it->second.step = cmd.step;

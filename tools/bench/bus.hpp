@@ -1,9 +1,9 @@
 // bus.hpp - the bench's side of LCM: one subscription to every channel, everything
 // received written to the run's LCM event log, and what the step loop needs kept: each
 // follower's latest command and each real aircraft's latest own state. The followers'
-// commands come on an LCM instance of their own, served first: its receive thread drops
+// commands are used from an LCM instance of their own, served first: its receive thread drops
 // every other channel's datagrams unqueued, so a flood of forged states on the other
-// instance (whose every message is logged) does not delay the commands behind it.
+// instance (whose every message is logged, commands included) does not delay them.
 #pragma once
 
 #include <lcm/eventlog.h>
@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "flock/flock_aircraft_state_t.h"
+#include "flock/flock_roll_command_t.h"
 #include "flock/host/clock.h"
 #include "signing.h"
 
@@ -65,6 +66,9 @@ public:
     /// The latest of the bench's own FLOCK_TICKs handled (logged) by the main instance: all
     /// it published before that tick is in the log too. -1: none yet.
     int64_t tick_logged() const { return tick_logged_; }
+    /// The step of follower id's latest command in the log (the main instance's copy): all it
+    /// published before that command is logged too. -2: none.
+    int64_t command_logged(int id) const { return logged_step_.at(id); }
 
     int64_t bad_commands() const { return bad_commands_; }
     int64_t events_logged() const { return event_num_; }
@@ -73,6 +77,8 @@ private:
     static void on_any(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
     static void on_command_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
     void log_event(const lcm_recv_buf_t* rbuf, const char* channel);
+    /// 1 a valid command of one of our followers, -1 one that is not valid (counted), 0 another channel.
+    int decode_command(const lcm_recv_buf_t* rbuf, const char* channel, int* id, flock_roll_command_t* cmd) const;
     void on_external_state(const lcm_recv_buf_t* rbuf, const char* channel);
     void on_command(const lcm_recv_buf_t* rbuf, const char* channel);
 
@@ -82,6 +88,7 @@ private:
     int64_t event_num_ = 0;
     int64_t tick_logged_ = -1;
     std::map<int, CommandSlot> slots_;
+    std::map<int, int64_t> logged_step_;  // per follower: its latest command's step in the log
     std::map<int, flock_aircraft_state_t> external_;
     struct ExternalTrust {
         signing_trust_t trust{};

@@ -532,9 +532,9 @@ void StepLoop::publish_tick(int64_t k, int64_t t_us)
     flock_bench_tick_t_publish(bus_.lcm(), HOST_CH_TICK, &tick);
 }
 
-/// Lock-step: serves LCM until every live follower has answered tick k and the log holds
-/// everything published up to the tick, at most --cmd-timeout-s of wall clock (a late log
-/// loses nothing: it is written as the rest is served).
+/// Lock-step: serves LCM until every live follower has answered tick k and the log holds its
+/// answer (and so all it published before), at most --cmd-timeout-s of wall clock; an answer
+/// there in time is used even when the log is late (it is written as the rest is served).
 void StepLoop::wait_commands(int64_t k)
 {
     const int64_t end = host_mono_us() + static_cast<int64_t>(cfg_.cmd_timeout_s * 1e6);
@@ -542,7 +542,7 @@ void StepLoop::wait_commands(int64_t k)
         bool all = bus_.tick_logged() >= k;
         for (const auto& [id, slot] : bus_.slots()) {
             const bool alive = p_.fleet.alive(id);
-            if (alive && slot.step != k) all = false;
+            if (alive && (slot.step != k || bus_.command_logged(id) < k)) all = false;
         }
         if (all) break;
         const int64_t left = end - host_mono_us();
