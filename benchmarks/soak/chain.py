@@ -4,7 +4,8 @@ in flight"): for each of two followers flock-sim-autopilot (JSBSim, real time) -
 -> flock-mavlink -> LCM -> flock-follower (spawned by flock-bench --realtime --external 1
 --external 2, which flies the leader). Signed end to end, as flock-launch runs it (docs/security.md):
 each aircraft's key pair is made first (flock-keygen, KEYS/aircraft<ID>), each bridge signs its
-aircraft's state with its secret key (flock-mavlink --key), the bench signs the leader's with a
+aircraft's state with its secret key (flock-mavlink --key; --lock-memory, as flock@.service runs
+bridge and follower, but in a sanitizer build), the bench signs the leader's with a
 key of the run's (--sign --key-dir KEYS), and each follower trusts the leader's key and its own
 aircraft's and keeps its replay state in KEYS (--trust, --own-trust, --replay-state).
 Between each simulated autopilot and its bridge sits a UDP relay of this script's own, which
@@ -52,7 +53,7 @@ import sys
 import threading
 import time
 
-from soaklib import check, check_auth, children_named, proc_sample
+from soaklib import check, check_auth, children_named, lock_memory_args, proc_sample
 
 ORIGIN = "46.5197,6.6323,380"
 URL = "udpm://239.255.76.67:7667?ttl=0"
@@ -146,7 +147,7 @@ class Bridge:
     def __init__(self, a, i, port, t0, log, key):
         self.argv = [os.path.join(a.build, "tools/mavlink/flock-mavlink"), "--id", str(i), "--origin", ORIGIN,
                      "--udp-listen", "127.0.0.1:%d" % port, "--lcm-url", URL, "--max-runtime-s", str(a.duration_s + 60),
-                     "--key", key]
+                     "--key", key] + lock_memory_args(a.build)
         self.i, self.t0, self.log = i, t0, log
         self.proc = None
         self.start()
@@ -431,7 +432,7 @@ def main():
                               "--lcm-url", URL, "--external", "1", "--external", "2", "-t", a.table,
                               "-s", str(a.seed), "-d", str(a.duration_s), "-o", run + ".lcmlog", "--analyze", run,
                               "--no-plot", "--follower-log-dir", run + ".followers", "--sign", "--key-dir", keys]
-                             + bench_faults(a, starts),
+                             + ["--follower-arg=" + x for x in lock_memory_args(a.build)] + bench_faults(a, starts),
                              stdout=open(bench_txt, "w"), stderr=subprocess.STDOUT)
     todo, snaps, replayed = [], {}, {1: 0, 2: 0}
 

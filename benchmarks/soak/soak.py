@@ -31,7 +31,7 @@ import sys
 import threading
 import time
 
-from soaklib import check_auth, children_named, proc_sample, rss_by_mapping, udp_sockets
+from soaklib import check_auth, children_named, lock_memory_args, proc_sample, rss_by_mapping, sanitized, udp_sockets
 from soaklib import check as check_line
 
 STEP_S = 2.0
@@ -108,17 +108,8 @@ def round_faults(t, span):
     return out
 
 
-def sanitized(build):
-    """An AddressSanitizer build refuses --lock-memory (its shadow memory cannot be locked)."""
-    try:
-        return "-fsanitize=address" in open(os.path.join(build, "CMakeCache.txt")).read()
-    except OSError:
-        return False
-
-
 def bench_cmd(a, out, key_dir, faults):
-    # --lock-memory as flock@.service runs the followers: every page resident from the start
-    lock = [] if sanitized(a.build) else ["--follower-arg=--lock-memory"]
+    lock = ["--follower-arg=" + x for x in lock_memory_args(a.build)]
     return [os.path.join(a.build, "tools/bench/flock-bench"), "run", "--no-netns",
             "--lcm-url", "udpm://239.255.76.67:7667?ttl=0", "-t", a.table, "-s", str(a.seed),
             "-d", str(a.duration_s), "--sign", "--key-dir", key_dir, "-o", out + ".lcmlog",
@@ -505,8 +496,9 @@ def main():
         a.sample_s = 10.0 if a.short else 60.0
     os.makedirs(a.work, exist_ok=True)
     rounds, span = schedule(a.short)
+    locked = "unlocked (sanitizer build)" if sanitized(a.build) else "--lock-memory"
     print("soak: %g simulated s, seed %d, fault rounds at %s; followers %s" % (
-        a.duration_s, a.seed, json.dumps(rounds), "unlocked (sanitizer build)" if sanitized(a.build) else "--lock-memory"))
+        a.duration_s, a.seed, json.dumps(rounds), locked))
     ref = os.path.join(a.work, "ref")
     os.makedirs(ref + ".followers", exist_ok=True)
     subprocess.run(bench_cmd(a, ref, os.path.join(a.work, "ref.keys"), []), check=True, stdout=subprocess.DEVNULL)

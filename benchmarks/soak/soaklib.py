@@ -5,6 +5,20 @@ import os
 import re
 
 
+def sanitized(build):
+    """An AddressSanitizer build refuses --lock-memory (its shadow memory cannot be locked)."""
+    try:
+        return "-fsanitize=address" in open(os.path.join(build, "CMakeCache.txt")).read()
+    except OSError:
+        return False
+
+
+def lock_memory_args(build):
+    """--lock-memory, as flock@.service runs the follower and the bridge (every page resident from
+    the start), but in a sanitizer build."""
+    return [] if sanitized(build) else ["--lock-memory"]
+
+
 def check(name, ok, figure, width=62):
     print("%s  %-*s %s" % ("PASS" if ok else "FAIL", width, name, figure))
     return ok
