@@ -4,7 +4,8 @@
 flock-bench in lock-step (faster than real time: the followers' clock is the bench's tick)
 flies the leader and two followers for DURATION simulated seconds with --sign: every aircraft
 state is signed, each follower is a flock-follower process with the command line a service
-gives it (--trust, --own-trust, --replay-state on a small tmpfs), killed with SIGKILL and
+gives it (--trust, --own-trust, --replay-state on a small tmpfs, --lock-memory but in an
+AddressSanitizer build), killed with SIGKILL and
 restarted by the bench at known times (as systemd's Restart=on-failure would). A fault-free
 reference run of the same seed comes first. Must run inside a private network and mount
 namespace (soak.sh makes them); the state folder STATE is a tmpfs of its own, which this
@@ -30,7 +31,7 @@ import sys
 import threading
 import time
 
-from soaklib import check_auth, children_named, proc_sample, rss_by_mapping, udp_sockets
+from soaklib import check_auth, children_named, lock_memory_args, proc_sample, rss_by_mapping, sanitized, udp_sockets
 from soaklib import check as check_line
 
 STEP_S = 2.0
@@ -108,11 +109,12 @@ def round_faults(t, span):
 
 
 def bench_cmd(a, out, key_dir, faults):
+    lock = ["--follower-arg=" + x for x in lock_memory_args(a.build)]
     return [os.path.join(a.build, "tools/bench/flock-bench"), "run", "--no-netns",
             "--lcm-url", "udpm://239.255.76.67:7667?ttl=0", "-t", a.table, "-s", str(a.seed),
             "-d", str(a.duration_s), "--sign", "--key-dir", key_dir, "-o", out + ".lcmlog",
             "--analyze", out, "--no-plot", "--follower-log-dir", out + ".followers",
-            "--follower-arg=--verbose"] + faults
+            "--follower-arg=--verbose"] + lock + faults
 
 
 STEP_RE = re.compile(rb"flock-follower (\d+): step (\d+) mode (-?\d+)")
@@ -494,7 +496,9 @@ def main():
         a.sample_s = 10.0 if a.short else 60.0
     os.makedirs(a.work, exist_ok=True)
     rounds, span = schedule(a.short)
-    print("soak: %g simulated s, seed %d, fault rounds at %s" % (a.duration_s, a.seed, json.dumps(rounds)))
+    locked = "unlocked (sanitizer build)" if sanitized(a.build) else "--lock-memory"
+    print("soak: %g simulated s, seed %d, fault rounds at %s; followers %s" % (
+        a.duration_s, a.seed, json.dumps(rounds), locked))
     ref = os.path.join(a.work, "ref")
     os.makedirs(ref + ".followers", exist_ok=True)
     subprocess.run(bench_cmd(a, ref, os.path.join(a.work, "ref.keys"), []), check=True, stdout=subprocess.DEVNULL)
