@@ -33,6 +33,12 @@ set_tests_properties(gen_leader_model PROPERTIES LABELS unit TIMEOUT 120)
 add_test(NAME gen_bellman_audit.drift COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
          tiny 3000 - "--set dynamics.drift_sigma_m=3")
 set_tests_properties(gen_bellman_audit.drift PROPERTIES LABELS unit TIMEOUT 300)
+# The audit of a policy.h5 solved beforehand (--file: how a study's own table is audited, docs/RESULTS.md).
+add_test(NAME gen_bellman_audit.file
+         COMMAND sh -c "'$<TARGET_FILE:flockgen>' --preset tiny --seed 11 -q --set dynamics.drift_sigma_m=1.14 \
+--set dynamics.airspeed_sigma_mps=0.4 -o '${CMAKE_CURRENT_BINARY_DIR}/audit_file.h5' && \
+'$<TARGET_FILE:test_bellman_audit>' --file '${CMAKE_CURRENT_BINARY_DIR}/audit_file.h5' 3000")
+set_tests_properties(gen_bellman_audit.file PROPERTIES LABELS unit TIMEOUT 300)
 # The same audit with a slot cost (docs/model.md, "The cost"): a slot at 120 deg, 80 wide.
 add_test(NAME gen_bellman_audit.slot
          COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} tiny 3000 - - 120 80)

@@ -13,7 +13,9 @@
 // iterates; the audit then also checks that V_0 - V_1 is constant within its tolerance).
 //
 //   test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES] [CONFIG|-] [EXTRA|-] [SLOT_BEARING_DEG SLOT_WIDTH_DEG]
+//   test_bellman_audit --file POLICY.h5 [STATES]
 //
+// --file audits a policy.h5 solved elsewhere (a study's table, e.g. one with a drift term) and keeps it.
 // EXTRA: more flockgen options in one argument (e.g. "--solver average ..."). With a slot the
 // cost is the slot's (docs/model.md, "The cost"): the audit also checks that policy.h5 carries
 // it and that V_0 >= g(z) holds with the slot's g.
@@ -66,39 +68,22 @@ void audit_leader(const PolicyFile& p)
     std::printf("audit: leader_next of %u samples x %u commands matches the per-command rows\n", p.samples.count(), n);
 }
 
-}  // namespace
-
-int main(int argc, char** argv)
+// Recomputes the backup of `states` random states of policy.h5 at path from its own V_1 and
+// samples and compares with its V_0 and F_0 (the stationary mode: also V_0 - V_1 constant).
+// check_leader: also the leader rows (audit_leader); check_slot: the slot the file carries.
+void audit_policy(const std::string& path, int states, bool check_leader, bool check_slot, double slot_bearing_deg,
+                  double slot_width_deg)
 {
-    if (argc < 3) {
-        std::fprintf(stderr, "usage: test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES] [CONFIG] [EXTRA]\n");
-        return 2;
-    }
-    const std::string flockgen = argv[1], dir = argv[2];
-    const std::string preset = argc > 3 ? argv[3] : "tiny";
-    const int states = argc > 4 ? std::atoi(argv[4]) : 3000;
-    auto arg = [&](int i) { return argc > i && std::string(argv[i]) != "-" ? std::string(argv[i]) : std::string(); };
-    const std::string config = arg(5);
-    const std::string extra = arg(6).empty() ? std::string() : " " + arg(6);
-    const bool slot = argc > 8;
-    const double slot_bearing_deg = slot ? std::atof(argv[7]) : 0.0, slot_width_deg = slot ? std::atof(argv[8]) : 0.0;
-    const std::string out = dir + "/audit_" + preset + (slot ? "_slot_" : "_") + std::to_string(getpid()) + ".h5";
-    std::string cmd = "'" + flockgen + "' --preset " + preset + " --seed 11 -q" + extra + " -o '" + out + "'" +
-                      (config.empty() ? "" : " -c '" + config + "'");
-    if (slot)
-        cmd += std::string(" --set cost.slot_bearing_deg=") + argv[7] + " --set cost.slot_width_deg=" + argv[8];
-    const int rc = std::system(cmd.c_str());
-    CHECK(rc == 0, "'%s' exited with %d", cmd.c_str(), rc);
-    if (rc != 0) return 1;
     try {
-        const PolicyFile p = read_policy_h5(out);
+        const PolicyFile p = read_policy_h5(path);
         CHECK(p.v1.size() == p.v0.size() && !p.v1.empty(), "V1 missing");
-        if (!config.empty()) audit_leader(p);
+        if (check_leader) audit_leader(p);
         const double rad = 3.14159265358979323846 / 180.0;
-        CHECK(p.cost.slot_bearing_rad == static_cast<float>(slot_bearing_deg * rad) &&
-                  p.cost.slot_width_rad == static_cast<float>(slot_width_deg * rad),
-              "policy.h5 slot (%g, %g rad), asked for (%g, %g) deg", p.cost.slot_bearing_rad, p.cost.slot_width_rad,
-              slot_bearing_deg, slot_width_deg);
+        if (check_slot)
+            CHECK(p.cost.slot_bearing_rad == static_cast<float>(slot_bearing_deg * rad) &&
+                      p.cost.slot_width_rad == static_cast<float>(slot_width_deg * rad),
+                  "policy.h5 slot (%g, %g rad), asked for (%g, %g) deg", p.cost.slot_bearing_rad, p.cost.slot_width_rad,
+                  slot_bearing_deg, slot_width_deg);
         Rng rng(2024);
         long checked = 0, v_bad = 0, f_bad = 0, f_tie = 0, with_slack = 0, below_g = 0;
         double worst = 0;
@@ -164,6 +149,38 @@ int main(int argc, char** argv)
     } catch (const Error& e) {
         CHECK(false, "%s", e.what());
     }
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    if (argc >= 3 && std::string(argv[1]) == "--file") {  // audit a policy.h5 solved elsewhere, keep it
+        audit_policy(argv[2], argc > 3 ? std::atoi(argv[3]) : 3000, false, false, 0.0, 0.0);
+        return flockgen_test::failures() ? 1 : 0;
+    }
+    if (argc < 3) {
+        std::fprintf(stderr, "usage: test_bellman_audit FLOCKGEN WORKDIR [PRESET] [STATES] [CONFIG] [EXTRA]\n"
+                             "       test_bellman_audit --file POLICY.h5 [STATES]\n");
+        return 2;
+    }
+    const std::string flockgen = argv[1], dir = argv[2];
+    const std::string preset = argc > 3 ? argv[3] : "tiny";
+    const int states = argc > 4 ? std::atoi(argv[4]) : 3000;
+    auto arg = [&](int i) { return argc > i && std::string(argv[i]) != "-" ? std::string(argv[i]) : std::string(); };
+    const std::string config = arg(5);
+    const std::string extra = arg(6).empty() ? std::string() : " " + arg(6);
+    const bool slot = argc > 8;
+    const double slot_bearing_deg = slot ? std::atof(argv[7]) : 0.0, slot_width_deg = slot ? std::atof(argv[8]) : 0.0;
+    const std::string out = dir + "/audit_" + preset + (slot ? "_slot_" : "_") + std::to_string(getpid()) + ".h5";
+    std::string cmd = "'" + flockgen + "' --preset " + preset + " --seed 11 -q" + extra + " -o '" + out + "'" +
+                      (config.empty() ? "" : " -c '" + config + "'");
+    if (slot)
+        cmd += std::string(" --set cost.slot_bearing_deg=") + argv[7] + " --set cost.slot_width_deg=" + argv[8];
+    const int rc = std::system(cmd.c_str());
+    CHECK(rc == 0, "'%s' exited with %d", cmd.c_str(), rc);
+    if (rc != 0) return 1;
+    audit_policy(out, states, !config.empty(), true, slot_bearing_deg, slot_width_deg);
     std::remove(out.c_str());
     std::remove((out.substr(0, out.size() - 3) + ".flkt").c_str());
     return flockgen_test::failures() ? 1 : 0;
