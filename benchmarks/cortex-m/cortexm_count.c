@@ -15,7 +15,7 @@
  * Usage: cortexm_count TARGET_ELF TABLE [--states N] [--seed S] [--count-open]
  *                      [--all-groups] [--check] [--cpi X] [--mhz F] [--follower]
  * --follower (an image of build-target.sh --follower, FOLLOWER_ELF in CMake): counts the
- * follower's follower_decide() per decision with drift feedback off, smoothed and AR(1), on
+ * follower's follower_decide() per decision with drift feedback off, smoothed, AR(1) at leads 4 and 10 s, on
  * the same flight, each decision checked against the host's follower core.
  * --all-groups: also looks up the last state of every group of rows of every record
  * (codec 1: checkpoint groups), the costliest state of its group: their maximum is the
@@ -438,6 +438,7 @@ static const drift_setting_t drift_settings[] = {
     {"drift feedback off (the default)", 0.0f, 0.0f, 3.0f, 0.5f},
     {"--drift-lead-s 4 (smoothed estimate)", 4.0f, 0.0f, 3.0f, 0.5f},
     {"--drift-lead-s 4 --drift-rho 0.81 --drift-sigma-m 3.16 (AR(1) estimate)", 4.0f, 0.81f, 3.16f, 0.5f},
+    {"--drift-lead-s 10 --drift-rho 0.81 --drift-sigma-m 3.16 (AR(1), turbulent air)", 10.0f, 0.81f, 3.16f, 0.5f},
 };
 
 /* Step k of a flight: the leader east at 18 m/s, the follower about 50 m behind and 10 m right
