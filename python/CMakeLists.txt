@@ -62,8 +62,11 @@ target_link_options(flock_view_geodetic PRIVATE -fno-sanitize=all)
 set_target_properties(flock_view_geodetic PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${_gen}/view)
 add_dependencies(flock_python flock_view_geodetic)
 
-# name:module of each program.
+# name:module of each program; name:module:system for one that needs only the standard library
+# and this package, run with the system's python3 (flock-launch: the service's user, a systemd
+# DynamicUser=, runs it on the companion computer, where no venv need exist).
 set(FLOCK_PYTHON_PROGRAMS
+  flock-launch:launch:system
   flock-rollid:rollid
   flock-fit-leader:fit_leader
   flock-jsbsim:jsbsim
@@ -75,6 +78,10 @@ foreach(_p IN LISTS FLOCK_PYTHON_PROGRAMS)
   string(REPLACE ":" ";" _p "${_p}")
   list(GET _p 0 FLOCK_PROGRAM)
   list(GET _p 1 FLOCK_MODULE)
+  set(FLOCK_WRAPPER_PYTHON "${FLOCK_PYTHON}")
+  if(_p MATCHES ";system$")
+    set(FLOCK_WRAPPER_PYTHON "$(command -v python3)")
+  endif()
   set(FLOCK_WRAPPER_PYTHONPATH "${FLOCK_PYTHONPATH}")
   set(FLOCK_WRAPPER_FLOCKGEN "${PROJECT_BINARY_DIR}/generator/flockgen")  # generator/CMakeLists.txt's flockgen
   configure_file(flock-tool.in ${FLOCK_PYTHON_BUILD_DIR}/${FLOCK_PROGRAM} @ONLY ${_exec})

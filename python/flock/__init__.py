@@ -3,6 +3,7 @@
 Programs (each module has main(); the build tree's python/<program> and the installed
 bin/<program> run them with the project's Python):
 
+  flock.launch          flock-launch          the companion computer's follower and bridge from one TOML file
   flock.rollid          flock-rollid          roll-response identification, writes roll.h5
   flock.fit_leader      flock-fit-leader      the leader's command chain from logs
   flock.jsbsim          flock-jsbsim          the JSBSim 6-DoF plant process of flock-bench

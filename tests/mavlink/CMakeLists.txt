@@ -39,7 +39,7 @@ target_link_libraries(geo_convert PRIVATE flock_bridge_core)
 flock_python_test(mavlink.geodetic ${CMAKE_CURRENT_SOURCE_DIR}/test_geodetic.py ARGS $<TARGET_FILE:geo_convert>
   LABELS "unit;python")
 flock_python_test(mavlink.launcher ${CMAKE_CURRENT_SOURCE_DIR}/test_launcher.py
-  ARGS ${PROJECT_SOURCE_DIR}/tools/mavlink/flock-launch LABELS "unit;python")
+  ARGS ${FLOCK_PYTHON_BUILD_DIR}/flock-launch ${PROJECT_SOURCE_DIR}/tools/mavlink LABELS "unit;python")
 
 if(EXISTS "${FLOCK_PYTHON}" AND TARGET flock-bench AND TARGET flockgen)
   foreach(kind plain engage)

@@ -1,6 +1,6 @@
-"""flock-launch (tools/mavlink): the one TOML file -> the follower's and the bridge's command lines,
+"""flock-launch (flock.launch, python/flock/launch.py): the one TOML file -> the follower's and the bridge's command lines,
 exactly; bad files refused with the reason (exit 3, docs/architecture.md); the committed example and the systemd units
-agree with it. usage: test_launcher.py FLOCK_LAUNCH"""
+agree with it. usage: test_launcher.py FLOCK_LAUNCH TOOLS_MAVLINK_DIR"""
 import os
 import shlex
 import subprocess
@@ -8,7 +8,7 @@ import sys
 import tempfile
 
 launch = sys.argv[1]
-here = os.path.dirname(os.path.abspath(launch))
+here = os.path.abspath(sys.argv[2])  # the example configuration and the units
 env = dict(os.environ, FLOCK_BINDIR="/opt/flock/bin")
 bad = []
 
@@ -17,7 +17,7 @@ def run(text, what="print"):
     with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
         f.write(text)
     try:
-        p = subprocess.run([sys.executable, launch, what, "--config", f.name], capture_output=True, text=True, env=env)
+        p = subprocess.run([launch, what, "--config", f.name], capture_output=True, text=True, env=env)
     finally:
         os.unlink(f.name)
     return p.returncode, p.stdout, p.stderr
@@ -92,18 +92,18 @@ for text, reason in (
         bad.append("refused with %r: rc %d, err %r" % (reason, rc, err))
 
 # the committed example is valid, and the systemd unit runs the launcher for both processes
-rc, out, err = subprocess.run([sys.executable, launch, "print", "--config", os.path.join(here, "flock.example.toml")],
+rc, out, err = subprocess.run([launch, "print", "--config", os.path.join(here, "flock.example.toml")],
                               capture_output=True, text=True, env=env).returncode, None, None
 if rc != 0:
     bad.append("flock.example.toml is accepted")
 # --lock-memory (the unit's): passed on to both programs, right after the program
-p = subprocess.run([sys.executable, launch, "print", "--config", os.path.join(here, "flock.example.toml"),
+p = subprocess.run([launch, "print", "--config", os.path.join(here, "flock.example.toml"),
                     "--lock-memory"], capture_output=True, text=True, env=env)
 lines = [shlex.split(x) for x in p.stdout.splitlines()]
 if p.returncode != 0 or len(lines) != 2 or any(x[1:2] != ["--lock-memory"] or x.count("--lock-memory") != 1
                                                 for x in lines):
     bad.append("print --lock-memory: both command lines with --lock-memory once (%r)" % p.stdout)
-p = subprocess.run([sys.executable, launch, "drop-in", "--lock-memory"], capture_output=True, text=True, env=env)
+p = subprocess.run([launch, "drop-in", "--lock-memory"], capture_output=True, text=True, env=env)
 if p.returncode != 2:
     bad.append("drop-in --lock-memory: bad usage, exit 2 (%d)" % p.returncode)
 unit = open(os.path.join(here, "systemd", "flock@.service.in")).read()

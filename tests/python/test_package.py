@@ -195,7 +195,7 @@ class Programs(unittest.TestCase):
     def test_no_environment(self):
         env = dict(os.environ, FLOCK_PYTHON="/nonexistent/python")
         for program in ("flock-rollid", "flock-fit-leader", "flock-jsbsim", "flock-sim-autopilot", "flock-bench-plot",
-                        "flock-view"):
+                        "flock-view", "flock-launch"):
             r = run(program, "--help", env=env)
             self.assertEqual(r.returncode, 4, program)
             self.assertEqual(r.stderr.splitlines(),

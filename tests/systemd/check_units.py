@@ -11,6 +11,8 @@ import shutil
 import subprocess
 import sys
 
+import flock.launch
+
 mode, launch, src, example, work = sys.argv[1], *map(os.path.abspath, sys.argv[2:6])
 LIMIT = 2.5
 bad = []
@@ -35,7 +37,7 @@ def unit_root(name, config_text):
     config = os.path.join(root, "flock.toml")
     with open(config, "w") as f:
         f.write(config_text)
-    p = subprocess.run([sys.executable, launch, "drop-in", "--config", config, "--dir", units],
+    p = subprocess.run([launch, "drop-in", "--config", config, "--dir", units],
                        capture_output=True, text=True, timeout=60)
     if p.returncode != 0:
         bad.append("%s: flock-launch drop-in failed: %s" % (name, p.stderr.strip()))
@@ -55,7 +57,7 @@ replay = re.search(r'^(?:# )?replay_state = "([^"]+)"', shipped, re.M)
 if not state_dir or not replay or os.path.dirname(replay.group(1)) != "/var/lib/" + state_dir.group(1):
     bad.append("the example's replay_state (%s) lies in the unit's StateDirectory (/var/lib/%s)"
                % (replay and replay.group(1), state_dir and state_dir.group(1)))
-if "--config /etc/flock/flock.toml" not in unit_text or 'DEFAULT_CONFIG = "/etc/flock/flock.toml"' not in open(launch).read():
+if "--config /etc/flock/flock.toml" not in unit_text or flock.launch.DEFAULT_CONFIG != "/etc/flock/flock.toml":
     bad.append("the unit and flock-launch read /etc/flock/flock.toml")
 
 for name, text in (("shipped", shipped), ("signed", signed)):

@@ -66,9 +66,9 @@ def run(cfg_text, what, env_extra=None, args=()):
         os.unlink(argv_log)
     env = {"PATH": "/usr/bin:/bin", "FLOCK_BINDIR": bindir}
     env.update(env_extra or {})
-    cmd = [sys.executable, launch, what, "--config", cfg] + list(args)
-    if AS_ROOT:  # the venv's interpreter may not be readable by nobody: the system's, as systemd runs it
-        cmd = ["setpriv", "--reuid=%d" % NOBODY, "--regid=%d" % NOBODY, "--clear-groups", "/usr/bin/python3"] + cmd[1:]
+    cmd = [launch, what, "--config", cfg] + list(args)
+    if AS_ROOT:  # the wrapper runs the system's python3, as under systemd
+        cmd = ["setpriv", "--reuid=%d" % NOBODY, "--regid=%d" % NOBODY, "--clear-groups"] + cmd
     p = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=30)
     ran = open(argv_log).read().split("\n")[:-1] if os.path.exists(argv_log) else None
     return p.returncode, p.stderr, ran
@@ -158,7 +158,7 @@ for name in ("dialout", "tty", "nogroup"):  # the port's group, as udev sets it
 SERIAL = BASE + '[mavlink]\nserial = "%s"\nkey = "/etc/flock/keys/aircraft2.key"\n' % port
 with open(os.path.join(work, "serial.toml"), "w") as f:
     f.write(SERIAL)
-p = subprocess.run([sys.executable, launch, "drop-in", "--config", os.path.join(work, "serial.toml"), "--dir", units],
+p = subprocess.run([launch, "drop-in", "--config", os.path.join(work, "serial.toml"), "--dir", units],
                    capture_output=True, text=True, timeout=30)
 dropin = os.path.join(units, "flock@mavlink.service.d", "50-flock-launch.conf")
 text = open(dropin).read() if os.path.exists(dropin) else ""
@@ -181,19 +181,19 @@ if rc != 0 or not ran:
     bad.append("UDP link, no key: no drop-in needed: rc %d %s" % (rc, err))
 with open(os.path.join(work, "space.toml"), "w") as f:
     f.write(BASE + '[mavlink]\nserial = "/dev/tty S0"\n')
-p = subprocess.run([sys.executable, launch, "drop-in", "--config", os.path.join(work, "space.toml"), "--dir", units],
+p = subprocess.run([launch, "drop-in", "--config", os.path.join(work, "space.toml"), "--dir", units],
                    capture_output=True, text=True, timeout=30)
 if p.returncode != 3 or "cannot be named in a unit file" not in p.stderr:
     bad.append("a port name a unit file cannot hold is refused (exit 3): rc %d %s" % (p.returncode, p.stderr))
 
 rofile = readable_file("drop-in-blocked")  # a file where the drop-in's folder would go
-p = subprocess.run([sys.executable, launch, "drop-in", "--config", os.path.join(work, "serial.toml"), "--dir", rofile],
+p = subprocess.run([launch, "drop-in", "--config", os.path.join(work, "serial.toml"), "--dir", rofile],
                    capture_output=True, text=True, timeout=30)
 if p.returncode != 4 or len(p.stderr.strip().splitlines()) != 1 or "cannot write" not in p.stderr:
     bad.append("a drop-in that cannot be written: exit 4, one line: rc %d %r" % (p.returncode, p.stderr))
 
 for args in ([], ["fly"], ["follower", "--dir", units], ["print", "--config"]):
-    p = subprocess.run([sys.executable, launch] + args, capture_output=True, text=True, timeout=30)
+    p = subprocess.run([launch] + args, capture_output=True, text=True, timeout=30)
     if p.returncode != 2 or not p.stderr:
         bad.append("bad usage %r: exit 2 with a message; got rc %d" % (args, p.returncode))
 

@@ -1,14 +1,13 @@
-# The companion computer's service (docs/mavlink.md, "Running as a service"): flock-launch, the
-# systemd units and the example configuration. The units' paths follow the install prefix: they
+# The companion computer's service (docs/mavlink.md, "Running as a service"): the systemd units
+# and the example configuration (flock-launch, the Python module flock.launch, is installed with
+# the package's programs: python/CMakeLists.txt). The units' paths follow the install prefix: they
 # are written at install time, so that `cmake --install --prefix P` gives P/bin/flock-launch.
 set(FLOCK_SYSTEMD_UNITDIR "lib/systemd/system" CACHE STRING
     "systemd system unit folder, relative to the install prefix or absolute (Debian: /lib/systemd/system)")
 if(NOT FLOCK_INSTALL)
   return()
 endif()
-install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/mavlink/flock-launch DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/tools/mavlink/flock.example.toml DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
-install(FILES ${PROJECT_SOURCE_DIR}/docs/man/flock-launch.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(CODE "
   set(_bindir \"${CMAKE_INSTALL_BINDIR}\")
   set(_unitdir \"${FLOCK_SYSTEMD_UNITDIR}\")

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """flock-launch: starts flock-follower or flock-mavlink on a companion computer from the one TOML
 file that configures both (docs/mavlink.md, "Running as a service"; example:
 tools/mavlink/flock.example.toml). systemd runs it through flock@.service:
@@ -14,7 +13,8 @@ tools/mavlink/flock.example.toml). systemd runs it through flock@.service:
         write DIR/flock@mavlink.service.d/50-flock-launch.conf (DIR: /etc/systemd/system), the
         serial port and the secret key of the file as flock@mavlink.service must hold them
 
-Plain Python 3.11 (tomllib); no packages needed. Exit status (docs/architecture.md, "Exit
+The standard library of Python 3.11 (tomllib) and this package only: its wrapper runs it with the
+system's python3, which the service's user can always run. Exit status (docs/architecture.md, "Exit
 status"): 2 bad usage; 3 a bad configuration file, or a path it names that the process cannot
 use where it runs (table, key, replay state), or a drop-in written for another port or key;
 4 the program cannot be run, or the drop-in cannot be written. Each refusal is one line on stderr."""
@@ -26,12 +26,15 @@ import sys
 import tempfile
 import tomllib
 
+from flock import files
+from flock.cli import EXIT_BAD_INPUT, EXIT_IO, EXIT_OK, EXIT_USAGE
+
 DEFAULT_CONFIG = "/etc/flock/flock.toml"
 DEFAULT_UNIT_DIR = "/etc/systemd/system"
-# the programs: FLOCK_BINDIR (flock@.service sets it to the installed bindir), else beside this script
-BIN = os.environ.get("FLOCK_BINDIR") or os.path.dirname(os.path.abspath(sys.argv[0]))
-# the project's exit codes; flock@.service does not restart after 2 or 3 (RestartPreventExitStatus=)
-EXIT_USAGE, EXIT_BAD_INPUT, EXIT_IO = 2, 3, 4
+# the programs: FLOCK_BINDIR (flock@.service sets it to the installed bindir), else beside the
+# flock-launch that was run (its wrapper names its folder: python/flock-tool.in)
+BIN = os.environ.get("FLOCK_BINDIR") or os.environ.get("FLOCK_WRAPPER_DIR", "")
+# flock@.service does not restart after EXIT_USAGE or EXIT_BAD_INPUT (RestartPreventExitStatus=)
 KEY_CREDENTIAL = "mavlink.key"        # the secret key's name in flock@mavlink's LoadCredential=
 DROPIN_NAME = "50-flock-launch.conf"
 DROPIN_STAMP = "FLOCK_LAUNCH_DROPIN"  # set by the drop-in: which serial port and key it holds
@@ -261,9 +264,7 @@ def write_dropin(cfg, config, unit_dir):
     text = dropin_text(cfg, config)
     try:
         os.makedirs(folder, exist_ok=True)
-        with open(path + ".tmp", "w") as f:
-            f.write(text)
-        os.replace(path + ".tmp", path)
+        files.write_text(path, text)
     except OSError as e:
         raise NotWritten("cannot write %s: %s" % (path, e.strerror))
     print("flock-launch: wrote %s; now: systemctl daemon-reload && systemctl restart flock@mavlink" % path)
@@ -318,11 +319,11 @@ def main(argv=None):
                 cmds[k].insert(1, "--lock-memory")
         if what == "drop-in":
             write_dropin(cfg, opts["--config"], opts["--dir"])
-            return 0
+            return EXIT_OK
         if what == "print":
             for k in ("follower", "mavlink"):
                 print(shlex.join(cmds[k]))
-            return 0
+            return EXIT_OK
         if what == "follower":
             check_follower(cfg)
         else:
