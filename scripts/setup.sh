@@ -6,9 +6,9 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libhdf5-dev hdf5-tools zlib1g-dev liblzma-dev
   liblcm-dev liblcm-bin libsodium-dev
-  libcmocka-dev libtomlplusplus-dev libcli11-dev libbenchmark-dev libpng-dev libeigen3-dev
+  libcmocka-dev libtomlplusplus-dev libcli11-dev libpng-dev libeigen3-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi libunicorn-dev
-  clang libclang-rt-14-dev libomp-14-dev afl++ valgrind universal-ctags
+  clang libclang-rt-14-dev libomp-14-dev universal-ctags
   libopenmpi-dev openmpi-bin
   iproute2 util-linux xz-utils
   python3-numpy python3-matplotlib python3-h5py python3-venv python3-lxml
