@@ -28,11 +28,11 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "floor.hpp"
+#include "flock/host/machine.h"
 #include "flock/host/parse.h"
 #include "flockgen/config.hpp"
 #include "flockgen/error.hpp"
@@ -370,39 +370,13 @@ bool parse_args(int argc, char** argv, Options* o)
     return true;
 }
 
-// "model name" and whether the "flags" of /proc/cpuinfo's first processor contain each flag.
-std::string cpu_model(bool* avx512, bool* vnni)
-{
-    std::ifstream in("/proc/cpuinfo");
-    std::string line, model = "unknown CPU";
-    bool have_model = false, have_flags = false;
-    *avx512 = *vnni = false;
-    while ((!have_model || !have_flags) && std::getline(in, line)) {
-        const size_t colon = line.find(':');
-        if (colon == std::string::npos) continue;
-        const std::string key = line.substr(0, line.find_last_not_of(" \t", colon - 1) + 1);
-        const std::string value = colon + 2 <= line.size() ? line.substr(colon + 2) : "";
-        if (key == "model name" && !have_model) {
-            model = value;
-            have_model = true;
-        } else if (key == "flags" && !have_flags) {
-            std::istringstream flags(value);
-            for (std::string f; flags >> f;) {
-                *avx512 = *avx512 || f == "avx512f";
-                *vnni = *vnni || f == "avx512_vnni";
-            }
-            have_flags = true;
-        }
-    }
-    return model;
-}
-
 // The machine description: CPU, logical CPUs, AVX-512 and VNNI, the build's hot loop.
 void print_machine(int threads)
 {
-    bool avx512 = false, vnni = false;
-    const std::string model = cpu_model(&avx512, &vnni);
-    std::printf("cpu: %s, %d logical CPUs, AVX-512 %s, AVX-512 VNNI %s; this build's hot loop: %s\n", model.c_str(),
+    char model[256];
+    host_cpu_model(model, sizeof model);
+    const bool avx512 = host_cpu_has_flag("avx512f") != 0, vnni = host_cpu_has_flag("avx512_vnni") != 0;
+    std::printf("cpu: %s, %d logical CPUs, AVX-512 %s, AVX-512 VNNI %s; this build's hot loop: %s\n", model,
                 omp_get_num_procs(), avx512 ? "yes" : "no", vnni ? "yes" : "no", Solver::kernel_isa());
     std::printf("machine: %d OpenMP threads, load average at start %s\n", threads, loadavg().c_str());
 }

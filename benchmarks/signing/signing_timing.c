@@ -16,30 +16,13 @@
 
 #include "flock/flock_aircraft_state_t.h"
 #include "flock/host/clock.h"
+#include "flock/host/machine.h"
+#include "flock/host/parse.h"
 #include "signing.h"
 
 static double now_s(void)
 {
     return (double)host_mono_us() * 1e-6;
-}
-
-static void cpu_model(char *out, size_t n)
-{
-    char line[256];
-    FILE *fp = fopen("/proc/cpuinfo", "r");
-    snprintf(out, n, "unknown");
-    if (fp == NULL) return;
-    while (fgets(line, sizeof line, fp) != NULL) {
-        if (strncmp(line, "model name", 10) == 0) {
-            const char *c = strchr(line, ':');
-            if (c != NULL) {
-                snprintf(out, n, "%s", c + 2);
-                out[strcspn(out, "\n")] = '\0';
-            }
-            break;
-        }
-    }
-    fclose(fp);
 }
 
 static void report(const char *what, double seconds, long n)
@@ -49,7 +32,9 @@ static void report(const char *what, double seconds, long n)
 
 int main(int argc, char **argv)
 {
-    const long n = argc > 1 ? atol(argv[1]) : 20000;
+    int64_t n_messages = 20000;
+    const host_parse_status_t st = argc > 1 ? host_parse_int64(argv[1], 20, 100000000, &n_messages) : HOST_PARSE_OK;
+    const long n = (long)n_messages;
     const char *dir = argc > 2 ? argv[2] : "/tmp";
     signing_keypair_t kp;
     signing_trust_t trust;
@@ -62,11 +47,12 @@ int main(int argc, char **argv)
     double t;
     long i, ok = 0, nf;
     int sn = 0;
-    if (n < 20 || signing_init() != 0 || signing_generate(&kp) != 0) return 1;
+    if (st != HOST_PARSE_OK) return host_option_error("signing_timing", "N", argv[1], st, 20, 1e8);
+    if (signing_init() != 0 || signing_generate(&kp) != 0) return 1;
     env = malloc((size_t)n * sizeof *env);
     len = malloc((size_t)n * sizeof *len);
     if (env == NULL || len == NULL) return 1;
-    cpu_model(cpu, sizeof cpu);
+    host_cpu_model(cpu, sizeof cpu);
     printf("CPU: %s (%ld online)\n", cpu, sysconf(_SC_NPROCESSORS_ONLN));
     memset(&s, 0, sizeof s);
     s.aircraft_id = 0;

@@ -1,7 +1,7 @@
 # host tests (CMocka, C99): checked parsing and its refusal line, seconds -> microseconds
 # overflow, clocks, the stop flag on SIGTERM, channel names and ids, contained LCM URLs, the
 # angle helpers, the table loader (the tiny table, a missing, a damaged, an empty file) and the
-# length check of LCM messages (host_lcm_wire_ok).
+# length check of LCM messages (host_lcm_wire_ok), the processor's model and flags (machine.h).
 add_executable(test_host test_host.c)
 set_target_properties(test_host PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_definitions(test_host PRIVATE _POSIX_C_SOURCE=200809L)

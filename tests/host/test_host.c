@@ -18,6 +18,7 @@
 #include "flock/host/clock.h"
 #include "flock/host/exit.h"
 #include "flock/host/lcm_wire.h"
+#include "flock/host/machine.h"
 #include "flock/host/parse.h"
 #include "flock/host/stop.h"
 #include "flock/host/table_file.h"
@@ -292,6 +293,45 @@ static void test_lcm_wire(void **state)
     assert_false(host_lcm_wire_ok(NULL, 26, "n4ab"));
 }
 
+/* The first line of /proc/cpuinfo that starts with KEY, in line[n]; 0 when there is none. */
+static int cpuinfo_line(const char *key, char *line, size_t n)
+{
+    FILE *fp = fopen("/proc/cpuinfo", "r");
+    int found = 0;
+    while (fp != NULL && !found && fgets(line, (int)n, fp) != NULL) found = strncmp(line, key, strlen(key)) == 0;
+    if (fp != NULL) fclose(fp);
+    return found;
+}
+
+/* host_cpu_model / host_cpu_has_flag against /proc/cpuinfo read here: the model is the
+ * "model name" line's value, cut to the buffer; a flag is a whole word of the "flags" line
+ * (its first and last word are found; a longer or shorter word, or none, is not). */
+static void test_machine(void **state)
+{
+    static char line[8192];
+    char model[256], tiny[4], word[64], longer[80];
+    (void)state;
+    host_cpu_model(model, sizeof model);
+    assert_true(model[0] != '\0');
+    assert_null(strchr(model, '\n'));
+    if (cpuinfo_line("model name", line, sizeof line)) assert_non_null(strstr(line, model));
+    host_cpu_model(tiny, sizeof tiny);
+    assert_int_equal(strlen(tiny), 3);
+    assert_false(host_cpu_has_flag(""));
+    assert_false(host_cpu_has_flag("no_such_flag_of_any_cpu"));
+    if (!cpuinfo_line("flags", line, sizeof line)) return; /* not x86: no "flags" line */
+    assert_int_equal(sscanf(strchr(line, ':') + 1, "%63s", word), 1);
+    assert_true(host_cpu_has_flag(word));
+    snprintf(longer, sizeof longer, "%sx", word);
+    assert_false(host_cpu_has_flag(longer));
+    if (strlen(word) > 1) {
+        word[strlen(word) - 1] = '\0';
+        assert_false(host_cpu_has_flag(word));
+    }
+    line[strcspn(line, "\n")] = '\0';
+    assert_true(host_cpu_has_flag(strrchr(line, ' ') + 1));
+}
+
 int main(int argc, char **argv)
 {
     const struct CMUnitTest tests[] = {
@@ -300,7 +340,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_clocks),         cmocka_unit_test(test_stop_flag),
         cmocka_unit_test(test_channels),       cmocka_unit_test(test_angles),
         cmocka_unit_test(test_table_load),     cmocka_unit_test(test_read_file_limit),
-        cmocka_unit_test(test_lcm_wire),
+        cmocka_unit_test(test_lcm_wire),       cmocka_unit_test(test_machine),
     };
     if (argc != 3) {
         fprintf(stderr, "usage: test_host WORK_DIR TINY_TABLE\n");
