@@ -11,6 +11,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <lcm/lcm.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,7 +19,27 @@
 
 #include "flock/flock_aircraft_state_t.h"
 #include "flock/host/clock.h"
+#include "flock/host/parse.h"
 #include "signing.h"
+
+/* The numeric arguments ID SECONDS X0 Y0, checked. Returns 0, or HOST_EXIT_USAGE after the line. */
+static int read_numbers(char **argv, int *id, int *steps, double *x0, double *y0)
+{
+    int64_t v = 0;
+    double seconds = 0.0;
+    host_parse_status_t st;
+    if ((st = host_parse_int64(argv[2], 0, INT32_MAX, &v)) != HOST_PARSE_OK)
+        return host_option_error("fake_aircraft", "ID", argv[2], st, 0.0, (double)INT32_MAX);
+    *id = (int)v;
+    if ((st = host_parse_double(argv[3], 0.0, 86400.0, &seconds)) != HOST_PARSE_OK)
+        return host_option_error("fake_aircraft", "SECONDS", argv[3], st, 0.0, 86400.0);
+    *steps = (int)(seconds * 10.0);
+    if ((st = host_parse_double(argv[4], -1e7, 1e7, x0)) != HOST_PARSE_OK)
+        return host_option_error("fake_aircraft", "X0", argv[4], st, -1e7, 1e7);
+    if ((st = host_parse_double(argv[5], -1e7, 1e7, y0)) != HOST_PARSE_OK)
+        return host_option_error("fake_aircraft", "Y0", argv[5], st, -1e7, 1e7);
+    return 0;
+}
 
 static size_t seal(const signing_keypair_t *kp, const flock_aircraft_state_t *s, uint8_t *env, size_t cap)
 {
@@ -31,9 +52,9 @@ int main(int argc, char **argv)
 {
     lcm_t *lcm;
     char channel[64];
-    int id, k, n, sign = argc == 8;
+    int id = 0, k, n = 0, rc, sign = argc == 8;
     long genuine = 0, replayed = 0, forged = 0, plain = 0;
-    double x0, y0;
+    double x0 = 0.0, y0 = 0.0;
     signing_keypair_t key, attacker;
     static uint8_t env[8][SIGNING_MAX_ENVELOPE]; /* the last 8 steps' signed states */
     size_t env_len[8] = {0};
@@ -42,6 +63,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: fake_aircraft URL ID SECONDS X0 Y0 [KEY ATTACKER]\n");
         return 1;
     }
+    if ((rc = read_numbers(argv, &id, &n, &x0, &y0)) != 0) return rc;
     if (sign && (signing_init() != 0 || signing_read_secret(argv[6], &key, err, sizeof err) != 0 ||
                  signing_read_secret(argv[7], &attacker, err, sizeof err) != 0)) {
         fprintf(stderr, "fake_aircraft: %s\n", err);
@@ -51,10 +73,6 @@ int main(int argc, char **argv)
     if (lcm == NULL) {
         return 3;
     }
-    id = atoi(argv[2]);
-    n = (int)(atof(argv[3]) * 10.0);
-    x0 = atof(argv[4]);
-    y0 = atof(argv[5]);
     snprintf(channel, sizeof channel, "FLOCK_STATE_%d", id);
     for (k = 0; k < n; ++k) {
         const double t = 0.1 * k, w = 18.0 / 200.0;

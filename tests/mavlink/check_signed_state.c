@@ -18,6 +18,7 @@
 
 #include "flock/flock_aircraft_state_t.h"
 #include "flock/host/clock.h"
+#include "flock/host/parse.h"
 #include "signing.h"
 
 typedef struct check {
@@ -87,21 +88,36 @@ static int read_pub(const char *path, signing_public_t *pub)
     return 0;
 }
 
+/* ID N TIMEOUT_S, checked. Returns 0, or HOST_EXIT_USAGE after the line. */
+static int read_numbers(char **argv, int *id, int *want, int64_t *timeout_us)
+{
+    int64_t v = 0;
+    host_parse_status_t st;
+    if ((st = host_parse_int64(argv[2], 0, INT32_MAX, &v)) != HOST_PARSE_OK)
+        return host_option_error("check_signed_state", "ID", argv[2], st, 0.0, (double)INT32_MAX);
+    *id = (int)v;
+    if ((st = host_parse_int64(argv[3], 0, INT32_MAX, &v)) != HOST_PARSE_OK)
+        return host_option_error("check_signed_state", "N", argv[3], st, 0.0, (double)INT32_MAX);
+    *want = (int)v;
+    if ((st = host_parse_seconds_us(argv[4], 0.0, 3600.0, timeout_us)) != HOST_PARSE_OK)
+        return host_option_error("check_signed_state", "TIMEOUT_S", argv[4], st, 0.0, 3600.0);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static check_t c;
     signing_public_t a, b, forged;
     char err[600] = "", ch[64];
     lcm_t *lcm;
-    int want;
-    int64_t t_end;
+    int want = 0, rc;
+    int64_t t_end, timeout_us = 0;
     if (argc != 8) {
         fprintf(stderr, "usage: check_signed_state URL ID N TIMEOUT_S AIRCRAFT.pub OTHER.pub REPLAY\n");
         return 2;
     }
-    c.id = atoi(argv[2]);
-    want = atoi(argv[3]);
-    t_end = host_wall_us() + (int64_t)(atof(argv[4]) * 1e6);
+    if ((rc = read_numbers(argv, &c.id, &want, &timeout_us)) != 0) return rc;
+    t_end = host_wall_us() + timeout_us;
     if (signing_init() != 0 || read_pub(argv[5], &a) || read_pub(argv[6], &b)) return 2;
     forged = b;
     forged.key_id = a.key_id;
