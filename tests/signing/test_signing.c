@@ -6,6 +6,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 
+#include <dirent.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -247,13 +248,27 @@ static void test_window_edges(void **st)
     assert_int_equal(signing_replay_last(&r, kp.pub.key_id), 7);
 }
 
+/* Entries of g_dir named as the atomic writer names a temporary file of NAME ("NAME.tmp-XXXXXX"). */
+static int temporaries_of(const char *name)
+{
+    char prefix[64];
+    const struct dirent *e;
+    DIR *d = opendir(g_dir);
+    int n = 0;
+    snprintf(prefix, sizeof prefix, "%s.tmp", name);
+    assert_non_null(d);
+    while ((e = readdir(d)) != NULL) n += strncmp(e->d_name, prefix, strlen(prefix)) == 0;
+    closedir(d);
+    return n;
+}
+
 static void test_restart(void **st)
 {
     signing_keypair_t kp;
     signing_trust_t t;
     signing_replay_t r;
     uint8_t buf[SIGNING_MAX_ENVELOPE];
-    char path[300], tmp[310];
+    char path[300];
     struct stat sb;
     size_t n;
     FILE *fp;
@@ -266,8 +281,7 @@ static void test_restart(void **st)
     assert_int_equal(signing_verify(&t, &r, buf, n, 0, NOW_US, WINDOW_US, NULL), SIGNING_OK);
     assert_int_equal(stat(path, &sb), 0);
     assert_int_equal(sb.st_mode & 0777, 0600);
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    assert_int_not_equal(access(tmp, F_OK), 0); /* no temporary file left */
+    assert_int_equal(temporaries_of("replay.state"), 0); /* no temporary file left */
     /* restart: a fresh state from the file refuses the message and the ones before */
     assert_int_equal(signing_replay_open(&r, path, NULL, 0), 0);
     assert_int_equal(signing_replay_last(&r, kp.pub.key_id), 41);
