@@ -26,6 +26,7 @@ import sys
 import h5py
 
 from flock.angles import wrap_pi as wrap
+from flock.host import CH_TRUTH
 from flock.lcmtypes import aircraft_state_t
 
 out, n, synth_h5, jsb_h5 = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
@@ -39,7 +40,7 @@ def truth(path):
     while pos + 28 <= len(b):
         _, _, _, cl, dl = struct.unpack(">IqqII", b[pos:pos + 28])
         ch = b[pos + 28:pos + 28 + cl].decode()
-        if ch.startswith("FLOCK_TRUTH_"):
+        if ch.startswith(CH_TRUTH):
             m = aircraft_state_t.decode(b[pos + 28 + cl:pos + 28 + cl + dl])
             res.setdefault(m.aircraft_id, []).append(m)
         pos += 28 + cl + dl

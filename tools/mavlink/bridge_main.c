@@ -703,7 +703,7 @@ static int open_lcm(node_t *n, const options_t *o)
     }
     lcm_subscribe(n->lcm, n->cmd_ch, on_cmd, n);
     if (n->gate.on) {
-        lcm_subscribe(n->lcm, "FLOCK_BENCH_INFO", on_bench_info, &n->gate);
+        lcm_subscribe(n->lcm, HOST_CH_BENCH_INFO, on_bench_info, &n->gate);
         lcm_subscribe(n->lcm, HOST_CH_TICK, on_bench_tick, &n->gate);
     }
     return 0;
