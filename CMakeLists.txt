@@ -4,7 +4,7 @@ project(flock VERSION 0.1.0 DESCRIPTION "Stochastic optimal flocking for fixed-w
 include(GNUInstallDirs)
 
 option(FLOCK_BUILD_GENERATOR "Build the policy generator flockgen (C++17, HDF5, OpenMP)" ON)
-option(FLOCK_BUILD_TOOLS "Build the programs of tools/: flock-follower, flock-bench, flock-inspect, flock-keygen, flock-mavlink, flock-fit-leader (LCM, libpng, libsodium, Eigen)" ON)
+option(FLOCK_BUILD_TOOLS "Build the programs: tools/ (flock-follower, flock-bench, flock-inspect, flock-keygen, flock-mavlink; LCM, libpng, libsodium, Eigen) and the Python package's (python/: flock-launch, flock-rollid, flock-fit-leader, flock-jsbsim, flock-sim-autopilot, flock-bench-plot, flock-view)" ON)
 option(FLOCK_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(FLOCK_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
 include(CMakeDependentOption)

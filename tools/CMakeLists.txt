@@ -6,9 +6,9 @@
 #   bench/      flock-bench, the hardware-in-the-loop bench
 #   inspect/    flock-inspect, the table inspector
 #   mavlink/    flock-mavlink, the MAVLink bridge to ArduPlane (needs the venv's pymavlink), and
-#               mavlink/systemd: flock-launch and the systemd units
-# The Python programs (flock-jsbsim, flock-rollid, flock-fit-leader, flock-sim-autopilot,
-# flock-bench-plot, flock-view) are the package in python/.
+#               mavlink/systemd: the systemd units and the example configuration
+# The Python programs (flock-launch, flock-jsbsim, flock-rollid, flock-fit-leader,
+# flock-sim-autopilot, flock-bench-plot, flock-view) are the package in python/.
 # LCM is found in lcmtypes/ (target flock_lcm; generated types flock::lcmtypes).
 add_subdirectory(signing)
 add_subdirectory(keygen)
@@ -16,4 +16,4 @@ add_subdirectory(follower)
 add_subdirectory(bench)
 add_subdirectory(inspect)
 add_subdirectory(mavlink)
-add_subdirectory(mavlink/systemd)   # flock-launch, the systemd units, the example configuration
+add_subdirectory(mavlink/systemd)   # the systemd units (which run flock-launch), the example configuration
