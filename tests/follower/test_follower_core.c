@@ -266,13 +266,13 @@ static void test_dead_reckoning(void **st)
     assert_int_equal(o.utime, T0 + 4 * SEC);
     /* Banked 30 deg right: a full turn (20 s) brings it back where it started. */
     s.roll_rad = 30.0f * DEG;
-    period = 2.0 * 3.14159265358979 * 18.0 / (9.81 * tan(30.0 * 3.14159265358979 / 180.0));
+    period = 2.0 * FLOCK_PI * 18.0 / (9.81 * tan(30.0 * FLOCK_PI / 180.0));
     follower_dead_reckon(&s, T0 + (int64_t)(period * 1e6), g, &o);
     assert_float_equal(o.x_m, 100.0, 0.05);
     assert_float_equal(o.y_m, 50.0, 0.05);
     /* Half a turn: right turn from heading north ends 2R to the east, heading south. */
     follower_dead_reckon(&s, T0 + (int64_t)(period * 0.5e6), g, &o);
-    assert_float_equal(o.x_m, 100.0 + 2.0 * 18.0 * 18.0 / (9.81 * tan(30.0 * 3.14159265358979 / 180.0)), 0.05);
+    assert_float_equal(o.x_m, 100.0 + 2.0 * 18.0 * 18.0 / (9.81 * tan(30.0 * FLOCK_PI / 180.0)), 0.05);
     assert_float_equal(fabsf(o.heading_rad), 0.5f * FLOCK_PI_F, 1e-4);
     assert_true(o.heading_rad < 0.0f);
     /* The turn rate is g / s tan(phi): with twice the gravity, half the period closes the circle
@@ -281,7 +281,7 @@ static void test_dead_reckoning(void **st)
     assert_float_equal(o.x_m, 100.0, 0.05);
     assert_float_equal(o.y_m, 50.0, 0.05);
     follower_dead_reckon(&s, T0 + (int64_t)(period * 0.25e6), 2.0 * g, &o);
-    assert_float_equal(o.x_m, 100.0 + 18.0 * 18.0 / (9.81 * tan(30.0 * 3.14159265358979 / 180.0)), 0.05);
+    assert_float_equal(o.x_m, 100.0 + 18.0 * 18.0 / (9.81 * tan(30.0 * FLOCK_PI / 180.0)), 0.05);
 }
 
 static void test_limit(void **st)

@@ -4,6 +4,7 @@
 #include <stdio.h>
 
 #include "bridge_core.h"
+#include "flock/host/angle.h"
 
 int main(int argc, char **argv)
 {
@@ -15,10 +16,10 @@ int main(int argc, char **argv)
     }
     while (scanf("%lf %lf %lf %lf", &lat, &lon, &h, &yaw) == 4) {
         double e, n, u;
-        const double hd = (double)bridge_heading_from_yaw((float)(yaw * 3.14159265358979323846 / 180.0),
+        const double hd = (double)bridge_heading_from_yaw((float)host_deg_to_rad(yaw),
                                                           geo_north_rotation(&o, lat, lon));
         geo_to_enu(&o, lat, lon, h, &e, &n, &u);
-        printf("%.6f %.6f %.6f %.6f\n", e, n, u, hd * 180.0 / 3.14159265358979323846);
+        printf("%.6f %.6f %.6f %.6f\n", e, n, u, host_rad_to_deg(hd));
     }
     return 0;
 }

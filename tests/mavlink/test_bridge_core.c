@@ -13,10 +13,11 @@
 #include <cmocka.h>
 
 #include "bridge_core.h"
+#include "flock/host/angle.h"
 
 #define T0 1700000000000000LL
 #define S 1000000LL
-#define PI_F 3.14159265f
+#define PI_F ((float)HOST_PI)
 
 typedef struct outmsgs {
     int n_att, n_hb, n_text, n_nvf, n_set_mode, n_interval, n_other, n_param_req, n_version_req, n_ack;

@@ -231,7 +231,7 @@ static flock_cost_params_t slot_cost(float bearing_deg, float width_deg)
 /* Slot distance of the point rho at bearing_deg, in polar form. */
 static float slot_d(const flock_cost_params_t *p, double rho, double bearing_deg)
 {
-    const double t = bearing_deg * 3.14159265358979323846 / 180.0;
+    const double t = bearing_deg * FLOCK_PI / 180.0;
     float d = -1.0f;
     assert_int_equal(flock_slot_distance(p, (float)(rho * cos(t)), (float)(rho * sin(t)), &d), FLOCK_OK);
     return d;
@@ -240,7 +240,7 @@ static float slot_d(const flock_cost_params_t *p, double rho, double bearing_deg
 /* Distance between the points (r1, t1 deg) and (r2, t2 deg), in double. */
 static double polar_dist(double r1, double t1_deg, double r2, double t2_deg)
 {
-    const double dt = (t1_deg - t2_deg) * 3.14159265358979323846 / 180.0;
+    const double dt = (t1_deg - t2_deg) * FLOCK_PI / 180.0;
     return sqrt(r1 * r1 + r2 * r2 - 2.0 * r1 * r2 * cos(dt));
 }
 
@@ -269,13 +269,13 @@ static void test_slot_inside_and_on_the_edges(void **state)
 static void test_slot_beyond_each_edge(void **state)
 {
     const flock_cost_params_t p = slot_cost(90.0f, 60.0f);
-    const double across = 50.0 * sin(10.0 * 3.14159265358979323846 / 180.0); /* 10 deg off an edge at 50 m */
+    const double across = 50.0 * sin(10.0 * FLOCK_PI / 180.0); /* 10 deg off an edge at 50 m */
     (void)state;
     /* beyond the edge at 60 deg and the one at 120 deg, within the radii: the distance across the edge */
     assert_float_equal(slot_d(&p, 50.0, 50.0), (float)across, 1e-4f);
     assert_float_equal(slot_d(&p, 50.0, 130.0), (float)across, 1e-4f);
     /* 0.1 deg beyond: about 0.087 m, not 0 */
-    assert_float_equal(slot_d(&p, 50.0, 59.9), (float)(50.0 * sin(0.1 * 3.14159265358979323846 / 180.0)), 2e-4f);
+    assert_float_equal(slot_d(&p, 50.0, 59.9), (float)(50.0 * sin(0.1 * FLOCK_PI / 180.0)), 2e-4f);
     /* near the corners, rho < a and rho > b: the distance to the corner */
     assert_float_equal(slot_d(&p, 30.0, 50.0), (float)polar_dist(30.0, 50.0, 40.0, 60.0), 1e-4f);
     assert_float_equal(slot_d(&p, 30.0, 130.0), (float)polar_dist(30.0, 130.0, 40.0, 120.0), 1e-4f);
@@ -292,7 +292,7 @@ static void test_slot_wraps_at_180(void **state)
     /* A slot centred on 180 deg (behind the leader), 40 wide: bearings 160..200 = -160. */
     const flock_cost_params_t p = slot_cost(180.0f, 40.0f);
     const flock_cost_params_t q = slot_cost(-180.0f, 40.0f);
-    const double across = 50.0 * sin(10.0 * 3.14159265358979323846 / 180.0);
+    const double across = 50.0 * sin(10.0 * FLOCK_PI / 180.0);
     (void)state;
     assert_float_equal(slot_d(&p, 50.0, 179.0), 0.0f, 0.0f);
     assert_float_equal(slot_d(&p, 50.0, -179.0), 0.0f, 0.0f);
