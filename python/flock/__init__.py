@@ -1,7 +1,8 @@
 """flock's Python tools and their shared code (docs/architecture.md: the layers; README: the layout).
 
 Programs (each module has main(); the build tree's python/<program> and the installed
-bin/<program> run them with the project's Python):
+bin/<program> run them with the project's Python; flock-launch, of the standard
+library alone, with the system's python3):
 
   flock.launch          flock-launch          the companion computer's follower and bridge from one TOML file
   flock.rollid          flock-rollid          roll-response identification, writes roll.h5
