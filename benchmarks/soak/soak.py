@@ -9,7 +9,10 @@ AddressSanitizer build), killed with SIGKILL and
 restarted by the bench at known times (as systemd's Restart=on-failure would). A fault-free
 reference run of the same seed comes first. Must run inside a private network and mount
 namespace (soak.sh makes them); the state folder STATE is a tmpfs of its own, which this
-script fills (ENOSPC) and remounts read-only at known times.
+script fills (ENOSPC) and remounts read-only at known times: the bench holds between two
+steps (--hold-steps), when every follower has handled all of the step and none is writing
+its replay state, and the faults, samples and flood are made there, at the same simulated
+instant on an idle machine or a busy one.
 
 Recorded: each follower process's RSS, CPU and open file descriptors every simulated minute (--sample-s; 10 s with --short)
 (from /proc), every decision (the LCM log and each follower's verbose stderr), and the
@@ -25,7 +28,6 @@ import argparse
 import json
 import os
 import re
-import signal
 import subprocess
 import sys
 import threading
@@ -108,35 +110,40 @@ def round_faults(t, span):
     return out
 
 
-def bench_cmd(a, out, key_dir, faults):
+def bench_cmd(a, out, key_dir, faults, hold=False):
+    """flock-bench's command line; hold: it holds between its steps for the Watch (--hold-steps)."""
     lock = ["--follower-arg=" + x for x in lock_memory_args(a.build)]
     return [os.path.join(a.build, "tools/bench/flock-bench"), "run", "--no-netns",
             "--lcm-url", "udpm://239.255.76.67:7667?ttl=0", "-t", a.table, "-s", str(a.seed),
             "-d", str(a.duration_s), "--sign", "--key-dir", key_dir, "-o", out + ".lcmlog",
             "--analyze", out, "--no-plot", "--follower-log-dir", out + ".followers",
-            "--follower-arg=--verbose"] + lock + faults
+            "--follower-arg=--verbose"] + lock + faults + (["--hold-steps"] if hold else [])
 
 
 STEP_RE = re.compile(rb"flock-follower (\d+): step (\d+) mode (-?\d+)")
+HELD_RE = re.compile(r"flock-bench: held after step (\d+)$")
 
 
 class Watch:
-    """Follows the followers' stderr for the simulated time, samples /proc every simulated
-    minute, and drives the disk faults and the flood at their simulated times."""
+    """Holds the bench between its steps (--hold-steps), follows the followers' stderr, samples
+    /proc every simulated minute, and drives the disk faults and the flood at their simulated
+    times."""
 
-    def __init__(self, a, bench_pid, logdir, rounds, span):
-        self.a, self.bench_pid, self.logdir, self.rounds, self.span = a, bench_pid, logdir, rounds, span
+    def __init__(self, a, bench, logdir, rounds, span):
+        self.a, self.bench, self.bench_pid, self.logdir, self.rounds, self.span = a, bench, bench.pid, logdir, rounds, span
         self.step = -1
         self.offsets = {}
         self.samples = []
         self.actions = []
         self.floods = []  # [process, start_s, end_s or None] per round
         self.stop = False
+        self.bench_out = []   # the bench's other stdout lines
         self.next_sample = 0.0
         self.decisions = {}   # decision lines read per follower id (all its processes)
         self.born = {}        # pid -> that follower's decision count when the pid was first seen
 
-    def sim_time(self):
+    def read_logs(self):
+        """The decisions the followers' logs hold so far."""
         for name in ("follower1.txt", "follower2.txt"):
             p = os.path.join(self.logdir, name)
             try:
@@ -146,11 +153,9 @@ class Watch:
                     cut = data.rfind(b"\n") + 1
                     self.offsets[p] = self.offsets.get(p, 0) + cut
                     for m in STEP_RE.finditer(data[:cut]):
-                        self.step = max(self.step, int(m.group(2)))
                         self.decisions[int(m.group(1))] = self.decisions.get(int(m.group(1)), 0) + 1
             except FileNotFoundError:
                 pass
-        return self.step * STEP_S
 
     def followers(self, maps=True):
         """Each follower's RSS, CPU, fds, RSS by mapping and its UDP sockets' queues."""
@@ -190,51 +195,52 @@ class Watch:
         todo = []
         for t in self.rounds:
             todo += [
-                (t["full"], "disk full", "dd if=/dev/zero of=%s/filler bs=4k 2>/dev/null; sync" % state),
+                (t["full"], "disk full", "dd if=/dev/zero of=%s/filler bs=4k 2>/dev/null; test -s %s/filler" % (state, state)),
                 (t["full"] + span["full"], "disk space back", "rm -f %s/filler" % state),
                 (t["ro"], "disk read-only", "mount -o remount,ro %s" % state),
                 (t["ro"] + span["ro"], "disk read-write", "mount -o remount,rw %s" % state),
             ]
         floods = [t["flood"] for t in self.rounds]
-        while not self.stop:
-            # the bench runs one decision step at a time, so that the faults and samples fall
-            # on their simulated times: stopped, it only makes the followers wait for their
-            # next tick, which is their clock (lock-step)
+        for line in self.bench.stdout:
+            held = HELD_RE.match(line.rstrip("\n"))
+            if not held:
+                self.bench_out.append(line)
+                continue
+            # held after step k: every live follower has answered it (so handled all that the
+            # step sent it) and the bench sends nothing until it reads a line
+            self.step = int(held.group(1))
+            self.read_logs()
+            if not self.stop:
+                self.between_steps(todo, floods)
             try:
-                os.kill(self.bench_pid, signal.SIGCONT)
-                first, t_end = self.step, time.time() + 1.0
-                while self.step <= first and time.time() < t_end:  # until the next decision
-                    time.sleep(0.0005)
-                    self.sim_time()
-                os.kill(self.bench_pid, signal.SIGSTOP)
-            except ProcessLookupError:
+                self.bench.stdin.write("\n")
+                self.bench.stdin.flush()
+            except BrokenPipeError:
                 break
-            now = self.sim_time()
-            # not at the flight's end: the followers exit after its last tick, closing their fds
-            if now >= self.next_sample and now < self.a.duration_s:
-                self.samples.append(dict(t_s=now, wall=time.time(), procs=self.followers()))
-                self.next_sample = (int(now // self.a.sample_s) + 1) * self.a.sample_s
-            while todo and now >= todo[0][0]:
-                _, what, cmd = todo.pop(0)
-                self.act(what, cmd)
-            if floods and now >= floods[0] and not (self.floods and self.floods[-1][2] is None):
-                floods.pop(0)
-                proc = subprocess.Popen(
-                    [os.path.join(self.a.build, "benchmarks/soak/forge_flood"), "0",
-                     os.path.join(self.a.keys, "aircraft0.pub"), str(self.a.flood_rate), str(self.a.flood_s)],
-                    stdout=subprocess.PIPE, text=True,
-                    env=dict(os.environ, LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"))
-                self.floods.append([proc, now, None, {}])
-                self.actions.append(dict(t_s=now, wall=time.time(), what="flood start", rc=0))
-            for fl in self.floods:
-                if fl[2] is None and fl[0].poll() is not None:
-                    fl[2] = now
-            if self.floods and self.floods[-1][2] is None:
-                self.watch_flood(now)
-        try:
-            os.kill(self.bench_pid, signal.SIGCONT)
-        except ProcessLookupError:
-            pass
+
+    def between_steps(self, todo, floods):
+        now = self.step * STEP_S
+        # not at the flight's end: the followers exit after its last tick, closing their fds
+        if now >= self.next_sample and now < self.a.duration_s:
+            self.samples.append(dict(t_s=now, wall=time.time(), procs=self.followers()))
+            self.next_sample = (int(now // self.a.sample_s) + 1) * self.a.sample_s
+        while todo and now >= todo[0][0]:
+            _, what, cmd = todo.pop(0)
+            self.act(what, cmd)
+        if floods and now >= floods[0] and not (self.floods and self.floods[-1][2] is None):
+            floods.pop(0)
+            proc = subprocess.Popen(
+                [os.path.join(self.a.build, "benchmarks/soak/forge_flood"), "0",
+                 os.path.join(self.a.keys, "aircraft0.pub"), str(self.a.flood_rate), str(self.a.flood_s)],
+                stdout=subprocess.PIPE, text=True,
+                env=dict(os.environ, LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"))
+            self.floods.append([proc, now, None, {}])
+            self.actions.append(dict(t_s=now, wall=time.time(), what="flood start", rc=0))
+        for fl in self.floods:
+            if fl[2] is None and fl[0].poll() is not None:
+                fl[2] = now
+        if self.floods and self.floods[-1][2] is None:
+            self.watch_flood(now)
 
 
 def fault_windows(rounds, span, floods):
@@ -355,7 +361,7 @@ def acted(actions, what, after):
 
 def check_round(a, t, span, m, fid, steps, trans, g, actions):
     """The expectations of one round of faults for follower fid. The disk faults are timed
-    from when they were made (the watcher acts between the bench's bursts)."""
+    from the step after which they were made (the bench held there, --hold-steps)."""
     ok = True
     for key, what, on, off in (("full", "disk full", "disk full", "disk space back"),
                                ("ro", "read-only", "disk read-only", "disk read-write")):
@@ -363,6 +369,11 @@ def check_round(a, t, span, m, fid, steps, trans, g, actions):
         t1 = acted(actions, off, t[key] + span[key])
         if t0 is None or t1 is None:
             ok &= check("follower %d %s at %g s: made" % (fid, what, t[key]), False, "the watcher never acted")
+            continue
+        failed = [x for x in actions if x["what"] in (on, off) and x["rc"] != 0 and t0 <= x["t_s"] <= t1]
+        if failed:
+            ok &= check("follower %d %s at %g s: made" % (fid, what, t[key]), False,
+                        ", ".join("%s at %g s: exit %d" % (x["what"], x["t_s"], x["rc"]) for x in failed))
             continue
         fail = [s for s, k in trans if k == "failing" and t0 / STEP_S - 1 <= s <= t1 / STEP_S + 1]
         back = [s for s, k in trans if k == "again" and t1 / STEP_S - 1 <= s <= t1 / STEP_S + 5]
@@ -505,15 +516,22 @@ def main():
     run = os.path.join(a.work, "soak")
     os.makedirs(run + ".followers", exist_ok=True)
     t_wall = time.time()
-    b = subprocess.Popen(bench_cmd(a, run, a.state, faults_args(rounds, span)), stdout=subprocess.DEVNULL)
-    w = Watch(a, b.pid, run + ".followers", rounds, span)
+    b = subprocess.Popen(bench_cmd(a, run, a.state, faults_args(rounds, span), hold=True), stdin=subprocess.PIPE,
+                         stdout=subprocess.PIPE, text=True)
+    w = Watch(a, b, run + ".followers", rounds, span)
     th = threading.Thread(target=w.run, daemon=True)
     th.start()
     while b.poll() is None and th.is_alive():
         time.sleep(0.05)
     w.stop = True
     th.join()
+    try:
+        b.stdin.close()  # the bench holds no more (if the watcher stopped early)
+    except BrokenPipeError:
+        pass
+    w.bench_out += b.stdout.readlines()
     rc = b.wait()
+    print("".join(x for x in w.bench_out if x.startswith("flock-bench: ")), end="")
     for fl in w.floods:
         fl[0].wait()
     subprocess.run("rm -f %s/filler; mount -o remount,rw %s" % (a.state, a.state), shell=True)

@@ -95,6 +95,9 @@ void add_wait_options(CLI::App* run, flockbench::RunConfig& cfg)
     run->add_option("--start-timeout-s", cfg.start_timeout_s,
                     "wait this long for each follower to come up and for an --external aircraft's first state")
         ->capture_default_str();
+    run->add_flag("--hold-steps", cfg.hold_steps,
+                  "lock-step: after each step's answers print 'flock-bench: held after step K' on stdout and wait "
+                  "for a line on stdin (end of input: hold no more), so that a driving program acts between two steps");
 }
 
 void add_analysis_options(CLI::App* run, flockbench::RunConfig& cfg)

@@ -50,6 +50,7 @@ struct RunConfig {
     double airspeed_sigma_mps = -1.0;      // < 0: the table's
     double cmd_timeout_s = 2.0;            // lock-step: wait this long (wall) for each command
     double start_timeout_s = 10.0;         // wait this long for a follower to come up
+    bool hold_steps = false;               // lock-step: hold between steps for a driver (--hold-steps)
     double recover_g_m = 40.0;             // analysis: g(z) threshold for "recovered"
     double recover_hold_s = 30.0;          // analysis: ... held this long
     double sensor_sigma_deg = 1.9;         // analysis: geolocation angular error (see docs/bench.md)

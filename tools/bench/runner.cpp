@@ -115,6 +115,7 @@ void check_config(const RunConfig& cfg)
     for (int id : cfg.external) {
         if (id < 0 || id > cfg.n_followers) throw std::runtime_error("--external id " + std::to_string(id) + " is not an aircraft of the run");
     }
+    if (cfg.hold_steps && !cfg.lockstep) throw std::runtime_error("--hold-steps holds a lock-step run; --realtime has no steps to hold");
     if (cfg.lockstep && cfg.external.size() > 1) {
         // each held aircraft keeps its own clock; the bench's is the one it starts from
         throw std::runtime_error("lock-step flies one --external aircraft (held at each tick by its bridge, "
@@ -285,6 +286,7 @@ private:
     void publish_tick(int64_t k, int64_t t_us);
     void wait_commands(int64_t k);
     void wait_external(int64_t k, int64_t t_us);
+    void hold(int64_t k);
     void fly(int64_t k, int64_t t_us);
 
     RunParts p_;
@@ -301,13 +303,14 @@ private:
     std::vector<std::vector<uint8_t>> leader_sealed_;     // --sign: the same, as signed
     std::vector<int64_t> seq_;
     double leader_cmd_ = 0.0;
+    bool holding_ = false;  // --hold-steps, until the driver's input ends
 };
 
 StepLoop::StepLoop(const RunParts& p, double step_s, int64_t base_us)
     : p_(p), cfg_(p.cfg), sc_(p.sc), bus_(p.bus), step_s_(step_s), base_us_(base_us),
       step_us_(static_cast<int64_t>(std::llround(step_s * 1e6))),
       n_steps_(static_cast<int64_t>(std::floor(p.cfg.duration_s / step_s + 1e-9))),
-      commands_(p.commands), seq_(p.sc.ids.size(), 0)
+      commands_(p.commands), seq_(p.sc.ids.size(), 0), holding_(p.cfg.hold_steps && p.cfg.lockstep)
 {
     garbage_channels_.push_back(HOST_CH_TICK);
     for (int id : sc_.ids) {
@@ -366,6 +369,7 @@ void StepLoop::run(RunInfo& info)
         }
         p_.sum.steps = k;
         if (k == n_steps_) break;
+        hold(k);
         fly(k, t_us);
     }
     const int64_t end_us = base_us_ + n_steps_ * step_us_;
@@ -549,6 +553,22 @@ void StepLoop::wait_commands(int64_t k)
         if (left <= 0) break;
         bus_.serve(static_cast<int>(std::max<int64_t>(1, left / 1000)));
     }
+}
+
+/// --hold-steps: between step k's answers and the next step, when every live follower has
+/// handled all that step k sent it and nothing more is sent, says so on stdout and waits for a
+/// line on stdin: what the driver does there (benchmarks/soak: the replay state's disk faults)
+/// falls on the same simulated instant whatever the machine's load, and the wait is not one
+/// of --cmd-timeout-s. End of input: the run goes on without holding.
+void StepLoop::hold(int64_t k)
+{
+    if (!holding_) return;
+    std::printf("flock-bench: held after step %lld\n", static_cast<long long>(k));
+    std::fflush(stdout);
+    int c;
+    while ((c = std::getchar()) != EOF && c != '\n') {
+    }
+    if (c == EOF) holding_ = false;
 }
 
 /// Lock-step with a real aircraft: its bridge (flock-mavlink --bench-lockstep) lets it fly
