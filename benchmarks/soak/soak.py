@@ -370,10 +370,13 @@ def check_round(a, t, span, m, fid, steps, trans, g, actions):
         if t0 is None or t1 is None:
             ok &= check("follower %d %s at %g s: made" % (fid, what, t[key]), False, "the watcher never acted")
             continue
-        failed = [x for x in actions if x["what"] in (on, off) and x["rc"] != 0 and t0 <= x["t_s"] <= t1]
+        # made at the step they are due (the bench holds at every step), and made at all
+        failed = ["%s at %g s: exit %d" % (x["what"], x["t_s"], x["rc"]) for x in actions
+                  if x["what"] in (on, off) and x["rc"] != 0 and t0 <= x["t_s"] <= t1]
+        if (t0, t1) != (t[key], t[key] + span[key]):
+            failed.append("made at %g-%g s instead of %g-%g s" % (t0, t1, t[key], t[key] + span[key]))
         if failed:
-            ok &= check("follower %d %s at %g s: made" % (fid, what, t[key]), False,
-                        ", ".join("%s at %g s: exit %d" % (x["what"], x["t_s"], x["rc"]) for x in failed))
+            ok &= check("follower %d %s at %g s: made" % (fid, what, t[key]), False, ", ".join(failed))
             continue
         fail = [s for s, k in trans if k == "failing" and t0 / STEP_S - 1 <= s <= t1 / STEP_S + 1]
         back = [s for s, k in trans if k == "again" and t1 / STEP_S - 1 <= s <= t1 / STEP_S + 5]
