@@ -8,7 +8,8 @@
 #   bench.fuzz_bench_log_replay  unit: the analysis fuzz target (tests/fuzz) over its seeds and mutations
 #   bench.e2e_faults      e2e: lock-step run, two follower processes over udpm in a private
 #                       namespace, every fault, log read back, metrics checked, run repeated
-#                       for determinism, baseline controller, lcm-logplayer/lcm-logger replay
+#                       for determinism, baseline controller, lcm-logplayer/lcm-logger replay,
+#                       --hold-steps (held at every step but the last; unheld at end of input)
 #   bench.e2e_slots       e2e: two followers with their own tiny slot tables (+90, 180 deg): the
 #                       slots recorded, the followers end in different slots, apart; bad --slots
 #   bench.e2e_realtime    e2e: real-time mode, followers on their own timers (about 9 s)

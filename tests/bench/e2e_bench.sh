@@ -19,6 +19,16 @@ rc=0
 "$bench" run -t "$table" -r "$work/missing-roll.h5" -d 4 -o "$work/none.lcmlog" 2>"$work/roll.err" || rc=$?
 [ "$rc" = 3 ] && [ "$(wc -l <"$work/roll.err")" = 1 ] && grep -q "missing-roll.h5" "$work/roll.err" ||
   { echo "FAILED: a missing roll file: exit $rc: $(cat "$work/roll.err")" >&2; exit 1; }
+# --hold-steps: a 'held after step K' line for every step but the last, each held until a line
+# comes on stdin; at the end of input the run goes on unheld; --realtime has none (exit 2, one line).
+held=$(yes '' | "$bench" run -t "$table" -d 10 --hold-steps -o "$work/held.lcmlog" | grep -c '^flock-bench: held after step') || true
+[ "$held" = 5 ] || { echo "FAILED: --hold-steps over 5 steps held $held times" >&2; exit 1; }
+held=$("$bench" run -t "$table" -d 10 --hold-steps -o "$work/held.lcmlog" </dev/null | grep -c '^flock-bench: held after step') || true
+[ "$held" = 1 ] || { echo "FAILED: --hold-steps without input held $held times (once, then no more)" >&2; exit 1; }
+rc=0
+"$bench" run -t "$table" -d 10 --hold-steps --realtime -o "$work/held.lcmlog" 2>"$work/held.err" </dev/null || rc=$?
+[ "$rc" = 2 ] && [ "$(wc -l <"$work/held.err")" = 1 ] ||
+  { echo "FAILED: --hold-steps --realtime: exit $rc: $(cat "$work/held.err")" >&2; exit 1; }
 # Lock-step margin: a follower may be descheduled for 10 s of wall clock on one tick before its
 # command counts as missed (the bench's 2 s default is for hardware), so that a busy machine does not change the flight.
 wait="--cmd-timeout-s 10"
