@@ -321,6 +321,15 @@ Config Config::preset(const std::string& name)
         c.roll_model.windows = 600;
         return c;
     }
+    if (name == "micro") {
+        // tiny's cells and dynamics over +-100 m (the annulus, 40-65 m, inside): 3.6x fewer states,
+        // for the tests whose point is not the grid's extent (docs/generator.md, "Presets").
+        c = preset("tiny");
+        c.preset_name = name;
+        c.z1 = {-100.0, 20.0, 11};
+        c.z2 = {-100.0, 20.0, 11};
+        return c;
+    }
     if (name == "fine") {
         // The paper's grid at half the spacing in (z1, z2, z3): 2.5 m, 7.5 deg, 956 M states.
         c.z1 = {-300.0, 2.5, 241};
@@ -328,10 +337,10 @@ Config Config::preset(const std::string& name)
         c.z3 = {0.0, 7.5, 48};
         return c;
     }
-    throw Error("unknown preset '" + name + "' (known: flock, paper, quick, tiny, fine)");
+    throw Error("unknown preset '" + name + "' (known: flock, paper, quick, tiny, micro, fine)");
 }
 
-std::vector<std::string> Config::preset_names() { return {"flock", "paper", "quick", "tiny", "fine"}; }
+std::vector<std::string> Config::preset_names() { return {"flock", "paper", "quick", "tiny", "micro", "fine"}; }
 
 void Config::validate() const
 {

@@ -16,31 +16,31 @@ endforeach()
 
 add_executable(test_bellman_audit test_bellman_audit.cpp)
 target_link_libraries(test_bellman_audit PRIVATE flock::gen)
-add_test(NAME gen_bellman_audit COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} tiny 3000)
+add_test(NAME gen_bellman_audit COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} micro 3000)
 set_tests_properties(gen_bellman_audit PROPERTIES LABELS unit TIMEOUT 300)
 # The same audit of the reference kernel (the default is the merged one).
 add_test(NAME gen_bellman_audit.reference COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
-         tiny 3000 - "--kernel reference")
+         micro 3000 - "--kernel reference")
 set_tests_properties(gen_bellman_audit.reference PROPERTIES LABELS unit TIMEOUT 300)
 # The same audit with a non-uniform per-command leader model (leader.command_transitions).
 add_test(NAME gen_bellman_audit_leader COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
-         tiny 3000 ${CMAKE_CURRENT_SOURCE_DIR}/leader_rows.toml)
+         micro 3000 ${CMAKE_CURRENT_SOURCE_DIR}/leader_rows.toml)
 set_tests_properties(gen_bellman_audit_leader PROPERTIES LABELS unit TIMEOUT 300)
 add_test(NAME gen_leader_model COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_leader_model.sh $<TARGET_FILE:flockgen>
          ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(gen_leader_model PROPERTIES LABELS unit TIMEOUT 120)
 # The same audit with a relative drift in the samples (dynamics.drift_sigma_m, docs/model.md).
 add_test(NAME gen_bellman_audit.drift COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
-         tiny 3000 - "--set dynamics.drift_sigma_m=3")
+         micro 3000 - "--set dynamics.drift_sigma_m=3")
 set_tests_properties(gen_bellman_audit.drift PROPERTIES LABELS unit TIMEOUT 300)
 # The same audit with a slot cost (docs/model.md, "The cost"): a slot at 120 deg, 80 wide.
 add_test(NAME gen_bellman_audit.slot
-         COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} tiny 3000 - - 120 80)
+         COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR} micro 3000 - - 120 80)
 set_tests_properties(gen_bellman_audit.slot PROPERTIES LABELS unit TIMEOUT 300)
 # The audit of the average-cost stationary policy (its last two iterates, docs/model.md
 # "The stationary policy") under the same per-command leader model.
 add_test(NAME gen_bellman_audit_average COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
-         tiny 3000 ${CMAKE_CURRENT_SOURCE_DIR}/leader_rows.toml "--solver average --samples 20 --set solver.tolerance_m=0.5")
+         micro 3000 ${CMAKE_CURRENT_SOURCE_DIR}/leader_rows.toml "--solver average --samples 20 --set solver.tolerance_m=0.5")
 set_tests_properties(gen_bellman_audit_average PROPERTIES LABELS unit TIMEOUT 300)
 
 add_test(NAME gen_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR})

@@ -141,15 +141,15 @@ echo "previous" >"$WORK/keep.h5"
 [ "$(cat "$WORK/keep.h5")" = "previous" ] || fail "a failed run changed the existing output"
 
 # Determinism: same seed => same bytes for 1 and 2 threads; another seed differs.
-"$FLOCKGEN" --preset tiny --seed 5 -j 1 -q --no-table -o "$WORK/a.h5" || fail "solve -j1"
-"$FLOCKGEN" --preset tiny --seed 5 -j 2 -q --no-table -o "$WORK/b.h5" || fail "solve -j2"
-"$FLOCKGEN" --preset tiny --seed 6 -j 2 -q --no-table -o "$WORK/c.h5" || fail "solve seed 6"
+"$FLOCKGEN" --preset micro --seed 5 -j 1 -q --no-table -o "$WORK/a.h5" || fail "solve -j1"
+"$FLOCKGEN" --preset micro --seed 5 -j 2 -q --no-table -o "$WORK/b.h5" || fail "solve -j2"
+"$FLOCKGEN" --preset micro --seed 6 -j 2 -q --no-table -o "$WORK/c.h5" || fail "solve seed 6"
 cmp -s "$WORK/a.h5" "$WORK/b.h5" && echo "ok   same seed, 1 vs 2 threads: identical bytes" || fail "output depends on the thread count"
 cmp -s "$WORK/a.h5" "$WORK/c.h5" && fail "different seeds gave identical files" || echo "ok   different seed: different file"
 ls "$WORK" | grep -q "tmp-" && fail "temporary files left: $(ls "$WORK")"
 
 # roll-model data used through --roll-data gives the same policy as the built-in model.
-"$FLOCKGEN" --preset tiny --seed 5 -q --no-table --roll-data "$WORK/roll.h5" -o "$WORK/d.h5" || fail "solve --roll-data"
+"$FLOCKGEN" --preset micro --seed 5 -q --no-table --roll-data "$WORK/roll.h5" -o "$WORK/d.h5" || fail "solve --roll-data"
 if h5diff -q "$WORK/a.h5" "$WORK/d.h5" /F0 /F0 && h5diff -q "$WORK/a.h5" "$WORK/d.h5" /V0 /V0; then
   echo "ok   roll-model file reproduces the built-in synthetic data"
 else
@@ -157,7 +157,7 @@ else
 fi
 
 # --keep-stages stores every stage.
-"$FLOCKGEN" --preset tiny --horizon 2 --keep-stages -q --no-table -o "$WORK/k.h5" || fail "solve --keep-stages"
+"$FLOCKGEN" --preset micro --horizon 2 --keep-stages -q --no-table -o "$WORK/k.h5" || fail "solve --keep-stages"
 for d in /stages/V1 /stages/V2 /stages/F1; do
   h5dump -H -d "$d" "$WORK/k.h5" >/dev/null 2>&1 || fail "--keep-stages: $d missing"
 done
@@ -176,18 +176,18 @@ f = h5py.File(sys.argv[1], "r")
 assert f.attrs["format"] == b"flock-policy", f.attrs["format"]
 assert int(f.attrs["format_version"]) == 1
 g = f["grid"].attrs
-assert list(g["count"]) == [21, 21, 12, 7, 7, 7], g["count"]
+assert list(g["count"]) == [11, 11, 12, 7, 7, 7], g["count"]
 assert g["units"] == b"m,m,rad,rad,rad,rad" and g["axes"] == b"z1,z2,z3,z4,z5,z6"
 p = f["params"].attrs
 assert int(p["horizon_k"]) == 3 and int(p["samples_np"]) == 40 and int(p["seed"]) == 5
 assert p["config"].decode().startswith("# flockgen canonical configuration")
 F0, V0 = f["F0"], f["V0"]
-assert F0.shape == (7, 7, 7, 12, 21, 21) and F0.dtype == np.int8 and V0.dtype == np.float32
-assert F0.chunks == (1, 1, 1, 1, 21, 21) and F0.compression == "gzip"
+assert F0.shape == (7, 7, 7, 12, 11, 11) and F0.dtype == np.int8 and V0.dtype == np.float32
+assert F0.chunks == (1, 1, 1, 1, 11, 11) and F0.compression == "gzip"
 assert set(np.unique(F0[:])) <= {-1, 0, 1}
 assert "V1" in f["stages"] and f["samples/follower"].shape == (40, 7, 3, 4)
-# Far to the left of the leader, same heading, wings level: turn right.
-assert F0[3, 3, 3, 0, 18, 10] == 1 and F0[3, 3, 3, 0, 2, 10] == -1
+# 100 m to the left of the leader (the grid's edge), same heading, wings level: turn right.
+assert F0[3, 3, 3, 0, 10, 5] == 1 and F0[3, 3, 3, 0, 0, 5] == -1
 print("ok   policy.h5 layout read by h5py")
 PYEOF
 

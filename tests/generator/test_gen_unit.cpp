@@ -322,13 +322,15 @@ struct Capture : StageSink {
     size_t count = 0;
 };
 
-struct Tiny {
+// A test problem: a preset (tiny, or micro where the grid's extent is not the point) with
+// mirrored samples or not, and a slot or none.
+struct Problem {
     Config c;
     RollData roll;
     SampleSet samples;
-    explicit Tiny(bool mirror, double slot_bearing_deg = 0.0, double slot_width_deg = 0.0)
+    Problem(const char* preset, bool mirror, double slot_bearing_deg = 0.0, double slot_width_deg = 0.0)
     {
-        c = Config::preset("tiny");
+        c = Config::preset(preset);
         c.mirror = mirror;
         c.slot_bearing_deg = slot_bearing_deg;
         c.slot_width_deg = slot_width_deg;
@@ -347,7 +349,7 @@ uint32_t flat(const flock_grid_t& g, const uint32_t idx[6])
 
 void test_solver_determinism_and_fast_path()
 {
-    Tiny t(false);
+    Problem t("tiny", false);
     const flock_grid_t g = t.c.grid();
     Solver solver(g, t.c.cost(), t.samples);
     solver.set_kernel(Kernel::reference);  // the merged kernel: test_gen_kernel.cpp
@@ -377,7 +379,7 @@ void test_solver_determinism_and_fast_path()
 
 void test_mirror_symmetry()
 {
-    Tiny t(true);
+    Problem t("micro", true);
     const flock_grid_t g = t.c.grid();
     Solver solver(g, t.c.cost(), t.samples);
     Capture cap(1);
@@ -444,7 +446,7 @@ void test_mirror_symmetry()
 // the transitions are mirrored only to float rounding, as in test_mirror_symmetry.
 void test_mirrored_slot_pair()
 {
-    Tiny a(true, 60.0, 70.0), b(true, -60.0, 70.0);
+    Problem a("micro", true, 60.0, 70.0), b("micro", true, -60.0, 70.0);
     CHECK(a.samples.count() == b.samples.count(), "sample sets differ");
     const flock_grid_t g = a.c.grid();
     Solver sa(g, a.c.cost(), a.samples), sb(g, b.c.cost(), b.samples);
@@ -541,7 +543,7 @@ private:
 
 void test_stage_exchange()
 {
-    Tiny t(false);
+    Problem t("micro", false);
     const flock_grid_t g = t.c.grid();
     Solver solver(g, t.c.cost(), t.samples);
     const Solution one = solver.solve(3, nullptr, nullptr);

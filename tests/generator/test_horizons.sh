@@ -29,7 +29,7 @@ same_as_separate() {
   [ "$n" -eq $((2 * $(echo "${list//,/ }" | wc -w))) ] || fail "$name: $n files in the output directory: $(ls "$WORK/fan")"
   echo "ok   $name: --horizons $list equal to separate solves"
 }
-same_as_separate tiny 4,1,2 --preset tiny --samples 20
+same_as_separate micro 4,1,2 --preset micro --samples 20
 if [ -n "$INSPECT" ]; then
   for k in 1 2 4; do
     "$INSPECT" verify "$WORK/fan/policy-k$k.flkt" --against "$WORK/fan/policy-k$k.h5" >/dev/null ||
@@ -39,13 +39,13 @@ if [ -n "$INSPECT" ]; then
   [ $? -eq 1 ] && echo "ok   flock-inspect verify: each horizon's table against its own policy.h5 only" ||
     fail "flock-inspect verify accepts the K = 2 table against the K = 4 policy.h5"
 fi
-same_as_separate tiny-stages 3,2 --preset tiny --samples 20 --keep-stages --set 'leader.command_weights=[0.2,0.6,0.2]'
+same_as_separate micro-stages 3,2 --preset micro --samples 20 --keep-stages --set 'leader.command_weights=[0.2,0.6,0.2]'
 
 # Errors: exit CODE (2 usage, 1 the solve failed), one line, nothing written.
 expect_error() {
   local name=$1 code=$2 needle=$3; shift 3
   rm -rf "$WORK/out"; mkdir -p "$WORK/out"
-  "$FLOCKGEN" solve --preset tiny -q "$@" -o "$WORK/out/policy.h5" >"$WORK/stdout" 2>"$WORK/stderr"
+  "$FLOCKGEN" solve --preset micro -q "$@" -o "$WORK/out/policy.h5" >"$WORK/stdout" 2>"$WORK/stderr"
   local rc=$?
   [ "$rc" -eq "$code" ] || fail "$name: exit code $rc, expected $code"
   [ "$(wc -l <"$WORK/stderr")" -eq 1 ] || fail "$name: stderr not one line: $(cat "$WORK/stderr")"
@@ -64,7 +64,7 @@ expect_error average-cap 1 "after 3 iterations" --solver average --set solver.ma
 expect_error bad-tolerance 2 "tolerance_m" --solver average --set solver.tolerance_m=0.0
 if [ -n "$INSPECT" ]; then
   rm -rf "$WORK/avg"; mkdir -p "$WORK/avg"
-  "$FLOCKGEN" solve --preset tiny --samples 20 -q --solver average --set solver.tolerance_m=0.5 -o "$WORK/avg/policy.h5" &&
+  "$FLOCKGEN" solve --preset micro --samples 20 -q --solver average --set solver.tolerance_m=0.5 -o "$WORK/avg/policy.h5" &&
     "$INSPECT" verify "$WORK/avg/policy.flkt" --against "$WORK/avg/policy.h5" >/dev/null &&
     echo "ok   flock-inspect verify: the stationary policy's table" || fail "stationary mode: solve or verify failed"
 fi

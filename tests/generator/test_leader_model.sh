@@ -71,10 +71,10 @@ grep -q '^command_weights = \[1.0, 2.0, 1.0\]$' "$WORK/replaced.toml" && ! grep 
 
 # The same weights as one row for every command or as 7 rows: same samples, F0, V0; other hash.
 W='[1.0,2.0,3.0]'
-"$FLOCKGEN" --preset tiny --seed 3 -q --no-table --set "leader.command_weights=$W" -o "$WORK/w.h5" >"$WORK/w.txt" || fail "solve weights"
-"$FLOCKGEN" --preset tiny --seed 3 -q --no-table --set "leader.command_transitions=[$W,$W,$W,$W,$W,$W,$W]" \
+"$FLOCKGEN" --preset micro --seed 3 -q --no-table --set "leader.command_weights=$W" -o "$WORK/w.h5" >"$WORK/w.txt" || fail "solve weights"
+"$FLOCKGEN" --preset micro --seed 3 -q --no-table --set "leader.command_transitions=[$W,$W,$W,$W,$W,$W,$W]" \
   -o "$WORK/r.h5" >"$WORK/r.txt" || fail "solve rows"
-"$FLOCKGEN" --preset tiny --seed 3 -q --no-table -c "$(dirname "$0")/leader_rows.toml" -o "$WORK/n.h5" || fail "solve non-uniform rows"
+"$FLOCKGEN" --preset micro --seed 3 -q --no-table -c "$(dirname "$0")/leader_rows.toml" -o "$WORK/n.h5" || fail "solve non-uniform rows"
 $PY - "$WORK" <<'PYEOF' || fail "policy.h5 leader model check"
 import sys, h5py, numpy as np
 w = sys.argv[1]
@@ -100,8 +100,8 @@ print("ok   rows equal to command_weights: same data, other config hash; /leader
 PYEOF
 
 # The model in /params (scope Z) and in the table header (docs/table-format.md, offsets 212, 240).
-"$FLOCKGEN" --preset tiny --seed 5 -q -c "$(dirname "$0")/leader_rows.toml" -o "$WORK/t.h5" || fail "solve rows with table"
-"$FLOCKGEN" --preset tiny --seed 5 -q -o "$WORK/u.h5" || fail "solve uniform with table"
+"$FLOCKGEN" --preset micro --seed 5 -q -c "$(dirname "$0")/leader_rows.toml" -o "$WORK/t.h5" || fail "solve rows with table"
+"$FLOCKGEN" --preset micro --seed 5 -q -o "$WORK/u.h5" || fail "solve uniform with table"
 "$FLOCKGEN" pack -q "$WORK/t.h5" -o "$WORK/t-packed.flkt" || fail "pack rows"
 cmp -s "$WORK/t.flkt" "$WORK/t-packed.flkt" && echo "ok   pack from policy.h5 makes the solve's table" ||
   fail "pack from policy.h5 differs from the solve's table"
