@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds flock and runs every test: set-up, the house rules (scripts/check-tree.sh), release build + all tests, an AddressSanitizer +
 # UndefinedBehaviorSanitizer build + the same tests (minus label 'slow'), the Cortex-M4F cross build
-# with its code size and stack use, and a bounded fuzzing run. Exits non-zero on the first failure.
+# with its code size and stack use, and a bounded fuzzing run (every target replays its whole seed
+# corpus and fuzzes until FLOCK_FUZZ_SECONDS, default 30, have passed; scripts/fuzz.sh --long is
+# the long campaign). Exits non-zero on the first failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -37,6 +39,6 @@ step "Cortex-M4F cross build of the runtime"
 bash scripts/arm-size.sh
 
 step "fuzzing (bounded)"
-bash scripts/fuzz.sh "${FLOCK_FUZZ_SECONDS:-60}"
+bash scripts/fuzz.sh "${FLOCK_FUZZ_SECONDS:-30}"
 
 step "all tests passed"

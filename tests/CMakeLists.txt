@@ -1,5 +1,8 @@
 # Test tree: one folder per component. Tests are registered with ctest; labels:
 #   unit (fast), e2e (processes, LCM in a private namespace), slow (excluded from sanitizer runs).
+# COST: `ctest -j` starts the costliest ready test first, and a fresh clone has no measured costs
+# (Testing/Temporary/CTestCostData.txt) yet; so the long tests and the fixtures others wait for
+# carry a COST, about their seconds under ASan + UBSan on 2 cores, and start first.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
@@ -10,7 +13,7 @@ set(FLOCK_TEST_TINY_TABLE ${FLOCK_TEST_WORK}/tiny.flkt)
 if(TARGET flockgen)
   add_test(NAME fixture.tiny_table
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_tiny_table.sh $<TARGET_FILE:flockgen> ${FLOCK_TEST_WORK})
-  set_tests_properties(fixture.tiny_table PROPERTIES FIXTURES_SETUP tiny_table LABELS unit)
+  set_tests_properties(fixture.tiny_table PROPERTIES FIXTURES_SETUP tiny_table LABELS unit COST 60)
 endif()
 
 add_subdirectory(runtime)          # model core and table reader (CMocka, C99 and C11)

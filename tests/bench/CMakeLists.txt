@@ -108,7 +108,7 @@ endif()
 # Two tiny tables with slots at +90 and 180 deg (fixture slot_tables), flown by two followers.
 add_test(NAME fixture.slot_tables
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_slot_tables.sh $<TARGET_FILE:flockgen> ${_work}/slot-tables)
-set_tests_properties(fixture.slot_tables PROPERTIES FIXTURES_SETUP slot_tables LABELS unit)
+set_tests_properties(fixture.slot_tables PROPERTIES FIXTURES_SETUP slot_tables LABELS unit COST 40)
 add_test(NAME bench.e2e_slots
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_slots.sh $<TARGET_FILE:flock-bench> ${_work}/slot-tables/left.flkt
           ${_work}/slot-tables/behind.flkt ${_table} ${_work}/slots)

@@ -1,9 +1,11 @@
 # Generator tests: library unit tests, the Bellman audit (flockgen run as a
 # process, backup recomputed from the written policy.h5) and CLI behaviour.
+# TIMEOUT: at least 8 times a test's time under ASan on 2 idle cores (a loaded machine stretches
+# these CPU-bound solves 4-5 times); COST: tests/CMakeLists.txt.
 add_executable(test_gen_unit test_gen_unit.cpp)
 target_link_libraries(test_gen_unit PRIVATE flock::gen)
 add_test(NAME gen_unit COMMAND test_gen_unit WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-set_tests_properties(gen_unit PROPERTIES LABELS unit TIMEOUT 300)
+set_tests_properties(gen_unit PROPERTIES LABELS unit TIMEOUT 600 COST 50)
 
 # The merged kernel against the reference kernel: whole tiny solves (V0, F0 up to ties,
 # thread counts), quick slices, the read counter against an independent count.
@@ -11,8 +13,9 @@ add_executable(test_gen_kernel test_gen_kernel.cpp)
 target_link_libraries(test_gen_kernel PRIVATE flock::gen)
 foreach(part solves slices count)
   add_test(NAME gen_kernel.${part} COMMAND test_gen_kernel ${part})
-  set_tests_properties(gen_kernel.${part} PROPERTIES LABELS unit TIMEOUT 300)
+  set_tests_properties(gen_kernel.${part} PROPERTIES LABELS unit TIMEOUT 600)
 endforeach()
+set_tests_properties(gen_kernel.solves PROPERTIES COST 40)
 
 add_executable(test_bellman_audit test_bellman_audit.cpp)
 target_link_libraries(test_bellman_audit PRIVATE flock::gen)
@@ -28,7 +31,7 @@ add_test(NAME gen_bellman_audit_leader COMMAND test_bellman_audit $<TARGET_FILE:
 set_tests_properties(gen_bellman_audit_leader PROPERTIES LABELS unit TIMEOUT 300)
 add_test(NAME gen_leader_model COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_leader_model.sh $<TARGET_FILE:flockgen>
          ${CMAKE_CURRENT_BINARY_DIR})
-set_tests_properties(gen_leader_model PROPERTIES LABELS unit TIMEOUT 120)
+set_tests_properties(gen_leader_model PROPERTIES LABELS unit TIMEOUT 600 COST 30)
 # The same audit with a relative drift in the samples (dynamics.drift_sigma_m, docs/model.md).
 add_test(NAME gen_bellman_audit.drift COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
          micro 3000 - "--set dynamics.drift_sigma_m=3")
@@ -41,15 +44,15 @@ set_tests_properties(gen_bellman_audit.slot PROPERTIES LABELS unit TIMEOUT 300)
 # "The stationary policy") under the same per-command leader model.
 add_test(NAME gen_bellman_audit_average COMMAND test_bellman_audit $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
          micro 3000 ${CMAKE_CURRENT_SOURCE_DIR}/leader_rows.toml "--solver average --samples 20 --set solver.tolerance_m=0.5")
-set_tests_properties(gen_bellman_audit_average PROPERTIES LABELS unit TIMEOUT 300)
+set_tests_properties(gen_bellman_audit_average PROPERTIES LABELS unit TIMEOUT 600 COST 40)
 
 add_test(NAME gen_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR})
-set_tests_properties(gen_cli PROPERTIES LABELS e2e TIMEOUT 300)
+set_tests_properties(gen_cli PROPERTIES LABELS e2e TIMEOUT 600 COST 40)
 
 # --horizons: one solve, one policy.h5 and table per K, equal to separate solves.
 add_test(NAME gen_horizons COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_horizons.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
          $<$<TARGET_EXISTS:flock-inspect>:$<TARGET_FILE:flock-inspect>>)
-set_tests_properties(gen_horizons PROPERTIES LABELS e2e TIMEOUT 300)
+set_tests_properties(gen_horizons PROPERTIES LABELS e2e TIMEOUT 600 COST 60)
 
 # flockgen-bench --floor-only, where the benchmarks are built (benchmarks/generator).
 if(TARGET flockgen-bench)
@@ -75,7 +78,9 @@ if(FLOCKGEN_MPI AND MPIEXEC_EXECUTABLE)
   foreach(np 2 3)
     add_test(NAME gen_mpi_np${np} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi.sh $<TARGET_FILE:flockgen>
       ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/mpi_np${np} ${np})
-    set_tests_properties(gen_mpi_np${np} PROPERTIES LABELS "e2e;mpi" TIMEOUT 300 RUN_SERIAL ON)
+    # alone (RUN_SERIAL) and first (COST): a serial test started later idles a core while the
+    # tests before it drain
+    set_tests_properties(gen_mpi_np${np} PROPERTIES LABELS "e2e;mpi" TIMEOUT 600 RUN_SERIAL ON COST 100${np})
     if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=address")
       set_tests_properties(gen_mpi_np${np} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
     endif()

@@ -27,8 +27,9 @@ set(env
 set(script ${CMAKE_CURRENT_SOURCE_DIR}/test_inspect.py)
 
 add_test(NAME inspect.setup COMMAND ${FLOCK_SYSTEM_PYTHON3} ${script} --setup)
-set_tests_properties(inspect.setup PROPERTIES ENVIRONMENT "${env}" FIXTURES_SETUP inspect_tables
-  LABELS e2e TIMEOUT 600)
+# eight tiny solves: about 90 s under ASan on 2 idle cores; the bound holds at 8 times that
+set_tests_properties(inspect.setup PROPERTIES ENVIRONMENT "${env}" FIXTURES_SETUP inspect_tables COST 90
+  LABELS e2e TIMEOUT 900)
 
 foreach(group Usage Info InfoSlot InfoLeader Verify Query Slice Stats Diff Export BadFiles Codec2)
   string(TOLOWER ${group} name)

@@ -9,6 +9,7 @@ if(TARGET flockgen)
   set(rollid_env "FLOCKGEN=$<TARGET_FILE:flockgen>")
 endif()
 flock_python_test(rollid.identify ${CMAKE_CURRENT_SOURCE_DIR}/test_rollid.py LABELS "unit;python" ENV "${rollid_env}")
+set_tests_properties(rollid.identify PROPERTIES COST 30)  # tests/CMakeLists.txt, "COST"
 # flock-rollid drift --dataflash: real-format logs of a flight with a known drift (about 6 s of CPU).
 flock_python_test(rollid.drift_dataflash ${CMAKE_CURRENT_SOURCE_DIR}/test_drift_dataflash.py LABELS "unit;python")
 foreach(target rollid_csv rollid_dataflash drift_dataflash)

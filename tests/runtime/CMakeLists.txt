@@ -34,7 +34,7 @@ if(TARGET flock_table_writer)
   find_package(Threads REQUIRED)
   target_link_libraries(test_table PRIVATE flock::table_writer PkgConfig::CMOCKA ZLIB::ZLIB Threads::Threads)
   add_test(NAME runtime.table COMMAND test_table)
-  set_tests_properties(runtime.table PROPERTIES LABELS unit)
+  set_tests_properties(runtime.table PROPERTIES LABELS unit COST 100)
 
   # Seed corpus writer for tests/fuzz/fuzz_table (run by hand; outputs are committed).
   add_executable(make_table_corpus make_table_corpus.cpp)
