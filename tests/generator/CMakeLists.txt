@@ -1,7 +1,7 @@
 # Generator tests: library unit tests, the Bellman audit (flockgen run as a
 # process, backup recomputed from the written policy.h5) and CLI behaviour.
 # TIMEOUT: at least 8 times a test's time under ASan on 2 idle cores (a loaded machine stretches
-# these CPU-bound solves 4-5 times); COST: tests/CMakeLists.txt.
+# these CPU-bound solves 4-8 times at load 12-14 on 2 cores); COST: tests/CMakeLists.txt.
 add_executable(test_gen_unit test_gen_unit.cpp)
 target_link_libraries(test_gen_unit PRIVATE flock::gen)
 add_test(NAME gen_unit COMMAND test_gen_unit WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
@@ -52,7 +52,7 @@ set_tests_properties(gen_cli PROPERTIES LABELS e2e TIMEOUT 600 COST 40)
 # --horizons: one solve, one policy.h5 and table per K, equal to separate solves.
 add_test(NAME gen_horizons COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_horizons.sh $<TARGET_FILE:flockgen> ${CMAKE_CURRENT_BINARY_DIR}
          $<$<TARGET_EXISTS:flock-inspect>:$<TARGET_FILE:flock-inspect>>)
-set_tests_properties(gen_horizons PROPERTIES LABELS e2e TIMEOUT 600 COST 60)
+set_tests_properties(gen_horizons PROPERTIES LABELS e2e TIMEOUT 900 COST 60)  # 471 s under ASan at load 12-14
 
 # flockgen-bench --floor-only, where the benchmarks are built (benchmarks/generator).
 if(TARGET flockgen-bench)
