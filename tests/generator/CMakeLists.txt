@@ -78,9 +78,8 @@ if(FLOCKGEN_MPI AND MPIEXEC_EXECUTABLE)
   foreach(np 2 3)
     add_test(NAME gen_mpi_np${np} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi.sh $<TARGET_FILE:flockgen>
       ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/mpi_np${np} ${np})
-    # alone (RUN_SERIAL) and first (COST): a serial test started later idles a core while the
-    # tests before it drain
-    set_tests_properties(gen_mpi_np${np} PROPERTIES LABELS "e2e;mpi" TIMEOUT 600 RUN_SERIAL ON COST 100${np})
+    # alone (RUN_SERIAL): ctest -j starts them when nothing else runs, in practice at the end
+    set_tests_properties(gen_mpi_np${np} PROPERTIES LABELS "e2e;mpi" TIMEOUT 600 RUN_SERIAL ON)
     if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=address")
       set_tests_properties(gen_mpi_np${np} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
     endif()
