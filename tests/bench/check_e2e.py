@@ -3,10 +3,10 @@
 
 Modes and reject reasons are the LCM constants, from the Python message classes that
 lcm-gen generates at build time (package flock; ctest puts it on PYTHONPATH)."""
-import json
 import os
 import sys
 
+from bench_checks import Checks
 from flock.lcmtypes import roll_command_t
 
 MODE_FLOCK = str(roll_command_t.MODE_FLOCK)
@@ -15,17 +15,8 @@ REJECT_NAMES = sorted((v, k[len("REJECT_"):].lower()) for k, v in vars(roll_comm
                       if k.startswith("REJECT_"))
 
 work = sys.argv[1]
-failures = []
-
-
-def need(cond, what):
-    if not cond:
-        failures.append(what)
-
-
-def load(name):
-    with open(os.path.join(work, name, "metrics.json")) as f:
-        return json.load(f)
+checks = Checks("e2e", work)
+need, load = checks.need, checks.metrics
 
 
 a, b, a2, p, rp = load("a"), load("b"), load("a2"), load("p"), load("replay")
@@ -92,8 +83,4 @@ for png in ("trajectories.png", "flocking.png", "sensing.png"):
     path = os.path.join(work, "a", png)
     need(os.path.isfile(path) and os.path.getsize(path) > 10000, "figure %s written" % png)
 
-if failures:
-    for f in failures:
-        print("FAILED: " + f)
-    sys.exit(1)
-print("e2e: all checks passed")
+checks.finish()

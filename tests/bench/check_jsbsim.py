@@ -4,27 +4,18 @@
 The message classes come from lcm-gen's Python output next to flock-bench (package flock;
 ctest puts it on PYTHONPATH)."""
 import csv
-import json
 import math
 import os
 import struct
 import subprocess
 import sys
 
+from bench_checks import Checks
 from flock.lcmtypes import bench_info_t, bench_info_v1_t
 
 bench, work = sys.argv[1], sys.argv[2]
-failures = []
-
-
-def need(cond, what):
-    if not cond:
-        failures.append(what)
-
-
-def load(name):
-    with open(os.path.join(work, name, "metrics.json")) as f:
-        return json.load(f)
+checks = Checks("e2e_jsbsim", work)
+need, load = checks.need, checks.metrics
 
 
 def read_log(path):
@@ -119,8 +110,4 @@ subprocess.run([bench, "analyze", os.path.join(work, "old.lcmlog"), "-o", os.pat
                check=True, stdout=subprocess.DEVNULL)
 need(load("old") == a, "an older log's bench info (bench_info_v1_t) gives the same metrics")
 
-if failures:
-    for f in failures:
-        print("FAIL:", f)
-    sys.exit(1)
-print("e2e_jsbsim: all checks passed")
+checks.finish()

@@ -4,24 +4,15 @@
 Reject reasons are the LCM constants of flock.security_status_t (lcm-gen --python; ctest puts
 the package on PYTHONPATH). Lock-step runs are deterministic, so a run whose attack messages
 were never acted on flies exactly like the clean signed run: same commands, same metrics."""
-import json
 import os
 import sys
 
+from bench_checks import Checks
 from flock.lcmtypes import security_status_t as S
 
 work = sys.argv[1]
-failures = []
-
-
-def need(cond, what):
-    if not cond:
-        failures.append(what)
-
-
-def load(name):
-    with open(os.path.join(work, name, "metrics.json")) as f:
-        return json.load(f)
+checks = Checks("check_signing", work)
+need, load = checks.need, checks.metrics
 
 
 def flight(m):
@@ -93,9 +84,4 @@ need(flight(o) != flight(oc), "control: unsigned forgeries do change an unsigned
 need(sum(f["auth"]["unsigned_ok"] for f in o["followers"]) > sum(f["auth"]["unsigned_ok"] for f in oc["followers"]),
      "control: the followers accepted some forgeries")
 
-if failures:
-    print("check_signing: %d failure(s):" % len(failures))
-    for f in failures:
-        print("  - " + f)
-    sys.exit(1)
-print("check_signing: all checks passed")
+checks.finish()

@@ -4,26 +4,17 @@
 The bench info types are the Python message classes lcm-gen generates at build time (package
 flock; ctest puts it on PYTHONPATH)."""
 import csv
-import json
 import math
 import os
 import struct
 import sys
 
+from bench_checks import Checks
 from flock.lcmtypes import bench_flock_t
 
 work = sys.argv[1]
-failures = []
-
-
-def need(cond, what):
-    if not cond:
-        failures.append(what)
-
-
-def load(name):
-    with open(os.path.join(work, name, "metrics.json")) as f:
-        return json.load(f)
+checks = Checks("check_slots", work)
+need, load = checks.need, checks.metrics
 
 
 def rows(name):
@@ -93,7 +84,4 @@ for fa, fc in zip(a["followers"], c["followers"]):
          "follower %d is in its slot more with its slot table (%.2f) than with the shared one (%.2f)"
          % (fa["id"], fa["slot_share_after_recovery"], fc["slot_share_after_recovery"]))
 
-if failures:
-    print("check_slots: FAILED:\n  " + "\n  ".join(failures))
-    sys.exit(1)
-print("check_slots: slotted followers end in their own slots, apart; the bench records the slots")
+checks.finish('slotted followers end in their own slots, apart; the bench records the slots')
