@@ -13,11 +13,8 @@ class Checks:
         if not cond:
             self.failures.append(what)
 
-    def path(self, run, file):
-        return os.path.join(self.work, run, file)
-
     def metrics(self, run):
-        with open(self.path(run, "metrics.json")) as f:
+        with open(os.path.join(self.work, run, "metrics.json")) as f:
             return json.load(f)
 
     def finish(self, passed="all checks passed"):
